@@ -1,0 +1,29 @@
+# Two commands do all set-up on a fresh machine:
+#   make demo   - create .venv, install, run the pick demo
+#   make test   - create .venv, install, run the whole test suite (what CI runs)
+PYTHON ?= python3
+VENV   ?= .venv
+BIN     = $(VENV)/bin
+STAMP   = $(VENV)/.installed-stamp
+
+.PHONY: demo test bench-detector install clean
+
+$(STAMP): pyproject.toml
+	$(PYTHON) -m venv $(VENV)
+	$(BIN)/python -m pip install --quiet --upgrade pip
+	$(BIN)/python -m pip install --quiet -e '.[dev]'
+	touch $(STAMP)
+
+install: $(STAMP)
+
+demo: $(STAMP)
+	$(BIN)/pickdemo detect objects/images/scissors.png --overlay logs/detect_scissors.png
+
+test: $(STAMP)
+	$(BIN)/python -m pytest -n 2 -q
+
+bench-detector: $(STAMP)
+	$(BIN)/python -m pipeline.detector.benchmark
+
+clean:
+	rm -rf $(VENV) .pytest_cache

@@ -1,0 +1,68 @@
+"""The ``pickdemo`` command line (also ``python -m pipeline``).
+
+Each subcommand lives in its own module under :mod:`pipeline.commands` and exposes ``NAME``,
+``HELP``, ``add_arguments(parser)`` and ``run(args) -> int``. This module only wires them up and
+maps errors to exit codes (DESIGN.md): 0 done, 1 the task did not succeed, 2 bad input — with a
+one-line message on stderr and never a traceback.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+from typing import NoReturn, Sequence
+
+from .errors import EXIT_BAD_INPUT, PipelineError
+
+COMMANDS = ("detect", "sweep", "calibrate", "objects", "run", "bench")
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse with one-line usage errors and exit code 2."""
+
+    def error(self, message: str) -> NoReturn:
+        self.exit(EXIT_BAD_INPUT, f"{self.prog}: error: {message}\n")
+
+
+def _load(name: str):
+    try:
+        return importlib.import_module(f".commands.{name}", __package__)
+    except ModuleNotFoundError as exc:
+        if exc.name and exc.name.endswith(f"commands.{name}"):
+            return None  # command not built yet
+        raise
+
+
+def build_parser() -> tuple[argparse.ArgumentParser, dict[str, object]]:
+    parser = _Parser(prog="pickdemo", description="Headless PyBullet pick-and-place around a classical grasp detector.")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
+    modules: dict[str, object] = {}
+    for name in COMMANDS:
+        mod = _load(name)
+        if mod is None:
+            continue
+        p = sub.add_parser(mod.NAME, help=mod.HELP, description=mod.HELP)
+        mod.add_arguments(p)
+        modules[mod.NAME] = mod
+    return parser, modules
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser, modules = build_parser()
+    args = parser.parse_args(argv)
+    if args.command is None:
+        parser.print_help(sys.stderr)
+        return EXIT_BAD_INPUT
+    try:
+        return int(modules[args.command].run(args))
+    except PipelineError as exc:
+        print(f"pickdemo {args.command}: error: {exc}", file=sys.stderr)
+        return exc.exit_code
+    except KeyboardInterrupt:
+        print(f"pickdemo {args.command}: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,212 @@
+"""The paper's acceptance tests (steps 8-11) and final selection (steps 15-17), shared by both
+implementations so that they cannot drift apart.
+
+Decisions the paper leaves open, made once here:
+
+* **fp (Eq. 6)** is ``A * Pg`` rounded half up, at least 1 row (``DetectorSettings.tip_rows``), and
+  Pw (Eq. 8) is computed with that integer ``fp`` (``Pw = 2 * wh * fp * B``), which equals the
+  paper's ``2 * wh * A * B * Pg`` whenever ``A * Pg`` is a whole number of rows (the defaults).
+* **Steps 10 and 16 use one region:** all white pixels of the cut imcHB, not its connected
+  components. Noise specks therefore count against a cut's best fit, which is what step 16 wants.
+* **Inclination (step 10)** is the orientation of the major axis of the ellipse with the same second
+  central moments as the cut's white pixels, ``inc = -0.5 * atan2(2 mu11, mu20 - mu02)`` in degrees,
+  counter-clockwise as displayed, in (-90, 90]. A cut whose moments are isotropic (mu20 = mu02,
+  mu11 = 0) has inc 0. A section thicker (rows) than it is long (columns) has |inc| near 90.
+* **Ties.** Candidates are numbered in scan order (rotation, then box column left to right, then box
+  row top to bottom, as the box moves down and then right). Step 15 takes the ``top_k`` largest S2,
+  ties going to the earlier candidate, and among them the smallest |inc|, ties to the earlier one;
+  step 16 takes the smallest ``bbox_area - S2``, ties to the earlier one; step 17 prefers the largest
+  area cut when both are equally near the centroid.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import cv2
+import numpy as np
+
+from ..settings import DetectorSettings
+
+
+@dataclass(frozen=True)
+class Thresholds:
+    """Numeric bounds of steps 9 and 11 for one settings object (pixel counts)."""
+
+    s2_min: float  # Eq. 4: Px * Pmin
+    s2_max: float  # Eq. 3: Px * Pmax
+    tip_rows: int  # Eq. 6: fp
+    s3_min: float  # Eq. 8: Pw
+
+
+def thresholds(p: DetectorSettings) -> Thresholds:
+    """Eq. 3-8 for the settings ``p``."""
+    px = p.A * p.B  # Eq. 5
+    fp = p.tip_rows
+    return Thresholds(
+        s2_min=px * p.pmin_pct / 100.0,
+        s2_max=px * p.pmax_pct / 100.0,
+        tip_rows=fp,
+        s3_min=2.0 * (p.wh_pct / 100.0) * fp * p.B,
+    )
+
+
+@dataclass(frozen=True)
+class CutMeasures:
+    """Exact measures of n cuts of imHB, each (A, B): arrays of shape (n,).
+
+    ``s2`` is Eq. 2; ``mu20, mu02, mu11`` are the central second moments of the white pixels, computed
+    from exact integer raw moments taken about the cut's top-left pixel (x = column, y = row), so
+    every implementation that feeds the same pixels gets bit-identical values; ``bbox_area`` is the
+    area of the rectangle covering the white pixels (step 16), px.
+    """
+
+    s2: np.ndarray
+    mu20: np.ndarray
+    mu02: np.ndarray
+    mu11: np.ndarray
+    bbox_area: np.ndarray
+
+
+# float32 adds integers exactly below 2**24: the per-row sums of x**2 stay below that for B <= 250.
+_F32_MAX_B = 250
+
+
+def _extent(any_: np.ndarray) -> np.ndarray:
+    """Length from the first to the last True along axis 1 of an (n, L) boolean array."""
+    L = any_.shape[1]
+    return L - np.argmax(any_[:, ::-1], axis=1) - np.argmax(any_, axis=1)
+
+
+def measure_cuts(cuts_hb: np.ndarray) -> CutMeasures:
+    """Moments and bounding rectangles of a stack of cuts, (n, A, B) uint8 0/1, each with S2 > 0.
+
+    Per-row sums of 1, x and x^2 come from one matrix product (exact: integer-valued floats far
+    below the mantissa limit), the rest from small products over rows.
+    """
+    n, A, B = cuts_hb.shape
+    dtype = np.float32 if B <= _F32_MAX_B else np.float64
+    x = np.arange(B, dtype=dtype)
+    flat = cuts_hb.reshape(n * A, B).astype(dtype)
+    per_row = (flat @ np.stack([np.ones(B, dtype), x, x * x], axis=1)).reshape(n, A, 3).astype(np.float64)
+    per_col = np.einsum("nab->nb", flat.reshape(n, A, B))  # (n, B) white pixels per column
+    y = np.arange(A, dtype=np.float64)
+    rows, rows_x, rows_xx = per_row[:, :, 0], per_row[:, :, 1], per_row[:, :, 2]
+    m00 = rows.sum(axis=1)
+    m01, m02 = rows @ y, rows @ (y * y)
+    m10, m20, m11 = rows_x.sum(axis=1), rows_xx.sum(axis=1), rows_x @ y
+    return CutMeasures(
+        s2=m00.astype(np.int64),
+        mu20=m20 - (m10 * m10) / m00,
+        mu02=m02 - (m01 * m01) / m00,
+        mu11=m11 - (m10 * m01) / m00,
+        bbox_area=(_extent(rows > 0) * _extent(per_col > 0)).astype(np.int64),
+    )
+
+
+def inclination_ok(m: CutMeasures, inc_max_deg: float) -> np.ndarray:
+    """Step 10 for every cut: ``|inc| <= IncMax``, as a boolean array (n,).
+
+    With ``x = mu20 - mu02`` and ``y = 2 mu11`` the ellipse's axis makes ``2 inc = atan2(y, x)``;
+    ``|2 inc| <= 2 IncMax`` is tested as ``x >= sqrt(x^2 + y^2) cos(2 IncMax)``, which needs no
+    trigonometry per cut and gives every implementation the same answer.
+    """
+    x = m.mu20 - m.mu02
+    y = 2.0 * m.mu11
+    cos_limit = math.cos(math.radians(min(2.0 * inc_max_deg, 180.0)))
+    return x >= np.sqrt(x * x + y * y) * cos_limit
+
+
+def inclination_deg(mu20: float, mu02: float, mu11: float) -> float:
+    """Step 10's inc, degrees CCW as displayed, in (-90, 90] (0 for isotropic moments)."""
+    inc = -math.degrees(0.5 * math.atan2(2.0 * float(mu11), float(mu20) - float(mu02)))
+    return 90.0 if inc <= -90.0 else inc + 0.0
+
+
+def centroid_uv(im_hb: np.ndarray) -> tuple[float, float] | None:
+    """Centroid ``(u, v)`` of imHB's white pixels in work-frame pixels, or None if there are none."""
+    m = cv2.moments(im_hb, binaryImage=True)
+    if m["m00"] == 0:
+        return None
+    return m["m10"] / m["m00"], m["m01"] / m["m00"]
+
+
+@dataclass(frozen=True, eq=False)
+class Candidates:
+    """The possible grasps stored by step 12, in scan order, as arrays of shape (n,).
+
+    Attributes:
+        rotation: index k of the rotation (Ang = k * Grade).
+        angle_deg: the image rotation Ang of each cut, degrees (the paper's IgAh).
+        row, col: top-left corner of the box on the rotated canvas, canvas px (Igy, Igx).
+        s2: white pixels in the cut, Eq. 2 (its grasp area).
+        mu20, mu02, mu11: central second moments of those pixels (:class:`CutMeasures`).
+        bbox_area: area of the rectangle covering those pixels (step 16), px.
+        uv_work: (n, 2) box centres in the work frame, px.
+    """
+
+    rotation: np.ndarray
+    angle_deg: np.ndarray
+    row: np.ndarray
+    col: np.ndarray
+    s2: np.ndarray
+    mu20: np.ndarray
+    mu02: np.ndarray
+    mu11: np.ndarray
+    bbox_area: np.ndarray
+    uv_work: np.ndarray
+
+    FIELDS = ("rotation", "angle_deg", "row", "col", "s2", "mu20", "mu02", "mu11", "bbox_area", "uv_work")
+
+    def __len__(self) -> int:
+        return int(self.rotation.shape[0])
+
+    def __eq__(self, other: object) -> bool:
+        if not isinstance(other, Candidates):
+            return NotImplemented
+        return all(np.array_equal(getattr(self, f), getattr(other, f)) for f in self.FIELDS)
+
+    @property
+    def fit_gap(self) -> np.ndarray:
+        """Step 16's measure: bounding rectangle area minus S2, px (0 = perfectly rectangular)."""
+        return self.bbox_area - self.s2
+
+    def inc_deg(self, i: int) -> float:
+        """Inclination of candidate i (the paper's IgAr), degrees CCW as displayed."""
+        return inclination_deg(self.mu20[i], self.mu02[i], self.mu11[i])
+
+    @classmethod
+    def empty(cls) -> "Candidates":
+        z = np.zeros(0)
+        zi = np.zeros(0, dtype=np.int64)
+        return cls(zi, z, zi, zi, zi, z, z, z, zi, np.zeros((0, 2)))
+
+
+@dataclass(frozen=True)
+class Selection:
+    """Result of steps 15-17 over a non-empty candidate set (indices into it)."""
+
+    largest_area: int  # iBest1
+    best_fit: int  # iBest2
+    winner: int  # iBest
+    criterion: str  # "largest_area" | "best_fit"
+    distance_largest_area_px: float
+    distance_best_fit_px: float
+
+
+def select(c: Candidates, centroid: tuple[float, float], top_k: int) -> Selection:
+    """Steps 15-17 (see the module notes for ties). ``c`` must not be empty."""
+    n = len(c)
+    order = np.lexsort((np.arange(n), -c.s2))  # S2 descending, scan order among equals
+    i1 = min((int(i) for i in order[:top_k]), key=lambda i: (abs(c.inc_deg(i)), i))  # step 15
+    i2 = int(np.argmin(c.fit_gap))  # step 16: argmin returns the first of equals
+    cu, cv = centroid
+
+    def dist(i: int) -> float:
+        return math.hypot(float(c.uv_work[i, 0]) - cu, float(c.uv_work[i, 1]) - cv)
+
+    d1, d2 = dist(i1), dist(i2)
+    if d1 <= d2:  # step 17
+        return Selection(i1, i2, i1, "largest_area", d1, d2)
+    return Selection(i1, i2, i2, "best_fit", d1, d2)

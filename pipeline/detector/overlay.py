@@ -1,0 +1,64 @@
+"""Step 19: the paper's Fig. 11 view of a detection, drawn with OpenCV.
+
+The binarized work image (object black on white, as imHN), every candidate box faint, the winning
+box bold with its centre, the object's centroid, and Xc, Yc, Ang, n and the criterion written below.
+"""
+
+from __future__ import annotations
+
+import cv2
+import numpy as np
+
+from . import GraspPx
+from .criteria import Candidates
+from .rotation import Canvas
+
+SCALE = 3  # display pixels per work pixel
+CANDIDATE_BGR = (230, 180, 120)
+WINNER_BGR = (0, 0, 220)
+CENTROID_BGR = (0, 150, 0)
+TEXT_BGR = (20, 20, 20)
+
+
+def box_corners_work(c: Candidates, i: int, A: int, B: int, canvas: Canvas) -> np.ndarray:
+    """(4, 2) corners of candidate i's box in work pixels (outer pixel edges), drawing order."""
+    r, col = float(c.row[i]), float(c.col[i])
+    rot = np.array([[col - 0.5, r - 0.5], [col + B - 0.5, r - 0.5], [col + B - 0.5, r + A - 0.5], [col - 0.5, r + A - 0.5]])
+    return canvas.to_work(rot, float(c.angle_deg[i]))
+
+
+def _px(uv_work: np.ndarray) -> np.ndarray:
+    """Work pixels -> display pixel coordinates, fixed-point with 4 fractional bits."""
+    return np.round(((np.asarray(uv_work) + 0.5) * SCALE - 0.5) * 16).astype(np.int32)
+
+
+def draw_detection(g: GraspPx, extra_lines: tuple[str, ...] = ()) -> np.ndarray:
+    """BGR uint8 image of the detection, ``SCALE`` x the work size plus a caption band."""
+    assert g.binarized is not None
+    im_hn = g.binarized.im_hn
+    n = im_hn.shape[0]
+    base = cv2.resize((im_hn * 255).astype(np.uint8), (n * SCALE, n * SCALE), interpolation=cv2.INTER_NEAREST)
+    img = cv2.cvtColor(base, cv2.COLOR_GRAY2BGR)
+    canvas = Canvas(n)
+    layer = img.copy()
+    for i in range(len(g.candidates)):
+        cv2.polylines(layer, [_px(box_corners_work(g.candidates, i, g.A, g.B, canvas))], True, CANDIDATE_BGR, 1, cv2.LINE_AA, shift=4)
+    img = cv2.addWeighted(layer, 0.5, img, 0.5, 0)
+    if g.centroid_uv_work is not None:
+        cx, cy = _px(np.array(g.centroid_uv_work))
+        cv2.drawMarker(img, (int(cx) >> 4, int(cy) >> 4), CENTROID_BGR, cv2.MARKER_CROSS, 14, 2)
+    if g.found and g.winner is not None:
+        cv2.polylines(img, [_px(box_corners_work(g.candidates, g.winner, g.A, g.B, canvas))], True, WINNER_BGR, 2, cv2.LINE_AA, shift=4)
+        cu, cv = _px(np.array([g.u_work, g.v_work]))
+        cv2.circle(img, (int(cu), int(cv)), 4 * 16, WINNER_BGR, -1, cv2.LINE_AA, shift=4)
+        lines = [
+            f"Xc={g.u_work:.1f}  Yc={g.v_work:.1f}  Ang={g.angle_deg:g} deg  (work px)",
+            f"n={g.n_candidates}  g={g.criterion.replace('_', ' ')}  distance={g.distance_px:.1f} px  t={g.time_s * 1000:.1f} ms",
+        ]
+    else:
+        lines = [f"no grip zone found  (n=0, t={g.time_s * 1000:.1f} ms)"]
+    lines += [f"A={g.A} B={g.B} Grade={g.grade_deg:g} stride={g.stride}  impl={g.impl}", *extra_lines]
+    band = np.full((22 * len(lines) + 10, img.shape[1], 3), 255, dtype=np.uint8)
+    for k, text in enumerate(lines):
+        cv2.putText(band, text, (8, 22 * (k + 1)), cv2.FONT_HERSHEY_SIMPLEX, 0.5, TEXT_BGR, 1, cv2.LINE_AA)
+    return np.vstack([img, band])

@@ -1,0 +1,30 @@
+"""The project's exceptions and the exit codes they map to at the command line.
+
+``InputError`` (and subclasses) means the user gave something unusable: exit code 2, a one-line
+message on stderr, no traceback. A task that ran but did not succeed (no grip zone, failed pick,
+calibration out of tolerance) is not an exception: commands report it and exit with code 1.
+"""
+
+from __future__ import annotations
+
+EXIT_OK = 0
+EXIT_TASK_FAILED = 1
+EXIT_BAD_INPUT = 2
+
+
+class PipelineError(Exception):
+    """Base class of every error this package raises on purpose."""
+
+    exit_code = EXIT_BAD_INPUT
+
+
+class InputError(PipelineError):
+    """Unusable input from the user: a file, an image, an argument. Exit code 2."""
+
+
+class ConfigError(InputError):
+    """A configuration file or ``--set`` override that fails validation. Exit code 2."""
+
+
+class ImageError(InputError):
+    """A file that is missing, is not an image, or has no pixels. Exit code 2."""

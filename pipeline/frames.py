@@ -1,0 +1,129 @@
+"""Frames, units and pixel conventions: stated here once, used everywhere.
+
+Units
+    SI inside the code: metres, radians, seconds, kilograms, newtons. Degrees appear only at the
+    edges (config files, command line, reports) and are then named ``*_deg``.
+
+World frame ``world``
+    z up, origin at the robot base, the table top at ``scene.table_height_m``.
+
+Camera frame ``cam``
+    OpenCV convention: x right, y down, z forward (along the optical axis). PyBullet's OpenGL view and
+    projection matrices are converted to this frame exactly once, in :mod:`pipeline.camera`.
+
+Pixels
+    ``(u, v)`` = (column, row); u grows to the right, v grows down; arrays are indexed
+    ``img[v, u]``. Integer pixel coordinates name pixel *centres*: the top-left pixel's centre is
+    ``(0, 0)`` and its outer corner is ``(-0.5, -0.5)``. This is OpenCV's convention for
+    ``warpAffine``, ``resize`` and ``projectPoints``.
+
+    Two pixel frames exist and every pixel value says which it is in:
+
+    * the *input* (camera) image, any size, names without suffix (``u``, ``v``, ``uv``);
+    * the detector's *work* image (default 220 x 220, as in the paper), names with ``_work``
+      (``u_work``, ``uv_work``, ``width_px_work``). :class:`WorkFrame` maps between the two.
+
+Transforms
+    ``T_a_b`` is a 4 x 4 homogeneous matrix mapping points in frame b to frame a:
+    ``p_a = T_a_b @ p_b``. Compose as ``T_a_c = T_a_b @ T_b_c``. Quaternions are xyzw (PyBullet and
+    scipy order).
+
+Grasp angle
+    ``angle_deg`` is the paper's Ang: the angle from the image horizontal to the cut's horizontal
+    (the direction of the object section held between the jaws), counter-clockwise *as the image is
+    displayed* (v down), in [0, 180). The jaws close along the perpendicular. Because v points
+    down, a direction at ``angle_deg`` = a has pixel components ``(cos a, -sin a)``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+
+def make_T(R: np.ndarray | None = None, t: np.ndarray | None = None) -> np.ndarray:
+    """Homogeneous 4 x 4 transform from a 3 x 3 rotation and a 3-vector translation."""
+    T = np.eye(4)
+    if R is not None:
+        T[:3, :3] = R
+    if t is not None:
+        T[:3, 3] = np.asarray(t, dtype=float).reshape(3)
+    return T
+
+
+def invert_T(T: np.ndarray) -> np.ndarray:
+    """Inverse of a rigid 4 x 4 transform, ``T_b_a`` from ``T_a_b``."""
+    R = T[:3, :3]
+    t = T[:3, 3]
+    return make_T(R.T, -R.T @ t)
+
+
+def transform_points(T_a_b: np.ndarray, p_b: np.ndarray) -> np.ndarray:
+    """Apply ``T_a_b`` to points ``p_b`` of shape (3,) or (N, 3); returns the same shape."""
+    p = np.asarray(p_b, dtype=float)
+    return p @ T_a_b[:3, :3].T + T_a_b[:3, 3]
+
+
+def rot_z(angle_rad: float) -> np.ndarray:
+    """3 x 3 rotation about +z by ``angle_rad`` (right-handed)."""
+    c, s = math.cos(angle_rad), math.sin(angle_rad)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+
+def image_direction(angle_deg: float) -> np.ndarray:
+    """Unit pixel-space vector ``(du, dv)`` of a direction at ``angle_deg`` (CCW as displayed)."""
+    a = math.radians(angle_deg)
+    return np.array([math.cos(a), -math.sin(a)])
+
+
+@dataclass(frozen=True)
+class WorkFrame:
+    """Maps pixels between an input image and the detector's square work image.
+
+    The input (``width`` x ``height`` pixels) is padded with background on its short side to a
+    square of side ``side = max(width, height)`` (centred, so angles are preserved) and then
+    resized to ``size`` x ``size``. With pixel centres at integers, a work pixel ``u_work`` covers
+    the input interval whose centre is ``(u_work + 0.5) * scale - 0.5 - pad_u``.
+
+    Attributes:
+        width, height: input image size in pixels.
+        size: work image side in pixels (the paper's 220).
+    """
+
+    width: int
+    height: int
+    size: int
+
+    @property
+    def side(self) -> int:
+        """Side of the padded square input, in input pixels."""
+        return max(self.width, self.height)
+
+    @property
+    def scale(self) -> float:
+        """Input pixels per work pixel."""
+        return self.side / self.size
+
+    @property
+    def pad_u(self) -> int:
+        """Background columns added on the left of the input before resizing."""
+        return (self.side - self.width) // 2
+
+    @property
+    def pad_v(self) -> int:
+        """Background rows added above the input before resizing."""
+        return (self.side - self.height) // 2
+
+    def to_input(self, uv_work: np.ndarray) -> np.ndarray:
+        """Work-frame pixel(s) ``(..., 2)`` -> input-image pixel(s), same shape."""
+        uv_work = np.asarray(uv_work, dtype=float)
+        pad = np.array([self.pad_u, self.pad_v], dtype=float)
+        return (uv_work + 0.5) * self.scale - 0.5 - pad
+
+    def to_work(self, uv: np.ndarray) -> np.ndarray:
+        """Input-image pixel(s) ``(..., 2)`` -> work-frame pixel(s), same shape."""
+        uv = np.asarray(uv, dtype=float)
+        pad = np.array([self.pad_u, self.pad_v], dtype=float)
+        return (uv + 0.5 + pad) / self.scale - 0.5
