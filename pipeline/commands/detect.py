@@ -47,7 +47,7 @@ def run(args: argparse.Namespace) -> int:
             f"distance {grasp.distance_px:.1f} px, {time_s * 1000:.2f} ms ({args.impl})"
         )
     else:
-        info(f"no grip zone found ({time_s * 1000:.2f} ms, {args.impl})")
+        info(f"{grasp.reason} ({time_s * 1000:.2f} ms, {args.impl})")
     if args.overlay and not args.json:
         info(f"overlay written to {args.overlay}")
     return EXIT_OK if grasp.found else EXIT_TASK_FAILED

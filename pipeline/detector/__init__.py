@@ -21,7 +21,7 @@ import numpy as np
 
 from ..settings import DetectorSettings
 from . import fast, reference
-from .binarize import Binarized, binarize, load_image
+from .binarize import Binarized, binarize, load_image, to_gray
 from .criteria import Candidates, Selection, centroid_uv, select
 
 IMPLEMENTATIONS: dict[str, Callable[[np.ndarray, DetectorSettings], Candidates]] = {
@@ -29,7 +29,8 @@ IMPLEMENTATIONS: dict[str, Callable[[np.ndarray, DetectorSettings], Candidates]]
     "reference": reference.find_candidates,
 }
 
-NO_GRIP_ZONE = "no grip zone"
+NO_GRIP_ZONE = "no grip zone"  # steps 13-14
+NO_BACKGROUND = "no background: the object fills the whole image"
 
 
 @dataclass(frozen=True)
@@ -38,6 +39,7 @@ class GraspPx:
 
     Attributes:
         found: False when no cut passed steps 8-11 (steps 13-14: "no grip zone").
+        reason: why nothing was found (None when found).
         u, v: grasp centre (the paper's Xc, Yc) in input-image pixels; None if not found.
         u_work, v_work: the same point in work-frame pixels.
         angle_deg: the paper's Ang in [0, 180), degrees CCW as displayed: direction of the section
@@ -58,6 +60,7 @@ class GraspPx:
     """
 
     found: bool
+    reason: str | None
     u: float | None
     v: float | None
     u_work: float | None
@@ -80,11 +83,6 @@ class GraspPx:
     candidates: Candidates = field(repr=False)
     winner: int | None = None
     binarized: Binarized | None = field(default=None, repr=False, compare=False)
-
-    @property
-    def reason(self) -> str | None:
-        """Why no grasp was found, or None."""
-        return None if self.found else NO_GRIP_ZONE
 
     def to_json(self, params: dict[str, Any] | None = None) -> dict[str, Any]:
         """The ``detect --json`` object (keys of DESIGN.md)."""
@@ -128,7 +126,10 @@ def detect(image: np.ndarray, p: DetectorSettings, impl: str = "fast") -> GraspP
     if impl not in IMPLEMENTATIONS:
         raise ValueError(f"unknown detector implementation {impl!r} (use fast or reference)")
     t0 = time.perf_counter()
-    b = binarize(image, p.work_size, p.threshold)
+    gray = to_gray(image)
+    b = binarize(gray, p.work_size, p.threshold)
+    if not (gray > p.threshold).any():  # nothing to separate the object from: the paper needs a white background
+        return _pack(b, Candidates.empty(), None, None, p, impl, time.perf_counter() - t0, NO_BACKGROUND)
     candidates = IMPLEMENTATIONS[impl](b.im_hb, p)
     centroid = centroid_uv(b.im_hb)
     sel: Selection | None = None
@@ -146,6 +147,7 @@ def _pack(
     p: DetectorSettings,
     impl: str,
     elapsed: float,
+    reason: str = NO_GRIP_ZONE,
 ) -> GraspPx:
     centroid_in = tuple(float(x) for x in b.frame.to_input(np.array(centroid))) if centroid else None
     common = dict(
@@ -163,7 +165,7 @@ def _pack(
     )
     if sel is None:
         return GraspPx(
-            found=False, u=None, v=None, u_work=None, v_work=None, angle_deg=None, inc_deg=None,
+            found=False, reason=reason, u=None, v=None, u_work=None, v_work=None, angle_deg=None, inc_deg=None,
             criterion=None, distance_px=None, distance_largest_area_px=None,
             distance_best_fit_px=None, winner=None, **common,
         )
@@ -172,6 +174,7 @@ def _pack(
     u_in, v_in = (float(x) for x in b.frame.to_input(candidates.uv_work[i]))
     return GraspPx(
         found=True,
+        reason=None,
         u=u_in,
         v=v_in,
         u_work=u_work,
@@ -187,4 +190,4 @@ def _pack(
     )
 
 
-__all__ = ["GraspPx", "Candidates", "detect", "load_image", "binarize", "IMPLEMENTATIONS", "NO_GRIP_ZONE"]
+__all__ = ["GraspPx", "Candidates", "detect", "load_image", "binarize", "IMPLEMENTATIONS", "NO_GRIP_ZONE", "NO_BACKGROUND"]

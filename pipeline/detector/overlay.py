@@ -56,7 +56,7 @@ def draw_detection(g: GraspPx, extra_lines: tuple[str, ...] = ()) -> np.ndarray:
             f"n={g.n_candidates}  g={g.criterion.replace('_', ' ')}  distance={g.distance_px:.1f} px  t={g.time_s * 1000:.1f} ms",
         ]
     else:
-        lines = [f"no grip zone found  (n=0, t={g.time_s * 1000:.1f} ms)"]
+        lines = [f"{g.reason}  (n=0, t={g.time_s * 1000:.1f} ms)"]
     lines += [f"A={g.A} B={g.B} Grade={g.grade_deg:g} stride={g.stride}  impl={g.impl}", *extra_lines]
     band = np.full((22 * len(lines) + 10, img.shape[1], 3), 255, dtype=np.uint8)
     for k, text in enumerate(lines):
