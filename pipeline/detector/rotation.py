@@ -20,6 +20,7 @@ Decisions the paper leaves open, made once here:
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 
@@ -72,10 +73,9 @@ class Canvas:
 
         ``angle_deg`` is a scalar or an array broadcasting against ``uv_rot[..., 0]``.
         """
-        angles = np.asarray(angle_deg, dtype=float)
-        cs = {a: _cos_sin(a) for a in np.unique(angles).tolist()}
-        c = np.vectorize(lambda a: cs[a][0], otypes=[float])(angles)
-        s = np.vectorize(lambda a: cs[a][1], otypes=[float])(angles)
+        angles, inverse = np.unique(np.asarray(angle_deg, dtype=float), return_inverse=True)
+        cs = np.array([_cos_sin(a) for a in angles.tolist()]).reshape(-1, 2)
+        c, s = cs[inverse, 0], cs[inverse, 1]
         p = np.asarray(uv_rot, dtype=float) - self.centre
         pu, pv = p[..., 0], p[..., 1]
         # R.T @ p, written out element-wise so that one point and a batch round identically.
@@ -118,11 +118,17 @@ class RotationPlan:
     matrices: np.ndarray
 
     def _warp(self, im_hb: np.ndarray, k: int) -> np.ndarray:
-        row0, row1, col0, col1 = self.warp[k].tolist()
+        row0, row1, col0, col1 = self._regions[k][:4]
         return cv2.warpAffine(
             im_hb, self.matrices[k], (col1 - col0, row1 - row0),
             flags=cv2.INTER_NEAREST, borderMode=cv2.BORDER_CONSTANT, borderValue=0,
         )
+
+    @functools.cached_property
+    def _regions(self) -> list[tuple[int, ...]]:
+        """Per rotation, as Python ints: warp region, then its offset inside the grid region."""
+        offsets = self.warp[:, [0, 2]] - self.grid[:, [0, 2]]
+        return [tuple(w) + tuple(o) for w, o in zip(self.warp.tolist(), offsets.tolist())]
 
     def rotate_canvas(self, im_hb: np.ndarray, k: int) -> np.ndarray:
         """Step 5: the whole rotated canvas of rotation k, (D, D) uint8 0/1 (nearest neighbour)."""
@@ -136,9 +142,8 @@ class RotationPlan:
     def rotate_into_grid(self, im_hb: np.ndarray, k: int, out: np.ndarray) -> None:
         """Write rotation k into ``out`` (h, w) uint8, whose pixel (0, 0) is ``grid[k]``'s top-left
         canvas pixel. ``out`` must be zero beforehand; only the computed region is written."""
-        row0, row1, col0, col1 = self.warp[k].tolist()
+        row0, row1, col0, col1, top, left = self._regions[k]
         if row1 > row0 and col1 > col0:
-            top, left = row0 - int(self.grid[k, 0]), col0 - int(self.grid[k, 2])
             out[top : top + row1 - row0, left : left + col1 - col0] = self._warp(im_hb, k)
 
 
