@@ -76,10 +76,156 @@ class DetectorSettings(Section):
         return tuple(k * self.grade_deg for k in range(count))
 
 
+Vec3 = tuple[float, float, float]
+
+
+class CameraRigSettings(Section):
+    """The simulated camera as mounted: the simulator's ground truth (metres, degrees).
+
+    ``rpy_deg`` rotates the OpenCV camera frame (x right, y down, z forward) into the world:
+    roll, pitch, yaw about fixed x, y, z (URDF order).
+    """
+
+    width: int = Field(640, ge=16, le=4096, description="image width, px")
+    height: int = Field(640, ge=16, le=4096, description="image height, px")
+    fov_deg: float = Field(30.0, gt=1.0, lt=170.0, description="vertical field of view, deg")
+    near_m: float = Field(0.1, gt=0.0, description="near clipping plane, m")
+    far_m: float = Field(3.0, gt=0.0, description="far clipping plane, m")
+    position_m: Vec3 = (0.5, 0.0, 0.84)
+    rpy_deg: Vec3 = (180.0, 0.0, -90.0)
+
+    @model_validator(mode="after")
+    def _check_planes(self) -> "CameraRigSettings":
+        if self.far_m <= self.near_m:
+            raise ValueError(f"far_m = {self.far_m:g}: must be greater than near_m ({self.near_m:g})")
+        return self
+
+
+class SceneSettings(Section):
+    """The simulated cell: physics, the white table, the light and the mounted camera."""
+
+    physics_hz: float = Field(240.0, ge=30.0, le=10000.0, description="fixed physics step rate, Hz")
+    solver_iterations: int = Field(150, ge=10, le=10000, description="PyBullet constraint solver iterations")
+    gravity_mps2: float = Field(9.81, ge=0.0, le=100.0)
+    table_size_m: Vec3 = (1.2, 1.0, 0.05)
+    table_center_xy_m: tuple[float, float] = (0.45, 0.0)
+    table_height_m: float = Field(0.0, ge=-2.0, le=2.0, description="z of the table top in the world, m")
+    table_rgba: tuple[float, float, float, float] = (1.0, 1.0, 1.0, 1.0)
+    table_lateral_friction: float = Field(0.8, ge=0.0)
+    light_direction: Vec3 = (0.0, 0.0, 1.0)
+    light_ambient: float = Field(0.6, ge=0.0, le=1.0, description="TinyRenderer ambient coefficient")
+    light_diffuse: float = Field(0.4, ge=0.0, le=1.0, description="TinyRenderer diffuse coefficient")
+    light_specular: float = Field(0.0, ge=0.0, le=1.0, description="TinyRenderer specular coefficient")
+    shadows: bool = False
+    camera: CameraRigSettings = CameraRigSettings()
+
+
+class CameraSettings(Section):
+    """The camera model the pipeline trusts (its ``K`` and ``T_world_cam``).
+
+    Each key left null is taken from ``scene.camera`` (a perfectly calibrated camera); set one to
+    rehearse a wrong calibration, which ``pickdemo calibrate`` must catch.
+    """
+
+    fov_deg: float | None = Field(None, gt=1.0, lt=170.0)
+    position_m: Vec3 | None = None
+    rpy_deg: Vec3 | None = None
+
+
+class RobotSettings(Section):
+    """Which robot, how its IK is solved, and where the detector's box size comes from."""
+
+    description: str = Field("robots/panda.yaml", description="robot description YAML, relative to the repo")
+    ik_tolerance_m: float = Field(1e-4, gt=0.0, le=0.01, description="IK position tolerance, m")
+    ik_tolerance_deg: float = Field(0.05, gt=0.0, le=5.0, description="IK orientation tolerance, deg")
+    ik_max_rounds: int = Field(200, ge=1, le=10000, description="warm-started IK refinement rounds")
+    ik_iterations: int = Field(100, ge=1, le=10000, description="PyBullet IK iterations per round")
+    settle_steps: int = Field(480, ge=1, description="max physics steps for a position-controlled move")
+    detector_box: str = Field("derived", pattern="^(derived|config)$",
+                              description="detector A/B: derived from the gripper and camera, or detector.A/B")
+
+
+class LocateSettings(Section):
+    """Pixel grasp -> TCP pose: how deep the pads go and how the depth under the grasp is read."""
+
+    grasp_depth_m: float = Field(0.01, ge=0.0, le=0.1, description="pad ends below the surface under the grasp, m")
+    table_clearance_m: float = Field(0.002, ge=0.0, le=0.05, description="lowest pad end above the table, m")
+    depth_window_px: int = Field(3, ge=0, le=50, description="half window (camera px) searched for the highest surface")
+
+
+class CalibrationSettings(Section):
+    """``pickdemo calibrate``: the target, the markers, and the pass thresholds."""
+
+    board_squares: tuple[int, int] = (9, 7)
+    board_square_m: float = Field(0.03, gt=0.001, le=0.2)
+    board_thickness_m: float = Field(0.004, gt=0.0, le=0.05)
+    board_texture_px_per_square: int = Field(64, ge=4, le=512)
+    n_poses: int = Field(8, ge=3, le=100, description="board poses rendered for calibrateCamera")
+    max_tilt_deg: float = Field(35.0, ge=0.0, le=70.0)
+    max_offset_m: float = Field(0.06, ge=0.0, le=0.5, description="board centre offset from the view centre, m")
+    lift_m: float = Field(0.12, ge=0.0, le=1.0, description="height of a tilted board's centre above the table, m")
+    corner_window_px: int = Field(5, ge=2, le=50, description="cornerSubPix half window, px")
+    markers_grid: tuple[int, int] = (5, 5)
+    marker_size_m: float = Field(0.012, gt=0.001, le=0.1)
+    marker_height_m: float = Field(0.004, gt=0.0, le=0.1)
+    marker_fov_fraction: float = Field(0.8, gt=0.0, le=1.0, description="share of the view the marker grid spans")
+    touch_clearance_m: float = Field(0.002, ge=0.0, le=0.05, description="gap between finger pads and marker top, m")
+    seed: int = Field(0, ge=0)
+    max_reprojection_rms_px: float = Field(0.1, gt=0.0)
+    max_intrinsics_rel_error: float = Field(0.005, gt=0.0)
+    max_extrinsic_translation_mm: float = Field(2.0, gt=0.0)
+    max_extrinsic_rotation_deg: float = Field(0.2, gt=0.0)
+    max_deprojection_mean_px: float = Field(0.5, gt=0.0, description="work-frame pixels")
+    max_touch_mm: float = Field(2.0, gt=0.0)
+
+
+class ObjectPose(Section):
+    """A fixed object pose on the table: centroid x, y in the world (metres) and yaw (degrees)."""
+
+    x_m: float
+    y_m: float
+    yaw_deg: float = 0.0
+
+
+class ObjectsSettings(Section):
+    """Which object, where it lies, how user meshes are made rigid bodies, and ``objects check``."""
+
+    name: str = Field("scissors_open", min_length=1, description="registered name, or a .urdf/.obj/.stl path")
+    mesh_scale: float = Field(1.0, gt=0.0, le=1000.0, description="metres per unit of a user OBJ/STL")
+    mesh_density_kg_m3: float = Field(1000.0, gt=0.0, le=25000.0, description="density given to a user mesh")
+    mesh_lateral_friction: float = Field(0.8, ge=0.0, description="lateral friction given to a user mesh")
+    pose: ObjectPose | None = Field(None, description="fixed pose; null: random inside view and reach")
+    reach_min_m: float = Field(0.30, ge=0.0, description="nearest object centre to the robot base, horizontal, m")
+    reach_max_m: float = Field(0.75, gt=0.0, description="farthest object centre from the robot base, horizontal, m")
+    view_margin_m: float = Field(0.01, ge=0.0, description="gap kept between the object and the image border, m")
+    placement_tries: int = Field(2000, ge=1, description="rejection-sampling attempts before giving up")
+    check_iou_min: float = Field(0.95, gt=0.0, le=1.0, description="rendered mask vs profile, intersection over union")
+    check_settle_s: float = Field(1.0, gt=0.0, le=10.0, description="time an object gets to come to rest, s")
+    check_drift_max_m: float = Field(0.002, gt=0.0, description="largest x-y travel while settling, m")
+    check_bounce_max_m: float = Field(0.001, gt=0.0, description="largest rise above the resting height, m")
+    check_rest_speed_max_m_s: float = Field(0.005, gt=0.0, description="speed that counts as at rest, m/s")
+    check_mass_range_kg: tuple[float, float] = (0.002, 2.0)
+
+    @model_validator(mode="after")
+    def _check_ranges(self) -> "ObjectsSettings":
+        if self.reach_max_m <= self.reach_min_m:
+            raise ValueError(f"reach_max_m = {self.reach_max_m:g}: must be greater than reach_min_m ({self.reach_min_m:g})")
+        lo, hi = self.check_mass_range_kg
+        if not 0.0 < lo < hi:
+            raise ValueError(f"check_mass_range_kg = {self.check_mass_range_kg}: need 0 < low < high")
+        return self
+
+
 class Settings(Section):
     """All settings of one run. Sections mirror the pipeline's modules."""
 
     detector: DetectorSettings = DetectorSettings()
+    scene: SceneSettings = SceneSettings()
+    camera: CameraSettings = CameraSettings()
+    robot: RobotSettings = RobotSettings()
+    locate: LocateSettings = LocateSettings()
+    calibration: CalibrationSettings = CalibrationSettings()
+    objects: ObjectsSettings = ObjectsSettings()
 
 
 def _format_error(err: ValidationError) -> str:

@@ -1,0 +1,141 @@
+"""Gripper geometry from the robot description, and the detector box (A, B) it implies.
+
+The paper asks the user for the box size A x B in pixels; here it is computed from the gripper's
+geometry (read from the URDF's collision boxes with yourdfpy) and the camera's scale at the table,
+unless ``robot.detector_box = config`` keeps ``detector.A`` / ``detector.B`` as given.
+
+Frames: the geometry is measured in the TCP frame (z out of the hand towards the fingertips,
+fingers closing along y). Each finger's *pad* is its collision box that reaches furthest along
+the TCP's z (the rubber tip of the Panda's finger).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .camera import PinholeCamera
+from .description import Description
+from .errors import ConfigError
+from .frames import WorkFrame, invert_T, transform_points
+from .settings import DetectorSettings, Settings, validate_settings
+
+
+@dataclass(frozen=True)
+class GripperGeometry:
+    """A parallel gripper's size, metres, measured in the TCP frame.
+
+    Attributes:
+        max_opening_m: gap between the pads' inner faces with both fingers at their upper limit.
+        finger_width_m: pad size across the closing axis (TCP x).
+        tip_thickness_m: pad size along the closing axis (TCP y).
+        pad_length_m: pad size along the approach axis (TCP z).
+        pad_below_tcp_m: how far past the TCP (along TCP z) the pads end.
+        finger_travel_m: (2,) upper limit of each finger joint, metres.
+    """
+
+    max_opening_m: float
+    finger_width_m: float
+    tip_thickness_m: float
+    pad_length_m: float
+    pad_below_tcp_m: float
+    finger_travel_m: tuple[float, float]
+
+    def finger_positions(self, opening_m: float) -> tuple[float, float]:
+        """Finger joint targets (m) that give a pad gap of ``opening_m`` (clipped to the travel)."""
+        slack = (self.max_opening_m - float(opening_m)) / 2.0
+        return tuple(float(np.clip(t - slack, 0.0, t)) for t in self.finger_travel_m)  # type: ignore[return-value]
+
+
+def _pad_box(desc: Description, finger_joint: str) -> tuple[np.ndarray, np.ndarray]:
+    """The finger's pad: (8, 3) corners in the TCP frame at the current yourdfpy cfg, and its (3,) size."""
+    urdf = desc.urdf
+    spec = desc.spec
+    link = urdf.joint_map[finger_joint].child
+    T_tcp_finger = invert_T(urdf.get_transform(spec.tcp_link, spec.hand_link)) @ urdf.get_transform(link, spec.hand_link)
+    best = None
+    for c in urdf.link_map[link].collisions:
+        if c.geometry is None or c.geometry.box is None:
+            continue
+        size = np.asarray(c.geometry.box.size, dtype=float)
+        signs = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)], dtype=float)
+        origin = np.eye(4) if c.origin is None else np.asarray(c.origin)
+        corners = transform_points(T_tcp_finger @ origin, signs * size / 2.0)
+        if best is None or corners[:, 2].max() > best[0][:, 2].max():
+            best = (corners, size)
+    if best is None:
+        raise ConfigError(f"robot {spec.name}: finger link {link!r} has no collision box for a pad")
+    return best
+
+
+def gripper_geometry(desc: Description) -> GripperGeometry:
+    """Measure the gripper from the URDF (yourdfpy collision geometry).
+
+    Raises:
+        ConfigError: a finger without a collision box, or pads that do not face each other.
+    """
+    spec = desc.spec
+    travel = tuple(desc.joint_limits(j)[1] for j in spec.finger_joints)
+    urdf = desc.urdf
+    # Both fingers at their upper limit (a <mimic> finger follows its leader inside yourdfpy).
+    open_cfg = dict(zip(spec.finger_joints, travel))
+    urdf.update_cfg({j: open_cfg.get(j, 0.0) for j in urdf.actuated_joint_names})
+    pads = [_pad_box(desc, j) for j in spec.finger_joints]
+    (c0, s0), (c1, s1) = pads
+    # Inner faces along the closing axis (TCP y): the pad with the larger y is on the +y side.
+    hi, lo = (c0, c1) if c0[:, 1].mean() > c1[:, 1].mean() else (c1, c0)
+    opening = float(hi[:, 1].min() - lo[:, 1].max())
+    if opening <= 0.0:
+        raise ConfigError(f"robot {spec.name}: finger pads do not leave a gap at full opening")
+    desc.urdf.update_cfg({j: 0.0 for j in desc.urdf.actuated_joint_names})
+    return GripperGeometry(
+        max_opening_m=opening,
+        finger_width_m=float(s0[0]),
+        tip_thickness_m=float(s0[1]),
+        pad_length_m=float(s0[2]),
+        pad_below_tcp_m=float(max(c0[:, 2].max(), c1[:, 2].max())),
+        finger_travel_m=(float(travel[0]), float(travel[1])),
+    )
+
+
+def work_pixel_size_m(camera: PinholeCamera, work_size: int, table_z: float) -> float:
+    """Size of one detector work-frame pixel on the table plane at the image centre, metres."""
+    centre = np.array([(camera.width - 1) / 2.0, (camera.height - 1) / 2.0])
+    p_table = camera.pixel_to_plane(centre, table_z)
+    distance = float(transform_points(camera.T_cam_world, p_table)[2])
+    return camera.metres_per_pixel(distance) * WorkFrame(camera.width, camera.height, work_size).scale
+
+
+def derive_box_px(gripper: GripperGeometry, camera: PinholeCamera, work_size: int, table_z: float) -> tuple[int, int]:
+    """The detector's A and B, work-frame pixels, from the gripper and the camera's scale at the table.
+
+    A (rows along the closing axis) = full opening plus both tips' thickness; B (columns) = the
+    finger width. Each is rounded to the nearest pixel, at least 1.
+    """
+    m_per_px = work_pixel_size_m(camera, work_size, table_z)
+    A = (gripper.max_opening_m + 2.0 * gripper.tip_thickness_m) / m_per_px
+    B = gripper.finger_width_m / m_per_px
+    return max(1, math.floor(A + 0.5)), max(1, math.floor(B + 0.5))
+
+
+def detector_settings(settings: Settings, gripper: GripperGeometry, camera: PinholeCamera) -> DetectorSettings:
+    """The detector settings the pipeline runs with: ``detector`` with A and B derived or as configured.
+
+    ``robot.detector_box = derived`` replaces ``detector.A`` / ``detector.B`` by :func:`derive_box_px`;
+    ``config`` keeps them (explicit override).
+
+    Raises:
+        ConfigError: the derived box does not fit the detector's constraints.
+    """
+    p = settings.detector
+    if settings.robot.detector_box == "config":
+        return p
+    A, B = derive_box_px(gripper, camera, p.work_size, settings.scene.table_height_m)
+    data = settings.model_dump()
+    data["detector"].update(A=A, B=B)
+    try:
+        return validate_settings(data).detector
+    except ConfigError as exc:
+        raise ConfigError(f"derived detector box A={A}, B={B}: {exc}") from None
