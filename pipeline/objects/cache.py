@@ -1,0 +1,124 @@
+"""Generated files of an object, cached by content hash under ``objects/build/``.
+
+A spec builds into ``<build_root>/<name>-<hash12>/`` (``visual.obj``, ``collision.obj``,
+``<name>.urdf``, ``meta.json``), where the hash covers the spec and the builder version. A folder
+that exists with a matching ``meta.json`` is reused; otherwise the object is built in a temporary
+folder and renamed into place (atomic, safe with parallel workers), and older builds of the same
+name are removed.
+"""
+
+from __future__ import annotations
+
+import os
+import shutil
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import InputError
+from .asset import ObjectAsset
+from .mesh import extrude, mass_properties, obj_text
+from .profiles import build_profile
+from .spec import ObjectSpec
+from .urdf import Contact, urdf_text
+
+HASH_CHARS = 12
+VISUAL_FILE = "visual.obj"
+COLLISION_FILE = "collision.obj"
+META_FILE = "meta.json"
+
+
+def build_dir(spec: ObjectSpec, build_root: Path) -> Path:
+    """The cache folder of ``spec``: ``<build_root>/<name>-<hash12>``."""
+    return build_root / f"{spec.name}-{spec.content_hash()[:HASH_CHARS]}"
+
+
+def cached(spec: ObjectSpec, build_root: Path) -> ObjectAsset | None:
+    """The cached asset of ``spec`` if its files are present and current, else None."""
+    meta = build_dir(spec, build_root) / META_FILE
+    if not meta.is_file():
+        return None
+    try:
+        asset = ObjectAsset.read_meta(meta)
+    except (OSError, ValueError, KeyError):
+        return None
+    if asset.content_hash != spec.content_hash() or not asset.urdf_path.is_file():
+        return None
+    return asset
+
+
+def build(spec: ObjectSpec, build_root: Path, force: bool = False) -> tuple[ObjectAsset, bool]:
+    """Build (or reuse) the files of ``spec``.
+
+    Returns:
+        (asset, built): ``built`` is False when the cache was current.
+
+    Raises:
+        InputError: the spec's profile is invalid (see :func:`~.profiles.build_profile`) or the
+            build folder cannot be written.
+    """
+    if not force:
+        hit = cached(spec, build_root)
+        if hit is not None:
+            return hit, False
+    profile = build_profile(spec)
+    try:
+        meshes = extrude(profile, spec.thickness_m)
+    except ValueError as exc:
+        raise InputError(f"object {spec.name}: {exc}") from None
+    props = mass_properties(meshes.visual, spec.density_kg_m3)
+    target = build_dir(spec, build_root)
+    try:
+        build_root.mkdir(parents=True, exist_ok=True)
+        tmp = Path(tempfile.mkdtemp(prefix=f".{spec.name}-", dir=build_root))
+    except OSError as exc:
+        raise InputError(f"cannot write object build folder {build_root}: {exc.strerror}") from None
+    urdf_path = tmp / f"{spec.name}.urdf"
+    asset = ObjectAsset(
+        name=spec.name,
+        source="catalog",
+        urdf_path=target / urdf_path.name,
+        mass_kg=props.mass_kg,
+        inertia_kg_m2=props.inertia_kg_m2,
+        rest_height_m=spec.thickness_m / 2,
+        radius_m=float(np.hypot(*np.asarray(profile.polygon.exterior.coords).T).max()),
+        thickness_m=spec.thickness_m,
+        profile=profile.polygon,
+        hole_points_m=profile.hole_points(),
+        hole_clearance_m=profile.hole_clearance_m(),
+        n_collision_pieces=len(meshes.pieces),
+        content_hash=spec.content_hash(),
+    )
+    try:
+        (tmp / VISUAL_FILE).write_text(obj_text((meshes.visual,), (spec.name,)))
+        (tmp / COLLISION_FILE).write_text(obj_text(meshes.pieces))
+        contact = Contact(spec.lateral_friction, spec.rolling_friction, spec.spinning_friction, spec.restitution)
+        urdf_path.write_text(
+            urdf_text(spec.name, VISUAL_FILE, COLLISION_FILE, props.mass_kg, props.inertia_kg_m2, spec.color_rgba, contact)
+        )
+        asset.write_meta(tmp / META_FILE)
+        install_folder(tmp, target)
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
+    _prune(spec, build_root, keep=target)
+    return asset, True
+
+
+def install_folder(tmp: Path, target: Path) -> None:
+    """Move the finished folder into place; if another process got there first, keep theirs."""
+    if target.exists():
+        shutil.rmtree(target, ignore_errors=True)
+    try:
+        os.rename(tmp, target)
+    except OSError:
+        if not (target / META_FILE).is_file():
+            raise
+
+
+def _prune(spec: ObjectSpec, build_root: Path, keep: Path) -> None:
+    for old in build_root.glob(f"{spec.name}-*"):
+        stem_hash = old.name[len(spec.name) + 1:]
+        if old != keep and old.is_dir() and len(stem_hash) == HASH_CHARS and all(c in "0123456789abcdef" for c in stem_hash):
+            shutil.rmtree(old, ignore_errors=True)
+

@@ -1,0 +1,189 @@
+"""The simulator half of ``objects check``, run through a :class:`~pipeline.world.World`.
+
+* ``settle``: laid on the table (with :data:`~.spawn.SPAWN_GAP_M` under it) the object comes to
+  rest within ``objects.check_settle_s``, without rising more than ``check_bounce_max_m`` above the
+  lowest point it had reached, drifting more than ``check_drift_max_m`` sideways, or tilting.
+* ``hole_rays``: a vertical ray through the deepest point of each hole misses the object and hits
+  the table (the collision compound keeps holes open).
+* ``finger_holes``: wherever a finger pad's cross-section fits inside a hole in 2-D, a pad-sized box
+  placed there does not touch the object in PyBullet (a finger passes through a scissors ring).
+* ``mask_iou``: the object's segmentation mask, rendered top-down, against its profile's exact
+  silhouette projected with the same camera model (union of the convex prisms' hulls).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import shapely
+from shapely import affinity
+from shapely.geometry import MultiPoint, Polygon, box
+
+from ..camera import PinholeCamera
+from ..frames import make_T, rot_z, transform_points
+from ..settings import ObjectsSettings
+from ..world import World
+from .asset import ObjectAsset
+from .check import CheckItem
+from .decompose import convex_pieces
+from .placement import TablePose
+from .spawn import SpawnedObject, centroid_pose, spawn
+
+#: Largest tilt of a resting plate's z axis from the vertical, degrees.
+MAX_TILT_DEG = 1.0
+#: The object spans this share of the half image in the ``mask_iou`` render.
+MASK_VIEW_FILL = 0.85
+#: Rays start this far above the object's top and end this far below the table top, metres.
+RAY_CLEARANCE_M = 0.05
+#: Height of the finger box pushed through a hole, metres (it spans the plate and more).
+FINGER_BOX_HEIGHT_M = 0.05
+
+
+def settle(world: World, obj: SpawnedObject, settings: ObjectsSettings) -> CheckItem:
+    """Step ``check_settle_s`` and judge how the object came to rest."""
+    b = world.bullet
+    n = world.steps_for(settings.check_settle_s)
+    T0 = centroid_pose(world, obj.body_id)
+    radius = obj.asset.radius_m or 0.0
+    lowest = T0[2, 3]
+    rise = drift = 0.0
+    last_moving = 0
+    for k in range(1, n + 1):
+        world.step()
+        T = centroid_pose(world, obj.body_id)
+        lowest = min(lowest, T[2, 3])
+        rise = max(rise, T[2, 3] - lowest)
+        drift = max(drift, float(np.hypot(*(T[:2, 3] - T0[:2, 3]))))
+        v, w = (np.asarray(x) for x in b.getBaseVelocity(obj.body_id))
+        if np.linalg.norm(v) + np.linalg.norm(w) * radius > settings.check_rest_speed_max_m_s:
+            last_moving = k
+    tilt_deg = math.degrees(math.acos(float(np.clip(T[2, 2], -1.0, 1.0))))
+    settle_s = last_moving * world.time_step_s
+    ok = (last_moving < n and rise <= settings.check_bounce_max_m and drift <= settings.check_drift_max_m
+          and tilt_deg <= MAX_TILT_DEG)
+    return CheckItem("settle", ok, settle_s,
+                     f"at rest after {settle_s:.3f} s (max {settings.check_settle_s:g}), rise {rise * 1000:.2f} mm, "
+                     f"drift {drift * 1000:.3f} mm, tilt {tilt_deg:.2f} deg")
+
+
+def hole_rays(world: World, obj: SpawnedObject) -> CheckItem | None:
+    """Cast a vertical ray through each hole; it must reach the table."""
+    asset = obj.asset
+    if asset.n_holes == 0:
+        return None
+    T = centroid_pose(world, obj.body_id)
+    pts = np.column_stack([asset.hole_points_m, np.zeros(asset.n_holes)])
+    p_world = transform_points(T, pts)
+    top = world.table_top_z + obj.height_m + RAY_CLEARANCE_M
+    bottom = world.table_top_z - RAY_CLEARANCE_M
+    starts = [[x, y, top] for x, y, _ in p_world]
+    ends = [[x, y, bottom] for x, y, _ in p_world]
+    hits = world.bullet.rayTestBatch(starts, ends)
+    blocked = [k for k, h in enumerate(hits) if h[0] != world.table_id]
+    return CheckItem("hole_rays", not blocked, float(asset.n_holes - len(blocked)),
+                     f"{asset.n_holes - len(blocked)}/{asset.n_holes} rays through holes reach the table"
+                     + (f" (blocked: {blocked})" if blocked else ""))
+
+
+def _finger_slot(hole: Polygon, center: np.ndarray, pad_xy_m: tuple[float, float]) -> float | None:
+    """Yaw (object frame, rad) at which a pad cross-section centred at ``center`` fits in ``hole``."""
+    rect = np.asarray(hole.minimum_rotated_rectangle.exterior.coords)[:3]
+    edges = np.diff(rect, axis=0)
+    long_edge = edges[np.argmax(np.hypot(*edges.T))]
+    base = math.atan2(long_edge[1], long_edge[0])
+    w, d = pad_xy_m
+    for yaw in (base, base + math.pi / 2):
+        pad = affinity.rotate(box(-w / 2, -d / 2, w / 2, d / 2), yaw, origin=(0, 0), use_radians=True)
+        if hole.contains(affinity.translate(pad, *center)):
+            return yaw
+    return None
+
+
+def finger_holes(world: World, obj: SpawnedObject, pad_xy_m: tuple[float, float]) -> CheckItem | None:
+    """Put a finger-pad box through every hole it fits in (2-D); PyBullet must see no contact."""
+    asset = obj.asset
+    if asset.profile is None or asset.n_holes == 0:
+        return None
+    T = centroid_pose(world, obj.body_id)
+    holes = [Polygon(r.coords) for r in asset.profile.interiors]
+    tested = touching = 0
+    for hole, c in zip(holes, asset.hole_points_m):
+        yaw = _finger_slot(hole, c, pad_xy_m)
+        if yaw is None:
+            continue
+        tested += 1
+        T_obj_box = make_T(rot_z(yaw), np.array([c[0], c[1], 0.0]))
+        half = (pad_xy_m[0] / 2, pad_xy_m[1] / 2, FINGER_BOX_HEIGHT_M / 2)
+        finger = world.add_box(half, T @ T_obj_box, rgba=(0, 0, 1, 1), mass=0.0)
+        if world.bullet.getClosestPoints(obj.body_id, finger, 0.0):
+            touching += 1
+        world.remove_body(finger)
+    if tested == 0:
+        return CheckItem("finger_holes", True, 0.0, f"no hole is large enough for a {pad_xy_m[0] * 1000:.1f} x "
+                         f"{pad_xy_m[1] * 1000:.1f} mm finger pad")
+    return CheckItem("finger_holes", touching == 0, float(tested - touching),
+                     f"a {pad_xy_m[0] * 1000:.1f} x {pad_xy_m[1] * 1000:.1f} mm finger passes through "
+                     f"{tested - touching}/{tested} finger-sized holes")
+
+
+def silhouette_mask(camera: PinholeCamera, profile: Polygon, thickness_m: float, T_world_obj: np.ndarray) -> np.ndarray:
+    """(H, W) bool: pixels whose *centre* sees the extruded profile.
+
+    Exact for a pinhole camera: the plate is the union of convex prisms (one per convex piece of
+    the profile), and each prism's image is the convex hull of its eight-or-more projected corners.
+    """
+    hulls = []
+    for piece in convex_pieces(profile):
+        xy = np.asarray(piece.exterior.coords)[:-1]
+        corners = np.vstack([np.column_stack([xy, np.full(len(xy), z)]) for z in (-thickness_m / 2, thickness_m / 2)])
+        hulls.append(MultiPoint(camera.project(transform_points(T_world_obj, corners))).convex_hull)
+    image = shapely.union_all(hulls)
+    mask = np.zeros((camera.height, camera.width), dtype=bool)
+    u0, v0, u1, v1 = image.bounds
+    us = np.arange(max(0, math.floor(u0)), min(camera.width, math.ceil(u1) + 1))
+    vs = np.arange(max(0, math.floor(v0)), min(camera.height, math.ceil(v1) + 1))
+    if len(us) and len(vs):
+        uu, vv = np.meshgrid(us, vs)
+        mask[vs[0]:vs[-1] + 1, us[0]:us[-1] + 1] = shapely.contains_xy(image, uu, vv)
+    return mask
+
+
+def overhead_camera(world: World, center_xy: np.ndarray, radius_m: float, top_z: float) -> PinholeCamera:
+    """The mounted camera's intrinsics and orientation, moved over ``center_xy`` so that an object
+    of ``radius_m`` fills :data:`MASK_VIEW_FILL` of the half image."""
+    cam = world.camera
+    half_px = min(cam.width, cam.height) / 2
+    height = top_z + radius_m * float(cam.K[0, 0]) / (MASK_VIEW_FILL * half_px)
+    T = cam.T_world_cam.copy()
+    T[:3, 3] = [center_xy[0], center_xy[1], height]
+    return cam.with_pose(T)
+
+
+def mask_iou(world: World, obj: SpawnedObject, settings: ObjectsSettings) -> CheckItem | None:
+    """Rendered segmentation of the object vs its profile's silhouette, intersection over union."""
+    asset = obj.asset
+    if asset.profile is None or asset.thickness_m is None or asset.radius_m is None:
+        return None
+    T = centroid_pose(world, obj.body_id)
+    cam = overhead_camera(world, T[:2, 3], asset.radius_m, world.table_top_z + obj.height_m)
+    _, _, seg = world.render(cam)
+    rendered = seg == obj.body_id
+    expected = silhouette_mask(cam, asset.profile, asset.thickness_m, T)
+    union = np.logical_or(rendered, expected).sum()
+    iou = float(np.logical_and(rendered, expected).sum() / union) if union else 0.0
+    return CheckItem("mask_iou", iou >= settings.check_iou_min, iou,
+                     f"rendered mask vs profile IoU {iou:.4f} (min {settings.check_iou_min:g}, {int(expected.sum())} px)")
+
+
+def physics_checks(world: World, asset: ObjectAsset, settings: ObjectsSettings,
+                   pad_xy_m: tuple[float, float]) -> list[CheckItem]:
+    """Lay ``asset`` under the camera, let it settle, then cast rays, push fingers and render."""
+    cam_xy = world.camera.position_m[:2]
+    obj = spawn(world, asset, settings, TablePose(float(cam_xy[0]), float(cam_xy[1]), 0.0))
+    try:
+        items = [settle(world, obj, settings), hole_rays(world, obj), finger_holes(world, obj, pad_xy_m),
+                 mask_iou(world, obj, settings)]
+    finally:
+        world.remove_body(obj.body_id)
+    return [i for i in items if i is not None]

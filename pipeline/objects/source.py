@@ -1,0 +1,147 @@
+"""Turn what a user names with ``--object`` into an :class:`ObjectAsset`.
+
+``--object`` accepts a registered name (``scissors_open``), a path to any URDF, or a path to an
+OBJ/STL mesh with a scale (``objects.mesh_scale``, metres per mesh unit). A mesh becomes a uniform
+solid (``objects.mesh_density_kg_m3``) with its frame moved to the centre of mass and, unless it is
+already convex, a V-HACD convex decomposition for collision; the generated URDF is cached under
+``objects/build/user/`` keyed by the mesh's bytes and the settings used.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import shutil
+import tempfile
+from pathlib import Path
+
+import numpy as np
+import trimesh
+
+from ..errors import InputError
+from ..settings import ObjectsSettings
+from . import catalog
+from .asset import ObjectAsset
+from .cache import COLLISION_FILE, HASH_CHARS, META_FILE, VISUAL_FILE, install_folder
+from .mesh import mass_properties, obj_text
+from .spec import BUILDER_VERSION, DEFAULT_RESTITUTION, DEFAULT_ROLLING_FRICTION, DEFAULT_SPINNING_FRICTION
+from .urdf import Contact, urdf_text, validate_urdf
+
+URDF_SUFFIXES = (".urdf",)
+MESH_SUFFIXES = (".obj", ".stl")
+USER_BUILD_DIR = "user"
+#: V-HACD limits for a user mesh's collision compound.
+VHACD_MAX_HULLS = 32
+VHACD_RESOLUTION = 100_000
+#: Colour of a user mesh (it has no spec).
+USER_MESH_RGBA = (0.3, 0.3, 0.35, 1.0)
+
+
+def resolve(ref: str, settings: ObjectsSettings, build_root: Path = catalog.BUILD_DIR,
+            specs_dir: Path = catalog.SPECS_DIR) -> ObjectAsset:
+    """The asset named by ``ref``: a registered name, a ``.urdf`` path, or an ``.obj``/``.stl`` path.
+
+    Raises:
+        InputError: unknown name, missing file, unsupported suffix, broken URDF or mesh.
+    """
+    ref = str(ref).strip()
+    if not ref:
+        raise InputError("empty object name")
+    path = Path(ref).expanduser()
+    suffix = path.suffix.lower()
+    looks_like_path = suffix in URDF_SUFFIXES + MESH_SUFFIXES or "/" in ref or path.exists()
+    if not looks_like_path:
+        return catalog.get(ref, specs_dir, build_root)
+    if not path.exists():
+        raise InputError(f"object file not found: {path}")
+    if suffix in URDF_SUFFIXES:
+        return user_urdf(path)
+    if suffix in MESH_SUFFIXES:
+        return user_mesh(path, settings, build_root)
+    raise InputError(f"object {path}: unsupported file type {path.suffix or '(none)'!r} (use .urdf, .obj or .stl)")
+
+
+def user_urdf(path: Path) -> ObjectAsset:
+    """A user's URDF, checked (readable XML, a link, mesh files present) but otherwise as written.
+
+    Its base link frame need not be at the centre of mass; PyBullet's base pose is the inertial
+    frame, see :func:`pipeline.objects.spawn.centroid_pose`.
+    """
+    validate_urdf(path)
+    return ObjectAsset(name=path.stem, source="urdf", urdf_path=path.resolve())
+
+
+def _load_mesh(path: Path, scale: float) -> trimesh.Trimesh:
+    try:
+        mesh = trimesh.load(path, force="mesh", process=True)
+    except Exception as exc:  # trimesh raises many types for unreadable files
+        raise InputError(f"cannot read mesh {path}: {type(exc).__name__}") from None
+    if not isinstance(mesh, trimesh.Trimesh) or len(mesh.faces) == 0:
+        raise InputError(f"mesh {path} has no triangles")
+    mesh.apply_scale(scale)
+    if not np.isfinite(mesh.vertices).all() or mesh.extents.min() <= 0:
+        raise InputError(f"mesh {path} is flat or has non-finite vertices")
+    return mesh
+
+
+def user_mesh(path: Path, settings: ObjectsSettings, build_root: Path = catalog.BUILD_DIR) -> ObjectAsset:
+    """Build (or reuse) a URDF around a user OBJ/STL, scaled by ``settings.mesh_scale``.
+
+    A watertight mesh gets its true volume; an open one is given the volume of its convex hull.
+    """
+    try:
+        data = path.read_bytes()
+    except OSError as exc:
+        raise InputError(f"cannot read mesh {path}: {exc.strerror}") from None
+    params = {
+        "builder": BUILDER_VERSION, "scale": settings.mesh_scale,
+        "density": settings.mesh_density_kg_m3, "friction": settings.mesh_lateral_friction,
+    }
+    key = hashlib.sha256(data + json.dumps(params, sort_keys=True).encode()).hexdigest()
+    root = build_root / USER_BUILD_DIR
+    target = root / f"{path.stem}-{key[:HASH_CHARS]}"
+    if (target / META_FILE).is_file():
+        try:
+            return ObjectAsset.read_meta(target / META_FILE)
+        except (OSError, ValueError, KeyError):
+            pass
+    mesh = _load_mesh(path, settings.mesh_scale)
+    solid = mesh if mesh.is_watertight else mesh.convex_hull
+    props = mass_properties(solid, settings.mesh_density_kg_m3)
+    mesh.apply_translation(-props.com_m)
+    solid = mesh if mesh.is_watertight else mesh.convex_hull
+    if solid.is_convex:
+        pieces = (solid,)
+    else:
+        parts = trimesh.decomposition.convex_decomposition(
+            solid, maxConvexHulls=VHACD_MAX_HULLS, resolution=VHACD_RESOLUTION
+        )
+        parts = parts if isinstance(parts, list) else [parts]
+        pieces = tuple(trimesh.Trimesh(**p) if isinstance(p, dict) else p for p in parts)
+    props = mass_properties(solid, settings.mesh_density_kg_m3)
+    name = "".join(c if c.isalnum() or c in "_-" else "_" for c in path.stem) or "mesh"
+    root.mkdir(parents=True, exist_ok=True)
+    tmp = Path(tempfile.mkdtemp(prefix=f".{name}-", dir=root))
+    asset = ObjectAsset(
+        name=name,
+        source="mesh",
+        urdf_path=target / f"{name}.urdf",
+        mass_kg=props.mass_kg,
+        inertia_kg_m2=props.inertia_kg_m2,
+        rest_height_m=float(-mesh.bounds[0, 2]),
+        radius_m=float(np.hypot(mesh.vertices[:, 0], mesh.vertices[:, 1]).max()),
+        n_collision_pieces=len(pieces),
+        content_hash=key,
+    )
+    try:
+        (tmp / VISUAL_FILE).write_text(obj_text((mesh,), (name,)))
+        (tmp / COLLISION_FILE).write_text(obj_text(pieces))
+        contact = Contact(settings.mesh_lateral_friction, DEFAULT_ROLLING_FRICTION, DEFAULT_SPINNING_FRICTION, DEFAULT_RESTITUTION)
+        (tmp / asset.urdf_path.name).write_text(
+            urdf_text(name, VISUAL_FILE, COLLISION_FILE, props.mass_kg, props.inertia_kg_m2, USER_MESH_RGBA, contact)
+        )
+        asset.write_meta(tmp / META_FILE)
+        install_folder(tmp, target)
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
+    return asset

@@ -1,0 +1,101 @@
+"""Write a one-link URDF for a rigid object, and sanity-check a user's URDF before loading it.
+
+The link (named :data:`LINK_NAME`) has its frame at the centre of mass (the inertial origin is the
+identity), so PyBullet's base pose of the loaded body *is* the object's centroid pose.
+"""
+
+from __future__ import annotations
+
+import xml.etree.ElementTree as ET
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import InputError
+
+LINK_NAME = "object"
+
+
+@dataclass(frozen=True)
+class Contact:
+    """PyBullet contact coefficients written in the link's ``<contact>`` tag (dimensionless)."""
+
+    lateral_friction: float
+    rolling_friction: float
+    spinning_friction: float
+    restitution: float
+
+
+def urdf_text(
+    name: str,
+    visual_file: str,
+    collision_file: str,
+    mass_kg: float,
+    inertia_kg_m2: np.ndarray,
+    rgba: tuple[float, float, float, float],
+    contact: Contact,
+    mesh_scale: float = 1.0,
+) -> str:
+    """URDF XML of one link with a visual mesh, a collision mesh (OBJ groups = convex pieces),
+    the inertia tensor (kg m^2, about the COM at the link origin) and contact coefficients."""
+    robot = ET.Element("robot", name=name)
+    link = ET.SubElement(robot, "link", name=LINK_NAME)
+    c = ET.SubElement(link, "contact")
+    ET.SubElement(c, "lateral_friction", value=f"{contact.lateral_friction:.9g}")
+    ET.SubElement(c, "rolling_friction", value=f"{contact.rolling_friction:.9g}")
+    ET.SubElement(c, "spinning_friction", value=f"{contact.spinning_friction:.9g}")
+    ET.SubElement(c, "restitution", value=f"{contact.restitution:.9g}")
+    inertial = ET.SubElement(link, "inertial")
+    ET.SubElement(inertial, "origin", xyz="0 0 0", rpy="0 0 0")
+    ET.SubElement(inertial, "mass", value=f"{mass_kg:.9g}")
+    I = inertia_kg_m2
+    ET.SubElement(
+        inertial, "inertia",
+        ixx=f"{I[0, 0]:.9g}", ixy=f"{I[0, 1]:.9g}", ixz=f"{I[0, 2]:.9g}",
+        iyy=f"{I[1, 1]:.9g}", iyz=f"{I[1, 2]:.9g}", izz=f"{I[2, 2]:.9g}",
+    )
+    scale = " ".join([f"{mesh_scale:.9g}"] * 3)
+    visual = ET.SubElement(link, "visual")
+    ET.SubElement(visual, "origin", xyz="0 0 0", rpy="0 0 0")
+    ET.SubElement(ET.SubElement(visual, "geometry"), "mesh", filename=visual_file, scale=scale)
+    material = ET.SubElement(visual, "material", name=f"{name}_color")
+    ET.SubElement(material, "color", rgba=" ".join(f"{x:.4g}" for x in rgba))
+    collision = ET.SubElement(link, "collision")
+    ET.SubElement(collision, "origin", xyz="0 0 0", rpy="0 0 0")
+    ET.SubElement(ET.SubElement(collision, "geometry"), "mesh", filename=collision_file, scale=scale)
+    ET.indent(robot)
+    return ET.tostring(robot, encoding="unicode") + "\n"
+
+
+def validate_urdf(path: Path) -> ET.Element:
+    """Check that ``path`` is a readable URDF whose links and mesh files exist.
+
+    Returns the parsed root. Raises ``InputError`` with one line naming the problem. ``package://``
+    mesh paths are accepted as they are (PyBullet resolves them from its search path).
+    """
+    if not path.is_file():
+        raise InputError(f"URDF not found: {path}")
+    try:
+        root = ET.parse(path).getroot()
+    except ET.ParseError as exc:
+        raise InputError(f"URDF {path} is not valid XML ({exc})") from None
+    except OSError as exc:
+        raise InputError(f"cannot read URDF {path}: {exc.strerror}") from None
+    if root.tag != "robot":
+        raise InputError(f"URDF {path}: root element is <{root.tag}>, expected <robot>")
+    links = root.findall("link")
+    if not links:
+        raise InputError(f"URDF {path}: no <link>")
+    for mesh in root.iter("mesh"):
+        filename = mesh.get("filename")
+        if not filename:
+            raise InputError(f"URDF {path}: a <mesh> has no filename")
+        if filename.startswith("package://"):
+            continue
+        target = Path(filename.removeprefix("file://"))
+        if not target.is_absolute():
+            target = path.parent / target
+        if not target.is_file():
+            raise InputError(f"URDF {path}: mesh file not found: {filename}")
+    return root
