@@ -33,3 +33,100 @@ objects:
   check_bounce_max_m: 0.001    # ... and never rising this far above its resting height
   check_rest_speed_max_m_s: 0.005
   check_mass_range_kg: [0.002, 2.0]
+
+motion:
+  # ruckig planning of the pick-and-place cycle; joint limits from robots/panda.yaml x speed_factor.
+  speed_factor: 0.6            # velocity x0.6, acceleration x0.36, jerk x0.216 of the robot's limits
+  cartesian_speed_m_s: 0.3     # straight TCP lines (descend, lift, place, retreat)
+  cartesian_accel_m_s2: 2.0
+  cartesian_jerk_m_s3: 20.0
+  yaw_speed_deg_s: 90
+  yaw_accel_deg_s2: 360
+  yaw_jerk_deg_s3: 3600
+  pregrasp_height_m: 0.08      # TCP starts its straight descent this far above the grasp
+  lift_height_m: 0.12
+  retreat_height_m: 0.08
+  settle_s: 0.25               # object settles on the table before the capture
+  close_s: 0.45
+  hold_s: 1.0                  # hold after lifting, then the grasp check
+  release_s: 0.35
+  release_above_m: 0.004
+  ik_tolerance_m: 1.0e-6
+  ik_tolerance_deg: 1.0e-4
+
+task:
+  place_xy_m: [0.45, -0.33]    # where the object's centroid should end up (a marked spot)
+  place_marker_size_m: 0.06
+  lift_min_m: 0.05             # grasp success: lowest point >= 5 cm above the table after the hold
+  place_tolerance_m: 0.03      # place success: at rest within 3 cm of the target
+  rest_speed_m_s: 0.01
+  rest_wait_s: 1.0
+
+scene:
+  # The simulated cell (world frame: z up, origin at the robot base).
+  physics_hz: 240               # fixed time step 1/240 s; simulated time = steps / physics_hz
+  solver_iterations: 150
+  gravity_mps2: 9.81
+  table_size_m: [1.2, 1.0, 0.05]
+  table_center_xy_m: [0.45, 0.0]
+  table_height_m: 0.0           # z of the table top
+  table_rgba: [1.0, 1.0, 1.0, 1.0]   # uniform white, no texture: the detector's 0.9 threshold
+  table_lateral_friction: 0.8
+  light_direction: [0.0, 0.0, 1.0]
+  light_ambient: 0.6            # TinyRenderer: ambient + diffuse = 1 keeps the lit table pure white
+  light_diffuse: 0.4
+  light_specular: 0.0
+  shadows: false                # shadows put dark pixels on the white table
+  camera:                       # the camera as mounted: the simulator's ground truth
+    width: 640
+    height: 640
+    fov_deg: 30                 # vertical; 0.45 m of table seen from 0.84 m
+    near_m: 0.1
+    far_m: 3.0
+    supersample: 3              # 3 x 3 samples per pixel (anti-aliased edges, sub-pixel corners)
+    position_m: [0.5, 0.0, 0.84]
+    rpy_deg: [180.0, 0.0, -90.0]   # top-down; image up = world +x, image right = world -y
+
+camera:
+  # The camera model the pipeline trusts (K, T_world_cam). null = as mounted (scene.camera);
+  # set a value to rehearse a wrong calibration (pickdemo calibrate must then fail).
+  fov_deg: null
+  position_m: null
+  rpy_deg: null
+
+robot:
+  description: robots/panda.yaml
+  ik_tolerance_m: 0.0001
+  ik_tolerance_deg: 0.05
+  ik_max_rounds: 200
+  ik_iterations: 100
+  settle_steps: 480
+  detector_box: derived         # detector A/B from gripper geometry + camera scale; "config" uses detector.A/B
+
+locate:
+  grasp_depth_m: 0.01           # pads end 1 cm below the surface under the grasp ...
+  table_clearance_m: 0.002      # ... but at least 2 mm above the table
+  depth_window_px: 3
+
+calibration:
+  board_squares: [9, 7]
+  board_square_m: 0.03
+  board_thickness_m: 0.004
+  board_texture_px_per_square: 64
+  n_poses: 8                    # one flat on the table (extrinsics reference) + 7 tilted
+  max_tilt_deg: 35
+  max_offset_m: 0.06
+  lift_m: 0.12
+  corner_window_px: 12
+  markers_grid: [5, 5]
+  marker_size_m: 0.012
+  marker_height_m: 0.001
+  marker_fov_fraction: 0.8
+  touch_clearance_m: 0.002
+  seed: 0
+  max_reprojection_rms_px: 0.1
+  max_intrinsics_rel_error: 0.005
+  max_extrinsic_translation_mm: 2.0
+  max_extrinsic_rotation_deg: 0.2
+  max_deprojection_mean_px: 0.5
+  max_touch_mm: 2.0

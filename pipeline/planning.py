@@ -64,7 +64,8 @@ class Segment:
         kind: "joint" or "cartesian" (a straight TCP line).
         t_s: (N,) sample times from the segment start, s; ``t_s[-1]`` is its duration.
         q, qd, qdd: (N, dof) joint positions rad, velocities rad/s, accelerations rad/s^2.
-        gripper_opening_m: finger opening to hold during the segment, m.
+        gripper_opening_m: finger opening to hold during the segment, m; None: grip (close with
+            the configured force and keep squeezing).
     """
 
     name: str
@@ -73,7 +74,7 @@ class Segment:
     q: np.ndarray
     qd: np.ndarray
     qdd: np.ndarray
-    gripper_opening_m: float
+    gripper_opening_m: float | None
 
     @property
     def duration_s(self) -> float:
@@ -116,7 +117,7 @@ def _sample(traj: Trajectory, t_s: np.ndarray) -> tuple[np.ndarray, np.ndarray, 
 
 
 def joint_move(name: str, q_start: np.ndarray, q_goal: np.ndarray, limits: Limits, dt_s: float,
-               gripper_opening_m: float) -> Segment:
+               gripper_opening_m: float | None) -> Segment:
     """Time-synchronised, jerk-limited joint motion between two rest states."""
     traj = _ruckig(np.asarray(q_start), np.asarray(q_goal), limits, Synchronization.Time)
     t = _sample_times(traj.duration, dt_s)
@@ -124,7 +125,7 @@ def joint_move(name: str, q_start: np.ndarray, q_goal: np.ndarray, limits: Limit
     return Segment(name, "joint", t, q, qd, qdd, gripper_opening_m)
 
 
-def hold(name: str, q: np.ndarray, duration_s: float, dt_s: float, gripper_opening_m: float) -> Segment:
+def hold(name: str, q: np.ndarray, duration_s: float, dt_s: float, gripper_opening_m: float | None) -> Segment:
     """Stand still at ``q`` for ``duration_s`` (e.g. while the fingers close)."""
     t = _sample_times(duration_s, dt_s)
     qs = np.repeat(np.asarray(q, dtype=float)[None], len(t), axis=0)
@@ -142,7 +143,8 @@ def _pose(xyzyaw: np.ndarray, R_down: np.ndarray) -> np.ndarray:
 
 
 def cartesian_line(name: str, T_start: np.ndarray, T_goal: np.ndarray, q_start: np.ndarray, ik: IKSolver,
-                   cart_limits: Limits, joint_limits: Limits, dt_s: float, gripper_opening_m: float) -> Segment:
+                   cart_limits: Limits, joint_limits: Limits, dt_s: float,
+                   gripper_opening_m: float | None) -> Segment:
     """A straight TCP line from ``T_start`` to ``T_goal`` (tool pointing down, yaw may change).
 
     Args:

@@ -91,6 +91,7 @@ class CameraRigSettings(Section):
     fov_deg: float = Field(30.0, gt=1.0, lt=170.0, description="vertical field of view, deg")
     near_m: float = Field(0.1, gt=0.0, description="near clipping plane, m")
     far_m: float = Field(3.0, gt=0.0, description="far clipping plane, m")
+    supersample: int = Field(3, ge=1, le=8, description="rendered samples per pixel side; pixels average them")
     position_m: Vec3 = (0.5, 0.0, 0.84)
     rpy_deg: Vec3 = (180.0, 0.0, -90.0)
 
@@ -164,10 +165,10 @@ class CalibrationSettings(Section):
     max_tilt_deg: float = Field(35.0, ge=0.0, le=70.0)
     max_offset_m: float = Field(0.06, ge=0.0, le=0.5, description="board centre offset from the view centre, m")
     lift_m: float = Field(0.12, ge=0.0, le=1.0, description="height of a tilted board's centre above the table, m")
-    corner_window_px: int = Field(5, ge=2, le=50, description="cornerSubPix half window, px")
+    corner_window_px: int = Field(12, ge=2, le=50, description="cornerSubPix half window, px")
     markers_grid: tuple[int, int] = (5, 5)
     marker_size_m: float = Field(0.012, gt=0.001, le=0.1)
-    marker_height_m: float = Field(0.004, gt=0.0, le=0.1)
+    marker_height_m: float = Field(0.001, gt=0.0, le=0.1)
     marker_fov_fraction: float = Field(0.8, gt=0.0, le=1.0, description="share of the view the marker grid spans")
     touch_clearance_m: float = Field(0.002, ge=0.0, le=0.05, description="gap between finger pads and marker top, m")
     seed: int = Field(0, ge=0)
@@ -216,6 +217,43 @@ class ObjectsSettings(Section):
         return self
 
 
+class MotionSettings(Section):
+    """Planning and execution of the pick-and-place cycle (ruckig limits, heights, durations).
+
+    Joint limits come from the robot description, scaled by ``speed_factor`` (velocity x f,
+    acceleration x f^2, jerk x f^3). Straight TCP lines use the Cartesian limits below.
+    """
+
+    speed_factor: float = Field(0.6, gt=0.0, le=1.0, description="share of the robot's joint limits used")
+    cartesian_speed_m_s: float = Field(0.3, gt=0.0, le=2.0)
+    cartesian_accel_m_s2: float = Field(2.0, gt=0.0, le=20.0)
+    cartesian_jerk_m_s3: float = Field(20.0, gt=0.0, le=1000.0)
+    yaw_speed_deg_s: float = Field(90.0, gt=0.0, le=720.0)
+    yaw_accel_deg_s2: float = Field(360.0, gt=0.0, le=5000.0)
+    yaw_jerk_deg_s3: float = Field(3600.0, gt=0.0, le=100000.0)
+    pregrasp_height_m: float = Field(0.08, gt=0.0, le=0.5, description="TCP height above the grasp to descend from")
+    lift_height_m: float = Field(0.12, gt=0.0, le=0.5, description="straight lift after closing")
+    retreat_height_m: float = Field(0.08, gt=0.0, le=0.5, description="straight retreat after releasing")
+    settle_s: float = Field(0.25, ge=0.0, le=5.0, description="object settling before the capture, s")
+    close_s: float = Field(0.45, gt=0.0, le=5.0, description="time given to the fingers to close, s")
+    hold_s: float = Field(1.0, ge=0.0, le=10.0, description="hold after lifting, before the grasp check, s")
+    release_s: float = Field(0.35, gt=0.0, le=5.0, description="time given to the fingers to open, s")
+    release_above_m: float = Field(0.004, ge=0.0, le=0.1, description="placing stops this far above the grasp height")
+    ik_tolerance_m: float = Field(1e-6, gt=0.0, le=1e-3, description="path IK position tolerance, m")
+    ik_tolerance_deg: float = Field(1e-4, gt=0.0, le=1.0, description="path IK orientation tolerance, deg")
+
+
+class TaskSettings(Section):
+    """Where the object goes and what counts as success (the cycle's score)."""
+
+    place_xy_m: tuple[float, float] = Field((0.45, -0.33), description="target of the object's centroid, world x, y")
+    place_marker_size_m: float = Field(0.06, gt=0.0, le=0.5, description="side of the marked spot drawn on the table")
+    lift_min_m: float = Field(0.05, gt=0.0, description="grasp success: lowest object point this far above the table")
+    place_tolerance_m: float = Field(0.03, gt=0.0, description="place success: centroid this close to the target")
+    rest_speed_m_s: float = Field(0.01, gt=0.0, description="an object slower than this is at rest")
+    rest_wait_s: float = Field(1.0, ge=0.0, le=10.0, description="longest wait for the object to come to rest, s")
+
+
 class Settings(Section):
     """All settings of one run. Sections mirror the pipeline's modules."""
 
@@ -226,6 +264,8 @@ class Settings(Section):
     locate: LocateSettings = LocateSettings()
     calibration: CalibrationSettings = CalibrationSettings()
     objects: ObjectsSettings = ObjectsSettings()
+    motion: MotionSettings = MotionSettings()
+    task: TaskSettings = TaskSettings()
 
 
 def _format_error(err: ValidationError) -> str:

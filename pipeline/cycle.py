@@ -1,0 +1,253 @@
+"""One pick-and-place cycle, end to end: capture -> detect -> locate -> plan -> execute -> score.
+
+:func:`run_cycle` builds a fresh :class:`~pipeline.world.World` (the only holder of simulator
+state), seeds one ``numpy.random.Generator`` with ``seed`` and passes it down, and returns a
+:class:`CycleResult`; :mod:`pipeline.runlog` writes it out. Nothing here knows whether it runs
+alone or in a batch (``pickdemo bench`` calls the same function in worker processes).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from contextlib import contextmanager
+from dataclasses import dataclass, field
+from typing import Callable
+
+import numpy as np
+
+from . import planning
+from .camera import RGBDFrame, model_camera
+from .chain import Chain, chain_for
+from .description import load_robot_description
+from .detector import GraspPx, detect
+from .errors import PipelineError
+from .execution import ExecutionLog, Executor
+from .frames import make_T
+from .gripper import detector_settings
+from .kinematics import solve_ik
+from .locate import GraspPose, locate
+from .objects.source import resolve
+from .objects.spawn import SpawnedObject, centroid_pose, spawn
+from .planning import Limits, PlanningError, Segment
+from .robot import Robot
+from .scoring import Score, score_cycle
+from .settings import DetectorSettings, Settings
+from .world import World
+
+PLACE_MARKER_RGBA = (0.2, 0.6, 1.0, 1.0)
+PLACE_MARKER_THICKNESS_M = 0.0005
+PATH_IK_MAX_ERROR_M = 1e-4  # a path sample farther than this from its target counts as unreachable
+PATH_IK_MAX_ERROR_RAD = 1e-3
+
+
+@dataclass
+class CycleResult:
+    """Everything a cycle produced (in-memory; :mod:`pipeline.runlog` writes it out).
+
+    ``score`` is None when the cycle stopped before execution (no grip zone, unreachable target);
+    ``failure_reason`` then says why.
+    """
+
+    object_name: str
+    seed: int
+    settings: Settings
+    detector: DetectorSettings | None = None
+    frame: RGBDFrame | None = None
+    grasp_px: GraspPx | None = None
+    grasp: GraspPose | None = None
+    segments: list[Segment] = field(default_factory=list)
+    allowed: Limits | None = None
+    log: ExecutionLog | None = None
+    score: Score | None = None
+    failure_reason: str | None = None
+    timings_s: dict[str, float] = field(default_factory=dict)
+    true_centroid_world: np.ndarray | None = None
+    place_tcp_xy: np.ndarray | None = None
+    joint_names: list[str] = field(default_factory=list)
+
+    @property
+    def success(self) -> bool:
+        return self.score is not None and self.score.success
+
+
+@contextmanager
+def _timed(timings: dict[str, float], stage: str):
+    t0 = time.perf_counter()
+    try:
+        yield
+    finally:
+        timings[stage] = timings.get(stage, 0.0) + time.perf_counter() - t0
+
+
+def joint_limits(robot: Robot, speed_factor: float) -> Limits:
+    """The robot's joint limits scaled by ``speed_factor`` (velocity f, acceleration f^2, jerk f^3)."""
+    s = robot.spec
+    base = Limits(np.asarray(s.max_velocity_rad_s), np.asarray(s.max_acceleration_rad_s2), np.asarray(s.max_jerk_rad_s3))
+    return base.scaled(speed_factor)
+
+
+def cartesian_limits(settings: Settings) -> Limits:
+    """Limits on (x, y, z, yaw) of straight TCP lines: m/s, m/s^2, m/s^3 and rad/s, rad/s^2, rad/s^3."""
+    m = settings.motion
+    lin = lambda v: [v, v, v]  # noqa: E731
+    return Limits(np.array(lin(m.cartesian_speed_m_s) + [math.radians(m.yaw_speed_deg_s)]),
+                  np.array(lin(m.cartesian_accel_m_s2) + [math.radians(m.yaw_accel_deg_s2)]),
+                  np.array(lin(m.cartesian_jerk_m_s3) + [math.radians(m.yaw_jerk_deg_s3)]))
+
+
+def _path_ik(chain: Chain, settings: Settings) -> planning.IKSolver:
+    tol_m = settings.motion.ik_tolerance_m
+    tol_rad = math.radians(settings.motion.ik_tolerance_deg)
+
+    def ik(T: np.ndarray, seed: np.ndarray) -> np.ndarray:
+        q, dp, dr = chain.ik(T, seed, tol_m, tol_rad)
+        if dp > PATH_IK_MAX_ERROR_M or dr > PATH_IK_MAX_ERROR_RAD:
+            raise PlanningError(f"TCP pose at ({T[0, 3]:.3f}, {T[1, 3]:.3f}, {T[2, 3]:.3f}) m is out of reach")
+        return q
+
+    return ik
+
+
+def _endpoint(robot: Robot, T: np.ndarray, seed: np.ndarray, what: str) -> np.ndarray:
+    res = solve_ik(robot, T, seed)
+    if not res.converged:
+        res = solve_ik(robot, T, None)  # a cold start from PyBullet's own answer
+    if not res.converged:
+        raise PlanningError(f"{what} at ({T[0, 3]:.3f}, {T[1, 3]:.3f}, {T[2, 3]:.3f}) m is out of reach")
+    return res.q
+
+
+def _raised(T: np.ndarray, dz: float) -> np.ndarray:
+    out = T.copy()
+    out[2, 3] += dz
+    return out
+
+
+def plan_cycle(robot: Robot, chain: Chain, grasp: GraspPose, place_tcp_xy: np.ndarray, settings: Settings
+               ) -> tuple[list[Segment], Limits]:
+    """All segments of the cycle, from home back to home, and the joint limits they respect."""
+    m = settings.motion
+    dt = robot.world.time_step_s
+    allowed = joint_limits(robot, m.speed_factor)
+    cart = cartesian_limits(settings)
+    ik = _path_ik(chain, settings)
+    home = robot.spec.home_rad
+    open_m = grasp.opening_m
+    T_grasp = grasp.T_world_tcp
+    T_pre = _raised(T_grasp, m.pregrasp_height_m)
+    T_lift = _raised(T_grasp, m.lift_height_m)
+    T_place = make_T(T_grasp[:3, :3], [place_tcp_xy[0], place_tcp_xy[1], T_grasp[2, 3] + m.release_above_m])
+    T_preplace = _raised(T_place, m.lift_height_m - m.release_above_m)
+    T_retreat = _raised(T_place, m.retreat_height_m)
+    q_pre = _endpoint(robot, T_pre, home, "the pre-grasp pose")
+    q_preplace = _endpoint(robot, T_preplace, q_pre, "the place target")
+
+    def line(name, T0, T1, q0, gripper):
+        return planning.cartesian_line(name, T0, T1, q0, ik, cart, allowed, dt, gripper)
+
+    segs = [planning.joint_move("approach", home, q_pre, allowed, dt, open_m)]
+    segs.append(line("descend", T_pre, T_grasp, q_pre, open_m))
+    q_grasp = segs[-1].q[-1]
+    segs.append(planning.hold("close", q_grasp, m.close_s, dt, None))
+    segs.append(line("lift", T_grasp, T_lift, q_grasp, None))
+    q_lift = segs[-1].q[-1]
+    segs.append(planning.hold("hold", q_lift, m.hold_s, dt, None))
+    segs.append(planning.joint_move("transport", q_lift, q_preplace, allowed, dt, None))
+    segs.append(line("place", T_preplace, T_place, q_preplace, None))
+    q_place = segs[-1].q[-1]
+    segs.append(planning.hold("release", q_place, m.release_s, dt, open_m))
+    segs.append(line("retreat", T_place, T_retreat, q_place, open_m))
+    segs.append(planning.joint_move("home", segs[-1].q[-1], home, allowed, dt, open_m))
+    return segs, allowed
+
+
+def place_tcp_target(grasp: GraspPose, grasp_px: GraspPx, frame: RGBDFrame, place_xy: tuple[float, float]) -> np.ndarray:
+    """TCP (x, y) that puts the *detected* centroid on ``place_xy``: the grasp keeps its in-hand offset."""
+    centroid_world = frame.camera.pixel_to_plane(np.asarray(grasp_px.centroid_uv), float(grasp.surface_world[2]))
+    offset = centroid_world[:2] - grasp.T_world_tcp[:2, 3]
+    return np.asarray(place_xy, dtype=float) - offset
+
+
+def _object_speed(world: World, body: int) -> float:
+    lin, _ = world.bullet.getBaseVelocity(body)
+    return float(np.linalg.norm(lin))
+
+
+def run_cycle(settings: Settings, object_ref: str | None = None, seed: int = 0, gui: bool = False,
+              on_step: Callable[[World, int], None] | None = None) -> CycleResult:
+    """Run one cycle on ``object_ref`` (default ``objects.name``) with the generator seeded by ``seed``.
+
+    Bad input (unknown object, broken URDF, bad config) raises :class:`~pipeline.errors.InputError`;
+    a task that fails (no grip zone, out of reach, dropped object) is reported in the result.
+    """
+    ref = object_ref or settings.objects.name
+    result = CycleResult(object_name=ref, seed=seed, settings=settings)
+    t = result.timings_s
+    rng = np.random.default_rng(seed)
+    with _timed(t, "setup"):
+        asset = resolve(ref, settings.objects)
+        result.object_name = getattr(asset, "name", ref)
+        description = load_robot_description(settings.robot.description)
+    world = World(settings.scene, rng, gui=gui)
+    try:
+        with _timed(t, "setup"):
+            robot = Robot(world, description, settings.robot)
+            chain = chain_for(robot)
+            result.joint_names = list(robot.spec.arm_joints)
+            obj: SpawnedObject = spawn(world, asset, settings.objects)
+            _mark_place(world, settings)
+            world.step(world.steps_for(settings.motion.settle_s))
+            result.true_centroid_world = centroid_pose(world, obj.body_id)[:3, 3].copy()
+        with _timed(t, "capture"):
+            result.frame = world.capture(model_camera(settings))
+        with _timed(t, "detect"):
+            p = detector_settings(settings, robot.gripper, result.frame.camera)
+            result.detector = p
+            result.grasp_px = detect(result.frame.gray, p)
+        if not result.grasp_px.found:
+            result.failure_reason = f"detector: {result.grasp_px.reason}"
+            return result
+        with _timed(t, "locate"):
+            result.grasp = locate(result.grasp_px, result.frame, robot.gripper, settings.locate, world.table_top_z,
+                                  p.work_size)
+            result.place_tcp_xy = place_tcp_target(result.grasp, result.grasp_px, result.frame, settings.task.place_xy_m)
+        try:
+            with _timed(t, "plan"):
+                result.segments, result.allowed = plan_cycle(robot, chain, result.grasp, result.place_tcp_xy, settings)
+        except PlanningError as exc:
+            result.failure_reason = f"planning: {exc}"
+            return result
+        with _timed(t, "execute"):
+            hook = (lambda i: on_step(world, i)) if on_step is not None else None
+            result.log = Executor(world, robot, obj.body_id, world.table_id).run(result.segments, hook)
+            speed = _settle(world, obj.body_id, settings)
+        with _timed(t, "score"):
+            result.score = score_cycle(result.log, result.segments, result.allowed, result.joint_names, settings.task,
+                                       world.table_top_z, result.grasp.T_world_tcp, result.true_centroid_world[:2],
+                                       speed)
+        result.failure_reason = result.score.failure_reason
+        return result
+    finally:
+        world.close()
+
+
+def _settle(world: World, body: int, settings: Settings) -> float:
+    """Step until the object is at rest (or ``task.rest_wait_s`` passes); its final speed, m/s."""
+    for _ in range(world.steps_for(settings.task.rest_wait_s)):
+        speed = _object_speed(world, body)
+        if speed <= settings.task.rest_speed_m_s:
+            return speed
+        world.step()
+    return _object_speed(world, body)
+
+
+def _mark_place(world: World, settings: Settings) -> int:
+    """A thin, non-colliding coloured square on the table at the place target."""
+    half = settings.task.place_marker_size_m / 2.0
+    x, y = settings.task.place_xy_m
+    T = make_T(t=[x, y, world.table_top_z + PLACE_MARKER_THICKNESS_M / 2.0])
+    return world.add_box([half, half, PLACE_MARKER_THICKNESS_M / 2.0], T, rgba=PLACE_MARKER_RGBA, collide=False)
+
+
+__all__ = ["CycleResult", "run_cycle", "plan_cycle", "PipelineError"]
