@@ -17,6 +17,9 @@ frame; for a box made by :meth:`World.add_box`, its centre).
 
 from __future__ import annotations
 
+import contextlib
+import os
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -30,6 +33,22 @@ from .settings import SceneSettings
 
 NO_BODY = -1
 """Segmentation value of a pixel that shows no body."""
+
+
+@contextlib.contextmanager
+def _stdout_silenced():
+    """Send file descriptor 1 to /dev/null for a moment (PyBullet prints ``argv[0]=`` on connect,
+    which would break ``--json``'s one-object stdout)."""
+    sys.stdout.flush()
+    saved = os.dup(1)
+    devnull = os.open(os.devnull, os.O_WRONLY)
+    try:
+        os.dup2(devnull, 1)
+        yield
+    finally:
+        os.dup2(saved, 1)
+        os.close(saved)
+        os.close(devnull)
 
 
 def quat_from_matrix(R: np.ndarray) -> tuple[float, float, float, float]:
@@ -82,7 +101,8 @@ class World:
     def __init__(self, scene: SceneSettings, rng: np.random.Generator, gui: bool = False):
         self.scene = scene
         self.rng = rng
-        self.bullet = BulletClient(connection_mode=pybullet.GUI if gui else pybullet.DIRECT)
+        with _stdout_silenced():
+            self.bullet = BulletClient(connection_mode=pybullet.GUI if gui else pybullet.DIRECT)
         self.time_step_s = 1.0 / scene.physics_hz
         self.step_count = 0
         self.camera: PinholeCamera = rig_camera(scene.camera)
@@ -207,21 +227,32 @@ class World:
     def render(self, camera: PinholeCamera | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Render through ``camera`` (default: the mounted camera) with TinyRenderer, shadows off.
 
+        Each pixel integrates ``scene.camera.supersample``\ :sup:`2` samples, as a real sensor pixel
+        integrates light over its area (TinyRenderer alone has hard, aliased edges); depth and
+        segmentation are taken from the sample nearest the pixel centre.
+
         Returns:
             rgb (H, W, 3) uint8; depth (H, W) metres along the optical axis; seg (H, W) int body ids.
         """
         cam = self.camera if camera is None else camera
+        k = self.scene.camera.supersample
+        fine = cam.supersampled(k) if k > 1 else cam
         s = self.scene
         b = self.bullet
         _, _, rgba, buf, seg = b.getCameraImage(
-            cam.width, cam.height, viewMatrix=cam.view_matrix_gl(), projectionMatrix=cam.projection_matrix_gl(),
+            fine.width, fine.height, viewMatrix=fine.view_matrix_gl(), projectionMatrix=fine.projection_matrix_gl(),
             lightDirection=list(s.light_direction), shadow=int(s.shadows), lightAmbientCoeff=s.light_ambient,
             lightDiffuseCoeff=s.light_diffuse, lightSpecularCoeff=s.light_specular, renderer=b.ER_TINY_RENDERER,
         )
-        rgba = np.asarray(rgba, dtype=np.uint8).reshape(cam.height, cam.width, 4)
-        depth = cam.depth_from_buffer(np.asarray(buf, dtype=float).reshape(cam.height, cam.width))
-        seg = np.asarray(seg, dtype=np.int64).reshape(cam.height, cam.width)
-        return np.ascontiguousarray(rgba[..., :3]), depth, seg
+        rgb = np.asarray(rgba, dtype=np.uint8).reshape(fine.height, fine.width, 4)[..., :3]
+        depth = np.asarray(buf, dtype=float).reshape(fine.height, fine.width)
+        seg = np.asarray(seg, dtype=np.int64).reshape(fine.height, fine.width)
+        if k > 1:
+            blocks = rgb.reshape(cam.height, k, cam.width, k, 3).astype(np.float64)
+            rgb = np.round(blocks.mean(axis=(1, 3))).astype(np.uint8)
+            c = k // 2
+            depth, seg = depth[c::k, c::k], seg[c::k, c::k]
+        return np.ascontiguousarray(rgb), cam.depth_from_buffer(depth), np.ascontiguousarray(seg)
 
     def capture(self, model: PinholeCamera | None = None) -> RGBDFrame:
         """Render the mounted camera; the frame is interpreted with ``model`` (default: the truth)."""
