@@ -36,6 +36,7 @@ class RobotSpec(BaseModel):
     distribution: str = Field(description="pip distribution holding the URDF and meshes")
     share_dir: str = Field(description="folder inside the distribution that package://<name>/ maps to")
     urdf: str = Field(description="URDF path relative to share_dir")
+    srdf: str | None = Field(None, description="SRDF path relative to share_dir: link pairs never checked for self-collision")
     base_link: str
     hand_link: str
     tcp_link: str
@@ -120,6 +121,21 @@ class Description:
     urdf: yourdfpy.URDF
     urdf_xml: str
     root: Path
+
+    def disabled_collision_pairs(self) -> list[tuple[str, str]]:
+        """Link pairs the SRDF excludes from self-collision checks (adjacent or never in contact)."""
+        if self.spec.srdf is None:
+            return []
+        path = self.root / self.spec.srdf
+        if not path.is_file():
+            raise ConfigError(f"robot {self.spec.name}: SRDF not found: {path}")
+        import xml.etree.ElementTree as ET
+
+        try:
+            tree = ET.parse(path)
+        except ET.ParseError:
+            raise ConfigError(f"robot {self.spec.name}: cannot parse {path.name}") from None
+        return [(e.get("link1"), e.get("link2")) for e in tree.getroot().iter("disable_collisions")]
 
     def joint_limits(self, name: str) -> tuple[float, float]:
         """(lower, upper) of a joint from the URDF, radians or metres."""

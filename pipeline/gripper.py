@@ -123,7 +123,8 @@ def derive_box_px(gripper: GripperGeometry, camera: PinholeCamera, work_size: in
 def detector_settings(settings: Settings, gripper: GripperGeometry, camera: PinholeCamera) -> DetectorSettings:
     """The detector settings the pipeline runs with: ``detector`` with A and B derived or as configured.
 
-    ``robot.detector_box = derived`` replaces ``detector.A`` / ``detector.B`` by :func:`derive_box_px`;
+    ``robot.detector_box = derived`` replaces ``detector.A`` / ``detector.B`` by :func:`derive_box_px`
+    and ``detector.pg_pct`` by the tips' real share of A (tip thickness / (opening + 2 tips));
     ``config`` keeps them (explicit override).
 
     Raises:
@@ -134,7 +135,9 @@ def detector_settings(settings: Settings, gripper: GripperGeometry, camera: Pinh
         return p
     A, B = derive_box_px(gripper, camera, p.work_size, settings.scene.table_height_m)
     data = settings.model_dump()
-    data["detector"].update(A=A, B=B)
+    # Pg (Eq. 6) is each tip's share of A: with A measured from the gripper, so is Pg.
+    pg_pct = 100.0 * gripper.tip_thickness_m / (gripper.max_opening_m + 2.0 * gripper.tip_thickness_m)
+    data["detector"].update(A=A, B=B, pg_pct=round(pg_pct, 3))
     try:
         return validate_settings(data).detector
     except ConfigError as exc:

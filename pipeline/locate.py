@@ -119,5 +119,8 @@ def locate(grasp: GraspPx, frame: RGBDFrame, gripper: GripperGeometry, p: Locate
     if not grasp.found or grasp.u_work is None or grasp.v_work is None or grasp.angle_deg is None:
         raise InputError("cannot locate a grasp that was not found")
     work = WorkFrame(frame.camera.width, frame.camera.height, work_size)
-    uv = work.to_input(np.array([grasp.u_work, grasp.v_work]))
+    # The section-centred point (same box, moved along the closing axis onto the section) when the
+    # detector gives one: symmetric jaws then meet the section in the middle of their travel.
+    centre = (grasp.u_section_work, grasp.v_section_work) if grasp.u_section_work is not None else (grasp.u_work, grasp.v_work)
+    uv = work.to_input(np.array(centre))
     return locate_uv(uv, grasp.angle_deg, frame, gripper, p, table_z, opening_m)

@@ -88,6 +88,10 @@ class Robot:
 
     def _apply_contact_settings(self) -> None:
         b, s = self.world.bullet, self.spec
+        links = self.index.links
+        for a, c in self.description.disabled_collision_pairs():
+            if a in links and c in links:
+                b.setCollisionFilterPair(self.body, self.body, links[a], links[c], 0)
         for j in self.fingers:
             b.changeDynamics(self.body, j, lateralFriction=s.finger_lateral_friction,
                              rollingFriction=s.finger_rolling_friction, spinningFriction=s.finger_spinning_friction)

@@ -5,6 +5,7 @@ name: panda
 distribution: example-robot-data                       # pip distribution holding the description
 share_dir: cmeel.prefix/share/example-robot-data        # package://example-robot-data/ resolves here
 urdf: robots/panda_description/urdf/panda.urdf          # relative to share_dir
+srdf: robots/panda_description/srdf/panda.srdf          # its disable_collisions pairs are not self-checked
 
 base_link: panda_link0
 hand_link: panda_hand

@@ -22,7 +22,8 @@ import numpy as np
 from ..settings import DetectorSettings
 from . import fast, reference
 from .binarize import Binarized, binarize, load_image, to_gray
-from .criteria import Candidates, Selection, centroid_uv, select
+from .criteria import Candidates, Selection, centroid_uv, select, thresholds
+from .rotation import Canvas, plan_rotations
 
 IMPLEMENTATIONS: dict[str, Callable[[np.ndarray, DetectorSettings], Candidates]] = {
     "fast": fast.find_candidates,
@@ -49,6 +50,10 @@ class GraspPx:
         n_candidates: number of possible grasps stored by step 12 (the paper's n).
         centroid_uv, centroid_uv_work: object centroid in input and work pixels (None if empty).
         distance_px: grasp centre to centroid, work-frame pixels (the paper's "distance").
+        u_section, v_section, u_section_work, v_section_work: the grasp centre moved along the
+            closing axis onto the middle of the object section inside the winning box (input and
+            work pixels). The paper's box centre can sit anywhere in the free gap between the tips;
+            a robot closing symmetric jaws wants the section centred (see :func:`section_centre`).
         distance_largest_area_px, distance_best_fit_px: the same for the two contenders.
         A, B: box size in work pixels (rows along the closing axis, columns along the section).
         grade_deg, stride: rotation step and box displacement used.
@@ -72,6 +77,10 @@ class GraspPx:
     centroid_uv: tuple[float, float] | None
     centroid_uv_work: tuple[float, float] | None
     distance_px: float | None
+    u_section: float | None
+    v_section: float | None
+    u_section_work: float | None
+    v_section_work: float | None
     distance_largest_area_px: float | None
     distance_best_fit_px: float | None
     A: int
@@ -100,6 +109,10 @@ class GraspPx:
             "centroid_uv": list(self.centroid_uv) if self.centroid_uv else None,
             "centroid_uv_work": list(self.centroid_uv_work) if self.centroid_uv_work else None,
             "distance_px": self.distance_px,
+            "u_section": self.u_section,
+            "v_section": self.v_section,
+            "u_section_work": self.u_section_work,
+            "v_section_work": self.v_section_work,
             "distance_largest_area_px": self.distance_largest_area_px,
             "distance_best_fit_px": self.distance_best_fit_px,
             "A": self.A,
@@ -139,6 +152,32 @@ def detect(image: np.ndarray, p: DetectorSettings, impl: str = "fast") -> GraspP
     return _pack(b, candidates, centroid, sel, p, impl, elapsed)
 
 
+def section_centre(im_hb: np.ndarray, c: Candidates, i: int, p: DetectorSettings) -> np.ndarray:
+    """Work-frame (u, v) of candidate i's box, moved along the closing axis (the box's rows) by the
+    whole number of rows that centres the object pixels of its cut between the tips.
+
+    The moved box must still pass steps 8 and 11 (free first/last rows, free space under the tips)
+    and hold the same section (same S2); otherwise the paper's box centre is returned unchanged.
+    """
+    angle = float(c.angle_deg[i])
+    canvas = Canvas(im_hb.shape[0])
+    plan = plan_rotations(im_hb, canvas, (angle,), (p.A, p.B, p.stride))
+    rot = plan.rotate_canvas(im_hb, 0)
+    A, B = p.A, p.B
+    row, col = int(c.row[i]), int(c.col[i])
+    rows = np.nonzero(rot[row : row + A, col : col + B])[0]
+    shift = int(round((rows.min() + rows.max()) / 2.0 - (A - 1) / 2.0)) if rows.size else 0
+    r2 = row + shift
+    limits = thresholds(p)
+    fp = limits.tip_rows
+    if shift and 0 <= r2 and r2 + A <= rot.shape[0]:
+        cut = rot[r2 : r2 + A, col : col + B]
+        s3 = 2 * fp * B - int(cut[:fp].sum()) - int(cut[A - fp :].sum())
+        if cut[0].sum() == 0 and cut[A - 1].sum() == 0 and s3 >= limits.s3_min and int(cut.sum()) == int(c.s2[i]):
+            row = r2
+    return canvas.to_work(np.array([col + (B - 1) / 2.0, row + (A - 1) / 2.0]), angle)
+
+
 def _pack(
     b: Binarized,
     candidates: Candidates,
@@ -166,12 +205,15 @@ def _pack(
     if sel is None:
         return GraspPx(
             found=False, reason=reason, u=None, v=None, u_work=None, v_work=None, angle_deg=None, inc_deg=None,
-            criterion=None, distance_px=None, distance_largest_area_px=None,
+            criterion=None, distance_px=None, u_section=None, v_section=None, u_section_work=None,
+            v_section_work=None, distance_largest_area_px=None,
             distance_best_fit_px=None, winner=None, **common,
         )
     i = sel.winner
     u_work, v_work = (float(x) for x in candidates.uv_work[i])
     u_in, v_in = (float(x) for x in b.frame.to_input(candidates.uv_work[i]))
+    sec_work = section_centre(b.im_hb, candidates, i, p)
+    u_sec, v_sec = (float(x) for x in b.frame.to_input(sec_work))
     return GraspPx(
         found=True,
         reason=None,
@@ -183,6 +225,10 @@ def _pack(
         inc_deg=candidates.inc_deg(i),
         criterion=sel.criterion,
         distance_px=min(sel.distance_largest_area_px, sel.distance_best_fit_px),
+        u_section=u_sec,
+        v_section=v_sec,
+        u_section_work=float(sec_work[0]),
+        v_section_work=float(sec_work[1]),
         distance_largest_area_px=sel.distance_largest_area_px,
         distance_best_fit_px=sel.distance_best_fit_px,
         winner=sel.winner,
