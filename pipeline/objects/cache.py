@@ -98,16 +98,17 @@ def build(spec: ObjectSpec, build_root: Path, force: bool = False) -> tuple[Obje
             urdf_text(spec.name, VISUAL_FILE, COLLISION_FILE, props.mass_kg, props.inertia_kg_m2, spec.color_rgba, contact)
         )
         asset.write_meta(tmp / META_FILE)
-        install_folder(tmp, target)
+        install_folder(tmp, target, replace=force)
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
     _prune(spec, build_root, keep=target)
     return asset, True
 
 
-def install_folder(tmp: Path, target: Path) -> None:
-    """Move the finished folder into place; if another process got there first, keep theirs."""
-    if target.exists():
+def install_folder(tmp: Path, target: Path, replace: bool = False) -> None:
+    """Move the finished folder into place. A complete folder already there (another process built
+    the same content) is kept unless ``replace``; an incomplete one is replaced."""
+    if target.exists() and (replace or not (target / META_FILE).is_file()):
         shutil.rmtree(target, ignore_errors=True)
     try:
         os.rename(tmp, target)

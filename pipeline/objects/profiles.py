@@ -110,9 +110,19 @@ def part_geometry(part) -> Polygon:
     if isinstance(part, PolygonPart):
         poly = Polygon(part.points_m)
         if not poly.is_valid:
-            raise ValueError(f"invalid polygon: {explain_validity(poly).lower()}")
+            raise ValueError(f"invalid polygon: {_explain(poly)}")
         return poly
     raise TypeError(f"unknown part {type(part).__name__}")  # pragma: no cover - the spec union is closed
+
+
+def _explain(geom) -> str:
+    """shapely's reason, e.g. "Self-intersection[0.025 0.025]" -> "self-intersection at (0.025, 0.025)"."""
+    reason = explain_validity(geom)
+    head, _, rest = reason.partition("[")
+    if not rest:
+        return reason.lower()
+    coords = ", ".join(f"{float(c):.4g}" for c in rest.rstrip("]").split())
+    return f"{head.lower()} at ({coords}) m"
 
 
 @dataclass(frozen=True)
@@ -174,7 +184,7 @@ def build_profile(spec: ObjectSpec) -> Profile:
         count = len(getattr(shape, "geoms", [])) or 0
         raise InputError(f"object {spec.name}: profile is not one connected piece ({count} pieces)")
     if not shape.is_valid:
-        raise InputError(f"object {spec.name}: invalid profile: {explain_validity(shape).lower()}")
+        raise InputError(f"object {spec.name}: invalid profile: {_explain(shape)}")
     shape = shapely.simplify(shape, 0.0)  # drop collinear vertices left by unions
     c = shape.centroid
     return Profile(polygon=affinity.translate(shape, -c.x, -c.y), offset_m=(float(c.x), float(c.y)))

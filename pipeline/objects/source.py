@@ -22,13 +22,14 @@ from ..errors import InputError
 from ..settings import ObjectsSettings
 from . import catalog
 from .asset import ObjectAsset
-from .cache import COLLISION_FILE, HASH_CHARS, META_FILE, VISUAL_FILE, install_folder
+from .cache import COLLISION_FILE, HASH_CHARS, META_FILE, VISUAL_FILE, build, install_folder
 from .mesh import mass_properties, obj_text
-from .spec import BUILDER_VERSION, DEFAULT_RESTITUTION, DEFAULT_ROLLING_FRICTION, DEFAULT_SPINNING_FRICTION
+from .spec import BUILDER_VERSION, DEFAULT_RESTITUTION, DEFAULT_ROLLING_FRICTION, DEFAULT_SPINNING_FRICTION, load_spec
 from .urdf import Contact, urdf_text, validate_urdf
 
 URDF_SUFFIXES = (".urdf",)
 MESH_SUFFIXES = (".obj", ".stl")
+SPEC_SUFFIXES = (".yaml", ".yml")
 USER_BUILD_DIR = "user"
 #: V-HACD limits for a user mesh's collision compound.
 VHACD_MAX_HULLS = 32
@@ -39,7 +40,8 @@ USER_MESH_RGBA = (0.3, 0.3, 0.35, 1.0)
 
 def resolve(ref: str, settings: ObjectsSettings, build_root: Path = catalog.BUILD_DIR,
             specs_dir: Path = catalog.SPECS_DIR) -> ObjectAsset:
-    """The asset named by ``ref``: a registered name, a ``.urdf`` path, or an ``.obj``/``.stl`` path.
+    """The asset named by ``ref``: a registered name, a ``.urdf`` path, an ``.obj``/``.stl`` path, or
+    the path of a spec file (``.yaml``, the format of ``objects/specs/``) not yet registered.
 
     Raises:
         InputError: unknown name, missing file, unsupported suffix, broken URDF or mesh.
@@ -49,7 +51,7 @@ def resolve(ref: str, settings: ObjectsSettings, build_root: Path = catalog.BUIL
         raise InputError("empty object name")
     path = Path(ref).expanduser()
     suffix = path.suffix.lower()
-    looks_like_path = suffix in URDF_SUFFIXES + MESH_SUFFIXES or "/" in ref or path.exists()
+    looks_like_path = suffix in URDF_SUFFIXES + MESH_SUFFIXES + SPEC_SUFFIXES or "/" in ref or path.exists()
     if not looks_like_path:
         return catalog.get(ref, specs_dir, build_root)
     if not path.exists():
@@ -58,7 +60,10 @@ def resolve(ref: str, settings: ObjectsSettings, build_root: Path = catalog.BUIL
         return user_urdf(path)
     if suffix in MESH_SUFFIXES:
         return user_mesh(path, settings, build_root)
-    raise InputError(f"object {path}: unsupported file type {path.suffix or '(none)'!r} (use .urdf, .obj or .stl)")
+    if suffix in SPEC_SUFFIXES:
+        asset, _ = build(load_spec(path), build_root / USER_BUILD_DIR)
+        return asset
+    raise InputError(f"object {path}: unsupported file type {path.suffix or '(none)'!r} (use .urdf, .obj, .stl or .yaml)")
 
 
 def user_urdf(path: Path) -> ObjectAsset:

@@ -63,10 +63,17 @@ def _measure(world: World, body_id: int, asset: ObjectAsset) -> tuple[Polygon, f
     """Footprint (object frame), resting centroid height and vertical extent of a loaded body."""
     if asset.profile is not None and asset.thickness_m is not None:
         return asset.profile, asset.thickness_m / 2.0, asset.thickness_m
+    # The AABB is padded (collision margin and more): good for a conservative footprint only.
     lo, hi = (np.asarray(c, dtype=float) for c in world.bullet.getAABB(body_id))
     centre = world.body_pose(body_id)[:3, 3]
     footprint = box(lo[0] - centre[0], lo[1] - centre[1], hi[0] - centre[0], hi[1] - centre[1])
-    return footprint, float(centre[2] - lo[2]), float(hi[2] - lo[2])
+    # The resting height is exact: the gap PyBullet's collision detection sees down to the table.
+    gaps = world.bullet.getClosestPoints(body_id, world.table_id, 2 * PARK_HEIGHT_M)
+    if gaps:
+        rest = float(centre[2] - world.table_top_z - min(g[8] for g in gaps))
+    else:
+        rest = float(centre[2] - lo[2])
+    return footprint, rest, float(hi[2] - lo[2])
 
 
 def spawn(world: World, asset: ObjectAsset, settings: ObjectsSettings, pose: TablePose | None = None) -> SpawnedObject:

@@ -1,0 +1,90 @@
+"""A contact sheet: every object as the mounted camera sees it, binarized, with the detector's grasp.
+
+Each object is laid under the camera (centroid on the optical axis, yaw :data:`SHEET_YAW_DEG`),
+left to settle, captured with the mounted camera, and run through the paper's detector with the
+settings the pipeline uses (box size derived from the gripper and the camera when
+``robot.detector_box = derived``). Each tile is the detector's own Fig. 11 drawing
+(:func:`pipeline.detector.overlay.draw_detection`) with the object's name on top.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import cv2
+import numpy as np
+
+from ..detector import GraspPx, detect
+from ..detector.overlay import draw_detection
+from ..settings import DetectorSettings, Settings
+from ..world import World
+from .asset import ObjectAsset
+from .placement import TablePose
+from .spawn import spawn
+
+#: Yaw of every object on the sheet, degrees (not a multiple of the detector's grade).
+SHEET_YAW_DEG = 20.0
+#: Time each object settles before the capture, seconds.
+SHEET_SETTLE_S = 0.25
+#: Tiles per row, and each tile's width in pixels.
+SHEET_COLUMNS = 5
+TILE_WIDTH_PX = 330
+TITLE_BAND_PX = 28
+
+
+@dataclass(frozen=True)
+class SheetEntry:
+    """One object's detection on the sheet (pixels of the mounted camera's image)."""
+
+    name: str
+    grasp: GraspPx
+
+
+def detector_for(settings: Settings, world: World) -> DetectorSettings:
+    """The detector settings the pipeline runs with (A, B derived from the gripper if configured)."""
+    from ..description import load_robot_description
+    from ..gripper import detector_settings, gripper_geometry
+    from ..settings import REPO_ROOT
+
+    gripper = gripper_geometry(load_robot_description(REPO_ROOT / settings.robot.description))
+    return detector_settings(settings, gripper, world.camera)
+
+
+def capture_detections(world: World, assets: list[ObjectAsset], settings: Settings) -> list[SheetEntry]:
+    """Lay each object under the camera, capture, detect; objects are removed again."""
+    p = detector_for(settings, world)
+    xy = world.camera.position_m[:2]
+    out = []
+    for asset in assets:
+        obj = spawn(world, asset, settings.objects, TablePose(float(xy[0]), float(xy[1]), math.radians(SHEET_YAW_DEG)))
+        try:
+            world.step(world.steps_for(SHEET_SETTLE_S))
+            frame = world.capture()
+            out.append(SheetEntry(asset.name, detect(frame.gray, p)))
+        finally:
+            world.remove_body(obj.body_id)
+    return out
+
+
+def _tile(entry: SheetEntry) -> np.ndarray:
+    img = draw_detection(entry.grasp)
+    h = round(img.shape[0] * TILE_WIDTH_PX / img.shape[1])
+    img = cv2.resize(img, (TILE_WIDTH_PX, h), interpolation=cv2.INTER_AREA)
+    band = np.full((TITLE_BAND_PX, TILE_WIDTH_PX, 3), 255, dtype=np.uint8)
+    cv2.putText(band, entry.name, (8, TITLE_BAND_PX - 8), cv2.FONT_HERSHEY_SIMPLEX, 0.6, (0, 0, 0), 1, cv2.LINE_AA)
+    return np.vstack([band, img])
+
+
+def contact_sheet(entries: list[SheetEntry]) -> np.ndarray:
+    """(H, W, 3) BGR uint8 grid of tiles, :data:`SHEET_COLUMNS` per row, blank cells white."""
+    tiles = [_tile(e) for e in entries]
+    h = max(t.shape[0] for t in tiles)
+    tiles = [np.vstack([t, np.full((h - t.shape[0], TILE_WIDTH_PX, 3), 255, np.uint8)]) for t in tiles]
+    blank = np.full_like(tiles[0], 255)
+    rows = []
+    for r in range(0, len(tiles), SHEET_COLUMNS):
+        row = tiles[r:r + SHEET_COLUMNS]
+        row += [blank] * (SHEET_COLUMNS - len(row))
+        rows.append(np.hstack([np.pad(t, ((2, 2), (2, 2), (0, 0)), constant_values=160) for t in row]))
+    return np.vstack(rows)

@@ -1,0 +1,83 @@
+"""Run every check of ``pickdemo objects check`` on one object or on all of them.
+
+Geometry and mass checks come from :mod:`.check`, simulator checks from :mod:`.physics_check`;
+the gripper's opening and pad size come from the robot description (:mod:`pipeline.gripper`), so
+the grip and finger checks test the real Panda hand.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import sys
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..settings import REPO_ROOT, Settings
+from ..world import World
+from .asset import ObjectAsset
+from .check import ObjectReport, check_decomposition_exact, check_grip, check_mass, check_meshes
+from .physics_check import physics_checks
+from .spec import ObjectSpec
+
+
+@dataclass(frozen=True)
+class Hand:
+    """What the checks need of the gripper, metres.
+
+    Attributes:
+        opening_m: largest gap between the finger pads.
+        pad_width_m: pad size across the closing axis.
+        pad_thickness_m: pad size along the closing axis.
+    """
+
+    opening_m: float
+    pad_width_m: float
+    pad_thickness_m: float
+
+
+def robot_hand(settings: Settings) -> Hand:
+    """The configured robot's hand, measured from its description."""
+    from ..description import load_robot_description
+    from ..gripper import gripper_geometry
+
+    g = gripper_geometry(load_robot_description(REPO_ROOT / settings.robot.description))
+    return Hand(opening_m=g.max_opening_m, pad_width_m=g.finger_width_m, pad_thickness_m=g.tip_thickness_m)
+
+
+def verify(asset: ObjectAsset, spec: ObjectSpec | None, settings: Settings, world: World, hand: Hand) -> ObjectReport:
+    """All checks of one object; the world is left as it was (the object is removed again)."""
+    o = settings.objects
+    items = []
+    if asset.source != "urdf":
+        items += check_meshes(asset)
+    items += check_mass(asset, o, spec)
+    items += check_decomposition_exact(asset)
+    items += check_grip(asset, hand.opening_m, hand.pad_width_m)
+    items += physics_checks(world, asset, o, (hand.pad_width_m, hand.pad_thickness_m))
+    summary = asset.summary()
+    grip = next((i for i in items if i.name == "grip_section"), None)
+    summary["narrowest_section_m"] = grip.value if grip is not None else None
+    return ObjectReport(name=asset.name, items=tuple(items), summary=summary)
+
+
+@contextlib.contextmanager
+def _c_stdout_to_stderr():
+    """Send C-level writes to fd 1 to stderr meanwhile (PyBullet prints ``argv[0]=`` on connect,
+    which would break the one-JSON-object-on-stdout contract)."""
+    sys.stdout.flush()
+    saved = os.dup(1)
+    try:
+        os.dup2(2, 1)
+        yield
+    finally:
+        sys.stdout.flush()
+        os.dup2(saved, 1)
+        os.close(saved)
+
+
+def new_world(settings: Settings) -> World:
+    """A fresh headless cell for the checks (its generator is unused: poses are fixed)."""
+    with _c_stdout_to_stderr():
+        return World(settings.scene, np.random.default_rng(0))

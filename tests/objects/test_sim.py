@@ -1,0 +1,173 @@
+"""Objects in the simulated cell: check, holes, fingers, placement, spawning, user files."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+import trimesh
+from shapely.geometry import Point
+
+from pipeline.errors import InputError
+from pipeline.objects import catalog, centroid_pose, resolve, spawn
+from pipeline.objects.placement import Placer, TablePose, footprint_world, view_polygon
+from pipeline.objects.physics_check import finger_holes, hole_rays, physics_checks
+from pipeline.objects.verify import verify
+from pipeline.settings import ObjectPose
+
+
+@pytest.mark.parametrize("name", catalog.names())
+def test_each_registered_object_passes_check(name, assets, settings, world, hand):
+    report = verify(assets[name], catalog.spec(name), settings, world, hand)
+    assert report.passed, report.failures
+    names = {i.name for i in report.items}
+    assert {"settle", "mask_iou", "grip_section", "watertight", "inertia"} <= names
+    assert report.item("mask_iou").value >= settings.objects.check_iou_min
+    if assets[name].n_holes:
+        assert report.item("hole_rays").value == assets[name].n_holes
+
+
+def test_a_finger_passes_through_each_scissors_ring_and_the_test_can_fail(assets, settings, world, hand):
+    pad = (hand.pad_width_m, hand.pad_thickness_m)
+    for name in ("scissors_open", "scissors_closed", "scissors_curved"):
+        xy = world.camera.position_m[:2]
+        obj = spawn(world, assets[name], settings.objects, TablePose(float(xy[0]), float(xy[1]), 0.7))
+        try:
+            world.step(10)
+            ok = finger_holes(world, obj, pad)
+            assert ok.passed and ok.value == 2, (name, ok.detail)
+            assert hole_rays(world, obj).passed
+            # Negative control: a finger twice as thick does not fit, and a ray through solid metal is blocked.
+            fat = finger_holes(world, obj, (hand.pad_width_m, 2.2 * hand.pad_thickness_m))
+            assert fat.value == 0
+            T = centroid_pose(world, obj.body_id)
+            solid = np.asarray(assets[name].profile.representative_point().coords[0])
+            p = T[:3, :3] @ np.array([*solid, 0.0]) + T[:3, 3]
+            hit = world.bullet.rayTest([p[0], p[1], 0.2], [p[0], p[1], -0.05])[0]
+            assert hit[0] == obj.body_id
+        finally:
+            world.remove_body(obj.body_id)
+
+
+def test_spawned_object_rests_at_its_centroid_pose(assets, settings, world):
+    a = assets["wrench"]
+    pose = TablePose(0.52, -0.05, math.radians(33.0))
+    obj = spawn(world, a, settings.objects, pose)
+    try:
+        world.step(world.steps_for(0.5))
+        T = centroid_pose(world, obj.body_id)
+        assert np.allclose(T[:2, 3], [0.52, -0.05], atol=1e-4)
+        assert abs(T[2, 3] - (world.table_top_z + a.thickness_m / 2)) < 1e-4    # margin compensated
+        assert abs(math.atan2(T[1, 0], T[0, 0]) - pose.yaw_rad) < 1e-3
+    finally:
+        world.remove_body(obj.body_id)
+
+
+def test_random_placement_is_seeded_inside_view_reach_and_table(assets, settings, world):
+    a = assets["spatula"]
+    o = settings.objects
+    top = world.table_top_z + a.thickness_m
+    placer = Placer(a.profile, top, world.camera, world.scene, o)
+    poses = [placer.sample(np.random.default_rng(s)) for s in range(40)]
+    assert poses[0] == placer.sample(np.random.default_rng(0))      # seeded: same seed, same pose
+    assert len({(p.x_m, p.y_m) for p in poses}) == 40
+    view = view_polygon(world.camera, top)
+    for p in poses:
+        assert o.reach_min_m <= math.hypot(p.x_m, p.y_m) <= o.reach_max_m
+        assert view.contains(footprint_world(a.profile, p))
+    # The whole spatula, projected, lies inside the image.
+    u, v = world.camera.project(np.array([[*xy, top] for xy in footprint_world(a.profile, poses[0]).exterior.coords])).T
+    assert u.min() >= -0.5 and v.min() >= -0.5 and u.max() <= world.camera.width - 0.5 and v.max() <= world.camera.height - 0.5
+
+
+def test_pose_from_config_is_used_and_checked(assets, settings, world):
+    a = assets["key"]
+    o = settings.objects.model_copy(update={"pose": ObjectPose(x_m=0.45, y_m=0.05, yaw_deg=90.0)})
+    obj = spawn(world, a, o)
+    try:
+        assert obj.pose == TablePose(0.45, 0.05, math.pi / 2)
+    finally:
+        world.remove_body(obj.body_id)
+    far = settings.objects.model_copy(update={"pose": ObjectPose(x_m=0.9, y_m=0.0)})
+    with pytest.raises(InputError, match="outside the reach"):
+        spawn(world, a, far)
+    assert world.bullet.getNumBodies() == 1     # only the table: the failed object was removed
+
+
+def test_user_stl_in_millimetres_with_a_scale(tmp_path, settings, world, build_root):
+    path = tmp_path / "brick.stl"
+    trimesh.creation.box((40.0, 20.0, 10.0)).export(path)
+    o = settings.objects.model_copy(update={"mesh_scale": 0.001, "mesh_density_kg_m3": 2000.0})
+    a = resolve(str(path), o, build_root=build_root)
+    assert a.source == "mesh" and math.isclose(a.mass_kg, 2000.0 * 0.04 * 0.02 * 0.01, rel_tol=1e-9)
+    assert math.isclose(a.rest_height_m, 0.005, rel_tol=1e-9)
+    items = physics_checks(world, a, o, (0.0175, 0.0152))
+    assert all(i.passed for i in items), [i.detail for i in items]
+
+
+def test_user_obj_with_a_hole_keeps_it_open(tmp_path, settings, world, build_root):
+    path = tmp_path / "washer.obj"
+    trimesh.creation.annulus(r_min=12.0, r_max=20.0, height=8.0).export(path)
+    o = settings.objects.model_copy(update={"mesh_scale": 0.001})
+    a = resolve(str(path), o, build_root=build_root)
+    assert a.n_collision_pieces > 1                     # V-HACD split the non-convex ring
+    obj = spawn(world, a, o, TablePose(0.5, 0.0, 0.0))
+    try:
+        world.step(world.steps_for(0.3))
+        centre = world.bullet.rayTest([0.5, 0.0, 0.2], [0.5, 0.0, -0.05])[0][0]
+        rim = world.bullet.rayTest([0.516, 0.0, 0.2], [0.516, 0.0, -0.05])[0][0]
+        assert centre == world.table_id and rim == obj.body_id
+    finally:
+        world.remove_body(obj.body_id)
+
+
+def test_user_urdf_loads_and_settles(tmp_path, settings, world, assets):
+    # A copy of a built URDF elsewhere, meshes referenced by absolute path.
+    src = assets["spoon"].urdf_path
+    text = src.read_text().replace('filename="visual.obj"', f'filename="{src.parent / "visual.obj"}"')
+    text = text.replace('filename="collision.obj"', f'filename="{src.parent / "collision.obj"}"')
+    path = tmp_path / "my_spoon.urdf"
+    path.write_text(text)
+    a = resolve(str(path), settings.objects)
+    assert a.source == "urdf" and a.profile is None
+    obj = spawn(world, a, settings.objects, TablePose(0.5, 0.0, 0.0))
+    try:
+        assert abs(obj.rest_height_m - 0.00125) < 1e-4          # measured by collision distance
+        world.step(world.steps_for(0.5))
+        T = centroid_pose(world, obj.body_id)
+        assert abs(T[2, 3] - (world.table_top_z + 0.00125)) < 2e-4
+    finally:
+        world.remove_body(obj.body_id)
+
+
+@pytest.mark.parametrize(
+    "content, message",
+    [
+        (None, "object file not found"),
+        ("<robot name='x'><link name='a'>", "not valid XML"),
+        ("<robot name='x'></robot>", "no <link>"),
+        ("<robot name='x'><link name='a'><visual><geometry><mesh filename='gone.obj'/></geometry></visual></link></robot>",
+         "mesh file not found"),
+        ("<sdf/>", "expected <robot>"),
+    ],
+)
+def test_missing_or_broken_urdf_is_bad_input(tmp_path, settings, content, message):
+    path = tmp_path / "broken.urdf"
+    if content is not None:
+        path.write_text(content)
+    with pytest.raises(InputError, match=message) as exc:
+        resolve(str(path), settings.objects)
+    assert "\n" not in str(exc.value)
+
+
+def test_unknown_name_lists_the_registered_ones(settings):
+    with pytest.raises(InputError, match="unknown object 'hammer'.*scissors_open"):
+        resolve("hammer", settings.objects)
+
+
+def test_a_broken_mesh_is_bad_input(tmp_path, settings, build_root):
+    path = tmp_path / "junk.stl"
+    path.write_bytes(b"not an stl at all")
+    with pytest.raises(InputError):
+        resolve(str(path), settings.objects, build_root=build_root)
