@@ -227,7 +227,7 @@ class World:
     def render(self, camera: PinholeCamera | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Render through ``camera`` (default: the mounted camera) with TinyRenderer, shadows off.
 
-        Each pixel integrates ``scene.camera.supersample``\ :sup:`2` samples, as a real sensor pixel
+        Each pixel averages ``scene.camera.supersample`` squared samples, as a real sensor pixel
         integrates light over its area (TinyRenderer alone has hard, aliased edges); depth and
         segmentation are taken from the sample nearest the pixel centre.
 
