@@ -73,7 +73,7 @@ class CutMeasures:
 _F32_MAX_B = 250
 
 
-def _extent(any_: np.ndarray) -> np.ndarray:
+def extent(any_: np.ndarray) -> np.ndarray:
     """Length from the first to the last True along axis 1 of an (n, L) boolean array."""
     L = any_.shape[1]
     return L - np.argmax(any_[:, ::-1], axis=1) - np.argmax(any_, axis=1)
@@ -93,15 +93,29 @@ def measure_cuts(cuts_hb: np.ndarray) -> CutMeasures:
     per_col = np.einsum("nab->nb", flat.reshape(n, A, B))  # (n, B) white pixels per column
     y = np.arange(A, dtype=np.float64)
     rows, rows_x, rows_xx = per_row[:, :, 0], per_row[:, :, 1], per_row[:, :, 2]
-    m00 = rows.sum(axis=1)
-    m01, m02 = rows @ y, rows @ (y * y)
-    m10, m20, m11 = rows_x.sum(axis=1), rows_xx.sum(axis=1), rows_x @ y
+    return measures_from_moments(
+        m00=rows.sum(axis=1), m10=rows_x.sum(axis=1), m01=rows @ y,
+        m20=rows_xx.sum(axis=1), m02=rows @ (y * y), m11=rows_x @ y,
+        bbox_area=extent(rows > 0) * extent(per_col > 0),
+    )
+
+
+def measures_from_moments(
+    m00: np.ndarray, m10: np.ndarray, m01: np.ndarray, m20: np.ndarray, m02: np.ndarray, m11: np.ndarray,
+    bbox_area: np.ndarray,
+) -> CutMeasures:
+    """:class:`CutMeasures` from the raw moments of n cuts, each (n,) float64 holding exact integers.
+
+    Raw moments are about each cut's top-left pixel (x = column, y = row): ``m_pq = sum x^p y^q``
+    over white pixels. Every implementation that obtains them exactly, by whatever route, ends here,
+    so the central moments are bit-identical.
+    """
     return CutMeasures(
         s2=m00.astype(np.int64),
         mu20=m20 - (m10 * m10) / m00,
         mu02=m02 - (m01 * m01) / m00,
         mu11=m11 - (m10 * m01) / m00,
-        bbox_area=(_extent(rows > 0) * _extent(per_col > 0)).astype(np.int64),
+        bbox_area=np.asarray(bbox_area).astype(np.int64),
     )
 
 

@@ -2,78 +2,186 @@
 
 How it differs from the literal loop (and why the result is identical):
 
-* Per rotation only the patch of box positions that reach the rotated object is evaluated (the
-  :class:`~.rotation.RotationPlan` both implementations share); every other cut has S2 = 0 and
-  fails step 9 (``Min < S2`` with ``Min >= 0``).
-* One integral image of the patch per rotation gives S1 (Eq. 1), S2 (Eq. 2) and S3 (Eq. 7) for every
-  box position at once: with ``Q[d]`` = object pixels in the box's columns above row d, each is a
-  difference of ``Q`` rows. S3 is ``2 fp B - (object pixels in the tip rows)`` because
-  imHN = 1 - imHB everywhere on the canvas, padding included.
-* Step 10 (moments) and step 16's bounding rectangle are computed only for cuts that survive steps
-  8, 9 and 11, in one batch over all rotations, with the same :func:`~.criteria.measure_cuts` the
-  reference applies to single cuts. Filtering by 8, 9, 11 before 10 yields the same set as the
-  paper's order, and the scan order (rotation, column, row) is kept.
+* **Only the computed regions.** Per rotation only the canvas region of the shared
+  :class:`~.rotation.RotationPlan` is rotated (every other canvas pixel is 0 for both
+  implementations), and only the box positions of the plan's grid are evaluated; every other cut
+  has S2 = 0 and fails step 9 (``Min < S2`` with ``Min >= 0``).
+* **One transposed strip for all rotations.** The regions are stored *transposed*, side by side,
+  in one ``(width, total height)`` uint8 strip: strip row = canvas column minus a per-rotation
+  shift that is a multiple of the stride (so every rotation's box columns fall on the same strip
+  rows), strip column = the rotation's offset plus the canvas row. A box's column range is then a
+  range of strip *rows*, and the few rows that bound box columns are read out of one integral
+  image of the strip as whole rows. Integrals are cumulative across rotations, but every sum used
+  is a difference within one rotation's columns, where the other rotations cancel.
+* **Window prefixes.** ``Q[w, d]`` = object pixels of box-column window w in strip columns < d.
+  S1 (Eq. 1), S2 (Eq. 2) and S3 (Eq. 7) of every box are differences of ``Q`` at six rows offsets;
+  a box offset that falls outside its rotation's region is clipped to the region's edge (no pixels
+  there). S3 is ``2 fp B - (object pixels in the tip rows)`` because imHN = 1 - imHB everywhere on
+  the canvas, padding included.
+* **Moments from the same prefixes.** Step 10 and step 16 are computed only for cuts that survive
+  steps 8, 9 and 11 (filtering by 8, 9, 11 before 10 yields the same set as the paper's order). A
+  survivor's per-row counts come from ``Q``, its per-row sums of the column coordinate from the
+  same prefix of a second integral (of the strip weighted by strip row), its per-column counts
+  from the integral itself. These give the exact integer raw moments and bounding rectangle,
+  which :func:`~.criteria.measures_from_moments` turns into the same floats the reference gets.
+* The scan order (rotation, column, row) is kept.
 """
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import cv2
 import numpy as np
-from numpy.lib.stride_tricks import as_strided
 
 from ..settings import DetectorSettings
-from .criteria import Candidates, inclination_ok, measure_cuts, thresholds
-from .rotation import Canvas, plan_rotations
+from .criteria import Candidates, CutMeasures, extent, inclination_ok, measures_from_moments, thresholds
+from .rotation import Canvas, RotationPlan, plan_rotations
+
+
+@dataclass(frozen=True)
+class _Strip:
+    """Where the J evaluated rotations sit in the transposed strip (all arrays (J,) int64 unless noted).
+
+    Attributes:
+        rot: rotation index k of each strip slot.
+        offset: first strip column of the slot; the slot holds canvas rows [row0, row0 + height).
+        row0, height: the rotation's computed region rows on the canvas.
+        shift: canvas column of strip row 0 for this rotation (a multiple of the stride).
+        width: strip rows (canvas columns covered), int.
+        top0, n_tops: canvas row of the first box top of the grid, and how many tops.
+        win0: index of the first window (box-column range) of all slots: window w covers strip rows
+            [(win0 + w) * s, (win0 + w) * s + B), int.
+        win_ok: (n_windows, J) bool, window w is a box position of rotation j's grid.
+    """
+
+    rot: np.ndarray
+    offset: np.ndarray
+    row0: np.ndarray
+    height: np.ndarray
+    shift: np.ndarray
+    width: int
+    top0: np.ndarray
+    n_tops: np.ndarray
+    win0: int
+    win_ok: np.ndarray
+
+    @property
+    def columns(self) -> int:
+        return int(self.offset[-1] + self.height[-1])
+
+
+def _layout(plan: RotationPlan, A: int, B: int, s: int) -> _Strip | None:
+    """Place the rotations whose grid holds a box and whose region is not empty; None if there are none."""
+    g, w = plan.grid, plan.warp
+    rot = np.flatnonzero((g[:, 1] - g[:, 0] >= A) & (g[:, 3] - g[:, 2] >= B) & (w[:, 1] > w[:, 0]) & (w[:, 3] > w[:, 2]))
+    if rot.size == 0:
+        return None
+    g, w = g[rot], w[rot]
+    height = w[:, 1] - w[:, 0]
+    offset = np.concatenate([[0], np.cumsum(height)[:-1]])
+    shift = w[:, 2] // s * s
+    first = (g[:, 2] - shift) // s  # window index of each grid's first box column
+    last = first + (g[:, 3] - g[:, 2] - B) // s
+    win0 = int(first.min())
+    wins = np.arange(win0, int(last.max()) + 1)[:, None]
+    return _Strip(
+        rot=rot, offset=offset, row0=w[:, 0], height=height, shift=shift, width=int((w[:, 3] - shift).max()),
+        top0=g[:, 0], n_tops=(g[:, 1] - g[:, 0] - A) // s + 1, win0=win0, win_ok=(wins >= first) & (wins <= last),
+    )
+
+
+def _fill(plan: RotationPlan, im_hb: np.ndarray, st: _Strip) -> np.ndarray:
+    """Steps 4-5: the (width, columns) uint8 strip holding every slot's region, transposed."""
+    strip = np.zeros((st.width, st.columns), dtype=np.uint8)
+    for k, c0, c1, sh, off, h in zip(
+        st.rot.tolist(), plan.warp[st.rot, 2].tolist(), plan.warp[st.rot, 3].tolist(),
+        st.shift.tolist(), st.offset.tolist(), st.height.tolist(),
+    ):
+        cv2.transpose(plan.region_pixels(im_hb, k), dst=strip[c0 - sh : c1 - sh, off : off + h])
+    return strip
+
+
+def _window_prefix(ii: np.ndarray, st: _Strip, B: int, s: int) -> np.ndarray:
+    """``Q[w, d]``: sum of the integrated quantity over window w's strip rows and strip columns < d."""
+    starts = (st.win0 + np.arange(st.win_ok.shape[0])) * s
+    return ii[np.clip(starts + B, 0, st.width)] - ii[np.clip(starts, 0, st.width)]
+
+
+def _rows(st: _Strip, j: np.ndarray, tops: np.ndarray, offsets: np.ndarray) -> np.ndarray:
+    """Strip columns of canvas rows ``tops + offsets`` of slots j, clipped to each slot's region."""
+    return st.offset[j] + np.clip(tops + offsets - st.row0[j], 0, st.height[j])
+
+
+def _box_tests(Q: np.ndarray, st: _Strip, p: DetectorSettings, s: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Steps 8, 9 and 11 for every box of every slot; the passing (slot, window, top index) in scan order."""
+    A, B = p.A, p.B
+    limits = thresholds(p)
+    fp = limits.tip_rows
+    t = np.arange(int(st.n_tops.max()))
+    j = np.arange(st.rot.size)[:, None, None]
+    tops = (st.top0[:, None] + t * s)[:, :, None]
+    offs = np.array([0, 1, fp, A - fp, A - 1, A])
+    cols = np.where(t[None, :, None] < st.n_tops[:, None, None], _rows(st, j, tops, offs), st.offset[:, None, None])
+    q0, q1, qf, qAf, qA1, qA = (Q[:, cols[:, :, i]] for i in range(6))  # each (windows, slots, tops)
+    s2 = qA - q0  # Eq. 2
+    ok = (s2 > limits.s2_min) & (s2 < limits.s2_max)  # step 9
+    ok &= (q1 - q0 + qA - qA1) == 0  # step 8, Eq. 1
+    ok &= (2 * fp * B - (qf - q0 + qA - qAf)) >= limits.s3_min  # step 11, Eq. 7-8 (S3 = tip area - object pixels)
+    ok &= st.win_ok[:, :, None]
+    jj, wi, ti = np.nonzero(ok.transpose(1, 0, 2))  # scan order: rotation, column, row
+    return jj, wi, ti
+
+
+def _measure(ii: np.ndarray, Q: np.ndarray, QX: np.ndarray, st: _Strip, jj, wi, tops, A: int, B: int, s: int) -> CutMeasures:
+    """Exact moments and bounding rectangles of n surviving cuts (slot jj, window wi, canvas top row)."""
+    rows = _rows(st, jj[:, None], tops[:, None], np.arange(A + 1))  # (n, A + 1) strip columns
+    counts = np.diff(Q[wi[:, None], rows], axis=1).astype(np.float64)  # (n, A) pixels per box row
+    xsum = np.diff(QX[wi[:, None], rows], axis=1).astype(np.float64)  # (n, A) sums of strip row per box row
+    left = (st.win0 + wi) * s  # strip row of the box's first column
+    edges = np.clip(left[:, None] + np.arange(B + 1), 0, st.width)
+    below = ii[edges, rows[:, -1:]].astype(np.int64) - ii[edges, rows[:, :1]]
+    per_col = np.diff(below, axis=1).astype(np.float64)  # (n, B) pixels per box column
+    y = np.arange(A, dtype=np.float64)
+    x = np.arange(B, dtype=np.float64)
+    m01 = counts @ y
+    return measures_from_moments(
+        m00=counts.sum(axis=1), m10=per_col @ x, m01=m01, m20=per_col @ (x * x), m02=counts @ (y * y),
+        m11=xsum @ y - left * m01,
+        bbox_area=extent(counts > 0) * extent(per_col > 0),
+    )
+
+
+def _integrals(strip: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Integral images of the strip and of the strip weighted by its row index, exact."""
+    ii = cv2.integral(strip, sdepth=cv2.CV_32S)
+    width, columns = strip.shape
+    if width <= 256 and (width - 1) * width * columns < 2**31:
+        weighted = strip * np.arange(width, dtype=np.uint8)[:, None]
+        return ii, cv2.integral(weighted, sdepth=cv2.CV_32S)
+    weighted = strip * np.arange(width, dtype=np.float32)[:, None]  # integers below 2**24: exact
+    return ii, cv2.integral(weighted, sdepth=cv2.CV_64F)  # sums below 2**53: exact
 
 
 def find_candidates(im_hb: np.ndarray, p: DetectorSettings) -> Candidates:
     """Steps 4-12, vectorised; same contract and same output as ``reference.find_candidates``."""
     canvas = Canvas(im_hb.shape[0])
-    limits = thresholds(p)
-    A, B, s, fp = p.A, p.B, p.stride, limits.tip_rows
+    A, B, s = p.A, p.B, p.stride
     plan = plan_rotations(im_hb, canvas, p.angles_deg, (A, B, s))
-    if plan is None:
+    st = _layout(plan, A, B, s) if plan is not None else None
+    if st is None:
         return Candidates.empty()
-    heights = plan.grid[:, 1] - plan.grid[:, 0]
-    widths = plan.grid[:, 3] - plan.grid[:, 2]
-    active = np.flatnonzero((heights >= A) & (widths >= B))
-    if active.size == 0:
-        return Candidates.empty()
-
-    # Every rotation's grid region, top-left aligned in one zero-padded stack.
-    H, W = int(heights[active].max()), int(widths[active].max())
-    nt, nl = (H - A) // s + 1, (W - B) // s + 1  # box positions down and across
-    row_end, col_end = s * (nt - 1) + 1, s * (nl - 1) + 1
-    patches = np.zeros((active.size, H, W), dtype=np.uint8)
-    Q = np.empty((active.size, H + 1, nl), dtype=np.int32)  # object pixels in a box's columns above row d
-    for j, k in enumerate(active.tolist()):
-        plan.rotate_into_grid(im_hb, k, patches[j])
-        ii = cv2.integral(patches[j], sdepth=cv2.CV_32S)
-        np.subtract(ii[:, B : B + col_end : s], ii[:, 0:col_end:s], out=Q[j])
-
-    def q(d: int) -> np.ndarray:
-        return Q[:, d : d + row_end : s]  # (rotations, nt, nl): box rows [0, d)
-
-    q0, qA = q(0), q(A)
-    s2 = qA - q0  # Eq. 2
-    ok = (s2 > limits.s2_min) & (s2 < limits.s2_max)  # step 9
-    ok &= (q(1) - q0 + qA - q(A - 1)) == 0  # step 8, Eq. 1
-    tips = q(fp) - q0 + qA - q(A - fp)
-    ok &= (2 * fp * B - tips) >= limits.s3_min  # step 11, Eq. 7-8 (S3 = tip area - object pixels)
-    jj, li, ti = np.nonzero(ok.transpose(0, 2, 1))  # scan order: rotation, column, row
+    ii, iix = _integrals(_fill(plan, im_hb, st))
+    Q = _window_prefix(ii, st, B, s)
+    jj, wi, ti = _box_tests(Q, st, p, s)
     if jj.size == 0:
         return Candidates.empty()
-
-    st_k, st_r, st_c = patches.strides
-    windows = as_strided(
-        patches, shape=(active.size, nt, nl, A, B), strides=(st_k, st_r * s, st_c * s, st_r, st_c), writeable=False
-    )
-    m = measure_cuts(windows[jj, ti, li])
+    row = st.top0[jj] + ti * s
+    m = _measure(ii, Q, _window_prefix(iix, st, B, s), st, jj, wi, row, A, B, s)
     keep = np.flatnonzero(inclination_ok(m, p.inc_max_deg))  # step 10
-    jj, ti, li = jj[keep], ti[keep], li[keep]
-    rot = active[jj]
-    row = plan.grid[rot, 0] + ti * s
-    col = plan.grid[rot, 2] + li * s
+    jj, row = jj[keep], row[keep]
+    col = st.shift[jj] + (st.win0 + wi[keep]) * s
+    rot = st.rot[jj]
     angle = np.asarray(plan.angles_deg, dtype=float)[rot]
     centres = np.stack([col + (B - 1) / 2.0, row + (A - 1) / 2.0], axis=1)
     return Candidates(
@@ -81,7 +189,7 @@ def find_candidates(im_hb: np.ndarray, p: DetectorSettings) -> Candidates:
         angle_deg=angle,
         row=row,
         col=col,
-        s2=s2[jj, ti, li],
+        s2=m.s2[keep],
         mu20=m.mu20[keep],
         mu02=m.mu02[keep],
         mu11=m.mu11[keep],

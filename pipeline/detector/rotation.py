@@ -117,7 +117,8 @@ class RotationPlan:
     grid: np.ndarray
     matrices: np.ndarray
 
-    def _warp(self, im_hb: np.ndarray, k: int) -> np.ndarray:
+    def region_pixels(self, im_hb: np.ndarray, k: int) -> np.ndarray:
+        """Rotation k's computed region ``warp[k]`` of the canvas, (row1 - row0, col1 - col0) uint8."""
         row0, row1, col0, col1 = self._regions[k][:4]
         return cv2.warpAffine(
             im_hb, self.matrices[k], (col1 - col0, row1 - row0),
@@ -136,7 +137,7 @@ class RotationPlan:
         out = np.zeros((side, side), dtype=np.uint8)
         row0, row1, col0, col1 = self.warp[k].tolist()
         if row1 > row0 and col1 > col0:
-            out[row0:row1, col0:col1] = self._warp(im_hb, k)
+            out[row0:row1, col0:col1] = self.region_pixels(im_hb, k)
         return out
 
     def rotate_into_grid(self, im_hb: np.ndarray, k: int, out: np.ndarray) -> None:
@@ -144,7 +145,7 @@ class RotationPlan:
         canvas pixel. ``out`` must be zero beforehand; only the computed region is written."""
         row0, row1, col0, col1, top, left = self._regions[k]
         if row1 > row0 and col1 > col0:
-            out[top : top + row1 - row0, left : left + col1 - col0] = self._warp(im_hb, k)
+            out[top : top + row1 - row0, left : left + col1 - col0] = self.region_pixels(im_hb, k)
 
 
 def _grid_span(lo: np.ndarray, hi: np.ndarray, length: int, stride: int, side: int) -> tuple[np.ndarray, np.ndarray]:
