@@ -30,6 +30,8 @@ from .decompose import convex_pieces
 from .placement import TablePose
 from .spawn import SpawnedObject, centroid_pose, spawn
 
+#: Relative agreement of PyBullet's loaded mass and inertia with ours (it stores them as floats).
+LOADED_REL_TOL = 1e-5
 #: Largest tilt of a resting plate's z axis from the vertical, degrees.
 MAX_TILT_DEG = 1.0
 #: The object spans this share of the half image in the ``mask_iou`` render.
@@ -176,14 +178,29 @@ def mask_iou(world: World, obj: SpawnedObject, settings: ObjectsSettings) -> Che
                      f"rendered mask vs profile IoU {iou:.4f} (min {settings.check_iou_min:g}, {int(expected.sum())} px)")
 
 
+def loaded_mass(world: World, obj: SpawnedObject, settings: ObjectsSettings) -> CheckItem:
+    """The mass and principal inertia PyBullet loaded are sane and, for our meshes, the computed ones."""
+    info = world.bullet.getDynamicsInfo(obj.body_id, -1)
+    mass, inertia = float(info[0]), np.sort(np.asarray(info[2], dtype=float))
+    lo, hi = settings.check_mass_range_kg
+    ok = lo <= mass <= hi and inertia[0] > 0 and inertia[0] + inertia[1] >= inertia[2] * (1 - LOADED_REL_TOL)
+    a = obj.asset
+    if a.mass_kg is not None and a.inertia_kg_m2 is not None:
+        ok = ok and math.isclose(mass, a.mass_kg, rel_tol=LOADED_REL_TOL) and np.allclose(
+            inertia, np.linalg.eigvalsh(a.inertia_kg_m2), rtol=LOADED_REL_TOL, atol=0.0)
+    return CheckItem("loaded_inertia", bool(ok), mass,
+                     f"PyBullet body: {mass * 1000:.1f} g, principal inertia "
+                     f"{', '.join(f'{i:.3e}' for i in inertia)} kg m^2")
+
+
 def physics_checks(world: World, asset: ObjectAsset, settings: ObjectsSettings,
                    pad_xy_m: tuple[float, float]) -> list[CheckItem]:
     """Lay ``asset`` under the camera, let it settle, then cast rays, push fingers and render."""
     cam_xy = world.camera.position_m[:2]
     obj = spawn(world, asset, settings, TablePose(float(cam_xy[0]), float(cam_xy[1]), 0.0))
     try:
-        items = [settle(world, obj, settings), hole_rays(world, obj), finger_holes(world, obj, pad_xy_m),
-                 mask_iou(world, obj, settings)]
+        items = [loaded_mass(world, obj, settings), settle(world, obj, settings), hole_rays(world, obj),
+                 finger_holes(world, obj, pad_xy_m), mask_iou(world, obj, settings)]
     finally:
         world.remove_body(obj.body_id)
     return [i for i in items if i is not None]

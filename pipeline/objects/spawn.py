@@ -6,9 +6,11 @@ Usage::
     obj = spawn(world, asset, settings.objects)                   # random pose from world.rng
     T_world_obj = centroid_pose(world, obj.body_id)               # true centroid pose, any time
 
-The object frame ``obj`` is the body's centre-of-mass frame. For objects built here it is also the
-URDF link frame (z up through the plate); for a user URDF it is the inertial frame PyBullet
-reports as the base pose.
+The object frame ``obj`` has its origin at the centre of mass and the axes of the URDF's base link.
+For objects built here the link frame *is* that frame (z up through the plate). Bodies are loaded
+with ``URDF_USE_INERTIA_FROM_FILE`` (otherwise PyBullet replaces the file's inertia by a box
+estimate); PyBullet then reports the principal inertial frame as the base pose, which
+:func:`centroid_pose` converts back.
 """
 
 from __future__ import annotations
@@ -18,8 +20,9 @@ from dataclasses import dataclass
 import numpy as np
 from shapely.geometry import Polygon, box
 
+from ..frames import invert_T, make_T
 from ..settings import ObjectsSettings
-from ..world import World
+from ..world import T_from_pose, World
 from .asset import ObjectAsset
 from .placement import Placer, TablePose
 
@@ -54,9 +57,32 @@ class SpawnedObject:
         return self.pose.T_world_obj(table_top_z + self.rest_height_m)
 
 
+def T_link_inertial(world: World, body_id: int) -> np.ndarray:
+    """(4, 4) the base's inertial frame in its link frame, as PyBullet loaded it (``getDynamicsInfo``).
+
+    With ``URDF_USE_INERTIA_FROM_FILE`` PyBullet diagonalises the file's inertia tensor, so this
+    frame is rotated to the principal axes whenever the tensor has products of inertia.
+    """
+    info = world.bullet.getDynamicsInfo(int(body_id), -1)
+    return T_from_pose(info[3], info[4])
+
+
 def centroid_pose(world: World, body_id: int) -> np.ndarray:
-    """(4, 4) ``T_world_obj``: the body's centre-of-mass frame in the world (PyBullet's base pose)."""
-    return world.body_pose(body_id)
+    """(4, 4) ``T_world_obj``: the centre of mass, with the axes of the body's base link frame.
+
+    PyBullet's base pose is the (principal) inertial frame; its translation is the centre of mass,
+    its rotation is undone here so that the axes are those of the URDF link (for objects built here:
+    the profile's x-y plane, z up through the plate).
+    """
+    T_world_inertial = world.body_pose(body_id)
+    T_world_link = T_world_inertial @ invert_T(T_link_inertial(world, body_id))
+    return make_T(T_world_link[:3, :3], T_world_inertial[:3, 3])
+
+
+def set_centroid_pose(world: World, body_id: int, T_world_obj: np.ndarray) -> None:
+    """Teleport a body so that :func:`centroid_pose` becomes ``T_world_obj`` (velocities zeroed)."""
+    R_link_inertial = T_link_inertial(world, body_id)[:3, :3]
+    world.set_body_pose(body_id, make_T(T_world_obj[:3, :3] @ R_link_inertial, T_world_obj[:3, 3]))
 
 
 def _measure(world: World, body_id: int, asset: ObjectAsset) -> tuple[Polygon, float, float]:
@@ -65,7 +91,7 @@ def _measure(world: World, body_id: int, asset: ObjectAsset) -> tuple[Polygon, f
         return asset.profile, asset.thickness_m / 2.0, asset.thickness_m
     # The AABB is padded (collision margin and more): good for a conservative footprint only.
     lo, hi = (np.asarray(c, dtype=float) for c in world.bullet.getAABB(body_id))
-    centre = world.body_pose(body_id)[:3, 3]
+    centre = centroid_pose(world, body_id)[:3, 3]
     footprint = box(lo[0] - centre[0], lo[1] - centre[1], hi[0] - centre[0], hi[1] - centre[1])
     # The resting height is exact: the gap PyBullet's collision detection sees down to the table.
     gaps = world.bullet.getClosestPoints(body_id, world.table_id, 2 * PARK_HEIGHT_M)
@@ -86,8 +112,8 @@ def spawn(world: World, asset: ObjectAsset, settings: ObjectsSettings, pose: Tab
     table_z = world.table_top_z
     cx, cy = world.scene.table_center_xy_m
     park = TablePose(cx, cy, 0.0).T_world_obj(table_z + PARK_HEIGHT_M)
-    body = world.load_urdf(asset.urdf_path, park)
-    world.set_body_pose(body, park)
+    body = world.load_urdf(asset.urdf_path, park, flags=world.bullet.URDF_USE_INERTIA_FROM_FILE)
+    set_centroid_pose(world, body, park)
     footprint, rest_h, height = _measure(world, body, asset)
     if pose is None:
         placer = Placer(footprint, table_z + height, world.camera, world.scene, settings)
@@ -96,5 +122,5 @@ def spawn(world: World, asset: ObjectAsset, settings: ObjectsSettings, pose: Tab
         except Exception:
             world.remove_body(body)
             raise
-    world.set_body_pose(body, pose.T_world_obj(table_z + rest_h + SPAWN_GAP_M))
+    set_centroid_pose(world, body, pose.T_world_obj(table_z + rest_h + SPAWN_GAP_M))
     return SpawnedObject(body_id=body, asset=asset, pose=pose, rest_height_m=rest_h, height_m=height, footprint=footprint)

@@ -7,9 +7,6 @@ the grip and finger checks test the real Panda hand.
 
 from __future__ import annotations
 
-import contextlib
-import os
-import sys
 from dataclasses import dataclass
 
 import numpy as np
@@ -62,22 +59,6 @@ def verify(asset: ObjectAsset, spec: ObjectSpec | None, settings: Settings, worl
     return ObjectReport(name=asset.name, items=tuple(items), summary=summary)
 
 
-@contextlib.contextmanager
-def _c_stdout_to_stderr():
-    """Send C-level writes to fd 1 to stderr meanwhile (PyBullet prints ``argv[0]=`` on connect,
-    which would break the one-JSON-object-on-stdout contract)."""
-    sys.stdout.flush()
-    saved = os.dup(1)
-    try:
-        os.dup2(2, 1)
-        yield
-    finally:
-        sys.stdout.flush()
-        os.dup2(saved, 1)
-        os.close(saved)
-
-
 def new_world(settings: Settings) -> World:
     """A fresh headless cell for the checks (its generator is unused: poses are fixed)."""
-    with _c_stdout_to_stderr():
-        return World(settings.scene, np.random.default_rng(0))
+    return World(settings.scene, np.random.default_rng(0))

@@ -171,3 +171,24 @@ def test_a_broken_mesh_is_bad_input(tmp_path, settings, build_root):
     path.write_bytes(b"not an stl at all")
     with pytest.raises(InputError):
         resolve(str(path), settings.objects, build_root=build_root)
+
+
+def test_asymmetric_object_keeps_its_file_inertia_and_its_frame(assets, settings, world):
+    # scissors_curved has products of inertia: PyBullet must use the file's tensor (not a box estimate)
+    # and rotates its inertial frame to the principal axes; centroid_pose must undo that rotation.
+    a = assets["scissors_curved"]
+    assert abs(a.inertia_kg_m2[0, 1]) > 1e-3 * a.inertia_kg_m2[2, 2]
+    pose = TablePose(0.48, 0.03, math.radians(-50.0))
+    obj = spawn(world, a, settings.objects, pose)
+    try:
+        info = world.bullet.getDynamicsInfo(obj.body_id, -1)
+        assert np.allclose(sorted(info[2]), np.linalg.eigvalsh(a.inertia_kg_m2), rtol=1e-5)
+        assert abs(info[4][2]) > 1e-3                                   # PyBullet's inertial frame is rotated
+        T = centroid_pose(world, obj.body_id)
+        assert np.allclose(T[:3, :3], pose.T_world_obj(0.0)[:3, :3], atol=1e-9)
+        world.step(world.steps_for(0.5))
+        T = centroid_pose(world, obj.body_id)
+        assert abs(math.atan2(T[1, 0], T[0, 0]) - pose.yaw_rad) < 1e-4
+        assert np.allclose(T[:2, 3], [0.48, 0.03], atol=1e-4)
+    finally:
+        world.remove_body(obj.body_id)
