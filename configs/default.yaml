@@ -28,7 +28,8 @@ objects:
   view_margin_m: 0.01          # the whole object stays this far inside the camera's view
   placement_tries: 2000
   check_iou_min: 0.95          # rendered top-down mask vs the spec's profile
-  check_settle_s: 1.0          # dropped from rest, the object must settle within this time
+  check_settle_s: 1.0          # dropped from check_drop_m, the object must settle within this time
+  check_drop_m: 0.005
   check_drift_max_m: 0.002     # ... moving at most this far sideways
   check_bounce_max_m: 0.001    # ... and never rising this far above its resting height
   check_rest_speed_max_m_s: 0.005
@@ -102,6 +103,9 @@ robot:
   ik_iterations: 100
   settle_steps: 480
   detector_box: derived         # detector A/B from gripper geometry + camera scale; "config" uses detector.A/B
+  min_section_m: 0.004          # derived box: Pmin = this / (opening + 2 tips); Table 1's 20 % would mean 16 mm
+  grasp_opening_m: 0.05         # jaws approach 50 mm open (Panda max 80 mm): A = 50 mm + 2 tips; null = max
+  box_stride_m: 0.01            # derived box: the cuts move 1 cm (5 work px here) between positions
 
 locate:
   grasp_depth_m: 0.01           # pads end 1 cm below the surface under the grasp ...
@@ -116,11 +120,11 @@ calibration:
   n_poses: 8                    # one flat on the table (extrinsics reference) + 7 tilted
   max_tilt_deg: 35
   max_offset_m: 0.06
-  lift_m: 0.12
+  lift_m: 0.02                  # lowest edge of a tilted board above the table
   corner_window_px: 12
   markers_grid: [5, 5]
   marker_size_m: 0.012
-  marker_height_m: 0.001
+  marker_height_m: 0.0002        # printed markers: their sides would pull the centroid inwards
   marker_fov_fraction: 0.8
   touch_clearance_m: 0.002
   seed: 0
@@ -130,3 +134,12 @@ calibration:
   max_extrinsic_rotation_deg: 0.2
   max_deprojection_mean_px: 0.5
   max_touch_mm: 2.0
+
+video:
+  # pickdemo run --video: a side camera, rendered headless with TinyRenderer
+  fps: 20
+  width: 480
+  height: 360
+  fov_deg: 50
+  eye_m: [1.35, -0.9, 0.75]
+  target_m: [0.45, -0.1, 0.1]

@@ -24,7 +24,7 @@ from .detector import GraspPx, detect
 from .errors import PipelineError
 from .execution import ExecutionLog, Executor
 from .frames import make_T
-from .gripper import detector_settings
+from .gripper import detector_settings, grasp_opening_m
 from .kinematics import solve_ik
 from .locate import GraspPose, locate
 from .objects.source import resolve
@@ -210,7 +210,7 @@ def run_cycle(settings: Settings, object_ref: str | None = None, seed: int = 0, 
             return result
         with _timed(t, "locate"):
             result.grasp = locate(result.grasp_px, result.frame, robot.gripper, settings.locate, world.table_top_z,
-                                  p.work_size)
+                                  p.work_size, grasp_opening_m(robot.gripper, settings))
             result.place_tcp_xy = place_tcp_target(result.grasp, result.grasp_px, result.frame, settings.task.place_xy_m)
         try:
             with _timed(t, "plan"):

@@ -108,14 +108,22 @@ def work_pixel_size_m(camera: PinholeCamera, work_size: int, table_z: float) -> 
     return camera.metres_per_pixel(distance) * WorkFrame(camera.width, camera.height, work_size).scale
 
 
-def derive_box_px(gripper: GripperGeometry, camera: PinholeCamera, work_size: int, table_z: float) -> tuple[int, int]:
+def grasp_opening_m(gripper: GripperGeometry, settings: Settings) -> float:
+    """The jaw opening a grasp approaches with: ``robot.grasp_opening_m``, or the maximum if null."""
+    wanted = settings.robot.grasp_opening_m
+    return gripper.max_opening_m if wanted is None else min(float(wanted), gripper.max_opening_m)
+
+
+def derive_box_px(gripper: GripperGeometry, camera: PinholeCamera, work_size: int, table_z: float,
+                  opening_m: float | None = None) -> tuple[int, int]:
     """The detector's A and B, work-frame pixels, from the gripper and the camera's scale at the table.
 
-    A (rows along the closing axis) = full opening plus both tips' thickness; B (columns) = the
-    finger width. Each is rounded to the nearest pixel, at least 1.
+    A (rows along the closing axis) = the opening (default: the maximum) plus both tips'
+    thickness; B (columns) = the finger width. Each is rounded to the nearest pixel, at least 1.
     """
     m_per_px = work_pixel_size_m(camera, work_size, table_z)
-    A = (gripper.max_opening_m + 2.0 * gripper.tip_thickness_m) / m_per_px
+    opening = gripper.max_opening_m if opening_m is None else opening_m
+    A = (opening + 2.0 * gripper.tip_thickness_m) / m_per_px
     B = gripper.finger_width_m / m_per_px
     return max(1, math.floor(A + 0.5)), max(1, math.floor(B + 0.5))
 
@@ -124,7 +132,9 @@ def detector_settings(settings: Settings, gripper: GripperGeometry, camera: Pinh
     """The detector settings the pipeline runs with: ``detector`` with A and B derived or as configured.
 
     ``robot.detector_box = derived`` replaces ``detector.A`` / ``detector.B`` by :func:`derive_box_px`
-    and ``detector.pg_pct`` by the tips' real share of A (tip thickness / (opening + 2 tips));
+    and ``detector.pg_pct`` / ``detector.pmin_pct`` by the tips' and the thinnest section's
+    (``robot.min_section_m``) real shares of the box's opening + 2 tips, and ``detector.stride`` by
+    ``robot.box_stride_m`` in work pixels;
     ``config`` keeps them (explicit override).
 
     Raises:
@@ -133,11 +143,17 @@ def detector_settings(settings: Settings, gripper: GripperGeometry, camera: Pinh
     p = settings.detector
     if settings.robot.detector_box == "config":
         return p
-    A, B = derive_box_px(gripper, camera, p.work_size, settings.scene.table_height_m)
+    opening = grasp_opening_m(gripper, settings)
+    A, B = derive_box_px(gripper, camera, p.work_size, settings.scene.table_height_m, opening)
     data = settings.model_dump()
-    # Pg (Eq. 6) is each tip's share of A: with A measured from the gripper, so is Pg.
-    pg_pct = 100.0 * gripper.tip_thickness_m / (gripper.max_opening_m + 2.0 * gripper.tip_thickness_m)
-    data["detector"].update(A=A, B=B, pg_pct=round(pg_pct, 3))
+    # With A measured from the gripper, the shares of A the paper sets by hand are measured too:
+    # Pg (Eq. 6) is each tip's share, Pmin (Eq. 4) the thinnest graspable section's share.
+    box_m = opening + 2.0 * gripper.tip_thickness_m
+    pg_pct = 100.0 * gripper.tip_thickness_m / box_m
+    pmin_pct = 100.0 * settings.robot.min_section_m / box_m
+    stride = max(1, math.floor(settings.robot.box_stride_m / work_pixel_size_m(camera, p.work_size,
+                                                                              settings.scene.table_height_m) + 0.5))
+    data["detector"].update(A=A, B=B, pg_pct=round(pg_pct, 3), pmin_pct=round(pmin_pct, 3), stride=stride)
     try:
         return validate_settings(data).detector
     except ConfigError as exc:

@@ -144,6 +144,11 @@ class RobotSettings(Section):
     settle_steps: int = Field(480, ge=1, description="max physics steps for a position-controlled move")
     detector_box: str = Field("derived", pattern="^(derived|config)$",
                               description="detector A/B: derived from the gripper and camera, or detector.A/B")
+    min_section_m: float = Field(0.004, gt=0.0, le=0.05,
+                                 description="derived box: thinnest graspable section, m (sets Pmin)")
+    grasp_opening_m: float | None = Field(0.05, gt=0.0, le=1.0,
+                                          description="jaw opening of the approach (and of A); null: the maximum")
+    box_stride_m: float = Field(0.01, gt=0.0, le=0.1, description="derived box: displacement between cuts, m")
 
 
 class LocateSettings(Section):
@@ -164,11 +169,11 @@ class CalibrationSettings(Section):
     n_poses: int = Field(8, ge=3, le=100, description="board poses rendered for calibrateCamera")
     max_tilt_deg: float = Field(35.0, ge=0.0, le=70.0)
     max_offset_m: float = Field(0.06, ge=0.0, le=0.5, description="board centre offset from the view centre, m")
-    lift_m: float = Field(0.12, ge=0.0, le=1.0, description="height of a tilted board's centre above the table, m")
+    lift_m: float = Field(0.02, ge=0.0, le=1.0, description="clearance of a tilted board's lowest edge above the table, m")
     corner_window_px: int = Field(12, ge=2, le=50, description="cornerSubPix half window, px")
     markers_grid: tuple[int, int] = (5, 5)
     marker_size_m: float = Field(0.012, gt=0.001, le=0.1)
-    marker_height_m: float = Field(0.001, gt=0.0, le=0.1)
+    marker_height_m: float = Field(0.0002, gt=0.0, le=0.1, description="printed-marker thickness, m (thin: its sides stay out of the centroid)")
     marker_fov_fraction: float = Field(0.8, gt=0.0, le=1.0, description="share of the view the marker grid spans")
     touch_clearance_m: float = Field(0.002, ge=0.0, le=0.05, description="gap between finger pads and marker top, m")
     seed: int = Field(0, ge=0)
@@ -202,6 +207,7 @@ class ObjectsSettings(Section):
     placement_tries: int = Field(2000, ge=1, description="rejection-sampling attempts before giving up")
     check_iou_min: float = Field(0.95, gt=0.0, le=1.0, description="rendered mask vs profile, intersection over union")
     check_settle_s: float = Field(1.0, gt=0.0, le=10.0, description="time an object gets to come to rest, s")
+    check_drop_m: float = Field(0.005, ge=0.0, le=0.1, description="height the object is dropped from in the check, m")
     check_drift_max_m: float = Field(0.002, gt=0.0, description="largest x-y travel while settling, m")
     check_bounce_max_m: float = Field(0.001, gt=0.0, description="largest rise above the resting height, m")
     check_rest_speed_max_m_s: float = Field(0.005, gt=0.0, description="speed that counts as at rest, m/s")
@@ -254,6 +260,17 @@ class TaskSettings(Section):
     rest_wait_s: float = Field(1.0, ge=0.0, le=10.0, description="longest wait for the object to come to rest, s")
 
 
+class VideoSettings(Section):
+    """``pickdemo run --video``: the side camera (world frame, metres) and the frame rate."""
+
+    fps: float = Field(20.0, gt=0.0, le=120.0)
+    width: int = Field(480, ge=16, le=1920)
+    height: int = Field(360, ge=16, le=1080)
+    fov_deg: float = Field(50.0, gt=1.0, lt=170.0)
+    eye_m: Vec3 = (1.35, -0.9, 0.75)
+    target_m: Vec3 = (0.45, -0.1, 0.1)
+
+
 class Settings(Section):
     """All settings of one run. Sections mirror the pipeline's modules."""
 
@@ -266,6 +283,7 @@ class Settings(Section):
     objects: ObjectsSettings = ObjectsSettings()
     motion: MotionSettings = MotionSettings()
     task: TaskSettings = TaskSettings()
+    video: VideoSettings = VideoSettings()
 
 
 def _format_error(err: ValidationError) -> str:

@@ -1,0 +1,76 @@
+"""``pickdemo run``: one complete, headless pick-and-place cycle, written to ``logs/<run>/``."""
+
+from __future__ import annotations
+
+import argparse
+import time
+from pathlib import Path
+
+from ..errors import EXIT_OK, EXIT_TASK_FAILED, InputError
+from .common import add_config_arguments, info, print_json, settings_from
+
+NAME = "run"
+HELP = "run one pick-and-place cycle (capture, detect, locate, plan, execute, score) and log it"
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    add_config_arguments(p)
+    p.add_argument("--object", metavar="NAME|PATH", help="registered object, or a .urdf/.obj/.stl (default objects.name)")
+    p.add_argument("--seed", type=int, default=0, help="seed of the run's random generator (default 0)")
+    p.add_argument("--out", metavar="DIR", help="parent folder of the run folder (default logs/)")
+    p.add_argument("--video", action="store_true", help="also write video.mp4 from a side camera (slower)")
+    p.add_argument("--gui", action="store_true", help="open the PyBullet GUI (needs a display), paced to real time")
+    p.add_argument("--json", action="store_true", help="print the report as one JSON object on stdout")
+
+
+def run(args: argparse.Namespace) -> int:
+    from .. import runlog
+    from ..cycle import run_cycle
+    from ..report import write_run
+
+    if args.seed < 0:
+        raise InputError(f"--seed {args.seed}: must be 0 or more")
+    settings = settings_from(args)
+    on_step = None
+    recorder = None
+    if args.video:
+        from ..video import VideoRecorder
+
+        recorder = VideoRecorder(settings.video, settings.scene.physics_hz)
+        on_step = recorder
+    if args.gui:
+        on_step = _paced(on_step, 1.0 / settings.scene.physics_hz)
+    t0 = time.perf_counter()
+    result = run_cycle(settings, args.object, args.seed, gui=args.gui, on_step=on_step)
+    wall = time.perf_counter() - t0
+    folder = runlog.run_dir(result.object_name, args.seed, Path(args.out) if args.out else None)
+    if recorder is not None and recorder.frames:
+        recorder.write(folder / "video.mp4")
+    report = write_run(result, folder, wall)
+    if args.json:
+        print_json(report)
+    else:
+        status = "SUCCESS" if result.success else f"FAILED ({result.failure_reason})"
+        stages = ", ".join(f"{k} {v:.2f}" for k, v in result.timings_s.items())
+        info(f"{result.object_name} seed {args.seed}: {status}; wall {wall:.2f} s ({stages})")
+        if result.score is not None:
+            s = result.score
+            info(f"  lift {s.lift_height_mm:.0f} mm, place error {s.place_error_mm:.1f} mm, slip {s.slip_mm:.1f} mm, "
+                 f"grasp {s.grasp_offset_true_mm:.0f} mm from the true centroid, limits respected: {s.limits_respected}, "
+                 f"unwanted contacts: {len(s.unwanted_contacts)}")
+        info(f"  logs: {folder}")
+    return EXIT_OK if result.success else EXIT_TASK_FAILED
+
+
+def _paced(inner, dt_s: float):
+    """Wrap a step hook so the GUI shows simulated time at real-time speed."""
+    start = time.perf_counter()
+
+    def hook(world, i):
+        if inner is not None:
+            inner(world, i)
+        ahead = start + (i + 1) * dt_s - time.perf_counter()
+        if ahead > 0:
+            time.sleep(ahead)
+
+    return hook
