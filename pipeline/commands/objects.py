@@ -78,7 +78,7 @@ def _list(args, settings) -> int:
         return EXIT_OK
     print(f"{'name':16s} {'paper':5s} {'t mm':>5s} {'mass g':>7s} {'holes':>5s}  description")
     for r in rows:
-        mass = f"{r['mass_kg'] * 1000:7.1f}" if r["mass_kg"] is not None else "   (unbuilt)"[-7:]
+        mass = f"{r['mass_kg'] * 1000:7.1f}" if r["mass_kg"] is not None else f"{'-':>7s}"
         holes = f"{r['holes']:5d}" if r["holes"] is not None else "    -"
         print(f"{r['name']:16s} {'yes' if r['paper'] else '':5s} {r['thickness_m'] * 1000:5.1f} {mass} {holes}  {r['description']}")
     return EXIT_OK
@@ -154,7 +154,7 @@ def _fmt(report, name: str, scale: float, spec: str) -> str:
 
 def _print_table(reports) -> None:
     head = (f"{'object':16s} {'mass g':>7s} {'pieces':>6s} {'holes':>5s} {'rays':>4s} {'finger':>6s} "
-            f"{'narrow mm':>9s} {'settle s':>8s} {'IoU':>6s}  result")
+            f"{'narrow mm':>9s} {'settle s':>8s} {'drift mm':>8s} {'IoU':>6s}  result")
     print(head)
     for r in reports:
         mass = r.summary.get("mass_kg")
@@ -162,6 +162,7 @@ def _print_table(reports) -> None:
             f"{r.name:16s} {f'{mass * 1000:.1f}' if mass else '-':>7s} {r.summary['collision_pieces']:6d} "
             f"{r.summary['holes']:5d} {_fmt(r, 'hole_rays', 1, '.0f'):>4s} {_fmt(r, 'finger_holes', 1, '.0f'):>6s} "
             f"{_fmt(r, 'grip_section', 1000, '.1f'):>9s} {_fmt(r, 'settle', 1, '.3f'):>8s} "
+            f"{_fmt(r, 'drift', 1000, '.3f'):>8s} "
             f"{_fmt(r, 'mask_iou', 1, '.4f'):>6s}  {'ok' if r.passed else 'FAIL ' + '; '.join(r.failures)}"
         )
 

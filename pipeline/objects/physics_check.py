@@ -1,8 +1,9 @@
 """The simulator half of ``objects check``, run through a :class:`~pipeline.world.World`.
 
-* ``settle``: laid on the table (with :data:`~.spawn.SPAWN_GAP_M` under it) the object comes to
-  rest within ``objects.check_settle_s``, without rising more than ``check_bounce_max_m`` above the
-  lowest point it had reached, drifting more than ``check_drift_max_m`` sideways, or tilting.
+* ``settle``: dropped flat from ``objects.check_drop_m`` above its resting height, the object comes
+  to rest within ``check_settle_s``, without rising more than ``check_bounce_max_m`` above the
+  lowest point it had reached (a bounce), drifting more than ``check_drift_max_m`` sideways, or
+  tilting more than :data:`MAX_TILT_DEG`.
 * ``hole_rays``: a vertical ray through the deepest point of each hole misses the object and hits
   the table (the collision compound keeps holes open).
 * ``finger_holes``: wherever a finger pad's cross-section fits inside a hole in 2-D, a pad-sized box
@@ -28,7 +29,7 @@ from .asset import ObjectAsset
 from .check import CheckItem
 from .decompose import convex_pieces
 from .placement import TablePose
-from .spawn import SpawnedObject, centroid_pose, spawn
+from .spawn import SpawnedObject, centroid_pose, set_centroid_pose, spawn
 
 #: Relative agreement of PyBullet's loaded mass and inertia with ours (it stores them as floats).
 LOADED_REL_TOL = 1e-5
@@ -42,11 +43,13 @@ RAY_CLEARANCE_M = 0.05
 FINGER_BOX_HEIGHT_M = 0.05
 
 
-def settle(world: World, obj: SpawnedObject, settings: ObjectsSettings) -> CheckItem:
-    """Step ``check_settle_s`` and judge how the object came to rest."""
+def settle(world: World, obj: SpawnedObject, settings: ObjectsSettings) -> list[CheckItem]:
+    """Drop the object, step ``check_settle_s``, and judge how it came to rest (settle, bounce, drift)."""
     b = world.bullet
     n = world.steps_for(settings.check_settle_s)
     T0 = centroid_pose(world, obj.body_id)
+    T0[2, 3] += settings.check_drop_m
+    set_centroid_pose(world, obj.body_id, T0)
     radius = obj.asset.radius_m or 0.0
     lowest = T0[2, 3]
     rise = drift = 0.0
@@ -62,11 +65,14 @@ def settle(world: World, obj: SpawnedObject, settings: ObjectsSettings) -> Check
             last_moving = k
     tilt_deg = math.degrees(math.acos(float(np.clip(T[2, 2], -1.0, 1.0))))
     settle_s = last_moving * world.time_step_s
-    ok = (last_moving < n and rise <= settings.check_bounce_max_m and drift <= settings.check_drift_max_m
-          and tilt_deg <= MAX_TILT_DEG)
-    return CheckItem("settle", ok, settle_s,
-                     f"at rest after {settle_s:.3f} s (max {settings.check_settle_s:g}), rise {rise * 1000:.2f} mm, "
-                     f"drift {drift * 1000:.3f} mm, tilt {tilt_deg:.2f} deg")
+    return [
+        CheckItem("settle", last_moving < n and tilt_deg <= MAX_TILT_DEG, settle_s,
+                  f"at rest after {settle_s:.3f} s (max {settings.check_settle_s:g}), lying flat (tilt {tilt_deg:.2f} deg)"),
+        CheckItem("bounce", rise <= settings.check_bounce_max_m, rise,
+                  f"rose {rise * 1000:.3f} mm after touching down (max {settings.check_bounce_max_m * 1000:g})"),
+        CheckItem("drift", drift <= settings.check_drift_max_m, drift,
+                  f"slid {drift * 1000:.3f} mm while settling (max {settings.check_drift_max_m * 1000:g})"),
+    ]
 
 
 def hole_rays(world: World, obj: SpawnedObject) -> CheckItem | None:
@@ -199,7 +205,7 @@ def physics_checks(world: World, asset: ObjectAsset, settings: ObjectsSettings,
     cam_xy = world.camera.position_m[:2]
     obj = spawn(world, asset, settings, TablePose(float(cam_xy[0]), float(cam_xy[1]), 0.0))
     try:
-        items = [loaded_mass(world, obj, settings), settle(world, obj, settings), hole_rays(world, obj),
+        items = [loaded_mass(world, obj, settings), *settle(world, obj, settings), hole_rays(world, obj),
                  finger_holes(world, obj, pad_xy_m), mask_iou(world, obj, settings)]
     finally:
         world.remove_body(obj.body_id)

@@ -22,7 +22,9 @@ def test_each_registered_object_passes_check(name, assets, settings, world, hand
     report = verify(assets[name], catalog.spec(name), settings, world, hand)
     assert report.passed, report.failures
     names = {i.name for i in report.items}
-    assert {"settle", "mask_iou", "grip_section", "watertight", "inertia"} <= names
+    assert {"settle", "bounce", "drift", "mask_iou", "grip_section", "watertight", "inertia", "loaded_inertia"} <= names
+    assert report.item("drift").value <= settings.objects.check_drift_max_m
+    assert report.item("settle").value < settings.objects.check_settle_s
     assert report.item("mask_iou").value >= settings.objects.check_iou_min
     if assets[name].n_holes:
         assert report.item("hole_rays").value == assets[name].n_holes
@@ -192,3 +194,17 @@ def test_asymmetric_object_keeps_its_file_inertia_and_its_frame(assets, settings
         assert np.allclose(T[:2, 3], [0.48, 0.03], atol=1e-4)
     finally:
         world.remove_body(obj.body_id)
+
+
+def test_settle_check_fails_for_an_object_that_tips_over(tmp_path, settings, world):
+    # A bar whose centre of mass lies far outside its footprint cannot rest flat: the check must say so.
+    path = tmp_path / "lopsided.urdf"
+    path.write_text(
+        "<robot name='lopsided'><link name='bar'>"
+        "<inertial><origin xyz='0.12 0 0'/><mass value='0.1'/>"
+        "<inertia ixx='1e-5' iyy='1e-4' izz='1e-4' ixy='0' ixz='0' iyz='0'/></inertial>"
+        "<collision><geometry><box size='0.1 0.02 0.01'/></geometry></collision></link></robot>"
+    )
+    a = resolve(str(path), settings.objects)
+    items = {i.name: i for i in physics_checks(world, a, settings.objects, (0.0175, 0.0152))}
+    assert not (items["settle"].passed and items["drift"].passed)
