@@ -3,9 +3,10 @@
 How it differs from the literal loop (and why the result is identical):
 
 * **Only the computed regions.** Per rotation only the canvas region of the shared
-  :class:`~.rotation.RotationPlan` is rotated (every other canvas pixel is 0 for both
-  implementations), and only the box positions of the plan's grid are evaluated; every other cut
-  has S2 = 0 and fails step 9 (``Min < S2`` with ``Min >= 0``).
+  :class:`~.rotation.RotationPlan` is filled (every other canvas pixel is 0 for both
+  implementations), from one resampled patch per pair of rotations 90 degrees apart, as the plan
+  prescribes; only the box positions of the plan's grid are evaluated; every other cut has S2 = 0
+  and fails step 9 (``Min < S2`` with ``Min >= 0``).
 * **One transposed strip for all rotations.** The regions are stored *transposed*, side by side,
   in one ``(width, total height)`` uint8 strip: strip row = canvas column minus a per-rotation
   shift that is a multiple of the stride (so every rotation's box columns fall on the same strip
@@ -92,13 +93,25 @@ def _layout(plan: RotationPlan, A: int, B: int, s: int) -> _Strip | None:
 
 
 def _fill(plan: RotationPlan, im_hb: np.ndarray, st: _Strip) -> np.ndarray:
-    """Steps 4-5: the (width, columns) uint8 strip holding every slot's region, transposed."""
+    """Steps 4-5: the (width, columns) uint8 strip holding every slot's region, transposed.
+
+    Each source patch is resampled once; a rotation turned a quarter from its source is that
+    patch's piece flipped upside down (the transpose of a clockwise quarter turn).
+    """
     strip = np.zeros((st.width, st.columns), dtype=np.uint8)
+    patches: dict[int, np.ndarray] = {}
     for k, c0, c1, sh, off, h in zip(
         st.rot.tolist(), plan.warp[st.rot, 2].tolist(), plan.warp[st.rot, 3].tolist(),
         st.shift.tolist(), st.offset.tolist(), st.height.tolist(),
     ):
-        cv2.transpose(plan.region_pixels(im_hb, k), dst=strip[c0 - sh : c1 - sh, off : off + h])
+        j, r0, r1, p0, p1, turned = plan.pieces[k]
+        if j not in patches:
+            patches[j] = plan.patch_pixels(im_hb, j)
+        piece, slot = patches[j][r0:r1, p0:p1], strip[c0 - sh : c1 - sh, off : off + h]
+        if turned:
+            cv2.flip(piece, 0, dst=slot)
+        else:
+            cv2.transpose(piece, dst=slot)
     return strip
 
 

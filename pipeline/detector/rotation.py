@@ -16,6 +16,13 @@ Decisions the paper leaves open, made once here:
 * **Empty canvas.** Only the part of the rotated canvas that can hold object pixels, and that some
   box can see, is computed (:class:`RotationPlan`); the rest is known to be 0. Both detector implementations take
   their rotated pixels from the same plan, so they see exactly the same canvas.
+* **Quarter turns.** A rotation by ``theta + 90`` when ``theta`` is also in the list (every Grade
+  that divides 90, e.g. the paper's 5) is not resampled: its canvas is theta's canvas turned a
+  quarter clockwise, which is exact on the pixel grid (``cv2.rotate``). This halves the
+  resampling, and it makes the two canvases of a pair agree pixel for pixel; a direct resampling
+  at ``theta + 90`` differs from it only in the rare pixels where nearest-neighbour rounding ties.
+  Each resampled rotation warps one patch, the bounding box of its own region and its partner's
+  region turned back, with ``cv2.warpAffine`` (nearest neighbour, constant 0 border).
 """
 
 from __future__ import annotations
@@ -90,23 +97,29 @@ class Canvas:
 
 @dataclass(frozen=True)
 class RotationPlan:
-    """Where each rotation of one object lands on the canvas, for one box grid.
+    """Where each rotation of one object lands on the canvas, for one box grid, and how it is computed.
 
     For rotation k:
 
     * ``warp[k] = (row0, row1, col0, col1)`` is the canvas region that is actually computed: the
       rotated object's convex hull's bounding box plus a one-pixel margin, cut to the region boxes
-      can reach. Every canvas pixel outside it is 0. ``matrices[k]`` maps work pixels to pixels of
-      that region (``uv_region = M @ [u_work, v_work, 1]``).
+      can reach. Every canvas pixel outside it is 0.
     * ``grid[k]`` is the region covered by the box positions that reach the object: rows from the
       first such box top to the bottom of the last such box, columns likewise. Empty
       (``row1 <= row0``) when no box reaches the object.
+    * ``source[k]`` is the rotation whose resampling supplies the pixels: k itself, or the rotation
+      90 degrees before it, whose canvas is then turned a quarter clockwise (module notes). A source
+      j resamples one canvas region ``patch[j]`` (its own region and the turned-back regions of the
+      rotations it supplies); ``matrices[j]`` maps work pixels to pixels of that patch
+      (``uv_patch = M @ [u_work, v_work, 1]``).
 
     Attributes:
         canvas: canvas geometry.
         angles_deg: (K,) rotation angles, degrees.
         box: (A, B, stride) of the grid.
-        warp, grid: (K, 4) int64 canvas regions (row0, row1, col0, col1).
+        warp, grid, patch: (K, 4) int64 canvas regions (row0, row1, col0, col1); ``patch`` only
+            matters for sources.
+        source: (K,) int64.
         matrices: (K, 2, 3) float64.
     """
 
@@ -115,21 +128,41 @@ class RotationPlan:
     box: tuple[int, int, int]
     warp: np.ndarray
     grid: np.ndarray
+    source: np.ndarray
+    patch: np.ndarray
     matrices: np.ndarray
 
-    def region_pixels(self, im_hb: np.ndarray, k: int) -> np.ndarray:
-        """Rotation k's computed region ``warp[k]`` of the canvas, (row1 - row0, col1 - col0) uint8."""
-        row0, row1, col0, col1 = self._regions[k][:4]
+    def patch_pixels(self, im_hb: np.ndarray, j: int) -> np.ndarray:
+        """Source j's resampled patch ``patch[j]`` of its canvas, (row1 - row0, col1 - col0) uint8."""
+        row0, row1, col0, col1 = self.patch[j].tolist()
         return cv2.warpAffine(
-            im_hb, self.matrices[k], (col1 - col0, row1 - row0),
+            im_hb, self.matrices[j], (col1 - col0, row1 - row0),
             flags=cv2.INTER_NEAREST, borderMode=cv2.BORDER_CONSTANT, borderValue=0,
         )
 
     @functools.cached_property
-    def _regions(self) -> list[tuple[int, ...]]:
-        """Per rotation, as Python ints: warp region, then its offset inside the grid region."""
-        offsets = self.warp[:, [0, 2]] - self.grid[:, [0, 2]]
-        return [tuple(w) + tuple(o) for w, o in zip(self.warp.tolist(), offsets.tolist())]
+    def pieces(self) -> list[tuple[int, int, int, int, int, bool]]:
+        """Per rotation k: ``(j, row0, row1, col0, col1, turned)``, where rotation k's region is
+        ``patch_pixels(j)[row0:row1, col0:col1]``, turned a quarter clockwise if ``turned``."""
+        side = self.canvas.side
+        out = []
+        for k, (j, (r0, r1, c0, c1), (p_r0, _, p_c0, _)) in enumerate(
+            zip(self.source.tolist(), self.warp.tolist(), self.patch[self.source].tolist())
+        ):
+            if j == k:
+                out.append((j, r0 - p_r0, r1 - p_r0, c0 - p_c0, c1 - p_c0, False))
+            else:  # canvas_k[r, c] = canvas_j[D - 1 - c, r]
+                out.append((j, side - c1 - p_r0, side - c0 - p_r0, r0 - p_c0, r1 - p_c0, True))
+        return out
+
+    def region_pixels(self, im_hb: np.ndarray, k: int) -> np.ndarray:
+        """Rotation k's computed region ``warp[k]`` of the canvas, (row1 - row0, col1 - col0) uint8."""
+        j, r0, r1, c0, c1, turned = self.pieces[k]
+        if r1 <= r0 or c1 <= c0:
+            row0, row1, col0, col1 = self.warp[k].tolist()
+            return np.zeros((row1 - row0, col1 - col0), dtype=np.uint8)
+        piece = self.patch_pixels(im_hb, j)[r0:r1, c0:c1]
+        return cv2.rotate(piece, cv2.ROTATE_90_CLOCKWISE) if turned else piece
 
     def rotate_canvas(self, im_hb: np.ndarray, k: int) -> np.ndarray:
         """Step 5: the whole rotated canvas of rotation k, (D, D) uint8 0/1 (nearest neighbour)."""
@@ -140,12 +173,30 @@ class RotationPlan:
             out[row0:row1, col0:col1] = self.region_pixels(im_hb, k)
         return out
 
-    def rotate_into_grid(self, im_hb: np.ndarray, k: int, out: np.ndarray) -> None:
-        """Write rotation k into ``out`` (h, w) uint8, whose pixel (0, 0) is ``grid[k]``'s top-left
-        canvas pixel. ``out`` must be zero beforehand; only the computed region is written."""
-        row0, row1, col0, col1, top, left = self._regions[k]
-        if row1 > row0 and col1 > col0:
-            out[top : top + row1 - row0, left : left + col1 - col0] = self.region_pixels(im_hb, k)
+
+def _quarter_sources(angles_deg: tuple[float, ...]) -> np.ndarray:
+    """(K,) source of each rotation: the first rotation exactly 90 degrees before it, if that one has
+    no such rotation itself, else the rotation itself."""
+    a = np.asarray(angles_deg, dtype=float)
+    match = np.abs(a[None, :] + 90.0 - a[:, None]) < 1e-9  # match[k, j]: angle k = angle j + 90
+    has = match.any(axis=1)
+    first = np.argmax(match, axis=1)
+    return np.where(has & ~has[first], first, np.arange(a.size))
+
+
+def _patches(warp: np.ndarray, source: np.ndarray, side: int) -> np.ndarray:
+    """(K, 4) bounding box of each source's own region and of its rotations' regions turned back."""
+    row0, row1, col0, col1 = (warp[:, i].copy() for i in range(4))
+    turned = np.flatnonzero((source != np.arange(source.size)) & (warp[:, 1] > warp[:, 0]))
+    back = np.stack([side - warp[turned, 3], side - warp[turned, 2], warp[turned, 0], warp[turned, 1]], axis=1)
+    j = source[turned]
+    own_empty = (warp[:, 1] <= warp[:, 0])
+    for i, (lo, hi) in enumerate(((row0, row1), (col0, col1))):
+        lo[own_empty], hi[own_empty] = side, 0
+        np.minimum.at(lo, j, back[:, 2 * i])
+        np.maximum.at(hi, j, back[:, 2 * i + 1])
+    empty = (row1 <= row0) | (col1 <= col0)
+    return np.stack([row0, np.where(empty, row0, row1), col0, np.where(empty, col0, col1)], axis=1)
 
 
 def _grid_span(lo: np.ndarray, hi: np.ndarray, length: int, stride: int, side: int) -> tuple[np.ndarray, np.ndarray]:
@@ -195,7 +246,9 @@ def plan_rotations(
     empty = (row1 <= row0) | (col1 <= col0)
     row1, col1 = np.where(empty, row0, row1), np.where(empty, col0, col1)
     warp = np.stack([row0, row1, col0, col1], axis=1)
+    source = _quarter_sources(tuple(angles_deg))
+    patch = _patches(warp, source, side)
     matrices = fwd.copy()
-    matrices[:, 0, 2] -= col0
-    matrices[:, 1, 2] -= row0
-    return RotationPlan(canvas, tuple(angles_deg), box, warp, grid, matrices)
+    matrices[:, 0, 2] -= patch[:, 2]
+    matrices[:, 1, 2] -= patch[:, 0]
+    return RotationPlan(canvas, tuple(angles_deg), box, warp, grid, source, patch, matrices)
