@@ -28,6 +28,7 @@ import numpy as np
 
 from .camera import PinholeCamera, model_camera
 from .description import load_robot_description
+from .errors import ConfigError
 from .frames import invert_T, make_T, rot_z, transform_points
 from .gripper import work_pixel_size_m
 from .kinematics import solve_ik
@@ -39,6 +40,9 @@ from .world import World
 
 MARKER_GRAY_MAX = 0.5
 """Gray level (0-1) below which a pixel belongs to a marker."""
+
+BLOB_PAD_PX = 2
+"""Pixels added around a marker blob's bounding box for its weighted centroid."""
 
 HOVER_M = 0.05
 """The touch test approaches each marker from this height above the touch pose, metres."""
@@ -119,35 +123,58 @@ def _in_view(cam: PinholeCamera, p_world: np.ndarray, margin_px: float) -> bool:
 
 def board_poses(c: CalibrationSettings, board: Board, cam: PinholeCamera, table_z: float,
                 rng: np.random.Generator) -> list[np.ndarray]:
-    """Pose 0 flat on the table under the view centre; the rest tilted and lifted, all fully in view."""
+    """``n_poses`` board poses, all fully in view of ``cam``.
+
+    Pose 0 lies flat on the table under the view centre (the reference a user would measure). The
+    others are tilted by up to ``max_tilt_deg`` about axes spread evenly around the vertical (so the
+    principal point is seen from all sides), turned at random, shifted by up to ``max_offset_m``, and
+    lifted so no edge dips below ``lift_m`` above the table. A pose that leaves the view is drawn
+    again with 3 % less tilt and offset.
+
+    Raises:
+        ConfigError: no pose fits the view (board too large for the camera).
+    """
     centre = cam.pixel_to_plane(np.array([(cam.width - 1) / 2, (cam.height - 1) / 2]), table_z)
     poses = [make_T(t=[centre[0], centre[1], table_z + board.thickness_m])]
     margin = 2.0 * (c.corner_window_px + 1)
-    for _ in range(c.n_poses - 1):
+    if not _in_view(cam, transform_points(poses[0], board.outline_board()), margin):
+        raise ConfigError("calibration board does not fit the camera's view; use fewer or smaller squares")
+    radius = float(np.linalg.norm(board.half_extents_m[:2]))
+    n_tilted = c.n_poses - 1
+    for k in range(n_tilted):
+        shrink = 1.0
         for _ in range(POSE_ATTEMPTS):
-            axis_angle = rng.uniform(0.0, 2 * math.pi)
-            tilt = math.radians(rng.uniform(0.4, 1.0) * c.max_tilt_deg)
-            axis = np.array([math.cos(axis_angle), math.sin(axis_angle), 0.0])
+            heading = 2 * math.pi * k / n_tilted + rng.uniform(-0.5, 0.5) * math.pi / n_tilted
+            tilt = math.radians(shrink * rng.uniform(0.7, 1.0) * c.max_tilt_deg)
+            axis = np.array([math.cos(heading), math.sin(heading), 0.0])
             R = cv2.Rodrigues(axis * tilt)[0] @ rot_z(rng.uniform(-math.pi, math.pi))
-            t = centre + np.array([*rng.uniform(-c.max_offset_m, c.max_offset_m, 2), c.lift_m])
+            lift = c.lift_m + radius * math.sin(tilt)
+            t = centre + np.array([*(shrink * rng.uniform(-c.max_offset_m, c.max_offset_m, 2)), lift])
             T = make_T(R, t)
             if _in_view(cam, transform_points(T, board.outline_board()), margin):
                 poses.append(T)
                 break
+            shrink *= 0.97
+        else:
+            raise ConfigError(f"calibration: no tilted board pose fits the view after {POSE_ATTEMPTS} draws")
     return poses
 
 
 # --- 1. camera calibration ---------------------------------------------------------------------------
 
 
-def find_corners(gray_u8: np.ndarray, board: Board, window_px: int) -> np.ndarray | None:
-    """(N, 2) sub-pixel inner corners in OpenCV's order, or None."""
+def find_corners(gray: np.ndarray, board: Board, window_px: int) -> np.ndarray | None:
+    """(N, 2) sub-pixel inner corners of a (H, W) gray image in [0, 1], OpenCV's order, or None.
+
+    ``findChessboardCorners`` needs 8 bits; ``cornerSubPix`` refines on the float image so the
+    anti-aliased edge levels are not rounded.
+    """
     flags = cv2.CALIB_CB_ADAPTIVE_THRESH | cv2.CALIB_CB_NORMALIZE_IMAGE
-    ok, corners = cv2.findChessboardCorners(gray_u8, board.inner_corners, flags=flags)
+    ok, corners = cv2.findChessboardCorners(np.round(gray * 255).astype(np.uint8), board.inner_corners, flags=flags)
     if not ok:
         return None
     crit = (cv2.TERM_CRITERIA_EPS + cv2.TERM_CRITERIA_MAX_ITER, 100, 1e-4)
-    corners = cv2.cornerSubPix(gray_u8, corners, (window_px, window_px), (-1, -1), crit)
+    corners = cv2.cornerSubPix(gray.astype(np.float32), corners, (window_px, window_px), (-1, -1), crit)
     return corners.reshape(-1, 2).astype(float)
 
 
@@ -216,16 +243,32 @@ def marker_points(c: CalibrationSettings, cam: PinholeCamera, table_z: float) ->
 
 
 def find_markers(gray: np.ndarray, expected_uv: np.ndarray, min_area_px: float) -> list[np.ndarray | None]:
-    """Centroid (2,) of the dark blob nearest each expected pixel (within its spacing), or None."""
+    """Centre (2,) of the dark blob nearest each expected pixel (within half the grid spacing), or None.
+
+    Blobs are found by thresholding at :data:`MARKER_GRAY_MAX`; each centre is the darkness-weighted
+    (``1 - gray``) centroid over the blob's bounding box grown by :data:`BLOB_PAD_PX`, which uses the
+    anti-aliased edge pixels and is sub-pixel accurate.
+    """
     mask = (gray < MARKER_GRAY_MAX).astype(np.uint8)
-    n, _, stats, centroids = cv2.connectedComponentsWithStats(mask, connectivity=8)
-    blobs = [centroids[i] for i in range(1, n) if stats[i, cv2.CC_STAT_AREA] >= min_area_px]
+    n, _, stats, _ = cv2.connectedComponentsWithStats(mask, connectivity=8)
+    h, w = gray.shape
+    blobs = []
+    for i in range(1, n):
+        if stats[i, cv2.CC_STAT_AREA] < min_area_px:
+            continue
+        x0, y0 = stats[i, cv2.CC_STAT_LEFT] - BLOB_PAD_PX, stats[i, cv2.CC_STAT_TOP] - BLOB_PAD_PX
+        x1 = stats[i, cv2.CC_STAT_LEFT] + stats[i, cv2.CC_STAT_WIDTH] + BLOB_PAD_PX
+        y1 = stats[i, cv2.CC_STAT_TOP] + stats[i, cv2.CC_STAT_HEIGHT] + BLOB_PAD_PX
+        x0, y0, x1, y1 = max(0, x0), max(0, y0), min(w, x1), min(h, y1)
+        weight = 1.0 - gray[y0:y1, x0:x1]
+        vs, us = np.mgrid[y0:y1, x0:x1]
+        blobs.append(np.array([(weight * us).sum(), (weight * vs).sum()]) / weight.sum())
     spacing = np.min([np.linalg.norm(a - b) for i, a in enumerate(expected_uv) for b in expected_uv[i + 1:]]) \
         if len(expected_uv) > 1 else np.inf
     out: list[np.ndarray | None] = []
     for e in expected_uv:
         d = [np.linalg.norm(b - e) for b in blobs]
-        out.append(np.asarray(blobs[int(np.argmin(d))], float) if d and min(d) < spacing / 2 else None)
+        out.append(blobs[int(np.argmin(d))] if d and min(d) < spacing / 2 else None)
     return out
 
 
@@ -268,7 +311,7 @@ def run_check(settings: Settings, gui: bool = False) -> CalibrationReport:
         for T in board_poses(c, board, model, table_z, world.rng):
             place_board(world, board, T)
             gray = world.capture(model).gray
-            found = find_corners(np.round(gray * 255).astype(np.uint8), board, c.corner_window_px)
+            found = find_corners(gray, board, c.corner_window_px)
             if found is not None:
                 found = label_corners(found, board, T, model)
             views.append(BoardView(T_world_board=T, corners_px=found, gray=gray))

@@ -208,7 +208,6 @@ class ObjectsSettings(Section):
     check_iou_min: float = Field(0.95, gt=0.0, le=1.0, description="rendered mask vs profile, intersection over union")
     check_settle_s: float = Field(1.0, gt=0.0, le=10.0, description="time an object gets to come to rest, s")
     check_drop_m: float = Field(0.005, ge=0.0, le=0.1, description="height the object is dropped from in the check, m")
-    check_drop_m: float = Field(0.005, ge=0.0, le=0.1, description="height the object is dropped from in the check, m")
     check_drift_max_m: float = Field(0.002, gt=0.0, description="largest x-y travel while settling, m")
     check_bounce_max_m: float = Field(0.001, gt=0.0, description="largest rise above the resting height, m")
     check_rest_speed_max_m_s: float = Field(0.005, gt=0.0, description="speed that counts as at rest, m/s")
