@@ -146,11 +146,15 @@ def _box_tests(Q: np.ndarray, st: _Strip, p: DetectorSettings, s: int) -> tuple[
     return jj, wi, ti
 
 
-def _measure(ii: np.ndarray, Q: np.ndarray, QX: np.ndarray, st: _Strip, jj, wi, tops, A: int, B: int, s: int) -> CutMeasures:
-    """Exact moments and bounding rectangles of n surviving cuts (slot jj, window wi, canvas top row)."""
+def _measure(ii: np.ndarray, Q: np.ndarray, X: np.ndarray, st: _Strip, jj, wi, tops, A: int, B: int, s: int) -> CutMeasures:
+    """Exact moments and bounding rectangles of n surviving cuts (slot jj, window wi, canvas top row).
+
+    ``ii`` is the strip's integral, ``Q`` its window prefixes, ``X`` the row-weighted window sums.
+    """
     rows = _rows(st, jj[:, None], tops[:, None], np.arange(A + 1))  # (n, A + 1) strip columns
     counts = np.diff(Q[wi[:, None], rows], axis=1).astype(np.float64)  # (n, A) pixels per box row
-    xsum = np.diff(QX[wi[:, None], rows], axis=1).astype(np.float64)  # (n, A) sums of strip row per box row
+    inside = rows[:, 1:] > rows[:, :-1]  # box rows inside the slot's region
+    xsum = np.where(inside, X[wi[:, None], np.minimum(rows[:, :-1], X.shape[1] - 1)], 0).astype(np.float64)
     left = (st.win0 + wi) * s  # strip row of the box's first column
     edges = np.clip(left[:, None] + np.arange(B + 1), 0, st.width)
     below = ii[edges, rows[:, -1:]].astype(np.int64) - ii[edges, rows[:, :1]]
@@ -165,15 +169,25 @@ def _measure(ii: np.ndarray, Q: np.ndarray, QX: np.ndarray, st: _Strip, jj, wi, 
     )
 
 
-def _integrals(strip: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Integral images of the strip and of the strip weighted by its row index, exact."""
-    ii = cv2.integral(strip, sdepth=cv2.CV_32S)
-    width, columns = strip.shape
-    if width <= 256 and (width - 1) * width * columns < 2**31:
-        weighted = strip * np.arange(width, dtype=np.uint8)[:, None]
-        return ii, cv2.integral(weighted, sdepth=cv2.CV_32S)
-    weighted = strip * np.arange(width, dtype=np.float32)[:, None]  # integers below 2**24: exact
-    return ii, cv2.integral(weighted, sdepth=cv2.CV_64F)  # sums below 2**53: exact
+def _weighted_window_sums(strip: np.ndarray, st: _Strip, B: int, s: int) -> np.ndarray:
+    """``X[w, d]``: sum of (strip row index) over the object pixels of window w in strip column d, exact.
+
+    Rows are summed in blocks between consecutive window edges (``cv2.reduce``), so no second
+    full-size integral is needed; windows are differences of the running block sums.
+    """
+    width = strip.shape[0]
+    if width <= 256:
+        weighted, depth = strip * np.arange(width, dtype=np.uint8)[:, None], cv2.CV_32S
+    else:
+        weighted, depth = strip * np.arange(width, dtype=np.float32)[:, None], cv2.CV_64F  # exact integers
+    starts = (st.win0 + np.arange(st.win_ok.shape[0])) * s
+    lo, hi = np.clip(starts, 0, width), np.clip(starts + B, 0, width)
+    edges = np.unique(np.concatenate([lo, hi]))
+    running = [cv2.reduce(weighted[:1], 0, cv2.REDUCE_SUM, dtype=depth)[0] * 0]
+    for a, b in zip(edges[:-1].tolist(), edges[1:].tolist()):
+        running.append(running[-1] + cv2.reduce(weighted[a:b], 0, cv2.REDUCE_SUM, dtype=depth)[0])
+    prefix = np.stack(running)  # (edges, columns): sums over strip rows [edges[0], edge)
+    return prefix[np.searchsorted(edges, hi)] - prefix[np.searchsorted(edges, lo)]
 
 
 def find_candidates(im_hb: np.ndarray, p: DetectorSettings) -> Candidates:
@@ -184,13 +198,14 @@ def find_candidates(im_hb: np.ndarray, p: DetectorSettings) -> Candidates:
     st = _layout(plan, A, B, s) if plan is not None else None
     if st is None:
         return Candidates.empty()
-    ii, iix = _integrals(_fill(plan, im_hb, st))
+    strip = _fill(plan, im_hb, st)
+    ii = cv2.integral(strip, sdepth=cv2.CV_32S)
     Q = _window_prefix(ii, st, B, s)
     jj, wi, ti = _box_tests(Q, st, p, s)
     if jj.size == 0:
         return Candidates.empty()
     row = st.top0[jj] + ti * s
-    m = _measure(ii, Q, _window_prefix(iix, st, B, s), st, jj, wi, row, A, B, s)
+    m = _measure(ii, Q, _weighted_window_sums(strip, st, B, s), st, jj, wi, row, A, B, s)
     keep = np.flatnonzero(inclination_ok(m, p.inc_max_deg))  # step 10
     jj, row = jj[keep], row[keep]
     col = st.shift[jj] + (st.win0 + wi[keep]) * s
