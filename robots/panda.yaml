@@ -28,4 +28,7 @@ finger_lateral_friction: 1.0
 finger_rolling_friction: 0.01
 finger_spinning_friction: 0.01
 finger_speed_m_s: 0.1          # closing speed of each finger (velocity control)
-grip_force_n: 40.0             # force each finger pushes with when blocked (Franka: 70 N continuous)
+# Force each finger pushes with when blocked (Franka: 70 N continuous). Measured at 240 Hz: it is
+# reached exactly up to ~54 N; above that the velocity motor saturates (force ~ speed x 536 kg/s),
+# so a larger force needs a larger finger_speed_m_s. tests/test_robot.py checks the force reached.
+grip_force_n: 40.0

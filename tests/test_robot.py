@@ -81,7 +81,8 @@ def test_detector_box_is_derived_or_taken_from_config(settings, description):
     assert A == round((g.max_opening_m + 2 * g.tip_thickness_m) / m)
     assert B == round(g.finger_width_m / m)
     derived = detector_settings(settings, g, cam)
-    assert (derived.A, derived.B) == (A, B)
+    # The approach opening may be configured below the maximum; the box never exceeds the gripper.
+    assert derived.B == B and round(2 * g.tip_thickness_m / m) < derived.A <= A
     explicit = load_settings(overrides=["robot.detector_box=config", "detector.A=44", "detector.B=20"])
     kept = detector_settings(explicit, g, cam)
     assert (kept.A, kept.B) == (44, 20)
@@ -141,3 +142,16 @@ def test_position_controlled_move_arrives(cell):
     steps = robot.move_to(ik.q)
     assert steps < robot.settings.settle_steps
     assert pose_error(robot.tcp_pose(), T)[0] < 1e-3
+
+
+def test_grip_force_saturates_above_what_the_closing_speed_allows(cell):
+    """Velocity control caps the force near speed x effective mass / dt (~54 N at 0.1 m/s, 240 Hz):
+    the configured grip force must stay below that cap, and asking for more is not silently met."""
+    world, robot = cell
+    T = robot.tcp_pose()
+    world.add_box([0.01, 0.015, 0.01], make_T(R=T[:3, :3], t=T[:3, 3]), rgba=(1, 0, 0, 1), mass=0.0)
+    robot.grip(100.0)
+    world.step(world.steps_for(1.0))
+    cap = robot.finger_forces_n()
+    assert np.all(cap < 100.0)
+    assert np.all(cap > robot.spec.grip_force_n)  # the default force is below the cap, hence reached
