@@ -2,8 +2,8 @@
 
 The polygon is cut into triangles by shapely's constrained Delaunay triangulation (which keeps the
 holes empty), then neighbouring pieces are merged across their shared edge whenever the merged
-piece stays convex. The pieces tile the polygon exactly (same area, no overlap) and there are at
-most four times as many as in an optimal decomposition. Extruding each piece gives a compound of
+piece stays convex. The pieces tile the polygon exactly (same area, no overlap); for a simple
+polygon there are at most four times as many as in an optimal decomposition. Extruding each piece gives a compound of
 convex prisms whose union is the extruded profile: holes stay open and concave parts concave.
 """
 

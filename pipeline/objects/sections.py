@@ -2,7 +2,9 @@
 
 A *section* is the part of the profile inside a strip as wide as a finger pad, running along the
 closing direction. The gripper can hold it when the section's extent along the closing direction
-is at most the gripper's opening and the object fills the strip across the pad's whole width.
+is at most the gripper's opening and the object fills the strip across the pad's whole width. The
+width covers everything of the object inside the strip, so pads placed just beyond it, still inside
+the opening, touch nothing: there is free space beside the section for the fingers.
 All in the object frame, metres; angles in radians, counter-clockwise from the object's x axis.
 """
 
