@@ -99,3 +99,20 @@ def test_two_worlds_in_one_process_do_not_touch_each_other(settings, cube_urdf):
 def test_randomness_comes_from_the_generator_handed_in(settings):
     with World(settings.scene, np.random.default_rng(7)) as w1, World(settings.scene, np.random.default_rng(7)) as w2:
         assert w1.rng.uniform() == w2.rng.uniform()
+
+
+def test_quaternions_round_trip_including_half_turns():
+    import pybullet
+
+    from pipeline.frames import rot_z
+    from pipeline.world import matrix_from_quat, quat_from_matrix
+
+    rng = np.random.default_rng(0)
+    rotations = [rot_z(a) @ np.diag([1.0, -1.0, -1.0]) for a in np.radians([-170, -80, -45, 0, 30, 90, 179])]
+    for _ in range(50):
+        q = rng.normal(size=4)
+        rotations.append(matrix_from_quat(q / np.linalg.norm(q)))
+    for R in rotations:
+        q = quat_from_matrix(R)
+        assert np.allclose(matrix_from_quat(q), R, atol=1e-12)
+        assert np.allclose(np.array(pybullet.getMatrixFromQuaternion(q)).reshape(3, 3), R, atol=1e-9)
