@@ -37,10 +37,10 @@ objects:
 
 motion:
   # ruckig planning of the pick-and-place cycle; joint limits from robots/panda.yaml x speed_factor.
-  speed_factor: 0.6            # velocity x0.6, acceleration x0.36, jerk x0.216 of the robot's limits
+  speed_factor: 0.8            # velocity x0.8, acceleration x0.64, jerk x0.512 of the robot's limits
   cartesian_speed_m_s: 0.3     # straight TCP lines (descend, lift, place, retreat)
-  cartesian_accel_m_s2: 2.0
-  cartesian_jerk_m_s3: 20.0
+  cartesian_accel_m_s2: 1.2    # within the scaled joint limits without re-planning
+  cartesian_jerk_m_s3: 15.0
   yaw_speed_deg_s: 90
   yaw_accel_deg_s2: 360
   yaw_jerk_deg_s3: 3600

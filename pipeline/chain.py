@@ -131,7 +131,9 @@ class Chain:
         """(``T_base_tip``, (6, n) geometric Jacobian) at ``q``."""
         T, origins, axes = self._frames(q)
         J = np.empty((6, self.n))
-        J[:3] = np.cross(axes, T[:3, 3] - origins).T
+        r = T[:3, 3] - origins  # (n, 3) joint origin -> tip
+        ax, ay, az = axes[:, 0], axes[:, 1], axes[:, 2]
+        J[0], J[1], J[2] = ay * r[:, 2] - az * r[:, 1], az * r[:, 0] - ax * r[:, 2], ax * r[:, 1] - ay * r[:, 0]
         J[3:] = axes.T
         prismatic = self._prismatic
         if prismatic.any():
@@ -146,18 +148,18 @@ class Chain:
         Returns:
             (q, position error m, rotation error rad) of the last iterate (within the limits).
         """
-        q = np.clip(np.asarray(q_seed, dtype=float), self.lower, self.upper)
+        q = np.minimum(np.maximum(np.asarray(q_seed, dtype=float), self.lower), self.upper)
         dp = dr = math.inf
-        lam2 = damping * damping
+        damp = damping * damping * np.eye(6)
+        e = np.empty(6)
         for _ in range(max_iter):
             T, J = self.jacobian(q)
-            e_p = T_target[:3, 3] - T[:3, 3]
-            e_r = _rotation_vector(T_target[:3, :3] @ T[:3, :3].T)
-            dp, dr = float(np.linalg.norm(e_p)), float(np.linalg.norm(e_r))
+            e[:3] = T_target[:3, 3] - T[:3, 3]
+            e[3:] = _rotation_vector(T_target[:3, :3] @ T[:3, :3].T)
+            dp, dr = math.sqrt(e[0] ** 2 + e[1] ** 2 + e[2] ** 2), math.sqrt(e[3] ** 2 + e[4] ** 2 + e[5] ** 2)
             if dp <= tol_m and dr <= tol_rad:
                 break
-            e = np.concatenate([e_p, e_r])
-            q = np.clip(q + J.T @ np.linalg.solve(J @ J.T + lam2 * np.eye(6), e), self.lower, self.upper)
+            q = np.minimum(np.maximum(q + J.T @ np.linalg.solve(J @ J.T + damp, e), self.lower), self.upper)
         return q, dp, dr
 
 

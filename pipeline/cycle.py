@@ -192,7 +192,7 @@ def run_cycle(settings: Settings, object_ref: str | None = None, seed: int = 0, 
     world = World(settings.scene, rng, gui=gui)
     try:
         with _timed(t, "setup"):
-            robot = Robot(world, description, settings.robot)
+            robot = Robot(world, description, settings.robot, visuals=gui or on_step is not None)
             chain = chain_for(robot)
             result.joint_names = list(robot.spec.arm_joints)
             obj: SpawnedObject = spawn(world, asset, settings.objects)

@@ -54,6 +54,8 @@ class Robot:
         world: the world to load into (its client is used for every call).
         description: the validated description (see :func:`pipeline.description.load_robot_description`).
         settings: IK and motion settings.
+        visuals: load the visual meshes (for the GUI and videos); without them the robot is invisible
+            to cameras, which is harmless where it is out of view anyway (the capture at home).
 
     Attributes:
         body: PyBullet body id.
@@ -62,8 +64,9 @@ class Robot:
         index: joint and link indices by name.
     """
 
-    def __init__(self, world: World, description: Description, settings: RobotSettings):
+    def __init__(self, world: World, description: Description, settings: RobotSettings, visuals: bool = True):
         self.world = world
+        self.visuals = visuals
         self.description = description
         self.spec = description.spec
         self.settings = settings
@@ -84,6 +87,8 @@ class Robot:
             path = Path(tmp) / f"{self.spec.name}.urdf"
             path.write_text(self.description.urdf_xml)
             flags = b.URDF_USE_SELF_COLLISION | b.URDF_USE_SELF_COLLISION_EXCLUDE_PARENT
+            if not self.visuals:  # loading the visual meshes is most of the load time
+                flags |= b.URDF_IGNORE_VISUAL_SHAPES
             return self.world.load_urdf(path, fixed=True, flags=flags)
 
     def _apply_contact_settings(self) -> None:

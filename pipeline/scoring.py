@@ -74,16 +74,17 @@ def score_cycle(log: ExecutionLog, segments: list[Segment], allowed: Limits, joi
         final_speed_m_s: the object's speed at the end, m/s.
     """
     i_hold = log.last_index("hold")
-    lift = float(log.obj_min_z[i_hold] - table_z)
+    tcp_hold, min_z_hold = log.at_end("hold")
+    lift = float(min_z_hold - table_z)
     pads = bool(log.pads_on_object[i_hold].all())
     grasp_ok = lift >= task.lift_min_m and pads
     place_err = float(np.linalg.norm(log.obj_pos[-1, :2] - np.asarray(task.place_xy_m)))
     at_rest = final_speed_m_s <= task.rest_speed_m_s
     place_ok = grasp_ok and at_rest and place_err <= task.place_tolerance_m
     i_place = log.last_index("place")
-    rel_hold = log.obj_pos[i_hold] - log.tcp_pos[i_hold]
-    rel_place = log.obj_pos[i_place] - log.tcp_pos[i_place]
-    i_desc = log.last_index("descend")
+    rel_hold = log.obj_pos[i_hold] - tcp_hold
+    rel_place = log.obj_pos[i_place] - log.at_end("place")[0]
+    tcp_desc = log.at_end("descend")[0]
     limits = joint_limit_report(segments, allowed, log.dt_s, joint_names)
     reason = failure_reason
     if reason is None and not grasp_ok:
@@ -101,7 +102,7 @@ def score_cycle(log: ExecutionLog, segments: list[Segment], allowed: Limits, joi
         at_rest=at_rest,
         slip_mm=float(np.linalg.norm(rel_place - rel_hold)) * 1000 if grasp_ok else math.nan,
         grasp_offset_true_mm=float(np.linalg.norm(T_world_tcp_grasp[:2, 3] - true_centroid_xy)) * 1000,
-        grasp_arrival_error_mm=float(np.linalg.norm(log.tcp_pos[i_desc] - T_world_tcp_grasp[:3, 3])) * 1000,
+        grasp_arrival_error_mm=float(np.linalg.norm(tcp_desc - T_world_tcp_grasp[:3, 3])) * 1000,
         tracking_error_max_rad=float(np.abs(log.q_cmd - log.q_meas).max()),
         unwanted_contacts=[asdict(c) for c in log.unwanted],
         limits=limits,

@@ -230,10 +230,10 @@ class MotionSettings(Section):
     acceleration x f^2, jerk x f^3). Straight TCP lines use the Cartesian limits below.
     """
 
-    speed_factor: float = Field(0.6, gt=0.0, le=1.0, description="share of the robot's joint limits used")
+    speed_factor: float = Field(0.8, gt=0.0, le=1.0, description="share of the robot's joint limits used")
     cartesian_speed_m_s: float = Field(0.3, gt=0.0, le=2.0)
-    cartesian_accel_m_s2: float = Field(2.0, gt=0.0, le=20.0)
-    cartesian_jerk_m_s3: float = Field(20.0, gt=0.0, le=1000.0)
+    cartesian_accel_m_s2: float = Field(1.2, gt=0.0, le=20.0)
+    cartesian_jerk_m_s3: float = Field(15.0, gt=0.0, le=1000.0)
     yaw_speed_deg_s: float = Field(90.0, gt=0.0, le=720.0)
     yaw_accel_deg_s2: float = Field(360.0, gt=0.0, le=5000.0)
     yaw_jerk_deg_s3: float = Field(3600.0, gt=0.0, le=100000.0)

@@ -1,0 +1,86 @@
+"""End-to-end pick-and-place cycles (slow: each steps physics for several simulated seconds)."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from pipeline.bench import PAPER_OBJECTS
+from pipeline.cli import main
+from pipeline.cycle import run_cycle
+from pipeline.report import build_report, write_run
+from pipeline.settings import load_settings
+
+pytestmark = pytest.mark.slow
+
+REPORT_KEYS = {"success", "grasp_success", "place_success", "failure_reason", "object", "seed", "grasp", "timings_s",
+               "limits", "log_dir"}
+RUN_FILES = {"report.json", "camera.png", "binary.png", "grasp.png", "trajectory.png"}
+
+
+@pytest.mark.parametrize("name", PAPER_OBJECTS)
+def test_paper_object_is_picked_and_placed(name, tmp_path):
+    settings = load_settings()
+    result = run_cycle(settings, name, seed=0)
+    assert result.success, result.failure_reason
+    s = result.score
+    assert s.lift_height_mm >= 50 and s.place_error_mm <= 30
+    assert s.limits_respected and s.limits["velocity_max_ratio"] <= 1.0 + 1e-6
+    assert s.unwanted_contacts == []
+    report = write_run(result, tmp_path, wall_s=1.0)
+    assert REPORT_KEYS <= set(report)
+    assert {p.name for p in tmp_path.iterdir()} >= RUN_FILES
+    assert json.loads((tmp_path / "report.json").read_text())["success"] is True
+
+
+def _comparable(report: dict) -> dict:
+    out = dict(report)
+    out.pop("timings_s")
+    out.pop("planning_time_s")
+    out["grasp"]["pixel"].pop("time_s")
+    out.pop("log_dir")
+    return out
+
+
+def test_same_seed_gives_the_same_report():
+    settings = load_settings()
+    a = build_report(run_cycle(settings, "pliers", seed=3), None, 0.0)
+    b = build_report(run_cycle(settings, "pliers", seed=3), None, 0.0)
+    assert _comparable(a) == _comparable(b)
+    c = build_report(run_cycle(settings, "pliers", seed=4), None, 0.0)
+    assert _comparable(c) != _comparable(a)  # the seed does matter
+
+
+def test_place_target_out_of_reach_fails_clearly(tmp_path, capsys):
+    code = main(["run", "--object", "scissors_closed", "--set", "task.place_xy_m=[2.5, 0.0]", "--out", str(tmp_path), "--json"])
+    report = json.loads(capsys.readouterr().out)
+    assert code == 1
+    assert report["success"] is False and "out of reach" in report["failure_reason"]
+    run_dirs = list(tmp_path.iterdir())
+    assert len(run_dirs) == 1 and (run_dirs[0] / "report.json").is_file()
+
+
+def test_run_command_defaults_and_exit_code(tmp_path, capsys):
+    code = main(["run", "--out", str(tmp_path), "--json", "--seed", "1"])
+    report = json.loads(capsys.readouterr().out)
+    assert REPORT_KEYS <= set(report)
+    assert code == (0 if report["success"] else 1)
+    assert report["object"] == load_settings().objects.name
+    assert set(report["timings_s"]) >= {"setup", "capture", "detect", "locate", "plan", "execute", "score"}
+
+
+def test_bench_writes_trials_and_resumes(tmp_path, capsys):
+    out = tmp_path / "b"
+    args = ["bench", "--objects", "pliers", "--trials", "2", "--workers", "1", "--out", str(out), "--json"]
+    assert main(args) in (0, 1)
+    first = json.loads(capsys.readouterr().out)
+    assert first["overall"]["trials"] == 2
+    stamps = {p.name: p.stat().st_mtime_ns for p in (out / "trials").iterdir()}
+    assert main(args) == 2  # refuses to overwrite without --resume
+    capsys.readouterr()
+    assert main(args + ["--resume", "--trials", "3"]) in (0, 1)
+    again = json.loads(capsys.readouterr().out)
+    assert again["overall"]["trials"] == 3
+    for name, ns in stamps.items():  # finished trials are not run again
+        assert (out / "trials" / name).stat().st_mtime_ns == ns
