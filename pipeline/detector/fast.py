@@ -146,15 +146,18 @@ def _box_tests(Q: np.ndarray, st: _Strip, p: DetectorSettings, s: int) -> tuple[
     return jj, wi, ti
 
 
-def _measure(ii: np.ndarray, Q: np.ndarray, X: np.ndarray, st: _Strip, jj, wi, tops, A: int, B: int, s: int) -> CutMeasures:
+def _measure(ii: np.ndarray, Q: np.ndarray, X: tuple, st: _Strip, jj, wi, tops, A: int, B: int, s: int) -> CutMeasures:
     """Exact moments and bounding rectangles of n surviving cuts (slot jj, window wi, canvas top row).
 
-    ``ii`` is the strip's integral, ``Q`` its window prefixes, ``X`` the row-weighted window sums.
+    ``ii`` is the strip's integral, ``Q`` its window prefixes, ``X`` the row-weighted window sums
+    as returned by :func:`_row_weighted_prefix`.
     """
     rows = _rows(st, jj[:, None], tops[:, None], np.arange(A + 1))  # (n, A + 1) strip columns
     counts = np.diff(Q[wi[:, None], rows], axis=1).astype(np.float64)  # (n, A) pixels per box row
     inside = rows[:, 1:] > rows[:, :-1]  # box rows inside the slot's region
-    xsum = np.where(inside, X[wi[:, None], np.minimum(rows[:, :-1], X.shape[1] - 1)], 0).astype(np.float64)
+    prefix, hi, lo = X
+    at = np.minimum(rows[:, :-1], prefix.shape[1] - 1)
+    xsum = np.where(inside, prefix[hi[wi][:, None], at] - prefix[lo[wi][:, None], at], 0).astype(np.float64)
     left = (st.win0 + wi) * s  # strip row of the box's first column
     edges = np.clip(left[:, None] + np.arange(B + 1), 0, st.width)
     below = ii[edges, rows[:, -1:]].astype(np.int64) - ii[edges, rows[:, :1]]
@@ -169,25 +172,26 @@ def _measure(ii: np.ndarray, Q: np.ndarray, X: np.ndarray, st: _Strip, jj, wi, t
     )
 
 
-def _weighted_window_sums(strip: np.ndarray, st: _Strip, B: int, s: int) -> np.ndarray:
-    """``X[w, d]``: sum of (strip row index) over the object pixels of window w in strip column d, exact.
+def _row_weighted_prefix(strip: np.ndarray, st: _Strip, B: int, s: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Window sums of (strip row index) over object pixels, per strip column, as block prefixes.
 
-    Rows are summed in blocks between consecutive window edges (``cv2.reduce``), so no second
-    full-size integral is needed; windows are differences of the running block sums.
+    Returns ``(prefix, hi, lo)``: window w's sum at strip column d is ``prefix[hi[w], d] -
+    prefix[lo[w], d]``. Rows are summed in blocks between consecutive window edges
+    (``cv2.reduce``, exact integers), so no second full-size integral is needed.
     """
-    width = strip.shape[0]
+    width, columns = strip.shape
     if width <= 256:
-        weighted, depth = strip * np.arange(width, dtype=np.uint8)[:, None], cv2.CV_32S
+        weighted, depth, dtype = strip * np.arange(width, dtype=np.uint8)[:, None], cv2.CV_32S, np.int32
     else:
-        weighted, depth = strip * np.arange(width, dtype=np.float32)[:, None], cv2.CV_64F  # exact integers
+        weighted, depth, dtype = strip * np.arange(width, dtype=np.float32)[:, None], cv2.CV_64F, np.float64
     starts = (st.win0 + np.arange(st.win_ok.shape[0])) * s
     lo, hi = np.clip(starts, 0, width), np.clip(starts + B, 0, width)
     edges = np.unique(np.concatenate([lo, hi]))
-    running = [cv2.reduce(weighted[:1], 0, cv2.REDUCE_SUM, dtype=depth)[0] * 0]
-    for a, b in zip(edges[:-1].tolist(), edges[1:].tolist()):
-        running.append(running[-1] + cv2.reduce(weighted[a:b], 0, cv2.REDUCE_SUM, dtype=depth)[0])
-    prefix = np.stack(running)  # (edges, columns): sums over strip rows [edges[0], edge)
-    return prefix[np.searchsorted(edges, hi)] - prefix[np.searchsorted(edges, lo)]
+    prefix = np.zeros((edges.size, columns), dtype=dtype)  # row i: sums over strip rows [edges[0], edges[i])
+    for i, (a, b) in enumerate(zip(edges[:-1].tolist(), edges[1:].tolist())):
+        cv2.reduce(weighted[a:b], 0, cv2.REDUCE_SUM, dst=prefix[i + 1 : i + 2], dtype=depth)
+        prefix[i + 1] += prefix[i]
+    return prefix, np.searchsorted(edges, hi), np.searchsorted(edges, lo)
 
 
 def find_candidates(im_hb: np.ndarray, p: DetectorSettings) -> Candidates:
@@ -205,7 +209,7 @@ def find_candidates(im_hb: np.ndarray, p: DetectorSettings) -> Candidates:
     if jj.size == 0:
         return Candidates.empty()
     row = st.top0[jj] + ti * s
-    m = _measure(ii, Q, _weighted_window_sums(strip, st, B, s), st, jj, wi, row, A, B, s)
+    m = _measure(ii, Q, _row_weighted_prefix(strip, st, B, s), st, jj, wi, row, A, B, s)
     keep = np.flatnonzero(inclination_ok(m, p.inc_max_deg))  # step 10
     jj, row = jj[keep], row[keep]
     col = st.shift[jj] + (st.win0 + wi[keep]) * s
