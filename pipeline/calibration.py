@@ -47,6 +47,15 @@ BLOB_PAD_PX = 2
 HOVER_M = 0.05
 """The touch test approaches each marker from this height above the touch pose, metres."""
 
+MIN_TILT_FRACTION = 0.7
+"""Tilted board poses tilt by at least this share of ``calibration.max_tilt_deg``."""
+
+HEADING_JITTER = 0.25
+"""Random shift of each tilt axis, as a share of the even spacing between axes."""
+
+MIN_MARKER_AREA_FRACTION = 0.25
+"""A dark blob counts as a marker if it covers this share of a marker's expected area."""
+
 POSE_ATTEMPTS = 200
 """Random board poses tried per wanted pose before giving up on keeping the board in view."""
 
@@ -144,8 +153,8 @@ def board_poses(c: CalibrationSettings, board: Board, cam: PinholeCamera, table_
     for k in range(n_tilted):
         shrink = 1.0
         for _ in range(POSE_ATTEMPTS):
-            heading = 2 * math.pi * k / n_tilted + rng.uniform(-0.5, 0.5) * math.pi / n_tilted
-            tilt = math.radians(shrink * rng.uniform(0.7, 1.0) * c.max_tilt_deg)
+            heading = 2 * math.pi * (k + rng.uniform(-HEADING_JITTER, HEADING_JITTER)) / n_tilted
+            tilt = math.radians(shrink * rng.uniform(MIN_TILT_FRACTION, 1.0) * c.max_tilt_deg)
             axis = np.array([math.cos(heading), math.sin(heading), 0.0])
             R = cv2.Rodrigues(axis * tilt)[0] @ rot_z(rng.uniform(-math.pi, math.pi))
             lift = c.lift_m + radius * math.sin(tilt)
@@ -320,7 +329,8 @@ def run_check(settings: Settings, gui: bool = False) -> CalibrationReport:
         for p in markers_true:
             add_marker(world, p, c.marker_size_m, c.marker_height_m)
         frame = world.capture(model)
-        area = 0.25 * (c.marker_size_m / model.metres_per_pixel(float(model.position_m[2] - table_z))) ** 2
+        side_px = c.marker_size_m / model.metres_per_pixel(float(model.position_m[2] - table_z))
+        area = MIN_MARKER_AREA_FRACTION * side_px**2
         found_uv = find_markers(frame.gray, model.project(markers_true), area)
         markers = []
         for p_true, uv in zip(markers_true, found_uv):

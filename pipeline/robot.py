@@ -23,6 +23,10 @@ from .settings import RobotSettings
 from .world import T_from_pose, World
 
 
+REST_SPEED_PER_S = 10.0
+"""A settling move is at rest when every joint moves slower than this many tolerances per second."""
+
+
 @dataclass(frozen=True)
 class JointIndex:
     """PyBullet indices of named joints and links of one body (built once, from names)."""
@@ -169,7 +173,7 @@ class Robot:
         for n in range(1, self.settings.settle_steps + 1):
             self.world.step()
             qd = np.array([b.getJointState(self.body, j)[1] for j in self.arm])
-            if np.max(np.abs(self.q() - target)) < tolerance_rad and np.max(np.abs(qd)) < 10 * tolerance_rad:
+            if np.max(np.abs(self.q() - target)) < tolerance_rad and np.max(np.abs(qd)) < REST_SPEED_PER_S * tolerance_rad:
                 return n
         return self.settings.settle_steps
 
