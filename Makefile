@@ -6,7 +6,7 @@ VENV   ?= .venv
 BIN     = $(VENV)/bin
 STAMP   = $(VENV)/.installed-stamp
 
-.PHONY: demo test bench-detector install clean
+.PHONY: demo test bench bench-detector install clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -17,13 +17,16 @@ $(STAMP): pyproject.toml
 install: $(STAMP)
 
 demo: $(STAMP)
-	$(BIN)/pickdemo detect objects/images/scissors.png --overlay logs/detect_scissors.png
+	$(BIN)/pickdemo run
 
 test: $(STAMP)
 	$(BIN)/python -m pytest -n 2 -q
 
 bench-detector: $(STAMP)
 	$(BIN)/python -m pipeline.detector.benchmark
+
+bench: $(STAMP)
+	$(BIN)/pickdemo bench --trials 20
 
 clean:
 	rm -rf $(VENV) .pytest_cache
