@@ -136,14 +136,13 @@ def _box_tests(Q: np.ndarray, st: _Strip, p: DetectorSettings, s: int) -> tuple[
     tops = (st.top0[:, None] + t * s)[:, :, None]
     offs = np.array([0, 1, fp, A - fp, A - 1, A])
     cols = np.where(t[None, :, None] < st.n_tops[:, None, None], _rows(st, j, tops, offs), st.offset[:, None, None])
-    q0, q1, qf, qAf, qA1, qA = (Q[:, cols[:, :, i]] for i in range(6))  # each (windows, slots, tops)
-    s2 = qA - q0  # Eq. 2
-    ok = (s2 > limits.s2_min) & (s2 < limits.s2_max)  # step 9
-    ok &= (q1 - q0 + qA - qA1) == 0  # step 8, Eq. 1
-    ok &= (2 * fp * B - (qf - q0 + qA - qAf)) >= limits.s3_min  # step 11, Eq. 7-8 (S3 = tip area - object pixels)
-    ok &= st.win_ok[:, :, None]
+    s2 = Q[:, cols[:, :, 5]] - Q[:, cols[:, :, 0]]  # Eq. 2, (windows, slots, tops)
+    ok = (s2 > limits.s2_min) & (s2 < limits.s2_max) & st.win_ok[:, :, None]  # step 9, on the grid
     jj, wi, ti = np.nonzero(ok.transpose(1, 0, 2))  # scan order: rotation, column, row
-    return jj, wi, ti
+    q0, q1, qf, qAf, qA1, qA = Q[wi[:, None], cols[jj, ti]].T  # the few boxes left: (6, n)
+    ok = (q1 - q0 + qA - qA1) == 0  # step 8, Eq. 1
+    ok &= (2 * fp * B - (qf - q0 + qA - qAf)) >= limits.s3_min  # step 11, Eq. 7-8 (S3 = tip area - object pixels)
+    return jj[ok], wi[ok], ti[ok]
 
 
 def _measure(ii: np.ndarray, Q: np.ndarray, X: tuple, st: _Strip, jj, wi, tops, A: int, B: int, s: int) -> CutMeasures:
