@@ -208,3 +208,25 @@ def test_settle_check_fails_for_an_object_that_tips_over(tmp_path, settings, wor
     a = resolve(str(path), settings.objects)
     items = {i.name: i for i in physics_checks(world, a, settings.objects, (0.0175, 0.0152))}
     assert not (items["settle"].passed and items["drift"].passed)
+
+
+@pytest.mark.parametrize("gap_m, touching", [(0.0005, False), (-0.0005, True)])
+def test_collision_surface_is_the_profile_sideways_too(assets, settings, world, gap_m, touching):
+    # The collision pieces are shrunk by PyBullet's 1 mm margin: contacts must start at the profile's edge.
+    from pipeline.frames import make_T
+
+    a = assets["l_bracket"]            # its outer edges are straight: x = x_max along the lower arm
+    obj = spawn(world, a, settings.objects, TablePose(0.5, 0.0, 0.0))
+    try:
+        world.step(10)
+        T = centroid_pose(world, obj.body_id)
+        x0, y0, x1, y1 = a.profile.bounds
+        half = (0.002, 0.004, 0.01)
+        probe_xy = T[:2, 3] + [x1 + gap_m + half[0], y0 + 0.010]
+        probe = world.add_box(half, make_T(t=[*probe_xy, world.table_top_z + 0.0015 + half[2]]))
+        d = min(c[8] for c in world.bullet.getClosestPoints(obj.body_id, probe, 0.01))
+        world.remove_body(probe)
+        assert abs(d - gap_m) < 1e-4
+        assert (d <= 0) == touching
+    finally:
+        world.remove_body(obj.body_id)
