@@ -116,7 +116,7 @@ def _check(args, settings) -> int:
     t0 = time.perf_counter()
     hand = robot_hand(settings)
     reports = []
-    with new_world(settings) as world:
+    with new_world(settings, supersample=1) as world:
         for ref in _refs(args):
             asset = resolve(ref, settings.objects)
             spec = _spec_of(ref, asset)

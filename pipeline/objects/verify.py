@@ -59,6 +59,13 @@ def verify(asset: ObjectAsset, spec: ObjectSpec | None, settings: Settings, worl
     return ObjectReport(name=asset.name, items=tuple(items), summary=summary)
 
 
-def new_world(settings: Settings) -> World:
-    """A fresh headless cell for the checks (its generator is unused: poses are fixed)."""
-    return World(settings.scene, np.random.default_rng(0))
+def new_world(settings: Settings, supersample: int | None = None) -> World:
+    """A fresh headless cell (its generator is unused: poses are fixed).
+
+    ``supersample`` overrides ``scene.camera.supersample``: the checks read only segmentation and
+    depth, which come from the sample at each pixel's centre whatever the factor, so they use 1.
+    """
+    scene = settings.scene
+    if supersample is not None:
+        scene = scene.model_copy(update={"camera": scene.camera.model_copy(update={"supersample": supersample})})
+    return World(scene, np.random.default_rng(0))

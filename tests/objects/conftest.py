@@ -32,7 +32,7 @@ def assets(build_root):
 
 @pytest.fixture(scope="module")
 def world(settings):
-    w = new_world(settings)
+    w = new_world(settings, supersample=1)
     yield w
     w.close()
 
