@@ -121,6 +121,11 @@ def _window_prefix(ii: np.ndarray, st: _Strip, B: int, s: int) -> np.ndarray:
     return ii[np.clip(starts + B, 0, st.width)] - ii[np.clip(starts, 0, st.width)]
 
 
+def _take(a: np.ndarray, i: np.ndarray, j: np.ndarray) -> np.ndarray:
+    """``a[i, j]`` for a C-contiguous 2-D array and broadcasting index arrays (a flat take: faster)."""
+    return a.ravel().take(i * a.shape[1] + j)
+
+
 def _rows(st: _Strip, j: np.ndarray, tops: np.ndarray, offsets: np.ndarray) -> np.ndarray:
     """Strip columns of canvas rows ``tops + offsets`` of slots j, clipped to each slot's region."""
     return st.offset[j] + np.clip(tops + offsets - st.row0[j], 0, st.height[j])
@@ -136,10 +141,11 @@ def _box_tests(Q: np.ndarray, st: _Strip, p: DetectorSettings, s: int) -> tuple[
     tops = (st.top0[:, None] + t * s)[:, :, None]
     offs = np.array([0, 1, fp, A - fp, A - 1, A])
     cols = np.where(t[None, :, None] < st.n_tops[:, None, None], _rows(st, j, tops, offs), st.offset[:, None, None])
-    s2 = Q[:, cols[:, :, 5]] - Q[:, cols[:, :, 0]]  # Eq. 2, (windows, slots, tops)
+    w = np.arange(Q.shape[0])[:, None, None]
+    s2 = _take(Q, w, cols[:, :, 5]) - _take(Q, w, cols[:, :, 0])  # Eq. 2, (windows, slots, tops)
     ok = (s2 > limits.s2_min) & (s2 < limits.s2_max) & st.win_ok[:, :, None]  # step 9, on the grid
     jj, wi, ti = np.nonzero(ok.transpose(1, 0, 2))  # scan order: rotation, column, row
-    q0, q1, qf, qAf, qA1, qA = Q[wi[:, None], cols[jj, ti]].T  # the few boxes left: (6, n)
+    q0, q1, qf, qAf, qA1, qA = _take(Q, wi[:, None], cols[jj, ti]).T  # the few boxes left: (6, n)
     ok = (q1 - q0 + qA - qA1) == 0  # step 8, Eq. 1
     ok &= (2 * fp * B - (qf - q0 + qA - qAf)) >= limits.s3_min  # step 11, Eq. 7-8 (S3 = tip area - object pixels)
     return jj[ok], wi[ok], ti[ok]
@@ -152,14 +158,14 @@ def _measure(ii: np.ndarray, Q: np.ndarray, X: tuple, st: _Strip, jj, wi, tops, 
     as returned by :func:`_row_weighted_prefix`.
     """
     rows = _rows(st, jj[:, None], tops[:, None], np.arange(A + 1))  # (n, A + 1) strip columns
-    counts = np.diff(Q[wi[:, None], rows], axis=1).astype(np.float64)  # (n, A) pixels per box row
+    counts = np.diff(_take(Q, wi[:, None], rows), axis=1).astype(np.float64)  # (n, A) pixels per box row
     inside = rows[:, 1:] > rows[:, :-1]  # box rows inside the slot's region
     prefix, hi, lo = X
     at = np.minimum(rows[:, :-1], prefix.shape[1] - 1)
-    xsum = np.where(inside, prefix[hi[wi][:, None], at] - prefix[lo[wi][:, None], at], 0).astype(np.float64)
+    xsum = np.where(inside, _take(prefix, hi[wi][:, None], at) - _take(prefix, lo[wi][:, None], at), 0).astype(np.float64)
     left = (st.win0 + wi) * s  # strip row of the box's first column
     edges = np.clip(left[:, None] + np.arange(B + 1), 0, st.width)
-    below = ii[edges, rows[:, -1:]].astype(np.int64) - ii[edges, rows[:, :1]]
+    below = _take(ii, edges, rows[:, -1:]).astype(np.int64) - _take(ii, edges, rows[:, :1])
     per_col = np.diff(below, axis=1).astype(np.float64)  # (n, B) pixels per box column
     y = np.arange(A, dtype=np.float64)
     x = np.arange(B, dtype=np.float64)
