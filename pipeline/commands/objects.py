@@ -109,7 +109,6 @@ def _build(args, settings) -> int:
 
 
 def _check(args, settings) -> int:
-    from ..objects import catalog
     from ..objects.source import resolve
     from ..objects.verify import new_world, robot_hand, verify
 

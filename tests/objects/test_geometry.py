@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 import shapely
 import yaml
-from shapely.geometry import Point, Polygon, box
+from shapely.geometry import Point, Polygon
 
 from pipeline.errors import InputError
 from pipeline.objects import PAPER_OBJECTS, catalog

@@ -7,7 +7,6 @@ import math
 import numpy as np
 import pytest
 import trimesh
-from shapely.geometry import Point
 
 from pipeline.errors import InputError
 from pipeline.objects import catalog, centroid_pose, resolve, spawn
