@@ -84,7 +84,7 @@ scene:
     fov_deg: 30                 # vertical; 0.45 m of table seen from 0.84 m
     near_m: 0.1
     far_m: 3.0
-    supersample: 3              # 3 x 3 samples per pixel (anti-aliased edges, sub-pixel corners)
+    supersample: 1              # samples per pixel side (calibrate renders with calibration.supersample)
     position_m: [0.5, 0.0, 0.84]
     rpy_deg: [180.0, 0.0, -90.0]   # top-down; image up = world +x, image right = world -y
 
@@ -113,6 +113,7 @@ locate:
   depth_window_px: 3
 
 calibration:
+  supersample: 3                # 3 x 3 samples per pixel: anti-aliased edges, sub-pixel corners (~1 s a render)
   board_squares: [9, 7]
   board_square_m: 0.03
   board_thickness_m: 0.004

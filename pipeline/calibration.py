@@ -310,7 +310,11 @@ def run_check(settings: Settings, gui: bool = False) -> CalibrationReport:
     c = settings.calibration
     model = model_camera(settings)
     table_z = settings.scene.table_height_m
-    with World(settings.scene, np.random.default_rng(c.seed), gui=gui) as world, \
+    # The check renders each pixel as the mean of supersample x supersample samples, as a sensor
+    # integrates light over its area: sub-pixel corners need it (the pick cycle does not).
+    scene = settings.scene.model_copy(
+        update={"camera": settings.scene.camera.model_copy(update={"supersample": c.supersample})})
+    with World(scene, np.random.default_rng(c.seed), gui=gui) as world, \
             tempfile.TemporaryDirectory(prefix="pickdemo_calibrate_") as tmp:
         truth = world.camera
         robot = Robot(world, load_robot_description(settings.robot.description), settings.robot)

@@ -91,7 +91,7 @@ class CameraRigSettings(Section):
     fov_deg: float = Field(30.0, gt=1.0, lt=170.0, description="vertical field of view, deg")
     near_m: float = Field(0.1, gt=0.0, description="near clipping plane, m")
     far_m: float = Field(3.0, gt=0.0, description="far clipping plane, m")
-    supersample: int = Field(3, ge=1, le=8, description="rendered samples per pixel side; pixels average them")
+    supersample: int = Field(1, ge=1, le=8, description="rendered samples per pixel side; pixels average them")
     position_m: Vec3 = (0.5, 0.0, 0.84)
     rpy_deg: Vec3 = (180.0, 0.0, -90.0)
 
@@ -162,6 +162,7 @@ class LocateSettings(Section):
 class CalibrationSettings(Section):
     """``pickdemo calibrate``: the target, the markers, and the pass thresholds."""
 
+    supersample: int = Field(3, ge=1, le=8, description="samples per pixel side while calibrating (sub-pixel corners)")
     board_squares: tuple[int, int] = (9, 7)
     board_square_m: float = Field(0.03, gt=0.001, le=0.2)
     board_thickness_m: float = Field(0.004, gt=0.0, le=0.05)
