@@ -35,11 +35,15 @@ import cv2
 import numpy as np
 
 
-def _cos_sin(angle_deg: float) -> tuple[float, float]:
-    a = math.radians(angle_deg)
-    c, s = math.cos(a), math.sin(a)
-    # Multiples of 90 degrees rotate exactly.
-    return (0.0 if abs(c) < 1e-12 else c), (0.0 if abs(s) < 1e-12 else s)
+def _cos_sin(angles_deg: float | np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """cos and sin of angles in degrees (any shape), each from scalar ``math`` so that a value never
+    depends on the batch it is in; multiples of 90 degrees rotate exactly."""
+    angles, inverse = np.unique(np.asarray(angles_deg, dtype=float), return_inverse=True)
+    rad = [math.radians(a) for a in angles.tolist()]
+    c = np.array([math.cos(a) for a in rad])
+    s = np.array([math.sin(a) for a in rad])
+    c[np.abs(c) < 1e-12], s[np.abs(s) < 1e-12] = 0.0, 0.0
+    return c[inverse].reshape(np.shape(angles_deg)), s[inverse].reshape(np.shape(angles_deg))
 
 
 @dataclass(frozen=True)
@@ -65,9 +69,8 @@ class Canvas:
 
     def forward(self, angles_deg: tuple[float, ...] | list[float]) -> np.ndarray:
         """(K, 2, 3) affine maps work pixel -> rotated-canvas pixel, ``uv_rot = M @ [u, v, 1]``."""
-        cs = np.array([_cos_sin(a) for a in angles_deg]).reshape(-1, 2)
-        c, s = cs[:, 0], cs[:, 1]
-        M = np.empty((len(cs), 2, 3))
+        c, s = _cos_sin(np.asarray(angles_deg, dtype=float).reshape(-1))
+        M = np.empty((c.size, 2, 3))
         M[:, 0, 0], M[:, 0, 1] = c, -s  # clockwise as displayed (v down)
         M[:, 1, 0], M[:, 1, 1] = s, c
         d = self.pad - self.centre  # rotate about the centre: t = R @ (pad - centre) + centre
@@ -80,9 +83,7 @@ class Canvas:
 
         ``angle_deg`` is a scalar or an array broadcasting against ``uv_rot[..., 0]``.
         """
-        angles, inverse = np.unique(np.asarray(angle_deg, dtype=float), return_inverse=True)
-        cs = np.array([_cos_sin(a) for a in angles.tolist()]).reshape(-1, 2)
-        c, s = cs[inverse, 0], cs[inverse, 1]
+        c, s = _cos_sin(angle_deg)  # element-wise: one point and a batch get the same values
         p = np.asarray(uv_rot, dtype=float) - self.centre
         pu, pv = p[..., 0], p[..., 1]
         # R.T @ p, written out element-wise so that one point and a batch round identically.
@@ -233,7 +234,7 @@ def plan_rotations(
     A, B, stride = box
     side = canvas.side
     fwd = canvas.forward(angles_deg)  # (K, 2, 3)
-    rot = np.einsum("kij,nj->kni", fwd[:, :, :2], hull) + fwd[:, None, :, 2]  # (K, n, 2)
+    rot = hull @ fwd[:, :, :2].transpose(0, 2, 1) + fwd[:, None, :, 2]  # (K, n, 2)
     u_lo = np.maximum(np.floor(rot[..., 0].min(axis=1)).astype(np.int64) - 1, 0)
     u_hi = np.minimum(np.ceil(rot[..., 0].max(axis=1)).astype(np.int64) + 2, side)
     v_lo = np.maximum(np.floor(rot[..., 1].min(axis=1)).astype(np.int64) - 1, 0)
