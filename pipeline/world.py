@@ -17,15 +17,16 @@ frame; for a box made by :meth:`World.add_box`, its centre).
 
 from __future__ import annotations
 
-import contextlib
 import math
-import os
-import sys
 from pathlib import Path
 
 import numpy as np
-import pybullet
-from pybullet_utils.bullet_client import BulletClient
+
+from .quiet import silenced_fds
+
+with silenced_fds():  # PyBullet prints a build banner on import
+    import pybullet
+    from pybullet_utils.bullet_client import BulletClient
 
 from .camera import PinholeCamera, RGBDFrame, rig_camera
 from .errors import InputError
@@ -34,22 +35,6 @@ from .settings import SceneSettings
 
 NO_BODY = -1
 """Segmentation value of a pixel that shows no body."""
-
-
-@contextlib.contextmanager
-def _stdout_silenced():
-    """Send file descriptor 1 to /dev/null for a moment (PyBullet prints ``argv[0]=`` on connect,
-    which would break ``--json``'s one-object stdout)."""
-    sys.stdout.flush()
-    saved = os.dup(1)
-    devnull = os.open(os.devnull, os.O_WRONLY)
-    try:
-        os.dup2(devnull, 1)
-        yield
-    finally:
-        os.dup2(saved, 1)
-        os.close(saved)
-        os.close(devnull)
 
 
 def quat_from_matrix(R: np.ndarray) -> tuple[float, float, float, float]:
@@ -115,7 +100,7 @@ class World:
     def __init__(self, scene: SceneSettings, rng: np.random.Generator, gui: bool = False):
         self.scene = scene
         self.rng = rng
-        with _stdout_silenced():
+        with silenced_fds():  # PyBullet prints "argv[0]=" when it connects
             self.bullet = BulletClient(connection_mode=pybullet.GUI if gui else pybullet.DIRECT)
         self.time_step_s = 1.0 / scene.physics_hz
         self.step_count = 0
