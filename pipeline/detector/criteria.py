@@ -139,11 +139,19 @@ def inclination_deg(mu20: float, mu02: float, mu11: float) -> float:
 
 
 def centroid_uv(im_hb: np.ndarray) -> tuple[float, float] | None:
-    """Centroid ``(u, v)`` of imHB's white pixels in work-frame pixels, or None if there are none."""
-    m = cv2.moments(im_hb, binaryImage=True)
-    if m["m00"] == 0:
+    """Centroid ``(u, v)`` of imHB's white pixels in work-frame pixels, or None if there are none.
+
+    Exact integer moments from the column and row counts, then one division each.
+    """
+    obj = (im_hb != 0).astype(np.uint8)
+    per_col = cv2.reduce(obj, 0, cv2.REDUCE_SUM, dtype=cv2.CV_32S).ravel().astype(np.int64)
+    m00 = int(per_col.sum())
+    if m00 == 0:
         return None
-    return m["m10"] / m["m00"], m["m01"] / m["m00"]
+    per_row = cv2.reduce(obj, 1, cv2.REDUCE_SUM, dtype=cv2.CV_32S).ravel().astype(np.int64)
+    m10 = int(per_col @ np.arange(per_col.size))
+    m01 = int(per_row @ np.arange(per_row.size))
+    return m10 / m00, m01 / m00
 
 
 @dataclass(frozen=True, eq=False)

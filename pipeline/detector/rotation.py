@@ -187,8 +187,10 @@ def _quarter_sources(angles_deg: tuple[float, ...]) -> np.ndarray:
 
 def _patches(warp: np.ndarray, source: np.ndarray, side: int) -> np.ndarray:
     """(K, 4) bounding box of each source's own region and of its rotations' regions turned back."""
-    row0, row1, col0, col1 = (warp[:, i].copy() for i in range(4))
     turned = np.flatnonzero((source != np.arange(source.size)) & (warp[:, 1] > warp[:, 0]))
+    if turned.size == 0:
+        return warp.copy()
+    row0, row1, col0, col1 = (warp[:, i].copy() for i in range(4))
     back = np.stack([side - warp[turned, 3], side - warp[turned, 2], warp[turned, 0], warp[turned, 1]], axis=1)
     j = source[turned]
     own_empty = (warp[:, 1] <= warp[:, 0])
@@ -210,18 +212,18 @@ def _grid_span(lo: np.ndarray, hi: np.ndarray, length: int, stride: int, side: i
 
 def _outline(im_hb: np.ndarray) -> np.ndarray | None:
     """Corners of the leftmost and rightmost object pixel squares of every row, (n, 2) in (u, v)."""
-    rows = np.flatnonzero(im_hb.any(axis=1))
+    obj = im_hb.view(bool) if im_hb.dtype == np.uint8 else im_hb.astype(bool)  # 0/1 bytes are valid bools
+    rows = np.flatnonzero(obj.any(axis=1))
     if rows.size == 0:
         return None
-    sub = im_hb[rows].astype(bool)
-    left = np.argmax(sub, axis=1)
-    right = sub.shape[1] - 1 - np.argmax(sub[:, ::-1], axis=1)
-    v = rows.astype(float)
-    pts = np.concatenate([
-        np.stack([left - 0.5, v - 0.5], 1), np.stack([left - 0.5, v + 0.5], 1),
-        np.stack([right + 0.5, v - 0.5], 1), np.stack([right + 0.5, v + 0.5], 1),
-    ])
-    return cv2.convexHull(pts.astype(np.float32)).reshape(-1, 2).astype(float)
+    sub = obj[rows]
+    u = np.empty((2, rows.size), dtype=np.float32)
+    u[0] = np.argmax(sub, axis=1) - 0.5  # left edge of the leftmost pixel
+    u[1] = sub.shape[1] - 0.5 - np.argmax(sub[:, ::-1], axis=1)  # right edge of the rightmost
+    pts = np.empty((2, 2, rows.size, 2), dtype=np.float32)  # (side, top/bottom, row, uv)
+    pts[..., 0] = u[:, None, :]
+    pts[:, 0, :, 1], pts[:, 1, :, 1] = rows - 0.5, rows + 0.5
+    return cv2.convexHull(pts.reshape(-1, 2)).reshape(-1, 2).astype(float)
 
 
 def plan_rotations(
