@@ -15,16 +15,18 @@ How it differs from the literal loop (and why the result is identical):
   image of the strip as whole rows. Integrals are cumulative across rotations, but every sum used
   is a difference within one rotation's columns, where the other rotations cancel.
 * **Window prefixes.** ``Q[w, d]`` = object pixels of box-column window w in strip columns < d.
-  S1 (Eq. 1), S2 (Eq. 2) and S3 (Eq. 7) of every box are differences of ``Q`` at six rows offsets;
-  a box offset that falls outside its rotation's region is clipped to the region's edge (no pixels
-  there). S3 is ``2 fp B - (object pixels in the tip rows)`` because imHN = 1 - imHB everywhere on
-  the canvas, padding included.
-* **Moments from the same prefixes.** Step 10 and step 16 are computed only for cuts that survive
+  S2 (Eq. 2) of every box is a difference of ``Q`` rows; step 9 is applied first, and S1 (Eq. 1)
+  and S3 (Eq. 7) only for the boxes that pass it (the same set as the paper's order). A box row
+  that falls outside its rotation's region is clipped to the region's edge (no pixels there). S3
+  is ``2 fp B - (object pixels in the tip rows)`` because imHN = 1 - imHB everywhere on the
+  canvas, padding included.
+* **Moments from the same sums.** Step 10 and step 16 are computed only for cuts that survive
   steps 8, 9 and 11 (filtering by 8, 9, 11 before 10 yields the same set as the paper's order). A
-  survivor's per-row counts come from ``Q``, its per-row sums of the column coordinate from the
-  same prefix of a second integral (of the strip weighted by strip row), its per-column counts
-  from the integral itself. These give the exact integer raw moments and bounding rectangle,
-  which :func:`~.criteria.measures_from_moments` turns into the same floats the reference gets.
+  survivor's per-row counts come from ``Q``, its per-column counts from the integral, and its
+  per-row sums of the column coordinate from block sums of the strip weighted by strip row
+  (``cv2.reduce`` between window edges: no second full-size integral). These give the exact
+  integer raw moments and bounding rectangle, which :func:`~.criteria.measures_from_moments`
+  turns into the same floats the reference gets.
 * The scan order (rotation, column, row) is kept.
 """
 
@@ -99,15 +101,16 @@ def _fill(plan: RotationPlan, im_hb: np.ndarray, st: _Strip) -> np.ndarray:
     patch's piece flipped upside down (the transpose of a clockwise quarter turn).
     """
     strip = np.zeros((st.width, st.columns), dtype=np.uint8)
-    patches: dict[int, np.ndarray] = {}
+    order = np.argsort(plan.source[st.rot], kind="stable")  # a pair's two slots one after the other
+    source, patch = -1, None
     for k, c0, c1, sh, off, h in zip(
-        st.rot.tolist(), plan.warp[st.rot, 2].tolist(), plan.warp[st.rot, 3].tolist(),
-        st.shift.tolist(), st.offset.tolist(), st.height.tolist(),
+        st.rot[order].tolist(), plan.warp[st.rot[order], 2].tolist(), plan.warp[st.rot[order], 3].tolist(),
+        st.shift[order].tolist(), st.offset[order].tolist(), st.height[order].tolist(),
     ):
         j, r0, r1, p0, p1, turned = plan.pieces[k]
-        if j not in patches:
-            patches[j] = plan.patch_pixels(im_hb, j)
-        piece, slot = patches[j][r0:r1, p0:p1], strip[c0 - sh : c1 - sh, off : off + h]
+        if j != source:
+            source, patch = j, plan.patch_pixels(im_hb, j)
+        piece, slot = patch[r0:r1, p0:p1], strip[c0 - sh : c1 - sh, off : off + h]
         if turned:
             cv2.flip(piece, 0, dst=slot)
         else:
