@@ -106,10 +106,11 @@ robot:
   min_section_m: 0.004          # derived box: Pmin = this / (opening + 2 tips); Table 1's 20 % would mean 16 mm
   grasp_opening_m: 0.05         # jaws approach 50 mm open (Panda max 80 mm): A = 50 mm + 2 tips; null = max
   box_stride_m: 0.01            # derived box: the cuts move 1 cm (5 work px here) between positions
+  finer_retries: 2              # no grip zone: search again with half the stride (5 -> 2 -> 1 px), at most twice
 
 locate:
   grasp_depth_m: 0.01           # pads end 1 cm below the surface under the grasp ...
-  table_clearance_m: 0.002      # ... but at least 2 mm above the table
+  table_clearance_m: 0.0        # ... but not below the table top: thin plates (2.5-3 mm) need the pads down there
   depth_window_px: 3
 
 calibration:

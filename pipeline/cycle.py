@@ -162,6 +162,20 @@ def plan_cycle(robot: Robot, chain: Chain, grasp: GraspPose, place_tcp_xy: np.nd
     return segs, allowed
 
 
+def detect_finer(gray: np.ndarray, p: DetectorSettings, retries: int) -> tuple[GraspPx, DetectorSettings]:
+    """The paper's detector; when it finds no grip zone, again with half the stride, ``retries`` times.
+
+    A coarse stride can step over the one narrow place a box fits; halving it costs a few ms.
+    Returns the last result and the settings that produced it.
+    """
+    grasp = detect(gray, p)
+    while not grasp.found and retries > 0 and p.stride > 1:
+        p = p.model_copy(update={"stride": max(1, p.stride // 2)})
+        grasp = detect(gray, p)
+        retries -= 1
+    return grasp, p
+
+
 def place_tcp_target(grasp: GraspPose, grasp_px: GraspPx, frame: RGBDFrame, place_xy: tuple[float, float]) -> np.ndarray:
     """TCP (x, y) that puts the *detected* centroid on ``place_xy``: the grasp keeps its in-hand offset."""
     centroid_world = frame.camera.pixel_to_plane(np.asarray(grasp_px.centroid_uv), float(grasp.surface_world[2]))
@@ -203,8 +217,7 @@ def run_cycle(settings: Settings, object_ref: str | None = None, seed: int = 0, 
             result.frame = world.capture(model_camera(settings))
         with _timed(t, "detect"):
             p = detector_settings(settings, robot.gripper, result.frame.camera)
-            result.detector = p
-            result.grasp_px = detect(result.frame.gray, p)
+            result.grasp_px, result.detector = detect_finer(result.frame.gray, p, settings.robot.finer_retries)
         if not result.grasp_px.found:
             result.failure_reason = f"detector: {result.grasp_px.reason}"
             return result

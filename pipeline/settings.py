@@ -149,13 +149,14 @@ class RobotSettings(Section):
     grasp_opening_m: float | None = Field(0.05, gt=0.0, le=1.0,
                                           description="jaw opening of the approach (and of A); null: the maximum")
     box_stride_m: float = Field(0.01, gt=0.0, le=0.1, description="derived box: displacement between cuts, m")
+    finer_retries: int = Field(2, ge=0, le=6, description="no grip zone: search again with half the stride, this often")
 
 
 class LocateSettings(Section):
     """Pixel grasp -> TCP pose: how deep the pads go and how the depth under the grasp is read."""
 
     grasp_depth_m: float = Field(0.01, ge=0.0, le=0.1, description="pad ends below the surface under the grasp, m")
-    table_clearance_m: float = Field(0.002, ge=0.0, le=0.05, description="lowest pad end above the table, m")
+    table_clearance_m: float = Field(0.0, ge=0.0, le=0.05, description="lowest pad end above the table, m")
     depth_window_px: int = Field(3, ge=0, le=50, description="half window (camera px) searched for the highest surface")
 
 
