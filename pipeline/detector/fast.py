@@ -121,7 +121,12 @@ def _fill(plan: RotationPlan, im_hb: np.ndarray, st: _Strip) -> np.ndarray:
 def _window_prefix(ii: np.ndarray, st: _Strip, B: int, s: int) -> np.ndarray:
     """``Q[w, d]``: sum of the integrated quantity over window w's strip rows and strip columns < d."""
     starts = (st.win0 + np.arange(st.win_ok.shape[0])) * s
-    return ii[np.clip(starts + B, 0, st.width)] - ii[np.clip(starts, 0, st.width)]
+    return ii[_clip(starts + B, 0, st.width)] - ii[_clip(starts, 0, st.width)]
+
+
+def _clip(x: np.ndarray, lo, hi) -> np.ndarray:
+    """``np.clip`` without its Python-level overhead (hot path)."""
+    return np.minimum(np.maximum(x, lo), hi)
 
 
 def _take(a: np.ndarray, i: np.ndarray, j: np.ndarray) -> np.ndarray:
@@ -131,7 +136,7 @@ def _take(a: np.ndarray, i: np.ndarray, j: np.ndarray) -> np.ndarray:
 
 def _rows(st: _Strip, j: np.ndarray, tops: np.ndarray, offsets: np.ndarray) -> np.ndarray:
     """Strip columns of canvas rows ``tops + offsets`` of slots j, clipped to each slot's region."""
-    return st.offset[j] + np.clip(tops + offsets - st.row0[j], 0, st.height[j])
+    return st.offset[j] + _clip(tops + offsets - st.row0[j], 0, st.height[j])
 
 
 def _box_tests(Q: np.ndarray, st: _Strip, p: DetectorSettings, s: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -167,7 +172,7 @@ def _measure(ii: np.ndarray, Q: np.ndarray, X: tuple, st: _Strip, jj, wi, tops, 
     at = np.minimum(rows[:, :-1], prefix.shape[1] - 1)
     xsum = np.where(inside, _take(prefix, hi[wi][:, None], at) - _take(prefix, lo[wi][:, None], at), 0).astype(np.float64)
     left = (st.win0 + wi) * s  # strip row of the box's first column
-    edges = np.clip(left[:, None] + np.arange(B + 1), 0, st.width)
+    edges = _clip(left[:, None] + np.arange(B + 1), 0, st.width)
     below = _take(ii, edges, rows[:, -1:]).astype(np.int64) - _take(ii, edges, rows[:, :1])
     per_col = np.diff(below, axis=1).astype(np.float64)  # (n, B) pixels per box column
     y = np.arange(A, dtype=np.float64)
@@ -193,8 +198,8 @@ def _row_weighted_prefix(strip: np.ndarray, st: _Strip, B: int, s: int) -> tuple
     else:
         weighted, depth, dtype = strip * np.arange(width, dtype=np.float32)[:, None], cv2.CV_64F, np.float64
     starts = (st.win0 + np.arange(st.win_ok.shape[0])) * s
-    lo, hi = np.clip(starts, 0, width), np.clip(starts + B, 0, width)
-    edges = np.unique(np.concatenate([lo, hi]))
+    lo, hi = _clip(starts, 0, width), _clip(starts + B, 0, width)
+    edges = np.array(sorted(set(lo.tolist()) | set(hi.tolist())))
     prefix = np.zeros((edges.size, columns), dtype=dtype)  # row i: sums over strip rows [edges[0], edges[i])
     for i, (a, b) in enumerate(zip(edges[:-1].tolist(), edges[1:].tolist())):
         cv2.reduce(weighted[a:b], 0, cv2.REDUCE_SUM, dst=prefix[i + 1 : i + 2], dtype=depth)

@@ -38,12 +38,15 @@ import numpy as np
 def _cos_sin(angles_deg: float | np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """cos and sin of angles in degrees (any shape), each from scalar ``math`` so that a value never
     depends on the batch it is in; multiples of 90 degrees rotate exactly."""
-    angles, inverse = np.unique(np.asarray(angles_deg, dtype=float), return_inverse=True)
+    flat = np.asarray(angles_deg, dtype=float).reshape(-1)
+    angles, inverse = (flat, None) if flat.size <= 1 else np.unique(flat, return_inverse=True)
     rad = [math.radians(a) for a in angles.tolist()]
     c = np.array([math.cos(a) for a in rad])
     s = np.array([math.sin(a) for a in rad])
     c[np.abs(c) < 1e-12], s[np.abs(s) < 1e-12] = 0.0, 0.0
-    return c[inverse].reshape(np.shape(angles_deg)), s[inverse].reshape(np.shape(angles_deg))
+    if inverse is not None:
+        c, s = c[inverse], s[inverse]
+    return c.reshape(np.shape(angles_deg)), s.reshape(np.shape(angles_deg))
 
 
 @dataclass(frozen=True)
