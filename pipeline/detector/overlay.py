@@ -1,7 +1,8 @@
 """Step 19: the paper's Fig. 11 view of a detection, drawn with OpenCV.
 
 The binarized work image (object black on white, as imHN), every candidate box faint, the winning
-box bold with its centre, the object's centroid, and Xc, Yc, Ang, n and the criterion written below.
+box bold with its centre (filled dot), the section-centred grasp point (ring) where it differs, the
+object's centroid (cross), and Xc, Yc, Ang, n and the criterion written below.
 """
 
 from __future__ import annotations
@@ -17,6 +18,7 @@ SCALE = 3  # display pixels per work pixel
 CANDIDATE_BGR = (230, 180, 120)
 WINNER_BGR = (0, 0, 220)
 CENTROID_BGR = (0, 150, 0)
+SECTION_BGR = (200, 80, 0)  # the grasp centre moved onto the section (ring)
 TEXT_BGR = (20, 20, 20)
 
 
@@ -51,6 +53,10 @@ def draw_detection(g: GraspPx, extra_lines: tuple[str, ...] = ()) -> np.ndarray:
         cv2.polylines(img, [_px(box_corners_work(g.candidates, g.winner, g.A, g.B, canvas))], True, WINNER_BGR, 2, cv2.LINE_AA, shift=4)
         cu, cv = _px(np.array([g.u_work, g.v_work]))
         cv2.circle(img, (int(cu), int(cv)), 4 * 16, WINNER_BGR, -1, cv2.LINE_AA, shift=4)
+        if g.u_section_work is not None and (g.u_section_work, g.v_section_work) != (g.u_work, g.v_work):
+            su, sv = _px(np.array([g.u_section_work, g.v_section_work]))
+            cv2.circle(img, (int(su), int(sv)), 4 * 16, SECTION_BGR, 2, cv2.LINE_AA, shift=4)
+            cv2.line(img, (int(cu), int(cv)), (int(su), int(sv)), SECTION_BGR, 1, cv2.LINE_AA, shift=4)
         lines = [
             f"Xc={g.u_work:.1f}  Yc={g.v_work:.1f}  Ang={g.angle_deg:g} deg  (work px)",
             f"n={g.n_candidates}  g={g.criterion.replace('_', ' ')}  distance={g.distance_px:.1f} px  t={g.time_s * 1000:.1f} ms",
