@@ -39,7 +39,7 @@ def _cos_sin(angles_deg: float | np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """cos and sin of angles in degrees (any shape), each from scalar ``math`` so that a value never
     depends on the batch it is in; multiples of 90 degrees rotate exactly."""
     flat = np.asarray(angles_deg, dtype=float).reshape(-1)
-    angles, inverse = (flat, None) if flat.size <= 1 else np.unique(flat, return_inverse=True)
+    angles, inverse = (flat, None) if flat.size <= 64 else np.unique(flat, return_inverse=True)
     rad = [math.radians(a) for a in angles.tolist()]
     c = np.array([math.cos(a) for a in rad])
     s = np.array([math.sin(a) for a in rad])
@@ -182,6 +182,8 @@ def _quarter_sources(angles_deg: tuple[float, ...]) -> np.ndarray:
     """(K,) source of each rotation: the first rotation exactly 90 degrees before it, if that one has
     no such rotation itself, else the rotation itself."""
     a = np.asarray(angles_deg, dtype=float)
+    if a.size < 2:
+        return np.arange(a.size)
     match = np.abs(a[None, :] + 90.0 - a[:, None]) < 1e-9  # match[k, j]: angle k = angle j + 90
     has = match.any(axis=1)
     first = np.argmax(match, axis=1)
@@ -205,8 +207,9 @@ def _patches(warp: np.ndarray, source: np.ndarray, side: int) -> np.ndarray:
     return np.stack([row0, np.where(empty, row0, row1), col0, np.where(empty, col0, col1)], axis=1)
 
 
-def _grid_span(lo: np.ndarray, hi: np.ndarray, length: int, stride: int, side: int) -> tuple[np.ndarray, np.ndarray]:
-    """Canvas span [start, end) of the boxes of ``length`` on the grid that overlap [lo, hi)."""
+def _grid_span(lo: np.ndarray, hi: np.ndarray, length, stride: int, side: int) -> tuple[np.ndarray, np.ndarray]:
+    """Canvas span [start, end) of the boxes of ``length`` on the grid that overlap [lo, hi) (arrays
+    broadcasting against ``length``)."""
     last_start = (side - length) // stride * stride
     first = np.maximum(0, -((length - 1 - lo) // stride)) * stride  # ceil((lo - length + 1) / s) * s
     last = np.minimum(last_start, (hi - 1) // stride * stride)
@@ -239,19 +242,14 @@ def plan_rotations(
     A, B, stride = box
     side = canvas.side
     fwd = canvas.forward(angles_deg)  # (K, 2, 3)
-    rot = hull @ fwd[:, :, :2].transpose(0, 2, 1) + fwd[:, None, :, 2]  # (K, n, 2)
-    u_lo = np.maximum(np.floor(rot[..., 0].min(axis=1)).astype(np.int64) - 1, 0)
-    u_hi = np.minimum(np.ceil(rot[..., 0].max(axis=1)).astype(np.int64) + 2, side)
-    v_lo = np.maximum(np.floor(rot[..., 1].min(axis=1)).astype(np.int64) - 1, 0)
-    v_hi = np.minimum(np.ceil(rot[..., 1].max(axis=1)).astype(np.int64) + 2, side)
-    g_row0, g_row1 = _grid_span(v_lo, v_hi, A, stride, side)
-    g_col0, g_col1 = _grid_span(u_lo, u_hi, B, stride, side)
-    grid = np.stack([g_row0, g_row1, g_col0, g_col1], axis=1)
-    row0, row1 = np.maximum(v_lo, g_row0), np.minimum(v_hi, g_row1)
-    col0, col1 = np.maximum(u_lo, g_col0), np.minimum(u_hi, g_col1)
-    empty = (row1 <= row0) | (col1 <= col0)
-    row1, col1 = np.where(empty, row0, row1), np.where(empty, col0, col1)
-    warp = np.stack([row0, row1, col0, col1], axis=1)
+    rot = hull @ fwd[:, :, :2].transpose(0, 2, 1) + fwd[:, None, :, 2]  # (K, n, 2) in (u, v)
+    lo = np.maximum(np.floor(rot.min(axis=1)).astype(np.int64) - 1, 0)[:, ::-1]  # (K, 2) in (row, col)
+    hi = np.minimum(np.ceil(rot.max(axis=1)).astype(np.int64) + 2, side)[:, ::-1]
+    g_lo, g_hi = _grid_span(lo, hi, np.array([A, B]), stride, side)
+    grid = np.stack([g_lo, g_hi], axis=2).reshape(-1, 4)  # row0, row1, col0, col1
+    w_lo, w_hi = np.maximum(lo, g_lo), np.minimum(hi, g_hi)
+    w_hi = np.where((w_hi <= w_lo).any(axis=1, keepdims=True), w_lo, w_hi)  # empty: both spans empty
+    warp = np.stack([w_lo, w_hi], axis=2).reshape(-1, 4)
     source = _quarter_sources(tuple(angles_deg))
     patch = _patches(warp, source, side)
     matrices = fwd.copy()
