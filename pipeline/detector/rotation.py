@@ -216,20 +216,20 @@ def _grid_span(lo: np.ndarray, hi: np.ndarray, length, stride: int, side: int) -
     return first, np.where(last >= first, last + length, first)
 
 
+_PIXEL_CORNERS = np.array([[-0.5, -0.5], [-0.5, 0.5], [0.5, -0.5], [0.5, 0.5]], dtype=np.float32)
+
+
 def _outline(im_hb: np.ndarray) -> np.ndarray | None:
-    """Corners of the leftmost and rightmost object pixel squares of every row, (n, 2) in (u, v)."""
-    obj = im_hb.view(bool) if im_hb.dtype == np.uint8 else im_hb.astype(bool)  # 0/1 bytes are valid bools
-    rows = np.flatnonzero(obj.any(axis=1))
-    if rows.size == 0:
+    """Convex hull of the object's pixel squares, (n, 2) vertices in (u, v); None if there are none.
+
+    The hull of the outer contours' pixel centres (which is that of all object pixels), grown by
+    each vertex's pixel square.
+    """
+    contours, _ = cv2.findContours(im_hb.astype(np.uint8, copy=False), cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_SIMPLE)
+    if not contours:
         return None
-    sub = obj[rows]
-    u = np.empty((2, rows.size), dtype=np.float32)
-    u[0] = np.argmax(sub, axis=1) - 0.5  # left edge of the leftmost pixel
-    u[1] = sub.shape[1] - 0.5 - np.argmax(sub[:, ::-1], axis=1)  # right edge of the rightmost
-    pts = np.empty((2, 2, rows.size, 2), dtype=np.float32)  # (side, top/bottom, row, uv)
-    pts[..., 0] = u[:, None, :]
-    pts[:, 0, :, 1], pts[:, 1, :, 1] = rows - 0.5, rows + 0.5
-    return cv2.convexHull(pts.reshape(-1, 2)).reshape(-1, 2).astype(float)
+    centres = cv2.convexHull(np.concatenate(contours)).reshape(-1, 1, 2).astype(np.float32)
+    return cv2.convexHull((centres + _PIXEL_CORNERS).reshape(-1, 2)).reshape(-1, 2).astype(float)
 
 
 def plan_rotations(
