@@ -25,8 +25,8 @@ max_arm_force_scale: 1.0                               # share of the URDF joint
 
 # Fingers: contact settings that keep pinch grasps of thin objects from tilting and rolling.
 finger_lateral_friction: 1.0
-finger_rolling_friction: 0.01
-finger_spinning_friction: 0.01
+finger_rolling_friction: 0.05    # 0.01 let an off-centre grasp on a 5 mm plate turn out of the
+finger_spinning_friction: 0.05   # pads (curved scissors, scalpel); 0.05 held 40 of 40 cycles
 finger_speed_m_s: 0.1          # closing speed of each finger (velocity control)
 # Force each finger pushes with when blocked (Franka: 70 N continuous). Measured at 240 Hz: it is
 # reached exactly up to ~54 N; above that the velocity motor saturates (force ~ speed x 536 kg/s),
