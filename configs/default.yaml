@@ -142,6 +142,6 @@ video:
   fps: 20
   width: 480
   height: 360
-  fov_deg: 50
-  eye_m: [1.35, -0.9, 0.75]
-  target_m: [0.45, -0.1, 0.1]
+  fov_deg: 45
+  eye_m: [1.2, -1.2, 1.0]
+  target_m: [0.4, -0.1, 0.25]

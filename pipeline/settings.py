@@ -268,9 +268,9 @@ class VideoSettings(Section):
     fps: float = Field(20.0, gt=0.0, le=120.0)
     width: int = Field(480, ge=16, le=1920)
     height: int = Field(360, ge=16, le=1080)
-    fov_deg: float = Field(50.0, gt=1.0, lt=170.0)
-    eye_m: Vec3 = (1.35, -0.9, 0.75)
-    target_m: Vec3 = (0.45, -0.1, 0.1)
+    fov_deg: float = Field(45.0, gt=1.0, lt=170.0)
+    eye_m: Vec3 = (1.2, -1.2, 1.0)
+    target_m: Vec3 = (0.4, -0.1, 0.25)
 
 
 class Settings(Section):
