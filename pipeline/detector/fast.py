@@ -32,7 +32,7 @@ How it differs from the literal loop (and why the result is identical):
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 
 import cv2
 import numpy as np
@@ -139,21 +139,22 @@ def _rows(st: _Strip, j: np.ndarray, tops: np.ndarray, offsets: np.ndarray) -> n
     return st.offset[j] + _clip(tops + offsets - st.row0[j], 0, st.height[j])
 
 
-def _box_tests(Q: np.ndarray, st: _Strip, p: DetectorSettings, s: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Steps 8, 9 and 11 for every box of every slot; the passing (slot, window, top index) in scan order."""
+def _box_tests(Q: np.ndarray, st: _Strip, p: DetectorSettings, s: int, slots: range) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Steps 8, 9 and 11 for every box of the given slots; the passing (slot, window, top index) in scan order."""
     A, B = p.A, p.B
     limits = thresholds(p)
     fp = limits.tip_rows
-    t = np.arange(int(st.n_tops.max()))
-    j = np.arange(st.rot.size)[:, None, None]
-    tops = (st.top0[:, None] + t * s)[:, :, None]
+    j = np.arange(slots.start, slots.stop)
+    t = np.arange(int(st.n_tops[j].max()))
+    tops = (st.top0[j, None] + t * s)[:, :, None]
     offs = np.array([0, 1, fp, A - fp, A - 1, A])
-    cols = np.where(t[None, :, None] < st.n_tops[:, None, None], _rows(st, j, tops, offs), st.offset[:, None, None])
+    cols = np.where(t[None, :, None] < st.n_tops[j, None, None], _rows(st, j[:, None, None], tops, offs), st.offset[j, None, None])
     w = np.arange(Q.shape[0])[:, None, None]
     s2 = _take(Q, w, cols[:, :, 5]) - _take(Q, w, cols[:, :, 0])  # Eq. 2, (windows, slots, tops)
-    ok = (s2 > limits.s2_min) & (s2 < limits.s2_max) & st.win_ok[:, :, None]  # step 9, on the grid
+    ok = (s2 > limits.s2_min) & (s2 < limits.s2_max) & st.win_ok[:, j, None]  # step 9, on the grid
     jj, wi, ti = np.nonzero(ok.transpose(1, 0, 2))  # scan order: rotation, column, row
-    q0, q1, qf, qAf, qA1, qA = _take(Q, wi[:, None], cols[jj, ti]).T  # the few boxes left: (6, n)
+    cols, jj = cols[jj, ti], jj + slots.start
+    q0, q1, qf, qAf, qA1, qA = _take(Q, wi[:, None], cols).T  # the few boxes left: (6, n)
     ok = (q1 - q0 + qA - qA1) == 0  # step 8, Eq. 1
     ok &= (2 * fp * B - (qf - q0 + qA - qAf)) >= limits.s3_min  # step 11, Eq. 7-8 (S3 = tip area - object pixels)
     return jj[ok], wi[ok], ti[ok]
@@ -207,6 +208,27 @@ def _row_weighted_prefix(strip: np.ndarray, st: _Strip, B: int, s: int) -> tuple
     return prefix, np.searchsorted(edges, hi), np.searchsorted(edges, lo)
 
 
+_BOXES_PER_CHUNK = 1 << 19  # bounds the temporary arrays (stride 1 has millions of boxes)
+_CUTS_PER_CHUNK = 1 << 13
+
+
+def _passing_boxes(Q: np.ndarray, st: _Strip, p: DetectorSettings, s: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """:func:`_box_tests` over all slots, a few slots at a time, in scan order."""
+    per_slot = Q.shape[0] * int(st.n_tops.max())
+    step = max(1, _BOXES_PER_CHUNK // per_slot)
+    parts = [_box_tests(Q, st, p, s, range(a, min(a + step, st.rot.size))) for a in range(0, st.rot.size, step)]
+    return tuple(np.concatenate(x) for x in zip(*parts))
+
+
+def _measure_all(ii, Q, X, st: _Strip, jj, wi, tops, A: int, B: int, s: int) -> CutMeasures:
+    """:func:`_measure` over all survivors, a chunk at a time."""
+    parts = [
+        _measure(ii, Q, X, st, jj[a : a + _CUTS_PER_CHUNK], wi[a : a + _CUTS_PER_CHUNK], tops[a : a + _CUTS_PER_CHUNK], A, B, s)
+        for a in range(0, jj.size, _CUTS_PER_CHUNK)
+    ]
+    return CutMeasures(*(np.concatenate([getattr(m, f.name) for m in parts]) for f in fields(CutMeasures)))
+
+
 def find_candidates(im_hb: np.ndarray, p: DetectorSettings) -> Candidates:
     """Steps 4-12, vectorised; same contract and same output as ``reference.find_candidates``."""
     canvas = Canvas(im_hb.shape[0])
@@ -218,11 +240,11 @@ def find_candidates(im_hb: np.ndarray, p: DetectorSettings) -> Candidates:
     strip = _fill(plan, im_hb, st)
     ii = cv2.integral(strip, sdepth=cv2.CV_32S)
     Q = _window_prefix(ii, st, B, s)
-    jj, wi, ti = _box_tests(Q, st, p, s)
+    jj, wi, ti = _passing_boxes(Q, st, p, s)
     if jj.size == 0:
         return Candidates.empty()
     row = st.top0[jj] + ti * s
-    m = _measure(ii, Q, _row_weighted_prefix(strip, st, B, s), st, jj, wi, row, A, B, s)
+    m = _measure_all(ii, Q, _row_weighted_prefix(strip, st, B, s), st, jj, wi, row, A, B, s)
     keep = np.flatnonzero(inclination_ok(m, p.inc_max_deg))  # step 10
     jj, row = jj[keep], row[keep]
     col = st.shift[jj] + (st.win0 + wi[keep]) * s
