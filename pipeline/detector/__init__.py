@@ -13,6 +13,7 @@ and packs a :class:`GraspPx`.
 
 from __future__ import annotations
 
+import functools
 import time
 from dataclasses import dataclass, field
 from typing import Any, Callable
@@ -23,7 +24,7 @@ from ..settings import DetectorSettings
 from . import fast, reference
 from .binarize import Binarized, binarize, load_image, to_gray
 from .criteria import Candidates, Selection, centroid_uv, select, thresholds
-from .rotation import Canvas, plan_rotations
+from .rotation import Canvas
 
 IMPLEMENTATIONS: dict[str, Callable[[np.ndarray, DetectorSettings], Candidates]] = {
     "fast": fast.find_candidates,
@@ -50,10 +51,10 @@ class GraspPx:
         n_candidates: number of possible grasps stored by step 12 (the paper's n).
         centroid_uv, centroid_uv_work: object centroid in input and work pixels (None if empty).
         distance_px: grasp centre to centroid, work-frame pixels (the paper's "distance").
-        u_section, v_section, u_section_work, v_section_work: the grasp centre moved along the
-            closing axis onto the middle of the object section inside the winning box (input and
-            work pixels). The paper's box centre can sit anywhere in the free gap between the tips;
-            a robot closing symmetric jaws wants the section centred (see :func:`section_centre`).
+        section_uv_work, section_uv (properties): the grasp centre moved along the closing axis onto
+            the middle of the object section inside the winning box (work and input pixels). The
+            paper's box centre can sit anywhere in the free gap between the tips; a robot closing
+            symmetric jaws wants the section centred (see :func:`section_centre`).
         distance_largest_area_px, distance_best_fit_px: the same for the two contenders.
         A, B: box size in work pixels (rows along the closing axis, columns along the section).
         grade_deg, stride: rotation step and box displacement used.
@@ -77,10 +78,6 @@ class GraspPx:
     centroid_uv: tuple[float, float] | None
     centroid_uv_work: tuple[float, float] | None
     distance_px: float | None
-    u_section: float | None
-    v_section: float | None
-    u_section_work: float | None
-    v_section_work: float | None
     distance_largest_area_px: float | None
     distance_best_fit_px: float | None
     A: int
@@ -92,6 +89,32 @@ class GraspPx:
     candidates: Candidates = field(repr=False)
     winner: int | None = None
     binarized: Binarized | None = field(default=None, repr=False, compare=False)
+    params: DetectorSettings | None = field(default=None, repr=False, compare=False)
+
+    @functools.cached_property
+    def section_uv_work(self) -> tuple[float, float] | None:
+        """The section-centred grasp point, work pixels (computed on first use: not part of the
+        paper's steps, so not in ``time_s``); None when nothing was found."""
+        if not self.found or self.winner is None or self.binarized is None or self.params is None:
+            return None
+        u, v = section_centre(self.binarized.im_hb, self.candidates, self.winner, self.params)
+        return float(u), float(v)
+
+    @property
+    def u_section_work(self) -> float | None:
+        return None if self.section_uv_work is None else self.section_uv_work[0]
+
+    @property
+    def v_section_work(self) -> float | None:
+        return None if self.section_uv_work is None else self.section_uv_work[1]
+
+    @property
+    def section_uv(self) -> tuple[float, float] | None:
+        """The section-centred grasp point in input-image pixels."""
+        if self.section_uv_work is None or self.binarized is None:
+            return None
+        u, v = self.binarized.frame.to_input(np.array(self.section_uv_work))
+        return float(u), float(v)
 
     def to_json(self, params: dict[str, Any] | None = None) -> dict[str, Any]:
         """The ``detect --json`` object (keys of DESIGN.md)."""
@@ -109,8 +132,8 @@ class GraspPx:
             "centroid_uv": list(self.centroid_uv) if self.centroid_uv else None,
             "centroid_uv_work": list(self.centroid_uv_work) if self.centroid_uv_work else None,
             "distance_px": self.distance_px,
-            "u_section": self.u_section,
-            "v_section": self.v_section,
+            "u_section": self.section_uv[0] if self.section_uv else None,
+            "v_section": self.section_uv[1] if self.section_uv else None,
             "u_section_work": self.u_section_work,
             "v_section_work": self.v_section_work,
             "distance_largest_area_px": self.distance_largest_area_px,
@@ -152,30 +175,48 @@ def detect(image: np.ndarray, p: DetectorSettings, impl: str = "fast") -> GraspP
     return _pack(b, candidates, centroid, sel, p, impl, elapsed)
 
 
+def _sample_rotated(im_hb: np.ndarray, canvas: Canvas, angle: float, row0: int, col0: int, h: int, w: int) -> np.ndarray:
+    """Canvas rows ``row0:row0+h``, columns ``col0:col0+w`` of imHB rotated by ``angle``, sampled
+    by nearest neighbour straight from the work image (within rounding ties of the warped canvas)."""
+    a = np.radians(angle)
+    c, s = np.cos(a), np.sin(a)
+    ctr, off = canvas.centre, canvas.centre - canvas.pad
+    x = np.arange(col0, col0 + w, dtype=float)[None, :] - ctr
+    y = np.arange(row0, row0 + h, dtype=float)[:, None] - ctr
+    u = np.rint(c * x + s * y + off).astype(np.intp)  # the inverse rotation of canvas.to_work
+    v = np.rint(c * y - s * x + off).astype(np.intp)
+    n = im_hb.shape[0]
+    inside = (u >= 0) & (u < n) & (v >= 0) & (v < n)
+    return np.where(inside, im_hb[np.clip(v, 0, n - 1), np.clip(u, 0, n - 1)], 0).astype(np.uint8)
+
+
 def section_centre(im_hb: np.ndarray, c: Candidates, i: int, p: DetectorSettings) -> np.ndarray:
     """Work-frame (u, v) of candidate i's box, moved along the closing axis (the box's rows) by the
     whole number of rows that centres the object pixels of its cut between the tips.
 
     The moved box must still pass steps 8 and 11 (free first/last rows, free space under the tips)
     and hold the same section (same S2); otherwise the paper's box centre is returned unchanged.
+    A refinement for the robot, outside the paper: the pixels are sampled directly (not from the
+    shared rotation plan), which can differ from the plan's canvas only at rounding ties.
     """
     angle = float(c.angle_deg[i])
     canvas = Canvas(im_hb.shape[0])
-    plan = plan_rotations(im_hb, canvas, (angle,), (p.A, p.B, p.stride))
-    rot = plan.rotate_canvas(im_hb, 0)
     A, B = p.A, p.B
     row, col = int(c.row[i]), int(c.col[i])
-    rows = np.nonzero(rot[row : row + A, col : col + B])[0]
+    top = max(0, row - A)
+    strip = _sample_rotated(im_hb, canvas, angle, top, col, min(canvas.side, row + 2 * A) - top, B)
+    rows = np.nonzero(strip[row - top : row - top + A])[0]
     shift = int(round((rows.min() + rows.max()) / 2.0 - (A - 1) / 2.0)) if rows.size else 0
-    r2 = row + shift
+    r2 = row + shift - top
     limits = thresholds(p)
     fp = limits.tip_rows
-    if shift and 0 <= r2 and r2 + A <= rot.shape[0]:
-        cut = rot[r2 : r2 + A, col : col + B]
+    if shift and 0 <= r2 and r2 + A <= strip.shape[0]:
+        cut = strip[r2 : r2 + A]
         s3 = 2 * fp * B - int(cut[:fp].sum()) - int(cut[A - fp :].sum())
-        if cut[0].sum() == 0 and cut[A - 1].sum() == 0 and s3 >= limits.s3_min and int(cut.sum()) == int(c.s2[i]):
-            row = r2
-    return canvas.to_work(np.array([col + (B - 1) / 2.0, row + (A - 1) / 2.0]), angle)
+        same_section = int(cut.sum()) == int(strip[row - top : row - top + A].sum())
+        if cut[0].sum() == 0 and cut[A - 1].sum() == 0 and s3 >= limits.s3_min and same_section:
+            return canvas.to_work(np.array([col + (B - 1) / 2.0, row + shift + (A - 1) / 2.0]), angle)
+    return c.uv_work[i].copy()
 
 
 def _pack(
@@ -201,19 +242,17 @@ def _pack(
         impl=impl,
         candidates=candidates,
         binarized=b,
+        params=p,
     )
     if sel is None:
         return GraspPx(
             found=False, reason=reason, u=None, v=None, u_work=None, v_work=None, angle_deg=None, inc_deg=None,
-            criterion=None, distance_px=None, u_section=None, v_section=None, u_section_work=None,
-            v_section_work=None, distance_largest_area_px=None,
+            criterion=None, distance_px=None, distance_largest_area_px=None,
             distance_best_fit_px=None, winner=None, **common,
         )
     i = sel.winner
     u_work, v_work = (float(x) for x in candidates.uv_work[i])
     u_in, v_in = (float(x) for x in b.frame.to_input(candidates.uv_work[i]))
-    sec_work = section_centre(b.im_hb, candidates, i, p)
-    u_sec, v_sec = (float(x) for x in b.frame.to_input(sec_work))
     return GraspPx(
         found=True,
         reason=None,
@@ -225,10 +264,6 @@ def _pack(
         inc_deg=candidates.inc_deg(i),
         criterion=sel.criterion,
         distance_px=min(sel.distance_largest_area_px, sel.distance_best_fit_px),
-        u_section=u_sec,
-        v_section=v_sec,
-        u_section_work=float(sec_work[0]),
-        v_section_work=float(sec_work[1]),
         distance_largest_area_px=sel.distance_largest_area_px,
         distance_best_fit_px=sel.distance_best_fit_px,
         winner=sel.winner,
