@@ -2,8 +2,9 @@
 
 Each registered object is a declarative spec (``objects/specs/<name>.yaml``, see :mod:`.spec`): a
 2-D profile of shapely primitives (:mod:`.profiles`), extruded (:mod:`.mesh`) into a watertight
-visual mesh and an exact compound of convex prisms for collision (:mod:`.decompose`), written as a
-URDF with mass and inertia from the mesh (:mod:`.urdf`), cached by content hash under
+visual mesh and, for collision, an exact compound of convex prisms (:mod:`.decompose`) of a coarser
+outline whose holes have fewer edges (within 0.8 mm, never smaller than the true holes), written as a
+URDF with mass and inertia from the visual mesh (:mod:`.urdf`), cached by content hash under
 ``objects/build/`` (:mod:`.cache`). Users can bring a URDF or an OBJ/STL (:mod:`.source`).
 
 Loading an object into a world and reading its true centroid pose::

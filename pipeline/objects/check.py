@@ -22,14 +22,18 @@ from ..settings import ObjectsSettings
 from .asset import ObjectAsset
 from .cache import COLLISION_FILE, VISUAL_FILE
 from .decompose import convex_pieces
-from .mesh import BULLET_MESH_MARGIN_M, QUAD_SEGS, read_obj_groups
+from .mesh import BULLET_MESH_MARGIN_M, COLLISION_TOLERANCE_M, QUAD_SEGS, read_obj_groups
 from .sections import graspable
 from .spec import ObjectSpec
 
 #: Relative tolerance of identities that hold exactly up to rounding (volumes, masses, inertia).
 REL_TOL = 1e-6
 #: The effective collision outline (core grown by the margin) vs the profile, intersection over union.
+#: It is below 1 by the rounded convex corners, the core's simplification and the coarser holes of
+#: the collision outline (see :mod:`.mesh`; together at most about 1.5 %).
 COLLISION_IOU_MIN = 0.98
+#: Rounding allowance of the ``holes_open`` check, metres.
+HOLE_SLACK_M = 1e-6
 
 
 @dataclass(frozen=True)
@@ -82,7 +86,8 @@ def _iou(a, b) -> float:
 
 
 def check_meshes(asset: ObjectAsset) -> list[CheckItem]:
-    """Watertight visual mesh and convex, watertight collision pieces that tile the core exactly."""
+    """Watertight visual mesh; convex, watertight collision pieces that tile the core exactly; the
+    effective collision outline close to the profile and its holes open."""
     folder = asset.urdf_path.parent
     visual = trimesh.load(folder / VISUAL_FILE, force="mesh", process=False)
     pieces = read_obj_groups((folder / COLLISION_FILE).read_text())
@@ -110,6 +115,14 @@ def check_meshes(asset: ObjectAsset) -> list[CheckItem]:
         iou = _iou(footprint, asset.profile)
         items.append(CheckItem("collision_iou", iou >= COLLISION_IOU_MIN, iou,
                                f"collision outline vs profile IoU {iou:.4f} (min {COLLISION_IOU_MIN})"))
+        if asset.profile.interiors:
+            # The collision holes are coarser polygons around the true ones; only the core's own
+            # simplification may reach into a hole, by at most COLLISION_TOLERANCE_M.
+            deep = [Polygon(r.coords).buffer(-(COLLISION_TOLERANCE_M + HOLE_SLACK_M)) for r in asset.profile.interiors]
+            inside = sum(footprint.intersection(d).area for d in deep if not d.is_empty)
+            items.append(CheckItem("holes_open", inside <= 0.0, float(inside),
+                                   f"collision reaches {inside * 1e6:.3f} mm^2 deeper than "
+                                   f"{COLLISION_TOLERANCE_M * 1000:g} mm into the {len(deep)} holes"))
     return items
 
 

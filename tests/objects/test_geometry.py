@@ -165,3 +165,48 @@ def test_spec_files_are_plain_yaml_named_after_their_object():
     for path in catalog.SPECS_DIR.glob("*.yaml"):
         data = yaml.safe_load(path.read_text())
         assert data["name"] == path.stem
+
+
+def test_coarse_hole_contains_the_hole_within_the_tolerance_with_fewer_edges():
+    from pipeline.objects.mesh import coarse_hole
+
+    r = ring((0.0, 0.0), (0.018, 0.014), 0.0035, math.radians(25))
+    hole = Polygon(r.interiors[0].coords)
+    counts = []
+    for tol in (0.0002, 0.0005, 0.001):
+        coarse = coarse_hole(hole, tol)
+        assert coarse.is_valid and coarse.convex_hull.area - coarse.area < 1e-15
+        assert coarse.buffer(1e-9).contains(hole)                        # holes only grow
+        assert coarse.hausdorff_distance(hole) <= tol + 1e-9
+        counts.append(len(coarse.exterior.coords) - 1)
+    # 32 edges; coarser with a larger tolerance (a regular 8-gon around a circle is 8 % out).
+    assert 32 >= counts[0] > counts[1] > counts[2] >= 8, counts
+    # A non-convex hole is left as it is.
+    notch = Polygon([(0, 0), (0.02, 0), (0.02, 0.02), (0.01, 0.005), (0, 0.02)])
+    assert coarse_hole(notch, 0.001).equals(notch)
+
+
+@pytest.mark.parametrize("name", ["scissors_open", "scissors_closed", "scissors_curved", "pliers", "key", "l_bracket"])
+def test_collision_outline_is_coarser_only_at_holes_and_keeps_them_open(name, assets):
+    from pipeline.objects.mesh import COLLISION_AREA_LOSS_MAX, COLLISION_HOLE_TOLERANCE_M, collision_outline
+
+    profile = build_profile(catalog.spec(name))
+    outline = collision_outline(profile.polygon)
+    assert outline.is_valid and len(outline.interiors) == len(profile.polygon.interiors)
+    assert outline.exterior.equals(profile.polygon.exterior)
+    assert profile.polygon.buffer(1e-9).contains(outline)                # material only removed, at holes
+    loss = profile.polygon.area - outline.area
+    assert 0 < loss <= COLLISION_AREA_LOSS_MAX * profile.polygon.area
+    assert outline.hausdorff_distance(profile.polygon) <= COLLISION_HOLE_TOLERANCE_M + 1e-9
+    fine = sum(len(r.coords) - 1 for r in profile.polygon.interiors)
+    assert sum(len(r.coords) - 1 for r in outline.interiors) < fine
+    # The asset's mass is still that of the true (fine) profile, and its collision has fewer pieces.
+    a = assets[name]
+    assert math.isclose(a.mass_kg, catalog.spec(name).density_kg_m3 * profile.area_m2 * catalog.spec(name).thickness_m, rel_tol=1e-6)
+    assert a.n_collision_pieces < len(convex_pieces(profile.polygon))
+
+
+def test_scissors_collision_has_a_few_dozen_pieces(assets):
+    for name in ("scissors_open", "scissors_closed"):
+        assert assets[name].n_collision_pieces <= 40, name
+    assert assets["scissors_curved"].n_collision_pieces <= 64     # thin 2.5 mm rims keep finer holes

@@ -229,3 +229,23 @@ def test_collision_surface_is_the_profile_sideways_too(assets, settings, world, 
         assert (d <= 0) == touching
     finally:
         world.remove_body(obj.body_id)
+
+
+@pytest.mark.parametrize("name", ["scissors_open", "scissors_curved", "pliers"])
+def test_a_resting_object_costs_the_solver_few_iterations(name, assets, settings, world):
+    # A resting plate must not keep PGS busy for all scene.solver_iterations (150) every step: the
+    # object's own rolling friction against the table did that (see spec.DEFAULT_ROLLING_FRICTION).
+    xy = world.camera.position_m[:2]
+    obj = spawn(world, assets[name], settings.objects, TablePose(float(xy[0]), float(xy[1]), 0.4))
+    b = world.bullet
+    try:
+        world.step(100)
+        b.setPhysicsEngineParameter(reportSolverAnalytics=1)
+        used = []
+        for _ in range(24):
+            islands = b.stepSimulation()
+            used.append(max((i["numIterationsUsed"] for i in islands), default=0))
+        assert np.mean(used) <= 20, used
+    finally:
+        b.setPhysicsEngineParameter(reportSolverAnalytics=0)
+        world.remove_body(obj.body_id)
