@@ -2,12 +2,15 @@
 
 The polygon is cut into triangles by shapely's constrained Delaunay triangulation (which keeps the
 holes empty), then neighbouring pieces are merged across their shared edge whenever the merged
-piece stays convex. The pieces tile the polygon exactly (same area, no overlap); for a simple
+piece stays convex, the merge that makes the largest piece first (on the scissors' rings this gives
+about a quarter fewer pieces than merging in edge order). The pieces tile the polygon exactly (same area, no overlap); for a simple
 polygon there are at most four times as many as in an optimal decomposition. Extruding each piece gives a compound of
 convex prisms whose union is the extruded profile: holes stay open and concave parts concave.
 """
 
 from __future__ import annotations
+
+import heapq
 
 import numpy as np
 import shapely
@@ -35,6 +38,11 @@ def _merge(p: list[int], q: list[int], u: int, v: int) -> list[int]:
     return p_path + q_path[1:-1]    # v ... u ... (q's interior) ... back to v
 
 
+def _area(cycle: list[int], xy: np.ndarray) -> float:
+    p = xy[cycle]
+    return 0.5 * float(np.dot(p[:, 0], np.roll(p[:, 1], -1)) - np.dot(p[:, 1], np.roll(p[:, 0], -1)))
+
+
 def convex_pieces(polygon: Polygon) -> list[Polygon]:
     """Cut ``polygon`` into convex polygons that tile it exactly.
 
@@ -52,23 +60,34 @@ def convex_pieces(polygon: Polygon) -> list[Polygon]:
         cycles.append([index.setdefault((float(x), float(y)), len(index)) for x, y in coords])
     xy = np.array(list(index), dtype=float).reshape(-1, 2)
     pieces: dict[int, list[int]] = dict(enumerate(cycles))
-    changed = True
-    while changed:
-        changed = False
-        owner: dict[tuple[int, int], int] = {}
-        for k, cyc in pieces.items():
-            for a, b in zip(cyc, cyc[1:] + cyc[:1]):
-                owner[(a, b)] = k
-        merged_this_pass: set[int] = set()
-        for (u, v), kp in list(owner.items()):
-            kq = owner.get((v, u))
-            if kq is None or kp == kq or kp in merged_this_pass or kq in merged_this_pass:
+    owner: dict[tuple[int, int], int] = {}
+    for k, cyc in pieces.items():
+        for a, b in zip(cyc, cyc[1:] + cyc[:1]):
+            owner[(a, b)] = k
+    heap: list[tuple[float, int, int, int, int]] = []
+
+    def offer(k: int) -> None:
+        """Queue every convex merge of piece k with a neighbour, largest result first."""
+        cyc = pieces[k]
+        for u, v in zip(cyc, cyc[1:] + cyc[:1]):
+            q = owner.get((v, u))
+            if q is None or q == k or q not in pieces:
                 continue
-            cand = _merge(pieces[kp], pieces[kq], u, v)
-            iu, iv = cand.index(u), cand.index(v)
-            if _is_convex_at(cand, iu, xy) and _is_convex_at(cand, iv, xy):
-                pieces[kp] = cand
-                del pieces[kq]
-                merged_this_pass.update((kp, kq))
-                changed = True
+            cand = _merge(cyc, pieces[q], u, v)
+            if _is_convex_at(cand, cand.index(u), xy) and _is_convex_at(cand, cand.index(v), xy):
+                heapq.heappush(heap, (-_area(cand, xy), k, q, u, v))
+
+    for k in list(pieces):
+        offer(k)
+    next_id = len(pieces)
+    while heap:
+        _, kp, kq, u, v = heapq.heappop(heap)
+        if kp not in pieces or kq not in pieces:
+            continue                                   # one side has merged since: stale
+        merged = _merge(pieces.pop(kp), pieces.pop(kq), u, v)
+        pieces[next_id] = merged
+        for a, b in zip(merged, merged[1:] + merged[:1]):
+            owner[(a, b)] = next_id
+        offer(next_id)
+        next_id += 1
     return [Polygon(xy[cyc]) for cyc in pieces.values()]

@@ -39,7 +39,7 @@ from ..errors import InputError
 Vec2 = tuple[float, float]
 
 #: Builder version: bump when a change to profiles/mesh/urdf code changes the generated files.
-BUILDER_VERSION = "4"
+BUILDER_VERSION = "5"
 
 #: Default contact coefficients of an object (dimensionless) unless its spec says otherwise.
 #: Rolling friction is 0: Bullet combines it as ``roll_a * lateral_b + roll_b * lateral_a``, so an

@@ -207,6 +207,8 @@ def test_collision_outline_is_coarser_only_at_holes_and_keeps_them_open(name, as
 
 
 def test_scissors_collision_has_a_few_dozen_pieces(assets):
+    # 69-72 with the fine holes and merging in edge order; the coarse holes and largest-merge-first
+    # merging bring them to about one piece per collision-hole vertex plus the blades.
     for name in ("scissors_open", "scissors_closed"):
-        assert assets[name].n_collision_pieces <= 40, name
-    assert assets["scissors_curved"].n_collision_pieces <= 64     # thin 2.5 mm rims keep finer holes
+        assert assets[name].n_collision_pieces <= 30, name
+    assert assets["scissors_curved"].n_collision_pieces <= 58     # thin 2.5 mm rims keep finer holes
