@@ -31,4 +31,5 @@ finger_speed_m_s: 0.1          # closing speed of each finger (velocity control)
 # Force each finger pushes with when blocked (Franka: 70 N continuous). Measured at 240 Hz: it is
 # reached exactly up to ~54 N; above that the velocity motor saturates (force ~ speed x 536 kg/s),
 # so a larger force needs a larger finger_speed_m_s. tests/test_robot.py checks the force reached.
-grip_force_n: 40.0
+# 20 N: 40 N squeezed 3 mm plates (scalpel) into tilting out of the pads; 20 N held 24 of 24.
+grip_force_n: 20.0

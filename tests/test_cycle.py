@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import copy
 import json
 
 import pytest
@@ -35,7 +36,7 @@ def test_paper_object_is_picked_and_placed(name, tmp_path):
 
 
 def _comparable(report: dict) -> dict:
-    out = dict(report)
+    out = copy.deepcopy(report)
     out.pop("timings_s")
     out.pop("planning_time_s")
     out["grasp"]["pixel"].pop("time_s")
