@@ -37,10 +37,10 @@ objects:
 
 motion:
   # ruckig planning of the pick-and-place cycle; joint limits from robots/panda.yaml x speed_factor.
-  speed_factor: 0.8            # velocity x0.8, acceleration x0.64, jerk x0.512 of the robot's limits
-  cartesian_speed_m_s: 0.3     # straight TCP lines (descend, lift, place, retreat)
-  cartesian_accel_m_s2: 1.2    # within the scaled joint limits without re-planning
-  cartesian_jerk_m_s3: 15.0
+  speed_factor: 1.0            # the robot's limits as published (x f velocity, x f^2 acceleration, x f^3 jerk)
+  cartesian_speed_m_s: 0.4     # straight TCP lines (descend, lift, place, retreat)
+  cartesian_accel_m_s2: 1.6    # within the scaled joint limits without re-planning
+  cartesian_jerk_m_s3: 20.0
   yaw_speed_deg_s: 90
   yaw_accel_deg_s2: 360
   yaw_jerk_deg_s3: 3600
@@ -48,9 +48,9 @@ motion:
   lift_height_m: 0.12
   retreat_height_m: 0.08
   settle_s: 0.25               # object settles on the table before the capture
-  close_s: 0.45
+  close_s: 0.3                 # 25 mm per finger at 0.1 m/s, then the force builds
   hold_s: 1.0                  # hold after lifting, then the grasp check
-  release_s: 0.35
+  release_s: 0.25
   release_above_m: 0.004
   ik_tolerance_m: 1.0e-6
   ik_tolerance_deg: 1.0e-4

@@ -232,10 +232,10 @@ class MotionSettings(Section):
     acceleration x f^2, jerk x f^3). Straight TCP lines use the Cartesian limits below.
     """
 
-    speed_factor: float = Field(0.8, gt=0.0, le=1.0, description="share of the robot's joint limits used")
-    cartesian_speed_m_s: float = Field(0.3, gt=0.0, le=2.0)
-    cartesian_accel_m_s2: float = Field(1.2, gt=0.0, le=20.0)
-    cartesian_jerk_m_s3: float = Field(15.0, gt=0.0, le=1000.0)
+    speed_factor: float = Field(1.0, gt=0.0, le=1.0, description="share of the robot's joint limits used")
+    cartesian_speed_m_s: float = Field(0.4, gt=0.0, le=2.0)
+    cartesian_accel_m_s2: float = Field(1.6, gt=0.0, le=20.0)
+    cartesian_jerk_m_s3: float = Field(20.0, gt=0.0, le=1000.0)
     yaw_speed_deg_s: float = Field(90.0, gt=0.0, le=720.0)
     yaw_accel_deg_s2: float = Field(360.0, gt=0.0, le=5000.0)
     yaw_jerk_deg_s3: float = Field(3600.0, gt=0.0, le=100000.0)
@@ -243,9 +243,9 @@ class MotionSettings(Section):
     lift_height_m: float = Field(0.12, gt=0.0, le=0.5, description="straight lift after closing")
     retreat_height_m: float = Field(0.08, gt=0.0, le=0.5, description="straight retreat after releasing")
     settle_s: float = Field(0.25, ge=0.0, le=5.0, description="object settling before the capture, s")
-    close_s: float = Field(0.45, gt=0.0, le=5.0, description="time given to the fingers to close, s")
+    close_s: float = Field(0.3, gt=0.0, le=5.0, description="time given to the fingers to close, s")
     hold_s: float = Field(1.0, ge=0.0, le=10.0, description="hold after lifting, before the grasp check, s")
-    release_s: float = Field(0.35, gt=0.0, le=5.0, description="time given to the fingers to open, s")
+    release_s: float = Field(0.25, gt=0.0, le=5.0, description="time given to the fingers to open, s")
     release_above_m: float = Field(0.004, ge=0.0, le=0.1, description="placing stops this far above the grasp height")
     ik_tolerance_m: float = Field(1e-6, gt=0.0, le=1e-3, description="path IK position tolerance, m")
     ik_tolerance_deg: float = Field(1e-4, gt=0.0, le=1.0, description="path IK orientation tolerance, deg")
