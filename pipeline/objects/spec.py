@@ -32,11 +32,20 @@ from pathlib import Path
 from typing import Annotated, Literal, Union
 
 import yaml
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
+from pydantic import AfterValidator, BaseModel, ConfigDict, Field, ValidationError, field_validator
 
 from ..errors import InputError
 
 Vec2 = tuple[float, float]
+
+
+def _positive_radii(v: Vec2) -> Vec2:
+    if min(v) <= 0:
+        raise ValueError("radii must be positive")
+    return v
+
+
+Radii = Annotated[Vec2, AfterValidator(_positive_radii)]
 
 #: Builder version: bump when a change to profiles/mesh/urdf code changes the generated files.
 BUILDER_VERSION = "5"
@@ -76,30 +85,16 @@ class Disc(_Part):
 class Ring(_Part):
     kind: Literal["ring"]
     center_m: Vec2
-    radii_m: Vec2
+    radii_m: Radii
     wall_m: float = Field(gt=0)
     angle_deg: float = 0.0
-
-    @field_validator("radii_m")
-    @classmethod
-    def _positive(cls, v: Vec2) -> Vec2:
-        if min(v) <= 0:
-            raise ValueError("radii must be positive")
-        return v
 
 
 class Ellipse(_Part):
     kind: Literal["ellipse"]
     center_m: Vec2
-    radii_m: Vec2
+    radii_m: Radii
     angle_deg: float = 0.0
-
-    @field_validator("radii_m")
-    @classmethod
-    def _positive(cls, v: Vec2) -> Vec2:
-        if min(v) <= 0:
-            raise ValueError("radii must be positive")
-        return v
 
 
 class Taper(_Part):
