@@ -206,5 +206,15 @@ __all__ = ["RobotSpec", "Description", "load_spec", "load_description", "load_ro
 
 
 def _xml_text(urdf: yourdfpy.URDF) -> str:
+    """The URDF as indented XML text, one element per line.
+
+    yourdfpy writes everything on one line; PyBullet's URDF reader then fails on some files with
+    ``XML_ERROR_PARSING_ATTRIBUTE`` depending on where the (path-length dependent) line happens to
+    be cut, so the text is pretty-printed.
+    """
+    from lxml import etree
+
     xml = urdf.write_xml_string()
-    return xml.decode("utf-8") if isinstance(xml, bytes) else xml
+    raw = xml if isinstance(xml, bytes) else xml.encode("utf-8")
+    root = etree.fromstring(raw, parser=etree.XMLParser(remove_blank_text=True))
+    return etree.tostring(root, pretty_print=True, xml_declaration=True, encoding="utf-8").decode("utf-8")
