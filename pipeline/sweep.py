@@ -38,6 +38,7 @@ def sweep(image: np.ndarray, p: DetectorSettings, grades: list[float], impl: str
           progress=None) -> list[SweepRow]:
     """Detect once per Grade (time = median of ``repeat`` runs). ``progress(i)`` is called per Grade."""
     raw = []
+    detect(image, p, impl)  # warm-up: the first calls pay for caches and lazy imports
     for i, grade in enumerate(grades):
         q = DetectorSettings.model_validate(p.model_dump() | {"grade_deg": grade})
         runs = [detect(image, q, impl) for _ in range(repeat)]
