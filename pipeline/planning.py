@@ -6,8 +6,8 @@ Two kinds of segment, both sampled at the control period ``dt_s`` (the physics s
   and acceleration at every sample, exactly within the limits.
 * :func:`cartesian_line` — a straight TCP line: ruckig plans (x, y, z, yaw) with *phase*
   synchronisation, which keeps every axis on the same normalised profile and so makes the path a
-  straight segment; each sample is solved by inverse kinematics (warm-started by extrapolating the
-  previous two) and joint velocity, acceleration and jerk come from finite differences. If a joint would
+  straight segment; each sample is solved by inverse kinematics (warm-started from the previous
+  one) and joint velocity, acceleration and jerk come from finite differences. If a joint would
   exceed its limits the Cartesian limits are scaled down and the line re-planned.
 
 No intermediate waypoints: they need ruckig's cloud service, which is not used here.
@@ -163,11 +163,11 @@ def cartesian_line(name: str, T_start: np.ndarray, T_goal: np.ndarray, q_start: 
         t = _sample_times(traj.duration, dt_s)
         xs, _, _ = _sample(traj, t)
         q = np.empty((len(t), len(q_start)))
-        q[0] = ik(_pose(xs[0], R_down), np.asarray(q_start, dtype=float))
-        for i in range(1, len(xs)):
-            # Linear extrapolation of the last two solutions: usually within tolerance after one step.
-            seed = 2.0 * q[i - 1] - q[i - 2] if i > 1 else q[0]
-            q[i] = ik(_pose(xs[i], R_down), seed)
+        seed = np.asarray(q_start, dtype=float)
+        for i, x in enumerate(xs):
+            # Warm start from the previous sample. (Extrapolating the last two solutions saved an
+            # iteration but could overshoot a joint limit and jump branches near the reach limit.)
+            seed = q[i] = ik(_pose(x, R_down), seed)
         qd = np.gradient(q, dt_s, axis=0)
         qdd = np.gradient(qd, dt_s, axis=0)
         qd[0] = qd[-1] = 0.0
