@@ -21,7 +21,6 @@ from .camera import RGBDFrame, model_camera
 from .chain import Chain, chain_for
 from .description import load_robot_description
 from .detector import GraspPx, detect
-from .errors import PipelineError
 from .execution import ExecutionLog, Executor
 from .frames import make_T
 from .gripper import detector_settings, grasp_opening_m
@@ -263,4 +262,4 @@ def _mark_place(world: World, settings: Settings) -> int:
     return world.add_box([half, half, PLACE_MARKER_THICKNESS_M / 2.0], T, rgba=PLACE_MARKER_RGBA, collide=False)
 
 
-__all__ = ["CycleResult", "run_cycle", "plan_cycle", "PipelineError"]
+__all__ = ["CycleResult", "run_cycle", "plan_cycle", "detect_finer"]

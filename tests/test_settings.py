@@ -69,3 +69,11 @@ def test_settings_are_frozen():
     s = load_settings()
     with pytest.raises(Exception):
         s.detector.A = 10
+
+
+def test_default_yaml_and_model_defaults_agree():
+    # configs/default.yaml documents every value; the models' defaults apply when a key is left out.
+    # They must not drift apart.
+    from pipeline.settings import Settings
+
+    assert load_settings().model_dump() == Settings().model_dump()
