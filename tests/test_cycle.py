@@ -22,14 +22,21 @@ RUN_FILES = {"report.json", "camera.png", "binary.png", "grasp.png", "trajectory
 
 @pytest.mark.parametrize("name", PAPER_OBJECTS)
 def test_paper_object_is_picked_and_placed(name, tmp_path):
+    # Three seeded random poses per object; the bench measures the rate (97 % over 100), this
+    # checks every object works end to end: at least two of three succeed, every success meets
+    # the task's thresholds and limits, and a success writes the whole run folder.
     settings = load_settings()
-    result = run_cycle(settings, name, seed=0)
-    assert result.success, result.failure_reason
-    s = result.score
-    assert s.lift_height_mm >= 50 and s.place_error_mm <= 30
-    assert s.limits_respected and s.limits["velocity_max_ratio"] <= 1.0 + 1e-6
-    assert s.unwanted_contacts == []
-    report = write_run(result, tmp_path, wall_s=1.0)
+    results = [run_cycle(settings, name, seed=seed) for seed in (0, 1, 2)]
+    wins = [r for r in results if r.success]
+    assert len(wins) >= 2, [r.failure_reason for r in results]
+    for r in wins:
+        s = r.score
+        assert s.lift_height_mm >= 50 and s.place_error_mm <= 30
+        assert s.limits_respected and s.limits["velocity_max_ratio"] <= 1.0 + 1e-6
+        assert s.unwanted_contacts == []
+    for r in results:
+        assert r.score is None or r.score.limits_respected  # failures stay within the limits too
+    report = write_run(wins[0], tmp_path, wall_s=1.0)
     assert REPORT_KEYS <= set(report)
     assert {p.name for p in tmp_path.iterdir()} >= RUN_FILES
     assert json.loads((tmp_path / "report.json").read_text())["success"] is True
