@@ -12,6 +12,7 @@ rad/rad) in the base frame, about the tip origin.
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 
@@ -99,29 +100,45 @@ class Chain:
         self.lower = np.asarray(lower, dtype=float)
         self.upper = np.asarray(upper, dtype=float)
 
+    @functools.cached_property
+    def _steps(self) -> tuple[list[tuple[np.ndarray, np.ndarray, str, int, float]], np.ndarray]:
+        """The chain folded once: per driven joint (fixed transforms before it, its origin included;
+        axis; kind; index; axis z sign for a z joint, else 0), and the fixed transform after the last."""
+        steps = []
+        pending = np.eye(4)
+        for j in self.joints:
+            pending = pending @ j.origin
+            if j.index is None:
+                continue
+            sign = float(np.sign(j.axis[2])) if j.kind == "revolute" and j.about_z else 0.0
+            steps.append((pending, j.axis, j.kind, j.index, sign))
+            pending = np.eye(4)
+        return steps, pending
+
     def _frames(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Tip pose and, per active joint, its world origin (n, 3) and world axis (n, 3)."""
+        steps, tail = self._steps
         T = np.eye(4)
         origins = np.empty((self.n, 3))
         axes = np.empty((self.n, 3))
-        for j in self.joints:
-            T = T @ j.origin
-            if j.index is None:
-                continue
+        for pre, axis, kind, i, z_sign in steps:
+            T = T @ pre
             R = T[:3, :3]
-            origins[j.index] = T[:3, 3]
-            axes[j.index] = R @ j.axis
-            value = float(q[j.index])
-            if j.kind == "prismatic":
-                T[:3, 3] += axes[j.index] * value
-            elif j.about_z:
-                c, s = math.cos(value), math.sin(value)
-                c0, c1 = R[:, 0].copy(), R[:, 1] * j.axis[2]
+            origins[i] = T[:3, 3]
+            value = float(q[i])
+            if z_sign:
+                axes[i] = R[:, 2] * z_sign
+                c, s = math.cos(value), math.sin(value * z_sign)
+                c0, c1 = R[:, 0].copy(), R[:, 1].copy()
                 T[:3, 0] = c * c0 + s * c1
-                T[:3, 1] = (c * c1 - s * c0) * j.axis[2]
+                T[:3, 1] = c * c1 - s * c0
             else:
-                T[:3, :3] = R @ _axis_angle(j.axis, value)
-        return T, origins, axes
+                axes[i] = R @ axis
+                if kind == "prismatic":
+                    T[:3, 3] += axes[i] * value
+                else:
+                    T[:3, :3] = R @ _axis_angle(axis, value)
+        return T @ tail, origins, axes
 
     def fk(self, q: np.ndarray) -> np.ndarray:
         """(4, 4) ``T_base_tip`` at joint positions ``q`` (n,)."""
