@@ -44,9 +44,9 @@ motion:
   yaw_speed_deg_s: 90
   yaw_accel_deg_s2: 360
   yaw_jerk_deg_s3: 3600
-  pregrasp_height_m: 0.08      # TCP starts its straight descent this far above the grasp
-  lift_height_m: 0.12
-  retreat_height_m: 0.08
+  pregrasp_height_m: 0.06      # TCP starts its straight descent this far above the grasp
+  lift_height_m: 0.10          # lowest object point ends >= 5 cm up (task.lift_min_m)
+  retreat_height_m: 0.06
   settle_s: 0.25               # object settles on the table before the capture
   close_s: 0.3                 # 25 mm per finger at 0.1 m/s, then the force builds
   hold_s: 1.0                  # hold after lifting, then the grasp check
