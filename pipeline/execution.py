@@ -155,8 +155,7 @@ class Executor:
             tcp_end.append(self.robot.tcp_pose()[:3, 3])
             min_z_end.append(b.getAABB(obj_body)[0][2])
         dt = self.world.time_step_s
-        g = self.robot.gripper
-        opening = g.max_opening_m - (np.asarray(g.finger_travel_m) - finger_q).sum(axis=1)
+        opening = self.robot.gripper.opening_from(finger_q)
         return ExecutionLog(
             dt_s=dt, t_s=np.arange(1, n + 1) * dt, obj_pos=obj, obj_quat=quat, opening_m=opening,
             finger_force_n=force, pads_on_object=pads, phases=tuple(phases), tcp_pos_end=np.array(tcp_end),

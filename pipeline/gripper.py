@@ -48,6 +48,11 @@ class GripperGeometry:
         slack = (self.max_opening_m - float(opening_m)) / 2.0
         return tuple(float(np.clip(t - slack, 0.0, t)) for t in self.finger_travel_m)  # type: ignore[return-value]
 
+    def opening_from(self, finger_q: np.ndarray) -> np.ndarray:
+        """Pad gap (m) from finger joint positions ``(..., 2)`` m: the inverse of :meth:`finger_positions`."""
+        slack = np.asarray(self.finger_travel_m) - np.asarray(finger_q, dtype=float)
+        return self.max_opening_m - slack.sum(axis=-1)
+
 
 def _pad_box(desc: Description, finger_joint: str) -> tuple[np.ndarray, np.ndarray]:
     """The finger's pad: (8, 3) corners in the TCP frame at the current yourdfpy cfg, and its (3,) size."""
@@ -114,6 +119,15 @@ def grasp_opening_m(gripper: GripperGeometry, settings: Settings) -> float:
     return gripper.max_opening_m if wanted is None else min(float(wanted), gripper.max_opening_m)
 
 
+def _to_px(length_m: float, m_per_px: float) -> int:
+    """A length in metres as whole work pixels, rounded half up, at least 1."""
+    return max(1, math.floor(length_m / m_per_px + 0.5))
+
+
+def _box_px(gripper: GripperGeometry, opening_m: float, m_per_px: float) -> tuple[int, int]:
+    return _to_px(opening_m + 2.0 * gripper.tip_thickness_m, m_per_px), _to_px(gripper.finger_width_m, m_per_px)
+
+
 def derive_box_px(gripper: GripperGeometry, camera: PinholeCamera, work_size: int, table_z: float,
                   opening_m: float | None = None) -> tuple[int, int]:
     """The detector's A and B, work-frame pixels, from the gripper and the camera's scale at the table.
@@ -121,11 +135,8 @@ def derive_box_px(gripper: GripperGeometry, camera: PinholeCamera, work_size: in
     A (rows along the closing axis) = the opening (default: the maximum) plus both tips'
     thickness; B (columns) = the finger width. Each is rounded to the nearest pixel, at least 1.
     """
-    m_per_px = work_pixel_size_m(camera, work_size, table_z)
     opening = gripper.max_opening_m if opening_m is None else opening_m
-    A = (opening + 2.0 * gripper.tip_thickness_m) / m_per_px
-    B = gripper.finger_width_m / m_per_px
-    return max(1, math.floor(A + 0.5)), max(1, math.floor(B + 0.5))
+    return _box_px(gripper, opening, work_pixel_size_m(camera, work_size, table_z))
 
 
 def detector_settings(settings: Settings, gripper: GripperGeometry, camera: PinholeCamera) -> DetectorSettings:
@@ -144,15 +155,15 @@ def detector_settings(settings: Settings, gripper: GripperGeometry, camera: Pinh
     if settings.robot.detector_box == "config":
         return p
     opening = grasp_opening_m(gripper, settings)
-    A, B = derive_box_px(gripper, camera, p.work_size, settings.scene.table_height_m, opening)
+    m_per_px = work_pixel_size_m(camera, p.work_size, settings.scene.table_height_m)
+    A, B = _box_px(gripper, opening, m_per_px)
     data = settings.model_dump()
     # With A measured from the gripper, the shares of A the paper sets by hand are measured too:
     # Pg (Eq. 6) is each tip's share, Pmin (Eq. 4) the thinnest graspable section's share.
     box_m = opening + 2.0 * gripper.tip_thickness_m
     pg_pct = 100.0 * gripper.tip_thickness_m / box_m
     pmin_pct = 100.0 * settings.robot.min_section_m / box_m
-    stride = max(1, math.floor(settings.robot.box_stride_m / work_pixel_size_m(camera, p.work_size,
-                                                                              settings.scene.table_height_m) + 0.5))
+    stride = _to_px(settings.robot.box_stride_m, m_per_px)
     data["detector"].update(A=A, B=B, pg_pct=round(pg_pct, 3), pmin_pct=round(pmin_pct, 3), stride=stride)
     try:
         return validate_settings(data).detector

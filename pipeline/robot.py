@@ -127,8 +127,7 @@ class Robot:
 
     def opening_m(self) -> float:
         """Current gap between the pads, metres."""
-        slack = np.asarray(self.gripper.finger_travel_m) - self.finger_q()
-        return float(self.gripper.max_opening_m - slack.sum())
+        return float(self.gripper.opening_from(self.finger_q()))
 
     def tcp_pose(self) -> np.ndarray:
         """(4, 4) ``T_world_tcp`` from PyBullet's link state (forward kinematics of the current state)."""

@@ -19,8 +19,7 @@ from . import atomic
 from .settings import REPO_ROOT
 
 LOGS_DIR = REPO_ROOT / "logs"
-PACKAGES = ("pickdemo", "numpy", "opencv-python-headless", "pybullet", "ruckig", "yourdfpy", "example-robot-data",
-            "pydantic", "matplotlib", "shapely", "trimesh")
+DISTRIBUTION = "pickdemo"
 
 
 def utc_stamp(now: _dt.datetime | None = None) -> str:
@@ -42,9 +41,14 @@ def run_dir(object_name: str, seed: int, root: Path | None = None) -> Path:
 
 
 def package_versions() -> dict[str, str]:
-    """Installed versions of the packages a run depends on (and Python's)."""
+    """Installed versions of this package and of what it requires (from its own metadata), and Python's."""
     out = {"python": platform.python_version()}
-    for name in PACKAGES:
+    try:
+        requires = importlib.metadata.requires(DISTRIBUTION) or []
+    except importlib.metadata.PackageNotFoundError:
+        requires = []
+    names = [re.split(r"[\s<>=!~;\[]", r, maxsplit=1)[0] for r in requires if "extra ==" not in r]
+    for name in [DISTRIBUTION, *names]:
         try:
             out[name] = importlib.metadata.version(name)
         except importlib.metadata.PackageNotFoundError:

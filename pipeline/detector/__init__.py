@@ -178,13 +178,9 @@ def detect(image: np.ndarray, p: DetectorSettings, impl: str = "fast") -> GraspP
 def _sample_rotated(im_hb: np.ndarray, canvas: Canvas, angle: float, row0: int, col0: int, h: int, w: int) -> np.ndarray:
     """Canvas rows ``row0:row0+h``, columns ``col0:col0+w`` of imHB rotated by ``angle``, sampled
     by nearest neighbour straight from the work image (within rounding ties of the warped canvas)."""
-    a = np.radians(angle)
-    c, s = np.cos(a), np.sin(a)
-    ctr, off = canvas.centre, canvas.centre - canvas.pad
-    x = np.arange(col0, col0 + w, dtype=float)[None, :] - ctr
-    y = np.arange(row0, row0 + h, dtype=float)[:, None] - ctr
-    u = np.rint(c * x + s * y + off).astype(np.intp)  # the inverse rotation of canvas.to_work
-    v = np.rint(c * y - s * x + off).astype(np.intp)
+    rr, cc = np.mgrid[row0 : row0 + h, col0 : col0 + w]
+    uv = np.rint(canvas.to_work(np.stack([cc, rr], axis=-1).astype(float), angle)).astype(np.intp)
+    u, v = uv[..., 0], uv[..., 1]
     n = im_hb.shape[0]
     inside = (u >= 0) & (u < n) & (v >= 0) & (v < n)
     return np.where(inside, im_hb[np.clip(v, 0, n - 1), np.clip(u, 0, n - 1)], 0).astype(np.uint8)
