@@ -4,7 +4,11 @@
 detector:
   # The paper's step 1 and Table 1 ("Initialization of variables").
   work_size: 220      # step 2: the image is resized to 220 x 220 work pixels
-  threshold: 0.9      # step 3: gray level (0-1) above which a pixel is white background
+  threshold: 0.9      # step 3: gray level (0-1) above which a pixel is white background (binarization: fixed)
+  binarization: fixed # step 3: fixed (the paper) | otsu (Otsu's threshold) | border (background from the image edge)
+  border_px: 3        # otsu/border: rows and columns of the image edge that show the background (input px)
+  border_k: 4.0       # border: object when |gray - edge median| > max(border_floor, border_k * edge spread (MAD))
+  border_floor: 0.1   # border: smallest gray difference from the background that is object (0.1: like 0.9 on white)
   A: 50               # box rows along the closing axis: opening + tip thickness (work px)
   B: 30               # box columns: finger width (work px); A=50, B=30 as in Tables 2-3
   stride: 10          # box displacement between cuts (work px)
@@ -15,6 +19,7 @@ detector:
   pg_pct: 10          # Eq. 6: share of A taken by each tip (Table 1: Pg)
   wh_pct: 98          # Eq. 8: noise factor (Table 1: wh)
   top_k_area: 10      # step 15: the 10 largest cuts compete on |inc|
+  inclination: ellipse   # step 10 as the paper: the equal-moment ellipse; "edges": the section's two edges
 
 objects:
   # What is picked, where it lies, and the thresholds of `pickdemo objects check`.
@@ -71,9 +76,12 @@ scene:
   table_size_m: [1.2, 1.0, 0.05]
   table_center_xy_m: [0.45, 0.0]
   table_height_m: 0.0           # z of the table top
-  table_rgba: [1.0, 1.0, 1.0, 1.0]   # uniform white, no texture: the detector's 0.9 threshold
+  table_rgba: [1.0, 1.0, 1.0, 1.0]   # uniform white, no texture: the detector's 0.9 threshold; each in [0, 1]
+  table_texture: none           # none (uniform table_rgba) | wood | checker | noise (printed speckle), tinted by table_rgba
+  table_texture_scale_m: 0.04   # one period of the print on the table: checker square, ring spacing, speckle size
+  table_texture_seed: 0         # the print's own seed (phase, grain, speckle); the run's --seed is not used
   table_lateral_friction: 0.8
-  light_direction: [0.0, 0.0, 1.0]
+  light_direction: [0.0, 0.0, 1.0]   # towards the light, world frame; any non-zero vector
   light_ambient: 0.6            # TinyRenderer: ambient + diffuse = 1 keeps the lit table pure white
   light_diffuse: 0.4
   light_specular: 0.0
@@ -104,14 +112,40 @@ robot:
   settle_steps: 480
   detector_box: derived         # detector A/B from gripper geometry + camera scale; "config" uses detector.A/B
   min_section_m: 0.004          # derived box: Pmin = this / (opening + 2 tips); Table 1's 20 % would mean 16 mm
-  grasp_opening_m: 0.05         # jaws approach 50 mm open (Panda max 80 mm): A = 50 mm + 2 tips; null = max
+  grasp_openings_m: [0.05, 0.08]   # jaws approach 50 mm open (A = 50 mm + 2 tips); no grip zone: 80 mm (the Panda's max)
+  inclination: edges            # derived box: step 10 from the section's two edges (sections thicker than B)
   box_stride_m: 0.01            # derived box: the cuts move 1 cm (5 work px here) between positions
   finer_retries: 2              # no grip zone: search again with half the stride (5 -> 2 -> 1 px), at most twice
 
 locate:
-  grasp_depth_m: 0.01           # pads end 1 cm below the surface under the grasp ...
-  table_clearance_m: 0.0        # ... but not below the table top: thin plates (2.5-3 mm) need the pads down there
-  depth_window_px: 3
+  pad_centre_fraction: 0.5      # the pads' centre at half the object's height under the grasp ...
+  min_grip_depth_m: 0.002       # ... their ends at least 2 mm below its top ...
+  hand_clearance_m: 0.006       # ... the hand at least 6 mm above its top ...
+  table_clearance_m: 0.0        # ... and the pad ends not below the table top (thin plates need them there)
+  depth_window_px: 3            # gray source: half window (camera px) searched for the nearest surface
+  height_sample_m: 0.002        # spacing of the height samples between the jaws
+
+grasp_choice:
+  # Which candidate the cell grasps (pipeline/grasp_choice.py). Costs in work pixels of lever.
+  rule: robot                   # "paper": steps 15-17
+  closing_weight: 0.2
+  contact_weight: 1.0
+  clearance_weight: 0.5
+  clearance_cap_m: 0.005
+  inc_weight_m_per_deg: 0.0005
+
+perception:
+  # RGB-D frame -> object mask (pipeline/segmentation.py): the detector's steps 4-19 run on it.
+  source: depth                 # height above the table plane (+ colour); "gray": the paper's step 3 on the image
+  min_height_m: 0.0015          # thinnest object part 2.5 mm
+  close_px: 1
+  colour: true                  # flat parts: colour far from the table's colour model, shadows excluded
+  colour_min_distance: 0.15
+  colour_spread_k: 6.0
+  colour_max_table_spread: 0.05
+  shadow_min_scale: 0.2
+  shadow_ratio_tolerance: 0.08
+  colour_open_px: 1
 
 calibration:
   supersample: 3                # 3 x 3 samples per pixel: anti-aliased edges, sub-pixel corners (~1 s a render)

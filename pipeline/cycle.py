@@ -23,7 +23,8 @@ from .description import load_robot_description
 from .detector import GraspPx, detect
 from .execution import ExecutionLog, Executor
 from .frames import make_T
-from .gripper import detector_settings, grasp_opening_m
+from .grasp_choice import choose
+from .gripper import GripperGeometry, detector_settings, grasp_openings_m, work_pixel_size_m
 from .kinematics import solve_ik
 from .locate import GraspPose, locate
 from .objects.source import resolve
@@ -31,6 +32,7 @@ from .objects.spawn import SpawnedObject, centroid_pose, spawn
 from .planning import Limits, PlanningError, Segment
 from .robot import Robot
 from .scoring import Score, score_cycle
+from .segmentation import SceneMask, segment
 from .settings import DetectorSettings, Settings
 from .world import World
 
@@ -53,6 +55,7 @@ class CycleResult:
     settings: Settings
     detector: DetectorSettings | None = None
     frame: RGBDFrame | None = None
+    scene: SceneMask | None = None
     grasp_px: GraspPx | None = None
     grasp: GraspPose | None = None
     segments: list[Segment] = field(default_factory=list)
@@ -175,9 +178,36 @@ def detect_finer(gray: np.ndarray, p: DetectorSettings, retries: int) -> tuple[G
     return grasp, p
 
 
-def place_tcp_target(grasp: GraspPose, grasp_px: GraspPx, frame: RGBDFrame, place_xy: tuple[float, float]) -> np.ndarray:
-    """TCP (x, y) that puts the *detected* centroid on ``place_xy``: the grasp keeps its in-hand offset."""
-    centroid_world = frame.camera.pixel_to_plane(np.asarray(grasp_px.centroid_uv), float(grasp.surface_world[2]))
+def detect_grasp(image: np.ndarray, gripper: GripperGeometry, camera, settings: Settings
+                 ) -> tuple[GraspPx, DetectorSettings, float]:
+    """The cell's detection: the paper's steps on ``image`` (the mask, or the camera's gray image),
+    with the box made for each approach opening of ``robot.grasp_openings_m`` in turn until a grip
+    zone is found (each with the finer-stride retries), then the cell's choice among the candidates.
+
+    Returns the grasp, the detector settings that found it (the last tried if none did) and the
+    approach opening, metres.
+    """
+    openings = grasp_openings_m(gripper, settings)
+    for opening in openings:
+        p = detector_settings(settings, gripper, camera, opening)
+        grasp, p = detect_finer(image, p, settings.robot.finer_retries)
+        if grasp.found:
+            break
+    if grasp.found and settings.grasp_choice.rule != "paper":
+        m_per_px = work_pixel_size_m(camera, p.work_size, settings.scene.table_height_m)
+        grasp = choose(grasp, settings.grasp_choice, m_per_px)
+    return grasp, p, opening
+
+
+def place_tcp_target(grasp: GraspPose, grasp_px: GraspPx, frame: RGBDFrame, place_xy: tuple[float, float],
+                     flattened: bool = True) -> np.ndarray:
+    """TCP (x, y) that puts the *detected* centroid on ``place_xy``: the grasp keeps its in-hand offset.
+
+    ``flattened``: the centroid is a pixel of the flattened mask (at the table plane), else of the
+    camera image (taken at the height of the surface under the grasp).
+    """
+    plane_z = float(grasp.surface_world[2] - grasp.object_height_m) if flattened else float(grasp.surface_world[2])
+    centroid_world = frame.camera.pixel_to_plane(np.asarray(grasp_px.centroid_uv), plane_z)
     offset = centroid_world[:2] - grasp.T_world_tcp[:2, 3]
     return np.asarray(place_xy, dtype=float) - offset
 
@@ -214,16 +244,20 @@ def run_cycle(settings: Settings, object_ref: str | None = None, seed: int = 0, 
             result.true_centroid_world = centroid_pose(world, obj.body_id)[:3, 3].copy()
         with _timed(t, "capture"):
             result.frame = world.capture(model_camera(settings))
+        flattened = settings.perception.source == "depth"
+        with _timed(t, "perceive"):
+            result.scene = segment(result.frame, world.table_top_z, settings.perception)
         with _timed(t, "detect"):
-            p = detector_settings(settings, robot.gripper, result.frame.camera)
-            result.grasp_px, result.detector = detect_finer(result.frame.gray, p, settings.robot.finer_retries)
+            image = result.scene.gray if flattened else result.frame.gray
+            result.grasp_px, result.detector, opening = detect_grasp(image, robot.gripper, result.frame.camera, settings)
         if not result.grasp_px.found:
             result.failure_reason = f"detector: {result.grasp_px.reason}"
             return result
         with _timed(t, "locate"):
-            result.grasp = locate(result.grasp_px, result.frame, robot.gripper, settings.locate, world.table_top_z,
-                                  p.work_size, grasp_opening_m(robot.gripper, settings))
-            result.place_tcp_xy = place_tcp_target(result.grasp, result.grasp_px, result.frame, settings.task.place_xy_m)
+            result.grasp = locate(result.grasp_px, result.frame, result.scene, robot.gripper, settings.locate,
+                                  result.detector.work_size, opening, flattened)
+            result.place_tcp_xy = place_tcp_target(result.grasp, result.grasp_px, result.frame, settings.task.place_xy_m,
+                                                   flattened)
         try:
             with _timed(t, "plan"):
                 result.segments, result.allowed = plan_cycle(robot, chain, result.grasp, result.place_tcp_xy, settings)
@@ -262,4 +296,4 @@ def _mark_place(world: World, settings: Settings) -> int:
     return world.add_box([half, half, PLACE_MARKER_THICKNESS_M / 2.0], T, rgba=PLACE_MARKER_RGBA, collide=False)
 
 
-__all__ = ["CycleResult", "run_cycle", "plan_cycle", "detect_finer"]
+__all__ = ["CycleResult", "run_cycle", "plan_cycle", "detect_finer", "detect_grasp"]

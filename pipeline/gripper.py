@@ -34,6 +34,8 @@ class GripperGeometry:
         pad_length_m: pad size along the approach axis (TCP z).
         pad_below_tcp_m: how far past the TCP (along TCP z) the pads end.
         finger_travel_m: (2,) upper limit of each finger joint, metres.
+        finger_reach_m: from the hand's lowest collision point to the pad ends, along TCP z: the
+            deepest an object's top can reach between the fingers before it touches the hand.
     """
 
     max_opening_m: float
@@ -42,6 +44,7 @@ class GripperGeometry:
     pad_length_m: float
     pad_below_tcp_m: float
     finger_travel_m: tuple[float, float]
+    finger_reach_m: float
 
     def finger_positions(self, opening_m: float) -> tuple[float, float]:
         """Finger joint targets (m) that give a pad gap of ``opening_m`` (clipped to the travel)."""
@@ -75,6 +78,32 @@ def _pad_box(desc: Description, finger_joint: str) -> tuple[np.ndarray, np.ndarr
     return best
 
 
+def _hand_bottom_tcp_z(desc: Description) -> float:
+    """TCP-frame z of the hand link's collision geometry nearest the fingertips (largest z), metres."""
+    import trimesh
+
+    spec = desc.spec
+    urdf = desc.urdf
+    T_tcp_hand = invert_T(urdf.get_transform(spec.tcp_link, spec.hand_link))
+    best = -math.inf
+    for c in urdf.link_map[spec.hand_link].collisions:
+        g = c.geometry
+        origin = np.eye(4) if c.origin is None else np.asarray(c.origin)
+        if g is not None and g.mesh is not None:
+            mesh = trimesh.load(g.mesh.filename, force="mesh")
+            scale = 1.0 if g.mesh.scale is None else np.asarray(g.mesh.scale, dtype=float)
+            pts = np.asarray(mesh.vertices) * scale
+        elif g is not None and g.box is not None:
+            size = np.asarray(g.box.size, dtype=float)
+            pts = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)]) * size / 2.0
+        else:
+            continue
+        best = max(best, float(transform_points(T_tcp_hand @ origin, pts)[:, 2].max()))
+    if not math.isfinite(best):
+        raise ConfigError(f"robot {spec.name}: hand link {spec.hand_link!r} has no collision mesh or box")
+    return best
+
+
 def gripper_geometry(desc: Description) -> GripperGeometry:
     """Measure the gripper from the URDF (yourdfpy collision geometry).
 
@@ -95,13 +124,15 @@ def gripper_geometry(desc: Description) -> GripperGeometry:
     if opening <= 0.0:
         raise ConfigError(f"robot {spec.name}: finger pads do not leave a gap at full opening")
     desc.urdf.update_cfg({j: 0.0 for j in desc.urdf.actuated_joint_names})
+    pad_below = float(max(c0[:, 2].max(), c1[:, 2].max()))
     return GripperGeometry(
         max_opening_m=opening,
         finger_width_m=float(s0[0]),
         tip_thickness_m=float(s0[1]),
         pad_length_m=float(s0[2]),
-        pad_below_tcp_m=float(max(c0[:, 2].max(), c1[:, 2].max())),
+        pad_below_tcp_m=pad_below,
         finger_travel_m=(float(travel[0]), float(travel[1])),
+        finger_reach_m=pad_below - _hand_bottom_tcp_z(desc),
     )
 
 
@@ -113,10 +144,15 @@ def work_pixel_size_m(camera: PinholeCamera, work_size: int, table_z: float) -> 
     return camera.metres_per_pixel(distance) * WorkFrame(camera.width, camera.height, work_size).scale
 
 
-def grasp_opening_m(gripper: GripperGeometry, settings: Settings) -> float:
-    """The jaw opening a grasp approaches with: ``robot.grasp_opening_m``, or the maximum if null."""
-    wanted = settings.robot.grasp_opening_m
-    return gripper.max_opening_m if wanted is None else min(float(wanted), gripper.max_opening_m)
+def grasp_openings_m(gripper: GripperGeometry, settings: Settings) -> tuple[float, ...]:
+    """The jaw openings a grasp may approach with, in the order tried: ``robot.grasp_openings_m``,
+    each clipped to the gripper's maximum, duplicates dropped."""
+    out: list[float] = []
+    for wanted in settings.robot.grasp_openings_m:
+        o = min(float(wanted), gripper.max_opening_m)
+        if not any(math.isclose(o, x, abs_tol=1e-6) for x in out):
+            out.append(o)
+    return tuple(out)
 
 
 def _to_px(length_m: float, m_per_px: float) -> int:
@@ -139,14 +175,16 @@ def derive_box_px(gripper: GripperGeometry, camera: PinholeCamera, work_size: in
     return _box_px(gripper, opening, work_pixel_size_m(camera, work_size, table_z))
 
 
-def detector_settings(settings: Settings, gripper: GripperGeometry, camera: PinholeCamera) -> DetectorSettings:
+def detector_settings(settings: Settings, gripper: GripperGeometry, camera: PinholeCamera,
+                      opening_m: float | None = None) -> DetectorSettings:
     """The detector settings the pipeline runs with: ``detector`` with A and B derived or as configured.
 
     ``robot.detector_box = derived`` replaces ``detector.A`` / ``detector.B`` by :func:`derive_box_px`
     and ``detector.pg_pct`` / ``detector.pmin_pct`` by the tips' and the thinnest section's
     (``robot.min_section_m``) real shares of the box's opening + 2 tips, and ``detector.stride`` by
-    ``robot.box_stride_m`` in work pixels;
-    ``config`` keeps them (explicit override).
+    ``robot.box_stride_m`` in work pixels, and step 10's measure by ``robot.inclination``;
+    ``config`` keeps them (explicit override). ``opening_m``: the approach opening the box is
+    made for (default: the first of ``robot.grasp_openings_m``).
 
     Raises:
         ConfigError: the derived box does not fit the detector's constraints.
@@ -154,7 +192,7 @@ def detector_settings(settings: Settings, gripper: GripperGeometry, camera: Pinh
     p = settings.detector
     if settings.robot.detector_box == "config":
         return p
-    opening = grasp_opening_m(gripper, settings)
+    opening = grasp_openings_m(gripper, settings)[0] if opening_m is None else min(float(opening_m), gripper.max_opening_m)
     m_per_px = work_pixel_size_m(camera, p.work_size, settings.scene.table_height_m)
     A, B = _box_px(gripper, opening, m_per_px)
     data = settings.model_dump()
@@ -164,7 +202,8 @@ def detector_settings(settings: Settings, gripper: GripperGeometry, camera: Pinh
     pg_pct = 100.0 * gripper.tip_thickness_m / box_m
     pmin_pct = 100.0 * settings.robot.min_section_m / box_m
     stride = _to_px(settings.robot.box_stride_m, m_per_px)
-    data["detector"].update(A=A, B=B, pg_pct=round(pg_pct, 3), pmin_pct=round(pmin_pct, 3), stride=stride)
+    data["detector"].update(A=A, B=B, pg_pct=round(pg_pct, 3), pmin_pct=round(pmin_pct, 3), stride=stride,
+                            inclination=settings.robot.inclination)
     try:
         return validate_settings(data).detector
     except ConfigError as exc:

@@ -28,6 +28,10 @@ class Section(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True, populate_by_name=True)
 
 
+BINARIZATIONS = ("fixed", "otsu", "border")
+"""Step 3 rules (``detector.binarization``), documented in :mod:`pipeline.detector.binarize`."""
+
+
 class DetectorSettings(Section):
     """The grasp detector's parameters (the paper's step 1 and Table 1).
 
@@ -36,7 +40,13 @@ class DetectorSettings(Section):
     """
 
     work_size: int = Field(220, ge=16, le=2048, description="side of the square work image, px")
-    threshold: float = Field(0.9, gt=0.0, lt=1.0, description="gray level (0-1) above which a pixel is background")
+    threshold: float = Field(0.9, gt=0.0, lt=1.0,
+                             description="binarization fixed: gray level (0-1) above which a pixel is background")
+    binarization: str = Field("fixed", pattern=f"^({'|'.join(BINARIZATIONS)})$",
+                              description="step 3: fixed threshold (the paper), otsu, or a border background model")
+    border_px: int = Field(3, ge=1, le=100, description="otsu/border: rows and columns of the image edge read as background, input px")
+    border_k: float = Field(4.0, gt=0.0, le=100.0, description="border: object when |gray - median| > max(floor, k * spread)")
+    border_floor: float = Field(0.1, gt=0.0, lt=1.0, description="border: smallest gray difference (0-1) from the background that is object")
     A: int = Field(50, ge=3, description="box rows: gripper opening plus tip thickness, work px")
     B: int = Field(30, ge=1, description="box columns: finger width, work px")
     stride: int = Field(10, ge=1, le=1000, description="box displacement between cuts, work px")
@@ -47,6 +57,8 @@ class DetectorSettings(Section):
     pg_pct: float = Field(10.0, gt=0.0, lt=50.0, validation_alias=AliasChoices("pg_pct", "pg"))
     wh_pct: float = Field(98.0, ge=0.0, le=100.0, validation_alias=AliasChoices("wh_pct", "wh"))
     top_k_area: int = Field(10, ge=1, description="step 15: how many largest-S2 cuts compete on |inc|")
+    inclination: str = Field("ellipse", pattern="^(ellipse|edges)$",
+                             description="step 10: the paper's equal-moment ellipse, or the section's two edges")
 
     @model_validator(mode="after")
     def _check_relations(self) -> "DetectorSettings":
@@ -102,8 +114,18 @@ class CameraRigSettings(Section):
         return self
 
 
+TABLE_TEXTURES = ("none", "wood", "checker", "noise")
+"""Table-top prints (``scene.table_texture``), drawn by :mod:`pipeline.table`."""
+
+
 class SceneSettings(Section):
-    """The simulated cell: physics, the white table, the light and the mounted camera."""
+    """The simulated cell: physics, the table and its print, the light and the mounted camera.
+
+    Every number is finite; colours are in [0, 1]; the light direction (world frame, towards the
+    light) is any non-zero vector.
+    """
+
+    model_config = ConfigDict(allow_inf_nan=False)
 
     physics_hz: float = Field(240.0, ge=30.0, le=10000.0, description="fixed physics step rate, Hz")
     solver_iterations: int = Field(150, ge=10, le=10000, description="PyBullet constraint solver iterations")
@@ -112,6 +134,11 @@ class SceneSettings(Section):
     table_center_xy_m: tuple[float, float] = (0.45, 0.0)
     table_height_m: float = Field(0.0, ge=-2.0, le=2.0, description="z of the table top in the world, m")
     table_rgba: tuple[float, float, float, float] = (1.0, 1.0, 1.0, 1.0)
+    table_texture: str = Field("none", pattern=f"^({'|'.join(TABLE_TEXTURES)})$",
+                               description="table-top print: none (uniform table_rgba), wood, checker or noise")
+    table_texture_scale_m: float = Field(0.04, ge=0.005, le=1.0,
+                                         description="one period of the print on the table (square, ring, speckle), m")
+    table_texture_seed: int = Field(0, ge=0, description="seed of the print (its own generator, not the run's)")
     table_lateral_friction: float = Field(0.8, ge=0.0)
     light_direction: Vec3 = (0.0, 0.0, 1.0)
     light_ambient: float = Field(0.6, ge=0.0, le=1.0, description="TinyRenderer ambient coefficient")
@@ -119,6 +146,20 @@ class SceneSettings(Section):
     light_specular: float = Field(0.0, ge=0.0, le=1.0, description="TinyRenderer specular coefficient")
     shadows: bool = False
     camera: CameraRigSettings = CameraRigSettings()
+
+    @model_validator(mode="after")
+    def _check_table_and_light(self) -> "SceneSettings":
+        if min(self.table_size_m) <= 0.0:
+            raise ValueError(f"table_size_m = {list(self.table_size_m)}: every side must be positive")
+        if not all(0.0 <= c <= 1.0 for c in self.table_rgba):
+            raise ValueError(f"table_rgba = {list(self.table_rgba)}: every value must be in [0, 1]")
+        if not any(self.light_direction):
+            raise ValueError(f"light_direction = {list(self.light_direction)}: must not be the zero vector")
+        for name in ("position_m", "rpy_deg"):  # the nested camera has its own config: check it here
+            value = getattr(self.camera, name)
+            if not all(math.isfinite(c) for c in value):
+                raise ValueError(f"camera.{name} = {list(value)}: every value must be finite")
+        return self
 
 
 class CameraSettings(Section):
@@ -146,18 +187,55 @@ class RobotSettings(Section):
                               description="detector A/B: derived from the gripper and camera, or detector.A/B")
     min_section_m: float = Field(0.004, gt=0.0, le=0.05,
                                  description="derived box: thinnest graspable section, m (sets Pmin)")
-    grasp_opening_m: float | None = Field(0.05, gt=0.0, le=1.0,
-                                          description="jaw opening of the approach (and of A); null: the maximum")
+    grasp_openings_m: tuple[float, ...] = Field((0.05, 0.08), min_length=1, max_length=6,
+                                                description="jaw openings tried in turn (A follows); clipped to the maximum")
+    inclination: str = Field("edges", pattern="^(ellipse|edges)$",
+                             description="derived box: step 10 from the ellipse (paper) or the section's edges")
     box_stride_m: float = Field(0.01, gt=0.0, le=0.1, description="derived box: displacement between cuts, m")
     finer_retries: int = Field(2, ge=0, le=6, description="no grip zone: search again with half the stride, this often")
 
 
-class LocateSettings(Section):
-    """Pixel grasp -> TCP pose: how deep the pads go and how the depth under the grasp is read."""
+class PerceptionSettings(Section):
+    """RGB-D frame -> object mask (:mod:`pipeline.segmentation`): depth first, colour where depth cannot tell."""
 
-    grasp_depth_m: float = Field(0.01, ge=0.0, le=0.1, description="pad ends below the surface under the grasp, m")
+    source: str = Field("depth", pattern="^(depth|gray)$",
+                        description="cell mask: height above the table (+ colour), or the paper's gray threshold")
+    min_height_m: float = Field(0.0015, gt=0.0, le=0.05, description="a surface this far above the table is object, m")
+    close_px: int = Field(1, ge=0, le=10, description="morphological closing radius of the flattened mask, camera px")
+    colour: bool = Field(True, description="add flat parts whose colour differs from the table's")
+    colour_min_distance: float = Field(0.15, gt=0.0, le=2.0, description="least RGB distance (0-1 units) from the table colour")
+    colour_spread_k: float = Field(6.0, ge=0.0, le=100.0, description="... or this many table colour spreads, if larger")
+    colour_max_table_spread: float = Field(0.05, ge=0.0, le=3.0, description="colour is off on tables more varied than this")
+    shadow_min_scale: float = Field(0.2, ge=0.0, le=1.0, description="the table colour darkened to at least this share is a shadow")
+    shadow_ratio_tolerance: float = Field(0.08, ge=0.0, le=1.0, description="channel ratios of a shadow agree within this")
+    colour_open_px: int = Field(1, ge=0, le=10, description="opening radius that removes colour specks, camera px")
+
+
+class GraspChoiceSettings(Section):
+    """Which candidate the cell grasps (:mod:`pipeline.grasp_choice`): the paper's steps 15-17 or a robot-side cost."""
+
+    rule: str = Field("robot", pattern="^(paper|robot)$", description="paper: steps 15-17; robot: the weighted cost")
+    closing_weight: float = Field(0.2, ge=0.0, le=10.0, description="cost per px of centroid offset along the closing axis")
+    contact_weight: float = Field(1.0, ge=0.0, le=10.0, description="cost per px of pad width not on the object")
+    clearance_weight: float = Field(0.5, ge=0.0, le=10.0, description="credit per px of free gap beside the section")
+    clearance_cap_m: float = Field(0.005, ge=0.0, le=0.05, description="free gap beyond this earns nothing, m")
+    inc_weight_m_per_deg: float = Field(0.0005, ge=0.0, le=0.01, description="cost of one degree of |inc|, m of lever")
+
+
+class LocateSettings(Section):
+    """Pixel grasp -> TCP pose: where the jaws close and how deep the pads go.
+
+    The pads' centre goes to ``pad_centre_fraction`` of the object's height under the grasp (the
+    highest point between the jaws), but the pad ends stay at least ``table_clearance_m`` above the
+    table and the hand at least ``hand_clearance_m`` above the object's top.
+    """
+
+    pad_centre_fraction: float = Field(0.5, ge=0.0, le=1.0, description="pad centre height as a share of the object's")
+    min_grip_depth_m: float = Field(0.002, ge=0.0, le=0.05, description="pad ends at least this far below the top, m")
+    hand_clearance_m: float = Field(0.006, ge=0.0, le=0.05, description="gap kept between the hand and the object's top, m")
     table_clearance_m: float = Field(0.0, ge=0.0, le=0.05, description="lowest pad end above the table, m")
     depth_window_px: int = Field(3, ge=0, le=50, description="half window (camera px) searched for the highest surface")
+    height_sample_m: float = Field(0.002, gt=0.0, le=0.02, description="spacing of the height samples between the jaws, m")
 
 
 class CalibrationSettings(Section):
@@ -280,6 +358,8 @@ class Settings(Section):
     scene: SceneSettings = SceneSettings()
     camera: CameraSettings = CameraSettings()
     robot: RobotSettings = RobotSettings()
+    perception: PerceptionSettings = PerceptionSettings()
+    grasp_choice: GraspChoiceSettings = GraspChoiceSettings()
     locate: LocateSettings = LocateSettings()
     calibration: CalibrationSettings = CalibrationSettings()
     objects: ObjectsSettings = ObjectsSettings()

@@ -12,7 +12,8 @@ from pipeline.detector import detect
 from pipeline.errors import InputError
 from pipeline.frames import make_T, rot_z
 from pipeline.gripper import detector_settings, gripper_geometry
-from pipeline.locate import fold_yaw, locate, locate_uv
+from pipeline.locate import fold_yaw, locate, locate_uv, pad_end_height_m
+from pipeline.segmentation import segment
 from pipeline.settings import load_settings
 from pipeline.world import World
 
@@ -37,10 +38,11 @@ def test_jaws_close_across_a_bar_at_a_known_world_yaw(cell, bar_yaw_deg):
     bar = world.add_box(BAR_HALF, make_T(rot_z(yaw), centre), rgba=(0.1, 0.1, 0.1, 1.0))
     try:
         frame = world.capture()
+        scene = segment(frame, settings.scene.table_height_m, settings.perception)
         p = detector_settings(settings, gripper, frame.camera)
-        grasp = detect(frame.gray, p)
+        grasp = detect(scene.gray, p)
         assert grasp.found
-        pose = locate(grasp, frame, gripper, settings.locate, settings.scene.table_height_m, p.work_size)
+        pose = locate(grasp, frame, scene, gripper, settings.locate, p.work_size)
     finally:
         world.remove_body(bar)
     bar_axis = np.array([math.cos(yaw), math.sin(yaw), 0.0])
@@ -49,11 +51,31 @@ def test_jaws_close_across_a_bar_at_a_known_world_yaw(cell, bar_yaw_deg):
     assert abs(pose.closing_axis @ bar_axis) < math.sin(math.radians(settings.detector.inc_max_deg))
     assert abs(pose.section_axis @ bar_axis) > math.cos(math.radians(settings.detector.inc_max_deg))
     assert pose.T_world_tcp[2, 2] == pytest.approx(-1.0)  # top-down
-    # On the bar, and the pads 1 cm into its 2 cm height.
+    # On the bar, its height measured, and the pads placed by the height rule.
     d = pose.position_m[:2] - centre[:2]
     assert abs(d @ bar_axis[:2]) < BAR_HALF[0] and abs(d @ np.array([-bar_axis[1], bar_axis[0]])) < BAR_HALF[1]
+    assert pose.object_height_m == pytest.approx(2 * BAR_HALF[2], abs=5e-4)
     pads = pose.position_m[2] - gripper.pad_below_tcp_m
-    assert pads == pytest.approx(2 * BAR_HALF[2] - settings.locate.grasp_depth_m, abs=1e-3)
+    assert pads == pytest.approx(pad_end_height_m(2 * BAR_HALF[2], gripper, settings.locate), abs=1e-6)
+
+
+def test_pad_height_rule_thin_plates_tall_blocks_and_the_hand(cell):
+    settings, _, gripper = cell
+    p = settings.locate
+    # A thin plate: the pads go down to the table (clearance 0).
+    assert pad_end_height_m(0.003, gripper, p) == pytest.approx(p.table_clearance_m)
+    # A 4 cm block: the pads' centre at half its height.
+    assert pad_end_height_m(0.04, gripper, p) == pytest.approx(0.02 - gripper.pad_length_m / 2)
+    # A tall block: held as deep as the hand allows, the hand clear of its top.
+    tall = 0.08
+    end = pad_end_height_m(tall, gripper, p)
+    assert end + gripper.finger_reach_m == pytest.approx(tall + p.hand_clearance_m)
+    # Never below the table, never above (top - min depth).
+    for h in np.linspace(0.0, 0.1, 41):
+        e = pad_end_height_m(h, gripper, p)
+        assert e >= p.table_clearance_m - 1e-12
+        if h - p.min_grip_depth_m >= p.table_clearance_m:
+            assert e <= h - p.min_grip_depth_m + 1e-12
 
 
 def test_image_angle_maps_to_world_yaw_through_the_camera(cell):
@@ -61,9 +83,10 @@ def test_image_angle_maps_to_world_yaw_through_the_camera(cell):
     along world x, one at 45 deg (up and right) along (+x, -y)."""
     settings, world, gripper = cell
     frame = world.capture()
+    scene = segment(frame, settings.scene.table_height_m, settings.perception)
     centre = np.array([319.5, 319.5])
     for angle_deg, yaw_deg in [(90.0, 0.0), (0.0, 90.0), (45.0, -45.0), (135.0, 45.0)]:
-        pose = locate_uv(centre, angle_deg, frame, gripper, settings.locate, settings.scene.table_height_m)
+        pose = locate_uv(centre, angle_deg, frame, scene, gripper, settings.locate)
         assert math.degrees(pose.yaw_rad) == pytest.approx(yaw_deg, abs=1e-6)
         # Empty table under the grasp: pads stop table_clearance above it.
         assert pose.position_m[2] == pytest.approx(settings.locate.table_clearance_m + gripper.pad_below_tcp_m, abs=1e-4)
@@ -79,7 +102,8 @@ def test_fold_yaw():
 def test_a_grasp_not_found_cannot_be_located(cell):
     settings, world, gripper = cell
     frame = world.capture()
-    grasp = detect(frame.gray, settings.detector)
+    scene = segment(frame, settings.scene.table_height_m, settings.perception)
+    grasp = detect(scene.gray, settings.detector)
     assert not grasp.found
     with pytest.raises(InputError):
-        locate(grasp, frame, gripper, settings.locate, 0.0, settings.detector.work_size)
+        locate(grasp, frame, scene, gripper, settings.locate, settings.detector.work_size)

@@ -12,6 +12,13 @@ Decisions the paper leaves open, made once here:
   central moments as the cut's white pixels, ``inc = -0.5 * atan2(2 mu11, mu20 - mu02)`` in degrees,
   counter-clockwise as displayed, in (-90, 90]. A cut whose moments are isotropic (mu20 = mu02,
   mu11 = 0) has inc 0. A section thicker (rows) than it is long (columns) has |inc| near 90.
+* **Inclination from the edges** (``inclination: edges``, beyond the paper, for the robot cell):
+  the pads touch the section's two edges, not its ellipse. For every box column holding object
+  pixels the first and the last object row are the top and bottom edges; a least-squares line is
+  fitted to each edge over those columns; inc is the mean of the two lines' angles and step 10
+  passes when *both* lines are within IncMax. A straight section of any thickness up to the gap
+  then measures its true direction, where the ellipse of a section thicker than B columns points
+  along the closing axis (see :func:`edge_inclinations`).
 * **Ties.** Candidates are numbered in scan order (rotation, then box column left to right, then box
   row top to bottom, as the box moves down and then right). Step 15 takes the ``top_k`` largest S2,
   ties going to the earlier candidate, and among them the smallest |inc|, ties to the earlier one;
@@ -67,6 +74,8 @@ class CutMeasures:
     mu02: np.ndarray
     mu11: np.ndarray
     bbox_area: np.ndarray
+    rows_extent: np.ndarray
+    cols_extent: np.ndarray
 
 
 # float32 adds integers exactly below 2**24: the per-row sums of x**2 stay below that for B <= 250.
@@ -96,26 +105,31 @@ def measure_cuts(cuts_hb: np.ndarray) -> CutMeasures:
     return measures_from_moments(
         m00=rows.sum(axis=1), m10=rows_x.sum(axis=1), m01=rows @ y,
         m20=rows_xx.sum(axis=1), m02=rows @ (y * y), m11=rows_x @ y,
-        bbox_area=extent(rows > 0) * extent(per_col > 0),
+        rows_extent=extent(rows > 0), cols_extent=extent(per_col > 0),
     )
 
 
 def measures_from_moments(
     m00: np.ndarray, m10: np.ndarray, m01: np.ndarray, m20: np.ndarray, m02: np.ndarray, m11: np.ndarray,
-    bbox_area: np.ndarray,
+    rows_extent: np.ndarray, cols_extent: np.ndarray,
 ) -> CutMeasures:
     """:class:`CutMeasures` from the raw moments of n cuts, each (n,) float64 holding exact integers.
 
     Raw moments are about each cut's top-left pixel (x = column, y = row): ``m_pq = sum x^p y^q``
     over white pixels. Every implementation that obtains them exactly, by whatever route, ends here,
-    so the central moments are bit-identical.
+    so the central moments are bit-identical. ``rows_extent`` and ``cols_extent`` (n,) are the
+    height and width of the rectangle covering the white pixels, px.
     """
+    rows_extent = np.asarray(rows_extent).astype(np.int64)
+    cols_extent = np.asarray(cols_extent).astype(np.int64)
     return CutMeasures(
         s2=m00.astype(np.int64),
         mu20=m20 - (m10 * m10) / m00,
         mu02=m02 - (m01 * m01) / m00,
         mu11=m11 - (m10 * m01) / m00,
-        bbox_area=np.asarray(bbox_area).astype(np.int64),
+        bbox_area=rows_extent * cols_extent,
+        rows_extent=rows_extent,
+        cols_extent=cols_extent,
     )
 
 
@@ -130,6 +144,64 @@ def inclination_ok(m: CutMeasures, inc_max_deg: float) -> np.ndarray:
     y = 2.0 * m.mu11
     cos_limit = math.cos(math.radians(min(2.0 * inc_max_deg, 180.0)))
     return x >= np.sqrt(x * x + y * y) * cos_limit
+
+
+@dataclass(frozen=True)
+class EdgeInclinations:
+    """Step 10 from the section's edges, for n cuts (arrays (n,)).
+
+    Attributes:
+        inc_deg: mean angle of the top and bottom edge lines, degrees CCW as displayed.
+        worst_deg: the larger |angle| of the two edge lines, degrees (step 10 compares it with IncMax).
+    """
+
+    inc_deg: np.ndarray
+    worst_deg: np.ndarray
+    worst_slope: np.ndarray
+
+    def ok(self, inc_max_deg: float) -> np.ndarray:
+        """Step 10: both edges within IncMax (compared as slopes: no trigonometry per cut)."""
+        if inc_max_deg >= 90.0:
+            return np.ones(self.worst_slope.shape, dtype=bool)
+        return self.worst_slope <= math.tan(math.radians(inc_max_deg))
+
+
+def edge_inclinations(cuts_hb: np.ndarray) -> EdgeInclinations:
+    """Edge lines of the section in each cut, (n, A, B) uint8 0/1 (see the module notes).
+
+    For each column with object pixels the top edge is its first object row and the bottom edge its
+    last; each edge's slope (rows per column) is the least-squares fit over those columns, computed
+    from exact integer sums and one division. A cut with object pixels in fewer than two columns has
+    slope 0 (nothing to tell a direction from; Pmin decides on such slivers).
+    """
+    n, A, B = cuts_hb.shape
+    if n == 0:
+        z = np.zeros(0)
+        return EdgeInclinations(z, z, z)
+    white = cuts_hb != 0
+    has = white.any(axis=1)  # (n, B)
+    top = np.argmax(white, axis=1).astype(np.int64)  # first object row per column
+    bottom = (A - 1) - np.argmax(white[:, ::-1, :], axis=1).astype(np.int64)
+    w = has.astype(np.int64)
+    x = np.arange(B, dtype=np.int64)
+    k = w.sum(axis=1)
+    sx, sxx = w @ x, w @ (x * x)
+    den = (k * sxx - sx * sx).astype(np.float64)  # exact integers
+    safe = np.where(den > 0, den, 1.0)
+    slopes = []
+    for edge in (top, bottom):
+        e = edge * w
+        num = (k * ((e * x).sum(axis=1)) - sx * e.sum(axis=1)).astype(np.float64)
+        slopes.append(np.where(den > 0, num / safe, 0.0))
+    # Angles from scalar math.atan: a value never depends on the batch it is computed in, so both
+    # implementations (one cut at a time, or all survivors at once) store the same floats.
+    # v grows downwards, so an edge falling to the right (positive slope) turns clockwise: negative.
+    a_top, a_bottom = (np.array([-math.degrees(math.atan(v)) for v in sl.tolist()]) for sl in slopes)
+    return EdgeInclinations(
+        inc_deg=(a_top + a_bottom) / 2.0,
+        worst_deg=np.maximum(np.abs(a_top), np.abs(a_bottom)),
+        worst_slope=np.maximum(np.abs(slopes[0]), np.abs(slopes[1])),
+    )
 
 
 def inclination_deg(mu20: float, mu02: float, mu11: float) -> float:
@@ -166,6 +238,11 @@ class Candidates:
         mu20, mu02, mu11: central second moments of those pixels (:class:`CutMeasures`).
         bbox_area: area of the rectangle covering those pixels (step 16), px.
         uv_work: (n, 2) box centres in the work frame, px.
+        rows_extent, cols_extent: height (closing axis) and width (along the pads) of that
+            rectangle, px.
+        edge_inc_deg: step 10's inc from the section's edges (``inclination: edges``); zeros when
+            step 10 used the paper's ellipse.
+        inclination: "ellipse" or "edges", how step 10 measured inc (not compared by ``==``).
     """
 
     rotation: np.ndarray
@@ -178,8 +255,13 @@ class Candidates:
     mu11: np.ndarray
     bbox_area: np.ndarray
     uv_work: np.ndarray
+    rows_extent: np.ndarray
+    cols_extent: np.ndarray
+    edge_inc_deg: np.ndarray
+    inclination: str = "ellipse"
 
-    FIELDS = ("rotation", "angle_deg", "row", "col", "s2", "mu20", "mu02", "mu11", "bbox_area", "uv_work")
+    FIELDS = ("rotation", "angle_deg", "row", "col", "s2", "mu20", "mu02", "mu11", "bbox_area", "uv_work",
+              "rows_extent", "cols_extent", "edge_inc_deg")
 
     def __len__(self) -> int:
         return int(self.rotation.shape[0])
@@ -196,13 +278,15 @@ class Candidates:
 
     def inc_deg(self, i: int) -> float:
         """Inclination of candidate i (the paper's IgAr), degrees CCW as displayed."""
+        if self.inclination == "edges":
+            return float(self.edge_inc_deg[i])
         return inclination_deg(self.mu20[i], self.mu02[i], self.mu11[i])
 
     @classmethod
-    def empty(cls) -> "Candidates":
+    def empty(cls, inclination: str = "ellipse") -> "Candidates":
         z = np.zeros(0)
         zi = np.zeros(0, dtype=np.int64)
-        return cls(zi, z, zi, zi, zi, z, z, z, zi, np.zeros((0, 2)))
+        return cls(zi, z, zi, zi, zi, z, z, z, zi, np.zeros((0, 2)), zi, zi, z, inclination)
 
 
 @dataclass(frozen=True)

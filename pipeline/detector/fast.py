@@ -38,7 +38,9 @@ import cv2
 import numpy as np
 
 from ..settings import DetectorSettings
-from .criteria import Candidates, CutMeasures, extent, inclination_ok, measures_from_moments, thresholds
+from .criteria import (
+    Candidates, CutMeasures, edge_inclinations, extent, inclination_ok, measures_from_moments, thresholds,
+)
 from .rotation import Canvas, RotationPlan, plan_rotations
 
 
@@ -182,7 +184,7 @@ def _measure(ii: np.ndarray, Q: np.ndarray, X: tuple, st: _Strip, jj, wi, tops, 
     return measures_from_moments(
         m00=counts.sum(axis=1), m10=per_col @ x, m01=m01, m20=per_col @ (x * x), m02=counts @ (y * y),
         m11=xsum @ y - left * m01,
-        bbox_area=extent(counts > 0) * extent(per_col > 0),
+        rows_extent=extent(counts > 0), cols_extent=extent(per_col > 0),
     )
 
 
@@ -229,6 +231,22 @@ def _measure_all(ii, Q, X, st: _Strip, jj, wi, tops, A: int, B: int, s: int) -> 
     return CutMeasures(*(np.concatenate([getattr(m, f.name) for m in parts]) for f in fields(CutMeasures)))
 
 
+def _cut_pixels(strip: np.ndarray, st: _Strip, jj: np.ndarray, wi: np.ndarray, tops: np.ndarray, A: int, B: int,
+                s: int) -> np.ndarray:
+    """The (n, A, B) uint8 cuts imcHB of n boxes (slot jj, window wi, canvas top row), read from the strip.
+
+    Box rows outside the slot's computed region and box columns off the strip are 0, as on the
+    reference's full canvas.
+    """
+    k = tops[:, None] - st.row0[jj][:, None] + np.arange(A)  # (n, A) rows inside the slot's region
+    inside_r = (k >= 0) & (k < st.height[jj][:, None])
+    cols = st.offset[jj][:, None] + _clip(k, 0, st.height[jj][:, None] - 1)
+    rows = ((st.win0 + wi) * s)[:, None] + np.arange(B)  # (n, B) strip rows = box columns
+    inside_c = (rows >= 0) & (rows < st.width)
+    px = strip[_clip(rows, 0, st.width - 1)[:, None, :], cols[:, :, None]]  # (n, A, B)
+    return px * (inside_r[:, :, None] & inside_c[:, None, :])
+
+
 def find_candidates(im_hb: np.ndarray, p: DetectorSettings) -> Candidates:
     """Steps 4-12, vectorised; same contract and same output as ``reference.find_candidates``."""
     canvas = Canvas(im_hb.shape[0])
@@ -236,16 +254,22 @@ def find_candidates(im_hb: np.ndarray, p: DetectorSettings) -> Candidates:
     plan = plan_rotations(im_hb, canvas, p.angles_deg, (A, B, s))
     st = _layout(plan, A, B, s) if plan is not None else None
     if st is None:
-        return Candidates.empty()
+        return Candidates.empty(p.inclination)
     strip = _fill(plan, im_hb, st)
     ii = cv2.integral(strip, sdepth=cv2.CV_32S)
     Q = _window_prefix(ii, st, B, s)
     jj, wi, ti = _passing_boxes(Q, st, p, s)
     if jj.size == 0:
-        return Candidates.empty()
+        return Candidates.empty(p.inclination)
     row = st.top0[jj] + ti * s
     m = _measure_all(ii, Q, _row_weighted_prefix(strip, st, B, s), st, jj, wi, row, A, B, s)
-    keep = np.flatnonzero(inclination_ok(m, p.inc_max_deg))  # step 10
+    if p.inclination == "edges":  # step 10 from the section's edges, on the survivors' own pixels
+        e = edge_inclinations(_cut_pixels(strip, st, jj, wi, row, A, B, s))
+        keep = np.flatnonzero(e.ok(p.inc_max_deg))
+        edge_inc = e.inc_deg[keep]
+    else:  # step 10 as the paper: the equal-moment ellipse
+        keep = np.flatnonzero(inclination_ok(m, p.inc_max_deg))
+        edge_inc = np.zeros(keep.size)
     jj, row = jj[keep], row[keep]
     col = st.shift[jj] + (st.win0 + wi[keep]) * s
     rot = st.rot[jj]
@@ -262,4 +286,8 @@ def find_candidates(im_hb: np.ndarray, p: DetectorSettings) -> Candidates:
         mu11=m.mu11[keep],
         bbox_area=m.bbox_area[keep],
         uv_work=canvas.to_work(centres, angle),
+        rows_extent=m.rows_extent[keep],
+        cols_extent=m.cols_extent[keep],
+        edge_inc_deg=edge_inc,
+        inclination=p.inclination,
     )

@@ -10,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..settings import DetectorSettings
-from .criteria import Candidates, inclination_ok, measure_cuts, thresholds
+from .criteria import Candidates, edge_inclinations, inclination_ok, measure_cuts, thresholds
 from .rotation import Canvas, plan_rotations
 
 
@@ -26,8 +26,9 @@ def find_candidates(im_hb: np.ndarray, p: DetectorSettings) -> Candidates:
     A, B, fp = p.A, p.B, limits.tip_rows
     plan = plan_rotations(im_hb, canvas, p.angles_deg, (A, B, p.stride))
     stored: list[tuple] = []
+    edges = p.inclination == "edges"
     if plan is None:
-        return Candidates.empty()  # nothing to grasp: steps 13-14 follow
+        return Candidates.empty(p.inclination)  # nothing to grasp: steps 13-14 follow
     for k, angle in enumerate(plan.angles_deg):
         # Steps 4-5: rotate imHB (and with it imHN) by the current angle.
         im_hb_rot = plan.rotate_canvas(im_hb, k)
@@ -47,8 +48,15 @@ def find_candidates(im_hb: np.ndarray, p: DetectorSettings) -> Candidates:
                     continue
                 # Step 10: inclination of the section no more than IncMax.
                 m = measure_cuts(imc_hb[None])
-                if not inclination_ok(m, p.inc_max_deg)[0]:
-                    continue
+                if edges:
+                    e = edge_inclinations(imc_hb[None])
+                    edge_inc = float(e.inc_deg[0])
+                    if not e.ok(p.inc_max_deg)[0]:
+                        continue
+                else:
+                    edge_inc = 0.0
+                    if not inclination_ok(m, p.inc_max_deg)[0]:
+                        continue
                 # Step 11 (Eq. 6-8): free space for the tips, S3 >= Pw.
                 s3 = int(imc_hn[:fp, :].sum()) + int(imc_hn[A - fp :, :].sum())
                 if s3 < limits.s3_min:
@@ -56,9 +64,10 @@ def find_candidates(im_hb: np.ndarray, p: DetectorSettings) -> Candidates:
                 # Step 12: store the possible grasp (box centre mapped back to the work frame).
                 centre = np.array([col + (B - 1) / 2.0, row + (A - 1) / 2.0])
                 uv = canvas.to_work(centre, angle)
-                stored.append((k, angle, row, col, s2, m.mu20[0], m.mu02[0], m.mu11[0], m.bbox_area[0], uv))
+                stored.append((k, angle, row, col, s2, m.mu20[0], m.mu02[0], m.mu11[0], m.bbox_area[0], uv,
+                               m.rows_extent[0], m.cols_extent[0], edge_inc))
     if not stored:
-        return Candidates.empty()
+        return Candidates.empty(p.inclination)
     cols = list(zip(*stored))
     return Candidates(
         rotation=np.array(cols[0], dtype=np.int64),
@@ -71,4 +80,8 @@ def find_candidates(im_hb: np.ndarray, p: DetectorSettings) -> Candidates:
         mu11=np.array(cols[7], dtype=float),
         bbox_area=np.array(cols[8], dtype=np.int64),
         uv_work=np.array(cols[9], dtype=float).reshape(-1, 2),
+        rows_extent=np.array(cols[10], dtype=np.int64),
+        cols_extent=np.array(cols[11], dtype=np.int64),
+        edge_inc_deg=np.array(cols[12], dtype=float),
+        inclination=p.inclination,
     )

@@ -64,3 +64,25 @@ def test_some_random_shapes_have_grasps(detector_params):
         rng = np.random.default_rng(seed)
         found += detect(syn.random_shape(rng, 220), detector_params).found
     assert found >= 10
+
+
+@pytest.mark.parametrize("seed", range(25))
+def test_random_shapes_edges_inclination(detector_params, seed):
+    """Step 10 from the section's edges: both implementations store the same cuts and values."""
+    rng = np.random.default_rng(3000 + seed)
+    p = with_params(
+        detector_params,
+        inclination="edges",
+        grade_deg=float(rng.choice([5, 10, 20])),
+        A=int(rng.integers(30, 60)),
+        B=int(rng.integers(6, 30)),
+        stride=int(rng.choice([3, 5, 10])),
+        inc_max_deg=float(rng.choice([5, 15, 30])),
+    )
+    _compare(syn.random_shape(rng, 220), p)
+
+
+@pytest.mark.parametrize("name", sorted(syn.EXAMPLES))
+def test_tool_silhouettes_edges_inclination(detector_params, name):
+    g = _compare(syn.EXAMPLES[name](), with_params(detector_params, inclination="edges", stride=5))
+    assert g.found

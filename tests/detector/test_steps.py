@@ -183,3 +183,27 @@ def test_candidates_are_within_the_object_and_counted(detector_params):
         # Every box centre lies in the work image, and its cut holds object pixels (S2 > Min > 0).
         assert 0 <= u < im.shape[1] and 0 <= v < im.shape[0]
     assert np.all(g.candidates.s2 > 0.2 * 50 * 30)
+
+
+@pytest.mark.parametrize("impl", ["fast", "reference"])
+def test_step10_a_bar_thicker_than_the_fingers_edges_pass_and_the_ellipse_fails(detector_params, impl):
+    """The cell's derived box (B = 9 px): a 14 px bar at 30 deg. The paper's ellipse of a cut that
+    is thicker than it is long points along the closing axis, so step 10 rejects every cut; the
+    edges measure the section's own direction."""
+    box = dict(A=39, B=9, pg_pct=19.5, pmin_pct=5.0, stride=5)
+    img = syn.bar(30.0, 150, 14)
+    ellipse = detect(img, with_params(detector_params, **box), impl)
+    edges = detect(img, with_params(detector_params, inclination="edges", **box), impl)
+    assert not ellipse.found
+    assert edges.found
+    assert abs((edges.angle_deg - 30.0 + 90) % 180 - 90) <= detector_params.inc_max_deg
+    c = edges.candidates
+    true = (30.0 - c.angle_deg + 90) % 180 - 90
+    assert np.abs(c.edge_inc_deg - true).max() < 8.0  # every stored cut measures its true inclination
+
+
+def test_step10_edges_reject_a_tilted_thick_bar_and_pass_it_straight(detector_params):
+    box = dict(A=39, B=9, pg_pct=19.5, pmin_pct=5.0, stride=5, grade_deg=90.0, inclination="edges")
+    p = with_params(detector_params, **box)
+    assert detect(syn.bar(0.0, 150, 14), p).found  # searched at 0 and 90 deg: the straight cut
+    assert not detect(syn.bar(30.0, 150, 14), p).found  # 30 deg off both searched angles
