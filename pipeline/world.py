@@ -6,10 +6,12 @@ two worlds live side by side in one process without touching each other. Physics
 fixed steps of ``1 / scene.physics_hz`` seconds and simulated time is ``step_count * time_step_s``
 (never the wall clock). Randomness comes from the one ``numpy.random.Generator`` handed in.
 
-The world holds the white table (top at ``scene.table_height_m``, no texture, rendered without
-shadows) and the mounted camera (``scene.camera``, the simulator's ground truth). It does not hold
-a robot: :class:`pipeline.robot.Robot` loads itself into a world, and so can any URDF
-(:meth:`World.load_urdf`), which is all an object check needs.
+The world holds the table (top at ``scene.table_height_m``, rendered without shadows): a uniform
+``scene.table_rgba`` box (default white), or with ``scene.table_texture`` a printed top (wood,
+checker, speckle; :mod:`pipeline.table`) whose texture file lives in a temporary folder deleted
+on :meth:`World.close`. It also holds the mounted camera (``scene.camera``, the simulator's ground
+truth). It does not hold a robot: :class:`pipeline.robot.Robot` loads itself into a world, and so
+can any URDF (:meth:`World.load_urdf`), which is all an object check needs.
 
 Poses are 4 x 4 ``T_world_body`` matrices of the body's base frame (for a URDF, the base link
 frame; for a box made by :meth:`World.add_box`, its centre).
@@ -18,8 +20,10 @@ frame; for a box made by :meth:`World.add_box`, its centre).
 from __future__ import annotations
 
 import math
+import tempfile
 from pathlib import Path
 
+import cv2
 import numpy as np
 
 from .quiet import silenced_fds
@@ -32,6 +36,7 @@ from .camera import PinholeCamera, RGBDFrame, rig_camera
 from .errors import InputError
 from .frames import make_T
 from .settings import SceneSettings
+from .table import NONE as NO_TEXTURE, table_mesh, texture_image
 
 NO_BODY = -1
 """Segmentation value of a pixel that shows no body."""
@@ -89,7 +94,7 @@ def T_from_pose(position, quat_xyzw) -> np.ndarray:
 
 
 class World:
-    """A headless (or GUI) PyBullet world with a white table and a mounted top-down camera.
+    """A headless (or GUI) PyBullet world with a table and a mounted top-down camera.
 
     Args:
         scene: physics, table, light and camera settings.
@@ -105,6 +110,7 @@ class World:
         self.time_step_s = 1.0 / scene.physics_hz
         self.step_count = 0
         self.camera: PinholeCamera = rig_camera(scene.camera)
+        self._texture_dir: tempfile.TemporaryDirectory | None = None
         b = self.bullet
         b.resetSimulation()
         b.setPhysicsEngineParameter(fixedTimeStep=self.time_step_s, numSolverIterations=scene.solver_iterations)
@@ -117,10 +123,13 @@ class World:
     # --- lifetime ---------------------------------------------------------------------------------
 
     def close(self) -> None:
-        """Disconnect the client (idempotent)."""
+        """Disconnect the client and delete the table's texture file (idempotent)."""
         if not self._closed:
             self.bullet.disconnect()
             self._closed = True
+        if self._texture_dir is not None:
+            self._texture_dir.cleanup()
+            self._texture_dir = None
 
     def __enter__(self) -> "World":
         return self
@@ -153,11 +162,33 @@ class World:
         return self.scene.table_height_m
 
     def _add_table(self) -> int:
+        """The static table box, top face at ``table_height_m``; plain or printed (``table_texture``)."""
         s = self.scene
         half = np.asarray(s.table_size_m) / 2.0
         centre = [s.table_center_xy_m[0], s.table_center_xy_m[1], s.table_height_m - half[2]]
-        body = self.add_box(half, make_T(t=centre), rgba=s.table_rgba, mass=0.0)
+        if s.table_texture == NO_TEXTURE:
+            body = self.add_box(half, make_T(t=centre), rgba=s.table_rgba, mass=0.0)
+        else:
+            body = self._add_printed_table(half, make_T(t=centre))
         self.bullet.changeDynamics(body, -1, lateralFriction=s.table_lateral_friction)
+        return body
+
+    def _add_printed_table(self, half_extents_m: np.ndarray, T_world_table: np.ndarray) -> int:
+        """A static box collider with a textured mesh visual (:mod:`pipeline.table`); the tint is
+        in the texture, the visual's colour is white with ``table_rgba``'s alpha."""
+        b = self.bullet
+        mesh = table_mesh(half_extents_m)
+        vis = b.createVisualShape(b.GEOM_MESH, vertices=mesh.vertices, indices=mesh.indices, uvs=mesh.uvs,
+                                  normals=mesh.normals, rgbaColor=[1.0, 1.0, 1.0, 1.0])
+        col = b.createCollisionShape(b.GEOM_BOX, halfExtents=[float(h) for h in half_extents_m])
+        pos, quat = pose_from_T(T_world_table)
+        body = b.createMultiBody(baseMass=0.0, baseCollisionShapeIndex=col, baseVisualShapeIndex=vis,
+                                 basePosition=pos, baseOrientation=quat)
+        self._texture_dir = tempfile.TemporaryDirectory(prefix="pickdemo-table-")
+        path = Path(self._texture_dir.name) / f"table_{self.scene.table_texture}.png"
+        cv2.imwrite(str(path), texture_image(self.scene))
+        tex = b.loadTexture(str(path))
+        b.changeVisualShape(body, -1, textureUniqueId=tex, rgbaColor=[1.0, 1.0, 1.0, float(self.scene.table_rgba[3])])
         return body
 
     # --- bodies -----------------------------------------------------------------------------------

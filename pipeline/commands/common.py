@@ -8,7 +8,7 @@ import sys
 from typing import Any
 
 from ..atomic import json_default
-from ..settings import Settings, load_settings
+from ..settings import BINARIZATIONS, Settings, load_settings
 
 
 def add_config_arguments(p: argparse.ArgumentParser) -> None:
@@ -20,9 +20,18 @@ def add_config_arguments(p: argparse.ArgumentParser) -> None:
     )
 
 
+def add_binarize_argument(p: argparse.ArgumentParser) -> None:
+    """``--binarize fixed|otsu|border``: the same as ``--set detector.binarization=...`` (applied after it)."""
+    p.add_argument("--binarize", choices=BINARIZATIONS, default=None,
+                   help="step 3: fixed threshold (the paper, default), otsu, or border background model")
+
+
 def settings_from(args: argparse.Namespace) -> Settings:
-    """Settings from ``--config`` and ``--set`` (ConfigError on bad input)."""
-    return load_settings(args.config, args.overrides)
+    """Settings from ``--config``, ``--set`` and ``--binarize`` where given (ConfigError on bad input)."""
+    overrides = list(args.overrides)
+    if getattr(args, "binarize", None) is not None:
+        overrides.append(f"detector.binarization={args.binarize}")
+    return load_settings(args.config, overrides)
 
 
 def print_json(obj: Any) -> None:

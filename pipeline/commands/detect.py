@@ -8,15 +8,16 @@ import statistics
 from .. import atomic
 from ..detector import IMPLEMENTATIONS, detect, load_image
 from ..errors import EXIT_OK, EXIT_TASK_FAILED, InputError
-from .common import add_config_arguments, info, print_json, settings_from
+from .common import add_binarize_argument, add_config_arguments, info, print_json, settings_from
 
 NAME = "detect"
-HELP = "find a grasp (pixel centre + angle) in a white-background image"
+HELP = "find a grasp (pixel centre + angle) in an image (white background, or see --binarize)"
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument("image", metavar="IMAGE", help="image file (PNG, JPEG, ...), object on a white background")
+    p.add_argument("image", metavar="IMAGE", help="image file (PNG, JPEG, ...), object on a white background (--binarize fixed)")
     add_config_arguments(p)
+    add_binarize_argument(p)
     p.add_argument("--impl", choices=sorted(IMPLEMENTATIONS), default="fast", help="detector implementation (default fast)")
     p.add_argument("--repeat", type=int, default=1, metavar="N", help="run N times; time_s is the median")
     p.add_argument("--overlay", metavar="PNG", help="write the paper's Fig. 11 view of the result")

@@ -11,7 +11,7 @@ from .. import atomic
 from ..detector import IMPLEMENTATIONS, load_image
 from ..errors import EXIT_OK, InputError
 from ..sweep import format_table, plot, rows_json, sweep
-from .common import add_config_arguments, info, print_json, settings_from
+from .common import add_binarize_argument, add_config_arguments, info, print_json, settings_from
 
 NAME = "sweep"
 HELP = "run the detector over many rotation steps (Grade), as in the paper's Tables 2-3"
@@ -33,6 +33,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("image", metavar="IMAGE")
     p.add_argument("--grades", default=DEFAULT_GRADES, help=f"comma-separated Grades in degrees (default {DEFAULT_GRADES})")
     add_config_arguments(p)
+    add_binarize_argument(p)
     p.add_argument("--impl", choices=sorted(IMPLEMENTATIONS), default="fast")
     p.add_argument("--repeat", type=int, default=3, metavar="N", help="time each Grade as the median of N runs (default 3)")
     p.add_argument("--plot", metavar="PNG", help="write a plot like the paper's Fig. 21")
@@ -50,7 +51,7 @@ def run(args: argparse.Namespace) -> int:
     if args.plot:
         import matplotlib.pyplot as plt
 
-        fig = plot(rows, f"{Path(args.image).name}: A={p.A} B={p.B} stride={p.stride} ({args.impl})")
+        fig = plot(rows, f"{Path(args.image).name}: A={p.A} B={p.B} stride={p.stride} ({args.impl}, {p.binarization})")
         atomic.write_figure(args.plot, fig)
         plt.close(fig)
     if args.json:

@@ -22,7 +22,7 @@ import numpy as np
 
 from ..settings import DetectorSettings
 from . import fast, reference
-from .binarize import Binarized, binarize, load_image, to_gray
+from .binarize import Binarized, binarize, binarize_with, load_image, to_gray
 from .criteria import Candidates, Selection, centroid_uv, select, thresholds
 from .rotation import Canvas
 
@@ -32,7 +32,7 @@ IMPLEMENTATIONS: dict[str, Callable[[np.ndarray, DetectorSettings], Candidates]]
 }
 
 NO_GRIP_ZONE = "no grip zone"  # steps 13-14
-NO_BACKGROUND = "no background: the object fills the whole image"
+NO_BACKGROUND = "no background: the object fills the whole image"  # step 3 calls every input pixel object
 
 
 @dataclass(frozen=True)
@@ -145,6 +145,8 @@ class GraspPx:
             "time_s": self.time_s,
             "impl": self.impl,
         }
+        if self.binarized is not None and self.binarized.rule is not None:
+            out["binarization"] = self.binarized.rule.to_json()
         if params is not None:
             out["params"] = params
         return out
@@ -162,9 +164,8 @@ def detect(image: np.ndarray, p: DetectorSettings, impl: str = "fast") -> GraspP
     if impl not in IMPLEMENTATIONS:
         raise ValueError(f"unknown detector implementation {impl!r} (use fast or reference)")
     t0 = time.perf_counter()
-    gray = to_gray(image)
-    b = binarize(gray, p.work_size, p.threshold)
-    if not (gray > p.threshold).any():  # nothing to separate the object from: the paper needs a white background
+    b = binarize_with(to_gray(image), p)
+    if not b.has_background:  # nothing to separate the object from (fixed: the paper needs a white background)
         return _pack(b, Candidates.empty(), None, None, p, impl, time.perf_counter() - t0, NO_BACKGROUND)
     candidates = IMPLEMENTATIONS[impl](b.im_hb, p)
     centroid = centroid_uv(b.im_hb)
@@ -267,4 +268,4 @@ def _pack(
     )
 
 
-__all__ = ["GraspPx", "Candidates", "detect", "load_image", "binarize", "IMPLEMENTATIONS", "NO_GRIP_ZONE", "NO_BACKGROUND"]
+__all__ = ["GraspPx", "Candidates", "detect", "load_image", "binarize", "binarize_with", "IMPLEMENTATIONS", "NO_GRIP_ZONE", "NO_BACKGROUND"]

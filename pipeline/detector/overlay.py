@@ -2,7 +2,7 @@
 
 The binarized work image (object black on white, as imHN), every candidate box faint, the winning
 box bold with its centre (filled dot), the section-centred grasp point (ring) where it differs, the
-object's centroid (cross), and Xc, Yc, Ang, n and the criterion written below.
+object's centroid (cross), and Xc, Yc, Ang, n, the criterion and the step-3 rule written below.
 """
 
 from __future__ import annotations
@@ -63,7 +63,9 @@ def draw_detection(g: GraspPx, extra_lines: tuple[str, ...] = ()) -> np.ndarray:
         ]
     else:
         lines = [f"{g.reason}  (n=0, t={g.time_s * 1000:.1f} ms)"]
-    lines += [f"A={g.A} B={g.B} Grade={g.grade_deg:g} stride={g.stride}  impl={g.impl}", *extra_lines]
+    rule = g.binarized.rule
+    lines += [f"A={g.A} B={g.B} Grade={g.grade_deg:g} stride={g.stride}  impl={g.impl}"
+              + (f"  {rule.describe()}" if rule is not None else ""), *extra_lines]
     band = np.full((22 * len(lines) + 10, img.shape[1], 3), 255, dtype=np.uint8)
     for k, text in enumerate(lines):
         cv2.putText(band, text, (8, 22 * (k + 1)), cv2.FONT_HERSHEY_SIMPLEX, 0.5, TEXT_BGR, 1, cv2.LINE_AA)
