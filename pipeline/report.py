@@ -29,6 +29,7 @@ def _grasp_json(r: CycleResult) -> dict[str, Any] | None:
             "x_m": float(T[0, 3]), "y_m": float(T[1, 3]), "z_m": float(T[2, 3]),
             "yaw_deg": math.degrees(r.grasp.yaw_rad), "opening_m": r.grasp.opening_m,
             "surface_m": [float(v) for v in r.grasp.surface_world],
+            "object_height_m": r.grasp.object_height_m, "pad_end_height_m": r.grasp.pad_end_height_m,
         }
         if r.true_centroid_world is not None:
             out["world"]["true_centroid_m"] = [float(v) for v in r.true_centroid_world]

@@ -15,7 +15,9 @@ HELP = "run many seeded pick cycles (objects x trials) in parallel and summarise
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     add_config_arguments(p)
-    p.add_argument("--objects", default=None, help="comma-separated objects (default: the paper's five)")
+    p.add_argument("--objects", default=None,
+                   help="comma-separated objects, paths or groups: paper (the paper's five, the default), "
+                        "catalog (every registered object), primitives:N or primitives:FIRST-LAST (generated)")
     p.add_argument("--trials", type=int, default=20, metavar="N", help="seeds per object (default 20)")
     p.add_argument("--first-seed", type=int, default=0, metavar="S", help="first seed (default 0)")
     p.add_argument("--workers", type=int, default=None, metavar="K", help="worker processes (default: CPU count)")
@@ -45,7 +47,7 @@ def run(args: argparse.Namespace) -> int:
     if args.resume and not args.out:
         raise InputError("--resume needs the --out folder of the bench to continue")
     settings = settings_from(args)
-    objects = [o.strip() for o in args.objects.split(",") if o.strip()] if args.objects else list(PAPER_OBJECTS)
+    objects = expand_objects(args.objects) if args.objects else list(PAPER_OBJECTS)
     if not objects:
         raise InputError("--objects: no object named")
     _check_objects(objects, settings)
@@ -68,6 +70,36 @@ def run(args: argparse.Namespace) -> int:
         info(f"results: {out}")
     rate = summary["overall"]["success_rate"] or 0.0
     return EXIT_OK if rate >= args.min_success else EXIT_TASK_FAILED
+
+
+def expand_objects(text: str) -> list[str]:
+    """``--objects`` -> object references: names and paths as given, groups expanded in place.
+
+    Groups: ``paper`` (the paper's five), ``catalog`` (every registered spec), ``primitives:N``
+    (generated primitives 0..N-1) and ``primitives:FIRST-LAST`` (inclusive).
+    """
+    from ..objects.catalog import PAPER_OBJECTS, names
+
+    out: list[str] = []
+    for item in (o.strip() for o in text.split(",")):
+        if not item:
+            continue
+        if item == "paper":
+            out.extend(PAPER_OBJECTS)
+        elif item == "catalog":
+            out.extend(names())
+        elif item.startswith("primitives:"):
+            spec = item.split(":", 1)[1]
+            try:
+                first, last = (int(x) for x in spec.split("-", 1)) if "-" in spec else (0, int(spec) - 1)
+            except ValueError:
+                raise InputError(f"--objects {item}: expected primitives:N or primitives:FIRST-LAST") from None
+            if first < 0 or last < first:
+                raise InputError(f"--objects {item}: need 0 <= FIRST <= LAST (or N >= 1)")
+            out.extend(f"primitive_{k}" for k in range(first, last + 1))
+        else:
+            out.append(item)
+    return list(dict.fromkeys(out))
 
 
 def _check_objects(objects: list[str], settings) -> None:

@@ -1,12 +1,15 @@
-"""``pickdemo objects list|build|check|sheet``: the registered objects, their files and their checks.
+"""``pickdemo objects list|build|check|sheet|generate``: the objects, their files and their checks.
 
 * ``list``: registered names with size, mass, holes and whether the cache is current.
 * ``build [NAME ...] [--force]``: generate (or reuse) meshes and URDFs under ``objects/build/``.
 * ``check [NAME|PATH ...]``: verify objects (all registered ones by default); exit 1 if any fails.
 * ``sheet [--out PNG]``: contact sheet of every object as the camera sees it, with the detector's grasp.
+* ``generate [--count N] [--seed S] [--out PNG]``: build the seeded random primitives
+  ``primitive_S`` .. ``primitive_<S+N-1>`` (:mod:`pipeline.objects.primitives`) and list them; with
+  ``--out``, also their contact sheet.
 
-Objects are named like ``--object`` everywhere: a registered name, a ``.urdf`` path, or an
-``.obj``/``.stl`` path scaled by ``--scale`` (default ``objects.mesh_scale``).
+Objects are named like ``--object`` everywhere: a registered name, ``primitive_<N>``, a ``.urdf``
+path, or an ``.obj``/``.stl`` path scaled by ``--scale`` (default ``objects.mesh_scale``).
 """
 
 from __future__ import annotations
@@ -21,9 +24,12 @@ from ..errors import EXIT_OK, EXIT_TASK_FAILED, InputError
 from .common import add_config_arguments, info, print_json, settings_from
 
 NAME = "objects"
-HELP = "list, build, check the pickable objects, or draw their contact sheet"
-ACTIONS = ("list", "build", "check", "sheet")
+HELP = "list, build, check the pickable objects, draw their contact sheet, or generate random primitives"
+ACTIONS = ("list", "build", "check", "sheet", "generate")
 DEFAULT_SHEET = Path("logs") / "objects_contact_sheet.png"
+#: ``generate``: how many primitives, from which seed, unless given.
+DEFAULT_GENERATE_COUNT = 10
+DEFAULT_GENERATE_SEED = 0
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
@@ -33,7 +39,11 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    help="an object: registered name, URDF, or OBJ/STL mesh (repeatable)")
     p.add_argument("--scale", type=float, metavar="S", help="metres per unit of an OBJ/STL mesh (objects.mesh_scale)")
     p.add_argument("--force", action="store_true", help="build: rebuild even if the cache is current")
-    p.add_argument("--out", metavar="PNG", help=f"sheet: output image (default {DEFAULT_SHEET})")
+    p.add_argument("--out", metavar="PNG", help=f"sheet: output image (default {DEFAULT_SHEET}); generate: contact sheet")
+    p.add_argument("--count", type=int, default=DEFAULT_GENERATE_COUNT, metavar="N",
+                   help=f"generate: how many primitives (default {DEFAULT_GENERATE_COUNT})")
+    p.add_argument("--seed", type=int, default=DEFAULT_GENERATE_SEED, metavar="S",
+                   help=f"generate: the first seed (default {DEFAULT_GENERATE_SEED})")
     add_config_arguments(p)
     p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
 
@@ -56,7 +66,8 @@ def _refs(args: argparse.Namespace) -> list[str]:
 
 def run(args: argparse.Namespace) -> int:
     settings = _settings(args)
-    return {"list": _list, "build": _build, "check": _check, "sheet": _sheet}[args.action](args, settings)
+    actions = {"list": _list, "build": _build, "check": _check, "sheet": _sheet, "generate": _generate}
+    return actions[args.action](args, settings)
 
 
 def _list(args, settings) -> int:
@@ -166,16 +177,23 @@ def _print_table(reports) -> None:
         )
 
 
-def _sheet(args, settings) -> int:
+def _write_sheet(assets, settings, out: Path):
+    """Lay each asset under the camera, detect, and write the contact sheet to ``out``; the entries."""
     from ..objects.sheet import capture_detections, contact_sheet
-    from ..objects.source import resolve
     from ..objects.verify import new_world
 
-    assets = [resolve(ref, settings.objects) for ref in _refs(args)]
     with new_world(settings) as world:
         entries = capture_detections(world, assets, settings)
-    out = Path(args.out) if args.out else DEFAULT_SHEET
     atomic.write_image(out, contact_sheet(entries))
+    return entries
+
+
+def _sheet(args, settings) -> int:
+    from ..objects.source import resolve
+
+    assets = [resolve(ref, settings.objects) for ref in _refs(args)]
+    out = Path(args.out) if args.out else DEFAULT_SHEET
+    entries = _write_sheet(assets, settings, out)
     found = {e.name: e.grasp.found for e in entries}
     if args.json:
         print_json({"sheet": str(out), "objects": [
@@ -185,3 +203,43 @@ def _sheet(args, settings) -> int:
         info(f"contact sheet of {len(entries)} objects written to {out} "
              f"(grasp found for {sum(found.values())}/{len(found)})")
     return EXIT_OK
+
+
+def _generate(args, settings) -> int:
+    from ..objects import primitives
+
+    if args.objects or args.extra:
+        raise InputError("generate takes no object names (use --count N --seed S)")
+    if args.count < 1:
+        raise InputError(f"--count {args.count}: must be at least 1")
+    if args.seed < 0:
+        raise InputError(f"--seed {args.seed}: must be a non-negative integer")
+    t0 = time.perf_counter()
+    rows, assets = [], []
+    root = primitives.PRIMITIVES_DIR
+    for seed in range(args.seed, args.seed + args.count):
+        spec = primitives.generate(seed)
+        asset, built = primitives.build(spec, root)
+        assets.append(asset)
+        rows.append(spec.to_json() | {"urdf": str(asset.urdf_path), "hash": asset.content_hash[:12], "rebuilt": built})
+    elapsed = time.perf_counter() - t0
+    out = Path(args.out) if args.out else None
+    if out is not None:
+        _write_sheet(assets, settings, out)
+        info(f"contact sheet of {len(assets)} primitives written to {out}")
+    if args.json:
+        print_json({"objects": rows, "count": len(rows), "first_seed": args.seed,
+                    "sheet": None if out is None else str(out), "time_s": elapsed})
+        return EXIT_OK
+    _print_primitives(rows)
+    info(f"{len(rows)} primitives ready in {elapsed:.2f} s under {root}")
+    return EXIT_OK
+
+
+def _print_primitives(rows: list[dict]) -> None:
+    print(f"{'name':16s} {'kind':9s} {'pose':8s} {'section mm':>10s} {'length mm':>9s} {'height mm':>9s} "
+          f"{'mass g':>7s}  colour")
+    for r in rows:
+        rgb = "#" + "".join(f"{round(c * 255):02x}" for c in r["rgba"][:3])
+        print(f"{r['name']:16s} {r['kind']:9s} {r['pose']:8s} {r['section_m'] * 1000:10.1f} "
+              f"{r['length_m'] * 1000:9.1f} {r['height_m'] * 1000:9.1f} {r['mass_kg'] * 1000:7.1f}  {r['colour']} {rgb}")

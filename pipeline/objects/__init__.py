@@ -6,6 +6,8 @@ visual mesh and, for collision, an exact compound of convex prisms (:mod:`.decom
 outline whose holes have fewer edges (within 0.8 mm, never smaller than the true holes), written as a
 URDF with mass and inertia from the visual mesh (:mod:`.urdf`), cached by content hash under
 ``objects/build/`` (:mod:`.cache`). Users can bring a URDF or an OBJ/STL (:mod:`.source`).
+Seeded random boxes, cylinders, capsules and L/T plates, ``primitive_<N>``, come from
+:mod:`.primitives` (names for a batch: ``primitive_names(count, first_seed)``).
 
 Loading an object into a world and reading its true centroid pose::
 
@@ -23,9 +25,11 @@ from __future__ import annotations
 from .asset import ObjectAsset
 from .catalog import PAPER_OBJECTS, names
 from .placement import TablePose
+from .primitives import primitive_names
 from .source import resolve
 from .spawn import SpawnedObject, centroid_pose, spawn
 
 __all__ = [
     "ObjectAsset", "PAPER_OBJECTS", "names", "TablePose", "resolve", "SpawnedObject", "centroid_pose", "spawn",
+    "primitive_names",
 ]

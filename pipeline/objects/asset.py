@@ -18,7 +18,7 @@ from shapely.geometry import Polygon
 
 from .. import atomic
 
-Source = Literal["catalog", "urdf", "mesh"]
+Source = Literal["catalog", "urdf", "mesh", "primitive"]
 
 
 @dataclass(frozen=True)
@@ -27,7 +27,8 @@ class ObjectAsset:
 
     Attributes:
         name: registry name, or the file stem of a user object.
-        source: "catalog" (a spec in objects/specs), "urdf" (a user URDF) or "mesh" (a user OBJ/STL).
+        source: "catalog" (a spec in objects/specs), "urdf" (a user URDF), "mesh" (a user OBJ/STL) or
+            "primitive" (a seeded random box, cylinder, capsule or L/T plate, :mod:`.primitives`).
         urdf_path: the URDF to load.
         mass_kg: mass, kg (None for a user URDF: PyBullet reads it from the file).
         inertia_kg_m2: (3, 3) inertia about the COM in the ``obj`` frame, or None.
@@ -35,8 +36,10 @@ class ObjectAsset:
             (half the thickness for a plate); None if unknown until loaded (user URDF).
         radius_m: largest x-y distance of the object from the ``obj`` origin, metres (placement margin);
             None if unknown until loaded.
-        thickness_m: plate thickness, metres (None unless built from a spec).
-        profile: the 2-D outline in the ``obj`` frame (metres), seen from above; None unless from a spec.
+        thickness_m: plate thickness, metres (a primitive: its height above the table; None unless
+            built from a spec or generated).
+        profile: the 2-D outline in the ``obj`` frame (metres), seen from above; None unless from a
+            spec or generated.
         hole_points_m: (H, 2) a point deep inside each hole of the profile, ``obj`` frame, metres.
         hole_clearance_m: (H,) radius of the largest circle that fits each hole, metres.
         n_collision_pieces: convex pieces in the collision compound (0 if unknown).

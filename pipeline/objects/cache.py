@@ -36,14 +36,19 @@ def build_dir(spec: ObjectSpec, build_root: Path) -> Path:
 
 def cached(spec: ObjectSpec, build_root: Path) -> ObjectAsset | None:
     """The cached asset of ``spec`` if its files are present and current, else None."""
-    meta = build_dir(spec, build_root) / META_FILE
+    return read_cached(build_dir(spec, build_root), spec.content_hash())
+
+
+def read_cached(folder: Path, content_hash: str) -> ObjectAsset | None:
+    """The asset recorded in ``folder/meta.json`` if it has ``content_hash`` and its URDF exists, else None."""
+    meta = folder / META_FILE
     if not meta.is_file():
         return None
     try:
         asset = ObjectAsset.read_meta(meta)
     except (OSError, ValueError, KeyError):
         return None
-    if asset.content_hash != spec.content_hash() or not asset.urdf_path.is_file():
+    if asset.content_hash != content_hash or not asset.urdf_path.is_file():
         return None
     return asset
 
@@ -101,7 +106,7 @@ def build(spec: ObjectSpec, build_root: Path, force: bool = False) -> tuple[Obje
         install_folder(tmp, target, replace=force)
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
-    _prune(spec, build_root, keep=target)
+    prune_builds(spec.name, build_root, keep=target)
     return asset, True
 
 
@@ -117,9 +122,9 @@ def install_folder(tmp: Path, target: Path, replace: bool = False) -> None:
             raise
 
 
-def _prune(spec: ObjectSpec, build_root: Path, keep: Path) -> None:
-    for old in build_root.glob(f"{spec.name}-*"):
-        stem_hash = old.name[len(spec.name) + 1:]
+def prune_builds(name: str, build_root: Path, keep: Path) -> None:
+    """Remove the other ``<name>-<hash12>`` folders under ``build_root`` (stale builds of ``name``)."""
+    for old in build_root.glob(f"{name}-*"):
+        stem_hash = old.name[len(name) + 1:]
         if old != keep and old.is_dir() and len(stem_hash) == HASH_CHARS and all(c in "0123456789abcdef" for c in stem_hash):
             shutil.rmtree(old, ignore_errors=True)
-

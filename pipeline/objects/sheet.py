@@ -17,7 +17,7 @@ import numpy as np
 
 from ..detector import GraspPx, detect
 from ..detector.overlay import draw_detection
-from ..settings import DetectorSettings, Settings
+from ..settings import Settings
 from ..world import World
 from .asset import ObjectAsset
 from .placement import TablePose
@@ -41,19 +41,15 @@ class SheetEntry:
     grasp: GraspPx
 
 
-def detector_for(settings: Settings, world: World) -> DetectorSettings:
-    """The detector settings the pipeline runs with (A, B derived from the gripper if configured)."""
+def capture_detections(world: World, assets: list[ObjectAsset], settings: Settings) -> list[SheetEntry]:
+    """Lay each object under the camera, capture, detect as the cell does; objects are removed again."""
+    from ..cycle import detect_grasp
     from ..description import load_robot_description
-    from ..gripper import detector_settings, gripper_geometry
+    from ..gripper import gripper_geometry
+    from ..segmentation import segment
     from ..settings import REPO_ROOT
 
     gripper = gripper_geometry(load_robot_description(REPO_ROOT / settings.robot.description))
-    return detector_settings(settings, gripper, world.camera)
-
-
-def capture_detections(world: World, assets: list[ObjectAsset], settings: Settings) -> list[SheetEntry]:
-    """Lay each object under the camera, capture, detect; objects are removed again."""
-    p = detector_for(settings, world)
     xy = world.camera.position_m[:2]
     out = []
     for asset in assets:
@@ -61,7 +57,9 @@ def capture_detections(world: World, assets: list[ObjectAsset], settings: Settin
         try:
             world.step(world.steps_for(SHEET_SETTLE_S))
             frame = world.capture()
-            out.append(SheetEntry(asset.name, detect(frame.gray, p)))
+            image = segment(frame, world.table_top_z, settings.perception).gray \
+                if settings.perception.source == "depth" else frame.gray
+            out.append(SheetEntry(asset.name, detect_grasp(image, gripper, world.camera, settings)[0]))
         finally:
             world.remove_body(obj.body_id)
     return out

@@ -1,8 +1,9 @@
 """Turn what a user names with ``--object`` into an :class:`ObjectAsset`.
 
-``--object`` accepts a registered name (``scissors_open``), a path to any URDF, or a path to an
-OBJ/STL mesh with a scale (``objects.mesh_scale``, metres per mesh unit). A mesh becomes a uniform
-solid (``objects.mesh_density_kg_m3``) with its frame moved to the centre of mass and, unless it is
+``--object`` accepts a registered name (``scissors_open``), a generated primitive
+(``primitive_<N>``, see :mod:`.primitives`), a path to any URDF, or a path to an OBJ/STL mesh with
+a scale (``objects.mesh_scale``, metres per mesh unit). A mesh becomes a uniform solid
+(``objects.mesh_density_kg_m3``) with its frame moved to the centre of mass and, unless it is
 already convex, a V-HACD convex decomposition for collision; the generated URDF is cached under
 ``objects/build/user/`` keyed by the mesh's bytes and the settings used.
 """
@@ -20,7 +21,7 @@ import trimesh
 
 from ..errors import InputError
 from ..settings import ObjectsSettings
-from . import catalog
+from . import catalog, primitives
 from .asset import ObjectAsset
 from .cache import COLLISION_FILE, HASH_CHARS, META_FILE, VISUAL_FILE, build, install_folder
 from .mesh import mass_properties, obj_text
@@ -40,11 +41,13 @@ USER_MESH_RGBA = (0.3, 0.3, 0.35, 1.0)
 
 def resolve(ref: str, settings: ObjectsSettings, build_root: Path = catalog.BUILD_DIR,
             specs_dir: Path = catalog.SPECS_DIR) -> ObjectAsset:
-    """The asset named by ``ref``: a registered name, a ``.urdf`` path, an ``.obj``/``.stl`` path, or
-    the path of a spec file (``.yaml``, the format of ``objects/specs/``) not yet registered.
+    """The asset named by ``ref``: a registered name, ``primitive_<N>`` (the primitive of seed N,
+    built on demand under ``<build_root>/primitives/``), a ``.urdf`` path, an ``.obj``/``.stl`` path,
+    or the path of a spec file (``.yaml``, the format of ``objects/specs/``) not yet registered.
 
     Raises:
-        InputError: unknown name, missing file, unsupported suffix, broken URDF or mesh.
+        InputError: unknown name, a ``primitive_`` name without a non-negative integer, missing
+            file, unsupported suffix, broken URDF or mesh.
     """
     ref = str(ref).strip()
     if not ref:
@@ -52,6 +55,8 @@ def resolve(ref: str, settings: ObjectsSettings, build_root: Path = catalog.BUIL
     path = Path(ref).expanduser()
     suffix = path.suffix.lower()
     looks_like_path = suffix in URDF_SUFFIXES + MESH_SUFFIXES + SPEC_SUFFIXES or "/" in ref or path.exists()
+    if not looks_like_path and ref.startswith(primitives.NAME_PREFIX):
+        return primitives.get(primitives.seed_of(ref), build_root / primitives.BUILD_SUBDIR)
     if not looks_like_path:
         return catalog.get(ref, specs_dir, build_root)
     if not path.exists():

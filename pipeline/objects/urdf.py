@@ -27,18 +27,47 @@ class Contact:
     restitution: float
 
 
-def urdf_text(
+@dataclass(frozen=True)
+class Geometry:
+    """One URDF ``<geometry>`` child and the rotation of its ``<origin>`` in the link frame.
+
+    Attributes:
+        tag: ``mesh`` or a URDF primitive (``box``, ``cylinder``, ``sphere``).
+        attributes: the element's XML attributes, in order (lengths in metres).
+        rpy_rad: roll, pitch, yaw of the geometry in the link frame, radians.
+    """
+
+    tag: str
+    attributes: tuple[tuple[str, str], ...]
+    rpy_rad: tuple[float, float, float] = (0.0, 0.0, 0.0)
+
+
+def mesh_geometry(filename: str, scale: float = 1.0) -> Geometry:
+    """A mesh file (OBJ groups = convex pieces for collision) scaled by ``scale`` in x, y and z."""
+    return Geometry("mesh", (("filename", filename), ("scale", " ".join([f"{scale:.9g}"] * 3))))
+
+
+def box_geometry(size_m: tuple[float, float, float]) -> Geometry:
+    """A box of full extents ``size_m`` (x, y, z) metres centred on the link origin."""
+    return Geometry("box", (("size", " ".join(f"{v:.9g}" for v in size_m)),))
+
+
+def _add_geometry(parent: ET.Element, geometry: Geometry) -> None:
+    ET.SubElement(parent, "origin", xyz="0 0 0", rpy=" ".join(f"{a:.9g}" for a in geometry.rpy_rad))
+    ET.SubElement(ET.SubElement(parent, "geometry"), geometry.tag, dict(geometry.attributes))
+
+
+def link_urdf_text(
     name: str,
-    visual_file: str,
-    collision_file: str,
+    visual: Geometry,
+    collision: Geometry,
     mass_kg: float,
     inertia_kg_m2: np.ndarray,
     rgba: tuple[float, float, float, float],
     contact: Contact,
-    mesh_scale: float = 1.0,
 ) -> str:
-    """URDF XML of one link with a visual mesh, a collision mesh (OBJ groups = convex pieces),
-    the inertia tensor (kg m^2, about the COM at the link origin) and contact coefficients."""
+    """URDF XML of one link with a visual and a collision geometry, the inertia tensor (kg m^2,
+    about the COM at the link origin) and contact coefficients."""
     robot = ET.Element("robot", name=name)
     link = ET.SubElement(robot, "link", name=LINK_NAME)
     c = ET.SubElement(link, "contact")
@@ -55,17 +84,29 @@ def urdf_text(
         ixx=f"{I[0, 0]:.9g}", ixy=f"{I[0, 1]:.9g}", ixz=f"{I[0, 2]:.9g}",
         iyy=f"{I[1, 1]:.9g}", iyz=f"{I[1, 2]:.9g}", izz=f"{I[2, 2]:.9g}",
     )
-    scale = " ".join([f"{mesh_scale:.9g}"] * 3)
-    visual = ET.SubElement(link, "visual")
-    ET.SubElement(visual, "origin", xyz="0 0 0", rpy="0 0 0")
-    ET.SubElement(ET.SubElement(visual, "geometry"), "mesh", filename=visual_file, scale=scale)
-    material = ET.SubElement(visual, "material", name=f"{name}_color")
+    vis = ET.SubElement(link, "visual")
+    _add_geometry(vis, visual)
+    material = ET.SubElement(vis, "material", name=f"{name}_color")
     ET.SubElement(material, "color", rgba=" ".join(f"{x:.4g}" for x in rgba))
-    collision = ET.SubElement(link, "collision")
-    ET.SubElement(collision, "origin", xyz="0 0 0", rpy="0 0 0")
-    ET.SubElement(ET.SubElement(collision, "geometry"), "mesh", filename=collision_file, scale=scale)
+    _add_geometry(ET.SubElement(link, "collision"), collision)
     ET.indent(robot)
     return ET.tostring(robot, encoding="unicode") + "\n"
+
+
+def urdf_text(
+    name: str,
+    visual_file: str,
+    collision_file: str,
+    mass_kg: float,
+    inertia_kg_m2: np.ndarray,
+    rgba: tuple[float, float, float, float],
+    contact: Contact,
+    mesh_scale: float = 1.0,
+) -> str:
+    """URDF XML of one link with a visual mesh, a collision mesh (OBJ groups = convex pieces),
+    the inertia tensor (kg m^2, about the COM at the link origin) and contact coefficients."""
+    return link_urdf_text(name, mesh_geometry(visual_file, mesh_scale), mesh_geometry(collision_file, mesh_scale),
+                          mass_kg, inertia_kg_m2, rgba, contact)
 
 
 def validate_urdf(path: Path) -> ET.Element:

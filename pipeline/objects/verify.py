@@ -7,7 +7,7 @@ the grip and finger checks test the real Panda hand.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -46,6 +46,8 @@ def robot_hand(settings: Settings) -> Hand:
 def verify(asset: ObjectAsset, spec: ObjectSpec | None, settings: Settings, world: World, hand: Hand) -> ObjectReport:
     """All checks of one object; the world is left as it was (the object is removed again)."""
     o = settings.objects
+    if asset.source == "primitive":
+        return _verify_primitive(asset, settings, world, hand)
     items = []
     if asset.source != "urdf":
         items += check_meshes(asset)
@@ -56,6 +58,19 @@ def verify(asset: ObjectAsset, spec: ObjectSpec | None, settings: Settings, worl
     summary = asset.summary()
     grip = next((i for i in items if i.name == "grip_section"), None)
     summary["narrowest_section_m"] = grip.value if grip is not None else None
+    return ObjectReport(name=asset.name, items=tuple(items), summary=summary)
+
+
+def _verify_primitive(asset: ObjectAsset, settings: Settings, world: World, hand: Hand) -> ObjectReport:
+    """The checks that fit a generated primitive (:mod:`.primitives`): mass and inertia, the grip
+    section of its footprint, and how it settles with its resting height measured by PyBullet. Its
+    profile is a footprint, not an extruded outline, so the plate checks (volume, tiling, collision
+    outline, Ixx + Iyy - Izz = m t^2 / 6, rendered mask) do not apply."""
+    unplated = replace(asset, thickness_m=None)
+    items = [*check_mass(unplated, settings.objects, None), *check_grip(asset, hand.opening_m, hand.pad_width_m),
+             *physics_checks(world, unplated, settings.objects, (hand.pad_width_m, hand.pad_thickness_m))]
+    grip = next((i for i in items if i.name == "grip_section"), None)
+    summary = asset.summary() | {"narrowest_section_m": grip.value if grip is not None else None}
     return ObjectReport(name=asset.name, items=tuple(items), summary=summary)
 
 

@@ -1,0 +1,364 @@
+"""Seeded random primitive objects: a test and bench set that cannot be tuned to one instance.
+
+``generate(seed)`` draws one :class:`PrimitiveSpec` from ``numpy.random.default_rng(seed)``, every
+value from that one Generator in a fixed order (kind, dimensions, mass, friction, colour), so the
+same seed gives the same spec and the same content hash. Its name is ``primitive_<seed>``.
+:func:`build` writes it under ``objects/build/primitives/<name>-<hash12>/`` with the conventions
+of :mod:`.cache` (hash of the spec and the builder versions, atomic install, ``meta.json``).
+
+Kinds, one in seven each: a box lying on its largest face, a box standing on its smallest face, a
+cylinder lying (axis horizontal) or standing (axis vertical), a capsule lying, an L plate and a T
+plate (extruded polygons). Ranges, colours and their shares are the constants below.
+
+Object frame ``obj``: origin at the centre of mass, z up as the object rests, x along its long
+axis (a lying cylinder's or capsule's axis), so :func:`~.spawn.spawn` (z up, random yaw) lays it as
+generated. Every kind is symmetric about its mid-height plane: the COM is at half its height, which
+is what spawn assumes of an asset with a profile and a thickness. The meshes, the collision shapes
+and the footprints are made in :mod:`.primitive_shapes`; the inertia comes from the visual mesh at
+the density that gives the drawn mass.
+"""
+
+from __future__ import annotations
+
+import colorsys
+import hashlib
+import json
+import math
+import operator
+import re
+import shutil
+import tempfile
+from dataclasses import asdict, dataclass
+from pathlib import Path
+from typing import Callable, Literal
+
+import numpy as np
+
+from ..errors import InputError
+from .asset import ObjectAsset
+from .cache import COLLISION_FILE, HASH_CHARS, META_FILE, VISUAL_FILE, install_folder, prune_builds, read_cached
+from .catalog import BUILD_DIR
+from .mesh import mass_properties, obj_text
+from .primitive_shapes import shape
+from .spec import BUILDER_VERSION, DEFAULT_RESTITUTION, DEFAULT_ROLLING_FRICTION, DEFAULT_SPINNING_FRICTION
+from .urdf import Contact, Geometry, link_urdf_text, mesh_geometry
+
+# --- the brief: every range in one place ----------------------------------------------------------
+#: Narrowest graspable section seen from above (box width, diameter, the narrower plate arm), metres.
+SECTION_RANGE_M = (0.008, 0.060)
+#: Longest extent seen from above of the lying kinds, metres (standing kinds: within SECTION_RANGE_M).
+LENGTH_RANGE_M = (0.030, 0.180)
+#: Height above the table, metres.
+HEIGHT_RANGE_M = (0.003, 0.060)
+#: Mass, kg, drawn log-uniform within this range and DENSITY_RANGE_KG_M3 x volume.
+MASS_RANGE_KG = (0.020, 0.800)
+DENSITY_RANGE_KG_M3 = (150.0, 8000.0)
+#: Lateral friction coefficient, uniform (dimensionless).
+FRICTION_RANGE = (0.6, 1.0)
+#: L and T plates: thickness, arm widths and arm lengths, metres.
+PLATE_THICKNESS_RANGE_M = (0.003, 0.020)
+ARM_WIDTH_RANGE_M = (0.008, 0.040)
+ARM_LENGTH_RANGE_M = (0.030, 0.120)
+#: Each plate arm reaches at least this far beyond the width of the other (a T's bar on both sides), m.
+ARM_OVERHANG_MIN_M = 0.008
+#: Standing kinds: height at most this times the smaller footprint side or the diameter (stable).
+STANDING_HEIGHT_MAX_PER_SIDE = 1.5
+#: Lying cylinders and capsules: length (capsule: tip to tip) at least this times the diameter.
+LYING_LENGTH_MIN_PER_DIAMETER = 1.5
+#: Colours: one of COLOUR_CASES cases each for white, light grey and black; the rest random hues,
+#: saturated or muted with equal chance (HSV saturation and value ranges).
+COLOUR_CASES = 6
+WHITE_CASE, LIGHT_GREY_CASE, BLACK_CASE = 0, 1, 2
+LIGHT_GREY_RANGE = (0.75, 0.85)
+BLACK_RANGE = (0.02, 0.08)
+SATURATED_SHARE = 0.5
+SATURATED_S_RANGE, SATURATED_V_RANGE = (0.6, 1.0), (0.5, 1.0)
+MUTED_S_RANGE, MUTED_V_RANGE = (0.1, 0.4), (0.3, 0.7)
+
+# --- building ------------------------------------------------------------------------------------
+#: Bump when a change here or in primitive_shapes changes the generated files (the hash also
+#: covers spec.BUILDER_VERSION).
+PRIMITIVE_BUILDER_VERSION = "1"
+NAME_PREFIX = "primitive_"
+BUILD_SUBDIR = "primitives"
+PRIMITIVES_DIR = BUILD_DIR / BUILD_SUBDIR
+#: Dimension draws allowed to find a volume whose mass range is not empty (at most about 1 in 6
+#: draws is refused: small standing cylinders).
+DRAWS_MAX = 1000
+
+Kind = Literal["box", "cylinder", "capsule", "l_plate", "t_plate"]
+Pose = Literal["lying", "standing"]
+CHOICES: tuple[tuple[Kind, Pose], ...] = (
+    ("box", "lying"), ("box", "standing"), ("cylinder", "lying"), ("cylinder", "standing"),
+    ("capsule", "lying"), ("l_plate", "lying"), ("t_plate", "lying"),
+)
+_NAME_RE = re.compile(rf"{NAME_PREFIX}(\d+)")
+
+
+@dataclass(frozen=True)
+class PrimitiveSpec:
+    """One generated object. Lengths in metres, object frame (z up as it rests, x its long axis).
+
+    Attributes:
+        seed: the seed it was drawn from (its name is ``primitive_<seed>``).
+        kind: box, cylinder, capsule, l_plate or t_plate.
+        pose: lying or standing (plates lie).
+        dimensions_m: named sizes, metres: a box ``size_x_m``, ``size_y_m``, ``size_z_m``; a cylinder
+            or capsule ``diameter_m`` and ``length_m`` along its axis (a capsule tip to tip); a plate
+            ``thickness_m``, ``arm1_width_m``, ``arm1_length_m`` (along x), ``arm2_width_m``,
+            ``arm2_length_m`` (along y; a T's stem, measured from the bar's far edge).
+        mass_kg: mass, kg.
+        lateral_friction: PyBullet lateral friction (dimensionless).
+        rgba: visual colour, each in [0, 1].
+    """
+
+    seed: int
+    kind: Kind
+    pose: Pose
+    dimensions_m: tuple[tuple[str, float], ...]
+    mass_kg: float
+    lateral_friction: float
+    rgba: tuple[float, float, float, float]
+
+    @property
+    def name(self) -> str:
+        return f"{NAME_PREFIX}{self.seed}"
+
+    def dim(self, key: str) -> float:
+        """One of :attr:`dimensions_m`, metres (``KeyError`` if this kind has no such size)."""
+        return dict(self.dimensions_m)[key]
+
+    @property
+    def section_m(self) -> float:
+        """Narrowest graspable section seen from above, metres."""
+        return _extents(self.kind, self.pose, dict(self.dimensions_m))[0]
+
+    @property
+    def length_m(self) -> float:
+        """Longest extent seen from above (the bounding box's longer side), metres."""
+        return _extents(self.kind, self.pose, dict(self.dimensions_m))[1]
+
+    @property
+    def height_m(self) -> float:
+        """Height above the table as it rests, metres."""
+        return _extents(self.kind, self.pose, dict(self.dimensions_m))[2]
+
+    @property
+    def volume_m3(self) -> float:
+        """Volume of the ideal shape, m^3."""
+        return _volume(self.kind, dict(self.dimensions_m))
+
+    @property
+    def density_kg_m3(self) -> float:
+        return self.mass_kg / self.volume_m3
+
+    def content_hash(self) -> str:
+        """Hex SHA-256 of the spec and the builder versions: the cache key."""
+        payload = {"builder": BUILDER_VERSION, "primitives": PRIMITIVE_BUILDER_VERSION, "spec": asdict(self)}
+        return hashlib.sha256(json.dumps(payload, sort_keys=True).encode()).hexdigest()
+
+    def to_json(self) -> dict:
+        """JSON-ready description (SI units, plus the derived sizes and the colour's class)."""
+        return {
+            "name": self.name, "seed": self.seed, "kind": self.kind, "pose": self.pose,
+            "section_m": self.section_m, "length_m": self.length_m, "height_m": self.height_m,
+            "dimensions_m": dict(self.dimensions_m), "mass_kg": self.mass_kg,
+            "density_kg_m3": self.density_kg_m3, "lateral_friction": self.lateral_friction,
+            "rgba": list(self.rgba), "colour": colour_class(self.rgba),
+        }
+
+
+def _extents(kind: Kind, pose: Pose, d: dict[str, float]) -> tuple[float, float, float]:
+    """(section, length, height) of a primitive, metres."""
+    if kind == "box":
+        sx, sy = sorted((d["size_x_m"], d["size_y_m"]))
+        return sx, sy, d["size_z_m"]
+    if kind in ("cylinder", "capsule"):
+        dia, axial = d["diameter_m"], d["length_m"]
+        return (dia, dia, axial) if pose == "standing" else (dia, axial, dia)
+    widths = (d["arm1_width_m"], d["arm2_width_m"])
+    return min(widths), max(d["arm1_length_m"], d["arm2_length_m"]), d["thickness_m"]
+
+
+def _volume(kind: Kind, d: dict[str, float]) -> float:
+    """Volume of the ideal shape, m^3 (a plate: both arms, their overlap counted once)."""
+    if kind == "box":
+        return d["size_x_m"] * d["size_y_m"] * d["size_z_m"]
+    if kind in ("cylinder", "capsule"):
+        r = d["diameter_m"] / 2
+        straight = d["length_m"] - (2 * r if kind == "capsule" else 0.0)
+        return math.pi * r * r * straight + (4 / 3 * math.pi * r ** 3 if kind == "capsule" else 0.0)
+    area = d["arm1_width_m"] * d["arm1_length_m"] + d["arm2_width_m"] * (d["arm2_length_m"] - d["arm1_width_m"])
+    return d["thickness_m"] * area
+
+
+def mass_range_kg(volume_m3: float) -> tuple[float, float]:
+    """(low, high) masses allowed for ``volume_m3``, kg: MASS_RANGE_KG within DENSITY_RANGE_KG_M3 x
+    volume (empty when low > high)."""
+    return (max(MASS_RANGE_KG[0], DENSITY_RANGE_KG_M3[0] * volume_m3),
+            min(MASS_RANGE_KG[1], DENSITY_RANGE_KG_M3[1] * volume_m3))
+
+
+# --- drawing ---------------------------------------------------------------------------------------
+def _u(rng: np.random.Generator, lo: float, hi: float) -> float:
+    return float(rng.uniform(lo, hi))
+
+
+def _box_lying(rng: np.random.Generator) -> dict[str, float]:
+    w = _u(rng, *SECTION_RANGE_M)
+    length = _u(rng, max(LENGTH_RANGE_M[0], w), LENGTH_RANGE_M[1])
+    h = _u(rng, HEIGHT_RANGE_M[0], min(HEIGHT_RANGE_M[1], w))       # on its largest face
+    return {"size_x_m": length, "size_y_m": w, "size_z_m": h}
+
+
+def _box_standing(rng: np.random.Generator) -> dict[str, float]:
+    w = _u(rng, *SECTION_RANGE_M)
+    top = min(SECTION_RANGE_M[1], HEIGHT_RANGE_M[1], STANDING_HEIGHT_MAX_PER_SIDE * w)
+    length = _u(rng, w, top)
+    h = _u(rng, length, top)                                          # on its smallest face
+    return {"size_x_m": length, "size_y_m": w, "size_z_m": h}
+
+
+def _round_lying(rng: np.random.Generator) -> dict[str, float]:
+    dia = _u(rng, *SECTION_RANGE_M)
+    shortest = max(LENGTH_RANGE_M[0], LYING_LENGTH_MIN_PER_DIAMETER * dia)
+    return {"diameter_m": dia, "length_m": _u(rng, shortest, LENGTH_RANGE_M[1])}
+
+
+def _cylinder_standing(rng: np.random.Generator) -> dict[str, float]:
+    dia = _u(rng, *SECTION_RANGE_M)
+    tallest = min(HEIGHT_RANGE_M[1], STANDING_HEIGHT_MAX_PER_SIDE * dia)
+    return {"diameter_m": dia, "length_m": _u(rng, HEIGHT_RANGE_M[0], tallest)}
+
+
+def _plate(rng: np.random.Generator, bar_sides: int) -> dict[str, float]:
+    """Plate sizes; arm 1 overhangs arm 2 on ``bar_sides`` sides (1: an L, 2: a T's bar)."""
+    t = _u(rng, *PLATE_THICKNESS_RANGE_M)
+    w1, w2 = _u(rng, *ARM_WIDTH_RANGE_M), _u(rng, *ARM_WIDTH_RANGE_M)
+    a1 = _u(rng, max(ARM_LENGTH_RANGE_M[0], w2 + bar_sides * ARM_OVERHANG_MIN_M), ARM_LENGTH_RANGE_M[1])
+    a2 = _u(rng, max(ARM_LENGTH_RANGE_M[0], w1 + ARM_OVERHANG_MIN_M), ARM_LENGTH_RANGE_M[1])
+    return {"thickness_m": t, "arm1_width_m": w1, "arm1_length_m": a1, "arm2_width_m": w2, "arm2_length_m": a2}
+
+
+_SAMPLERS: dict[tuple[Kind, Pose], Callable[[np.random.Generator], dict[str, float]]] = {
+    ("box", "lying"): _box_lying, ("box", "standing"): _box_standing,
+    ("cylinder", "lying"): _round_lying, ("cylinder", "standing"): _cylinder_standing,
+    ("capsule", "lying"): _round_lying,
+    ("l_plate", "lying"): lambda rng: _plate(rng, 1), ("t_plate", "lying"): lambda rng: _plate(rng, 2),
+}
+
+
+def _dimensions(kind: Kind, pose: Pose, rng: np.random.Generator) -> dict[str, float]:
+    """Sizes whose volume admits a mass in range (drawn again, from ``rng``, until one does)."""
+    for _ in range(DRAWS_MAX):
+        dims = _SAMPLERS[(kind, pose)](rng)
+        lo, hi = mass_range_kg(_volume(kind, dims))
+        if lo <= hi:
+            return dims
+    raise RuntimeError(f"no {pose} {kind} in {DRAWS_MAX} draws fits the mass range")  # pragma: no cover
+
+
+def _mass(volume_m3: float, rng: np.random.Generator) -> float:
+    """Mass, kg, log-uniform within :func:`mass_range_kg`."""
+    lo, hi = mass_range_kg(volume_m3)
+    return float(np.clip(math.exp(_u(rng, math.log(lo), math.log(hi))), lo, hi))
+
+
+def _colour(rng: np.random.Generator) -> tuple[float, float, float, float]:
+    """RGBA: white, light grey, black (one in COLOUR_CASES each), else a saturated or muted hue."""
+    case = int(rng.integers(COLOUR_CASES))
+    if case == WHITE_CASE:
+        return (1.0, 1.0, 1.0, 1.0)
+    if case in (LIGHT_GREY_CASE, BLACK_CASE):
+        g = _u(rng, *(LIGHT_GREY_RANGE if case == LIGHT_GREY_CASE else BLACK_RANGE))
+        return (g, g, g, 1.0)
+    saturated = rng.random() < SATURATED_SHARE
+    s_range, v_range = (SATURATED_S_RANGE, SATURATED_V_RANGE) if saturated else (MUTED_S_RANGE, MUTED_V_RANGE)
+    r, g, b = colorsys.hsv_to_rgb(float(rng.random()), _u(rng, *s_range), _u(rng, *v_range))
+    return (r, g, b, 1.0)
+
+
+def colour_class(rgba: tuple[float, ...]) -> str:
+    """``white``, ``light grey``, ``black``, ``grey``, ``saturated`` or ``muted``."""
+    r, g, b = rgba[:3]
+    if r == g == b:
+        if r == 1.0:
+            return "white"
+        lo_g, hi_g = LIGHT_GREY_RANGE
+        return "light grey" if lo_g <= r <= hi_g else "black" if r <= BLACK_RANGE[1] else "grey"
+    return "saturated" if colorsys.rgb_to_hsv(r, g, b)[1] >= SATURATED_S_RANGE[0] else "muted"
+
+
+def generate(seed: int) -> PrimitiveSpec:
+    """The primitive of ``seed`` (a non-negative integer; 0 is a seed like any other)."""
+    seed = operator.index(seed)
+    if seed < 0:
+        raise ValueError(f"seed {seed}: must be a non-negative integer")
+    rng = np.random.default_rng(seed)
+    kind, pose = CHOICES[int(rng.integers(len(CHOICES)))]
+    dims = _dimensions(kind, pose, rng)
+    mass = _mass(_volume(kind, dims), rng)
+    friction = _u(rng, *FRICTION_RANGE)
+    return PrimitiveSpec(seed=seed, kind=kind, pose=pose, dimensions_m=tuple(dims.items()), mass_kg=mass,
+                         lateral_friction=friction, rgba=_colour(rng))
+
+
+def primitive_names(count: int, first_seed: int = 0) -> list[str]:
+    """``primitive_<s>`` for the ``count`` seeds from ``first_seed`` on."""
+    if count < 0 or first_seed < 0:
+        raise ValueError(f"count {count} and first_seed {first_seed}: must be non-negative")
+    return [f"{NAME_PREFIX}{s}" for s in range(first_seed, first_seed + count)]
+
+
+def seed_of(name: str) -> int:
+    """The seed of ``primitive_<N>`` (``InputError`` with one line for any other name)."""
+    match = _NAME_RE.fullmatch(name)
+    if match is None:
+        raise InputError(f"object {name!r}: a generated primitive is named {NAME_PREFIX}<N>, N a non-negative integer")
+    return int(match.group(1))
+
+
+# --- files -----------------------------------------------------------------------------------------
+def build(spec: PrimitiveSpec, root: Path = PRIMITIVES_DIR, force: bool = False) -> tuple[ObjectAsset, bool]:
+    """Build (or reuse) ``<root>/<name>-<hash12>/`` for ``spec``; returns (asset, built).
+
+    Raises:
+        InputError: the folder cannot be written.
+    """
+    key = spec.content_hash()
+    target = root / f"{spec.name}-{key[:HASH_CHARS]}"
+    if not force and (hit := read_cached(target, key)) is not None:
+        return hit, False
+    geo = shape(spec)
+    props = mass_properties(geo.visual, spec.mass_kg / geo.visual.volume)
+    pieces = () if isinstance(geo.collision, Geometry) else geo.collision
+    try:
+        root.mkdir(parents=True, exist_ok=True)
+        tmp = Path(tempfile.mkdtemp(prefix=f".{spec.name}-", dir=root))
+    except OSError as exc:
+        raise InputError(f"cannot write primitive build folder {root}: {exc.strerror}") from None
+    asset = ObjectAsset(
+        name=spec.name, source="primitive", urdf_path=target / f"{spec.name}.urdf",
+        mass_kg=spec.mass_kg, inertia_kg_m2=props.inertia_kg_m2, rest_height_m=spec.height_m / 2,
+        radius_m=float(np.hypot(*np.asarray(geo.profile.exterior.coords).T).max()),
+        thickness_m=spec.height_m, profile=geo.profile, n_collision_pieces=max(len(pieces), 1), content_hash=key,
+    )
+    contact = Contact(spec.lateral_friction, DEFAULT_ROLLING_FRICTION, DEFAULT_SPINNING_FRICTION, DEFAULT_RESTITUTION)
+    collision = mesh_geometry(COLLISION_FILE) if pieces else geo.collision
+    try:
+        (tmp / VISUAL_FILE).write_text(obj_text((geo.visual,), (spec.name,)))
+        if pieces:
+            (tmp / COLLISION_FILE).write_text(obj_text(pieces))
+        (tmp / asset.urdf_path.name).write_text(link_urdf_text(
+            spec.name, mesh_geometry(VISUAL_FILE), collision, spec.mass_kg, props.inertia_kg_m2, spec.rgba, contact))
+        asset.write_meta(tmp / META_FILE)
+        install_folder(tmp, target, replace=force)
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
+    prune_builds(spec.name, root, keep=target)
+    return asset, True
+
+
+def get(seed: int, root: Path = PRIMITIVES_DIR) -> ObjectAsset:
+    """The built asset of ``primitive_<seed>``, building it if its cache is missing or stale."""
+    return build(generate(seed), root)[0]
