@@ -132,6 +132,7 @@ grasp_choice:
   contact_weight: 1.0
   clearance_weight: 0.5
   clearance_cap_m: 0.005
+  min_clearance_m: 0.004        # less free gap beside the section: the next (wider) approach opening is tried first
   inc_weight_m_per_deg: 0.0005
 
 perception:

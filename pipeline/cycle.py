@@ -158,9 +158,11 @@ def plan_cycle(robot: Robot, chain: Chain, grasp: GraspPose, place_tcp_xy: np.nd
     segs.append(planning.joint_move("transport", q_lift, q_preplace, allowed, dt, None))
     segs.append(line("place", T_preplace, T_place, q_preplace, None))
     q_place = segs[-1].q[-1]
-    segs.append(planning.hold("release", q_place, m.release_s, dt, open_m))
-    segs.append(line("retreat", T_place, T_retreat, q_place, open_m))
-    segs.append(planning.joint_move("home", segs[-1].q[-1], home, allowed, dt, open_m))
+    # Released wide open: an object that shifted in the hand must not stay on a pad during the retreat.
+    release_m = robot.gripper.max_opening_m
+    segs.append(planning.hold("release", q_place, m.release_s, dt, release_m))
+    segs.append(line("retreat", T_place, T_retreat, q_place, release_m))
+    segs.append(planning.joint_move("home", segs[-1].q[-1], home, allowed, dt, release_m))
     return segs, allowed
 
 
@@ -187,15 +189,23 @@ def detect_grasp(image: np.ndarray, gripper: GripperGeometry, camera, settings: 
     Returns the grasp, the detector settings that found it (the last tried if none did) and the
     approach opening, metres.
     """
-    openings = grasp_openings_m(gripper, settings)
-    for opening in openings:
+    robot_rule = settings.grasp_choice.rule != "paper"
+    fallback: tuple[GraspPx, DetectorSettings, float] | None = None
+    for opening in grasp_openings_m(gripper, settings):
         p = detector_settings(settings, gripper, camera, opening)
         grasp, p = detect_finer(image, p, settings.robot.finer_retries)
-        if grasp.found:
-            break
-    if grasp.found and settings.grasp_choice.rule != "paper":
+        if not grasp.found:
+            continue
+        if not robot_rule:
+            return grasp, p, opening
         m_per_px = work_pixel_size_m(camera, p.work_size, settings.scene.table_height_m)
-        grasp = choose(grasp, settings.grasp_choice, m_per_px)
+        chosen = choose(grasp, settings.grasp_choice, m_per_px)
+        if chosen is not None:
+            return chosen, p, opening
+        if fallback is None:  # a grip zone without the wanted clearance: kept in case no wider opening has one
+            fallback = (choose(grasp, settings.grasp_choice, m_per_px, need_clearance=False), p, opening)
+    if fallback is not None:
+        return fallback
     return grasp, p, opening
 
 

@@ -11,7 +11,8 @@ section cares about other things, weighed here for *every* stored candidate (ste
 * **Contact length.** The section's extent under the pads (box columns with object pixels, of B):
   a longer contact resists that torque better. Each missing column costs like a pixel of lever.
 * **Clearance.** Free space between the section and each tip (box rows), capped: a tolerance
-  for position error. More clearance lowers the cost.
+  for position error. More clearance lowers the cost, and a candidate with less than
+  ``min_clearance_m`` on a side is left out when a wider approach opening may still be tried.
 * **Inclination.** |inc| from step 10, per degree.
 
 ``cost = offset_section + closing_weight * offset_closing + contact_weight * (B - contact)
@@ -34,6 +35,14 @@ from .settings import GraspChoiceSettings
 CRITERION = "robot"
 
 
+def clearance_px(grasp: GraspPx) -> np.ndarray:
+    """(n,) free rows between each candidate's object pixels and each tip (the smaller side), px."""
+    c, params = grasp.candidates, grasp.params
+    assert params is not None
+    fp = thresholds(params).tip_rows
+    return np.maximum(params.A - 2 * fp - c.rows_extent, 0) / 2.0
+
+
 def candidate_costs(grasp: GraspPx, p: GraspChoiceSettings, m_per_px: float) -> np.ndarray:
     """(n,) cost of every stored candidate of ``grasp`` (work pixels; see the module notes)."""
     c = grasp.candidates
@@ -47,8 +56,7 @@ def candidate_costs(grasp: GraspPx, p: GraspChoiceSettings, m_per_px: float) -> 
     off_section = np.abs((d * section).sum(axis=1))
     off_closing = np.abs((d * closing).sum(axis=1))
     missing = params.B - c.cols_extent
-    fp = thresholds(params).tip_rows
-    clearance = np.maximum(params.A - 2 * fp - c.rows_extent, 0) / 2.0
+    clearance = clearance_px(grasp)
     cap = p.clearance_cap_m / m_per_px
     inc = np.abs(c.edge_inc_deg) if c.inclination == "edges" else np.abs(
         -0.5 * np.degrees(np.arctan2(2.0 * c.mu11, c.mu20 - c.mu02)))
@@ -56,14 +64,22 @@ def candidate_costs(grasp: GraspPx, p: GraspChoiceSettings, m_per_px: float) -> 
             - p.clearance_weight * np.minimum(clearance, cap) + (p.inc_weight_m_per_deg / m_per_px) * inc)
 
 
-def choose(grasp: GraspPx, p: GraspChoiceSettings, m_per_px: float) -> GraspPx:
+def choose(grasp: GraspPx, p: GraspChoiceSettings, m_per_px: float, need_clearance: bool = True) -> GraspPx | None:
     """``grasp`` with its winner replaced by the cheapest candidate (criterion ``"robot"``).
 
-    A result without candidates is returned unchanged. ``m_per_px``: size of a work pixel, metres.
+    With ``need_clearance`` only candidates leaving at least ``min_clearance_m`` of free gap on
+    each side of the object pixels between the tips compete (a tolerance for the jaws' position);
+    None when there is none. A result without candidates is returned unchanged. ``m_per_px``: size
+    of a work pixel, metres.
     """
     if not grasp.found or len(grasp.candidates) == 0:
         return grasp
-    i = int(np.argmin(candidate_costs(grasp, p, m_per_px)))
+    cost = candidate_costs(grasp, p, m_per_px)
+    if need_clearance:
+        cost = np.where(clearance_px(grasp) * m_per_px >= p.min_clearance_m, cost, np.inf)
+        if not np.isfinite(cost).any():
+            return None
+    i = int(np.argmin(cost))
     c = grasp.candidates
     u_work, v_work = (float(x) for x in c.uv_work[i])
     u_in, v_in = (float(x) for x in grasp.binarized.frame.to_input(c.uv_work[i])) if grasp.binarized else (None, None)
@@ -74,4 +90,4 @@ def choose(grasp: GraspPx, p: GraspChoiceSettings, m_per_px: float) -> GraspPx:
     )
 
 
-__all__ = ["candidate_costs", "choose", "CRITERION"]
+__all__ = ["candidate_costs", "clearance_px", "choose", "CRITERION"]

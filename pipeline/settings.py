@@ -219,6 +219,8 @@ class GraspChoiceSettings(Section):
     contact_weight: float = Field(1.0, ge=0.0, le=10.0, description="cost per px of pad width not on the object")
     clearance_weight: float = Field(0.5, ge=0.0, le=10.0, description="credit per px of free gap beside the section")
     clearance_cap_m: float = Field(0.005, ge=0.0, le=0.05, description="free gap beyond this earns nothing, m")
+    min_clearance_m: float = Field(0.004, ge=0.0, le=0.05,
+                                   description="least free gap per side; less: try the next approach opening first")
     inc_weight_m_per_deg: float = Field(0.0005, ge=0.0, le=0.01, description="cost of one degree of |inc|, m of lever")
 
 

@@ -78,7 +78,11 @@ MUTED_S_RANGE, MUTED_V_RANGE = (0.1, 0.4), (0.3, 0.7)
 # --- building ------------------------------------------------------------------------------------
 #: Bump when a change here or in primitive_shapes changes the generated files (the hash also
 #: covers spec.BUILDER_VERSION).
-PRIMITIVE_BUILDER_VERSION = "1"
+PRIMITIVE_BUILDER_VERSION = "2"
+#: Rolling friction of a lying cylinder or capsule: real round parts stop rolling; with Bullet's 0
+#: a nudged one rolls off the table (measured: a placed 36 mm cylinder still at 4 cm/s after 1 s).
+ROUND_ROLLING_FRICTION = 0.002
+ROUND_KINDS = ("cylinder", "capsule")
 NAME_PREFIX = "primitive_"
 BUILD_SUBDIR = "primitives"
 PRIMITIVES_DIR = BUILD_DIR / BUILD_SUBDIR
@@ -343,7 +347,8 @@ def build(spec: PrimitiveSpec, root: Path = PRIMITIVES_DIR, force: bool = False)
         radius_m=float(np.hypot(*np.asarray(geo.profile.exterior.coords).T).max()),
         thickness_m=spec.height_m, profile=geo.profile, n_collision_pieces=max(len(pieces), 1), content_hash=key,
     )
-    contact = Contact(spec.lateral_friction, DEFAULT_ROLLING_FRICTION, DEFAULT_SPINNING_FRICTION, DEFAULT_RESTITUTION)
+    rolling = ROUND_ROLLING_FRICTION if spec.kind in ROUND_KINDS and spec.pose == "lying" else DEFAULT_ROLLING_FRICTION
+    contact = Contact(spec.lateral_friction, rolling, DEFAULT_SPINNING_FRICTION, DEFAULT_RESTITUTION)
     collision = mesh_geometry(COLLISION_FILE) if pieces else geo.collision
     try:
         (tmp / VISUAL_FILE).write_text(obj_text((geo.visual,), (spec.name,)))
