@@ -92,3 +92,38 @@ def test_bench_writes_trials_and_resumes(tmp_path, capsys):
     assert again["overall"]["trials"] == 3
     for name, ns in stamps.items():  # finished trials are not run again
         assert (out / "trials" / name).stat().st_mtime_ns == ns
+
+
+def _first_primitive(predicate) -> str:
+    """The name of the first generated primitive (seed order) that ``predicate(spec)`` accepts."""
+    from pipeline.objects.primitives import colour_class, generate
+
+    for seed in range(500):
+        spec = generate(seed)
+        if predicate(spec, colour_class(spec.rgba)):
+            return f"primitive_{seed}"
+    raise AssertionError("no such primitive in the first 500 seeds")
+
+
+@pytest.mark.parametrize("what, predicate", [
+    ("a lying box", lambda s, c: s.kind == "box" and s.pose == "lying" and c != "white"),
+    ("a lying cylinder", lambda s, c: s.kind == "cylinder" and s.pose == "lying"),
+    ("a white object", lambda s, c: c == "white" and s.kind == "box"),
+])
+def test_generated_primitive_is_picked_and_placed(what, predicate):
+    """Objects the paper never saw: the depth mask, the edges' step 10 and the height rule at work."""
+    name = _first_primitive(predicate)
+    settings = load_settings()
+    results = [run_cycle(settings, name, seed=seed) for seed in (0, 1)]
+    assert any(r.success for r in results), (what, name, [r.failure_reason for r in results])
+    for r in results:
+        if r.success:
+            assert r.grasp.object_height_m > 0.0
+            assert r.score.limits_respected and r.score.unwanted_contacts == []
+
+
+def test_the_paper_object_on_a_green_table_under_dim_light_is_picked():
+    """The paper's step 3 alone calls the whole image object here; the depth mask does not care."""
+    settings = load_settings(overrides=["scene.table_rgba=[0.2, 0.55, 0.25, 1.0]", "scene.light_ambient=0.3"])
+    r = run_cycle(settings, "pliers", seed=3)
+    assert r.success, r.failure_reason
