@@ -57,8 +57,8 @@ motion:
   hold_s: 1.0                  # hold after lifting, then the grasp check
   release_s: 0.25
   release_above_m: 0.004
-  ik_tolerance_m: 1.0e-6
-  ik_tolerance_deg: 1.0e-4
+  path_ik_max_error_m: 1.0e-4    # a path sample whose IK misses by more is out of reach ...
+  path_ik_max_error_deg: 0.0573  # ... or by more than this (1e-3 rad)
 
 task:
   place_xy_m: [0.45, -0.33]    # where the object's centroid should end up (a marked spot)
@@ -105,10 +105,10 @@ camera:
 
 robot:
   description: robots/panda.yaml
-  ik_tolerance_m: 0.0001
-  ik_tolerance_deg: 0.05
-  ik_max_rounds: 200
-  ik_iterations: 100
+  ik_tolerance_m: 1.0e-6        # Pinocchio IK (pipeline/pin_kinematics.py), path samples and endpoints alike
+  ik_tolerance_deg: 1.0e-4
+  ik_max_iterations: 100        # damped-least-squares steps per start
+  ik_restarts: 16               # pre-grasp / place endpoints: cold restarts from home and the seed
   settle_steps: 480
   detector_box: derived         # detector A/B from gripper geometry + camera scale; "config" uses detector.A/B
   min_section_m: 0.004          # derived box: Pmin = this / (opening + 2 tips); Table 1's 20 % would mean 16 mm

@@ -31,7 +31,6 @@ from .description import load_robot_description
 from .errors import ConfigError
 from .frames import invert_T, make_T, rot_z, transform_points
 from .gripper import work_pixel_size_m
-from .kinematics import solve_ik
 from .locate import R_WORLD_TCP_DOWN
 from .robot import Robot
 from .settings import CalibrationSettings, Settings
@@ -289,16 +288,17 @@ def touch(robot: Robot, target_world: np.ndarray, clearance_m: float) -> np.ndar
     offset = np.array([0.0, 0.0, robot.gripper.pad_below_tcp_m + clearance_m])
     T_touch = make_T(R_WORLD_TCP_DOWN, np.asarray(target_world) + offset)
     T_hover = make_T(R_WORLD_TCP_DOWN, np.asarray(target_world) + offset + [0.0, 0.0, HOVER_M])
-    hover = solve_ik(robot, T_hover)
-    if not hover.converged:
+    kin, s = robot.kinematics, robot.settings
+    hover = kin.reach(T_hover, robot.q(), s)
+    if hover is None:
         return None
-    robot.move_to(hover.q)
-    down = solve_ik(robot, T_touch, q_seed=hover.q)
-    if not down.converged:
+    robot.move_to(hover)
+    down = kin.reach(T_touch, hover, s)
+    if down is None:
         return None
-    robot.move_to(down.q)
+    robot.move_to(down)
     arrived = robot.tcp_pose()[:3, 3] - offset
-    robot.move_to(hover.q)
+    robot.move_to(hover)
     return arrived
 
 

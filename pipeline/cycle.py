@@ -18,17 +18,16 @@ import numpy as np
 
 from . import planning
 from .camera import RGBDFrame, model_camera
-from .chain import Chain, chain_for
 from .description import load_robot_description
 from .detector import GraspPx, detect
 from .execution import ExecutionLog, Executor
 from .frames import make_T
 from .grasp_choice import choose
 from .gripper import GripperGeometry, detector_settings, grasp_openings_m, work_pixel_size_m
-from .kinematics import solve_ik
 from .locate import GraspPose, locate
 from .objects.source import resolve
 from .objects.spawn import SpawnedObject, centroid_pose, spawn
+from .pin_kinematics import Kinematics
 from .planning import Limits, PlanningError, Segment
 from .robot import Robot
 from .scoring import Score, score_cycle
@@ -38,8 +37,6 @@ from .world import World
 
 PLACE_MARKER_RGBA = (0.2, 0.6, 1.0, 1.0)
 PLACE_MARKER_THICKNESS_M = 0.0005
-PATH_IK_MAX_ERROR_M = 1e-4  # a path sample farther than this from its target counts as unreachable
-PATH_IK_MAX_ERROR_RAD = 1e-3
 
 
 @dataclass
@@ -98,26 +95,30 @@ def cartesian_limits(settings: Settings) -> Limits:
                   np.array(lin(m.cartesian_jerk_m_s3) + [math.radians(m.yaw_jerk_deg_s3)]))
 
 
-def _path_ik(chain: Chain, settings: Settings) -> planning.IKSolver:
-    tol_m = settings.motion.ik_tolerance_m
-    tol_rad = math.radians(settings.motion.ik_tolerance_deg)
+def _path_ik(kinematics: Kinematics, settings: Settings) -> planning.IKSolver:
+    """IK of one path sample, warm-started from the previous one (no restarts: a restart could jump
+    to another branch mid-line). A sample farther than ``motion.path_ik_max_error_m`` /
+    ``path_ik_max_error_deg`` from its target is out of reach (:class:`PlanningError`)."""
+    r, m = settings.robot, settings.motion
+    tol_m, tol_rad = r.ik_tolerance_m, math.radians(r.ik_tolerance_deg)
+    max_m, max_rad = m.path_ik_max_error_m, math.radians(m.path_ik_max_error_deg)
 
     def ik(T: np.ndarray, seed: np.ndarray) -> np.ndarray:
-        q, dp, dr = chain.ik(T, seed, tol_m, tol_rad)
-        if dp > PATH_IK_MAX_ERROR_M or dr > PATH_IK_MAX_ERROR_RAD:
+        q, dp, dr = kinematics.ik(T, seed, tol_m, tol_rad, r.ik_max_iterations)
+        if dp > max_m or dr > max_rad:
             raise PlanningError(f"TCP pose at ({T[0, 3]:.3f}, {T[1, 3]:.3f}, {T[2, 3]:.3f}) m is out of reach")
         return q
 
     return ik
 
 
-def _endpoint(robot: Robot, T: np.ndarray, seed: np.ndarray, what: str) -> np.ndarray:
-    res = solve_ik(robot, T, seed)
-    if not res.converged:
-        res = solve_ik(robot, T, None)  # a cold start from PyBullet's own answer
-    if not res.converged:
+def _endpoint(kinematics: Kinematics, T: np.ndarray, seed: np.ndarray, what: str, settings: Settings) -> np.ndarray:
+    """(7,) joints of an isolated target ``T_world_tcp`` (pre-grasp, place): warm start from ``seed``,
+    then ``robot.ik_restarts`` cold restarts; :class:`PlanningError` when none reaches it."""
+    q = kinematics.reach(T, seed, settings.robot)
+    if q is None:
         raise PlanningError(f"{what} at ({T[0, 3]:.3f}, {T[1, 3]:.3f}, {T[2, 3]:.3f}) m is out of reach")
-    return res.q
+    return q
 
 
 def _raised(T: np.ndarray, dz: float) -> np.ndarray:
@@ -126,14 +127,17 @@ def _raised(T: np.ndarray, dz: float) -> np.ndarray:
     return out
 
 
-def plan_cycle(robot: Robot, chain: Chain, grasp: GraspPose, place_tcp_xy: np.ndarray, settings: Settings
+def plan_cycle(robot: Robot, kinematics: Kinematics, grasp: GraspPose, place_tcp_xy: np.ndarray, settings: Settings
                ) -> tuple[list[Segment], Limits]:
-    """All segments of the cycle, from home back to home, and the joint limits they respect."""
+    """All segments of the cycle, from home back to home, and the joint limits they respect.
+
+    ``kinematics`` (usually ``robot.kinematics``) solves the endpoints and every straight-line sample.
+    """
     m = settings.motion
     dt = robot.world.time_step_s
     allowed = joint_limits(robot, m.speed_factor)
     cart = cartesian_limits(settings)
-    ik = _path_ik(chain, settings)
+    ik = _path_ik(kinematics, settings)
     home = robot.spec.home_rad
     open_m = grasp.opening_m
     T_grasp = grasp.T_world_tcp
@@ -142,8 +146,8 @@ def plan_cycle(robot: Robot, chain: Chain, grasp: GraspPose, place_tcp_xy: np.nd
     T_place = make_T(T_grasp[:3, :3], [place_tcp_xy[0], place_tcp_xy[1], T_grasp[2, 3] + m.release_above_m])
     T_preplace = _raised(T_place, m.lift_height_m - m.release_above_m)
     T_retreat = _raised(T_place, m.retreat_height_m)
-    q_pre = _endpoint(robot, T_pre, home, "the pre-grasp pose")
-    q_preplace = _endpoint(robot, T_preplace, q_pre, "the place target")
+    q_pre = _endpoint(kinematics, T_pre, home, "the pre-grasp pose", settings)
+    q_preplace = _endpoint(kinematics, T_preplace, q_pre, "the place target", settings)
 
     def line(name, T0, T1, q0, gripper):
         return planning.cartesian_line(name, T0, T1, q0, ik, cart, allowed, dt, gripper)
@@ -246,7 +250,7 @@ def run_cycle(settings: Settings, object_ref: str | None = None, seed: int = 0, 
     try:
         with _timed(t, "setup"):
             robot = Robot(world, description, settings.robot, visuals=gui or on_step is not None)
-            chain = chain_for(robot)
+            chain = robot.kinematics  # the arm's Pinocchio kinematics (pipeline/pin_kinematics.py)
             result.joint_names = list(robot.spec.arm_joints)
             obj: SpawnedObject = spawn(world, asset, settings.objects)
             _mark_place(world, settings)

@@ -11,6 +11,7 @@ Both fingers are always commanded: PyBullet ignores ``<mimic>``.
 
 from __future__ import annotations
 
+import functools
 import tempfile
 from dataclasses import dataclass
 from pathlib import Path
@@ -19,6 +20,7 @@ import numpy as np
 
 from .description import Description
 from .gripper import GripperGeometry, gripper_geometry
+from .pin_kinematics import Kinematics
 from .settings import RobotSettings
 from .world import T_from_pose, World
 
@@ -66,6 +68,7 @@ class Robot:
         spec: the robot YAML.
         gripper: gripper geometry measured from the URDF.
         index: joint and link indices by name.
+        kinematics: FK, Jacobian and IK of the arm (:class:`~pipeline.pin_kinematics.Kinematics`).
     """
 
     def __init__(self, world: World, description: Description, settings: RobotSettings, visuals: bool = True):
@@ -104,6 +107,11 @@ class Robot:
         for j in self.fingers:
             b.changeDynamics(self.body, j, lateralFriction=s.finger_lateral_friction,
                              rollingFriction=s.finger_rolling_friction, spinningFriction=s.finger_spinning_friction)
+
+    @functools.cached_property
+    def kinematics(self) -> Kinematics:
+        """The arm's FK, Jacobian and IK (Pinocchio, from the same URDF; built on first use, once)."""
+        return Kinematics(self.description)
 
     # --- state ------------------------------------------------------------------------------------
 

@@ -178,10 +178,10 @@ class RobotSettings(Section):
     """Which robot, how its IK is solved, and where the detector's box size comes from."""
 
     description: str = Field("robots/panda.yaml", description="robot description YAML, relative to the repo")
-    ik_tolerance_m: float = Field(1e-4, gt=0.0, le=0.01, description="IK position tolerance, m")
-    ik_tolerance_deg: float = Field(0.05, gt=0.0, le=5.0, description="IK orientation tolerance, deg")
-    ik_max_rounds: int = Field(200, ge=1, le=10000, description="warm-started IK refinement rounds")
-    ik_iterations: int = Field(100, ge=1, le=10000, description="PyBullet IK iterations per round")
+    ik_tolerance_m: float = Field(1e-6, gt=0.0, le=1e-3, description="IK position tolerance (path and endpoints), m")
+    ik_tolerance_deg: float = Field(1e-4, gt=0.0, le=1.0, description="IK orientation tolerance (path and endpoints), deg")
+    ik_max_iterations: int = Field(100, ge=1, le=10000, description="IK damped-least-squares steps per start")
+    ik_restarts: int = Field(16, ge=0, le=64, description="isolated IK targets: cold restarts (home, seed, fixed offsets)")
     settle_steps: int = Field(480, ge=1, description="max physics steps for a position-controlled move")
     detector_box: str = Field("derived", pattern="^(derived|config)$",
                               description="detector A/B: derived from the gripper and camera, or detector.A/B")
@@ -327,8 +327,8 @@ class MotionSettings(Section):
     hold_s: float = Field(1.0, ge=0.0, le=10.0, description="hold after lifting, before the grasp check, s")
     release_s: float = Field(0.25, gt=0.0, le=5.0, description="time given to the fingers to open, s")
     release_above_m: float = Field(0.004, ge=0.0, le=0.1, description="placing stops this far above the grasp height")
-    ik_tolerance_m: float = Field(1e-6, gt=0.0, le=1e-3, description="path IK position tolerance, m")
-    ik_tolerance_deg: float = Field(1e-4, gt=0.0, le=1.0, description="path IK orientation tolerance, deg")
+    path_ik_max_error_m: float = Field(1e-4, gt=0.0, le=0.01, description="a path sample farther than this is out of reach, m")
+    path_ik_max_error_deg: float = Field(0.0573, gt=0.0, le=5.0, description="... or turned more than this (1e-3 rad), deg")
 
 
 class TaskSettings(Section):

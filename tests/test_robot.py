@@ -1,4 +1,5 @@
-"""The Panda: description from the installed package, gripper geometry, detector box, grip force, IK."""
+"""The Panda: description from the installed package, gripper geometry, detector box, grip force, IK
+(Pinocchio, checked here against PyBullet's own forward kinematics)."""
 
 from __future__ import annotations
 
@@ -14,8 +15,8 @@ from pipeline.description import load_robot_description, load_spec, resolve_pack
 from pipeline.errors import ConfigError
 from pipeline.frames import make_T, rot_z
 from pipeline.gripper import derive_box_px, detector_settings, work_pixel_size_m
-from pipeline.kinematics import fk_tcp, pose_error, solve_ik
 from pipeline.locate import R_WORLD_TCP_DOWN
+from pipeline.pin_kinematics import pose_error
 from pipeline.robot import Robot
 from pipeline.settings import REPO_ROOT, load_settings
 from pipeline.world import World
@@ -92,7 +93,8 @@ def test_home_pose_and_links_found_by_name(cell):
     _, robot = cell
     assert np.allclose(robot.q(), robot.spec.home_rad)
     assert robot.index.links[robot.spec.tcp_link] == robot.tcp_link
-    assert pose_error(fk_tcp(robot, robot.q()), robot.tcp_pose())[0] < 1e-6
+    dp, dr = pose_error(robot.kinematics.fk(robot.q()), robot.tcp_pose())  # Pinocchio vs PyBullet
+    assert dp < 1e-6 and dr < 1e-5  # PyBullet agrees to ~1e-7 m, ~1e-6 rad
 
 
 def test_finger_contact_settings_are_applied(cell):
@@ -124,10 +126,10 @@ def test_ik_lands_within_a_millimetre_over_the_workspace(cell):
     for _ in range(25):
         p = [rng.uniform(0.3, 0.7), rng.uniform(-0.22, 0.22), rng.uniform(0.01, 0.3)]
         T = make_T(rot_z(rng.uniform(-math.pi / 2, math.pi / 2)) @ R_WORLD_TCP_DOWN, p)
-        ik = solve_ik(robot, T)
-        assert ik.converged, (p, ik)
+        q = robot.kinematics.reach(T, robot.spec.home_rad, robot.settings)
+        assert q is not None, p
         assert np.allclose(robot.q(), robot.spec.home_rad)  # solving does not move the robot
-        robot.reset(ik.q)
+        robot.reset(q)
         dp, dr = pose_error(robot.tcp_pose(), T)  # checked with PyBullet's own forward kinematics
         worst = max(worst, dp)
         assert dr < math.radians(0.1)
@@ -138,8 +140,8 @@ def test_ik_lands_within_a_millimetre_over_the_workspace(cell):
 def test_position_controlled_move_arrives(cell):
     world, robot = cell
     T = make_T(R_WORLD_TCP_DOWN, [0.5, 0.1, 0.1])
-    ik = solve_ik(robot, T)
-    steps = robot.move_to(ik.q)
+    q = robot.kinematics.reach(T, robot.q(), robot.settings)
+    steps = robot.move_to(q)
     assert steps < robot.settings.settle_steps
     assert pose_error(robot.tcp_pose(), T)[0] < 1e-3
 
