@@ -105,7 +105,7 @@ camera:
 
 robot:
   description: robots/panda.yaml
-  ik_tolerance_m: 1.0e-6        # Pinocchio IK (pipeline/pin_kinematics.py), path samples and endpoints alike
+  ik_tolerance_m: 1.0e-6        # Pinocchio IK (pipeline/robot/kinematics.py), path samples and endpoints alike
   ik_tolerance_deg: 1.0e-4
   ik_max_iterations: 100        # damped-least-squares steps per start
   ik_restarts: 16               # pre-grasp / place endpoints: cold restarts from home and the seed
@@ -126,7 +126,7 @@ locate:
   height_sample_m: 0.002        # spacing of the height samples between the jaws
 
 grasp_choice:
-  # Which candidate the cell grasps (pipeline/grasp_choice.py). Costs in work pixels of lever.
+  # Which candidate the cell grasps (pipeline/task/grasp_choice.py). Costs in work pixels of lever.
   rule: robot                   # "paper": steps 15-17
   closing_weight: 0.2
   contact_weight: 1.0
@@ -136,7 +136,7 @@ grasp_choice:
   inc_weight_m_per_deg: 0.0005
 
 perception:
-  # RGB-D frame -> object mask (pipeline/segmentation.py): the detector's steps 4-19 run on it.
+  # RGB-D frame -> object mask (pipeline/perception/segmentation.py): the detector's steps 4-19 run on it.
   source: depth                 # height above the table plane (+ colour); "gray": the paper's step 3 on the image
   min_height_m: 0.0015          # thinnest object part 2.5 mm
   close_px: 1

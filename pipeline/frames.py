@@ -9,7 +9,7 @@ World frame ``world``
 
 Camera frame ``cam``
     OpenCV convention: x right, y down, z forward (along the optical axis). PyBullet's OpenGL view and
-    projection matrices are converted to this frame exactly once, in :mod:`pipeline.camera`.
+    projection matrices are converted to this frame exactly once, in :mod:`pipeline.perception.camera`.
 
 Pixels
     ``(u, v)`` = (column, row); u grows to the right, v grows down; arrays are indexed

@@ -115,7 +115,7 @@ class CameraRigSettings(Section):
 
 
 TABLE_TEXTURES = ("none", "wood", "checker", "noise")
-"""Table-top prints (``scene.table_texture``), drawn by :mod:`pipeline.table`."""
+"""Table-top prints (``scene.table_texture``), drawn by :mod:`pipeline.sim.table`."""
 
 
 class SceneSettings(Section):
@@ -196,7 +196,7 @@ class RobotSettings(Section):
 
 
 class PerceptionSettings(Section):
-    """RGB-D frame -> object mask (:mod:`pipeline.segmentation`): depth first, colour where depth cannot tell."""
+    """RGB-D frame -> object mask (:mod:`pipeline.perception.segmentation`): depth first, colour where depth cannot tell."""
 
     source: str = Field("depth", pattern="^(depth|gray)$",
                         description="cell mask: height above the table (+ colour), or the paper's gray threshold")
@@ -212,7 +212,7 @@ class PerceptionSettings(Section):
 
 
 class GraspChoiceSettings(Section):
-    """Which candidate the cell grasps (:mod:`pipeline.grasp_choice`): the paper's steps 15-17 or a robot-side cost."""
+    """Which candidate the cell grasps (:mod:`pipeline.task.grasp_choice`): the paper's steps 15-17 or a robot-side cost."""
 
     rule: str = Field("robot", pattern="^(paper|robot)$", description="paper: steps 15-17; robot: the weighted cost")
     closing_weight: float = Field(0.2, ge=0.0, le=10.0, description="cost per px of centroid offset along the closing axis")

@@ -7,7 +7,7 @@ import json
 import sys
 from typing import Any
 
-from ..atomic import json_default
+from ..runs.atomic import json_default
 from ..settings import BINARIZATIONS, Settings, load_settings
 
 

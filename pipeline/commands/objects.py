@@ -19,8 +19,8 @@ import time
 from dataclasses import asdict
 from pathlib import Path
 
-from .. import atomic
 from ..errors import EXIT_OK, EXIT_TASK_FAILED, InputError
+from ..runs import atomic
 from .common import add_config_arguments, info, print_json, settings_from
 
 NAME = "objects"

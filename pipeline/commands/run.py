@@ -25,9 +25,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from .. import runlog
-    from ..cycle import run_cycle
-    from ..report import write_run
+    from ..runs import runlog
+    from ..runs.report import write_run
+    from ..task.cycle import run_cycle
 
     if args.seed < 0:
         raise InputError(f"--seed {args.seed}: must be 0 or more")
@@ -37,7 +37,7 @@ def run(args: argparse.Namespace) -> int:
     on_step = None
     recorder = None
     if args.video:
-        from ..video import VideoRecorder
+        from ..sim.video import VideoRecorder
 
         recorder = VideoRecorder(settings.video, settings.scene.physics_hz)
         on_step = recorder

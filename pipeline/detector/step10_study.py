@@ -15,7 +15,7 @@ from . import detect
 from . import synthetic as syn
 from ..settings import DetectorSettings, load_settings
 
-#: The cell's derived box for the Panda at the default camera (see pipeline.gripper).
+#: The cell's derived box for the Panda at the default camera (see pipeline.task.detector_box).
 CELL_BOX = dict(A=39, B=9, pg_pct=19.5, pmin_pct=5.0, stride=5)
 THICKNESSES_PX = (4, 8, 10, 12, 16, 20)
 BAR_LENGTH_PX = 150

@@ -16,7 +16,7 @@ import numpy as np
 import shapely
 from shapely.geometry import Polygon
 
-from .. import atomic
+from ..runs import atomic
 
 Source = Literal["catalog", "urdf", "mesh", "primitive"]
 

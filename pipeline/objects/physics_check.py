@@ -1,4 +1,4 @@
-"""The simulator half of ``objects check``, run through a :class:`~pipeline.world.World`.
+"""The simulator half of ``objects check``, run through a :class:`~pipeline.sim.world.World`.
 
 * ``settle``: dropped flat from ``objects.check_drop_m`` above its resting height, the object comes
   to rest within ``check_settle_s``, without rising more than ``check_bounce_max_m`` above the
@@ -21,10 +21,10 @@ import shapely
 from shapely import affinity
 from shapely.geometry import MultiPoint, Polygon, box
 
-from ..camera import PinholeCamera
 from ..frames import make_T, rot_z, transform_points
+from ..perception.camera import PinholeCamera
 from ..settings import ObjectsSettings
-from ..world import World
+from ..sim.world import World
 from .asset import ObjectAsset
 from .check import CheckItem
 from .decompose import convex_pieces

@@ -15,10 +15,10 @@ from dataclasses import dataclass
 import cv2
 import numpy as np
 
-from ..detector import GraspPx, detect
+from ..detector import GraspPx
 from ..detector.overlay import draw_detection
 from ..settings import Settings
-from ..world import World
+from ..sim.world import World
 from .asset import ObjectAsset
 from .placement import TablePose
 from .spawn import spawn
@@ -43,11 +43,11 @@ class SheetEntry:
 
 def capture_detections(world: World, assets: list[ObjectAsset], settings: Settings) -> list[SheetEntry]:
     """Lay each object under the camera, capture, detect as the cell does; objects are removed again."""
-    from ..cycle import detect_grasp
-    from ..description import load_robot_description
-    from ..gripper import gripper_geometry
-    from ..segmentation import segment
+    from ..perception.segmentation import segment
+    from ..robot.description import load_robot_description
+    from ..robot.gripper import gripper_geometry
     from ..settings import REPO_ROOT
+    from ..task.detection import detect_grasp
 
     gripper = gripper_geometry(load_robot_description(REPO_ROOT / settings.robot.description))
     xy = world.camera.position_m[:2]

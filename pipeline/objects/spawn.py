@@ -1,4 +1,4 @@
-"""Put an object into a :class:`~pipeline.world.World`, lying on the table, and read its pose back.
+"""Put an object into a :class:`~pipeline.sim.world.World`, lying on the table, and read its pose back.
 
 Usage::
 
@@ -22,7 +22,7 @@ from shapely.geometry import Polygon, box
 
 from ..frames import invert_T, make_T
 from ..settings import ObjectsSettings
-from ..world import T_from_pose, World
+from ..sim.world import T_from_pose, World
 from .asset import ObjectAsset
 from .placement import Placer, TablePose
 

@@ -1,7 +1,7 @@
 """Run every check of ``pickdemo objects check`` on one object or on all of them.
 
 Geometry and mass checks come from :mod:`.check`, simulator checks from :mod:`.physics_check`;
-the gripper's opening and pad size come from the robot description (:mod:`pipeline.gripper`), so
+the gripper's opening and pad size come from the robot description (:mod:`pipeline.robot.gripper`), so
 the grip and finger checks test the real Panda hand.
 """
 
@@ -12,7 +12,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from ..settings import REPO_ROOT, Settings
-from ..world import World
+from ..sim.world import World
 from .asset import ObjectAsset
 from .check import ObjectReport, check_decomposition_exact, check_grip, check_mass, check_meshes
 from .physics_check import physics_checks
@@ -36,8 +36,8 @@ class Hand:
 
 def robot_hand(settings: Settings) -> Hand:
     """The configured robot's hand, measured from its description."""
-    from ..description import load_robot_description
-    from ..gripper import gripper_geometry
+    from ..robot.description import load_robot_description
+    from ..robot.gripper import gripper_geometry
 
     g = gripper_geometry(load_robot_description(REPO_ROOT / settings.robot.description))
     return Hand(opening_m=g.max_opening_m, pad_width_m=g.finger_width_m, pad_thickness_m=g.tip_thickness_m)

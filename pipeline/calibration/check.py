@@ -1,0 +1,401 @@
+"""The pixel-to-world calibration check, against the simulator's ground truth.
+
+Three measurements, each compared with the camera model the pipeline trusts (``camera`` section,
+:func:`pipeline.perception.camera.model_camera`) and, to check the method itself, with the mounted camera
+(``scene.camera``, ground truth):
+
+1. **Camera calibration.** A checkerboard on a thin textured box is rendered in several poses
+   (one flat on the table, the others tilted); OpenCV finds its corners (``findChessboardCorners``,
+   ``cornerSubPix``), estimates ``K`` (``calibrateCamera``, no distortion: the simulated camera is an
+   ideal pinhole) and, from the known board poses, ``T_world_cam`` (``solvePnP`` per pose, averaged).
+2. **Deprojection.** Flat markers at known world points across the view are found in the image
+   (dark blobs, centroids), deprojected with the model camera and metric depth, and compared with
+   where they are.
+3. **Touch test.** The TCP is driven (IK, position control, physics steps) to the pixel-derived
+   marker points, pads a small clearance above them, and where it arrives is compared with where
+   the markers are.
+"""
+
+from __future__ import annotations
+
+import math
+import tempfile
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import cv2
+import numpy as np
+
+from ..errors import ConfigError
+from ..frames import invert_T, make_T, rot_z, transform_points
+from ..perception.camera import PinholeCamera, model_camera
+from ..perception.locate import R_WORLD_TCP_DOWN
+from ..robot.arm import Robot
+from ..robot.description import load_robot_description
+from ..settings import CalibrationSettings, Settings
+from ..sim.world import World
+from ..task.detector_box import work_pixel_size_m
+from .targets import Board, add_board, add_marker, place_board
+
+MARKER_GRAY_MAX = 0.5
+"""Gray level (0-1) below which a pixel belongs to a marker."""
+
+BLOB_PAD_PX = 2
+"""Pixels added around a marker blob's bounding box for its weighted centroid."""
+
+HOVER_M = 0.05
+"""The touch test approaches each marker from this height above the touch pose, metres."""
+
+MIN_TILT_FRACTION = 0.7
+"""Tilted board poses tilt by at least this share of ``calibration.max_tilt_deg``."""
+
+HEADING_JITTER = 0.25
+"""Random shift of each tilt axis, as a share of the even spacing between axes."""
+
+MIN_MARKER_AREA_FRACTION = 0.25
+"""A dark blob counts as a marker if it covers this share of a marker's expected area."""
+
+POSE_ATTEMPTS = 200
+"""Random board poses tried per wanted pose before giving up on keeping the board in view."""
+
+
+@dataclass(frozen=True)
+class BoardView:
+    """One rendered board pose. ``corners_px`` (N, 2) camera px or None when not found."""
+
+    T_world_board: np.ndarray
+    corners_px: np.ndarray | None
+    gray: np.ndarray
+
+
+@dataclass(frozen=True)
+class MarkerResult:
+    """One marker: true top centre, found pixel, deprojected point, touch arrival (world, metres)."""
+
+    true_world: np.ndarray
+    uv: np.ndarray | None
+    deprojected_world: np.ndarray | None
+    touched_world: np.ndarray | None
+
+    @property
+    def deprojection_error_m(self) -> float | None:
+        return None if self.deprojected_world is None else float(np.linalg.norm(self.deprojected_world - self.true_world))
+
+    @property
+    def touch_error_m(self) -> float | None:
+        return None if self.touched_world is None else float(np.linalg.norm(self.touched_world - self.true_world))
+
+
+@dataclass(frozen=True)
+class CalibrationReport:
+    """Figures of the check (the ``--json`` keys) plus what is needed to draw them."""
+
+    figures: dict[str, float]
+    limits: dict[str, float]
+    failures: list[str]
+    K_est: np.ndarray
+    T_world_cam_est: np.ndarray
+    model: PinholeCamera
+    truth: PinholeCamera
+    board: Board
+    views: list[BoardView] = field(repr=False)
+    markers: list[MarkerResult] = field(repr=False)
+    marker_gray: np.ndarray = field(repr=False, default=None)  # type: ignore[assignment]
+
+    @property
+    def passed(self) -> bool:
+        return not self.failures
+
+    def to_json(self) -> dict:
+        out = dict(self.figures)
+        out.update(passed=self.passed, failures=self.failures, limits=self.limits,
+                   K_estimated=self.K_est, K_model=self.model.K, K_true=self.truth.K,
+                   T_world_cam_estimated=self.T_world_cam_est, T_world_cam_model=self.model.T_world_cam,
+                   T_world_cam_true=self.truth.T_world_cam,
+                   boards_found=sum(v.corners_px is not None for v in self.views), boards=len(self.views),
+                   markers_found=sum(m.uv is not None for m in self.markers), markers=len(self.markers))
+        return out
+
+
+# --- poses -------------------------------------------------------------------------------------------
+
+
+def _in_view(cam: PinholeCamera, p_world: np.ndarray, margin_px: float) -> bool:
+    p_cam = transform_points(cam.T_cam_world, p_world)
+    if np.any(p_cam[:, 2] <= cam.near_m):
+        return False
+    uv = cam.project_cam(p_cam)
+    return bool(np.all(uv >= margin_px) and np.all(uv[:, 0] <= cam.width - 1 - margin_px)
+                and np.all(uv[:, 1] <= cam.height - 1 - margin_px))
+
+
+def board_poses(c: CalibrationSettings, board: Board, cam: PinholeCamera, table_z: float,
+                rng: np.random.Generator) -> list[np.ndarray]:
+    """``n_poses`` board poses, all fully in view of ``cam``.
+
+    Pose 0 lies flat on the table under the view centre (the reference a user would measure). The
+    others are tilted by up to ``max_tilt_deg`` about axes spread evenly around the vertical (so the
+    principal point is seen from all sides), turned at random, shifted by up to ``max_offset_m``, and
+    lifted so no edge dips below ``lift_m`` above the table. A pose that leaves the view is drawn
+    again with 3 % less tilt and offset.
+
+    Raises:
+        ConfigError: no pose fits the view (board too large for the camera).
+    """
+    centre = cam.pixel_to_plane(np.array([(cam.width - 1) / 2, (cam.height - 1) / 2]), table_z)
+    poses = [make_T(t=[centre[0], centre[1], table_z + board.thickness_m])]
+    margin = 2.0 * (c.corner_window_px + 1)
+    if not _in_view(cam, transform_points(poses[0], board.outline_board()), margin):
+        raise ConfigError("calibration board does not fit the camera's view; use fewer or smaller squares")
+    radius = float(np.linalg.norm(board.half_extents_m[:2]))
+    n_tilted = c.n_poses - 1
+    for k in range(n_tilted):
+        shrink = 1.0
+        for _ in range(POSE_ATTEMPTS):
+            heading = 2 * math.pi * (k + rng.uniform(-HEADING_JITTER, HEADING_JITTER)) / n_tilted
+            tilt = math.radians(shrink * rng.uniform(MIN_TILT_FRACTION, 1.0) * c.max_tilt_deg)
+            axis = np.array([math.cos(heading), math.sin(heading), 0.0])
+            R = cv2.Rodrigues(axis * tilt)[0] @ rot_z(rng.uniform(-math.pi, math.pi))
+            lift = c.lift_m + radius * math.sin(tilt)
+            t = centre + np.array([*(shrink * rng.uniform(-c.max_offset_m, c.max_offset_m, 2)), lift])
+            T = make_T(R, t)
+            if _in_view(cam, transform_points(T, board.outline_board()), margin):
+                poses.append(T)
+                break
+            shrink *= 0.97
+        else:
+            raise ConfigError(f"calibration: no tilted board pose fits the view after {POSE_ATTEMPTS} draws")
+    return poses
+
+
+# --- 1. camera calibration ---------------------------------------------------------------------------
+
+
+def find_corners(gray: np.ndarray, board: Board, window_px: int) -> np.ndarray | None:
+    """(N, 2) sub-pixel inner corners of a (H, W) gray image in [0, 1], OpenCV's order, or None.
+
+    ``findChessboardCorners`` needs 8 bits; ``cornerSubPix`` refines on the float image so the
+    anti-aliased edge levels are not rounded.
+    """
+    flags = cv2.CALIB_CB_ADAPTIVE_THRESH | cv2.CALIB_CB_NORMALIZE_IMAGE
+    ok, corners = cv2.findChessboardCorners(np.round(gray * 255).astype(np.uint8), board.inner_corners, flags=flags)
+    if not ok:
+        return None
+    crit = (cv2.TERM_CRITERIA_EPS + cv2.TERM_CRITERIA_MAX_ITER, 100, 1e-4)
+    corners = cv2.cornerSubPix(gray.astype(np.float32), corners, (window_px, window_px), (-1, -1), crit)
+    return corners.reshape(-1, 2).astype(float)
+
+
+def label_corners(found_px: np.ndarray, board: Board, T_world_board: np.ndarray, cam: PinholeCamera) -> np.ndarray:
+    """Reorder found corners to :meth:`Board.corners_board` order.
+
+    OpenCV lists the grid row by row but may start from any of its four corners; the corner
+    positions are symmetric under either flip, so the flip is chosen by projecting the known board
+    corners with ``cam``. Only the labelling, not the measurement, depends on it.
+    """
+    expected = cam.project(transform_points(T_world_board, board.corners_board()))
+    cols, rows = board.inner_corners
+    grid = found_px.reshape(rows, cols, 2)
+    options = [grid, grid[::-1], grid[:, ::-1], grid[::-1, ::-1]]
+    errors = [np.linalg.norm(o.reshape(-1, 2) - expected, axis=1).mean() for o in options]
+    return options[int(np.argmin(errors))].reshape(-1, 2).copy()
+
+
+def _mean_pose(Ts: list[np.ndarray]) -> np.ndarray:
+    t = np.mean([T[:3, 3] for T in Ts], axis=0)
+    U, _, Vt = np.linalg.svd(np.sum([T[:3, :3] for T in Ts], axis=0))
+    R = U @ np.diag([1.0, 1.0, np.linalg.det(U @ Vt)]) @ Vt
+    return make_T(R, t)
+
+
+def estimate_camera(views: list[BoardView], board: Board, size: tuple[int, int]) -> tuple[float, np.ndarray, np.ndarray]:
+    """(reprojection RMS px, K (3, 3), T_world_cam (4, 4)) from the views whose corners were found."""
+    used = [v for v in views if v.corners_px is not None]
+    obj = [board.corners_board().astype(np.float32) for _ in used]
+    img = [v.corners_px.astype(np.float32).reshape(-1, 1, 2) for v in used]
+    flags = (cv2.CALIB_ZERO_TANGENT_DIST | cv2.CALIB_FIX_K1 | cv2.CALIB_FIX_K2 | cv2.CALIB_FIX_K3)
+    crit = (cv2.TERM_CRITERIA_EPS + cv2.TERM_CRITERIA_MAX_ITER, 200, 1e-12)
+    rms, K, dist, _, _ = cv2.calibrateCamera(obj, img, size, None, None, flags=flags, criteria=crit)
+    Ts = []
+    for v in used:
+        ok, rvec, tvec = cv2.solvePnP(board.corners_board(), v.corners_px, K, dist, flags=cv2.SOLVEPNP_ITERATIVE)
+        T_cam_board = make_T(cv2.Rodrigues(rvec)[0], tvec.reshape(3))
+        Ts.append(v.T_world_board @ invert_T(T_cam_board))
+    return float(rms), K, _mean_pose(Ts)
+
+
+def intrinsics_rel_error(K_est: np.ndarray, K_ref: np.ndarray) -> float:
+    """Largest relative error of fx, fy, cx, cy."""
+    idx = [(0, 0), (1, 1), (0, 2), (1, 2)]
+    return max(abs(K_est[i] - K_ref[i]) / abs(K_ref[i]) for i in idx)
+
+
+def pose_difference(T_a: np.ndarray, T_b: np.ndarray) -> tuple[float, float]:
+    """(translation mm, rotation deg) between two poses."""
+    dt = float(np.linalg.norm(T_a[:3, 3] - T_b[:3, 3])) * 1000.0
+    c = np.clip((np.trace(T_a[:3, :3].T @ T_b[:3, :3]) - 1.0) / 2.0, -1.0, 1.0)
+    return dt, math.degrees(math.acos(c))
+
+
+# --- 2. markers --------------------------------------------------------------------------------------
+
+
+def marker_points(c: CalibrationSettings, cam: PinholeCamera, table_z: float) -> np.ndarray:
+    """(M, 3) marker top centres on a grid spanning ``marker_fov_fraction`` of the view, metres."""
+    nu, nv = c.markers_grid
+    f = c.marker_fov_fraction
+    us = (cam.width - 1) / 2 + np.linspace(-0.5, 0.5, nu) * f * (cam.width - 1)
+    vs = (cam.height - 1) / 2 + np.linspace(-0.5, 0.5, nv) * f * (cam.height - 1)
+    uv = np.array([[u, v] for v in vs for u in us])
+    return cam.pixel_to_plane(uv, table_z + c.marker_height_m)
+
+
+def find_markers(gray: np.ndarray, expected_uv: np.ndarray, min_area_px: float) -> list[np.ndarray | None]:
+    """Centre (2,) of the dark blob nearest each expected pixel (within half the grid spacing), or None.
+
+    Blobs are found by thresholding at :data:`MARKER_GRAY_MAX`; each centre is the darkness-weighted
+    (``1 - gray``) centroid over the blob's bounding box grown by :data:`BLOB_PAD_PX`, which uses the
+    anti-aliased edge pixels and is sub-pixel accurate.
+    """
+    mask = (gray < MARKER_GRAY_MAX).astype(np.uint8)
+    n, _, stats, _ = cv2.connectedComponentsWithStats(mask, connectivity=8)
+    h, w = gray.shape
+    blobs = []
+    for i in range(1, n):
+        if stats[i, cv2.CC_STAT_AREA] < min_area_px:
+            continue
+        x0, y0 = stats[i, cv2.CC_STAT_LEFT] - BLOB_PAD_PX, stats[i, cv2.CC_STAT_TOP] - BLOB_PAD_PX
+        x1 = stats[i, cv2.CC_STAT_LEFT] + stats[i, cv2.CC_STAT_WIDTH] + BLOB_PAD_PX
+        y1 = stats[i, cv2.CC_STAT_TOP] + stats[i, cv2.CC_STAT_HEIGHT] + BLOB_PAD_PX
+        x0, y0, x1, y1 = max(0, x0), max(0, y0), min(w, x1), min(h, y1)
+        weight = 1.0 - gray[y0:y1, x0:x1]
+        vs, us = np.mgrid[y0:y1, x0:x1]
+        blobs.append(np.array([(weight * us).sum(), (weight * vs).sum()]) / weight.sum())
+    spacing = np.min([np.linalg.norm(a - b) for i, a in enumerate(expected_uv) for b in expected_uv[i + 1:]]) \
+        if len(expected_uv) > 1 else np.inf
+    out: list[np.ndarray | None] = []
+    for e in expected_uv:
+        d = [np.linalg.norm(b - e) for b in blobs]
+        out.append(blobs[int(np.argmin(d))] if d and min(d) < spacing / 2 else None)
+    return out
+
+
+# --- 3. touch test -----------------------------------------------------------------------------------
+
+
+def touch(robot: Robot, target_world: np.ndarray, clearance_m: float) -> np.ndarray | None:
+    """Drive the pads to ``clearance_m`` above ``target_world`` (via a hover pose); where they arrive, or None."""
+    offset = np.array([0.0, 0.0, robot.gripper.pad_below_tcp_m + clearance_m])
+    T_touch = make_T(R_WORLD_TCP_DOWN, np.asarray(target_world) + offset)
+    T_hover = make_T(R_WORLD_TCP_DOWN, np.asarray(target_world) + offset + [0.0, 0.0, HOVER_M])
+    kin, s = robot.kinematics, robot.settings
+    hover = kin.reach(T_hover, robot.q(), s)
+    if hover is None:
+        return None
+    robot.move_to(hover)
+    down = kin.reach(T_touch, hover, s)
+    if down is None:
+        return None
+    robot.move_to(down)
+    arrived = robot.tcp_pose()[:3, 3] - offset
+    robot.move_to(hover)
+    return arrived
+
+
+# --- the whole check ---------------------------------------------------------------------------------
+
+
+def run_check(settings: Settings, gui: bool = False) -> CalibrationReport:
+    """Run the three measurements in a fresh world (seeded by ``calibration.seed``) and judge them."""
+    c = settings.calibration
+    model = model_camera(settings)
+    table_z = settings.scene.table_height_m
+    # The check renders each pixel as the mean of supersample x supersample samples, as a sensor
+    # integrates light over its area: sub-pixel corners need it (the pick cycle does not).
+    scene = settings.scene.model_copy(
+        update={"camera": settings.scene.camera.model_copy(update={"supersample": c.supersample})})
+    with World(scene, np.random.default_rng(c.seed), gui=gui) as world, \
+            tempfile.TemporaryDirectory(prefix="pickdemo_calibrate_") as tmp:
+        truth = world.camera
+        robot = Robot(world, load_robot_description(settings.robot.description), settings.robot)
+        board = add_board(world, c.board_squares, c.board_square_m, c.board_thickness_m,
+                          c.board_texture_px_per_square, Path(tmp))
+        views = []
+        for T in board_poses(c, board, model, table_z, world.rng):
+            place_board(world, board, T)
+            gray = world.capture(model).gray
+            found = find_corners(gray, board, c.corner_window_px)
+            if found is not None:
+                found = label_corners(found, board, T, model)
+            views.append(BoardView(T_world_board=T, corners_px=found, gray=gray))
+        world.remove_body(board.body)
+        markers_true = marker_points(c, truth, table_z)
+        for p in markers_true:
+            add_marker(world, p, c.marker_size_m, c.marker_height_m)
+        frame = world.capture(model)
+        side_px = c.marker_size_m / model.metres_per_pixel(float(model.position_m[2] - table_z))
+        area = MIN_MARKER_AREA_FRACTION * side_px**2
+        found_uv = find_markers(frame.gray, model.project(markers_true), area)
+        markers = []
+        for p_true, uv in zip(markers_true, found_uv):
+            if uv is None:
+                markers.append(MarkerResult(p_true, None, None, None))
+                continue
+            depth = float(frame.depth_m[int(round(uv[1])), int(round(uv[0]))])
+            p_dep = model.deproject(uv, depth)
+            markers.append(MarkerResult(p_true, uv, p_dep, touch(robot, p_dep, c.touch_clearance_m)))
+        usable = [v for v in views if v.corners_px is not None]
+        if len(usable) >= 3:
+            rms, K_est, T_est = estimate_camera(views, board, (model.width, model.height))
+        else:
+            rms, K_est, T_est = math.inf, np.full((3, 3), np.nan), np.full((4, 4), np.nan)
+        m_per_work_px = work_pixel_size_m(model, settings.detector.work_size, table_z)
+        return _judge(c, rms, K_est, T_est, model, truth, board, views, markers, m_per_work_px, frame.gray)
+
+
+def _stats(values: list[float | None]) -> tuple[float, float]:
+    vals = [v for v in values if v is not None]
+    if len(vals) < len(values) or not vals:
+        return math.inf, math.inf
+    return float(np.mean(vals)), float(np.max(vals))
+
+
+def _judge(c: CalibrationSettings, rms: float, K_est: np.ndarray, T_est: np.ndarray, model: PinholeCamera,
+           truth: PinholeCamera, board: Board, views: list[BoardView], markers: list[MarkerResult], m_per_work_px: float,
+           marker_gray: np.ndarray) -> CalibrationReport:
+    ext_t, ext_r = pose_difference(T_est, model.T_world_cam)
+    true_t, true_r = pose_difference(T_est, truth.T_world_cam)
+    dep_mean, dep_max = _stats([m.deprojection_error_m for m in markers])
+    touch_mean, touch_max = _stats([m.touch_error_m for m in markers])
+    figures = {
+        "reprojection_rms_px": rms,
+        "intrinsics_max_rel_error": intrinsics_rel_error(K_est, model.K),
+        "extrinsic_translation_mm": ext_t,
+        "extrinsic_rotation_deg": ext_r,
+        "deprojection_mean_mm": dep_mean * 1000.0,
+        "deprojection_max_mm": dep_max * 1000.0,
+        "deprojection_mean_px": dep_mean / m_per_work_px,
+        "touch_mean_mm": touch_mean * 1000.0,
+        "touch_max_mm": touch_max * 1000.0,
+        "truth_intrinsics_max_rel_error": intrinsics_rel_error(K_est, truth.K),
+        "truth_extrinsic_translation_mm": true_t,
+        "truth_extrinsic_rotation_deg": true_r,
+    }
+    limits = {
+        "reprojection_rms_px": c.max_reprojection_rms_px,
+        "intrinsics_max_rel_error": c.max_intrinsics_rel_error,
+        "extrinsic_translation_mm": c.max_extrinsic_translation_mm,
+        "extrinsic_rotation_deg": c.max_extrinsic_rotation_deg,
+        "deprojection_mean_px": c.max_deprojection_mean_px,
+        "touch_mean_mm": c.max_touch_mm,
+        "touch_max_mm": c.max_touch_mm,
+        "truth_intrinsics_max_rel_error": c.max_intrinsics_rel_error,
+        "truth_extrinsic_translation_mm": c.max_extrinsic_translation_mm,
+        "truth_extrinsic_rotation_deg": c.max_extrinsic_rotation_deg,
+    }
+    failures = [k for k, lim in limits.items() if not figures[k] <= lim]
+    return CalibrationReport(figures=figures, limits=limits, failures=failures, K_est=K_est, T_world_cam_est=T_est,
+                             model=model, truth=truth, board=board, views=views, markers=markers, marker_gray=marker_gray)
+
+
+__all__ = ["CalibrationReport", "run_check", "estimate_camera", "find_corners", "marker_points"]

@@ -1,0 +1,163 @@
+"""Execute planned segments in the simulator: the only stage that steps physics in the cycle.
+
+Every physics step the arm gets the sampled position *and* velocity targets of the plan (tracking a
+sampled trajectory needs both); the gripper gets one command per segment (open to a width, or grip
+with the configured force). Each step records what was commanded and what happened: measured joint
+positions, TCP, object pose, finger forces and contacts, and any unwanted contact — a robot link
+other than the finger pads touching the table or the object. Time is the step count times the
+physics step; wall-clock time is only measured, never used.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from typing import Callable
+
+import numpy as np
+
+from ..robot.arm import Robot
+from ..sim.world import World
+from .planning import Segment
+
+
+@dataclass(frozen=True)
+class Phase:
+    """A segment as executed: log samples ``start`` (inclusive) to ``end`` (exclusive)."""
+
+    name: str
+    kind: str
+    start: int
+    end: int
+
+
+@dataclass(frozen=True)
+class UnwantedContact:
+    """A robot link other than a finger pad touching the table or the object."""
+
+    phase: str
+    t_s: float
+    robot_link: str
+    other: str  # "table" | "object"
+
+
+@dataclass(frozen=True)
+class ExecutionLog:
+    """What happened, one row per physics step (arrays of shape (N, ...)).
+
+    Attributes:
+        dt_s: physics step, s. t_s: (N,) simulated time from the start of execution, s.
+        q_cmd, qd_cmd, qdd_cmd: (N, n_arm) commanded joint positions, velocities, accelerations.
+        q_meas: (N, n_arm) measured joint positions after the step, rad.
+        obj_pos: (N, 3) object centroid, world, m. obj_quat: (N, 4) its orientation, xyzw.
+        opening_m: (N,) measured pad gap, m. finger_force_n: (N, 2) finger motor forces, N.
+        pads_on_object: (N, 2) whether each finger pad touches the object.
+        phases: the executed segments, in order.
+        tcp_pos_end: (P, 3) measured TCP position at the end of each phase, world, m.
+        obj_min_z_end: (P,) lowest point of the object's bounding box at the end of each phase, m.
+        unwanted: the first unwanted contact of each (phase, link, other) triple.
+        wall_s: wall time spent executing, s.
+    """
+
+    dt_s: float
+    t_s: np.ndarray
+    q_cmd: np.ndarray
+    qd_cmd: np.ndarray
+    qdd_cmd: np.ndarray
+    q_meas: np.ndarray
+    obj_pos: np.ndarray
+    obj_quat: np.ndarray
+    opening_m: np.ndarray
+    finger_force_n: np.ndarray
+    pads_on_object: np.ndarray
+    phases: tuple[Phase, ...]
+    tcp_pos_end: np.ndarray
+    obj_min_z_end: np.ndarray
+    unwanted: tuple[UnwantedContact, ...] = field(default=())
+    wall_s: float = 0.0
+
+    def phase(self, name: str) -> Phase:
+        """The executed phase called ``name`` (KeyError if absent)."""
+        for p in self.phases:
+            if p.name == name:
+                return p
+        raise KeyError(name)
+
+    def last_index(self, name: str) -> int:
+        """Log row of the last step of phase ``name``."""
+        return self.phase(name).end - 1
+
+    def at_end(self, name: str) -> tuple[np.ndarray, float]:
+        """(TCP position (3,) m, lowest object point z m) at the end of phase ``name``."""
+        k = [p.name for p in self.phases].index(name)
+        return self.tcp_pos_end[k], float(self.obj_min_z_end[k])
+
+
+class Executor:
+    """Steps ``world`` through segments with ``robot``, watching ``object_body`` and ``table_body``."""
+
+    def __init__(self, world: World, robot: Robot, object_body: int, table_body: int):
+        self.world = world
+        self.robot = robot
+        self.object_body = object_body
+        self.table_body = table_body
+        self.pads = tuple(robot.fingers)  # a PyBullet joint index is its child link's index
+        self._link_names = {i: name for name, i in robot.index.links.items()}
+
+    def _gripper(self, seg: Segment) -> None:
+        if seg.gripper_opening_m is None:
+            self.robot.grip()
+        else:
+            self.robot.set_opening(seg.gripper_opening_m)
+
+    def run(self, segments: list[Segment], on_step: Callable[[int], None] | None = None) -> ExecutionLog:
+        """Execute ``segments`` back to back; ``on_step(i)`` is called after step i (e.g. video)."""
+        t0 = time.perf_counter()
+        b = self.world.bullet
+        body, obj_body = self.robot.body, self.object_body
+        arm, fingers = list(self.robot.arm), list(self.robot.fingers)
+        n = sum(len(s.t_s) for s in segments)
+        dof = self.robot.n_arm
+        rows = {k: np.empty((n, dof)) for k in ("q_cmd", "qd_cmd", "qdd_cmd", "q_meas")}
+        obj, quat = np.empty((n, 3)), np.empty((n, 4))
+        finger_q, force = np.empty((n, 2)), np.empty((n, 2))
+        pads = np.zeros((n, 2), dtype=bool)
+        phases, unwanted, seen = [], [], set()
+        tcp_end, min_z_end = [], []
+        i = 0
+        for seg in segments:
+            self._gripper(seg)
+            start = i
+            for k in range(len(seg.t_s)):
+                self.robot.hold_arm(seg.q[k], seg.qd[k])
+                self.world.step()
+                rows["q_cmd"][i], rows["qd_cmd"][i], rows["qdd_cmd"][i] = seg.q[k], seg.qd[k], seg.qdd[k]
+                rows["q_meas"][i] = [st[0] for st in b.getJointStates(body, arm)]
+                f_states = b.getJointStates(body, fingers)
+                finger_q[i] = [st[0] for st in f_states]
+                force[i] = [-st[3] for st in f_states]
+                obj[i], quat[i] = b.getBasePositionAndOrientation(obj_body)
+                for c in b.getContactPoints(bodyA=body):
+                    other, link = c[2], c[3]
+                    if other == obj_body and link in self.pads:
+                        pads[i, self.pads.index(link)] = True
+                    elif other in (obj_body, self.table_body) and link not in self.pads:
+                        what = "object" if other == obj_body else "table"
+                        key = (seg.name, link, what)
+                        if key not in seen:
+                            seen.add(key)
+                            unwanted.append(UnwantedContact(seg.name, (i + 1) * self.world.time_step_s,
+                                                            self._link_names.get(link, str(link)), what))
+                if on_step is not None:
+                    on_step(i)
+                i += 1
+            phases.append(Phase(seg.name, seg.kind, start, i))
+            tcp_end.append(self.robot.tcp_pose()[:3, 3])
+            min_z_end.append(b.getAABB(obj_body)[0][2])
+        dt = self.world.time_step_s
+        opening = self.robot.gripper.opening_from(finger_q)
+        return ExecutionLog(
+            dt_s=dt, t_s=np.arange(1, n + 1) * dt, obj_pos=obj, obj_quat=quat, opening_m=opening,
+            finger_force_n=force, pads_on_object=pads, phases=tuple(phases), tcp_pos_end=np.array(tcp_end),
+            obj_min_z_end=np.array(min_z_end), unwanted=tuple(unwanted), wall_s=time.perf_counter() - t0, **rows,
+        )

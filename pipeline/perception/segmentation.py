@@ -1,0 +1,190 @@
+"""Perception: an RGB-D frame -> the object mask the detector's steps 4-19 run on.
+
+The paper's step 3 separates object from background by one gray threshold, which needs a white
+table under a bright light. The cell knows more: metric depth and the table plane. Here a pixel
+is *object* when the surface it sees stands more than ``perception.min_height_m`` above the table
+(the height comes from the depth through the camera model), or, where the depth cannot tell (flat,
+printed parts), when its colour differs clearly from the table's colour model.
+
+**The flattened mask.** A tall object seen from above shows its side walls off the optical axis,
+and its top appears larger than its footprint; neither is what the jaws close on. Every object
+pixel is therefore deprojected to the world point it sees and dropped vertically onto the table
+plane, then projected back into the same camera: the mask is the object's vertical projection,
+drawn in the camera's own pixel frame at the table plane. So ``camera.pixel_to_plane(uv,
+table_z)`` maps a mask pixel to the world point of the footprint exactly, at every height, and
+one scale (the table's) holds for the whole mask. ``height_m`` keeps, for each mask pixel, the
+highest object point above it (metres above the table): the grasp height comes from there.
+
+**Colour where depth cannot tell.** The table's colour model is the median colour of the pixels
+that depth calls table, with a robust spread (the median absolute deviation). A table pixel joins
+the mask when its colour is farther from the model than ``max(colour_min_distance,
+colour_spread_k x spread)`` and it is not a shadow (a pixel whose colour is the table's scaled by
+a factor in ``[shadow_min_scale, 1)``). A textured table has a large spread, so colour then adds
+little; depth still sees every solid object. Colour is off when the table's spread exceeds
+``colour_max_table_spread``.
+
+Pixels: ``(u, v)`` = (column, row), integer coordinates at pixel centres, arrays ``img[v, u]``
+(see :mod:`pipeline.frames`).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import cv2
+import numpy as np
+
+from ..settings import PerceptionSettings
+from .camera import RGBDFrame
+
+
+@dataclass(frozen=True)
+class SceneMask:
+    """The segmented scene, in the camera's pixel frame, flattened onto the table plane.
+
+    Attributes:
+        mask: (H, W) uint8, 1 = object footprint (vertical projection onto the table), 0 = free.
+        height_m: (H, W) float32, highest object point above each mask pixel, metres above the
+            table top (0 off the mask).
+        table_z: world z of the table top, metres.
+        table_rgb: (3,) median colour of the table pixels, 0-1 (None if no table pixel was seen).
+        table_spread: robust colour spread of the table pixels, 0-1 units (L1 of the per-channel MAD).
+        n_depth_px: camera pixels that depth called object.
+        n_colour_px: camera pixels added by colour alone.
+        colour_used: whether the colour fallback was applied.
+    """
+
+    mask: np.ndarray
+    height_m: np.ndarray
+    table_z: float
+    table_rgb: np.ndarray | None
+    table_spread: float
+    n_depth_px: int
+    n_colour_px: int
+    colour_used: bool
+
+    @property
+    def gray(self) -> np.ndarray:
+        """(H, W) float32 image for the detector: object 0 (black), free 1 (white), as the paper's input."""
+        return (1.0 - self.mask).astype(np.float32)
+
+    def height_at(self, uv: np.ndarray) -> np.ndarray:
+        """Heights (N,) metres at mask pixels ``uv`` (N, 2) (nearest pixel; 0 off the image)."""
+        uv = np.atleast_2d(np.asarray(uv, dtype=float))
+        h, w = self.mask.shape
+        u = np.rint(uv[:, 0]).astype(np.intp)
+        v = np.rint(uv[:, 1]).astype(np.intp)
+        inside = (u >= 0) & (u < w) & (v >= 0) & (v < h)
+        out = np.zeros(len(uv))
+        out[inside] = self.height_m[v[inside], u[inside]]
+        return out
+
+
+def height_above_table(frame: RGBDFrame, table_z: float) -> np.ndarray:
+    """(H, W) float32 height above ``table_z`` of the surface each pixel sees, metres (NaN where the
+    depth is not finite).
+
+    A pixel's ray in the world is linear in ``(u, v)``: its world z per metre of depth is
+    ``r(u, v) = R[2] @ K^-1 [u, v, 1]``, so the height is ``z_cam + depth * r(u, v) - table_z``
+    without deprojecting every pixel.
+    """
+    cam = frame.camera
+    h, w = frame.depth_m.shape
+    a, b, c = cam.T_world_cam[2, :3] @ np.linalg.inv(cam.K)  # world z of the ray per unit u, v and 1
+    r = (np.float32(a) * np.arange(w, dtype=np.float32))[None, :] + (
+        np.float32(b) * np.arange(h, dtype=np.float32) + np.float32(c))[:, None]
+    return np.float32(cam.T_world_cam[2, 3] - table_z) + frame.depth_m.astype(np.float32) * r
+
+
+def _flatten(frame: RGBDFrame, height: np.ndarray, obj: np.ndarray, table_z: float, close_px: int
+             ) -> tuple[np.ndarray, np.ndarray]:
+    """Drop the object pixels' world points onto the table plane and draw them in camera pixels."""
+    shape = obj.shape
+    mask = np.zeros(shape, dtype=np.uint8)
+    height_map = np.zeros(shape, dtype=np.float32)
+    if not obj.any():
+        return mask, height_map
+    v, u = np.nonzero(obj)
+    cam = frame.camera
+    p = cam.deproject(np.column_stack([u, v]).astype(float), frame.depth_m[v, u])
+    hgt = height[v, u]
+    p[:, 2] = table_z
+    uv = np.rint(cam.project(p)).astype(np.intp)
+    inside = (uv[:, 0] >= 0) & (uv[:, 0] < shape[1]) & (uv[:, 1] >= 0) & (uv[:, 1] < shape[0])
+    u, v, hgt = uv[inside, 0], uv[inside, 1], hgt[inside]
+    mask[v, u] = 1
+    np.maximum.at(height_map, (v, u), hgt)
+    if close_px > 0:
+        kernel = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * close_px + 1, 2 * close_px + 1))
+        closed = cv2.morphologyEx(mask, cv2.MORPH_CLOSE, kernel)
+        filled = (closed == 1) & (mask == 0)
+        if filled.any():  # pixels the closing added take the highest neighbour's height
+            grown = cv2.dilate(height_map, kernel)
+            height_map[filled] = grown[filled]
+        mask = closed
+    return mask, height_map
+
+
+#: Every n-th pixel along each axis estimates the table's colour model (a median needs no more).
+TABLE_SAMPLE_STRIDE_PX = 4
+
+
+def _colour_pixels(rgb: np.ndarray, table: np.ndarray, p: PerceptionSettings) -> tuple[np.ndarray, np.ndarray | None, float]:
+    """Table pixels (``table`` mask) whose colour says object; the table's median colour and spread (0-1)."""
+    k = TABLE_SAMPLE_STRIDE_PX
+    seen = rgb[::k, ::k][table[::k, ::k]].astype(np.float32) / 255.0
+    none = np.zeros(table.shape, dtype=bool)
+    if seen.shape[0] == 0:
+        return none, None, 0.0
+    median = np.median(seen, axis=0)
+    spread = float(np.median(np.abs(seen - median), axis=0).sum())
+    if not p.colour or spread > p.colour_max_table_spread:
+        return none, median, spread
+    limit = max(p.colour_min_distance, p.colour_spread_k * spread)
+    levels = limit * 255.0  # the L1 colour distance, in gray levels
+    diff = cv2.absdiff(np.ascontiguousarray(rgb), tuple(float(c) for c in np.rint(median * 255.0)) + (0.0,))
+    if levels < 255.0:  # a saturating uint8 channel sum decides exactly below 255
+        far = cv2.transform(diff, np.ones((1, 3), np.float32)) > levels
+    else:
+        far = diff.astype(np.int32).sum(axis=-1) > levels
+    far &= table
+    if not far.any():
+        return none, median, spread
+    # A shadow is the table's colour scaled down: the per-channel ratios agree.
+    v, u = np.nonzero(far)
+    ratio = (rgb[v, u].astype(np.float32) / 255.0) / np.maximum(median, 1e-3)
+    scale = ratio.mean(axis=1)
+    shadow = (np.abs(ratio - scale[:, None]).max(axis=1) <= p.shadow_ratio_tolerance) & (
+        scale >= p.shadow_min_scale) & (scale < 1.0)
+    picked = none.copy()
+    picked[v[~shadow], u[~shadow]] = True
+    if p.colour_open_px > 0 and picked.any():
+        kernel = np.ones((2 * p.colour_open_px + 1,) * 2, np.uint8)
+        picked = cv2.morphologyEx(picked.astype(np.uint8), cv2.MORPH_OPEN, kernel).astype(bool)
+    return picked, median, spread
+
+
+def segment(frame: RGBDFrame, table_z: float, p: PerceptionSettings) -> SceneMask:
+    """The object mask of a frame (see the module docstring).
+
+    Args:
+        frame: the RGB-D capture (its ``camera`` is the model the pipeline trusts).
+        table_z: world z of the table top, metres.
+        p: perception settings.
+    """
+    height = height_above_table(frame, table_z)
+    finite = np.isfinite(height)
+    obj = finite & (height > p.min_height_m)
+    table = finite & ~obj
+    colour, table_rgb, spread = _colour_pixels(frame.rgb, table, p)
+    if colour.any():  # a flat part lies on the table: its points are already at the table plane
+        height = np.where(colour, np.float32(0.0), height)
+    mask, height_map = _flatten(frame, height, obj | colour, table_z, p.close_px)
+    return SceneMask(
+        mask=mask, height_m=height_map, table_z=float(table_z), table_rgb=table_rgb, table_spread=spread,
+        n_depth_px=int(obj.sum()), n_colour_px=int(colour.sum()),
+        colour_used=bool(p.colour and spread <= p.colour_max_table_spread),
+    )
+
+
+__all__ = ["SceneMask", "segment", "height_above_table", "TABLE_SAMPLE_STRIDE_PX"]

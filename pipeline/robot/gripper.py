@@ -1,0 +1,132 @@
+"""Gripper geometry from the robot description (the URDF's collision geometry, read with yourdfpy).
+
+The detector box (A, B) this geometry implies is derived in :mod:`pipeline.task.detector_box`.
+
+Frames: the geometry is measured in the TCP frame (z out of the hand towards the fingertips,
+fingers closing along y). Each finger's *pad* is its collision box that reaches furthest along
+the TCP's z (the rubber tip of the Panda's finger).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import ConfigError
+from ..frames import invert_T, transform_points
+from .description import Description
+
+
+@dataclass(frozen=True)
+class GripperGeometry:
+    """A parallel gripper's size, metres, measured in the TCP frame.
+
+    Attributes:
+        max_opening_m: gap between the pads' inner faces with both fingers at their upper limit.
+        finger_width_m: pad size across the closing axis (TCP x).
+        tip_thickness_m: pad size along the closing axis (TCP y).
+        pad_length_m: pad size along the approach axis (TCP z).
+        pad_below_tcp_m: how far past the TCP (along TCP z) the pads end.
+        finger_travel_m: (2,) upper limit of each finger joint, metres.
+        finger_reach_m: from the hand's lowest collision point to the pad ends, along TCP z: the
+            deepest an object's top can reach between the fingers before it touches the hand.
+    """
+
+    max_opening_m: float
+    finger_width_m: float
+    tip_thickness_m: float
+    pad_length_m: float
+    pad_below_tcp_m: float
+    finger_travel_m: tuple[float, float]
+    finger_reach_m: float
+
+    def finger_positions(self, opening_m: float) -> tuple[float, float]:
+        """Finger joint targets (m) that give a pad gap of ``opening_m`` (clipped to the travel)."""
+        slack = (self.max_opening_m - float(opening_m)) / 2.0
+        return tuple(float(np.clip(t - slack, 0.0, t)) for t in self.finger_travel_m)  # type: ignore[return-value]
+
+    def opening_from(self, finger_q: np.ndarray) -> np.ndarray:
+        """Pad gap (m) from finger joint positions ``(..., 2)`` m: the inverse of :meth:`finger_positions`."""
+        slack = np.asarray(self.finger_travel_m) - np.asarray(finger_q, dtype=float)
+        return self.max_opening_m - slack.sum(axis=-1)
+
+
+def _pad_box(desc: Description, finger_joint: str) -> tuple[np.ndarray, np.ndarray]:
+    """The finger's pad: (8, 3) corners in the TCP frame at the current yourdfpy cfg, and its (3,) size."""
+    urdf = desc.urdf
+    spec = desc.spec
+    link = urdf.joint_map[finger_joint].child
+    T_tcp_finger = invert_T(urdf.get_transform(spec.tcp_link, spec.hand_link)) @ urdf.get_transform(link, spec.hand_link)
+    best = None
+    for c in urdf.link_map[link].collisions:
+        if c.geometry is None or c.geometry.box is None:
+            continue
+        size = np.asarray(c.geometry.box.size, dtype=float)
+        signs = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)], dtype=float)
+        origin = np.eye(4) if c.origin is None else np.asarray(c.origin)
+        corners = transform_points(T_tcp_finger @ origin, signs * size / 2.0)
+        if best is None or corners[:, 2].max() > best[0][:, 2].max():
+            best = (corners, size)
+    if best is None:
+        raise ConfigError(f"robot {spec.name}: finger link {link!r} has no collision box for a pad")
+    return best
+
+
+def _hand_bottom_tcp_z(desc: Description) -> float:
+    """TCP-frame z of the hand link's collision geometry nearest the fingertips (largest z), metres."""
+    import trimesh
+
+    spec = desc.spec
+    urdf = desc.urdf
+    T_tcp_hand = invert_T(urdf.get_transform(spec.tcp_link, spec.hand_link))
+    best = -math.inf
+    for c in urdf.link_map[spec.hand_link].collisions:
+        g = c.geometry
+        origin = np.eye(4) if c.origin is None else np.asarray(c.origin)
+        if g is not None and g.mesh is not None:
+            mesh = trimesh.load(g.mesh.filename, force="mesh")
+            scale = 1.0 if g.mesh.scale is None else np.asarray(g.mesh.scale, dtype=float)
+            pts = np.asarray(mesh.vertices) * scale
+        elif g is not None and g.box is not None:
+            size = np.asarray(g.box.size, dtype=float)
+            pts = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)]) * size / 2.0
+        else:
+            continue
+        best = max(best, float(transform_points(T_tcp_hand @ origin, pts)[:, 2].max()))
+    if not math.isfinite(best):
+        raise ConfigError(f"robot {spec.name}: hand link {spec.hand_link!r} has no collision mesh or box")
+    return best
+
+
+def gripper_geometry(desc: Description) -> GripperGeometry:
+    """Measure the gripper from the URDF (yourdfpy collision geometry).
+
+    Raises:
+        ConfigError: a finger without a collision box, or pads that do not face each other.
+    """
+    spec = desc.spec
+    travel = tuple(desc.joint_limits(j)[1] for j in spec.finger_joints)
+    urdf = desc.urdf
+    # Both fingers at their upper limit (a <mimic> finger follows its leader inside yourdfpy).
+    open_cfg = dict(zip(spec.finger_joints, travel))
+    urdf.update_cfg({j: open_cfg.get(j, 0.0) for j in urdf.actuated_joint_names})
+    pads = [_pad_box(desc, j) for j in spec.finger_joints]
+    (c0, s0), (c1, s1) = pads
+    # Inner faces along the closing axis (TCP y): the pad with the larger y is on the +y side.
+    hi, lo = (c0, c1) if c0[:, 1].mean() > c1[:, 1].mean() else (c1, c0)
+    opening = float(hi[:, 1].min() - lo[:, 1].max())
+    if opening <= 0.0:
+        raise ConfigError(f"robot {spec.name}: finger pads do not leave a gap at full opening")
+    desc.urdf.update_cfg({j: 0.0 for j in desc.urdf.actuated_joint_names})
+    pad_below = float(max(c0[:, 2].max(), c1[:, 2].max()))
+    return GripperGeometry(
+        max_opening_m=opening,
+        finger_width_m=float(s0[0]),
+        tip_thickness_m=float(s0[1]),
+        pad_length_m=float(s0[2]),
+        pad_below_tcp_m=pad_below,
+        finger_travel_m=(float(travel[0]), float(travel[1])),
+        finger_reach_m=pad_below - _hand_bottom_tcp_z(desc),
+    )

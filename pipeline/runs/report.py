@@ -1,0 +1,122 @@
+"""Turn a :class:`~pipeline.task.cycle.CycleResult` into the run report and the pictures of a run folder.
+
+``report.json`` (keys of DESIGN.md: success, grasp_success, place_success, failure_reason, object,
+seed, grasp (pixel and world), timings per stage, limits (max reached vs allowed), log_dir, plus
+the score, the resolved config and package versions), ``camera.png``, ``binary.png``, ``grasp.png``
+(the paper's Fig. 11 view with world coordinates) and ``trajectory.png``.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ..task.cycle import CycleResult
+from . import atomic, runlog
+
+
+def _grasp_json(r: CycleResult) -> dict[str, Any] | None:
+    g = r.grasp_px
+    if g is None:
+        return None
+    out: dict[str, Any] = {"pixel": g.to_json(params=r.detector.model_dump() if r.detector else None)}
+    if r.grasp is not None:
+        T = r.grasp.T_world_tcp
+        out["world"] = {
+            "x_m": float(T[0, 3]), "y_m": float(T[1, 3]), "z_m": float(T[2, 3]),
+            "yaw_deg": math.degrees(r.grasp.yaw_rad), "opening_m": r.grasp.opening_m,
+            "surface_m": [float(v) for v in r.grasp.surface_world],
+            "object_height_m": r.grasp.object_height_m, "pad_end_height_m": r.grasp.pad_end_height_m,
+        }
+        if r.true_centroid_world is not None:
+            out["world"]["true_centroid_m"] = [float(v) for v in r.true_centroid_world]
+    return out
+
+
+def build_report(r: CycleResult, log_dir: Path | None, wall_s: float) -> dict[str, Any]:
+    """The run report as a JSON-ready dict."""
+    score = r.score.to_json() if r.score is not None else None
+    limits = score.pop("limits") if score else None
+    planning_s = r.timings_s.get("plan")
+    return {
+        "success": r.success,
+        "grasp_success": bool(r.score and r.score.grasp_success),
+        "place_success": bool(r.score and r.score.place_success),
+        "failure_reason": r.failure_reason,
+        "object": r.object_name,
+        "seed": r.seed,
+        "grasp": _grasp_json(r),
+        "place_target_xy_m": list(r.settings.task.place_xy_m),
+        "place_tcp_xy_m": None if r.place_tcp_xy is None else [float(v) for v in r.place_tcp_xy],
+        "timings_s": dict(r.timings_s) | {"total_wall": wall_s},
+        "planning_time_s": planning_s,
+        "limits": limits,
+        "score": score,
+        "log_dir": None if log_dir is None else str(log_dir),
+        "config": r.settings.model_dump(mode="json"),
+        "versions": runlog.package_versions(),
+    }
+
+
+def grasp_picture(r: CycleResult) -> np.ndarray | None:
+    """The paper's Fig. 11 view, with the grasp's world coordinates added below."""
+    from ..detector.overlay import draw_detection
+
+    if r.grasp_px is None:
+        return None
+    extra: tuple[str, ...] = ()
+    if r.grasp is not None:
+        T = r.grasp.T_world_tcp
+        extra = (f"world: x={T[0, 3]:.3f} y={T[1, 3]:.3f} z={T[2, 3]:.3f} m  yaw={math.degrees(r.grasp.yaw_rad):.1f} deg"
+                 f"  opening={r.grasp.opening_m * 1000:.0f} mm",)
+        if r.score is not None:
+            extra += (f"grasp offset from true centroid {r.score.grasp_offset_true_mm:.1f} mm;  "
+                      f"{'SUCCESS' if r.success else 'FAILED: ' + str(r.failure_reason)}",)
+    elif r.failure_reason:
+        extra = (f"FAILED: {r.failure_reason}",)
+    return draw_detection(r.grasp_px, extra)
+
+
+def trajectory_picture(r: CycleResult):
+    """Joint position/velocity/acceleration/jerk of the executed plan against the limits."""
+    if not r.segments or r.allowed is None:
+        return None
+    dt = r.segments[0].t_s[1] - r.segments[0].t_s[0] if len(r.segments[0].t_s) > 1 else 1 / 240
+    q = np.concatenate([s.q for s in r.segments])
+    qd = np.concatenate([s.qd for s in r.segments])
+    qdd = np.concatenate([s.qdd for s in r.segments])
+    jerk = np.concatenate([s.jerk(dt) for s in r.segments])
+    t = np.arange(len(q)) * dt
+    phases, start = [], 0.0
+    for s in r.segments:
+        phases.append((s.name, start, start + len(s.t_s) * dt))
+        start += len(s.t_s) * dt
+    limits = {"velocity": r.allowed.velocity, "acceleration": r.allowed.acceleration, "jerk": r.allowed.jerk}
+    return runlog.plot_trajectory(t, q, qd, qdd, jerk, limits, r.joint_names, phases)
+
+
+def write_run(r: CycleResult, folder: Path, wall_s: float) -> dict[str, Any]:
+    """Write the pictures, then ``report.json`` (last, atomically); returns the report."""
+    import matplotlib.pyplot as plt
+
+    folder = Path(folder)
+    if r.frame is not None:
+        atomic.write_image(folder / "camera.png", r.frame.bgr)
+    if r.grasp_px is not None and r.grasp_px.binarized is not None:
+        atomic.write_image(folder / "binary.png", (r.grasp_px.binarized.im_hn * 255).astype(np.uint8))
+    pic = grasp_picture(r)
+    if pic is not None:
+        atomic.write_image(folder / "grasp.png", pic)
+    fig = trajectory_picture(r)
+    if fig is not None:
+        atomic.write_figure(folder / "trajectory.png", fig)
+        plt.close(fig)
+    report = build_report(r, folder, wall_s)
+    runlog.write_report(folder, report)
+    return report
+
+
+__all__ = ["build_report", "write_run"]

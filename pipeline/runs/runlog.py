@@ -1,0 +1,102 @@
+"""Run folders and what goes in them: ``logs/<UTC time>_<object>_<seed>/``.
+
+Everything is written atomically (:mod:`pipeline.runs.atomic`): ``report.json`` last, so a folder with a
+report is a complete run. Plots use matplotlib's Agg backend (headless).
+"""
+
+from __future__ import annotations
+
+import datetime as _dt
+import importlib.metadata
+import platform
+import re
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ..settings import REPO_ROOT
+from . import atomic
+
+LOGS_DIR = REPO_ROOT / "logs"
+DISTRIBUTION = "pickdemo"
+
+
+def utc_stamp(now: _dt.datetime | None = None) -> str:
+    """``20261212T210455Z``: sortable, filesystem-safe UTC time."""
+    now = now or _dt.datetime.now(_dt.timezone.utc)
+    return now.strftime("%Y%m%dT%H%M%SZ")
+
+
+def run_dir(object_name: str, seed: int, root: Path | None = None) -> Path:
+    """A new, unique run folder ``<root>/<UTC time>_<object>_<seed>`` (created)."""
+    safe = re.sub(r"[^A-Za-z0-9_.-]+", "-", object_name).strip("-") or "object"
+    base = (root or LOGS_DIR) / f"{utc_stamp()}_{safe}_{seed}"
+    path, k = base, 1
+    while path.exists():
+        k += 1
+        path = base.with_name(f"{base.name}-{k}")
+    path.mkdir(parents=True)
+    return path
+
+
+def package_versions() -> dict[str, str]:
+    """Installed versions of this package and of what it requires (from its own metadata), and Python's."""
+    out = {"python": platform.python_version()}
+    try:
+        requires = importlib.metadata.requires(DISTRIBUTION) or []
+    except importlib.metadata.PackageNotFoundError:
+        requires = []
+    names = [re.split(r"[\s<>=!~;\[]", r, maxsplit=1)[0] for r in requires if "extra ==" not in r]
+    for name in [DISTRIBUTION, *names]:
+        try:
+            out[name] = importlib.metadata.version(name)
+        except importlib.metadata.PackageNotFoundError:
+            pass
+    return out
+
+
+def write_report(folder: Path, report: dict[str, Any]) -> Path:
+    """Atomically write ``report.json`` into ``folder``."""
+    return atomic.write_json(Path(folder) / "report.json", report)
+
+
+def plot_trajectory(t_s: np.ndarray, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray, jerk: np.ndarray,
+                    limits: dict[str, np.ndarray], joint_names: list[str], phases: list[tuple[str, float, float]]):
+    """Joint position, velocity, acceleration and jerk over time with their limits (4 panels).
+
+    Args:
+        t_s: (N,) time, s. q, qd, qdd, jerk: (N, dof) rad, rad/s, rad/s^2, rad/s^3.
+        limits: "velocity", "acceleration", "jerk" -> (dof,) bounds.
+        phases: (name, start_s, end_s) spans shaded and labelled on every panel.
+    """
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(4, 1, figsize=(10, 11), sharex=True)
+    panels = [("position (rad)", q, None), ("velocity (rad/s)", qd, "velocity"),
+              ("acceleration (rad/s²)", qdd, "acceleration"), ("jerk (rad/s³)", jerk, "jerk")]
+    colors = plt.cm.tab10(np.arange(q.shape[1]))
+    for ax, (label, data, key) in zip(axes, panels):
+        for j in range(data.shape[1]):
+            ax.plot(t_s, data[:, j], color=colors[j], lw=1.0, label=joint_names[j] if key is None else None)
+            if key is not None:
+                lim = float(limits[key][j])
+                ax.axhline(lim, color=colors[j], lw=0.6, ls=":")
+                ax.axhline(-lim, color=colors[j], lw=0.6, ls=":")
+        if key is not None:
+            peak = np.abs(data).max(axis=0) / np.asarray(limits[key])
+            ax.set_title(f"peak |{key}| / limit: max {peak.max():.2f}", fontsize=9, loc="right")
+        ax.set_ylabel(label)
+        for k, (name, t0, t1) in enumerate(phases):
+            if k % 2 == 0:
+                ax.axvspan(t0, t1, color="0.92", lw=0)
+    for name, t0, t1 in phases:
+        axes[0].text((t0 + t1) / 2, 1.0, name, transform=axes[0].get_xaxis_transform(), ha="center", va="bottom",
+                     fontsize=7, rotation=30)
+    axes[0].legend(ncol=7, fontsize=7, loc="lower left")
+    axes[-1].set_xlabel("time (s, simulated)")
+    fig.tight_layout()
+    return fig

@@ -1,0 +1,290 @@
+"""The simulated cell: the one owner of a PyBullet client.
+
+A :class:`World` holds a private :class:`~pybullet_utils.bullet_client.BulletClient` (DIRECT by
+default, GUI on request); every PyBullet call of the pipeline goes through ``world.bullet``, so
+two worlds live side by side in one process without touching each other. Physics advances in
+fixed steps of ``1 / scene.physics_hz`` seconds and simulated time is ``step_count * time_step_s``
+(never the wall clock). Randomness comes from the one ``numpy.random.Generator`` handed in.
+
+The world holds the table (top at ``scene.table_height_m``, rendered without shadows): a uniform
+``scene.table_rgba`` box (default white), or with ``scene.table_texture`` a printed top (wood,
+checker, speckle; :mod:`pipeline.sim.table`) whose texture file lives in a temporary folder deleted
+on :meth:`World.close`. It also holds the mounted camera (``scene.camera``, the simulator's ground
+truth). It does not hold a robot: :class:`pipeline.robot.arm.Robot` loads itself into a world, and so
+can any URDF (:meth:`World.load_urdf`), which is all an object check needs.
+
+Poses are 4 x 4 ``T_world_body`` matrices of the body's base frame (for a URDF, the base link
+frame; for a box made by :meth:`World.add_box`, its centre).
+"""
+
+from __future__ import annotations
+
+import math
+import tempfile
+from pathlib import Path
+
+import cv2
+import numpy as np
+
+from .quiet import silenced_fds
+
+with silenced_fds():  # PyBullet prints a build banner on import
+    import pybullet
+    from pybullet_utils.bullet_client import BulletClient
+
+from ..errors import InputError
+from ..frames import make_T
+from ..perception.camera import PinholeCamera, RGBDFrame, rig_camera
+from ..settings import SceneSettings
+from .table import NONE as NO_TEXTURE, table_mesh, texture_image
+
+NO_BODY = -1
+"""Segmentation value of a pixel that shows no body."""
+
+
+def quat_from_matrix(R: np.ndarray) -> tuple[float, float, float, float]:
+    """3 x 3 rotation -> unit quaternion (x, y, z, w), w >= 0.
+
+    Shepperd's method: the largest of w, x, y, z is taken from the diagonal and the others from
+    off-diagonal sums, so half turns (w = 0, every top-down grasp pose) keep their signs.
+    """
+    R = np.asarray(R, dtype=float)
+    t = np.trace(R)
+    cands = [t, R[0, 0], R[1, 1], R[2, 2]]
+    k = int(np.argmax(cands))
+    if k == 0:
+        w = math.sqrt(1.0 + t) / 2.0
+        q = np.array([(R[2, 1] - R[1, 2]) / (4 * w), (R[0, 2] - R[2, 0]) / (4 * w), (R[1, 0] - R[0, 1]) / (4 * w), w])
+    elif k == 1:
+        x = math.sqrt(max(0.0, 1.0 + R[0, 0] - R[1, 1] - R[2, 2])) / 2.0
+        q = np.array([x, (R[0, 1] + R[1, 0]) / (4 * x), (R[0, 2] + R[2, 0]) / (4 * x), (R[2, 1] - R[1, 2]) / (4 * x)])
+    elif k == 2:
+        y = math.sqrt(max(0.0, 1.0 - R[0, 0] + R[1, 1] - R[2, 2])) / 2.0
+        q = np.array([(R[0, 1] + R[1, 0]) / (4 * y), y, (R[1, 2] + R[2, 1]) / (4 * y), (R[0, 2] - R[2, 0]) / (4 * y)])
+    else:
+        z = math.sqrt(max(0.0, 1.0 - R[0, 0] - R[1, 1] + R[2, 2])) / 2.0
+        q = np.array([(R[0, 2] + R[2, 0]) / (4 * z), (R[1, 2] + R[2, 1]) / (4 * z), z, (R[1, 0] - R[0, 1]) / (4 * z)])
+    if q[3] < 0:
+        q = -q
+    q /= np.linalg.norm(q)
+    return tuple(float(c) for c in q)
+
+
+def matrix_from_quat(q_xyzw) -> np.ndarray:
+    """Quaternion (x, y, z, w) -> 3 x 3 rotation."""
+    x, y, z, w = (float(c) for c in q_xyzw)
+    return np.array(
+        [
+            [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+            [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+            [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
+        ]
+    )
+
+
+def pose_from_T(T: np.ndarray) -> tuple[list[float], tuple[float, float, float, float]]:
+    """4 x 4 transform -> (position, quaternion xyzw) as PyBullet takes them."""
+    T = np.asarray(T, dtype=float)
+    return [float(c) for c in T[:3, 3]], quat_from_matrix(T[:3, :3])
+
+
+def T_from_pose(position, quat_xyzw) -> np.ndarray:
+    """(position, quaternion xyzw) -> 4 x 4 transform."""
+    return make_T(matrix_from_quat(quat_xyzw), np.asarray(position, dtype=float))
+
+
+class World:
+    """A headless (or GUI) PyBullet world with a table and a mounted top-down camera.
+
+    Args:
+        scene: physics, table, light and camera settings.
+        rng: the run's random generator (seeded by the caller); stages draw from ``world.rng``.
+        gui: open PyBullet's GUI instead of DIRECT.
+    """
+
+    def __init__(self, scene: SceneSettings, rng: np.random.Generator, gui: bool = False):
+        self.scene = scene
+        self.rng = rng
+        with silenced_fds():  # PyBullet prints "argv[0]=" when it connects
+            self.bullet = BulletClient(connection_mode=pybullet.GUI if gui else pybullet.DIRECT)
+        self.time_step_s = 1.0 / scene.physics_hz
+        self.step_count = 0
+        self.camera: PinholeCamera = rig_camera(scene.camera)
+        self._texture_dir: tempfile.TemporaryDirectory | None = None
+        b = self.bullet
+        b.resetSimulation()
+        b.setPhysicsEngineParameter(fixedTimeStep=self.time_step_s, numSolverIterations=scene.solver_iterations)
+        b.setGravity(0.0, 0.0, -scene.gravity_mps2)
+        if gui:
+            b.configureDebugVisualizer(b.COV_ENABLE_SHADOWS, int(scene.shadows))
+        self.table_id = self._add_table()
+        self._closed = False
+
+    # --- lifetime ---------------------------------------------------------------------------------
+
+    def close(self) -> None:
+        """Disconnect the client and delete the table's texture file (idempotent)."""
+        if not self._closed:
+            self.bullet.disconnect()
+            self._closed = True
+        if self._texture_dir is not None:
+            self._texture_dir.cleanup()
+            self._texture_dir = None
+
+    def __enter__(self) -> "World":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+    # --- time -------------------------------------------------------------------------------------
+
+    @property
+    def time_s(self) -> float:
+        """Simulated time since creation, seconds (``step_count * time_step_s``)."""
+        return self.step_count * self.time_step_s
+
+    def step(self, n: int = 1) -> None:
+        """Advance physics by ``n`` fixed steps."""
+        for _ in range(int(n)):
+            self.bullet.stepSimulation()
+        self.step_count += int(n)
+
+    def steps_for(self, duration_s: float) -> int:
+        """Number of physics steps covering ``duration_s`` seconds (rounded up)."""
+        return int(np.ceil(duration_s / self.time_step_s - 1e-9))
+
+    # --- the table --------------------------------------------------------------------------------
+
+    @property
+    def table_top_z(self) -> float:
+        """z of the table top in the world, metres."""
+        return self.scene.table_height_m
+
+    def _add_table(self) -> int:
+        """The static table box, top face at ``table_height_m``; plain or printed (``table_texture``)."""
+        s = self.scene
+        half = np.asarray(s.table_size_m) / 2.0
+        centre = [s.table_center_xy_m[0], s.table_center_xy_m[1], s.table_height_m - half[2]]
+        if s.table_texture == NO_TEXTURE:
+            body = self.add_box(half, make_T(t=centre), rgba=s.table_rgba, mass=0.0)
+        else:
+            body = self._add_printed_table(half, make_T(t=centre))
+        self.bullet.changeDynamics(body, -1, lateralFriction=s.table_lateral_friction)
+        return body
+
+    def _add_printed_table(self, half_extents_m: np.ndarray, T_world_table: np.ndarray) -> int:
+        """A static box collider with a textured mesh visual (:mod:`pipeline.sim.table`); the tint is
+        in the texture, the visual's colour is white with ``table_rgba``'s alpha."""
+        b = self.bullet
+        mesh = table_mesh(half_extents_m)
+        vis = b.createVisualShape(b.GEOM_MESH, vertices=mesh.vertices, indices=mesh.indices, uvs=mesh.uvs,
+                                  normals=mesh.normals, rgbaColor=[1.0, 1.0, 1.0, 1.0])
+        col = b.createCollisionShape(b.GEOM_BOX, halfExtents=[float(h) for h in half_extents_m])
+        pos, quat = pose_from_T(T_world_table)
+        body = b.createMultiBody(baseMass=0.0, baseCollisionShapeIndex=col, baseVisualShapeIndex=vis,
+                                 basePosition=pos, baseOrientation=quat)
+        self._texture_dir = tempfile.TemporaryDirectory(prefix="pickdemo-table-")
+        path = Path(self._texture_dir.name) / f"table_{self.scene.table_texture}.png"
+        cv2.imwrite(str(path), texture_image(self.scene))
+        tex = b.loadTexture(str(path))
+        b.changeVisualShape(body, -1, textureUniqueId=tex, rgbaColor=[1.0, 1.0, 1.0, float(self.scene.table_rgba[3])])
+        return body
+
+    # --- bodies -----------------------------------------------------------------------------------
+
+    def add_box(self, half_extents_m, T_world_box: np.ndarray, rgba=(1.0, 1.0, 1.0, 1.0), mass: float = 0.0,
+                collide: bool = True) -> int:
+        """A box of half extents (3,) metres centred at ``T_world_box``; mass 0 makes it static.
+
+        Returns:
+            the PyBullet body id.
+        """
+        b = self.bullet
+        half = [float(h) for h in half_extents_m]
+        vis = b.createVisualShape(b.GEOM_BOX, halfExtents=half, rgbaColor=[float(c) for c in rgba])
+        col = b.createCollisionShape(b.GEOM_BOX, halfExtents=half) if collide else -1
+        pos, quat = pose_from_T(T_world_box)
+        return b.createMultiBody(baseMass=float(mass), baseCollisionShapeIndex=col, baseVisualShapeIndex=vis,
+                                 basePosition=pos, baseOrientation=quat)
+
+    def load_urdf(self, path: str | Path, T_world_base: np.ndarray | None = None, fixed: bool = False,
+                  scale: float = 1.0, flags: int = 0) -> int:
+        """Load a URDF file with its base link at ``T_world_base`` (default identity).
+
+        Raises:
+            InputError: the file is missing or PyBullet cannot parse it.
+        """
+        path = Path(path)
+        if not path.is_file():
+            raise InputError(f"URDF not found: {path}")
+        pos, quat = pose_from_T(np.eye(4) if T_world_base is None else T_world_base)
+        try:
+            return self.bullet.loadURDF(str(path), pos, quat, useFixedBase=bool(fixed), globalScaling=float(scale),
+                                        flags=int(flags))
+        except pybullet.error:
+            raise InputError(f"PyBullet cannot load the URDF {path}") from None
+
+    def remove_body(self, body_id: int) -> None:
+        """Remove a body from the world."""
+        self.bullet.removeBody(int(body_id))
+
+    def body_pose(self, body_id: int) -> np.ndarray:
+        """(4, 4) ``T_world_body`` of a body's base."""
+        pos, quat = self.bullet.getBasePositionAndOrientation(int(body_id))
+        return T_from_pose(pos, quat)
+
+    def set_body_pose(self, body_id: int, T_world_body: np.ndarray) -> None:
+        """Teleport a body's base (velocities zeroed)."""
+        pos, quat = pose_from_T(T_world_body)
+        self.bullet.resetBasePositionAndOrientation(int(body_id), pos, quat)
+        self.bullet.resetBaseVelocity(int(body_id), [0.0, 0.0, 0.0], [0.0, 0.0, 0.0])
+
+    def set_texture(self, body_id: int, image_path: str | Path) -> int:
+        """Put an image file on a body's base visual shape; returns the texture id."""
+        tex = self.bullet.loadTexture(str(image_path))
+        self.bullet.changeVisualShape(int(body_id), -1, textureUniqueId=tex, rgbaColor=[1, 1, 1, 1])
+        return tex
+
+    def contact_points(self, body_a: int, body_b: int | None = None) -> list:
+        """PyBullet contact points of ``body_a`` (with ``body_b`` if given) after the last step."""
+        if body_b is None:
+            return list(self.bullet.getContactPoints(bodyA=int(body_a)))
+        return list(self.bullet.getContactPoints(bodyA=int(body_a), bodyB=int(body_b)))
+
+    # --- rendering --------------------------------------------------------------------------------
+
+    def render(self, camera: PinholeCamera | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Render through ``camera`` (default: the mounted camera) with TinyRenderer, shadows off.
+
+        Each pixel averages ``scene.camera.supersample`` squared samples, as a real sensor pixel
+        integrates light over its area (TinyRenderer alone has hard, aliased edges); depth and
+        segmentation are taken from the sample nearest the pixel centre.
+
+        Returns:
+            rgb (H, W, 3) uint8; depth (H, W) metres along the optical axis; seg (H, W) int body ids.
+        """
+        cam = self.camera if camera is None else camera
+        k = self.scene.camera.supersample
+        fine = cam.supersampled(k) if k > 1 else cam
+        s = self.scene
+        b = self.bullet
+        _, _, rgba, buf, seg = b.getCameraImage(
+            fine.width, fine.height, viewMatrix=fine.view_matrix_gl(), projectionMatrix=fine.projection_matrix_gl(),
+            lightDirection=list(s.light_direction), shadow=int(s.shadows), lightAmbientCoeff=s.light_ambient,
+            lightDiffuseCoeff=s.light_diffuse, lightSpecularCoeff=s.light_specular, renderer=b.ER_TINY_RENDERER,
+        )
+        rgb = np.asarray(rgba, dtype=np.uint8).reshape(fine.height, fine.width, 4)[..., :3]
+        depth = np.asarray(buf, dtype=float).reshape(fine.height, fine.width)
+        seg = np.asarray(seg, dtype=np.int64).reshape(fine.height, fine.width)
+        if k > 1:
+            blocks = rgb.reshape(cam.height, k, cam.width, k, 3).astype(np.float64)
+            rgb = np.round(blocks.mean(axis=(1, 3))).astype(np.uint8)
+            c = k // 2
+            depth, seg = depth[c::k, c::k], seg[c::k, c::k]
+        return np.ascontiguousarray(rgb), cam.depth_from_buffer(depth), np.ascontiguousarray(seg)
+
+    def capture(self, model: PinholeCamera | None = None) -> RGBDFrame:
+        """Render the mounted camera; the frame is interpreted with ``model`` (default: the truth)."""
+        rgb, depth, seg = self.render()
+        return RGBDFrame(rgb=rgb, depth_m=depth, seg=seg, camera=self.camera if model is None else model)

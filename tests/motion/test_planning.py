@@ -1,0 +1,89 @@
+"""ruckig segments: limits respected, rest-to-rest, synchronised, straight Cartesian lines."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from pipeline.frames import make_T, rot_z
+from pipeline.motion.planning import (
+    Limits, PlanningError, cartesian_line, hold, joint_move, peak_values, pose_xyzyaw, within_limits,
+)
+
+DT = 1.0 / 240.0
+PANDA = Limits(
+    velocity=np.array([2.175, 2.175, 2.175, 2.175, 2.61, 2.61, 2.61]),
+    acceleration=np.array([15.0, 7.5, 10.0, 12.5, 15.0, 20.0, 20.0]),
+    jerk=np.array([7500.0, 3750.0, 5000.0, 6250.0, 7500.0, 10000.0, 10000.0]),
+)
+DOWN = np.diag([1.0, -1.0, -1.0])  # tool z pointing down
+
+
+def test_joint_move_is_rest_to_rest_and_within_limits():
+    q0 = np.zeros(7)
+    q1 = np.array([0.5, -0.3, 0.2, -1.0, 0.4, 1.2, -0.6])
+    lim = PANDA.scaled(0.5)
+    seg = joint_move("approach", q0, q1, lim, DT, 0.08)
+    np.testing.assert_allclose(seg.q[0], q0, atol=1e-12)
+    np.testing.assert_allclose(seg.q[-1], q1, atol=1e-9)
+    assert np.abs(seg.qd[[0, -1]]).max() < 1e-9
+    assert within_limits(seg, lim, DT)
+    assert not within_limits(seg, lim.scaled(0.5), DT)  # the check can fail
+    # Time synchronisation: every joint is still moving until the end.
+    moving = np.abs(seg.qd[len(seg.t_s) // 2]) > 0
+    assert moving.all()
+
+
+def test_hold_stands_still():
+    seg = hold("close", np.ones(7), 0.5, DT, 0.0)
+    assert seg.duration_s == pytest.approx(0.5)
+    assert np.all(seg.qd == 0) and np.all(seg.q == 1)
+
+
+def _identity_ik(T, seed):
+    """A 4-joint Cartesian robot: q = (x, y, z, yaw)."""
+    return pose_xyzyaw(T)
+
+
+CART = Limits(np.array([0.2, 0.2, 0.2, 1.0]), np.array([1.0, 1.0, 1.0, 3.0]), np.array([8.0, 8.0, 8.0, 20.0]))
+
+
+def test_cartesian_line_is_straight_and_reaches_the_goal():
+    T0 = make_T(rot_z(0.3) @ DOWN, [0.5, 0.1, 0.3])
+    T1 = make_T(rot_z(0.3) @ DOWN, [0.45, 0.05, 0.12])
+    lim = Limits(np.full(4, 10.0), np.full(4, 100.0), np.full(4, 1e4))
+    seg = cartesian_line("descend", T0, T1, pose_xyzyaw(T0), _identity_ik, CART, lim, DT, 0.08)
+    p = seg.q[:, :3]
+    d = (T1[:3, 3] - T0[:3, 3]) / np.linalg.norm(T1[:3, 3] - T0[:3, 3])
+    off_line = np.linalg.norm(np.cross(p - T0[:3, 3], d), axis=1)
+    assert off_line.max() < 1e-9
+    np.testing.assert_allclose(p[-1], T1[:3, 3], atol=1e-9)
+    # Monotone progress along the line (no overshoot), speed within the Cartesian limit.
+    s = (p - T0[:3, 3]) @ d
+    assert np.all(np.diff(s) >= -1e-12)
+    assert np.linalg.norm(np.diff(p, axis=0), axis=1).max() / DT <= 0.2 * math.sqrt(3) + 1e-6
+
+
+def test_cartesian_line_slows_down_to_respect_joint_limits():
+    T0 = make_T(DOWN, [0.5, 0.0, 0.3])
+    T1 = make_T(DOWN, [0.5, 0.0, 0.1])
+
+    def geared_ik(T, seed):  # joints move 5x faster than the TCP
+        return 5.0 * pose_xyzyaw(T)
+
+    tight = Limits(np.full(4, 0.5), np.full(4, 5.0), np.full(4, 200.0))
+    seg = cartesian_line("descend", T0, T1, 5 * pose_xyzyaw(T0), geared_ik, CART, tight, DT, 0.08)
+    assert within_limits(seg, tight, DT)
+    assert peak_values(seg, DT)["velocity"][2] <= 0.5 + 1e-9
+    fast = cartesian_line("descend", T0, T1, pose_xyzyaw(T0), _identity_ik, CART, tight, DT, 0.08)
+    assert seg.duration_s > fast.duration_s
+
+
+def test_impossible_limits_raise():
+    T0 = make_T(DOWN, [0.5, 0.0, 0.3])
+    T1 = make_T(DOWN, [0.5, 0.0, 0.1])
+    hopeless = Limits(np.full(4, 1e-6), np.full(4, 1e-6), np.full(4, 1e-6))
+    with pytest.raises(PlanningError):
+        cartesian_line("descend", T0, T1, pose_xyzyaw(T0), lambda T, s: 1e6 * pose_xyzyaw(T), CART, hopeless, DT, 0.0)

@@ -1,0 +1,110 @@
+"""Locate: detector pixels -> TCP pose; the yaw sign pinned with a bar at a known world yaw."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from pipeline.detector import detect
+from pipeline.errors import InputError
+from pipeline.frames import make_T, rot_z
+from pipeline.perception.locate import fold_yaw, locate, locate_uv, pad_end_height_m
+from pipeline.perception.segmentation import segment
+from pipeline.robot.description import load_robot_description
+from pipeline.robot.gripper import gripper_geometry
+from pipeline.settings import load_settings
+from pipeline.sim.world import World
+from pipeline.task.detector_box import detector_settings
+
+BAR_HALF = (0.09, 0.012, 0.01)  # 18 cm x 2.4 cm x 2 cm
+
+
+@pytest.fixture(scope="module")
+def cell():
+    # The detector's box comes from config here (A=50, B=30): the derived Panda box is narrow (B=9).
+    settings = load_settings(overrides=["robot.detector_box=config"])
+    world = World(settings.scene, np.random.default_rng(0))
+    gripper = gripper_geometry(load_robot_description(settings.robot.description))
+    yield settings, world, gripper
+    world.close()
+
+
+@pytest.mark.parametrize("bar_yaw_deg", [30.0, 120.0, -60.0])
+def test_jaws_close_across_a_bar_at_a_known_world_yaw(cell, bar_yaw_deg):
+    settings, world, gripper = cell
+    yaw = math.radians(bar_yaw_deg)
+    centre = np.array([0.52, 0.03, BAR_HALF[2]])
+    bar = world.add_box(BAR_HALF, make_T(rot_z(yaw), centre), rgba=(0.1, 0.1, 0.1, 1.0))
+    try:
+        frame = world.capture()
+        scene = segment(frame, settings.scene.table_height_m, settings.perception)
+        p = detector_settings(settings, gripper, frame.camera)
+        grasp = detect(scene.gray, p)
+        assert grasp.found
+        pose = locate(grasp, frame, scene, gripper, settings.locate, p.work_size)
+    finally:
+        world.remove_body(bar)
+    bar_axis = np.array([math.cos(yaw), math.sin(yaw), 0.0])
+    # Perpendicular up to the detector's own tolerance (inc_max 15 deg); a flipped yaw sign would
+    # give |cos| = sin(2 * yaw) far above it for these yaws.
+    assert abs(pose.closing_axis @ bar_axis) < math.sin(math.radians(settings.detector.inc_max_deg))
+    assert abs(pose.section_axis @ bar_axis) > math.cos(math.radians(settings.detector.inc_max_deg))
+    assert pose.T_world_tcp[2, 2] == pytest.approx(-1.0)  # top-down
+    # On the bar, its height measured, and the pads placed by the height rule.
+    d = pose.position_m[:2] - centre[:2]
+    assert abs(d @ bar_axis[:2]) < BAR_HALF[0] and abs(d @ np.array([-bar_axis[1], bar_axis[0]])) < BAR_HALF[1]
+    assert pose.object_height_m == pytest.approx(2 * BAR_HALF[2], abs=5e-4)
+    pads = pose.position_m[2] - gripper.pad_below_tcp_m
+    assert pads == pytest.approx(pad_end_height_m(2 * BAR_HALF[2], gripper, settings.locate), abs=1e-6)
+
+
+def test_pad_height_rule_thin_plates_tall_blocks_and_the_hand(cell):
+    settings, _, gripper = cell
+    p = settings.locate
+    # A thin plate: the pads go down to the table (clearance 0).
+    assert pad_end_height_m(0.003, gripper, p) == pytest.approx(p.table_clearance_m)
+    # A 4 cm block: the pads' centre at half its height.
+    assert pad_end_height_m(0.04, gripper, p) == pytest.approx(0.02 - gripper.pad_length_m / 2)
+    # A tall block: held as deep as the hand allows, the hand clear of its top.
+    tall = 0.08
+    end = pad_end_height_m(tall, gripper, p)
+    assert end + gripper.finger_reach_m == pytest.approx(tall + p.hand_clearance_m)
+    # Never below the table, never above (top - min depth).
+    for h in np.linspace(0.0, 0.1, 41):
+        e = pad_end_height_m(h, gripper, p)
+        assert e >= p.table_clearance_m - 1e-12
+        if h - p.min_grip_depth_m >= p.table_clearance_m:
+            assert e <= h - p.min_grip_depth_m + 1e-12
+
+
+def test_image_angle_maps_to_world_yaw_through_the_camera(cell):
+    """Image up is world +x, image right world -y: a section at 90 deg (vertical in the image) lies
+    along world x, one at 45 deg (up and right) along (+x, -y)."""
+    settings, world, gripper = cell
+    frame = world.capture()
+    scene = segment(frame, settings.scene.table_height_m, settings.perception)
+    centre = np.array([319.5, 319.5])
+    for angle_deg, yaw_deg in [(90.0, 0.0), (0.0, 90.0), (45.0, -45.0), (135.0, 45.0)]:
+        pose = locate_uv(centre, angle_deg, frame, scene, gripper, settings.locate)
+        assert math.degrees(pose.yaw_rad) == pytest.approx(yaw_deg, abs=1e-6)
+        # Empty table under the grasp: pads stop table_clearance above it.
+        assert pose.position_m[2] == pytest.approx(settings.locate.table_clearance_m + gripper.pad_below_tcp_m, abs=1e-4)
+        assert np.allclose(pose.position_m[:2], [0.5, 0.0], atol=1e-4)
+
+
+def test_fold_yaw():
+    assert fold_yaw(math.pi) == pytest.approx(0.0, abs=1e-12)
+    assert fold_yaw(-math.pi / 2) == pytest.approx(math.pi / 2)
+    assert fold_yaw(math.radians(100)) == pytest.approx(math.radians(-80))
+
+
+def test_a_grasp_not_found_cannot_be_located(cell):
+    settings, world, gripper = cell
+    frame = world.capture()
+    scene = segment(frame, settings.scene.table_height_m, settings.perception)
+    grasp = detect(scene.gray, settings.detector)
+    assert not grasp.found
+    with pytest.raises(InputError):
+        locate(grasp, frame, scene, gripper, settings.locate, settings.detector.work_size)

@@ -1,0 +1,116 @@
+"""Perception: object masks from depth (flattened onto the table) and colour where depth cannot tell."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from pipeline.detector.binarize import binarize
+from pipeline.frames import make_T, rot_z
+from pipeline.perception.segmentation import height_above_table, segment
+from pipeline.settings import load_settings
+from pipeline.sim.world import World
+
+
+def _world(*overrides: str) -> tuple[World, object]:
+    settings = load_settings(overrides=list(overrides))
+    return World(settings.scene, np.random.default_rng(0)), settings
+
+
+def _footprint_px(world: World, centre_xy, half_xy, yaw_rad: float) -> np.ndarray:
+    """The true footprint of a box drawn in camera pixels at the table plane, (H, W) bool."""
+    cam = world.camera
+    h, w = cam.height, cam.width
+    vv, uu = np.mgrid[0:h, 0:w]
+    pts = cam.pixel_to_plane(np.stack([uu, vv], -1).reshape(-1, 2).astype(float), world.table_top_z)
+    d = pts[:, :2] - np.asarray(centre_xy)
+    c, s = math.cos(yaw_rad), math.sin(yaw_rad)
+    x, y = d @ np.array([c, s]), d @ np.array([-s, c])
+    return ((np.abs(x) <= half_xy[0]) & (np.abs(y) <= half_xy[1])).reshape(h, w)
+
+
+def _iou(a: np.ndarray, b: np.ndarray) -> float:
+    return float((a & b).sum() / (a | b).sum())
+
+
+def test_height_above_table_is_zero_on_the_table_and_the_box_height_on_its_top():
+    world, settings = _world()
+    try:
+        box = world.add_box([0.03, 0.02, 0.015], make_T(t=[0.5, 0.0, 0.015]), rgba=(0.5, 0.5, 0.5, 1))
+        frame = world.capture()
+        height = height_above_table(frame, world.table_top_z)
+        assert abs(float(height[5, 5])) < 2e-4  # a table corner of the view
+        u, v = (int(round(c)) for c in world.camera.project(np.array([0.5, 0.0, 0.03])))
+        assert height[v, u] == pytest.approx(0.03, abs=3e-4)
+        world.remove_body(box)
+    finally:
+        world.close()
+
+
+def test_a_white_object_on_the_white_table_is_segmented_where_the_gray_threshold_sees_nothing():
+    world, settings = _world()
+    try:
+        half, centre, yaw = (0.04, 0.012), (0.52, 0.04), 0.4
+        world.add_box([*half, 0.01], make_T(rot_z(yaw), [*centre, 0.01]), rgba=(1, 1, 1, 1))
+        frame = world.capture()
+        scene = segment(frame, world.table_top_z, settings.perception)
+        truth = _footprint_px(world, centre, half, yaw)
+        assert _iou(scene.mask.astype(bool), truth) > 0.95
+        # The paper's step 3 on the camera image finds (almost) nothing: white on white.
+        assert binarize(frame.gray, 220, 0.9).im_hb.sum() < 0.1 * binarize(scene.gray, 220, 0.9).im_hb.sum()
+    finally:
+        world.close()
+
+
+@pytest.mark.parametrize("table", ["[0.2, 0.2, 0.2, 1.0]", "[0.1, 0.5, 0.15, 1.0]"])
+def test_an_object_on_a_dark_table_is_segmented_where_the_gray_threshold_calls_everything_object(table):
+    world, settings = _world(f"scene.table_rgba={table}")
+    try:
+        half, centre = (0.05, 0.01), (0.48, -0.05)
+        world.add_box([*half, 0.005], make_T(t=[*centre, 0.005]), rgba=(0.6, 0.3, 0.2, 1))
+        frame = world.capture()
+        scene = segment(frame, world.table_top_z, settings.perception)
+        assert _iou(scene.mask.astype(bool), _footprint_px(world, centre, half, 0.0)) > 0.95
+        assert binarize(frame.gray, 220, 0.9).im_hb.mean() > 0.95  # step 3 alone: all object
+    finally:
+        world.close()
+
+
+def test_a_tall_box_off_the_axis_is_flattened_to_its_footprint():
+    """A 6 cm box 0.17 m off the optical axis shows a side wall; the flattened mask is its footprint."""
+    world, settings = _world()
+    try:
+        half, centre = (0.02, 0.015), (0.66, 0.08)
+        world.add_box([*half, 0.03], make_T(t=[*centre, 0.03]), rgba=(0.3, 0.3, 0.8, 1))
+        frame = world.capture()
+        scene = segment(frame, world.table_top_z, settings.perception)
+        truth = _footprint_px(world, centre, half, 0.0)
+        raw = height_above_table(frame, world.table_top_z) > settings.perception.min_height_m
+        assert _iou(scene.mask.astype(bool), truth) > 0.93
+        assert _iou(raw, truth) < 0.8  # the camera's own silhouette is much larger (perspective)
+        inside = truth & scene.mask.astype(bool)
+        assert np.median(scene.height_m[inside]) == pytest.approx(0.06, abs=1e-3)
+    finally:
+        world.close()
+
+
+def test_a_flat_printed_part_is_found_by_colour_and_a_shadow_is_not():
+    world, settings = _world("scene.shadows=true", "scene.light_direction=[1.0, 0.6, 1.0]")
+    try:
+        # A 0.3 mm printed label (below min_height_m) and a tall box that casts a shadow.
+        world.add_box([0.03, 0.02, 0.00015], make_T(t=[0.45, 0.08, 0.00015]), rgba=(0.8, 0.1, 0.1, 1), collide=False)
+        world.add_box([0.02, 0.02, 0.04], make_T(t=[0.55, -0.06, 0.04]), rgba=(0.2, 0.2, 0.9, 1))
+        frame = world.capture()
+        scene = segment(frame, world.table_top_z, settings.perception)
+        label = _footprint_px(world, (0.45, 0.08), (0.03, 0.02), 0.0)
+        box = _footprint_px(world, (0.55, -0.06), (0.02, 0.02), 0.0)
+        mask = scene.mask.astype(bool)
+        assert scene.colour_used and scene.n_colour_px > 0
+        assert _iou(mask & label, label) > 0.9
+        assert (mask & ~label & ~box).sum() < 0.05 * box.sum()  # the shadow stays out
+        off = segment(frame, world.table_top_z, settings.perception.model_copy(update={"colour": False}))
+        assert (off.mask.astype(bool) & label).sum() < 0.05 * label.sum()
+    finally:
+        world.close()

@@ -1,0 +1,119 @@
+"""Pinocchio kinematics: FK agrees with yourdfpy, the Jacobian with finite differences, IK converges."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+from pipeline.robot.description import load_robot_description
+from pipeline.robot.kinematics import Kinematics, pose_error
+from pipeline.settings import load_settings
+
+N_FK = 1000
+ROBOT = load_settings().robot
+TOL_M = ROBOT.ik_tolerance_m  # 1e-6 m
+TOL_RAD = math.radians(ROBOT.ik_tolerance_deg)  # 1e-4 deg
+ITERS, RESTARTS = ROBOT.ik_max_iterations, ROBOT.ik_restarts
+
+
+@pytest.fixture(scope="module")
+def panda():
+    desc = load_robot_description(load_settings().robot.description)
+    return desc, Kinematics(desc)
+
+
+@pytest.fixture(scope="module")
+def random_q(panda):
+    _, kin = panda
+    return np.random.default_rng(11).uniform(kin.lower, kin.upper, size=(N_FK, kin.n))
+
+
+def _yourdfpy_fk(desc, q: np.ndarray) -> np.ndarray:
+    spec, urdf = desc.spec, desc.urdf
+    cfg = dict.fromkeys(urdf.actuated_joint_names, 0.0)
+    cfg.update(zip(spec.arm_joints, map(float, q)))
+    urdf.update_cfg(cfg)
+    return np.asarray(urdf.get_transform(spec.tcp_link, spec.base_link), dtype=float)
+
+
+def test_model_is_the_arm_by_name(panda):
+    desc, kin = panda
+    assert tuple(kin.model.names[1:]) == desc.spec.arm_joints
+    lim = np.array([desc.joint_limits(n) for n in desc.spec.arm_joints])
+    np.testing.assert_array_equal(kin.lower, lim[:, 0])
+    np.testing.assert_array_equal(kin.upper, lim[:, 1])
+    assert kin.model.frames[kin.tcp].name == desc.spec.tcp_link
+
+
+def test_fk_matches_yourdfpy(panda, random_q):
+    desc, kin = panda
+    worst_m = worst_rad = 0.0
+    for q in random_q:
+        dp, dr = pose_error(kin.fk(q), _yourdfpy_fk(desc, q))
+        worst_m, worst_rad = max(worst_m, dp), max(worst_rad, dr)
+    print(f"FK vs yourdfpy over {N_FK} configurations: {worst_m:.3g} m, {worst_rad:.3g} rad")
+    assert worst_m <= 1e-9 and worst_rad <= 1e-9
+
+
+def test_jacobian_matches_finite_differences(panda):
+    _, kin = panda
+    rng = np.random.default_rng(3)
+    eps = 1e-7
+    for q in rng.uniform(kin.lower, kin.upper, size=(20, kin.n)):
+        J = kin.jacobian(q)
+        assert J.shape == (6, kin.n)
+        T = kin.fk(q)
+        for i in range(kin.n):
+            dq = np.zeros(kin.n)
+            dq[i] = eps
+            T2 = kin.fk(q + dq)
+            np.testing.assert_allclose((T2[:3, 3] - T[:3, 3]) / eps, J[:3, i], atol=1e-6)
+            np.testing.assert_allclose(pin.log3(T2[:3, :3] @ T[:3, :3].T) / eps, J[3:, i], atol=1e-6)
+
+
+def test_ik_reaches_random_targets_warm_and_from_home(panda):
+    _, kin = panda
+    rng = np.random.default_rng(5)
+    for q_true in rng.uniform(kin.lower, kin.upper, size=(50, kin.n)):
+        T = kin.fk(q_true)
+        near = np.clip(q_true + rng.uniform(-0.05, 0.05, kin.n), kin.lower, kin.upper)
+        for seed, restarts in ((near, 0), (kin.home, RESTARTS)):
+            q, dp, dr = kin.ik(T, seed, TOL_M, TOL_RAD, ITERS, restarts)
+            assert dp <= TOL_M and dr <= TOL_RAD, (q_true, seed, dp, dr)
+            assert np.all(q >= kin.lower) and np.all(q <= kin.upper)
+            dp_fk, dr_fk = pose_error(kin.fk(q), T)  # the reported errors are those of the returned q
+            assert dp_fk == pytest.approx(dp, abs=1e-12) and dr_fk == pytest.approx(dr, abs=1e-12)
+
+
+def test_ik_tracks_a_straight_line_to_micrometres(panda):
+    desc, kin = panda
+    q = desc.spec.home_rad
+    T0 = kin.fk(q)
+    for k in range(1, 101):  # 10 cm down in 1 mm steps, each warm-started from the last
+        T = T0.copy()
+        T[2, 3] -= 0.001 * k
+        q, dp, dr = kin.ik(T, q, TOL_M, TOL_RAD, ITERS)
+        assert dp <= TOL_M and dr <= TOL_RAD
+
+
+def test_ik_is_deterministic(panda):
+    _, kin = panda
+    T = kin.fk(np.random.default_rng(9).uniform(kin.lower, kin.upper))
+    a = kin.ik(T, kin.home, TOL_M, TOL_RAD, ITERS, RESTARTS)
+    b = kin.ik(T, kin.home, TOL_M, TOL_RAD, ITERS, RESTARTS)
+    np.testing.assert_array_equal(a[0], b[0])
+    assert a[1:] == b[1:]
+
+
+def test_unreachable_target_reports_its_error(panda):
+    desc, kin = panda
+    T = kin.fk(desc.spec.home_rad)
+    T[0, 3] = 2.0  # 2 m away: the Panda reaches about 0.85 m
+    q, dp, _ = kin.ik(T, desc.spec.home_rad, TOL_M, TOL_RAD, ITERS, RESTARTS)
+    assert dp > 0.5
+    assert np.all(q >= kin.lower) and np.all(q <= kin.upper)
+    assert kin.reach(T, desc.spec.home_rad, ROBOT) is None
+

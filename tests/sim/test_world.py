@@ -1,0 +1,118 @@
+"""The World: its own client, fixed steps, bodies by URDF, a white table, the arm out of view."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from pipeline.errors import InputError
+from pipeline.frames import make_T
+from pipeline.robot.arm import Robot
+from pipeline.robot.description import load_robot_description
+from pipeline.settings import load_settings
+from pipeline.sim.world import World
+
+CUBE_URDF = """<?xml version="1.0"?>
+<robot name="cube">
+  <link name="base">
+    <inertial><mass value="0.1"/><inertia ixx="1e-4" iyy="1e-4" izz="1e-4" ixy="0" ixz="0" iyz="0"/></inertial>
+    <visual><geometry><box size="0.04 0.04 0.04"/></geometry></visual>
+    <collision><geometry><box size="0.04 0.04 0.04"/></geometry></collision>
+  </link>
+</robot>
+"""
+
+
+@pytest.fixture(scope="module")
+def settings():
+    return load_settings()
+
+
+@pytest.fixture()
+def cube_urdf(tmp_path):
+    path = tmp_path / "cube.urdf"
+    path.write_text(CUBE_URDF)
+    return path
+
+
+def test_empty_table_is_white_everywhere_and_the_arm_at_home_is_out_of_view(settings):
+    with World(settings.scene, np.random.default_rng(0)) as world:
+        frame = world.capture()
+        assert frame.gray.min() > settings.detector.threshold
+        assert set(np.unique(frame.seg)) == {world.table_id}
+        robot = Robot(world, load_robot_description(settings.robot.description), settings.robot)
+        world.step(60)
+        frame = world.capture()
+        assert robot.body not in set(np.unique(frame.seg))
+        assert frame.gray.min() > settings.detector.threshold
+        assert np.allclose(frame.depth_m, world.camera.position_m[2] - world.table_top_z, atol=1e-4)
+
+
+def test_simulated_time_comes_from_steps(settings):
+    with World(settings.scene, np.random.default_rng(0)) as world:
+        assert world.time_s == 0.0
+        world.step(120)
+        assert world.step_count == 120
+        assert world.time_s == pytest.approx(120 / settings.scene.physics_hz)
+        assert world.steps_for(1.0) == int(settings.scene.physics_hz)
+
+
+def test_load_urdf_step_read_pose_remove(settings, cube_urdf):
+    with World(settings.scene, np.random.default_rng(0)) as world:
+        body = world.load_urdf(cube_urdf, make_T(t=[0.5, 0.0, 0.10]))
+        world.step(world.steps_for(1.0))
+        T = world.body_pose(body)
+        assert T[2, 3] == pytest.approx(world.table_top_z + 0.02, abs=1e-3)  # fell onto the table
+        assert np.allclose(T[:2, 3], [0.5, 0.0], atol=1e-3)
+        assert body in set(np.unique(world.capture().seg))
+        world.remove_body(body)
+        assert body not in set(np.unique(world.capture().seg))
+
+
+def test_missing_urdf_is_an_input_error(settings, tmp_path):
+    with World(settings.scene, np.random.default_rng(0)) as world:
+        with pytest.raises(InputError):
+            world.load_urdf(tmp_path / "nope.urdf")
+
+
+def test_two_worlds_in_one_process_do_not_touch_each_other(settings, cube_urdf):
+    a = World(settings.scene, np.random.default_rng(0))
+    b = World(settings.scene, np.random.default_rng(1))
+    try:
+        assert a.bullet._client != b.bullet._client
+        cube = a.load_urdf(cube_urdf, make_T(t=[0.5, 0.0, 0.3]))
+        a.step(240)
+        assert b.step_count == 0
+        assert b.bullet.getNumBodies() == 1  # only its table
+        assert a.bullet.getNumBodies() == 2
+        assert a.body_pose(cube)[2, 3] < 0.1
+        assert cube in set(np.unique(a.capture().seg))
+        assert set(np.unique(b.capture().seg)) == {b.table_id}
+        b.close()
+        a.step(1)  # closing one leaves the other running
+        assert a.body_pose(cube)[2, 3] < 0.1
+    finally:
+        a.close()
+        b.close()
+
+
+def test_randomness_comes_from_the_generator_handed_in(settings):
+    with World(settings.scene, np.random.default_rng(7)) as w1, World(settings.scene, np.random.default_rng(7)) as w2:
+        assert w1.rng.uniform() == w2.rng.uniform()
+
+
+def test_quaternions_round_trip_including_half_turns():
+    import pybullet
+
+    from pipeline.frames import rot_z
+    from pipeline.sim.world import matrix_from_quat, quat_from_matrix
+
+    rng = np.random.default_rng(0)
+    rotations = [rot_z(a) @ np.diag([1.0, -1.0, -1.0]) for a in np.radians([-170, -80, -45, 0, 30, 90, 179])]
+    for _ in range(50):
+        q = rng.normal(size=4)
+        rotations.append(matrix_from_quat(q / np.linalg.norm(q)))
+    for R in rotations:
+        q = quat_from_matrix(R)
+        assert np.allclose(matrix_from_quat(q), R, atol=1e-12)
+        assert np.allclose(np.array(pybullet.getMatrixFromQuaternion(q)).reshape(3, 3), R, atol=1e-9)

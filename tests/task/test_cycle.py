@@ -1,0 +1,129 @@
+"""End-to-end pick-and-place cycles (slow: each steps physics for several simulated seconds)."""
+
+from __future__ import annotations
+
+import copy
+import json
+
+import pytest
+
+from pipeline.cli import main
+from pipeline.runs.bench import PAPER_OBJECTS
+from pipeline.runs.report import build_report, write_run
+from pipeline.settings import load_settings
+from pipeline.task.cycle import run_cycle
+
+pytestmark = pytest.mark.slow
+
+REPORT_KEYS = {"success", "grasp_success", "place_success", "failure_reason", "object", "seed", "grasp", "timings_s",
+               "limits", "log_dir"}
+RUN_FILES = {"report.json", "camera.png", "binary.png", "grasp.png", "trajectory.png"}
+
+
+@pytest.mark.parametrize("name", PAPER_OBJECTS)
+def test_paper_object_is_picked_and_placed(name, tmp_path):
+    # Three seeded random poses per object; the bench measures the rate (97 % over 100), this
+    # checks every object works end to end: at least two of three succeed, every success meets
+    # the task's thresholds and limits, and a success writes the whole run folder.
+    settings = load_settings()
+    results = [run_cycle(settings, name, seed=seed) for seed in (0, 1, 2)]
+    wins = [r for r in results if r.success]
+    assert len(wins) >= 2, [r.failure_reason for r in results]
+    for r in wins:
+        s = r.score
+        assert s.lift_height_mm >= 50 and s.place_error_mm <= 30
+        assert s.limits_respected and s.limits["velocity_max_ratio"] <= 1.0 + 1e-6
+        assert s.unwanted_contacts == []
+    for r in results:
+        assert r.score is None or r.score.limits_respected  # failures stay within the limits too
+    report = write_run(wins[0], tmp_path, wall_s=1.0)
+    assert REPORT_KEYS <= set(report)
+    assert {p.name for p in tmp_path.iterdir()} >= RUN_FILES
+    assert json.loads((tmp_path / "report.json").read_text())["success"] is True
+
+
+def _comparable(report: dict) -> dict:
+    out = copy.deepcopy(report)
+    out.pop("timings_s")
+    out.pop("planning_time_s")
+    out["grasp"]["pixel"].pop("time_s")
+    out.pop("log_dir")
+    return out
+
+
+def test_same_seed_gives_the_same_report():
+    settings = load_settings()
+    a = build_report(run_cycle(settings, "pliers", seed=3), None, 0.0)
+    b = build_report(run_cycle(settings, "pliers", seed=3), None, 0.0)
+    assert _comparable(a) == _comparable(b)
+    c = build_report(run_cycle(settings, "pliers", seed=4), None, 0.0)
+    assert _comparable(c) != _comparable(a)  # the seed does matter
+
+
+def test_place_target_out_of_reach_fails_clearly(tmp_path, capsys):
+    code = main(["run", "--object", "scissors_closed", "--set", "task.place_xy_m=[2.5, 0.0]", "--out", str(tmp_path), "--json"])
+    report = json.loads(capsys.readouterr().out)
+    assert code == 1
+    assert report["success"] is False and "out of reach" in report["failure_reason"]
+    run_dirs = list(tmp_path.iterdir())
+    assert len(run_dirs) == 1 and (run_dirs[0] / "report.json").is_file()
+
+
+def test_run_command_defaults_and_exit_code(tmp_path, capsys):
+    code = main(["run", "--out", str(tmp_path), "--json", "--seed", "1"])
+    report = json.loads(capsys.readouterr().out)
+    assert REPORT_KEYS <= set(report)
+    assert code == (0 if report["success"] else 1)
+    assert report["object"] == load_settings().objects.name
+    assert set(report["timings_s"]) >= {"setup", "capture", "detect", "locate", "plan", "execute", "score"}
+
+
+def test_bench_writes_trials_and_resumes(tmp_path, capsys):
+    out = tmp_path / "b"
+    args = ["bench", "--objects", "pliers", "--trials", "2", "--workers", "1", "--out", str(out), "--json"]
+    assert main(args) in (0, 1)
+    first = json.loads(capsys.readouterr().out)
+    assert first["overall"]["trials"] == 2
+    stamps = {p.name: p.stat().st_mtime_ns for p in (out / "trials").iterdir()}
+    assert main(args) == 2  # refuses to overwrite without --resume
+    capsys.readouterr()
+    assert main(args + ["--resume", "--trials", "3"]) in (0, 1)
+    again = json.loads(capsys.readouterr().out)
+    assert again["overall"]["trials"] == 3
+    for name, ns in stamps.items():  # finished trials are not run again
+        assert (out / "trials" / name).stat().st_mtime_ns == ns
+
+
+def _first_primitive(predicate) -> str:
+    """The name of the first generated primitive (seed order) that ``predicate(spec)`` accepts."""
+    from pipeline.objects.primitives import colour_class, generate
+
+    for seed in range(500):
+        spec = generate(seed)
+        if predicate(spec, colour_class(spec.rgba)):
+            return f"primitive_{seed}"
+    raise AssertionError("no such primitive in the first 500 seeds")
+
+
+@pytest.mark.parametrize("what, predicate", [
+    ("a lying box", lambda s, c: s.kind == "box" and s.pose == "lying" and c != "white"),
+    ("a lying cylinder", lambda s, c: s.kind == "cylinder" and s.pose == "lying"),
+    ("a white object", lambda s, c: c == "white" and s.kind == "box"),
+])
+def test_generated_primitive_is_picked_and_placed(what, predicate):
+    """Objects the paper never saw: the depth mask, the edges' step 10 and the height rule at work."""
+    name = _first_primitive(predicate)
+    settings = load_settings()
+    results = [run_cycle(settings, name, seed=seed) for seed in (0, 1)]
+    assert any(r.success for r in results), (what, name, [r.failure_reason for r in results])
+    for r in results:
+        if r.success:
+            assert r.grasp.object_height_m > 0.0
+            assert r.score.limits_respected and r.score.unwanted_contacts == []
+
+
+def test_the_paper_object_on_a_green_table_under_dim_light_is_picked():
+    """The paper's step 3 alone calls the whole image object here; the depth mask does not care."""
+    settings = load_settings(overrides=["scene.table_rgba=[0.2, 0.55, 0.25, 1.0]", "scene.light_ambient=0.3"])
+    r = run_cycle(settings, "pliers", seed=3)
+    assert r.success, r.failure_reason

@@ -1,0 +1,199 @@
+"""The package layout: subpackages follow the flow and import each other without cycles.
+
+The graph is built from the ``ast`` of every module under ``pipeline/``: every ``import`` and
+``from ... import`` counts, at module level or inside a function (lazy), including type-only ones.
+A node is a subpackage (``sim``, ``perception``, ``detector``, ...) or a top-level module
+(``settings``, ``frames``, ``errors``, ``cli``).
+"""
+
+from __future__ import annotations
+
+import ast
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+import pipeline
+
+ROOT = Path(pipeline.__file__).resolve().parent
+BASE = {"settings", "frames", "errors"}
+STAGES = ("sim", "perception", "detector", "robot", "motion", "task", "calibration", "runs")
+
+# Edges out of ``objects/`` (kept as it is in the reorganisation) that point up the flow and would
+# close a cycle: task/cycle.py needs objects (resolve, spawn), and
+# - objects/asset.py writes its cache through runs/atomic.py (runs -> task -> objects);
+# - objects/sheet.py (``pickdemo objects sheet``) detects as the cell does, via task/detection.py.
+# They are left out of the cycle check until they are moved; the test fails if one disappears.
+UPWARD_EDGES_TODO = {
+    ("objects", "runs"): {"pipeline.objects.asset"},
+    ("objects", "task"): {"pipeline.objects.sheet"},
+}
+
+# Modules that reach PyBullet (import pybullet / pybullet_utils, or use a World's ``.bullet``
+# client) besides the two doors, sim/world.py and robot/arm.py. Not fixed in the reorganisation;
+# the test fails if one is added, or removed without updating this list.
+PYBULLET_DOORS = {"pipeline.sim.world", "pipeline.robot.arm"}
+PYBULLET_DOORS_TODO = {
+    "pipeline.sim.video",  # side camera for --video
+    "pipeline.motion.execution",  # applies the plan, reads contacts
+    "pipeline.task.cycle",  # the object's speed while it settles
+    "pipeline.calibration.targets",  # board and markers
+    "pipeline.objects.spawn",  # loads and reads back objects
+    "pipeline.objects.physics_check",  # ray tests, closest points
+}
+
+
+def _module_name(path: Path) -> str:
+    parts = ("pipeline",) + path.relative_to(ROOT).with_suffix("").parts
+    return ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
+
+
+def _is_module(dotted: str) -> bool:
+    rel = Path(*dotted.split(".")[1:])
+    return (ROOT / rel).with_suffix(".py").is_file() or (ROOT / rel / "__init__.py").is_file()
+
+
+def _scan() -> dict[str, tuple[set[str], set[str], bool]]:
+    """Module -> (pipeline modules it imports, other top-level packages it imports, uses ``.bullet``)."""
+    out = {}
+    for path in sorted(ROOT.rglob("*.py")):
+        name = _module_name(path)
+        package = name if path.name == "__init__.py" else name.rpartition(".")[0]
+        tree = ast.parse(path.read_text(), str(path))
+        inner, outer, bullet = set(), set(), False
+        for node in ast.walk(tree):
+            if isinstance(node, ast.Import):
+                for a in node.names:
+                    top = a.name.split(".")[0]
+                    if top == "pipeline":
+                        inner.add(a.name)
+                    else:
+                        outer.add(top)
+            elif isinstance(node, ast.ImportFrom):
+                if node.level:
+                    base = package.split(".")
+                    base = base[: len(base) - (node.level - 1)]
+                    target = ".".join(base + ([node.module] if node.module else []))
+                else:
+                    target = node.module or ""
+                if target.split(".")[0] != "pipeline":
+                    outer.add(target.split(".")[0])
+                    continue
+                subs = [f"{target}.{a.name}" for a in node.names if _is_module(f"{target}.{a.name}")]
+                inner.update(subs or [target])
+                if len(subs) < len(node.names):
+                    inner.add(target)
+            elif isinstance(node, ast.Attribute) and node.attr == "bullet":
+                bullet = True
+        out[name] = (inner, outer, bullet)
+    return out
+
+
+def _node(module: str) -> str:
+    parts = module.split(".")
+    return parts[1] if len(parts) > 1 else "pipeline"
+
+
+def _graph(scan) -> dict[str, dict[str, set[str]]]:
+    """Node -> node it imports -> the modules that import it."""
+    g: dict[str, dict[str, set[str]]] = {}
+    for mod, (inner, _, _) in scan.items():
+        src = _node(mod)
+        g.setdefault(src, {})
+        for t in inner:
+            dst = _node(t)
+            if dst != src and dst != "pipeline":
+                g[src].setdefault(dst, set()).add(mod)
+    return g
+
+
+SCAN = _scan()
+GRAPH = _graph(SCAN)
+
+
+def _cycles(edges: dict[str, set[str]]) -> list[list[str]]:
+    """Strongly connected components with more than one node (Tarjan)."""
+    index, low, stack, on, out = {}, {}, [], set(), []
+
+    def visit(v):
+        index[v] = low[v] = len(index)
+        stack.append(v)
+        on.add(v)
+        for w in edges.get(v, ()):
+            if w not in index:
+                visit(w)
+                low[v] = min(low[v], low[w])
+            elif w in on:
+                low[v] = min(low[v], index[w])
+        if low[v] == index[v]:
+            comp = []
+            while True:
+                w = stack.pop()
+                on.discard(w)
+                comp.append(w)
+                if w == v:
+                    break
+            if len(comp) > 1:
+                out.append(sorted(comp))
+
+    for v in sorted(edges):
+        if v not in index:
+            visit(v)
+    return out
+
+
+def test_every_stage_is_a_package_with_a_docstring_and_no_imports():
+    for stage in STAGES:
+        init = ROOT / stage / "__init__.py"
+        assert init.is_file(), f"pipeline/{stage}/ has no __init__.py"
+        tree = ast.parse(init.read_text())
+        assert ast.get_docstring(tree), f"pipeline/{stage}/__init__.py has no docstring"
+        if stage != "detector":  # the detector's package is its API (numpy/OpenCV only)
+            imports = [n for n in ast.walk(tree) if isinstance(n, (ast.Import, ast.ImportFrom))
+                       and not (isinstance(n, ast.ImportFrom) and n.module == "__future__")]
+            assert not imports, f"pipeline/{stage}/__init__.py imports at package import time"
+
+
+def test_no_cycles_between_subpackages():
+    edges = {src: {dst for dst in dsts if (src, dst) not in UPWARD_EDGES_TODO} for src, dsts in GRAPH.items()}
+    cycles = _cycles(edges)
+    detail = [{a: {b: sorted(GRAPH[a][b]) for b in c if b in GRAPH.get(a, {})} for a in c} for c in cycles]
+    assert not cycles, f"import cycles between subpackages: {detail}"
+
+
+def test_known_upward_edges_are_still_there_and_no_others_from_objects():
+    for (src, dst), mods in UPWARD_EDGES_TODO.items():
+        assert GRAPH[src].get(dst) == mods, f"{src} -> {dst}: now {sorted(GRAPH[src].get(dst, ()))}; update UPWARD_EDGES_TODO"
+    assert set(GRAPH["objects"]) - {dst for _, dst in UPWARD_EDGES_TODO} <= BASE | {"detector", "sim", "perception", "robot"}
+
+
+def test_detector_imports_only_settings_frames_errors():
+    assert set(GRAPH["detector"]) <= BASE, {k: sorted(v) for k, v in GRAPH["detector"].items()}
+
+
+@pytest.mark.parametrize("stage", ["sim", "perception"])
+def test_capture_and_perception_do_not_import_the_task(stage):
+    assert not set(GRAPH[stage]) & {"task", "motion", "calibration", "runs", "commands", "cli", "objects"}, \
+        {k: sorted(v) for k, v in GRAPH[stage].items()}
+
+
+def test_perception_does_not_import_the_simulator_or_the_robot():
+    assert not set(GRAPH["perception"]) & {"sim", "robot"}, {k: sorted(v) for k, v in GRAPH["perception"].items()}
+
+
+def test_only_the_world_and_the_arm_reach_pybullet():
+    reach = {m for m, (_, outer, bullet) in SCAN.items() if bullet or outer & {"pybullet", "pybullet_utils"}}
+    importers = {m for m, (_, outer, _) in SCAN.items() if outer & {"pybullet", "pybullet_utils"}}
+    assert importers <= PYBULLET_DOORS, sorted(importers - PYBULLET_DOORS)
+    assert reach - PYBULLET_DOORS == PYBULLET_DOORS_TODO, (
+        f"new: {sorted(reach - PYBULLET_DOORS - PYBULLET_DOORS_TODO)}, "
+        f"gone (drop from PYBULLET_DOORS_TODO): {sorted(PYBULLET_DOORS_TODO - reach)}")
+
+
+def test_the_detector_and_the_stage_packages_load_without_pybullet():
+    code = ("import sys, pipeline.detector, " + ", ".join(f"pipeline.{s}" for s in STAGES if s != "detector")
+            + "; print(sorted(m for m in ('pybullet', 'pinocchio', 'ruckig') if m in sys.modules))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    assert out.strip() == "[]"
