@@ -1,4 +1,6 @@
-# Default configuration of the pick-and-place pipeline.
+# Configuration of the pick-and-place pipeline: the one source of every default.
+# pipeline/settings.py gives each key its type and range; a key missing here is an error. A user
+# --config FILE is merged over this file key by key, so it needs only the keys it changes.
 # Units: metres, seconds; angles in degrees (keys *_deg); percentages in percent (keys *_pct).
 
 detector:
@@ -26,55 +28,73 @@ objects:
   name: scissors_open          # a registered name (pickdemo objects list) or a .urdf / .obj / .stl path
   mesh_scale: 1.0              # metres per unit of a user OBJ/STL (0.001 for a mesh in millimetres)
   mesh_density_kg_m3: 1000     # a user mesh becomes a uniform solid of this density
-  mesh_lateral_friction: 0.8
-  # pose: {x_m: 0.5, y_m: 0.0, yaw_deg: 30}   # fixed centroid pose; absent: random (seeded)
+  mesh_lateral_friction: 0.8   # lateral friction of a user mesh
+  mesh_rgba: [0.3, 0.3, 0.35, 1.0]   # colour of a user mesh, each in [0, 1]
+  mesh_vhacd_max_hulls: 32     # a non-convex user mesh is split by V-HACD into at most this many convex hulls ...
+  mesh_vhacd_resolution: 100000   # ... at this voxel resolution
+  pose: null                   # fixed centroid pose, e.g. {x_m: 0.5, y_m: 0.0, yaw_deg: 30}; null: random (seeded)
   reach_min_m: 0.30            # object centre at least this far from the robot base (horizontal)
   reach_max_m: 0.75            # ... and at most this far
   view_margin_m: 0.01          # the whole object stays this far inside the camera's view
-  placement_tries: 2000
+  placement_tries: 2000        # random poses drawn before no fitting pose is reported
+  spawn_gap_m: 0.0005          # an object is put this far above the table, then drops onto it
   check_iou_min: 0.95          # rendered top-down mask vs the spec's profile
+  check_collision_iou_min: 0.98   # collision outline (core + PyBullet's margin) vs the profile
   check_settle_s: 1.0          # dropped from check_drop_m, the object must settle within this time
-  check_drop_m: 0.005
+  check_drop_m: 0.005          # height above its resting height the object is dropped from
   check_drift_max_m: 0.002     # ... moving at most this far sideways
   check_bounce_max_m: 0.001    # ... and never rising this far above its resting height
-  check_rest_speed_max_m_s: 0.005
-  check_mass_range_kg: [0.002, 2.0]
+  check_rest_speed_max_m_s: 0.005   # ... and counting as at rest below this speed
+  check_max_tilt_deg: 1.0      # ... and lying flat: its z axis within this of the vertical
+  check_mass_range_kg: [0.002, 2.0]   # plausible mass of a pickable object
+  check_section_step_deg: 5.0  # grip check: closing directions tried every this many degrees ...
+  check_section_stride_m: 0.002   # ... finger-wide strips every this many metres along each ...
+  check_section_pad_fill: 0.9  # ... and a strip counts when the object fills this share of the pad width
+  check_ray_clearance_m: 0.05  # hole rays start this far above the object and end this far below the table
+  check_finger_box_height_m: 0.05   # height of the finger-pad box pushed through a hole (more than any plate)
+  check_mask_view_fill: 0.85   # the mask check's camera is lowered until the object fills this share of the half image
+  sheet_yaw_deg: 20            # objects sheet: every object lies at this yaw (not a multiple of Grade) ...
+  sheet_settle_s: 0.25         # ... and settles this long before the capture
 
 motion:
   # ruckig planning of the pick-and-place cycle; joint limits from robots/panda.yaml x speed_factor.
   speed_factor: 1.0            # the robot's limits as published (x f velocity, x f^2 acceleration, x f^3 jerk)
   cartesian_speed_m_s: 0.4     # straight TCP lines (descend, lift, place, retreat)
   cartesian_accel_m_s2: 1.6    # within the scaled joint limits without re-planning
-  cartesian_jerk_m_s3: 20.0
-  yaw_speed_deg_s: 90
+  cartesian_jerk_m_s3: 20.0    # jerk limit of the straight lines
+  yaw_speed_deg_s: 90          # yaw limits of the straight lines (the tool turns about the vertical)
   yaw_accel_deg_s2: 360
   yaw_jerk_deg_s3: 3600
+  replan_speed_scale: 0.7      # a line over the joint limits is re-planned with its limits scaled by this (v x f, a x f^2, j x f^3) ...
+  max_replans: 8               # ... at most this often, then it is infeasible
   pregrasp_height_m: 0.06      # TCP starts its straight descent this far above the grasp
   lift_height_m: 0.10          # lowest object point ends >= 5 cm up (task.lift_min_m)
-  retreat_height_m: 0.06
+  retreat_height_m: 0.06       # straight retreat after the release
   settle_s: 0.25               # object settles on the table before the capture
   close_s: 0.3                 # 25 mm per finger at 0.1 m/s, then the force builds
   hold_s: 1.0                  # hold after lifting, then the grasp check
-  release_s: 0.25
-  release_above_m: 0.004
+  release_s: 0.25              # fingers open for this long before the retreat
+  release_above_m: 0.004       # the place descent stops this far above the grasp height
   path_ik_max_error_m: 1.0e-4    # a path sample whose IK misses by more is out of reach ...
   path_ik_max_error_deg: 0.0573  # ... or by more than this (1e-3 rad)
 
 task:
   place_xy_m: [0.45, -0.33]    # where the object's centroid should end up (a marked spot)
-  place_marker_size_m: 0.06
+  place_marker_size_m: 0.06    # side of the marked square on the table
+  place_marker_rgba: [0.2, 0.6, 1.0, 1.0]   # its colour (visual only, it does not collide)
+  place_marker_thickness_m: 0.0005          # its thickness
   lift_min_m: 0.05             # grasp success: lowest point >= 5 cm above the table after the hold
   place_tolerance_m: 0.03      # place success: at rest within 3 cm of the target
-  rest_speed_m_s: 0.01
-  rest_wait_s: 1.0
+  rest_speed_m_s: 0.01         # an object slower than this is at rest
+  rest_wait_s: 1.0             # longest wait for the placed object to come to rest
 
 scene:
   # The simulated cell (world frame: z up, origin at the robot base).
   physics_hz: 240               # fixed time step 1/240 s; simulated time = steps / physics_hz
-  solver_iterations: 150
+  solver_iterations: 150        # PyBullet constraint solver iterations per step
   gravity_mps2: 9.81
-  table_size_m: [1.2, 1.0, 0.05]
-  table_center_xy_m: [0.45, 0.0]
+  table_size_m: [1.2, 1.0, 0.05]     # the table box: x, y, thickness
+  table_center_xy_m: [0.45, 0.0]     # its centre in the world
   table_height_m: 0.0           # z of the table top
   table_rgba: [1.0, 1.0, 1.0, 1.0]   # uniform white, no texture: the detector's 0.9 threshold; each in [0, 1]
   table_texture: none           # none (uniform table_rgba) | wood | checker | noise (printed speckle), tinted by table_rgba
@@ -87,13 +107,13 @@ scene:
   light_specular: 0.0
   shadows: false                # shadows put dark pixels on the white table
   camera:                       # the camera as mounted: the simulator's ground truth
-    width: 640
+    width: 640                  # image size, px
     height: 640
     fov_deg: 30                 # vertical; 0.45 m of table seen from 0.84 m
-    near_m: 0.1
+    near_m: 0.1                 # clipping planes
     far_m: 3.0
     supersample: 1              # samples per pixel side (calibrate renders with calibration.supersample)
-    position_m: [0.5, 0.0, 0.84]
+    position_m: [0.5, 0.0, 0.84]   # optical centre, world frame
     rpy_deg: [180.0, 0.0, -90.0]   # top-down; image up = world +x, image right = world -y
 
 camera:
@@ -104,12 +124,18 @@ camera:
   rpy_deg: null
 
 robot:
-  description: robots/panda.yaml
+  description: robots/panda.yaml   # the robot: links, joints, home, limits, fingers
   ik_tolerance_m: 1.0e-6        # Pinocchio IK (pipeline/robot/kinematics.py), path samples and endpoints alike
   ik_tolerance_deg: 1.0e-4
   ik_max_iterations: 100        # damped-least-squares steps per start
   ik_restarts: 16               # pre-grasp / place endpoints: cold restarts from home and the seed
-  settle_steps: 480
+  ik_restart_spread: 0.5        # ... offset by up to this share of each joint's half range
+  ik_max_step: 0.3              # largest task-space correction per IK step (norm of the 6-vector, m and rad)
+  ik_damping_min: 1.0e-3        # damping lambda^2 = ik_damping_min^2 + ik_damping_gain * |error|^2 ...
+  ik_damping_gain: 1.0          # ... keeps singular poses finite and large steps short
+  settle_steps: 480             # position-controlled moves (calibrate's touch test): at most this many steps ...
+  settle_tolerance_rad: 1.0e-4  # ... until every joint is this close to its target ...
+  settle_rest_speed_per_s: 10.0 # ... and slower than this many tolerances per second
   detector_box: derived         # detector A/B from gripper geometry + camera scale; "config" uses detector.A/B
   min_section_m: 0.004          # derived box: Pmin = this / (opening + 2 tips); Table 1's 20 % would mean 16 mm
   grasp_openings_m: [0.05, 0.08]   # jaws approach 50 mm open (A = 50 mm + 2 tips); no grip zone: 80 mm (the Panda's max)
@@ -128,55 +154,66 @@ locate:
 grasp_choice:
   # Which candidate the cell grasps (pipeline/task/grasp_choice.py). Costs in work pixels of lever.
   rule: robot                   # "paper": steps 15-17
-  closing_weight: 0.2
-  contact_weight: 1.0
-  clearance_weight: 0.5
-  clearance_cap_m: 0.005
+  closing_weight: 0.2           # cost per px of centroid offset along the closing axis
+  contact_weight: 1.0           # cost per px of pad width not on the object
+  clearance_weight: 0.5         # credit per px of free gap beside the section ...
+  clearance_cap_m: 0.005        # ... up to this gap
   min_clearance_m: 0.004        # less free gap beside the section: the next (wider) approach opening is tried first
-  inc_weight_m_per_deg: 0.0005
+  inc_weight_m_per_deg: 0.0005  # cost of one degree of |inc|, as metres of lever
 
 perception:
   # RGB-D frame -> object mask (pipeline/perception/segmentation.py): the detector's steps 4-19 run on it.
   source: depth                 # height above the table plane (+ colour); "gray": the paper's step 3 on the image
-  min_height_m: 0.0015          # thinnest object part 2.5 mm
-  close_px: 1
+  min_height_m: 0.0015          # a surface this far above the table is object (thinnest object part 2.5 mm)
+  close_px: 1                   # closing radius of the flattened mask (camera px)
   colour: true                  # flat parts: colour far from the table's colour model, shadows excluded
-  colour_min_distance: 0.15
-  colour_spread_k: 6.0
-  colour_max_table_spread: 0.05
-  shadow_min_scale: 0.2
-  shadow_ratio_tolerance: 0.08
-  colour_open_px: 1
+  colour_min_distance: 0.15     # least RGB distance (0-1 units, summed over channels) from the table colour ...
+  colour_spread_k: 6.0          # ... or this many table colour spreads, if larger
+  colour_max_table_spread: 0.05 # colour is off on tables more varied than this (textures)
+  shadow_min_scale: 0.2         # the table colour darkened to at least this share is a shadow, not object ...
+  shadow_ratio_tolerance: 0.08  # ... when its channel ratios agree within this
+  colour_open_px: 1             # opening radius that removes colour specks (camera px)
+  table_sample_stride_px: 4     # every n-th pixel along each axis estimates the table's colour model
 
 calibration:
-  supersample: 3                # 3 x 3 samples per pixel: anti-aliased edges, sub-pixel corners (~1 s a render)
-  board_squares: [9, 7]
-  board_square_m: 0.03
-  board_thickness_m: 0.004
-  board_texture_px_per_square: 64
+  supersample: 3                # 3 x 3 samples per pixel: anti-aliased edges, sub-pixel corners
+  board_squares: [9, 7]         # checkerboard squares (columns, rows)
+  board_square_m: 0.03          # side of one square
+  board_thickness_m: 0.004      # the board is a thin textured box
+  board_texture_px_per_square: 64   # texture resolution of the print
   n_poses: 8                    # one flat on the table (extrinsics reference) + 7 tilted
-  max_tilt_deg: 35
-  max_offset_m: 0.06
+  max_tilt_deg: 35              # tilted poses: at most this tilt ...
+  min_tilt_fraction: 0.7        # ... and at least this share of it
+  heading_jitter: 0.25          # tilt axes evenly spread around the vertical, each shifted by up to this share of the spacing
+  max_offset_m: 0.06            # board centre at most this far from the view centre
   lift_m: 0.02                  # lowest edge of a tilted board above the table
-  corner_window_px: 12
-  markers_grid: [5, 5]
-  marker_size_m: 0.012
-  marker_height_m: 0.0002        # printed markers: their sides would pull the centroid inwards
-  marker_fov_fraction: 0.8
-  touch_clearance_m: 0.002
-  seed: 0
-  max_reprojection_rms_px: 0.1
-  max_intrinsics_rel_error: 0.005
-  max_extrinsic_translation_mm: 2.0
-  max_extrinsic_rotation_deg: 0.2
-  max_deprojection_mean_px: 0.5
-  max_touch_mm: 2.0
+  pose_attempts: 200            # random draws per tilted pose before the board is declared too large for the view ...
+  pose_retry_shrink: 0.97       # ... each draw that leaves the view scaling tilt and offset by this
+  corner_window_px: 12          # cornerSubPix half window
+  markers_grid: [5, 5]          # flat markers deprojected and touched
+  marker_size_m: 0.012          # side of a marker
+  marker_height_m: 0.0002       # printed markers: their sides would pull the centroid inwards
+  marker_fov_fraction: 0.8      # share of the view the marker grid spans
+  marker_gray_max: 0.5          # a pixel darker than this (0-1) belongs to a marker ...
+  min_marker_area_fraction: 0.25   # ... and a dark blob of at least this share of a marker's area is one
+  marker_blob_pad_px: 2         # a marker's darkness-weighted centroid reads its blob's box grown by this (camera px)
+  touch_clearance_m: 0.002      # touch test: pads stop this far above a marker ...
+  touch_hover_m: 0.05           # ... approached from this height above the touch pose
+  seed: 0                       # seed of the board poses
+  max_reprojection_rms_px: 0.1  # pass limits: calibrateCamera's RMS reprojection error ...
+  max_intrinsics_rel_error: 0.005   # ... K within 0.5 % (fx, fy, cx, cy) ...
+  max_extrinsic_translation_mm: 2.0 # ... T_world_cam within 2 mm ...
+  max_extrinsic_rotation_deg: 0.2   # ... and 0.2 deg ...
+  max_deprojection_mean_px: 0.5     # ... deprojected markers within half a work pixel on average ...
+  max_touch_mm: 2.0                 # ... and touched within 2 mm
 
 video:
   # pickdemo run --video: a side camera, rendered headless with TinyRenderer
-  fps: 20
-  width: 480
+  fps: 20                       # frames per simulated second
+  width: 480                    # frame size, px
   height: 360
-  fov_deg: 45
-  eye_m: [1.2, -1.2, 1.0]
-  target_m: [0.4, -0.1, 0.25]
+  fov_deg: 45                   # vertical field of view
+  near_m: 0.05                  # clipping planes
+  far_m: 5.0
+  eye_m: [1.2, -1.2, 1.0]       # camera position, world frame
+  target_m: [0.4, -0.1, 0.25]   # the point it looks at

@@ -2,8 +2,8 @@
 
 Each subcommand lives in its own module under :mod:`pipeline.commands` and exposes ``NAME``,
 ``HELP``, ``add_arguments(parser)`` and ``run(args) -> int``. This module only wires them up and
-maps errors to exit codes (DESIGN.md): 0 done, 1 the task did not succeed, 2 bad input — with a
-one-line message on stderr and never a traceback.
+maps errors to exit codes (README, "Commands"): 0 done, 1 the task did not succeed, 2 bad input —
+with a one-line message on stderr and never a traceback.
 """
 
 from __future__ import annotations
@@ -25,23 +25,12 @@ class _Parser(argparse.ArgumentParser):
         self.exit(EXIT_BAD_INPUT, f"{self.prog}: error: {message}\n")
 
 
-def _load(name: str):
-    try:
-        return importlib.import_module(f".commands.{name}", __package__)
-    except ModuleNotFoundError as exc:
-        if exc.name and exc.name.endswith(f"commands.{name}"):
-            return None  # command not built yet
-        raise
-
-
 def build_parser() -> tuple[argparse.ArgumentParser, dict[str, object]]:
     parser = _Parser(prog="pickdemo", description="Headless PyBullet pick-and-place around a classical grasp detector.")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     modules: dict[str, object] = {}
     for name in COMMANDS:
-        mod = _load(name)
-        if mod is None:
-            continue
+        mod = importlib.import_module(f".commands.{name}", __package__)
         p = sub.add_parser(mod.NAME, help=mod.HELP, description=mod.HELP)
         mod.add_arguments(p)
         modules[mod.NAME] = mod

@@ -66,6 +66,19 @@ def transform_points(T_a_b: np.ndarray, p_b: np.ndarray) -> np.ndarray:
     return p @ T_a_b[:3, :3].T + T_a_b[:3, 3]
 
 
+def pose_error(T_a: np.ndarray, T_b: np.ndarray) -> tuple[float, float]:
+    """(translation distance, m; rotation angle, rad in [0, pi]) between two (4, 4) poses in one frame.
+
+    The angle is that of ``R_a^T R_b``, from ``atan2`` of its sine (the skew part) and cosine (the
+    trace): accurate at small angles (IK tolerances) and near a half turn, unlike ``acos`` of the trace.
+    """
+    T_a, T_b = np.asarray(T_a, dtype=float), np.asarray(T_b, dtype=float)
+    R = T_a[:3, :3].T @ T_b[:3, :3]
+    sin = 0.5 * math.hypot(R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1])
+    cos = 0.5 * (float(np.trace(R)) - 1.0)
+    return float(np.linalg.norm(T_a[:3, 3] - T_b[:3, 3])), math.atan2(sin, cos)
+
+
 def rot_z(angle_rad: float) -> np.ndarray:
     """3 x 3 rotation about +z by ``angle_rad`` (right-handed)."""
     c, s = math.cos(angle_rad), math.sin(angle_rad)

@@ -1,16 +1,19 @@
 """Validated, typed settings loaded from ``configs/*.yaml`` plus ``--set section.key=value`` overrides.
 
-Every tunable number of the pipeline lives in a config file and is described by one field here;
-code reads it from the :class:`Settings` it is handed, never from a literal of its own.
-Validation errors become :class:`~pipeline.errors.ConfigError` with a one-line message that names
-the key and the allowed range.
+Every tunable number of the pipeline has its value in ``configs/default.yaml``, the one source of
+defaults, and is described (type, unit, range) by one field here; the fields have no defaults of
+their own, so a key missing from the YAML is an error, not a silent fallback. Code reads values from
+the :class:`Settings` it is handed (get one with :func:`load_settings`), never from a literal of its
+own. A user's ``--config FILE`` is merged over the defaults key by key, so it needs only the keys it
+changes. Validation errors become :class:`~pipeline.errors.ConfigError` with a one-line message that
+names the key and the allowed range.
 """
 
 from __future__ import annotations
 
 import math
 from pathlib import Path
-from typing import Any
+from typing import Annotated, Any
 
 import yaml
 from pydantic import AliasChoices, BaseModel, ConfigDict, Field, ValidationError, model_validator
@@ -39,25 +42,25 @@ class DetectorSettings(Section):
     own names (``grade``, ``inc_max``, ``pmax``, ``pmin``, ``pg``, ``wh``) are accepted as aliases.
     """
 
-    work_size: int = Field(220, ge=16, le=2048, description="side of the square work image, px")
-    threshold: float = Field(0.9, gt=0.0, lt=1.0,
+    work_size: int = Field(..., ge=16, le=2048, description="side of the square work image, px")
+    threshold: float = Field(..., gt=0.0, lt=1.0,
                              description="binarization fixed: gray level (0-1) above which a pixel is background")
-    binarization: str = Field("fixed", pattern=f"^({'|'.join(BINARIZATIONS)})$",
+    binarization: str = Field(..., pattern=f"^({'|'.join(BINARIZATIONS)})$",
                               description="step 3: fixed threshold (the paper), otsu, or a border background model")
-    border_px: int = Field(3, ge=1, le=100, description="otsu/border: rows and columns of the image edge read as background, input px")
-    border_k: float = Field(4.0, gt=0.0, le=100.0, description="border: object when |gray - median| > max(floor, k * spread)")
-    border_floor: float = Field(0.1, gt=0.0, lt=1.0, description="border: smallest gray difference (0-1) from the background that is object")
-    A: int = Field(50, ge=3, description="box rows: gripper opening plus tip thickness, work px")
-    B: int = Field(30, ge=1, description="box columns: finger width, work px")
-    stride: int = Field(10, ge=1, le=1000, description="box displacement between cuts, work px")
-    grade_deg: float = Field(5.0, gt=0.0, lt=180.0, validation_alias=AliasChoices("grade_deg", "grade"))
-    inc_max_deg: float = Field(15.0, ge=0.0, le=90.0, validation_alias=AliasChoices("inc_max_deg", "inc_max"))
-    pmax_pct: float = Field(90.0, ge=0.0, le=100.0, validation_alias=AliasChoices("pmax_pct", "pmax"))
-    pmin_pct: float = Field(20.0, ge=0.0, le=100.0, validation_alias=AliasChoices("pmin_pct", "pmin"))
-    pg_pct: float = Field(10.0, gt=0.0, lt=50.0, validation_alias=AliasChoices("pg_pct", "pg"))
-    wh_pct: float = Field(98.0, ge=0.0, le=100.0, validation_alias=AliasChoices("wh_pct", "wh"))
-    top_k_area: int = Field(10, ge=1, description="step 15: how many largest-S2 cuts compete on |inc|")
-    inclination: str = Field("ellipse", pattern="^(ellipse|edges)$",
+    border_px: int = Field(..., ge=1, le=100, description="otsu/border: rows and columns of the image edge read as background, input px")
+    border_k: float = Field(..., gt=0.0, le=100.0, description="border: object when |gray - median| > max(floor, k * spread)")
+    border_floor: float = Field(..., gt=0.0, lt=1.0, description="border: smallest gray difference (0-1) from the background that is object")
+    A: int = Field(..., ge=3, description="box rows: gripper opening plus tip thickness, work px")
+    B: int = Field(..., ge=1, description="box columns: finger width, work px")
+    stride: int = Field(..., ge=1, le=1000, description="box displacement between cuts, work px")
+    grade_deg: float = Field(..., gt=0.0, lt=180.0, validation_alias=AliasChoices("grade_deg", "grade"))
+    inc_max_deg: float = Field(..., ge=0.0, le=90.0, validation_alias=AliasChoices("inc_max_deg", "inc_max"))
+    pmax_pct: float = Field(..., ge=0.0, le=100.0, validation_alias=AliasChoices("pmax_pct", "pmax"))
+    pmin_pct: float = Field(..., ge=0.0, le=100.0, validation_alias=AliasChoices("pmin_pct", "pmin"))
+    pg_pct: float = Field(..., gt=0.0, lt=50.0, validation_alias=AliasChoices("pg_pct", "pg"))
+    wh_pct: float = Field(..., ge=0.0, le=100.0, validation_alias=AliasChoices("wh_pct", "wh"))
+    top_k_area: int = Field(..., ge=1, description="step 15: how many largest-S2 cuts compete on |inc|")
+    inclination: str = Field(..., pattern="^(ellipse|edges)$",
                              description="step 10: the paper's equal-moment ellipse, or the section's two edges")
 
     @model_validator(mode="after")
@@ -89,6 +92,9 @@ class DetectorSettings(Section):
 
 
 Vec3 = tuple[float, float, float]
+Rgba = tuple[Annotated[float, Field(ge=0.0, le=1.0)], Annotated[float, Field(ge=0.0, le=1.0)],
+             Annotated[float, Field(ge=0.0, le=1.0)], Annotated[float, Field(ge=0.0, le=1.0)]]
+"""A colour: red, green, blue, alpha, each in [0, 1]."""
 
 
 class CameraRigSettings(Section):
@@ -98,14 +104,14 @@ class CameraRigSettings(Section):
     roll, pitch, yaw about fixed x, y, z (URDF order).
     """
 
-    width: int = Field(640, ge=16, le=4096, description="image width, px")
-    height: int = Field(640, ge=16, le=4096, description="image height, px")
-    fov_deg: float = Field(30.0, gt=1.0, lt=170.0, description="vertical field of view, deg")
-    near_m: float = Field(0.1, gt=0.0, description="near clipping plane, m")
-    far_m: float = Field(3.0, gt=0.0, description="far clipping plane, m")
-    supersample: int = Field(1, ge=1, le=8, description="rendered samples per pixel side; pixels average them")
-    position_m: Vec3 = (0.5, 0.0, 0.84)
-    rpy_deg: Vec3 = (180.0, 0.0, -90.0)
+    width: int = Field(..., ge=16, le=4096, description="image width, px")
+    height: int = Field(..., ge=16, le=4096, description="image height, px")
+    fov_deg: float = Field(..., gt=1.0, lt=170.0, description="vertical field of view, deg")
+    near_m: float = Field(..., gt=0.0, description="near clipping plane, m")
+    far_m: float = Field(..., gt=0.0, description="far clipping plane, m")
+    supersample: int = Field(..., ge=1, le=8, description="rendered samples per pixel side; pixels average them")
+    position_m: Vec3 = Field(..., description="optical centre, world frame, m")
+    rpy_deg: Vec3 = Field(..., description="roll, pitch, yaw of the OpenCV camera frame in the world, deg")
 
     @model_validator(mode="after")
     def _check_planes(self) -> "CameraRigSettings":
@@ -127,25 +133,25 @@ class SceneSettings(Section):
 
     model_config = ConfigDict(allow_inf_nan=False)
 
-    physics_hz: float = Field(240.0, ge=30.0, le=10000.0, description="fixed physics step rate, Hz")
-    solver_iterations: int = Field(150, ge=10, le=10000, description="PyBullet constraint solver iterations")
-    gravity_mps2: float = Field(9.81, ge=0.0, le=100.0)
-    table_size_m: Vec3 = (1.2, 1.0, 0.05)
-    table_center_xy_m: tuple[float, float] = (0.45, 0.0)
-    table_height_m: float = Field(0.0, ge=-2.0, le=2.0, description="z of the table top in the world, m")
-    table_rgba: tuple[float, float, float, float] = (1.0, 1.0, 1.0, 1.0)
-    table_texture: str = Field("none", pattern=f"^({'|'.join(TABLE_TEXTURES)})$",
+    physics_hz: float = Field(..., ge=30.0, le=10000.0, description="fixed physics step rate, Hz")
+    solver_iterations: int = Field(..., ge=10, le=10000, description="PyBullet constraint solver iterations")
+    gravity_mps2: float = Field(..., ge=0.0, le=100.0)
+    table_size_m: Vec3 = Field(..., description="table box sides x, y and thickness, m")
+    table_center_xy_m: tuple[float, float] = Field(..., description="table centre in the world, m")
+    table_height_m: float = Field(..., ge=-2.0, le=2.0, description="z of the table top in the world, m")
+    table_rgba: tuple[float, float, float, float] = Field(..., description="table colour (or tint of its print), each 0-1")
+    table_texture: str = Field(..., pattern=f"^({'|'.join(TABLE_TEXTURES)})$",
                                description="table-top print: none (uniform table_rgba), wood, checker or noise")
-    table_texture_scale_m: float = Field(0.04, ge=0.005, le=1.0,
+    table_texture_scale_m: float = Field(..., ge=0.005, le=1.0,
                                          description="one period of the print on the table (square, ring, speckle), m")
-    table_texture_seed: int = Field(0, ge=0, description="seed of the print (its own generator, not the run's)")
-    table_lateral_friction: float = Field(0.8, ge=0.0)
-    light_direction: Vec3 = (0.0, 0.0, 1.0)
-    light_ambient: float = Field(0.6, ge=0.0, le=1.0, description="TinyRenderer ambient coefficient")
-    light_diffuse: float = Field(0.4, ge=0.0, le=1.0, description="TinyRenderer diffuse coefficient")
-    light_specular: float = Field(0.0, ge=0.0, le=1.0, description="TinyRenderer specular coefficient")
-    shadows: bool = False
-    camera: CameraRigSettings = CameraRigSettings()
+    table_texture_seed: int = Field(..., ge=0, description="seed of the print (its own generator, not the run's)")
+    table_lateral_friction: float = Field(..., ge=0.0)
+    light_direction: Vec3 = Field(..., description="towards the light, world frame, any non-zero vector")
+    light_ambient: float = Field(..., ge=0.0, le=1.0, description="TinyRenderer ambient coefficient")
+    light_diffuse: float = Field(..., ge=0.0, le=1.0, description="TinyRenderer diffuse coefficient")
+    light_specular: float = Field(..., ge=0.0, le=1.0, description="TinyRenderer specular coefficient")
+    shadows: bool = Field(..., description="render shadows (dark pixels on the table)")
+    camera: CameraRigSettings = Field(..., description="the camera as mounted")
 
     @model_validator(mode="after")
     def _check_table_and_light(self) -> "SceneSettings":
@@ -169,59 +175,72 @@ class CameraSettings(Section):
     rehearse a wrong calibration, which ``pickdemo calibrate`` must catch.
     """
 
-    fov_deg: float | None = Field(None, gt=1.0, lt=170.0)
-    position_m: Vec3 | None = None
-    rpy_deg: Vec3 | None = None
+    fov_deg: float | None = Field(..., gt=1.0, lt=170.0, description="vertical field of view, deg; null: as mounted")
+    position_m: Vec3 | None = Field(..., description="optical centre, world frame, m; null: as mounted")
+    rpy_deg: Vec3 | None = Field(..., description="camera frame orientation, deg; null: as mounted")
 
 
 class RobotSettings(Section):
     """Which robot, how its IK is solved, and where the detector's box size comes from."""
 
-    description: str = Field("robots/panda.yaml", description="robot description YAML, relative to the repo")
-    ik_tolerance_m: float = Field(1e-6, gt=0.0, le=1e-3, description="IK position tolerance (path and endpoints), m")
-    ik_tolerance_deg: float = Field(1e-4, gt=0.0, le=1.0, description="IK orientation tolerance (path and endpoints), deg")
-    ik_max_iterations: int = Field(100, ge=1, le=10000, description="IK damped-least-squares steps per start")
-    ik_restarts: int = Field(16, ge=0, le=64, description="isolated IK targets: cold restarts (home, seed, fixed offsets)")
-    settle_steps: int = Field(480, ge=1, description="max physics steps for a position-controlled move")
-    detector_box: str = Field("derived", pattern="^(derived|config)$",
+    description: str = Field(..., description="robot description YAML, relative to the repo")
+    ik_tolerance_m: float = Field(..., gt=0.0, le=1e-3, description="IK position tolerance (path and endpoints), m")
+    ik_tolerance_deg: float = Field(..., gt=0.0, le=1.0, description="IK orientation tolerance (path and endpoints), deg")
+    ik_max_iterations: int = Field(..., ge=1, le=10000, description="IK damped-least-squares steps per start")
+    ik_restarts: int = Field(..., ge=0, le=64, description="isolated IK targets: cold restarts (home, seed, fixed offsets)")
+    ik_restart_spread: float = Field(..., gt=0.0, le=1.0,
+                                     description="cold restarts: offset by up to this share of each joint's half range")
+    ik_max_step: float = Field(..., gt=0.0, le=10.0,
+                               description="largest task-space correction per IK step (norm of the 6-vector, m and rad)")
+    ik_damping_min: float = Field(..., gt=0.0, le=1.0, description="least damping lambda of an IK step")
+    ik_damping_gain: float = Field(..., ge=0.0, le=100.0,
+                                   description="lambda^2 = ik_damping_min^2 + ik_damping_gain * |error|^2 (m, rad)")
+    settle_steps: int = Field(..., ge=1, description="max physics steps for a position-controlled move")
+    settle_tolerance_rad: float = Field(..., gt=0.0, le=0.1,
+                                        description="a position-controlled move ends with every joint this close, rad")
+    settle_rest_speed_per_s: float = Field(..., gt=0.0, le=1000.0,
+                                           description="... and slower than this many tolerances per second")
+    detector_box: str = Field(..., pattern="^(derived|config)$",
                               description="detector A/B: derived from the gripper and camera, or detector.A/B")
-    min_section_m: float = Field(0.004, gt=0.0, le=0.05,
+    min_section_m: float = Field(..., gt=0.0, le=0.05,
                                  description="derived box: thinnest graspable section, m (sets Pmin)")
-    grasp_openings_m: tuple[float, ...] = Field((0.05, 0.08), min_length=1, max_length=6,
+    grasp_openings_m: tuple[float, ...] = Field(..., min_length=1, max_length=6,
                                                 description="jaw openings tried in turn (A follows); clipped to the maximum")
-    inclination: str = Field("edges", pattern="^(ellipse|edges)$",
+    inclination: str = Field(..., pattern="^(ellipse|edges)$",
                              description="derived box: step 10 from the ellipse (paper) or the section's edges")
-    box_stride_m: float = Field(0.01, gt=0.0, le=0.1, description="derived box: displacement between cuts, m")
-    finer_retries: int = Field(2, ge=0, le=6, description="no grip zone: search again with half the stride, this often")
+    box_stride_m: float = Field(..., gt=0.0, le=0.1, description="derived box: displacement between cuts, m")
+    finer_retries: int = Field(..., ge=0, le=6, description="no grip zone: search again with half the stride, this often")
 
 
 class PerceptionSettings(Section):
     """RGB-D frame -> object mask (:mod:`pipeline.perception.segmentation`): depth first, colour where depth cannot tell."""
 
-    source: str = Field("depth", pattern="^(depth|gray)$",
+    source: str = Field(..., pattern="^(depth|gray)$",
                         description="cell mask: height above the table (+ colour), or the paper's gray threshold")
-    min_height_m: float = Field(0.0015, gt=0.0, le=0.05, description="a surface this far above the table is object, m")
-    close_px: int = Field(1, ge=0, le=10, description="morphological closing radius of the flattened mask, camera px")
-    colour: bool = Field(True, description="add flat parts whose colour differs from the table's")
-    colour_min_distance: float = Field(0.15, gt=0.0, le=2.0, description="least RGB distance (0-1 units) from the table colour")
-    colour_spread_k: float = Field(6.0, ge=0.0, le=100.0, description="... or this many table colour spreads, if larger")
-    colour_max_table_spread: float = Field(0.05, ge=0.0, le=3.0, description="colour is off on tables more varied than this")
-    shadow_min_scale: float = Field(0.2, ge=0.0, le=1.0, description="the table colour darkened to at least this share is a shadow")
-    shadow_ratio_tolerance: float = Field(0.08, ge=0.0, le=1.0, description="channel ratios of a shadow agree within this")
-    colour_open_px: int = Field(1, ge=0, le=10, description="opening radius that removes colour specks, camera px")
+    min_height_m: float = Field(..., gt=0.0, le=0.05, description="a surface this far above the table is object, m")
+    close_px: int = Field(..., ge=0, le=10, description="morphological closing radius of the flattened mask, camera px")
+    colour: bool = Field(..., description="add flat parts whose colour differs from the table's")
+    colour_min_distance: float = Field(..., gt=0.0, le=2.0, description="least RGB distance (0-1 units) from the table colour")
+    colour_spread_k: float = Field(..., ge=0.0, le=100.0, description="... or this many table colour spreads, if larger")
+    colour_max_table_spread: float = Field(..., ge=0.0, le=3.0, description="colour is off on tables more varied than this")
+    shadow_min_scale: float = Field(..., ge=0.0, le=1.0, description="the table colour darkened to at least this share is a shadow")
+    shadow_ratio_tolerance: float = Field(..., ge=0.0, le=1.0, description="channel ratios of a shadow agree within this")
+    colour_open_px: int = Field(..., ge=0, le=10, description="opening radius that removes colour specks, camera px")
+    table_sample_stride_px: int = Field(..., ge=1, le=64,
+                                        description="every n-th pixel along each axis estimates the table colour, camera px")
 
 
 class GraspChoiceSettings(Section):
     """Which candidate the cell grasps (:mod:`pipeline.task.grasp_choice`): the paper's steps 15-17 or a robot-side cost."""
 
-    rule: str = Field("robot", pattern="^(paper|robot)$", description="paper: steps 15-17; robot: the weighted cost")
-    closing_weight: float = Field(0.2, ge=0.0, le=10.0, description="cost per px of centroid offset along the closing axis")
-    contact_weight: float = Field(1.0, ge=0.0, le=10.0, description="cost per px of pad width not on the object")
-    clearance_weight: float = Field(0.5, ge=0.0, le=10.0, description="credit per px of free gap beside the section")
-    clearance_cap_m: float = Field(0.005, ge=0.0, le=0.05, description="free gap beyond this earns nothing, m")
-    min_clearance_m: float = Field(0.004, ge=0.0, le=0.05,
+    rule: str = Field(..., pattern="^(paper|robot)$", description="paper: steps 15-17; robot: the weighted cost")
+    closing_weight: float = Field(..., ge=0.0, le=10.0, description="cost per px of centroid offset along the closing axis")
+    contact_weight: float = Field(..., ge=0.0, le=10.0, description="cost per px of pad width not on the object")
+    clearance_weight: float = Field(..., ge=0.0, le=10.0, description="credit per px of free gap beside the section")
+    clearance_cap_m: float = Field(..., ge=0.0, le=0.05, description="free gap beyond this earns nothing, m")
+    min_clearance_m: float = Field(..., ge=0.0, le=0.05,
                                    description="least free gap per side; less: try the next approach opening first")
-    inc_weight_m_per_deg: float = Field(0.0005, ge=0.0, le=0.01, description="cost of one degree of |inc|, m of lever")
+    inc_weight_m_per_deg: float = Field(..., ge=0.0, le=0.01, description="cost of one degree of |inc|, m of lever")
 
 
 class LocateSettings(Section):
@@ -232,39 +251,51 @@ class LocateSettings(Section):
     table and the hand at least ``hand_clearance_m`` above the object's top.
     """
 
-    pad_centre_fraction: float = Field(0.5, ge=0.0, le=1.0, description="pad centre height as a share of the object's")
-    min_grip_depth_m: float = Field(0.002, ge=0.0, le=0.05, description="pad ends at least this far below the top, m")
-    hand_clearance_m: float = Field(0.006, ge=0.0, le=0.05, description="gap kept between the hand and the object's top, m")
-    table_clearance_m: float = Field(0.0, ge=0.0, le=0.05, description="lowest pad end above the table, m")
-    depth_window_px: int = Field(3, ge=0, le=50, description="half window (camera px) searched for the highest surface")
-    height_sample_m: float = Field(0.002, gt=0.0, le=0.02, description="spacing of the height samples between the jaws, m")
+    pad_centre_fraction: float = Field(..., ge=0.0, le=1.0, description="pad centre height as a share of the object's")
+    min_grip_depth_m: float = Field(..., ge=0.0, le=0.05, description="pad ends at least this far below the top, m")
+    hand_clearance_m: float = Field(..., ge=0.0, le=0.05, description="gap kept between the hand and the object's top, m")
+    table_clearance_m: float = Field(..., ge=0.0, le=0.05, description="lowest pad end above the table, m")
+    depth_window_px: int = Field(..., ge=0, le=50, description="half window (camera px) searched for the highest surface")
+    height_sample_m: float = Field(..., gt=0.0, le=0.02, description="spacing of the height samples between the jaws, m")
 
 
 class CalibrationSettings(Section):
     """``pickdemo calibrate``: the target, the markers, and the pass thresholds."""
 
-    supersample: int = Field(3, ge=1, le=8, description="samples per pixel side while calibrating (sub-pixel corners)")
-    board_squares: tuple[int, int] = (9, 7)
-    board_square_m: float = Field(0.03, gt=0.001, le=0.2)
-    board_thickness_m: float = Field(0.004, gt=0.0, le=0.05)
-    board_texture_px_per_square: int = Field(64, ge=4, le=512)
-    n_poses: int = Field(8, ge=3, le=100, description="board poses rendered for calibrateCamera")
-    max_tilt_deg: float = Field(35.0, ge=0.0, le=70.0)
-    max_offset_m: float = Field(0.06, ge=0.0, le=0.5, description="board centre offset from the view centre, m")
-    lift_m: float = Field(0.02, ge=0.0, le=1.0, description="clearance of a tilted board's lowest edge above the table, m")
-    corner_window_px: int = Field(12, ge=2, le=50, description="cornerSubPix half window, px")
-    markers_grid: tuple[int, int] = (5, 5)
-    marker_size_m: float = Field(0.012, gt=0.001, le=0.1)
-    marker_height_m: float = Field(0.0002, gt=0.0, le=0.1, description="printed-marker thickness, m (thin: its sides stay out of the centroid)")
-    marker_fov_fraction: float = Field(0.8, gt=0.0, le=1.0, description="share of the view the marker grid spans")
-    touch_clearance_m: float = Field(0.002, ge=0.0, le=0.05, description="gap between finger pads and marker top, m")
-    seed: int = Field(0, ge=0)
-    max_reprojection_rms_px: float = Field(0.1, gt=0.0)
-    max_intrinsics_rel_error: float = Field(0.005, gt=0.0)
-    max_extrinsic_translation_mm: float = Field(2.0, gt=0.0)
-    max_extrinsic_rotation_deg: float = Field(0.2, gt=0.0)
-    max_deprojection_mean_px: float = Field(0.5, gt=0.0, description="work-frame pixels")
-    max_touch_mm: float = Field(2.0, gt=0.0)
+    supersample: int = Field(..., ge=1, le=8, description="samples per pixel side while calibrating (sub-pixel corners)")
+    board_squares: tuple[int, int] = Field(..., description="checkerboard squares (columns, rows)")
+    board_square_m: float = Field(..., gt=0.001, le=0.2)
+    board_thickness_m: float = Field(..., gt=0.0, le=0.05)
+    board_texture_px_per_square: int = Field(..., ge=4, le=512)
+    n_poses: int = Field(..., ge=3, le=100, description="board poses rendered for calibrateCamera")
+    max_tilt_deg: float = Field(..., ge=0.0, le=70.0, description="largest tilt of a board pose, deg")
+    min_tilt_fraction: float = Field(..., ge=0.0, le=1.0, description="tilted poses tilt by at least this share of max_tilt_deg")
+    heading_jitter: float = Field(..., ge=0.0, le=0.5,
+                                  description="random shift of each tilt axis, as a share of the even spacing between axes")
+    max_offset_m: float = Field(..., ge=0.0, le=0.5, description="board centre offset from the view centre, m")
+    lift_m: float = Field(..., ge=0.0, le=1.0, description="clearance of a tilted board's lowest edge above the table, m")
+    pose_attempts: int = Field(..., ge=1, le=100000, description="random draws per tilted board pose before giving up")
+    pose_retry_shrink: float = Field(..., gt=0.0, lt=1.0,
+                                     description="a draw that leaves the view scales tilt and offset by this for the next")
+    corner_window_px: int = Field(..., ge=2, le=50, description="cornerSubPix half window, px")
+    markers_grid: tuple[int, int] = Field(..., description="markers (columns, rows)")
+    marker_size_m: float = Field(..., gt=0.001, le=0.1)
+    marker_height_m: float = Field(..., gt=0.0, le=0.1, description="printed-marker thickness, m (thin: its sides stay out of the centroid)")
+    marker_fov_fraction: float = Field(..., gt=0.0, le=1.0, description="share of the view the marker grid spans")
+    marker_gray_max: float = Field(..., gt=0.0, lt=1.0, description="gray level (0-1) below which a pixel belongs to a marker")
+    min_marker_area_fraction: float = Field(..., gt=0.0, le=1.0,
+                                            description="a dark blob covering this share of a marker's area is a marker")
+    marker_blob_pad_px: int = Field(..., ge=0, le=20,
+                                    description="px added around a blob's box for its darkness-weighted centroid")
+    touch_clearance_m: float = Field(..., ge=0.0, le=0.05, description="gap between finger pads and marker top, m")
+    touch_hover_m: float = Field(..., gt=0.0, le=0.5, description="the touch test approaches from this far above, m")
+    seed: int = Field(..., ge=0)
+    max_reprojection_rms_px: float = Field(..., gt=0.0)
+    max_intrinsics_rel_error: float = Field(..., gt=0.0)
+    max_extrinsic_translation_mm: float = Field(..., gt=0.0)
+    max_extrinsic_rotation_deg: float = Field(..., gt=0.0)
+    max_deprojection_mean_px: float = Field(..., gt=0.0, description="work-frame pixels")
+    max_touch_mm: float = Field(..., gt=0.0)
 
 
 class ObjectPose(Section):
@@ -272,28 +303,46 @@ class ObjectPose(Section):
 
     x_m: float
     y_m: float
-    yaw_deg: float = 0.0
+    yaw_deg: float = 0.0  # part of a user-given pose, not a config default: a pose may leave it out
 
 
 class ObjectsSettings(Section):
     """Which object, where it lies, how user meshes are made rigid bodies, and ``objects check``."""
 
-    name: str = Field("scissors_open", min_length=1, description="registered name, or a .urdf/.obj/.stl path")
-    mesh_scale: float = Field(1.0, gt=0.0, le=1000.0, description="metres per unit of a user OBJ/STL")
-    mesh_density_kg_m3: float = Field(1000.0, gt=0.0, le=25000.0, description="density given to a user mesh")
-    mesh_lateral_friction: float = Field(0.8, ge=0.0, description="lateral friction given to a user mesh")
-    pose: ObjectPose | None = Field(None, description="fixed pose; null: random inside view and reach")
-    reach_min_m: float = Field(0.30, ge=0.0, description="nearest object centre to the robot base, horizontal, m")
-    reach_max_m: float = Field(0.75, gt=0.0, description="farthest object centre from the robot base, horizontal, m")
-    view_margin_m: float = Field(0.01, ge=0.0, description="gap kept between the object and the image border, m")
-    placement_tries: int = Field(2000, ge=1, description="rejection-sampling attempts before giving up")
-    check_iou_min: float = Field(0.95, gt=0.0, le=1.0, description="rendered mask vs profile, intersection over union")
-    check_settle_s: float = Field(1.0, gt=0.0, le=10.0, description="time an object gets to come to rest, s")
-    check_drop_m: float = Field(0.005, ge=0.0, le=0.1, description="height the object is dropped from in the check, m")
-    check_drift_max_m: float = Field(0.002, gt=0.0, description="largest x-y travel while settling, m")
-    check_bounce_max_m: float = Field(0.001, gt=0.0, description="largest rise above the resting height, m")
-    check_rest_speed_max_m_s: float = Field(0.005, gt=0.0, description="speed that counts as at rest, m/s")
-    check_mass_range_kg: tuple[float, float] = (0.002, 2.0)
+    name: str = Field(..., min_length=1, description="registered name, or a .urdf/.obj/.stl path")
+    mesh_scale: float = Field(..., gt=0.0, le=1000.0, description="metres per unit of a user OBJ/STL")
+    mesh_density_kg_m3: float = Field(..., gt=0.0, le=25000.0, description="density given to a user mesh")
+    mesh_lateral_friction: float = Field(..., ge=0.0, description="lateral friction given to a user mesh")
+    mesh_rgba: Rgba = Field(..., description="colour given to a user mesh, each 0-1")
+    mesh_vhacd_max_hulls: int = Field(..., ge=1, le=1024, description="V-HACD: most convex hulls of a non-convex user mesh")
+    mesh_vhacd_resolution: int = Field(..., ge=10000, le=64000000, description="V-HACD voxel resolution")
+    pose: ObjectPose | None = Field(..., description="fixed pose; null: random inside view and reach")
+    reach_min_m: float = Field(..., ge=0.0, description="nearest object centre to the robot base, horizontal, m")
+    reach_max_m: float = Field(..., gt=0.0, description="farthest object centre from the robot base, horizontal, m")
+    view_margin_m: float = Field(..., ge=0.0, description="gap kept between the object and the image border, m")
+    placement_tries: int = Field(..., ge=1, description="rejection-sampling attempts before giving up")
+    spawn_gap_m: float = Field(..., ge=0.0, le=0.05, description="gap left under an object put on the table, m")
+    check_iou_min: float = Field(..., gt=0.0, le=1.0, description="rendered mask vs profile, intersection over union")
+    check_collision_iou_min: float = Field(..., gt=0.0, le=1.0,
+                                           description="collision outline (core + margin) vs profile, intersection over union")
+    check_settle_s: float = Field(..., gt=0.0, le=10.0, description="time an object gets to come to rest, s")
+    check_drop_m: float = Field(..., ge=0.0, le=0.1, description="height the object is dropped from in the check, m")
+    check_drift_max_m: float = Field(..., gt=0.0, description="largest x-y travel while settling, m")
+    check_bounce_max_m: float = Field(..., gt=0.0, description="largest rise above the resting height, m")
+    check_rest_speed_max_m_s: float = Field(..., gt=0.0, description="speed that counts as at rest, m/s")
+    check_max_tilt_deg: float = Field(..., gt=0.0, le=90.0, description="largest tilt of a settled plate's z axis, deg")
+    check_mass_range_kg: tuple[float, float] = Field(..., description="plausible mass (low, high), kg")
+    check_section_step_deg: float = Field(..., gt=0.0, le=90.0, description="grip check: step between closing directions, deg")
+    check_section_stride_m: float = Field(..., gt=0.0, le=0.05, description="grip check: spacing of finger-wide strips, m")
+    check_section_pad_fill: float = Field(..., gt=0.0, le=1.0,
+                                          description="grip check: share of the pad width the object must fill")
+    check_ray_clearance_m: float = Field(..., gt=0.0, le=1.0,
+                                         description="hole rays start this far above the object, end this far below the table, m")
+    check_finger_box_height_m: float = Field(..., gt=0.0, le=1.0, description="height of the finger box pushed through a hole, m")
+    check_mask_view_fill: float = Field(..., gt=0.0, le=1.0,
+                                        description="mask check: the object spans this share of the half image")
+    sheet_yaw_deg: float = Field(..., ge=-180.0, le=180.0, description="objects sheet: yaw of every object, deg")
+    sheet_settle_s: float = Field(..., ge=0.0, le=10.0, description="objects sheet: settling time before the capture, s")
 
     @model_validator(mode="after")
     def _check_ranges(self) -> "ObjectsSettings":
@@ -312,62 +361,75 @@ class MotionSettings(Section):
     acceleration x f^2, jerk x f^3). Straight TCP lines use the Cartesian limits below.
     """
 
-    speed_factor: float = Field(1.0, gt=0.0, le=1.0, description="share of the robot's joint limits used")
-    cartesian_speed_m_s: float = Field(0.4, gt=0.0, le=2.0)
-    cartesian_accel_m_s2: float = Field(1.6, gt=0.0, le=20.0)
-    cartesian_jerk_m_s3: float = Field(20.0, gt=0.0, le=1000.0)
-    yaw_speed_deg_s: float = Field(90.0, gt=0.0, le=720.0)
-    yaw_accel_deg_s2: float = Field(360.0, gt=0.0, le=5000.0)
-    yaw_jerk_deg_s3: float = Field(3600.0, gt=0.0, le=100000.0)
-    pregrasp_height_m: float = Field(0.06, gt=0.0, le=0.5, description="TCP height above the grasp to descend from")
-    lift_height_m: float = Field(0.10, gt=0.0, le=0.5, description="straight lift after closing")
-    retreat_height_m: float = Field(0.06, gt=0.0, le=0.5, description="straight retreat after releasing")
-    settle_s: float = Field(0.25, ge=0.0, le=5.0, description="object settling before the capture, s")
-    close_s: float = Field(0.3, gt=0.0, le=5.0, description="time given to the fingers to close, s")
-    hold_s: float = Field(1.0, ge=0.0, le=10.0, description="hold after lifting, before the grasp check, s")
-    release_s: float = Field(0.25, gt=0.0, le=5.0, description="time given to the fingers to open, s")
-    release_above_m: float = Field(0.004, ge=0.0, le=0.1, description="placing stops this far above the grasp height")
-    path_ik_max_error_m: float = Field(1e-4, gt=0.0, le=0.01, description="a path sample farther than this is out of reach, m")
-    path_ik_max_error_deg: float = Field(0.0573, gt=0.0, le=5.0, description="... or turned more than this (1e-3 rad), deg")
+    speed_factor: float = Field(..., gt=0.0, le=1.0, description="share of the robot's joint limits used")
+    cartesian_speed_m_s: float = Field(..., gt=0.0, le=2.0)
+    cartesian_accel_m_s2: float = Field(..., gt=0.0, le=20.0)
+    cartesian_jerk_m_s3: float = Field(..., gt=0.0, le=1000.0)
+    yaw_speed_deg_s: float = Field(..., gt=0.0, le=720.0)
+    yaw_accel_deg_s2: float = Field(..., gt=0.0, le=5000.0)
+    yaw_jerk_deg_s3: float = Field(..., gt=0.0, le=100000.0)
+    replan_speed_scale: float = Field(..., gt=0.0, lt=1.0,
+                                      description="a line over the joint limits is re-planned with its limits scaled by this")
+    max_replans: int = Field(..., ge=0, le=100, description="slower re-plans before a straight line is infeasible")
+    pregrasp_height_m: float = Field(..., gt=0.0, le=0.5, description="TCP height above the grasp to descend from")
+    lift_height_m: float = Field(..., gt=0.0, le=0.5, description="straight lift after closing")
+    retreat_height_m: float = Field(..., gt=0.0, le=0.5, description="straight retreat after releasing")
+    settle_s: float = Field(..., ge=0.0, le=5.0, description="object settling before the capture, s")
+    close_s: float = Field(..., gt=0.0, le=5.0, description="time given to the fingers to close, s")
+    hold_s: float = Field(..., ge=0.0, le=10.0, description="hold after lifting, before the grasp check, s")
+    release_s: float = Field(..., gt=0.0, le=5.0, description="time given to the fingers to open, s")
+    release_above_m: float = Field(..., ge=0.0, le=0.1, description="placing stops this far above the grasp height")
+    path_ik_max_error_m: float = Field(..., gt=0.0, le=0.01, description="a path sample farther than this is out of reach, m")
+    path_ik_max_error_deg: float = Field(..., gt=0.0, le=5.0, description="... or turned more than this (1e-3 rad), deg")
 
 
 class TaskSettings(Section):
     """Where the object goes and what counts as success (the cycle's score)."""
 
-    place_xy_m: tuple[float, float] = Field((0.45, -0.33), description="target of the object's centroid, world x, y")
-    place_marker_size_m: float = Field(0.06, gt=0.0, le=0.5, description="side of the marked spot drawn on the table")
-    lift_min_m: float = Field(0.05, gt=0.0, description="grasp success: lowest object point this far above the table")
-    place_tolerance_m: float = Field(0.03, gt=0.0, description="place success: centroid this close to the target")
-    rest_speed_m_s: float = Field(0.01, gt=0.0, description="an object slower than this is at rest")
-    rest_wait_s: float = Field(1.0, ge=0.0, le=10.0, description="longest wait for the object to come to rest, s")
+    place_xy_m: tuple[float, float] = Field(..., description="target of the object's centroid, world x, y")
+    place_marker_size_m: float = Field(..., gt=0.0, le=0.5, description="side of the marked spot drawn on the table")
+    place_marker_rgba: Rgba = Field(..., description="colour of the marked spot, each 0-1")
+    place_marker_thickness_m: float = Field(..., gt=0.0, le=0.01, description="thickness of the marked spot, m")
+    lift_min_m: float = Field(..., gt=0.0, description="grasp success: lowest object point this far above the table")
+    place_tolerance_m: float = Field(..., gt=0.0, description="place success: centroid this close to the target")
+    rest_speed_m_s: float = Field(..., gt=0.0, description="an object slower than this is at rest")
+    rest_wait_s: float = Field(..., ge=0.0, le=10.0, description="longest wait for the object to come to rest, s")
 
 
 class VideoSettings(Section):
     """``pickdemo run --video``: the side camera (world frame, metres) and the frame rate."""
 
-    fps: float = Field(20.0, gt=0.0, le=120.0)
-    width: int = Field(480, ge=16, le=1920)
-    height: int = Field(360, ge=16, le=1080)
-    fov_deg: float = Field(45.0, gt=1.0, lt=170.0)
-    eye_m: Vec3 = (1.2, -1.2, 1.0)
-    target_m: Vec3 = (0.4, -0.1, 0.25)
+    fps: float = Field(..., gt=0.0, le=120.0)
+    width: int = Field(..., ge=16, le=1920)
+    height: int = Field(..., ge=16, le=1080)
+    fov_deg: float = Field(..., gt=1.0, lt=170.0)
+    near_m: float = Field(..., gt=0.0, description="near clipping plane, m")
+    far_m: float = Field(..., gt=0.0, description="far clipping plane, m")
+    eye_m: Vec3 = Field(..., description="camera position, world frame, m")
+    target_m: Vec3 = Field(..., description="point the camera looks at, world frame, m")
+
+    @model_validator(mode="after")
+    def _check_planes(self) -> "VideoSettings":
+        if self.far_m <= self.near_m:
+            raise ValueError(f"far_m = {self.far_m:g}: must be greater than near_m ({self.near_m:g})")
+        return self
 
 
 class Settings(Section):
     """All settings of one run. Sections mirror the pipeline's modules."""
 
-    detector: DetectorSettings = DetectorSettings()
-    scene: SceneSettings = SceneSettings()
-    camera: CameraSettings = CameraSettings()
-    robot: RobotSettings = RobotSettings()
-    perception: PerceptionSettings = PerceptionSettings()
-    grasp_choice: GraspChoiceSettings = GraspChoiceSettings()
-    locate: LocateSettings = LocateSettings()
-    calibration: CalibrationSettings = CalibrationSettings()
-    objects: ObjectsSettings = ObjectsSettings()
-    motion: MotionSettings = MotionSettings()
-    task: TaskSettings = TaskSettings()
-    video: VideoSettings = VideoSettings()
+    detector: DetectorSettings
+    scene: SceneSettings
+    camera: CameraSettings
+    robot: RobotSettings
+    perception: PerceptionSettings
+    grasp_choice: GraspChoiceSettings
+    locate: LocateSettings
+    calibration: CalibrationSettings
+    objects: ObjectsSettings
+    motion: MotionSettings
+    task: TaskSettings
+    video: VideoSettings
 
 
 def _format_error(err: ValidationError) -> str:
@@ -375,6 +437,8 @@ def _format_error(err: ValidationError) -> str:
     loc = ".".join(str(p) for p in first["loc"])
     if first["type"] == "extra_forbidden":
         return f"{loc}: unknown key"
+    if first["type"] == "missing":
+        return f"{loc}: missing key"
     msg = first["msg"].removeprefix("Value error, ")
     if first["type"] in ("value_error", "assertion_error"):
         # Cross-field checks name their own key first: "pmin_pct = 95: must be ...".
@@ -442,6 +506,8 @@ def _apply_override(data: dict[str, Any], item: str) -> None:
     node = data
     for part in parts[:-1]:
         child = node.setdefault(part, {})
+        if child is None:  # a null entry (e.g. objects.pose) set key by key
+            child = node[part] = {}
         if not isinstance(child, dict):
             raise ConfigError(f"--set {key}: {part} is not a section")
         node = child
@@ -453,14 +519,32 @@ def _apply_override(data: dict[str, Any], item: str) -> None:
         raise ConfigError(f"--set {key}: cannot parse value {raw!r}") from None
 
 
-def load_settings(path: str | Path | None = None, overrides: list[str] | tuple[str, ...] = ()) -> Settings:
-    """Read a YAML config (default ``configs/default.yaml``), apply ``--set`` overrides, validate.
+def _merge(base: dict[str, Any], user: dict[str, Any]) -> None:
+    """Merge ``user`` into ``base`` in place, key by key: mappings recursively, any other value replaces."""
+    for key, value in user.items():
+        if isinstance(value, dict) and isinstance(base.get(key), dict):
+            _merge(base[key], value)
+        else:
+            base[key] = value
+
+
+def load_settings(path: str | Path | None = None, overrides: list[str] | tuple[str, ...] = (),
+                  defaults: str | Path = DEFAULT_CONFIG) -> Settings:
+    """The defaults (``configs/default.yaml``), a user config ``path`` merged over them key by key,
+    then the ``--set`` overrides; validated.
+
+    A user config needs only the keys it changes (``detector: {grade_deg: 10}`` is a whole file);
+    ``defaults`` must set every key.
 
     Raises:
-        ConfigError: missing or unreadable file, unknown key, value out of range.
+        ConfigError: missing or unreadable file, unknown or missing key, value out of range.
     """
-    data = _read_yaml(Path(path) if path is not None else DEFAULT_CONFIG)
+    data = _read_yaml(Path(defaults))
     _canonical_keys(data)
+    if path is not None and Path(path).resolve() != Path(defaults).resolve():
+        user = _read_yaml(Path(path))
+        _canonical_keys(user)
+        _merge(data, user)
     for item in overrides:
         _apply_override(data, item)
     return validate_settings(data)

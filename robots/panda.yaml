@@ -24,12 +24,12 @@ max_jerk_rad_s3: [7500.0, 3750.0, 5000.0, 6250.0, 7500.0, 10000.0, 10000.0]
 max_arm_force_scale: 1.0                               # share of the URDF joint effort the arm motors may use
 
 # Fingers: contact settings that keep pinch grasps of thin objects from tilting and rolling.
-finger_lateral_friction: 1.0
-finger_rolling_friction: 0.05    # 0.01 let an off-centre grasp on a 5 mm plate turn out of the
-finger_spinning_friction: 0.05   # pads (curved scissors, scalpel); 0.05 held 40 of 40 cycles
-finger_speed_m_s: 0.1          # closing speed of each finger (velocity control)
-# Force each finger pushes with when blocked (Franka: 70 N continuous). Measured at 240 Hz: it is
-# reached exactly up to ~54 N; above that the velocity motor saturates (force ~ speed x 536 kg/s),
-# so a larger force needs a larger finger_speed_m_s. tests/test_robot.py checks the force reached.
-# 20 N: 40 N squeezed 3 mm plates (scalpel) into tilting out of the pads; 20 N held 24 of 24.
+finger_lateral_friction: 1.0     # lateral friction of the finger pads
+finger_rolling_friction: 0.05    # enough that an off-centre grasp on a thin plate does not turn it
+finger_spinning_friction: 0.05   # out of the pads
+finger_speed_m_s: 0.1            # closing speed of each finger (velocity control)
+# Force each finger pushes with when blocked (Franka: 70 N continuous). At 240 Hz the velocity motor
+# reaches at most about finger_speed_m_s x 536 kg/s, so a larger force needs a larger finger speed
+# (tests/robot/test_robot.py checks the force reached). Not more than 20 N: a harder squeeze tilts
+# thin plates out of the pads.
 grip_force_n: 20.0

@@ -3,7 +3,7 @@
 The graph is built from the ``ast`` of every module under ``pipeline/``: every ``import`` and
 ``from ... import`` counts, at module level or inside a function (lazy), including type-only ones.
 A node is a subpackage (``sim``, ``perception``, ``detector``, ...) or a top-level module
-(``settings``, ``frames``, ``errors``, ``cli``).
+(``settings``, ``frames``, ``errors``, ``atomic``, ``cli``).
 """
 
 from __future__ import annotations
@@ -19,30 +19,20 @@ import pipeline
 
 ROOT = Path(pipeline.__file__).resolve().parent
 BASE = {"settings", "frames", "errors"}
+SHARED = BASE | {"atomic"}  # top-level utilities any subpackage may use (atomic: atomic file writes)
 STAGES = ("sim", "perception", "detector", "robot", "motion", "task", "calibration", "runs")
 
-# Edges out of ``objects/`` (kept as it is in the reorganisation) that point up the flow and would
-# close a cycle: task/cycle.py needs objects (resolve, spawn), and
-# - objects/asset.py writes its cache through runs/atomic.py (runs -> task -> objects);
-# - objects/sheet.py (``pickdemo objects sheet``) detects as the cell does, via task/detection.py.
-# They are left out of the cycle check until they are moved; the test fails if one disappears.
-UPWARD_EDGES_TODO = {
-    ("objects", "runs"): {"pipeline.objects.asset"},
-    ("objects", "task"): {"pipeline.objects.sheet"},
-}
+# Edges out of ``objects/`` that point up the flow would close a cycle (task/cycle.py needs objects:
+# resolve, spawn). None is left: the atomic writes objects/asset.py needs live in pipeline/atomic.py,
+# and the contact sheet, which detects as the cell does, is runs/sheet.py. An edge listed here would
+# be left out of the cycle check; keep it empty.
+UPWARD_EDGES_TODO: dict[tuple[str, str], set[str]] = {}
 
-# Modules that reach PyBullet (import pybullet / pybullet_utils, or use a World's ``.bullet``
-# client) besides the two doors, sim/world.py and robot/arm.py. Not fixed in the reorganisation;
-# the test fails if one is added, or removed without updating this list.
+# The two doors to PyBullet: only sim/world.py (World) and robot/arm.py (Robot) import pybullet /
+# pybullet_utils or use a World's ``.bullet`` client (attribute access, or ``getattr(x, "bullet")``);
+# everything else calls their typed methods. The test fails if another module reaches PyBullet.
 PYBULLET_DOORS = {"pipeline.sim.world", "pipeline.robot.arm"}
-PYBULLET_DOORS_TODO = {
-    "pipeline.sim.video",  # side camera for --video
-    "pipeline.motion.execution",  # applies the plan, reads contacts
-    "pipeline.task.cycle",  # the object's speed while it settles
-    "pipeline.calibration.targets",  # board and markers
-    "pipeline.objects.spawn",  # loads and reads back objects
-    "pipeline.objects.physics_check",  # ray tests, closest points
-}
+PYBULLET_DOORS_TODO: set[str] = set()
 
 
 def _module_name(path: Path) -> str:
@@ -86,6 +76,9 @@ def _scan() -> dict[str, tuple[set[str], set[str], bool]]:
                 if len(subs) < len(node.names):
                     inner.add(target)
             elif isinstance(node, ast.Attribute) and node.attr == "bullet":
+                bullet = True
+            elif (isinstance(node, ast.Call) and isinstance(node.func, ast.Name) and node.func.id == "getattr"
+                  and any(isinstance(a, ast.Constant) and a.value == "bullet" for a in node.args)):
                 bullet = True
         out[name] = (inner, outer, bullet)
     return out
@@ -166,7 +159,9 @@ def test_no_cycles_between_subpackages():
 def test_known_upward_edges_are_still_there_and_no_others_from_objects():
     for (src, dst), mods in UPWARD_EDGES_TODO.items():
         assert GRAPH[src].get(dst) == mods, f"{src} -> {dst}: now {sorted(GRAPH[src].get(dst, ()))}; update UPWARD_EDGES_TODO"
-    assert set(GRAPH["objects"]) - {dst for _, dst in UPWARD_EDGES_TODO} <= BASE | {"detector", "sim", "perception", "robot"}
+    below = SHARED | {"detector", "sim", "perception", "robot"}
+    assert set(GRAPH["objects"]) - {dst for _, dst in UPWARD_EDGES_TODO} <= below, \
+        {k: sorted(v) for k, v in GRAPH["objects"].items() if k not in below}
 
 
 def test_detector_imports_only_settings_frames_errors():

@@ -3,9 +3,10 @@
 from __future__ import annotations
 
 import pytest
+import yaml
 
 from pipeline.errors import ConfigError
-from pipeline.settings import load_settings
+from pipeline.settings import DEFAULT_CONFIG, load_settings, validate_settings
 
 
 def test_defaults_are_table_1():
@@ -71,9 +72,58 @@ def test_settings_are_frozen():
         s.detector.A = 10
 
 
-def test_default_yaml_and_model_defaults_agree():
-    # configs/default.yaml documents every value; the models' defaults apply when a key is left out.
-    # They must not drift apart.
-    from pipeline.settings import Settings
+def test_default_yaml_is_complete_and_valid():
+    # configs/default.yaml is the one source of defaults: it validates on its own, with every key set.
+    data = yaml.safe_load(DEFAULT_CONFIG.read_text())
+    settings = validate_settings(data)
+    assert settings == load_settings()
+    assert settings.model_dump(exclude_unset=True) == settings.model_dump()
 
-    assert load_settings().model_dump() == Settings().model_dump()
+
+def test_a_key_missing_from_the_defaults_is_named_in_one_line(tmp_path):
+    data = yaml.safe_load(DEFAULT_CONFIG.read_text())
+    del data["detector"]["A"]
+    del data["scene"]["camera"]["far_m"]
+    broken = tmp_path / "defaults.yaml"
+    broken.write_text(yaml.safe_dump(data))
+    with pytest.raises(ConfigError) as exc:
+        load_settings(defaults=broken)
+    assert str(exc.value) == "detector.A: missing key"
+    data["detector"]["A"] = 50
+    broken.write_text(yaml.safe_dump(data))
+    with pytest.raises(ConfigError, match=r"^scene\.camera\.far_m: missing key$"):
+        load_settings(defaults=broken)
+    with pytest.raises(ConfigError, match=r"^video: missing key$"):
+        validate_settings({k: v for k, v in yaml.safe_load(DEFAULT_CONFIG.read_text()).items() if k != "video"})
+
+
+def test_a_partial_user_config_is_merged_over_the_defaults(tmp_path):
+    user = tmp_path / "user.yaml"
+    user.write_text("detector: {grade_deg: 10}\n")
+    s = load_settings(user)
+    assert s.detector.grade_deg == 10
+    # Everything else, in that section and in the others, is the default.
+    default = load_settings()
+    assert s.model_dump() == default.model_copy(update={"detector": default.detector.model_copy(
+        update={"grade_deg": 10.0})}).model_dump()
+    # Key by key, nested too; the paper's names work; --set still wins over the file.
+    user.write_text("detector: {grade: 20}\nscene: {camera: {fov_deg: 40}}\nobjects: {pose: {x_m: 0.5, y_m: 0.0}}\n")
+    s = load_settings(user, overrides=["detector.grade=30"])
+    assert s.detector.grade_deg == 30 and s.detector.stride == default.detector.stride
+    assert s.scene.camera.fov_deg == 40 and s.scene.camera.position_m == default.scene.camera.position_m
+    assert s.objects.pose is not None and (s.objects.pose.x_m, s.objects.pose.y_m) == (0.5, 0.0)
+    assert s.objects.name == default.objects.name
+    # An empty file is all defaults; unknown and bad keys in a user file are still refused.
+    user.write_text("")
+    assert load_settings(user) == default
+    user.write_text("detector: {colour: 3}\n")
+    with pytest.raises(ConfigError, match=r"^detector\.colour: unknown key$"):
+        load_settings(user)
+    user.write_text("detector: {pmin: 95}\n")
+    with pytest.raises(ConfigError, match="pmin_pct = 95: must be less than pmax_pct"):
+        load_settings(user)
+
+
+def test_a_null_section_entry_can_be_set_key_by_key():
+    s = load_settings(overrides=["objects.pose.x_m=0.5", "objects.pose.y_m=0.1"])
+    assert (s.objects.pose.x_m, s.objects.pose.y_m, s.objects.pose.yaw_deg) == (0.5, 0.1, 0.0)

@@ -27,7 +27,7 @@ import cv2
 import numpy as np
 
 from ..errors import ConfigError
-from ..frames import invert_T, make_T, rot_z, transform_points
+from ..frames import invert_T, make_T, pose_error, rot_z, transform_points
 from ..perception.camera import PinholeCamera, model_camera
 from ..perception.locate import R_WORLD_TCP_DOWN
 from ..robot.arm import Robot
@@ -36,27 +36,6 @@ from ..settings import CalibrationSettings, Settings
 from ..sim.world import World
 from ..task.detector_box import work_pixel_size_m
 from .targets import Board, add_board, add_marker, place_board
-
-MARKER_GRAY_MAX = 0.5
-"""Gray level (0-1) below which a pixel belongs to a marker."""
-
-BLOB_PAD_PX = 2
-"""Pixels added around a marker blob's bounding box for its weighted centroid."""
-
-HOVER_M = 0.05
-"""The touch test approaches each marker from this height above the touch pose, metres."""
-
-MIN_TILT_FRACTION = 0.7
-"""Tilted board poses tilt by at least this share of ``calibration.max_tilt_deg``."""
-
-HEADING_JITTER = 0.25
-"""Random shift of each tilt axis, as a share of the even spacing between axes."""
-
-MIN_MARKER_AREA_FRACTION = 0.25
-"""A dark blob counts as a marker if it covers this share of a marker's expected area."""
-
-POSE_ATTEMPTS = 200
-"""Random board poses tried per wanted pose before giving up on keeping the board in view."""
 
 
 @dataclass(frozen=True)
@@ -134,10 +113,11 @@ def board_poses(c: CalibrationSettings, board: Board, cam: PinholeCamera, table_
     """``n_poses`` board poses, all fully in view of ``cam``.
 
     Pose 0 lies flat on the table under the view centre (the reference a user would measure). The
-    others are tilted by up to ``max_tilt_deg`` about axes spread evenly around the vertical (so the
-    principal point is seen from all sides), turned at random, shifted by up to ``max_offset_m``, and
-    lifted so no edge dips below ``lift_m`` above the table. A pose that leaves the view is drawn
-    again with 3 % less tilt and offset.
+    others are tilted by ``min_tilt_fraction`` to 1 of ``max_tilt_deg`` about axes spread evenly
+    around the vertical (each shifted by up to ``heading_jitter`` of the spacing, so the principal
+    point is seen from all sides), turned at random, shifted by up to ``max_offset_m``, and lifted so
+    no edge dips below ``lift_m`` above the table. A pose that leaves the view is drawn again with
+    tilt and offset scaled by ``pose_retry_shrink``, at most ``pose_attempts`` times.
 
     Raises:
         ConfigError: no pose fits the view (board too large for the camera).
@@ -151,9 +131,9 @@ def board_poses(c: CalibrationSettings, board: Board, cam: PinholeCamera, table_
     n_tilted = c.n_poses - 1
     for k in range(n_tilted):
         shrink = 1.0
-        for _ in range(POSE_ATTEMPTS):
-            heading = 2 * math.pi * (k + rng.uniform(-HEADING_JITTER, HEADING_JITTER)) / n_tilted
-            tilt = math.radians(shrink * rng.uniform(MIN_TILT_FRACTION, 1.0) * c.max_tilt_deg)
+        for _ in range(c.pose_attempts):
+            heading = 2 * math.pi * (k + rng.uniform(-c.heading_jitter, c.heading_jitter)) / n_tilted
+            tilt = math.radians(shrink * rng.uniform(c.min_tilt_fraction, 1.0) * c.max_tilt_deg)
             axis = np.array([math.cos(heading), math.sin(heading), 0.0])
             R = cv2.Rodrigues(axis * tilt)[0] @ rot_z(rng.uniform(-math.pi, math.pi))
             lift = c.lift_m + radius * math.sin(tilt)
@@ -162,9 +142,9 @@ def board_poses(c: CalibrationSettings, board: Board, cam: PinholeCamera, table_
             if _in_view(cam, transform_points(T, board.outline_board()), margin):
                 poses.append(T)
                 break
-            shrink *= 0.97
+            shrink *= c.pose_retry_shrink
         else:
-            raise ConfigError(f"calibration: no tilted board pose fits the view after {POSE_ATTEMPTS} draws")
+            raise ConfigError(f"calibration: no tilted board pose fits the view after {c.pose_attempts} draws")
     return poses
 
 
@@ -230,13 +210,6 @@ def intrinsics_rel_error(K_est: np.ndarray, K_ref: np.ndarray) -> float:
     return max(abs(K_est[i] - K_ref[i]) / abs(K_ref[i]) for i in idx)
 
 
-def pose_difference(T_a: np.ndarray, T_b: np.ndarray) -> tuple[float, float]:
-    """(translation mm, rotation deg) between two poses."""
-    dt = float(np.linalg.norm(T_a[:3, 3] - T_b[:3, 3])) * 1000.0
-    c = np.clip((np.trace(T_a[:3, :3].T @ T_b[:3, :3]) - 1.0) / 2.0, -1.0, 1.0)
-    return dt, math.degrees(math.acos(c))
-
-
 # --- 2. markers --------------------------------------------------------------------------------------
 
 
@@ -250,23 +223,25 @@ def marker_points(c: CalibrationSettings, cam: PinholeCamera, table_z: float) ->
     return cam.pixel_to_plane(uv, table_z + c.marker_height_m)
 
 
-def find_markers(gray: np.ndarray, expected_uv: np.ndarray, min_area_px: float) -> list[np.ndarray | None]:
+def find_markers(gray: np.ndarray, expected_uv: np.ndarray, min_area_px: float, gray_max: float,
+                 pad_px: int) -> list[np.ndarray | None]:
     """Centre (2,) of the dark blob nearest each expected pixel (within half the grid spacing), or None.
 
-    Blobs are found by thresholding at :data:`MARKER_GRAY_MAX`; each centre is the darkness-weighted
-    (``1 - gray``) centroid over the blob's bounding box grown by :data:`BLOB_PAD_PX`, which uses the
+    Blobs are the pixels darker than ``gray_max`` (``calibration.marker_gray_max``) with at least
+    ``min_area_px`` pixels; each centre is the darkness-weighted (``1 - gray``) centroid over the
+    blob's bounding box grown by ``pad_px`` (``calibration.marker_blob_pad_px``), which uses the
     anti-aliased edge pixels and is sub-pixel accurate.
     """
-    mask = (gray < MARKER_GRAY_MAX).astype(np.uint8)
+    mask = (gray < gray_max).astype(np.uint8)
     n, _, stats, _ = cv2.connectedComponentsWithStats(mask, connectivity=8)
     h, w = gray.shape
     blobs = []
     for i in range(1, n):
         if stats[i, cv2.CC_STAT_AREA] < min_area_px:
             continue
-        x0, y0 = stats[i, cv2.CC_STAT_LEFT] - BLOB_PAD_PX, stats[i, cv2.CC_STAT_TOP] - BLOB_PAD_PX
-        x1 = stats[i, cv2.CC_STAT_LEFT] + stats[i, cv2.CC_STAT_WIDTH] + BLOB_PAD_PX
-        y1 = stats[i, cv2.CC_STAT_TOP] + stats[i, cv2.CC_STAT_HEIGHT] + BLOB_PAD_PX
+        x0, y0 = stats[i, cv2.CC_STAT_LEFT] - pad_px, stats[i, cv2.CC_STAT_TOP] - pad_px
+        x1 = stats[i, cv2.CC_STAT_LEFT] + stats[i, cv2.CC_STAT_WIDTH] + pad_px
+        y1 = stats[i, cv2.CC_STAT_TOP] + stats[i, cv2.CC_STAT_HEIGHT] + pad_px
         x0, y0, x1, y1 = max(0, x0), max(0, y0), min(w, x1), min(h, y1)
         weight = 1.0 - gray[y0:y1, x0:x1]
         vs, us = np.mgrid[y0:y1, x0:x1]
@@ -283,11 +258,12 @@ def find_markers(gray: np.ndarray, expected_uv: np.ndarray, min_area_px: float) 
 # --- 3. touch test -----------------------------------------------------------------------------------
 
 
-def touch(robot: Robot, target_world: np.ndarray, clearance_m: float) -> np.ndarray | None:
-    """Drive the pads to ``clearance_m`` above ``target_world`` (via a hover pose); where they arrive, or None."""
+def touch(robot: Robot, target_world: np.ndarray, clearance_m: float, hover_m: float) -> np.ndarray | None:
+    """Drive the pads to ``clearance_m`` above ``target_world`` via a hover pose ``hover_m`` higher;
+    where they arrive, or None."""
     offset = np.array([0.0, 0.0, robot.gripper.pad_below_tcp_m + clearance_m])
     T_touch = make_T(R_WORLD_TCP_DOWN, np.asarray(target_world) + offset)
-    T_hover = make_T(R_WORLD_TCP_DOWN, np.asarray(target_world) + offset + [0.0, 0.0, HOVER_M])
+    T_hover = make_T(R_WORLD_TCP_DOWN, np.asarray(target_world) + offset + [0.0, 0.0, hover_m])
     kin, s = robot.kinematics, robot.settings
     hover = kin.reach(T_hover, robot.q(), s)
     if hover is None:
@@ -334,8 +310,8 @@ def run_check(settings: Settings, gui: bool = False) -> CalibrationReport:
             add_marker(world, p, c.marker_size_m, c.marker_height_m)
         frame = world.capture(model)
         side_px = c.marker_size_m / model.metres_per_pixel(float(model.position_m[2] - table_z))
-        area = MIN_MARKER_AREA_FRACTION * side_px**2
-        found_uv = find_markers(frame.gray, model.project(markers_true), area)
+        area = c.min_marker_area_fraction * side_px**2
+        found_uv = find_markers(frame.gray, model.project(markers_true), area, c.marker_gray_max, c.marker_blob_pad_px)
         markers = []
         for p_true, uv in zip(markers_true, found_uv):
             if uv is None:
@@ -343,7 +319,7 @@ def run_check(settings: Settings, gui: bool = False) -> CalibrationReport:
                 continue
             depth = float(frame.depth_m[int(round(uv[1])), int(round(uv[0]))])
             p_dep = model.deproject(uv, depth)
-            markers.append(MarkerResult(p_true, uv, p_dep, touch(robot, p_dep, c.touch_clearance_m)))
+            markers.append(MarkerResult(p_true, uv, p_dep, touch(robot, p_dep, c.touch_clearance_m, c.touch_hover_m)))
         usable = [v for v in views if v.corners_px is not None]
         if len(usable) >= 3:
             rms, K_est, T_est = estimate_camera(views, board, (model.width, model.height))
@@ -363,23 +339,23 @@ def _stats(values: list[float | None]) -> tuple[float, float]:
 def _judge(c: CalibrationSettings, rms: float, K_est: np.ndarray, T_est: np.ndarray, model: PinholeCamera,
            truth: PinholeCamera, board: Board, views: list[BoardView], markers: list[MarkerResult], m_per_work_px: float,
            marker_gray: np.ndarray) -> CalibrationReport:
-    ext_t, ext_r = pose_difference(T_est, model.T_world_cam)
-    true_t, true_r = pose_difference(T_est, truth.T_world_cam)
+    ext_t, ext_r = pose_error(T_est, model.T_world_cam)
+    true_t, true_r = pose_error(T_est, truth.T_world_cam)
     dep_mean, dep_max = _stats([m.deprojection_error_m for m in markers])
     touch_mean, touch_max = _stats([m.touch_error_m for m in markers])
     figures = {
         "reprojection_rms_px": rms,
         "intrinsics_max_rel_error": intrinsics_rel_error(K_est, model.K),
-        "extrinsic_translation_mm": ext_t,
-        "extrinsic_rotation_deg": ext_r,
+        "extrinsic_translation_mm": ext_t * 1000.0,
+        "extrinsic_rotation_deg": math.degrees(ext_r),
         "deprojection_mean_mm": dep_mean * 1000.0,
         "deprojection_max_mm": dep_max * 1000.0,
         "deprojection_mean_px": dep_mean / m_per_work_px,
         "touch_mean_mm": touch_mean * 1000.0,
         "touch_max_mm": touch_max * 1000.0,
         "truth_intrinsics_max_rel_error": intrinsics_rel_error(K_est, truth.K),
-        "truth_extrinsic_translation_mm": true_t,
-        "truth_extrinsic_rotation_deg": true_r,
+        "truth_extrinsic_translation_mm": true_t * 1000.0,
+        "truth_extrinsic_rotation_deg": math.degrees(true_r),
     }
     limits = {
         "reprojection_rms_px": c.max_reprojection_rms_px,

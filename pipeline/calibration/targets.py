@@ -18,7 +18,7 @@ import cv2
 import numpy as np
 
 from ..frames import make_T
-from ..sim.world import World, pose_from_T
+from ..sim.world import World
 
 MARGIN_SQUARES = 1
 """White squares printed around the checker pattern on each side."""
@@ -130,11 +130,9 @@ def add_board(world: World, squares: tuple[int, int], square_m: float, thickness
     """Create a (visual-only, static) checkerboard body; its texture PNG is written into ``texture_dir``."""
     board = Board(body=-1, squares=tuple(squares), square_m=float(square_m), thickness_m=float(thickness_m))
     hx, hy, hz = (float(h) for h in board.half_extents_m)
-    b = world.bullet
     cells = tuple(SUBDIVISIONS * (n + 2 * MARGIN_SQUARES) for n in board.squares)
     verts, idx, uvs, normals = _box_mesh(hx, hy, hz, cells)
-    vis = b.createVisualShape(b.GEOM_MESH, vertices=verts, indices=idx, uvs=uvs, normals=normals, rgbaColor=[1, 1, 1, 1])
-    body = b.createMultiBody(baseMass=0.0, baseCollisionShapeIndex=-1, baseVisualShapeIndex=vis)
+    body = world.add_visual_mesh(verts, idx, uvs, normals)
     path = Path(texture_dir) / "checkerboard.png"
     cv2.imwrite(str(path), checker_texture(board.squares, px_per_square))
     world.set_texture(body, path)
@@ -143,8 +141,7 @@ def add_board(world: World, squares: tuple[int, int], square_m: float, thickness
 
 def place_board(world: World, board: Board, T_world_board: np.ndarray) -> None:
     """Put the board's printed face (board frame) at ``T_world_board``."""
-    pos, quat = pose_from_T(T_world_board @ np.linalg.inv(board.T_body_board()))
-    world.bullet.resetBasePositionAndOrientation(board.body, pos, quat)
+    world.set_body_pose(board.body, T_world_board @ np.linalg.inv(board.T_body_board()))
 
 
 def add_marker(world: World, centre_top_world: np.ndarray, size_m: float, height_m: float) -> int:

@@ -32,8 +32,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     from tqdm import tqdm
 
+    from ..objects.catalog import PAPER_OBJECTS
     from ..runs import runlog
-    from ..runs.bench import PAPER_OBJECTS, format_summary, run_bench, trials_for
+    from ..runs.bench import format_summary, run_bench, trials_for
 
     if args.trials < 1:
         raise InputError(f"--trials {args.trials}: must be at least 1")

@@ -10,17 +10,16 @@ object), writes ``report.json`` and ``calibration.png`` into ``--out`` (default
 from __future__ import annotations
 
 import argparse
-import datetime as dt
 from pathlib import Path
 
 import cv2
 import numpy as np
 
+from .. import atomic
 from ..calibration.check import CalibrationReport, run_check
 from ..errors import EXIT_OK, EXIT_TASK_FAILED
 from ..frames import transform_points
-from ..runs import atomic
-from ..settings import REPO_ROOT
+from ..runs import runlog
 from .common import add_config_arguments, info, print_json, settings_from
 
 NAME = "calibrate"
@@ -101,8 +100,8 @@ def draw(report: CalibrationReport) -> np.ndarray:
 
 
 def default_out_dir() -> Path:
-    stamp = dt.datetime.now(dt.timezone.utc).strftime("%Y%m%dT%H%M%SZ")
-    return REPO_ROOT / "logs" / f"calibrate_{stamp}"
+    """``logs/calibrate_<UTC time>``."""
+    return runlog.LOGS_DIR / f"calibrate_{runlog.utc_stamp()}"
 
 
 def run(args: argparse.Namespace) -> int:

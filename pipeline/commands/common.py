@@ -7,7 +7,7 @@ import json
 import sys
 from typing import Any
 
-from ..runs.atomic import json_default
+from ..atomic import json_default
 from ..settings import BINARIZATIONS, Settings, load_settings
 
 

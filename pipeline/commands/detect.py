@@ -5,9 +5,9 @@ from __future__ import annotations
 import argparse
 import statistics
 
+from .. import atomic
 from ..detector import IMPLEMENTATIONS, detect, load_image
 from ..errors import EXIT_OK, EXIT_TASK_FAILED, InputError
-from ..runs import atomic
 from .common import add_binarize_argument, add_config_arguments, info, print_json, settings_from
 
 NAME = "detect"

@@ -19,8 +19,8 @@ import time
 from dataclasses import asdict
 from pathlib import Path
 
+from .. import atomic
 from ..errors import EXIT_OK, EXIT_TASK_FAILED, InputError
-from ..runs import atomic
 from .common import add_config_arguments, info, print_json, settings_from
 
 NAME = "objects"
@@ -179,8 +179,8 @@ def _print_table(reports) -> None:
 
 def _write_sheet(assets, settings, out: Path):
     """Lay each asset under the camera, detect, and write the contact sheet to ``out``; the entries."""
-    from ..objects.sheet import capture_detections, contact_sheet
     from ..objects.verify import new_world
+    from ..runs.sheet import capture_detections, contact_sheet
 
     with new_world(settings) as world:
         entries = capture_detections(world, assets, settings)

@@ -7,10 +7,10 @@ from pathlib import Path
 
 from tqdm import tqdm
 
+from .. import atomic
 from ..detector import IMPLEMENTATIONS, load_image
 from ..detector.sweep import format_table, plot, rows_json, sweep
 from ..errors import EXIT_OK, InputError
-from ..runs import atomic
 from .common import add_binarize_argument, add_config_arguments, info, print_json, settings_from
 
 NAME = "sweep"

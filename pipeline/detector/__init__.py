@@ -122,7 +122,7 @@ class GraspPx:
         return float(u), float(v)
 
     def to_json(self, params: dict[str, Any] | None = None) -> dict[str, Any]:
-        """The ``detect --json`` object (keys of DESIGN.md)."""
+        """The ``detect --json`` object."""
         out: dict[str, Any] = {
             "found": self.found,
             "reason": self.reason,

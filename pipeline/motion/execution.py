@@ -113,14 +113,13 @@ class Executor:
     def run(self, segments: list[Segment], on_step: Callable[[int], None] | None = None) -> ExecutionLog:
         """Execute ``segments`` back to back; ``on_step(i)`` is called after step i (e.g. video)."""
         t0 = time.perf_counter()
-        b = self.world.bullet
-        body, obj_body = self.robot.body, self.object_body
-        arm, fingers = list(self.robot.arm), list(self.robot.fingers)
+        world, robot, obj_body = self.world, self.robot, self.object_body
         n = sum(len(s.t_s) for s in segments)
-        dof = self.robot.n_arm
+        dof = robot.n_arm
         rows = {k: np.empty((n, dof)) for k in ("q_cmd", "qd_cmd", "qdd_cmd", "q_meas")}
+        q_meas = rows["q_meas"]
         obj, quat = np.empty((n, 3)), np.empty((n, 4))
-        finger_q, force = np.empty((n, 2)), np.empty((n, 2))
+        finger_q, effort = np.empty((n, 2)), np.empty((n, 2))
         pads = np.zeros((n, 2), dtype=bool)
         phases, unwanted, seen = [], [], set()
         tcp_end, min_z_end = [], []
@@ -128,17 +127,18 @@ class Executor:
         for seg in segments:
             self._gripper(seg)
             start = i
-            for k in range(len(seg.t_s)):
-                self.robot.hold_arm(seg.q[k], seg.qd[k])
-                self.world.step()
-                rows["q_cmd"][i], rows["qd_cmd"][i], rows["qdd_cmd"][i] = seg.q[k], seg.qd[k], seg.qdd[k]
-                rows["q_meas"][i] = [st[0] for st in b.getJointStates(body, arm)]
-                f_states = b.getJointStates(body, fingers)
-                finger_q[i] = [st[0] for st in f_states]
-                force[i] = [-st[3] for st in f_states]
-                obj[i], quat[i] = b.getBasePositionAndOrientation(obj_body)
-                for c in b.getContactPoints(bodyA=body):
-                    other, link = c[2], c[3]
+            m = len(seg.t_s)
+            for name in ("q", "qd", "qdd"):  # the commands, logged as given
+                rows[f"{name}_cmd"][start:start + m] = getattr(seg, name)[:m]
+            for k in range(m):
+                robot.hold_arm(seg.q[k], seg.qd[k])
+                world.step()
+                q_meas[i] = robot.joint_states().q
+                f = robot.finger_states()
+                finger_q[i], effort[i] = f.q, f.effort
+                obj[i], quat[i] = world.position_quat(obj_body)
+                for c in robot.contacts():
+                    other, link = c.other_body, c.link
                     if other == obj_body and link in self.pads:
                         pads[i, self.pads.index(link)] = True
                     elif other in (obj_body, self.table_body) and link not in self.pads:
@@ -152,12 +152,12 @@ class Executor:
                     on_step(i)
                 i += 1
             phases.append(Phase(seg.name, seg.kind, start, i))
-            tcp_end.append(self.robot.tcp_pose()[:3, 3])
-            min_z_end.append(b.getAABB(obj_body)[0][2])
-        dt = self.world.time_step_s
-        opening = self.robot.gripper.opening_from(finger_q)
+            tcp_end.append(robot.tcp_pose()[:3, 3])
+            min_z_end.append(world.aabb(obj_body)[0][2])
+        dt = world.time_step_s
+        opening = robot.gripper.opening_from(finger_q)
         return ExecutionLog(
             dt_s=dt, t_s=np.arange(1, n + 1) * dt, obj_pos=obj, obj_quat=quat, opening_m=opening,
-            finger_force_n=force, pads_on_object=pads, phases=tuple(phases), tcp_pos_end=np.array(tcp_end),
+            finger_force_n=-effort, pads_on_object=pads, phases=tuple(phases), tcp_pos_end=np.array(tcp_end),
             obj_min_z_end=np.array(min_z_end), unwanted=tuple(unwanted), wall_s=time.perf_counter() - t0, **rows,
         )

@@ -8,7 +8,8 @@ Two kinds of segment, both sampled at the control period ``dt_s`` (the physics s
   synchronisation, which keeps every axis on the same normalised profile and so makes the path a
   straight segment; each sample is solved by inverse kinematics (warm-started from the previous
   one) and joint velocity, acceleration and jerk come from finite differences. If a joint would
-  exceed its limits the Cartesian limits are scaled down and the line re-planned.
+  exceed its limits the Cartesian limits are scaled down and the line re-planned
+  (``motion.replan_speed_scale``, at most ``motion.max_replans`` times).
 
 No intermediate waypoints: they need ruckig's cloud service, which is not used here.
 Arrays: ``q`` (N, dof) rad, ``qd`` rad/s, ``qdd`` rad/s^2, ``t_s`` (N,) seconds from the segment's
@@ -30,16 +31,18 @@ from ..frames import make_T, rot_z
 IKSolver = Callable[[np.ndarray, np.ndarray], np.ndarray]
 """``ik(T_world_tcp, q_seed) -> q`` (rad); raises :class:`PlanningError` when unreachable."""
 
-#: Fraction by which Cartesian limits shrink per re-plan when a joint limit would be exceeded.
-REPLAN_SCALE = 0.7
-#: Re-plans before a Cartesian line is declared infeasible.
-MAX_REPLANS = 8
-
 
 class PlanningError(PipelineError):
     """No motion satisfies the limits (or the target is out of reach). Not a user input error."""
 
     exit_code = 1
+
+
+LIMIT_KINDS = ("velocity", "acceleration", "jerk")
+"""What :class:`Limits` bound, in this order (the keys of :func:`peak_values`)."""
+
+LIMIT_SLACK = 1e-6
+"""Relative slack of a limit check: ruckig's profiles touch their limits up to rounding."""
 
 
 @dataclass(frozen=True)
@@ -53,6 +56,12 @@ class Limits:
     def scaled(self, factor: float) -> "Limits":
         """Velocity x factor, acceleration x factor^2, jerk x factor^3: the same profile, slower."""
         return Limits(self.velocity * factor, self.acceleration * factor**2, self.jerk * factor**3)
+
+    def respected(self, peaks: dict[str, np.ndarray], slack: float = LIMIT_SLACK) -> dict[str, np.ndarray]:
+        """For each of :data:`LIMIT_KINDS`, (dof,) bool: the peak |value| (:func:`peak_values`) is
+        within its bound, up to the relative ``slack``. The one joint-limit check: planning re-plans
+        on it, scoring reports it."""
+        return {k: np.asarray(peaks[k]) <= getattr(self, k) * (1 + slack) for k in LIMIT_KINDS}
 
 
 @dataclass(frozen=True)
@@ -144,7 +153,7 @@ def _pose(xyzyaw: np.ndarray, R_down: np.ndarray) -> np.ndarray:
 
 def cartesian_line(name: str, T_start: np.ndarray, T_goal: np.ndarray, q_start: np.ndarray, ik: IKSolver,
                    cart_limits: Limits, joint_limits: Limits, dt_s: float,
-                   gripper_opening_m: float | None) -> Segment:
+                   gripper_opening_m: float | None, *, replan_scale: float, max_replans: int) -> Segment:
     """A straight TCP line from ``T_start`` to ``T_goal`` (tool pointing down, yaw may change).
 
     Args:
@@ -153,20 +162,23 @@ def cartesian_line(name: str, T_start: np.ndarray, T_goal: np.ndarray, q_start: 
         ik: inverse kinematics, see :data:`IKSolver`.
         cart_limits: limits on (x, y, z, yaw): m/s, m/s^2, m/s^3 and rad/s, rad/s^2, rad/s^3.
         joint_limits: the joint limits the result must respect.
+        replan_scale: when a joint would exceed ``joint_limits``, the line is planned again with
+            ``cart_limits.scaled(replan_scale)`` (``motion.replan_speed_scale``) ...
+        max_replans: ... at most this often (``motion.max_replans``), then PlanningError.
     """
     start, goal = pose_xyzyaw(T_start), pose_xyzyaw(T_goal)
     goal[3] = start[3] + math.remainder(goal[3] - start[3], 2 * math.pi)
     R_down = rot_z(-start[3]) @ T_start[:3, :3]  # the tool's orientation with the yaw taken out
     limits = cart_limits
-    for _ in range(MAX_REPLANS + 1):
+    for _ in range(max_replans + 1):
         traj = _ruckig(start, goal, limits, Synchronization.Phase)
         t = _sample_times(traj.duration, dt_s)
         xs, _, _ = _sample(traj, t)
         q = np.empty((len(t), len(q_start)))
         seed = np.asarray(q_start, dtype=float)
         for i, x in enumerate(xs):
-            # Warm start from the previous sample. (Extrapolating the last two solutions saved an
-            # iteration but could overshoot a joint limit and jump branches near the reach limit.)
+            # Warm start from the previous sample, not an extrapolation of the last two: that could
+            # overshoot a joint limit and jump branches near the reach limit.
             seed = q[i] = ik(_pose(x, R_down), seed)
         qd = np.gradient(q, dt_s, axis=0)
         qdd = np.gradient(qd, dt_s, axis=0)
@@ -175,8 +187,8 @@ def cartesian_line(name: str, T_start: np.ndarray, T_goal: np.ndarray, q_start: 
         seg = Segment(name, "cartesian", t, q, qd, qdd, gripper_opening_m)
         if within_limits(seg, joint_limits, dt_s):
             return seg
-        limits = limits.scaled(REPLAN_SCALE)
-    raise PlanningError(f"{name}: no straight line within the joint limits after {MAX_REPLANS} slower re-plans")
+        limits = limits.scaled(replan_scale)
+    raise PlanningError(f"{name}: no straight line within the joint limits after {max_replans} slower re-plans")
 
 
 def peak_values(seg: Segment, dt_s: float) -> dict[str, np.ndarray]:
@@ -188,11 +200,6 @@ def peak_values(seg: Segment, dt_s: float) -> dict[str, np.ndarray]:
     }
 
 
-def within_limits(seg: Segment, limits: Limits, dt_s: float, tolerance: float = 1e-6) -> bool:
-    """True when the segment's peak velocity, acceleration and jerk respect ``limits``."""
-    peaks = peak_values(seg, dt_s)
-    return bool(
-        np.all(peaks["velocity"] <= limits.velocity * (1 + tolerance))
-        and np.all(peaks["acceleration"] <= limits.acceleration * (1 + tolerance))
-        and np.all(peaks["jerk"] <= limits.jerk * (1 + tolerance))
-    )
+def within_limits(seg: Segment, limits: Limits, dt_s: float, slack: float = LIMIT_SLACK) -> bool:
+    """True when the segment's peak velocity, acceleration and jerk respect ``limits`` (:meth:`Limits.respected`)."""
+    return all(bool(ok.all()) for ok in limits.respected(peak_values(seg, dt_s), slack).values())

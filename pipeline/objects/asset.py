@@ -16,7 +16,7 @@ import numpy as np
 import shapely
 from shapely.geometry import Polygon
 
-from ..runs import atomic
+from .. import atomic
 
 Source = Literal["catalog", "urdf", "mesh", "primitive"]
 

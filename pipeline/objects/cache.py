@@ -74,16 +74,10 @@ def build(spec: ObjectSpec, build_root: Path, force: bool = False) -> tuple[Obje
         raise InputError(f"object {spec.name}: {exc}") from None
     props = mass_properties(meshes.visual, spec.density_kg_m3)
     target = build_dir(spec, build_root)
-    try:
-        build_root.mkdir(parents=True, exist_ok=True)
-        tmp = Path(tempfile.mkdtemp(prefix=f".{spec.name}-", dir=build_root))
-    except OSError as exc:
-        raise InputError(f"cannot write object build folder {build_root}: {exc.strerror}") from None
-    urdf_path = tmp / f"{spec.name}.urdf"
     asset = ObjectAsset(
         name=spec.name,
         source="catalog",
-        urdf_path=target / urdf_path.name,
+        urdf_path=target / f"{spec.name}.urdf",
         mass_kg=props.mass_kg,
         inertia_kg_m2=props.inertia_kg_m2,
         rest_height_m=spec.thickness_m / 2,
@@ -95,19 +89,37 @@ def build(spec: ObjectSpec, build_root: Path, force: bool = False) -> tuple[Obje
         n_collision_pieces=len(meshes.pieces),
         content_hash=spec.content_hash(),
     )
-    try:
-        (tmp / VISUAL_FILE).write_text(obj_text((meshes.visual,), (spec.name,)))
-        (tmp / COLLISION_FILE).write_text(obj_text(meshes.pieces))
-        contact = Contact(spec.lateral_friction, spec.rolling_friction, spec.spinning_friction, spec.restitution)
-        urdf_path.write_text(
-            urdf_text(spec.name, VISUAL_FILE, COLLISION_FILE, props.mass_kg, props.inertia_kg_m2, spec.color_rgba, contact)
-        )
-        asset.write_meta(tmp / META_FILE)
-        install_folder(tmp, target, replace=force)
-    finally:
-        shutil.rmtree(tmp, ignore_errors=True)
+    contact = Contact(spec.lateral_friction, spec.rolling_friction, spec.spinning_friction, spec.restitution)
+    install_build(asset, target, {
+        VISUAL_FILE: obj_text((meshes.visual,), (spec.name,)),
+        COLLISION_FILE: obj_text(meshes.pieces),
+        asset.urdf_path.name: urdf_text(spec.name, VISUAL_FILE, COLLISION_FILE, props.mass_kg, props.inertia_kg_m2,
+                                        spec.color_rgba, contact),
+    }, replace=force)
     prune_builds(spec.name, build_root, keep=target)
     return asset, True
+
+
+def install_build(asset: ObjectAsset, target: Path, files: dict[str, str], replace: bool = False) -> None:
+    """Write ``files`` (file name -> text) and ``asset``'s meta into a fresh temporary folder next to
+    ``target``, then move it into place (:func:`install_folder`); the temporary folder never stays.
+
+    Raises:
+        InputError: the build folder cannot be written.
+    """
+    root = target.parent
+    try:
+        root.mkdir(parents=True, exist_ok=True)
+        tmp = Path(tempfile.mkdtemp(prefix=f".{asset.name}-", dir=root))
+    except OSError as exc:
+        raise InputError(f"cannot write object build folder {root}: {exc.strerror}") from None
+    try:
+        for name, text in files.items():
+            (tmp / name).write_text(text)
+        asset.write_meta(tmp / META_FILE)
+        install_folder(tmp, target, replace=replace)
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
 
 
 def install_folder(tmp: Path, target: Path, replace: bool = False) -> None:

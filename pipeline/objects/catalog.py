@@ -41,10 +41,3 @@ def get(name: str, specs_dir: Path = SPECS_DIR, build_root: Path = BUILD_DIR) ->
     """The built asset of a registered object, building it if its cache is missing or stale."""
     asset, _ = build(spec(name, specs_dir), build_root)
     return asset
-
-
-def build_all(
-    specs_dir: Path = SPECS_DIR, build_root: Path = BUILD_DIR, force: bool = False
-) -> list[tuple[ObjectAsset, bool]]:
-    """Build every registered object; returns (asset, rebuilt) per object, by name."""
-    return [build(spec(n, specs_dir), build_root, force=force) for n in names(specs_dir)]

@@ -22,16 +22,13 @@ from ..settings import ObjectsSettings
 from .asset import ObjectAsset
 from .cache import COLLISION_FILE, VISUAL_FILE
 from .decompose import convex_pieces
-from .mesh import BULLET_MESH_MARGIN_M, COLLISION_TOLERANCE_M, QUAD_SEGS, read_obj_groups
+from .mesh import BULLET_MESH_MARGIN_M, COLLISION_TOLERANCE_M, read_obj_groups
+from .profiles import QUAD_SEGS
 from .sections import graspable
 from .spec import ObjectSpec
 
 #: Relative tolerance of identities that hold exactly up to rounding (volumes, masses, inertia).
 REL_TOL = 1e-6
-#: The effective collision outline (core grown by the margin) vs the profile, intersection over union.
-#: It is below 1 by the rounded convex corners, the core's simplification and the coarser holes of
-#: the collision outline (see :mod:`.mesh`; together at most about 1.5 %).
-COLLISION_IOU_MIN = 0.98
 #: Rounding allowance of the ``holes_open`` check, metres.
 HOLE_SLACK_M = 1e-6
 
@@ -85,9 +82,13 @@ def _iou(a, b) -> float:
     return float(a.intersection(b).area / union) if union > 0 else 0.0
 
 
-def check_meshes(asset: ObjectAsset) -> list[CheckItem]:
+def check_meshes(asset: ObjectAsset, settings: ObjectsSettings) -> list[CheckItem]:
     """Watertight visual mesh; convex, watertight collision pieces that tile the core exactly; the
-    effective collision outline close to the profile and its holes open."""
+    effective collision outline (core grown by the margin) close to the profile and its holes open.
+
+    The outline's IoU with the profile (at least ``check_collision_iou_min``) is below 1 by the
+    rounded convex corners, the core's simplification and the coarser holes (see :mod:`.mesh`).
+    """
     folder = asset.urdf_path.parent
     visual = trimesh.load(folder / VISUAL_FILE, force="mesh", process=False)
     pieces = read_obj_groups((folder / COLLISION_FILE).read_text())
@@ -113,8 +114,9 @@ def check_meshes(asset: ObjectAsset) -> list[CheckItem]:
                                float(overlap), f"pieces overlap by {overlap * 1e6:.2e} mm^2"))
         footprint = union.buffer(BULLET_MESH_MARGIN_M, quad_segs=QUAD_SEGS)
         iou = _iou(footprint, asset.profile)
-        items.append(CheckItem("collision_iou", iou >= COLLISION_IOU_MIN, iou,
-                               f"collision outline vs profile IoU {iou:.4f} (min {COLLISION_IOU_MIN})"))
+        iou_min = settings.check_collision_iou_min
+        items.append(CheckItem("collision_iou", iou >= iou_min, iou,
+                               f"collision outline vs profile IoU {iou:.4f} (min {iou_min:g})"))
         if asset.profile.interiors:
             # The collision holes are coarser polygons around the true ones; only the core's own
             # simplification may reach into a hole, by at most COLLISION_TOLERANCE_M.
@@ -169,11 +171,13 @@ def _check_urdf_inertial(asset: ObjectAsset) -> CheckItem:
     return CheckItem("urdf_inertial", bool(ok), mass, "URDF mass and inertia match the mesh" if ok else "URDF inertial differs from the mesh")
 
 
-def check_grip(asset: ObjectAsset, opening_m: float, finger_width_m: float) -> list[CheckItem]:
-    """At least one finger-wide section of the profile is narrower than the gripper's opening."""
+def check_grip(asset: ObjectAsset, opening_m: float, finger_width_m: float, settings: ObjectsSettings) -> list[CheckItem]:
+    """At least one finger-wide section of the profile is narrower than the gripper's opening
+    (sections sampled as ``check_section_*`` say)."""
     if asset.profile is None:
         return []
-    ok = graspable(asset.profile, opening_m, finger_width_m)
+    ok = graspable(asset.profile, opening_m, finger_width_m, settings.check_section_step_deg,
+                   settings.check_section_stride_m, settings.check_section_pad_fill)
     narrowest = min((s.width_m for s in ok), default=float("nan"))
     return [CheckItem(
         "grip_section", bool(ok), narrowest,

@@ -8,8 +8,7 @@ uses its own, coarser *collision outline* (:func:`collision_outline`): an exact 
 needs at least one piece per vertex of a convex hole, so each round hole (a 32-gon) is redrawn with
 a few of its own edges, extended until they meet. That outline's holes contain the true holes (a
 finger that fits a ring fits its collision ring) and lie within :data:`COLLISION_HOLE_TOLERANCE_M`
-of them. The open and closed scissors go from about 70 convex pieces to about 35 (the curved
-ones, whose 2.5 mm rims leave a thin collision core, from 72 to 62).
+of them. That takes many convex pieces, and their contact points, off every ringed tool.
 """
 
 from __future__ import annotations
@@ -22,10 +21,10 @@ import trimesh
 from shapely.geometry import MultiPolygon, Polygon
 
 from .decompose import convex_pieces
-from .profiles import PRECISION_M, QUAD_SEGS, Profile
+from .profiles import PRECISION_M, Profile
 
 #: PyBullet pads every convex hull it loads from a URDF mesh by this collision margin, metres
-#: (``gUrdfDefaultCollisionMargin``; measured: a plate rests 1.0 mm above the table, and
+#: (``gUrdfDefaultCollisionMargin``: an unshrunk plate would rest that far above the table, and
 #: ``changeDynamics(collisionMargin=...)`` does not reach the children of a compound). The collision
 #: pieces are therefore built from the profile shrunk by this much, and thinner by twice this much,
 #: so that the padded shape PyBullet collides with is the profile itself (convex corners rounded).
@@ -64,11 +63,6 @@ class MassProperties:
     com_m: np.ndarray
     inertia_kg_m2: np.ndarray
 
-    @property
-    def principal_moments_kg_m2(self) -> np.ndarray:
-        """(3,) eigenvalues of the inertia tensor, ascending."""
-        return np.linalg.eigvalsh(self.inertia_kg_m2)
-
     def to_json(self) -> dict:
         return {
             "mass_kg": self.mass_kg,
@@ -97,10 +91,6 @@ class ObjectMeshes:
     core: Polygon | MultiPolygon
     margin_m: float
     outline: Polygon | None = None
-
-    def collision_footprint(self) -> Polygon | MultiPolygon:
-        """The outline PyBullet collides with, seen from above: the core grown by the margin."""
-        return self.core.buffer(self.margin_m, quad_segs=QUAD_SEGS)
 
 
 def _prism(poly: Polygon, thickness_m: float) -> trimesh.Trimesh:

@@ -3,7 +3,7 @@
 * ``settle``: dropped flat from ``objects.check_drop_m`` above its resting height, the object comes
   to rest within ``check_settle_s``, without rising more than ``check_bounce_max_m`` above the
   lowest point it had reached (a bounce), drifting more than ``check_drift_max_m`` sideways, or
-  tilting more than :data:`MAX_TILT_DEG`.
+  tilting more than ``check_max_tilt_deg``.
 * ``hole_rays``: a vertical ray through the deepest point of each hole misses the object and hits
   the table (the collision compound keeps holes open).
 * ``finger_holes``: wherever a finger pad's cross-section fits inside a hole in 2-D, a pad-sized box
@@ -33,19 +33,10 @@ from .spawn import SpawnedObject, centroid_pose, set_centroid_pose, spawn
 
 #: Relative agreement of PyBullet's loaded mass and inertia with ours (it stores them as floats).
 LOADED_REL_TOL = 1e-5
-#: Largest tilt of a resting plate's z axis from the vertical, degrees.
-MAX_TILT_DEG = 1.0
-#: The object spans this share of the half image in the ``mask_iou`` render.
-MASK_VIEW_FILL = 0.85
-#: Rays start this far above the object's top and end this far below the table top, metres.
-RAY_CLEARANCE_M = 0.05
-#: Height of the finger box pushed through a hole, metres (it spans the plate and more).
-FINGER_BOX_HEIGHT_M = 0.05
 
 
 def settle(world: World, obj: SpawnedObject, settings: ObjectsSettings) -> list[CheckItem]:
     """Drop the object, step ``check_settle_s``, and judge how it came to rest (settle, bounce, drift)."""
-    b = world.bullet
     n = world.steps_for(settings.check_settle_s)
     T0 = centroid_pose(world, obj.body_id)
     T0[2, 3] += settings.check_drop_m
@@ -60,13 +51,13 @@ def settle(world: World, obj: SpawnedObject, settings: ObjectsSettings) -> list[
         lowest = min(lowest, T[2, 3])
         rise = max(rise, T[2, 3] - lowest)
         drift = max(drift, float(np.hypot(*(T[:2, 3] - T0[:2, 3]))))
-        v, w = (np.asarray(x) for x in b.getBaseVelocity(obj.body_id))
+        v, w = world.base_velocity(obj.body_id)
         if np.linalg.norm(v) + np.linalg.norm(w) * radius > settings.check_rest_speed_max_m_s:
             last_moving = k
     tilt_deg = math.degrees(math.acos(float(np.clip(T[2, 2], -1.0, 1.0))))
     settle_s = last_moving * world.time_step_s
     return [
-        CheckItem("settle", last_moving < n and tilt_deg <= MAX_TILT_DEG, settle_s,
+        CheckItem("settle", last_moving < n and tilt_deg <= settings.check_max_tilt_deg, settle_s,
                   f"at rest after {settle_s:.3f} s (max {settings.check_settle_s:g}), lying flat (tilt {tilt_deg:.2f} deg)"),
         CheckItem("bounce", rise <= settings.check_bounce_max_m, rise,
                   f"rose {rise * 1000:.3f} mm after touching down (max {settings.check_bounce_max_m * 1000:g})"),
@@ -75,20 +66,21 @@ def settle(world: World, obj: SpawnedObject, settings: ObjectsSettings) -> list[
     ]
 
 
-def hole_rays(world: World, obj: SpawnedObject) -> CheckItem | None:
-    """Cast a vertical ray through each hole; it must reach the table."""
+def hole_rays(world: World, obj: SpawnedObject, settings: ObjectsSettings) -> CheckItem | None:
+    """Cast a vertical ray through each hole (from ``check_ray_clearance_m`` above the object to as far
+    below the table top); it must reach the table."""
     asset = obj.asset
     if asset.n_holes == 0:
         return None
     T = centroid_pose(world, obj.body_id)
     pts = np.column_stack([asset.hole_points_m, np.zeros(asset.n_holes)])
     p_world = transform_points(T, pts)
-    top = world.table_top_z + obj.height_m + RAY_CLEARANCE_M
-    bottom = world.table_top_z - RAY_CLEARANCE_M
+    top = world.table_top_z + obj.height_m + settings.check_ray_clearance_m
+    bottom = world.table_top_z - settings.check_ray_clearance_m
     starts = [[x, y, top] for x, y, _ in p_world]
     ends = [[x, y, bottom] for x, y, _ in p_world]
-    hits = world.bullet.rayTestBatch(starts, ends)
-    blocked = [k for k, h in enumerate(hits) if h[0] != world.table_id]
+    hits = world.ray_hits(starts, ends)
+    blocked = [k for k, h in enumerate(hits) if h != world.table_id]
     return CheckItem("hole_rays", not blocked, float(asset.n_holes - len(blocked)),
                      f"{asset.n_holes - len(blocked)}/{asset.n_holes} rays through holes reach the table"
                      + (f" (blocked: {blocked})" if blocked else ""))
@@ -108,8 +100,10 @@ def _finger_slot(hole: Polygon, center: np.ndarray, pad_xy_m: tuple[float, float
     return None
 
 
-def finger_holes(world: World, obj: SpawnedObject, pad_xy_m: tuple[float, float]) -> CheckItem | None:
-    """Put a finger-pad box through every hole it fits in (2-D); PyBullet must see no contact."""
+def finger_holes(world: World, obj: SpawnedObject, pad_xy_m: tuple[float, float],
+                 settings: ObjectsSettings) -> CheckItem | None:
+    """Put a finger-pad box (``check_finger_box_height_m`` high) through every hole it fits in (2-D);
+    PyBullet must see no contact."""
     asset = obj.asset
     if asset.profile is None or asset.n_holes == 0:
         return None
@@ -122,9 +116,9 @@ def finger_holes(world: World, obj: SpawnedObject, pad_xy_m: tuple[float, float]
             continue
         tested += 1
         T_obj_box = make_T(rot_z(yaw), np.array([c[0], c[1], 0.0]))
-        half = (pad_xy_m[0] / 2, pad_xy_m[1] / 2, FINGER_BOX_HEIGHT_M / 2)
+        half = (pad_xy_m[0] / 2, pad_xy_m[1] / 2, settings.check_finger_box_height_m / 2)
         finger = world.add_box(half, T @ T_obj_box, rgba=(0, 0, 1, 1), mass=0.0)
-        if world.bullet.getClosestPoints(obj.body_id, finger, 0.0):
+        if world.closest_distances(obj.body_id, finger, 0.0).size:
             touching += 1
         world.remove_body(finger)
     if tested == 0:
@@ -157,12 +151,12 @@ def silhouette_mask(camera: PinholeCamera, profile: Polygon, thickness_m: float,
     return mask
 
 
-def overhead_camera(world: World, center_xy: np.ndarray, radius_m: float, top_z: float) -> PinholeCamera:
+def overhead_camera(world: World, center_xy: np.ndarray, radius_m: float, top_z: float, fill: float) -> PinholeCamera:
     """The mounted camera's intrinsics and orientation, moved over ``center_xy`` so that an object
-    of ``radius_m`` fills :data:`MASK_VIEW_FILL` of the half image."""
+    of ``radius_m`` fills the share ``fill`` of the half image."""
     cam = world.camera
     half_px = min(cam.width, cam.height) / 2
-    height = top_z + radius_m * float(cam.K[0, 0]) / (MASK_VIEW_FILL * half_px)
+    height = top_z + radius_m * float(cam.K[0, 0]) / (fill * half_px)
     T = cam.T_world_cam.copy()
     T[:3, 3] = [center_xy[0], center_xy[1], height]
     return cam.with_pose(T)
@@ -174,7 +168,7 @@ def mask_iou(world: World, obj: SpawnedObject, settings: ObjectsSettings) -> Che
     if asset.profile is None or asset.thickness_m is None or asset.radius_m is None:
         return None
     T = centroid_pose(world, obj.body_id)
-    cam = overhead_camera(world, T[:2, 3], asset.radius_m, world.table_top_z + obj.height_m)
+    cam = overhead_camera(world, T[:2, 3], asset.radius_m, world.table_top_z + obj.height_m, settings.check_mask_view_fill)
     _, _, seg = world.render(cam)
     rendered = seg == obj.body_id
     expected = silhouette_mask(cam, asset.profile, asset.thickness_m, T)
@@ -186,8 +180,8 @@ def mask_iou(world: World, obj: SpawnedObject, settings: ObjectsSettings) -> Che
 
 def loaded_mass(world: World, obj: SpawnedObject, settings: ObjectsSettings) -> CheckItem:
     """The mass and principal inertia PyBullet loaded are sane and, for our meshes, the computed ones."""
-    info = world.bullet.getDynamicsInfo(obj.body_id, -1)
-    mass, inertia = float(info[0]), np.sort(np.asarray(info[2], dtype=float))
+    info = world.dynamics_info(obj.body_id)
+    mass, inertia = info.mass_kg, np.sort(info.inertia_diagonal_kg_m2)
     lo, hi = settings.check_mass_range_kg
     ok = lo <= mass <= hi and inertia[0] > 0 and inertia[0] + inertia[1] >= inertia[2] * (1 - LOADED_REL_TOL)
     a = obj.asset
@@ -205,8 +199,8 @@ def physics_checks(world: World, asset: ObjectAsset, settings: ObjectsSettings,
     cam_xy = world.camera.position_m[:2]
     obj = spawn(world, asset, settings, TablePose(float(cam_xy[0]), float(cam_xy[1]), 0.0))
     try:
-        items = [loaded_mass(world, obj, settings), *settle(world, obj, settings), hole_rays(world, obj),
-                 finger_holes(world, obj, pad_xy_m), mask_iou(world, obj, settings)]
+        items = [loaded_mass(world, obj, settings), *settle(world, obj, settings), hole_rays(world, obj, settings),
+                 finger_holes(world, obj, pad_xy_m, settings), mask_iou(world, obj, settings)]
     finally:
         world.remove_body(obj.body_id)
     return [i for i in items if i is not None]

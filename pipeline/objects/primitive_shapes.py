@@ -4,15 +4,13 @@ Object frame ``obj``, metres: origin at the centre of mass, z up as the object r
 long axis (a lying cylinder's or capsule's axis). Every shape is symmetric about z = 0.
 
 Collision. A box is PyBullet's exact URDF ``<box>``. A URDF ``<cylinder>`` would become a convex
-hull padded by PyBullet's 1 mm mesh margin (measured: it rests 1 mm high) and the exact
-``<capsule>`` keeps rolling, rolling friction being 0 (measured: about one lying capsule in ten,
-still at 8 mm/s after 0.5 s). So cylinders and capsules are convex hulls of regular polygons of
-:data:`COLLISION_SEGMENTS` sides, shrunk by the margin, a flat side down when lying. Few, wide
-sides, because Bullet lets a body resting on a long narrow strip tip about the strip's diagonal
-and roll away (measured with 32 sides: 6 of 144 lying cylinders; with 12: none of 360). A capsule's
-caps are separate pieces :data:`CAP_CLEARANCE_M` smaller that hang clear of the table (as one hull
-with its caps, 1 of 360 capsules still rolled away; this way none did). L/T plates are extruded
-by :func:`~.mesh.extrude` like the catalogue's plates.
+hull padded by PyBullet's 1 mm mesh margin (it would rest 1 mm high) and the exact ``<capsule>``
+keeps rolling, rolling friction being 0. So cylinders and capsules are convex hulls of regular
+polygons of :data:`COLLISION_SEGMENTS` sides, shrunk by the margin, a flat side down when lying.
+Few, wide sides, because Bullet lets a body resting on a long narrow strip tip about the strip's
+diagonal and roll away. A capsule's caps are separate pieces :data:`CAP_CLEARANCE_M` smaller that
+hang clear of the table, because one hull with its caps can still roll away. L/T plates are
+extruded by :func:`~.mesh.extrude` like the catalogue's plates.
 """
 
 from __future__ import annotations

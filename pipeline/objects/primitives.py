@@ -26,8 +26,6 @@ import json
 import math
 import operator
 import re
-import shutil
-import tempfile
 from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Callable, Literal
@@ -36,7 +34,7 @@ import numpy as np
 
 from ..errors import InputError
 from .asset import ObjectAsset
-from .cache import COLLISION_FILE, HASH_CHARS, META_FILE, VISUAL_FILE, install_folder, prune_builds, read_cached
+from .cache import COLLISION_FILE, HASH_CHARS, VISUAL_FILE, install_build, prune_builds, read_cached
 from .catalog import BUILD_DIR
 from .mesh import mass_properties, obj_text
 from .primitive_shapes import shape
@@ -80,7 +78,7 @@ MUTED_S_RANGE, MUTED_V_RANGE = (0.1, 0.4), (0.3, 0.7)
 #: covers spec.BUILDER_VERSION).
 PRIMITIVE_BUILDER_VERSION = "2"
 #: Rolling friction of a lying cylinder or capsule: real round parts stop rolling; with Bullet's 0
-#: a nudged one rolls off the table (measured: a placed 36 mm cylinder still at 4 cm/s after 1 s).
+#: a nudged one rolls off the table.
 ROUND_ROLLING_FRICTION = 0.002
 ROUND_KINDS = ("cylinder", "capsule")
 NAME_PREFIX = "primitive_"
@@ -336,11 +334,6 @@ def build(spec: PrimitiveSpec, root: Path = PRIMITIVES_DIR, force: bool = False)
     geo = shape(spec)
     props = mass_properties(geo.visual, spec.mass_kg / geo.visual.volume)
     pieces = () if isinstance(geo.collision, Geometry) else geo.collision
-    try:
-        root.mkdir(parents=True, exist_ok=True)
-        tmp = Path(tempfile.mkdtemp(prefix=f".{spec.name}-", dir=root))
-    except OSError as exc:
-        raise InputError(f"cannot write primitive build folder {root}: {exc.strerror}") from None
     asset = ObjectAsset(
         name=spec.name, source="primitive", urdf_path=target / f"{spec.name}.urdf",
         mass_kg=spec.mass_kg, inertia_kg_m2=props.inertia_kg_m2, rest_height_m=spec.height_m / 2,
@@ -350,16 +343,12 @@ def build(spec: PrimitiveSpec, root: Path = PRIMITIVES_DIR, force: bool = False)
     rolling = ROUND_ROLLING_FRICTION if spec.kind in ROUND_KINDS and spec.pose == "lying" else DEFAULT_ROLLING_FRICTION
     contact = Contact(spec.lateral_friction, rolling, DEFAULT_SPINNING_FRICTION, DEFAULT_RESTITUTION)
     collision = mesh_geometry(COLLISION_FILE) if pieces else geo.collision
-    try:
-        (tmp / VISUAL_FILE).write_text(obj_text((geo.visual,), (spec.name,)))
-        if pieces:
-            (tmp / COLLISION_FILE).write_text(obj_text(pieces))
-        (tmp / asset.urdf_path.name).write_text(link_urdf_text(
-            spec.name, mesh_geometry(VISUAL_FILE), collision, spec.mass_kg, props.inertia_kg_m2, spec.rgba, contact))
-        asset.write_meta(tmp / META_FILE)
-        install_folder(tmp, target, replace=force)
-    finally:
-        shutil.rmtree(tmp, ignore_errors=True)
+    files = {VISUAL_FILE: obj_text((geo.visual,), (spec.name,))}
+    if pieces:
+        files[COLLISION_FILE] = obj_text(pieces)
+    files[asset.urdf_path.name] = link_urdf_text(spec.name, mesh_geometry(VISUAL_FILE), collision, spec.mass_kg,
+                                                 props.inertia_kg_m2, spec.rgba, contact)
+    install_build(asset, target, files, replace=force)
     prune_builds(spec.name, root, keep=target)
     return asset, True
 

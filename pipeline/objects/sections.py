@@ -17,13 +17,6 @@ import numpy as np
 from shapely import affinity
 from shapely.geometry import Polygon, box
 
-#: Angular step between tried closing directions, degrees.
-SECTION_STEP_DEG = 5.0
-#: Spacing of strips along the section direction, metres.
-SECTION_STRIDE_M = 0.002
-#: Share of the pad width the object must fill for a section to count.
-PAD_FILL = 0.9
-
 
 @dataclass(frozen=True)
 class Section:
@@ -45,21 +38,28 @@ class Section:
         return math.hypot(*self.center_m)
 
 
-def sections(profile: Polygon, finger_width_m: float) -> list[Section]:
-    """Every full-pad section of ``profile`` over closing directions in [0, pi)."""
+def sections(profile: Polygon, finger_width_m: float, step_deg: float, stride_m: float,
+             pad_fill: float) -> list[Section]:
+    """Every full-pad section of ``profile`` over closing directions in [0, pi).
+
+    Args:
+        step_deg: angular step between the closing directions tried, degrees.
+        stride_m: spacing of the finger-wide strips along the section direction, metres.
+        pad_fill: share of the pad width the object must fill for a section to count.
+    """
     out: list[Section] = []
     half = finger_width_m / 2
-    for k in range(round(180.0 / SECTION_STEP_DEG)):
-        phi = math.radians(k * SECTION_STEP_DEG)
+    for k in range(round(180.0 / step_deg)):
+        phi = math.radians(k * step_deg)
         # Rotate so the closing direction is +y and the strips run along y.
         rot = affinity.rotate(profile, math.pi / 2 - phi, origin=(0, 0), use_radians=True)
         x0, y0, x1, y1 = rot.bounds
-        for x in np.arange(x0 + half, x1 - half + 1e-12, SECTION_STRIDE_M):
+        for x in np.arange(x0 + half, x1 - half + 1e-12, stride_m):
             piece = rot.intersection(box(x - half, y0 - 1.0, x + half, y1 + 1.0))
             if piece.is_empty:
                 continue
             px0, py0, px1, py1 = piece.bounds
-            if px1 - px0 < PAD_FILL * finger_width_m:
+            if px1 - px0 < pad_fill * finger_width_m:
                 continue
             mx, my = float(x), (py0 + py1) / 2  # back to the object frame: rotate by phi - pi/2
             c, s = math.cos(phi - math.pi / 2), math.sin(phi - math.pi / 2)
@@ -67,7 +67,8 @@ def sections(profile: Polygon, finger_width_m: float) -> list[Section]:
     return out
 
 
-def graspable(profile: Polygon, opening_m: float, finger_width_m: float) -> list[Section]:
-    """Sections narrower than ``opening_m``, nearest to the centroid first."""
-    ok = [s for s in sections(profile, finger_width_m) if s.width_m <= opening_m]
+def graspable(profile: Polygon, opening_m: float, finger_width_m: float, step_deg: float, stride_m: float,
+              pad_fill: float) -> list[Section]:
+    """Sections narrower than ``opening_m``, nearest to the centroid first (arguments as :func:`sections`)."""
+    ok = [s for s in sections(profile, finger_width_m, step_deg, stride_m, pad_fill) if s.width_m <= opening_m]
     return sorted(ok, key=lambda s: s.offset_m)

@@ -12,18 +12,17 @@ from __future__ import annotations
 
 import hashlib
 import json
-import shutil
-import tempfile
 from pathlib import Path
 
 import numpy as np
 import trimesh
 
+from .. import atomic
 from ..errors import InputError
 from ..settings import ObjectsSettings
 from . import catalog, primitives
 from .asset import ObjectAsset
-from .cache import COLLISION_FILE, HASH_CHARS, META_FILE, VISUAL_FILE, build, install_folder
+from .cache import COLLISION_FILE, HASH_CHARS, META_FILE, VISUAL_FILE, build, install_build
 from .mesh import mass_properties, obj_text
 from .spec import BUILDER_VERSION, DEFAULT_RESTITUTION, DEFAULT_ROLLING_FRICTION, DEFAULT_SPINNING_FRICTION, load_spec
 from .urdf import Contact, urdf_text, validate_urdf
@@ -32,11 +31,6 @@ URDF_SUFFIXES = (".urdf",)
 MESH_SUFFIXES = (".obj", ".stl")
 SPEC_SUFFIXES = (".yaml", ".yml")
 USER_BUILD_DIR = "user"
-#: V-HACD limits for a user mesh's collision compound.
-VHACD_MAX_HULLS = 32
-VHACD_RESOLUTION = 100_000
-#: Colour of a user mesh (it has no spec).
-USER_MESH_RGBA = (0.3, 0.3, 0.35, 1.0)
 
 
 def resolve(ref: str, settings: ObjectsSettings, build_root: Path = catalog.BUILD_DIR,
@@ -95,7 +89,8 @@ def _load_mesh(path: Path, scale: float) -> trimesh.Trimesh:
 
 
 def user_mesh(path: Path, settings: ObjectsSettings, build_root: Path = catalog.BUILD_DIR) -> ObjectAsset:
-    """Build (or reuse) a URDF around a user OBJ/STL, scaled by ``settings.mesh_scale``.
+    """Build (or reuse) a URDF around a user OBJ/STL, scaled by ``settings.mesh_scale``, with the
+    density, friction, colour and V-HACD limits of ``settings.mesh_*`` (all part of the cache key).
 
     A watertight mesh gets its true volume; an open one is given the volume of its convex hull.
     """
@@ -106,6 +101,8 @@ def user_mesh(path: Path, settings: ObjectsSettings, build_root: Path = catalog.
     params = {
         "builder": BUILDER_VERSION, "scale": settings.mesh_scale,
         "density": settings.mesh_density_kg_m3, "friction": settings.mesh_lateral_friction,
+        "rgba": list(settings.mesh_rgba), "vhacd_max_hulls": settings.mesh_vhacd_max_hulls,
+        "vhacd_resolution": settings.mesh_vhacd_resolution,
     }
     key = hashlib.sha256(data + json.dumps(params, sort_keys=True).encode()).hexdigest()
     root = build_root / USER_BUILD_DIR
@@ -124,14 +121,12 @@ def user_mesh(path: Path, settings: ObjectsSettings, build_root: Path = catalog.
         pieces = (solid,)
     else:
         parts = trimesh.decomposition.convex_decomposition(
-            solid, maxConvexHulls=VHACD_MAX_HULLS, resolution=VHACD_RESOLUTION
+            solid, maxConvexHulls=settings.mesh_vhacd_max_hulls, resolution=settings.mesh_vhacd_resolution
         )
         parts = parts if isinstance(parts, list) else [parts]
         pieces = tuple(trimesh.Trimesh(**p) if isinstance(p, dict) else p for p in parts)
     props = mass_properties(solid, settings.mesh_density_kg_m3)
-    name = "".join(c if c.isalnum() or c in "_-" else "_" for c in path.stem) or "mesh"
-    root.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(prefix=f".{name}-", dir=root))
+    name = atomic.safe_name(path.stem, "mesh")
     asset = ObjectAsset(
         name=name,
         source="mesh",
@@ -143,15 +138,12 @@ def user_mesh(path: Path, settings: ObjectsSettings, build_root: Path = catalog.
         n_collision_pieces=len(pieces),
         content_hash=key,
     )
-    try:
-        (tmp / VISUAL_FILE).write_text(obj_text((mesh,), (name,)))
-        (tmp / COLLISION_FILE).write_text(obj_text(pieces))
-        contact = Contact(settings.mesh_lateral_friction, DEFAULT_ROLLING_FRICTION, DEFAULT_SPINNING_FRICTION, DEFAULT_RESTITUTION)
-        (tmp / asset.urdf_path.name).write_text(
-            urdf_text(name, VISUAL_FILE, COLLISION_FILE, props.mass_kg, props.inertia_kg_m2, USER_MESH_RGBA, contact)
-        )
-        asset.write_meta(tmp / META_FILE)
-        install_folder(tmp, target)
-    finally:
-        shutil.rmtree(tmp, ignore_errors=True)
+    contact = Contact(settings.mesh_lateral_friction, DEFAULT_ROLLING_FRICTION, DEFAULT_SPINNING_FRICTION,
+                      DEFAULT_RESTITUTION)
+    install_build(asset, target, {
+        VISUAL_FILE: obj_text((mesh,), (name,)),
+        COLLISION_FILE: obj_text(pieces),
+        asset.urdf_path.name: urdf_text(name, VISUAL_FILE, COLLISION_FILE, props.mass_kg, props.inertia_kg_m2,
+                                        settings.mesh_rgba, contact),
+    })
     return asset

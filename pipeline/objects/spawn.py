@@ -8,9 +8,9 @@ Usage::
 
 The object frame ``obj`` has its origin at the centre of mass and the axes of the URDF's base link.
 For objects built here the link frame *is* that frame (z up through the plate). Bodies are loaded
-with ``URDF_USE_INERTIA_FROM_FILE`` (otherwise PyBullet replaces the file's inertia by a box
-estimate); PyBullet then reports the principal inertial frame as the base pose, which
-:func:`centroid_pose` converts back.
+with the file's inertia (``World.load_urdf(..., inertia_from_file=True)``; otherwise PyBullet
+replaces it by a box estimate); PyBullet then reports the principal inertial frame as the base
+pose, which :func:`centroid_pose` converts back.
 """
 
 from __future__ import annotations
@@ -22,12 +22,10 @@ from shapely.geometry import Polygon, box
 
 from ..frames import invert_T, make_T
 from ..settings import ObjectsSettings
-from ..sim.world import T_from_pose, World
+from ..sim.world import World
 from .asset import ObjectAsset
 from .placement import Placer, TablePose
 
-#: Gap left under an object when it is put on the table, metres (it then drops onto it).
-SPAWN_GAP_M = 0.0005
 #: Height above the table where an object of unknown size is parked to be measured, metres.
 PARK_HEIGHT_M = 1.0
 
@@ -37,7 +35,7 @@ class SpawnedObject:
     """An object lying in a world.
 
     Attributes:
-        body_id: PyBullet body id in ``world.bullet``.
+        body_id: PyBullet body id in its world.
         asset: what was loaded.
         pose: where it was put (centroid x, y and yaw, world frame).
         rest_height_m: height of the centroid above the table top when resting, metres.
@@ -52,36 +50,25 @@ class SpawnedObject:
     height_m: float
     footprint: Polygon
 
-    def T_world_obj_rest(self, table_top_z: float) -> np.ndarray:
-        """(4, 4) the pose it was put at, resting exactly on a table top at ``table_top_z`` m."""
-        return self.pose.T_world_obj(table_top_z + self.rest_height_m)
-
-
-def T_link_inertial(world: World, body_id: int) -> np.ndarray:
-    """(4, 4) the base's inertial frame in its link frame, as PyBullet loaded it (``getDynamicsInfo``).
-
-    With ``URDF_USE_INERTIA_FROM_FILE`` PyBullet diagonalises the file's inertia tensor, so this
-    frame is rotated to the principal axes whenever the tensor has products of inertia.
-    """
-    info = world.bullet.getDynamicsInfo(int(body_id), -1)
-    return T_from_pose(info[3], info[4])
-
 
 def centroid_pose(world: World, body_id: int) -> np.ndarray:
     """(4, 4) ``T_world_obj``: the centre of mass, with the axes of the body's base link frame.
 
     PyBullet's base pose is the (principal) inertial frame; its translation is the centre of mass,
     its rotation is undone here so that the axes are those of the URDF link (for objects built here:
-    the profile's x-y plane, z up through the plate).
+    the profile's x-y plane, z up through the plate). With ``inertia_from_file`` PyBullet
+    diagonalises the file's inertia tensor, so the inertial frame
+    (:attr:`DynamicsInfo.T_link_inertial <pipeline.sim.world.DynamicsInfo>`) is rotated to the
+    principal axes whenever the tensor has products of inertia.
     """
     T_world_inertial = world.body_pose(body_id)
-    T_world_link = T_world_inertial @ invert_T(T_link_inertial(world, body_id))
+    T_world_link = T_world_inertial @ invert_T(world.dynamics_info(body_id).T_link_inertial)
     return make_T(T_world_link[:3, :3], T_world_inertial[:3, 3])
 
 
 def set_centroid_pose(world: World, body_id: int, T_world_obj: np.ndarray) -> None:
     """Teleport a body so that :func:`centroid_pose` becomes ``T_world_obj`` (velocities zeroed)."""
-    R_link_inertial = T_link_inertial(world, body_id)[:3, :3]
+    R_link_inertial = world.dynamics_info(body_id).T_link_inertial[:3, :3]
     world.set_body_pose(body_id, make_T(T_world_obj[:3, :3] @ R_link_inertial, T_world_obj[:3, 3]))
 
 
@@ -90,13 +77,13 @@ def _measure(world: World, body_id: int, asset: ObjectAsset) -> tuple[Polygon, f
     if asset.profile is not None and asset.thickness_m is not None:
         return asset.profile, asset.thickness_m / 2.0, asset.thickness_m
     # The AABB is padded (collision margin and more): good for a conservative footprint only.
-    lo, hi = (np.asarray(c, dtype=float) for c in world.bullet.getAABB(body_id))
+    lo, hi = world.aabb(body_id)
     centre = centroid_pose(world, body_id)[:3, 3]
     footprint = box(lo[0] - centre[0], lo[1] - centre[1], hi[0] - centre[0], hi[1] - centre[1])
     # The resting height is exact: the gap PyBullet's collision detection sees down to the table.
-    gaps = world.bullet.getClosestPoints(body_id, world.table_id, 2 * PARK_HEIGHT_M)
-    if gaps:
-        rest = float(centre[2] - world.table_top_z - min(g[8] for g in gaps))
+    gaps = world.closest_distances(body_id, world.table_id, 2 * PARK_HEIGHT_M)
+    if gaps.size:
+        rest = float(centre[2] - world.table_top_z - gaps.min())
     else:
         rest = float(centre[2] - lo[2])
     return footprint, rest, float(hi[2] - lo[2])
@@ -106,13 +93,13 @@ def spawn(world: World, asset: ObjectAsset, settings: ObjectsSettings, pose: Tab
     """Load ``asset`` and lay it on the table at ``pose``, else at ``objects.pose``, else at a random
     pose drawn from ``world.rng`` inside the camera's view and the robot's reach.
 
-    The object is left :data:`SPAWN_GAP_M` above the table with zero velocity; step the world to
+    The object is left ``objects.spawn_gap_m`` above the table with zero velocity; step the world to
     let it settle. Raises ``InputError`` if PyBullet cannot load the file or no pose fits.
     """
     table_z = world.table_top_z
     cx, cy = world.scene.table_center_xy_m
     park = TablePose(cx, cy, 0.0).T_world_obj(table_z + PARK_HEIGHT_M)
-    body = world.load_urdf(asset.urdf_path, park, flags=world.bullet.URDF_USE_INERTIA_FROM_FILE)
+    body = world.load_urdf(asset.urdf_path, park, inertia_from_file=True)
     set_centroid_pose(world, body, park)
     footprint, rest_h, height = _measure(world, body, asset)
     if pose is None:
@@ -122,5 +109,5 @@ def spawn(world: World, asset: ObjectAsset, settings: ObjectsSettings, pose: Tab
         except Exception:
             world.remove_body(body)
             raise
-    set_centroid_pose(world, body, pose.T_world_obj(table_z + rest_h + SPAWN_GAP_M))
+    set_centroid_pose(world, body, pose.T_world_obj(table_z + rest_h + settings.spawn_gap_m))
     return SpawnedObject(body_id=body, asset=asset, pose=pose, rest_height_m=rest_h, height_m=height, footprint=footprint)

@@ -52,10 +52,9 @@ BUILDER_VERSION = "5"
 
 #: Default contact coefficients of an object (dimensionless) unless its spec says otherwise.
 #: Rolling friction is 0: Bullet combines it as ``roll_a * lateral_b + roll_b * lateral_a``, so an
-#: object's own 0.001 added only 0.001 to the 0.05 x 0.8 = 0.04 of a Panda finger contact, but on the
-#: table it put a rolling-friction row into every resting piece's manifold, and with those the
-#: solver of a resting plate ran all ``scene.solver_iterations`` (150) instead of about 4 (measured:
-#: 0.2-3 ms per step instead of about 0.1-0.2 ms for the scissors).
+#: object's own share hardly changes a Panda finger contact, while on the table it puts a
+#: rolling-friction row into every resting piece's manifold, which keeps the solver of a resting
+#: plate running all ``scene.solver_iterations`` and makes each step much slower.
 DEFAULT_LATERAL_FRICTION = 0.8
 DEFAULT_ROLLING_FRICTION = 0.0
 DEFAULT_SPINNING_FRICTION = 0.001

@@ -50,10 +50,10 @@ def verify(asset: ObjectAsset, spec: ObjectSpec | None, settings: Settings, worl
         return _verify_primitive(asset, settings, world, hand)
     items = []
     if asset.source != "urdf":
-        items += check_meshes(asset)
+        items += check_meshes(asset, o)
     items += check_mass(asset, o, spec)
     items += check_decomposition_exact(asset)
-    items += check_grip(asset, hand.opening_m, hand.pad_width_m)
+    items += check_grip(asset, hand.opening_m, hand.pad_width_m, o)
     items += physics_checks(world, asset, o, (hand.pad_width_m, hand.pad_thickness_m))
     summary = asset.summary()
     grip = next((i for i in items if i.name == "grip_section"), None)
@@ -67,7 +67,7 @@ def _verify_primitive(asset: ObjectAsset, settings: Settings, world: World, hand
     profile is a footprint, not an extruded outline, so the plate checks (volume, tiling, collision
     outline, Ixx + Iyy - Izz = m t^2 / 6, rendered mask) do not apply."""
     unplated = replace(asset, thickness_m=None)
-    items = [*check_mass(unplated, settings.objects, None), *check_grip(asset, hand.opening_m, hand.pad_width_m),
+    items = [*check_mass(unplated, settings.objects, None), *check_grip(asset, hand.opening_m, hand.pad_width_m, settings.objects),
              *physics_checks(world, unplated, settings.objects, (hand.pad_width_m, hand.pad_thickness_m))]
     grip = next((i for i in items if i.name == "grip_section"), None)
     summary = asset.summary() | {"narrowest_section_m": grip.value if grip is not None else None}

@@ -27,10 +27,10 @@ T_GL_CV = np.diag([1.0, -1.0, -1.0, 1.0])
 TINY_RENDERER_SHIFT_PX = (-0.5, 0.5)
 """Principal-point shift ``(du, dv)`` handed to TinyRenderer so that its image matches ``K``.
 
-TinyRenderer samples pixel ``(u, v)`` at the OpenGL pixel's corner, not its centre: rendered with
-the exact matrix, a square's centroid lands (+0.48, -0.48) px away from its projection (measured over
-40 random squares at 640 x 640). Rendering with the principal point moved by this shift cancels it;
-``tests/perception/test_camera.py`` pins the residual below 0.05 px.
+TinyRenderer samples pixel ``(u, v)`` at the OpenGL pixel's corner, not its centre, so with the
+exact matrix the image lies about half a pixel off its projection (+u, -v); rendering with the
+principal point moved by this shift cancels it (``tests/perception/test_camera.py`` pins the
+residual below 0.05 px).
 """
 
 

@@ -125,13 +125,13 @@ def _flatten(frame: RGBDFrame, height: np.ndarray, obj: np.ndarray, table_z: flo
     return mask, height_map
 
 
-#: Every n-th pixel along each axis estimates the table's colour model (a median needs no more).
-TABLE_SAMPLE_STRIDE_PX = 4
-
 
 def _colour_pixels(rgb: np.ndarray, table: np.ndarray, p: PerceptionSettings) -> tuple[np.ndarray, np.ndarray | None, float]:
-    """Table pixels (``table`` mask) whose colour says object; the table's median colour and spread (0-1)."""
-    k = TABLE_SAMPLE_STRIDE_PX
+    """Table pixels (``table`` mask) whose colour says object; the table's median colour and spread (0-1).
+
+    The colour model reads every ``table_sample_stride_px``-th pixel along each axis (a median needs no more).
+    """
+    k = p.table_sample_stride_px
     seen = rgb[::k, ::k][table[::k, ::k]].astype(np.float32) / 255.0
     none = np.zeros(table.shape, dtype=bool)
     if seen.shape[0] == 0:
@@ -187,4 +187,4 @@ def segment(frame: RGBDFrame, table_z: float, p: PerceptionSettings) -> SceneMas
     )
 
 
-__all__ = ["SceneMask", "segment", "height_above_table", "TABLE_SAMPLE_STRIDE_PX"]
+__all__ = ["SceneMask", "segment", "height_above_table"]

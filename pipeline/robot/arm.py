@@ -5,6 +5,8 @@ mesh paths) to PyBullet with a fixed base at the world origin (the world frame *
 frame), looks every link and joint up by name, applies the finger contact settings, and offers
 the few commands the later stages build on: teleport to a configuration, position-controlled
 moves stepped to convergence, finger opening, and a force-controlled grip whose force is read back.
+Reads after a step come back as small frozen records (:class:`JointStates`, :class:`Contact`) of
+plain floats and ints, cheap enough for the executor's every-step log.
 
 Both fingers are always commanded: PyBullet ignores ``<mimic>``.
 """
@@ -25,8 +27,35 @@ from .gripper import GripperGeometry, gripper_geometry
 from .kinematics import Kinematics
 
 
-REST_SPEED_PER_S = 10.0
-"""A settling move is at rest when every joint moves slower than this many tolerances per second."""
+@dataclass(frozen=True, slots=True)
+class JointStates:
+    """Measured state of some joints after the last physics step, one entry per joint, in order.
+
+    Attributes:
+        q: positions (rad for revolute joints, m for the fingers).
+        qd: velocities (rad/s or m/s).
+        effort: torque or force the motor applied in the last step (N m or N), PyBullet's sign: a
+            finger squeezing an object reports a negative force.
+    """
+
+    q: tuple[float, ...]
+    qd: tuple[float, ...]
+    effort: tuple[float, ...]
+
+
+@dataclass(frozen=True, slots=True)
+class Contact:
+    """A contact point of the robot with a body (itself included) after the last physics step.
+
+    Attributes:
+        link: the robot's link index (-1 the base; a joint's index is its child link's).
+        other_body: the body touched (a PyBullet body id, e.g. ``world.table_id``).
+        other_link: the link of ``other_body`` touched (-1 its base).
+    """
+
+    link: int
+    other_body: int
+    other_link: int
 
 
 @dataclass(frozen=True)
@@ -35,22 +64,18 @@ class JointIndex:
 
     joints: dict[str, int]
     links: dict[str, int]
-    movable: tuple[str, ...]
 
     @classmethod
     def of(cls, world: World, body: int) -> "JointIndex":
         b = world.bullet
         joints: dict[str, int] = {}
         links: dict[str, int] = {b.getBodyInfo(body)[0].decode(): -1}
-        movable = []
         for i in range(b.getNumJoints(body)):
             info = b.getJointInfo(body, i)
-            name, kind, child = info[1].decode(), info[2], info[12].decode()
+            name, child = info[1].decode(), info[12].decode()
             joints[name] = i
             links[child] = i
-            if kind != b.JOINT_FIXED:
-                movable.append(name)
-        return cls(joints=joints, links=links, movable=tuple(movable))
+        return cls(joints=joints, links=links)
 
 
 class Robot:
@@ -83,6 +108,12 @@ class Robot:
         self.arm = tuple(self.index.joints[j] for j in self.spec.arm_joints)
         self.fingers = tuple(self.index.joints[j] for j in self.spec.finger_joints)
         self.tcp_link = self.index.links[self.spec.tcp_link]
+        self._arm_list, self._finger_list = list(self.arm), list(self.fingers)
+        # The executor's every-step calls, bound once (each attribute read of a BulletClient builds a
+        # new functools.partial).
+        b = self.world.bullet
+        self._get_joint_states, self._get_contacts = b.getJointStates, b.getContactPoints
+        self._motor_control, self._position_control = b.setJointMotorControlArray, b.POSITION_CONTROL
         self._arm_force = [self.spec.max_arm_force_scale * self.world.bullet.getJointInfo(self.body, j)[10]
                            for j in self.arm]
         self._apply_contact_settings()
@@ -111,7 +142,7 @@ class Robot:
     @functools.cached_property
     def kinematics(self) -> Kinematics:
         """The arm's FK, Jacobian and IK (Pinocchio, from the same URDF; built on first use, once)."""
-        return Kinematics(self.description)
+        return Kinematics(self.description, self.settings)
 
     # --- state ------------------------------------------------------------------------------------
 
@@ -120,18 +151,27 @@ class Robot:
         """Number of arm joints."""
         return len(self.arm)
 
-    def movable_positions(self) -> np.ndarray:
-        """Positions of every movable joint in PyBullet's IK order (arm and fingers)."""
-        b = self.world.bullet
-        return np.array([b.getJointState(self.body, self.index.joints[n])[0] for n in self.index.movable])
+    def joint_states(self) -> JointStates:
+        """The arm joints' measured positions, velocities and motor torques (``spec.arm_joints`` order)."""
+        q, qd, _, effort = zip(*self._get_joint_states(self.body, self._arm_list))
+        return JointStates(q, qd, effort)
+
+    def finger_states(self) -> JointStates:
+        """The two finger joints' measured positions (m), velocities and motor forces."""
+        q, qd, _, effort = zip(*self._get_joint_states(self.body, self._finger_list))
+        return JointStates(q, qd, effort)
+
+    def contacts(self) -> tuple[Contact, ...]:
+        """Every contact point of the robot after the last step (several per touching pair)."""
+        return tuple(Contact(c[3], c[2], c[4]) for c in self._get_contacts(bodyA=self.body))
 
     def q(self) -> np.ndarray:
         """(n_arm,) arm joint positions, radians."""
-        return np.array([self.world.bullet.getJointState(self.body, j)[0] for j in self.arm])
+        return np.array(self.joint_states().q)
 
     def finger_q(self) -> np.ndarray:
         """(2,) finger joint positions, metres."""
-        return np.array([self.world.bullet.getJointState(self.body, j)[0] for j in self.fingers])
+        return np.array(self.finger_states().q)
 
     def opening_m(self) -> float:
         """Current gap between the pads, metres."""
@@ -144,8 +184,7 @@ class Robot:
 
     def finger_forces_n(self) -> np.ndarray:
         """(2,) force each finger motor applied in the last step, newtons (>= 0 when squeezing)."""
-        b = self.world.bullet
-        return np.array([-b.getJointState(self.body, j)[3] for j in self.fingers])
+        return -np.array(self.finger_states().effort)
 
     # --- commands ---------------------------------------------------------------------------------
 
@@ -162,25 +201,27 @@ class Robot:
 
     def hold_arm(self, q_arm: np.ndarray, qd_arm: np.ndarray | None = None) -> None:
         """Position-control targets (and optional velocity targets) for the arm joints."""
-        b = self.world.bullet
-        q_arm = np.asarray(q_arm, dtype=float)
-        qd = np.zeros(self.n_arm) if qd_arm is None else np.asarray(qd_arm, dtype=float)
-        b.setJointMotorControlArray(self.body, list(self.arm), b.POSITION_CONTROL, targetPositions=list(q_arm),
-                                    targetVelocities=list(qd), forces=self._arm_force)
+        q = np.asarray(q_arm, dtype=float).tolist()
+        qd = [0.0] * self.n_arm if qd_arm is None else np.asarray(qd_arm, dtype=float).tolist()
+        self._motor_control(self.body, self._arm_list, self._position_control, targetPositions=q,
+                            targetVelocities=qd, forces=self._arm_force)
 
-    def move_to(self, q_arm: np.ndarray, tolerance_rad: float = 1e-4) -> int:
-        """Hold ``q_arm`` and step physics until the arm is within ``tolerance_rad`` and at rest.
+    def move_to(self, q_arm: np.ndarray) -> int:
+        """Hold ``q_arm`` and step physics until every arm joint is within ``robot.settle_tolerance_rad``
+        of it and slower than ``robot.settle_rest_speed_per_s`` tolerances per second.
 
-        A plain settle, not a planned trajectory (issue 5 plans with ruckig). Returns the steps used
-        (at most ``robot.settle_steps``).
+        A plain settle, not a planned trajectory (the pick cycle plans with ruckig). Returns the steps
+        used (at most ``robot.settle_steps``).
         """
         self.hold_arm(q_arm)
         target = np.asarray(q_arm, dtype=float)
+        tolerance_rad = self.settings.settle_tolerance_rad
+        rest_speed = self.settings.settle_rest_speed_per_s * tolerance_rad
         b = self.world.bullet
         for n in range(1, self.settings.settle_steps + 1):
             self.world.step()
             qd = np.array([b.getJointState(self.body, j)[1] for j in self.arm])
-            if np.max(np.abs(self.q() - target)) < tolerance_rad and np.max(np.abs(qd)) < REST_SPEED_PER_S * tolerance_rad:
+            if np.max(np.abs(self.q() - target)) < tolerance_rad and np.max(np.abs(qd)) < rest_speed:
                 return n
         return self.settings.settle_steps
 

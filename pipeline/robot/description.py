@@ -46,7 +46,7 @@ class RobotSpec(BaseModel):
     max_velocity_rad_s: tuple[float, ...]
     max_acceleration_rad_s2: tuple[float, ...]
     max_jerk_rad_s3: tuple[float, ...]
-    max_arm_force_scale: float = Field(1.0, gt=0.0, le=1.0)
+    max_arm_force_scale: float = Field(gt=0.0, le=1.0)
     finger_lateral_friction: float = Field(ge=0.0)
     finger_rolling_friction: float = Field(ge=0.0)
     finger_spinning_friction: float = Field(ge=0.0)

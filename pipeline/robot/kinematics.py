@@ -23,18 +23,6 @@ from ..errors import ConfigError
 from ..settings import RobotSettings
 from .description import Description
 
-MAX_TASK_STEP = 0.3
-"""Largest task-space correction per IK step (metres and radians combined, the norm of the 6-vector)."""
-
-DAMPING_FLOOR = 1e-3
-"""Least damping lambda of the IK step (lambda^2 is added to J J^T); keeps singular poses finite."""
-
-DAMPING_GAIN = 1.0
-"""Levenberg-Marquardt damping grows with the error: lambda^2 = floor^2 + gain * |e|^2 (|e| in m, rad)."""
-
-RESTART_SPREAD = 0.5
-"""Cold restarts are offset from home or the seed by up to this share of each joint's half range."""
-
 HALTON_BASES = (2, 3, 5, 7, 11, 13, 17, 19, 23)
 """One prime per joint: the restart offsets follow a Halton sequence (deterministic, well spread)."""
 
@@ -47,12 +35,6 @@ def _halton(index: int, base: int) -> float:
         out += f * (index % base)
         index //= base
     return out
-
-
-def pose_error(T_a: np.ndarray, T_b: np.ndarray) -> tuple[float, float]:
-    """(translation distance, m; rotation angle, rad) between two (4, 4) poses in the same frame."""
-    dp = float(np.linalg.norm(T_a[:3, 3] - T_b[:3, 3]))
-    return dp, float(np.linalg.norm(pin.log3(T_a[:3, :3].T @ T_b[:3, :3])))
 
 
 def _reduced_model(description: Description) -> pin.Model:
@@ -83,14 +65,20 @@ class Kinematics:
 
     Args:
         description: the validated robot description (URDF text and spec).
+        settings: the ``robot`` section; the solver's step clip (``ik_max_step``), damping
+            (``ik_damping_min``, ``ik_damping_gain``) and restart spread (``ik_restart_spread``).
 
     Attributes:
         lower, upper: (7,) joint limits from the URDF, rad.
         home: (7,) the spec's home pose, rad (a cold-restart point of :meth:`ik`).
     """
 
-    def __init__(self, description: Description):
+    def __init__(self, description: Description, settings: RobotSettings):
         spec = description.spec
+        self.max_step = settings.ik_max_step
+        self.damping_min2 = settings.ik_damping_min**2
+        self.damping_gain = settings.ik_damping_gain
+        self.restart_spread = settings.ik_restart_spread
         self.model = _reduced_model(description)
         self.data = self.model.createData()
         self.tcp = _frame_id(self.model, spec.tcp_link, spec.name)
@@ -122,8 +110,8 @@ class Kinematics:
         """Arm joints that put the TCP at ``T_target``: Levenberg-Marquardt from ``q_seed``.
 
         Each step solves ``(J J^T + lambda^2 I) y = e``, ``dq = J^T y``, with ``e`` (6,) = (position
-        error m; ``log3(R_target R^T)`` rad), both in the world frame, clipped to
-        :data:`MAX_TASK_STEP`; ``lambda^2 = DAMPING_FLOOR^2 + DAMPING_GAIN |e|^2``; joints held at a
+        error m; ``log3(R_target R^T)`` rad), both in the world frame, clipped to ``robot.ik_max_step``;
+        ``lambda^2 = ik_damping_min^2 + ik_damping_gain |e|^2``; joints held at a
         limit drop out of the step and ``q`` is clipped to the joint limits after every step.
         Deterministic.
 
@@ -158,14 +146,14 @@ class Kinematics:
     def starts(self, q_seed: np.ndarray, restarts: int) -> list[np.ndarray]:
         """(1 + restarts) start configurations (7,), rad, within the limits: the seed, home, then
         home and the seed in turn, each offset by the k-th point of a Halton sequence scaled to
-        +-:data:`RESTART_SPREAD` of the joint half ranges."""
+        +-``robot.ik_restart_spread`` of the joint half ranges."""
         seed = np.clip(np.asarray(q_seed, dtype=float), self.lower, self.upper)
         out = [seed, self.home][:1 + restarts]
         half_range = (self.upper - self.lower) / 2.0
         for k in range(1, restarts):
             h = np.array([_halton((k + 1) // 2, b) for b in HALTON_BASES[:self.n]])
             centre = self.home if k % 2 else seed
-            out.append(np.clip(centre + RESTART_SPREAD * half_range * (2.0 * h - 1.0), self.lower, self.upper))
+            out.append(np.clip(centre + self.restart_spread * half_range * (2.0 * h - 1.0), self.lower, self.upper))
         return out
 
     def _descend(self, T_target: np.ndarray, q0: np.ndarray, tol_m: float, tol_rad: float,
@@ -183,9 +171,9 @@ class Kinematics:
             if (dp <= tol_m and dr <= tol_rad) or it == max_iterations:
                 break
             norm2 = dp * dp + dr * dr
-            if norm2 > MAX_TASK_STEP**2:
-                e *= MAX_TASK_STEP / math.sqrt(norm2)
-            q = np.minimum(np.maximum(q + self._step(J, e, DAMPING_FLOOR**2 + DAMPING_GAIN * norm2, q), lower), upper)
+            if norm2 > self.max_step**2:
+                e *= self.max_step / math.sqrt(norm2)
+            q = np.minimum(np.maximum(q + self._step(J, e, self.damping_min2 + self.damping_gain * norm2, q), lower), upper)
         return q, dp, dr
 
     def _step(self, J: np.ndarray, e: np.ndarray, damping2: float, q: np.ndarray) -> np.ndarray:
@@ -215,4 +203,4 @@ class Kinematics:
         return q if dp <= settings.ik_tolerance_m and dr <= tol_rad else None
 
 
-__all__ = ["Kinematics", "pose_error"]
+__all__ = ["Kinematics"]

@@ -19,11 +19,10 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Callable, Iterable
 
+from .. import atomic
 from ..errors import InputError
 from ..settings import Settings, validate_settings
-from . import atomic, runlog
-
-PAPER_OBJECTS = ("scissors_open", "scissors_closed", "scissors_curved", "pliers", "scalpel")
+from . import runlog
 
 
 @dataclass(frozen=True)
@@ -35,8 +34,8 @@ class Trial:
 
     @property
     def key(self) -> str:
-        safe = "".join(c if c.isalnum() or c in "-_." else "-" for c in Path(self.object_ref).name)
-        return f"{safe}_{self.seed}"
+        """``<object>_<seed>``: the name of the trial's result file (the object's file name for a path)."""
+        return f"{atomic.safe_name(Path(self.object_ref).name, 'object')}_{self.seed}"
 
 
 def trials_for(objects: Iterable[str], n: int, first_seed: int = 0) -> list[Trial]:

@@ -1,6 +1,6 @@
 """Turn a :class:`~pipeline.task.cycle.CycleResult` into the run report and the pictures of a run folder.
 
-``report.json`` (keys of DESIGN.md: success, grasp_success, place_success, failure_reason, object,
+``report.json`` (keys: success, grasp_success, place_success, failure_reason, object,
 seed, grasp (pixel and world), timings per stage, limits (max reached vs allowed), log_dir, plus
 the score, the resolved config and package versions), ``camera.png``, ``binary.png``, ``grasp.png``
 (the paper's Fig. 11 view with world coordinates) and ``trajectory.png``.
@@ -14,8 +14,9 @@ from typing import Any
 
 import numpy as np
 
+from .. import atomic
 from ..task.cycle import CycleResult
-from . import atomic, runlog
+from . import runlog
 
 
 def _grasp_json(r: CycleResult) -> dict[str, Any] | None:
@@ -84,7 +85,7 @@ def trajectory_picture(r: CycleResult):
     """Joint position/velocity/acceleration/jerk of the executed plan against the limits."""
     if not r.segments or r.allowed is None:
         return None
-    dt = r.segments[0].t_s[1] - r.segments[0].t_s[0] if len(r.segments[0].t_s) > 1 else 1 / 240
+    dt = r.segments[0].t_s[1] - r.segments[0].t_s[0] if len(r.segments[0].t_s) > 1 else 1.0 / r.settings.scene.physics_hz
     q = np.concatenate([s.q for s in r.segments])
     qd = np.concatenate([s.qd for s in r.segments])
     qdd = np.concatenate([s.qdd for s in r.segments])

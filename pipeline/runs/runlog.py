@@ -1,6 +1,6 @@
 """Run folders and what goes in them: ``logs/<UTC time>_<object>_<seed>/``.
 
-Everything is written atomically (:mod:`pipeline.runs.atomic`): ``report.json`` last, so a folder with a
+Everything is written atomically (:mod:`pipeline.atomic`): ``report.json`` last, so a folder with a
 report is a complete run. Plots use matplotlib's Agg backend (headless).
 """
 
@@ -15,8 +15,8 @@ from typing import Any
 
 import numpy as np
 
+from .. import atomic
 from ..settings import REPO_ROOT
-from . import atomic
 
 LOGS_DIR = REPO_ROOT / "logs"
 DISTRIBUTION = "pickdemo"
@@ -30,8 +30,7 @@ def utc_stamp(now: _dt.datetime | None = None) -> str:
 
 def run_dir(object_name: str, seed: int, root: Path | None = None) -> Path:
     """A new, unique run folder ``<root>/<UTC time>_<object>_<seed>`` (created)."""
-    safe = re.sub(r"[^A-Za-z0-9_.-]+", "-", object_name).strip("-") or "object"
-    base = (root or LOGS_DIR) / f"{utc_stamp()}_{safe}_{seed}"
+    base = (root or LOGS_DIR) / f"{utc_stamp()}_{atomic.safe_name(object_name, 'object')}_{seed}"
     path, k = base, 1
     while path.exists():
         k += 1

@@ -1,8 +1,10 @@
 """Headless video of a cycle from a side camera (``pickdemo run --video``): MP4 via OpenCV.
 
-Frames are rendered with TinyRenderer every ``round(physics_hz / fps)`` physics steps through the
-world's own client, so the video shows simulated time at real-time speed. The file is written to a
-temporary name and renamed when complete.
+Frames are rendered with TinyRenderer every ``round(physics_hz / fps)`` physics steps through
+:meth:`World.render_view <pipeline.sim.world.World.render_view>`, so the video shows simulated time
+at real-time speed. The side camera is a :class:`~pipeline.perception.camera.PinholeCamera` at
+``video.eye_m`` looking at ``video.target_m`` with world z up in the image (:func:`side_camera`).
+The file is written to a temporary name and renamed when complete.
 """
 
 from __future__ import annotations
@@ -14,8 +16,23 @@ import cv2
 import numpy as np
 
 from ..errors import InputError
+from ..frames import make_T
+from ..perception.camera import PinholeCamera, intrinsics_from_fov
 from ..settings import VideoSettings
 from .world import World
+
+
+def side_camera(s: VideoSettings) -> PinholeCamera:
+    """The video's camera: at ``eye_m``, optical axis through ``target_m``, image rows along -z (world
+    up is up in the picture), vertical field of view ``fov_deg``, clipped to ``near_m`` .. ``far_m``."""
+    eye, target = np.asarray(s.eye_m, dtype=float), np.asarray(s.target_m, dtype=float)
+    z = target - eye
+    z /= np.linalg.norm(z)
+    x = np.cross(z, [0.0, 0.0, 1.0])  # OpenCV camera frame: x right, y down, z forward
+    x /= np.linalg.norm(x)
+    R_world_cam = np.column_stack([x, np.cross(z, x), z])
+    return PinholeCamera(s.width, s.height, intrinsics_from_fov(s.width, s.height, s.fov_deg),
+                         make_T(R_world_cam, eye), s.near_m, s.far_m)
 
 
 class VideoRecorder:
@@ -24,6 +41,8 @@ class VideoRecorder:
     def __init__(self, settings: VideoSettings, physics_hz: float):
         self.s = settings
         self.every = max(1, round(physics_hz / settings.fps))
+        cam = side_camera(settings)
+        self._view, self._projection = cam.view_matrix_gl(), cam.projection_matrix_gl(shift_px=(0.0, 0.0))
         self.frames: list[np.ndarray] = []
 
     def __call__(self, world: World, step: int) -> None:
@@ -32,13 +51,7 @@ class VideoRecorder:
 
     def render(self, world: World) -> np.ndarray:
         """One BGR frame (height, width, 3) from the side camera."""
-        s, b = self.s, world.bullet
-        view = b.computeViewMatrix(cameraEyePosition=list(s.eye_m), cameraTargetPosition=list(s.target_m),
-                                   cameraUpVector=[0.0, 0.0, 1.0])
-        proj = b.computeProjectionMatrixFOV(fov=s.fov_deg, aspect=s.width / s.height, nearVal=0.05, farVal=5.0)
-        _, _, rgba, _, _ = b.getCameraImage(s.width, s.height, viewMatrix=view, projectionMatrix=proj, shadow=0,
-                                            renderer=b.ER_TINY_RENDERER)
-        rgb = np.asarray(rgba, dtype=np.uint8).reshape(s.height, s.width, 4)[..., :3]
+        rgb = world.render_view(self._view, self._projection, self.s.width, self.s.height)
         return np.ascontiguousarray(rgb[..., ::-1])
 
     def write(self, path: Path) -> Path:

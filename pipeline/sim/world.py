@@ -2,7 +2,10 @@
 
 A :class:`World` holds a private :class:`~pybullet_utils.bullet_client.BulletClient` (DIRECT by
 default, GUI on request); every PyBullet call of the pipeline goes through ``world.bullet``, so
-two worlds live side by side in one process without touching each other. Physics advances in
+two worlds live side by side in one process without touching each other. Only this module and
+:mod:`pipeline.robot.arm` use that client (``tests/test_layout.py``); everything else calls the
+small, typed methods below (poses, velocities, bounding boxes, dynamics, closest points, rays,
+rendering), which take and return numpy arrays and plain numbers. Physics advances in
 fixed steps of ``1 / scene.physics_hz`` seconds and simulated time is ``step_count * time_step_s``
 (never the wall clock). Randomness comes from the one ``numpy.random.Generator`` handed in.
 
@@ -21,6 +24,7 @@ from __future__ import annotations
 
 import math
 import tempfile
+from dataclasses import dataclass
 from pathlib import Path
 
 import cv2
@@ -36,10 +40,26 @@ from ..errors import InputError
 from ..frames import make_T
 from ..perception.camera import PinholeCamera, RGBDFrame, rig_camera
 from ..settings import SceneSettings
-from .table import NONE as NO_TEXTURE, table_mesh, texture_image
+from .table import NONE as NO_TEXTURE
+from .table import table_mesh, texture_image
 
 NO_BODY = -1
 """Segmentation value of a pixel that shows no body."""
+
+
+@dataclass(frozen=True)
+class DynamicsInfo:
+    """A body's base as PyBullet loaded it (``getDynamicsInfo``).
+
+    Attributes:
+        mass_kg: mass, kg (0 for a static body).
+        inertia_diagonal_kg_m2: (3,) principal moments of inertia about the inertial frame's axes.
+        T_link_inertial: (4, 4) the inertial frame (centre of mass, principal axes) in the link frame.
+    """
+
+    mass_kg: float
+    inertia_diagonal_kg_m2: np.ndarray
+    T_link_inertial: np.ndarray
 
 
 def quat_from_matrix(R: np.ndarray) -> tuple[float, float, float, float]:
@@ -107,6 +127,8 @@ class World:
         self.rng = rng
         with silenced_fds():  # PyBullet prints "argv[0]=" when it connects
             self.bullet = BulletClient(connection_mode=pybullet.GUI if gui else pybullet.DIRECT)
+        self._step_simulation = self.bullet.stepSimulation  # bound once (a BulletClient attribute read
+        self._base_pose = self.bullet.getBasePositionAndOrientation  # builds a new partial each time)
         self.time_step_s = 1.0 / scene.physics_hz
         self.step_count = 0
         self.camera: PinholeCamera = rig_camera(scene.camera)
@@ -146,8 +168,9 @@ class World:
 
     def step(self, n: int = 1) -> None:
         """Advance physics by ``n`` fixed steps."""
+        step = self._step_simulation
         for _ in range(int(n)):
-            self.bullet.stepSimulation()
+            step()
         self.step_count += int(n)
 
     def steps_for(self, duration_s: float) -> int:
@@ -208,9 +231,30 @@ class World:
         return b.createMultiBody(baseMass=float(mass), baseCollisionShapeIndex=col, baseVisualShapeIndex=vis,
                                  basePosition=pos, baseOrientation=quat)
 
+    def add_visual_mesh(self, vertices, indices, uvs, normals, T_world_body: np.ndarray | None = None,
+                        rgba=(1.0, 1.0, 1.0, 1.0)) -> int:
+        """A static, visual-only (non-colliding) triangle mesh body at ``T_world_body`` (default identity).
+
+        Args:
+            vertices: (V, 3) metres, body frame. indices: flat triangle vertex indices.
+            uvs: (V, 2) texture coordinates. normals: (V, 3) vertex normals.
+
+        Returns:
+            the PyBullet body id.
+        """
+        b = self.bullet
+        vis = b.createVisualShape(b.GEOM_MESH, vertices=vertices, indices=indices, uvs=uvs, normals=normals,
+                                  rgbaColor=[float(c) for c in rgba])
+        pos, quat = pose_from_T(np.eye(4) if T_world_body is None else T_world_body)
+        return b.createMultiBody(baseMass=0.0, baseCollisionShapeIndex=-1, baseVisualShapeIndex=vis,
+                                 basePosition=pos, baseOrientation=quat)
+
     def load_urdf(self, path: str | Path, T_world_base: np.ndarray | None = None, fixed: bool = False,
-                  scale: float = 1.0, flags: int = 0) -> int:
+                  scale: float = 1.0, flags: int = 0, inertia_from_file: bool = False) -> int:
         """Load a URDF file with its base link at ``T_world_base`` (default identity).
+
+        ``inertia_from_file`` keeps the file's inertia (``URDF_USE_INERTIA_FROM_FILE``; otherwise
+        PyBullet replaces it by a box estimate); ``flags`` are further PyBullet URDF flags.
 
         Raises:
             InputError: the file is missing or PyBullet cannot parse it.
@@ -219,6 +263,8 @@ class World:
         if not path.is_file():
             raise InputError(f"URDF not found: {path}")
         pos, quat = pose_from_T(np.eye(4) if T_world_base is None else T_world_base)
+        if inertia_from_file:
+            flags = int(flags) | pybullet.URDF_USE_INERTIA_FROM_FILE
         try:
             return self.bullet.loadURDF(str(path), pos, quat, useFixedBase=bool(fixed), globalScaling=float(scale),
                                         flags=int(flags))
@@ -233,6 +279,42 @@ class World:
         """(4, 4) ``T_world_body`` of a body's base."""
         pos, quat = self.bullet.getBasePositionAndOrientation(int(body_id))
         return T_from_pose(pos, quat)
+
+    def position_quat(self, body_id: int) -> tuple[tuple[float, float, float], tuple[float, float, float, float]]:
+        """A body's base position (metres) and orientation (quaternion xyzw), world frame, as plain
+        tuples: the cheap read for a per-step log (:meth:`body_pose` builds the 4 x 4)."""
+        return self._base_pose(int(body_id))
+
+    def base_velocity(self, body_id: int) -> tuple[np.ndarray, np.ndarray]:
+        """(linear (3,) m/s, angular (3,) rad/s) velocity of a body's base, world frame."""
+        lin, ang = self.bullet.getBaseVelocity(int(body_id))
+        return np.asarray(lin, dtype=float), np.asarray(ang, dtype=float)
+
+    def aabb(self, body_id: int) -> tuple[np.ndarray, np.ndarray]:
+        """(lower (3,), upper (3,)) corners of a body's axis-aligned bounding box, world frame, metres.
+
+        PyBullet pads it (collision margin and more): a conservative box, not the exact extent.
+        """
+        lo, hi = self.bullet.getAABB(int(body_id))
+        return np.asarray(lo, dtype=float), np.asarray(hi, dtype=float)
+
+    def dynamics_info(self, body_id: int) -> DynamicsInfo:
+        """Mass, principal inertia and inertial frame of a body's base, as PyBullet holds them."""
+        info = self.bullet.getDynamicsInfo(int(body_id), -1)
+        return DynamicsInfo(mass_kg=float(info[0]), inertia_diagonal_kg_m2=np.asarray(info[2], dtype=float),
+                            T_link_inertial=T_from_pose(info[3], info[4]))
+
+    def closest_distances(self, body_a: int, body_b: int, max_distance_m: float) -> np.ndarray:
+        """Signed distances (metres, < 0 in penetration) of the closest point pairs of two bodies that
+        are at most ``max_distance_m`` apart, as the collision detection sees them; empty if none."""
+        points = self.bullet.getClosestPoints(int(body_a), int(body_b), float(max_distance_m))
+        return np.array([p[8] for p in points], dtype=float)
+
+    def ray_hits(self, starts: np.ndarray, ends: np.ndarray) -> list[int]:
+        """Cast straight rays ``starts[k] -> ends[k]`` (world, metres); the first body each one hits,
+        or :data:`NO_BODY`."""
+        hits = self.bullet.rayTestBatch([[float(c) for c in p] for p in starts], [[float(c) for c in p] for p in ends])
+        return [int(h[0]) for h in hits]
 
     def set_body_pose(self, body_id: int, T_world_body: np.ndarray) -> None:
         """Teleport a body's base (velocities zeroed)."""
@@ -283,6 +365,17 @@ class World:
             c = k // 2
             depth, seg = depth[c::k, c::k], seg[c::k, c::k]
         return np.ascontiguousarray(rgb), cam.depth_from_buffer(depth), np.ascontiguousarray(seg)
+
+    def render_view(self, view_matrix: list[float], projection_matrix: list[float], width: int,
+                    height: int) -> np.ndarray:
+        """(height, width, 3) uint8 RGB through OpenGL matrices (16 floats column-major each, e.g.
+        :meth:`PinholeCamera.view_matrix_gl`), TinyRenderer, PyBullet's default light, no shadows,
+        no supersampling: a quick picture (a video frame), not a sensor image (:meth:`render`)."""
+        b = self.bullet
+        _, _, rgba, _, _ = b.getCameraImage(int(width), int(height), viewMatrix=list(view_matrix),
+                                            projectionMatrix=list(projection_matrix), shadow=0,
+                                            renderer=b.ER_TINY_RENDERER)
+        return np.ascontiguousarray(np.asarray(rgba, dtype=np.uint8).reshape(height, width, 4)[..., :3])
 
     def capture(self, model: PinholeCamera | None = None) -> RGBDFrame:
         """Render the mounted camera; the frame is interpreted with ``model`` (default: the truth)."""

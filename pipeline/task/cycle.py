@@ -34,9 +34,6 @@ from ..sim.world import World
 from .detection import detect_grasp
 from .scoring import Score, score_cycle
 
-PLACE_MARKER_RGBA = (0.2, 0.6, 1.0, 1.0)
-PLACE_MARKER_THICKNESS_M = 0.0005
-
 
 @dataclass
 class CycleResult:
@@ -149,7 +146,8 @@ def plan_cycle(robot: Robot, kinematics: Kinematics, grasp: GraspPose, place_tcp
     q_preplace = _endpoint(kinematics, T_preplace, q_pre, "the place target", settings)
 
     def line(name, T0, T1, q0, gripper):
-        return planning.cartesian_line(name, T0, T1, q0, ik, cart, allowed, dt, gripper)
+        return planning.cartesian_line(name, T0, T1, q0, ik, cart, allowed, dt, gripper,
+                                       replan_scale=m.replan_speed_scale, max_replans=m.max_replans)
 
     segs = [planning.joint_move("approach", home, q_pre, allowed, dt, open_m)]
     segs.append(line("descend", T_pre, T_grasp, q_pre, open_m))
@@ -183,7 +181,7 @@ def place_tcp_target(grasp: GraspPose, grasp_px: GraspPx, frame: RGBDFrame, plac
 
 
 def _object_speed(world: World, body: int) -> float:
-    lin, _ = world.bullet.getBaseVelocity(body)
+    lin, _ = world.base_velocity(body)
     return float(np.linalg.norm(lin))
 
 
@@ -260,10 +258,11 @@ def _settle(world: World, body: int, settings: Settings) -> float:
 
 def _mark_place(world: World, settings: Settings) -> int:
     """A thin, non-colliding coloured square on the table at the place target."""
-    half = settings.task.place_marker_size_m / 2.0
-    x, y = settings.task.place_xy_m
-    T = make_T(t=[x, y, world.table_top_z + PLACE_MARKER_THICKNESS_M / 2.0])
-    return world.add_box([half, half, PLACE_MARKER_THICKNESS_M / 2.0], T, rgba=PLACE_MARKER_RGBA, collide=False)
+    task = settings.task
+    half, half_z = task.place_marker_size_m / 2.0, task.place_marker_thickness_m / 2.0
+    x, y = task.place_xy_m
+    T = make_T(t=[x, y, world.table_top_z + half_z])
+    return world.add_box([half, half, half_z], T, rgba=task.place_marker_rgba, collide=False)
 
 
 __all__ = ["CycleResult", "run_cycle", "plan_cycle"]

@@ -15,7 +15,7 @@ from dataclasses import asdict, dataclass
 import numpy as np
 
 from ..motion.execution import ExecutionLog
-from ..motion.planning import Limits, Segment, peak_values
+from ..motion.planning import LIMIT_KINDS, Limits, Segment, peak_values
 from ..settings import TaskSettings
 
 
@@ -47,15 +47,14 @@ class Score:
 def joint_limit_report(segments: list[Segment], allowed: Limits, dt_s: float, joint_names: list[str]) -> dict:
     """Largest |velocity|, |acceleration|, |jerk| commanded per joint, next to the allowed value."""
     peaks = [peak_values(s, dt_s) for s in segments]
+    reached = {key: np.max([p[key] for p in peaks], axis=0) for key in LIMIT_KINDS}
+    ok = allowed.respected(reached)
     out: dict = {}
-    respected = True
-    for key, bound in (("velocity", allowed.velocity), ("acceleration", allowed.acceleration), ("jerk", allowed.jerk)):
-        reached = np.max([p[key] for p in peaks], axis=0)
-        ok = reached <= bound * (1 + 1e-6)
-        respected &= bool(ok.all())
-        out[key] = {name: {"max": float(r), "allowed": float(b)} for name, r, b in zip(joint_names, reached, bound)}
-        out[f"{key}_max_ratio"] = float(np.max(reached / bound))
-    out["respected"] = respected
+    for key in LIMIT_KINDS:
+        peak, bound = reached[key], getattr(allowed, key)
+        out[key] = {name: {"max": float(r), "allowed": float(b)} for name, r, b in zip(joint_names, peak, bound)}
+        out[f"{key}_max_ratio"] = float(np.max(peak / bound))
+    out["respected"] = all(bool(v.all()) for v in ok.values())
     return out
 
 

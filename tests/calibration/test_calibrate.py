@@ -9,10 +9,10 @@ import sys
 import numpy as np
 import pytest
 
-from pipeline.calibration.check import intrinsics_rel_error, label_corners, pose_difference
+from pipeline.calibration.check import intrinsics_rel_error, label_corners
 from pipeline.calibration.targets import Board
 from pipeline.cli import main
-from pipeline.frames import make_T, rot_z, transform_points
+from pipeline.frames import make_T, pose_error, rot_z, transform_points
 from pipeline.perception.camera import rig_camera
 from pipeline.settings import load_settings
 
@@ -82,5 +82,5 @@ def test_error_measures():
     K2 = K.copy()
     K2[0, 2] = 323.2
     assert intrinsics_rel_error(K2, K) == pytest.approx(0.01)
-    dt, dr = pose_difference(make_T(rot_z(np.radians(0.5)), [0.01, 0, 0]), np.eye(4))
-    assert dt == pytest.approx(10.0) and dr == pytest.approx(0.5)
+    dt, dr = pose_error(make_T(rot_z(np.radians(0.5)), [0.01, 0, 0]), np.eye(4))
+    assert dt == pytest.approx(0.01) and dr == pytest.approx(np.radians(0.5))

@@ -11,6 +11,7 @@ from pipeline.frames import make_T, rot_z
 from pipeline.motion.planning import (
     Limits, PlanningError, cartesian_line, hold, joint_move, peak_values, pose_xyzyaw, within_limits,
 )
+from pipeline.settings import load_settings
 
 DT = 1.0 / 240.0
 PANDA = Limits(
@@ -19,6 +20,8 @@ PANDA = Limits(
     jerk=np.array([7500.0, 3750.0, 5000.0, 6250.0, 7500.0, 10000.0, 10000.0]),
 )
 DOWN = np.diag([1.0, -1.0, -1.0])  # tool z pointing down
+_MOTION = load_settings().motion
+REPLAN = {"replan_scale": _MOTION.replan_speed_scale, "max_replans": _MOTION.max_replans}  # as configured
 
 
 def test_joint_move_is_rest_to_rest_and_within_limits():
@@ -54,7 +57,7 @@ def test_cartesian_line_is_straight_and_reaches_the_goal():
     T0 = make_T(rot_z(0.3) @ DOWN, [0.5, 0.1, 0.3])
     T1 = make_T(rot_z(0.3) @ DOWN, [0.45, 0.05, 0.12])
     lim = Limits(np.full(4, 10.0), np.full(4, 100.0), np.full(4, 1e4))
-    seg = cartesian_line("descend", T0, T1, pose_xyzyaw(T0), _identity_ik, CART, lim, DT, 0.08)
+    seg = cartesian_line("descend", T0, T1, pose_xyzyaw(T0), _identity_ik, CART, lim, DT, 0.08, **REPLAN)
     p = seg.q[:, :3]
     d = (T1[:3, 3] - T0[:3, 3]) / np.linalg.norm(T1[:3, 3] - T0[:3, 3])
     off_line = np.linalg.norm(np.cross(p - T0[:3, 3], d), axis=1)
@@ -74,10 +77,10 @@ def test_cartesian_line_slows_down_to_respect_joint_limits():
         return 5.0 * pose_xyzyaw(T)
 
     tight = Limits(np.full(4, 0.5), np.full(4, 5.0), np.full(4, 200.0))
-    seg = cartesian_line("descend", T0, T1, 5 * pose_xyzyaw(T0), geared_ik, CART, tight, DT, 0.08)
+    seg = cartesian_line("descend", T0, T1, 5 * pose_xyzyaw(T0), geared_ik, CART, tight, DT, 0.08, **REPLAN)
     assert within_limits(seg, tight, DT)
     assert peak_values(seg, DT)["velocity"][2] <= 0.5 + 1e-9
-    fast = cartesian_line("descend", T0, T1, pose_xyzyaw(T0), _identity_ik, CART, tight, DT, 0.08)
+    fast = cartesian_line("descend", T0, T1, pose_xyzyaw(T0), _identity_ik, CART, tight, DT, 0.08, **REPLAN)
     assert seg.duration_s > fast.duration_s
 
 
@@ -86,4 +89,4 @@ def test_impossible_limits_raise():
     T1 = make_T(DOWN, [0.5, 0.0, 0.1])
     hopeless = Limits(np.full(4, 1e-6), np.full(4, 1e-6), np.full(4, 1e-6))
     with pytest.raises(PlanningError):
-        cartesian_line("descend", T0, T1, pose_xyzyaw(T0), lambda T, s: 1e6 * pose_xyzyaw(T), CART, hopeless, DT, 0.0)
+        cartesian_line("descend", T0, T1, pose_xyzyaw(T0), lambda T, s: 1e6 * pose_xyzyaw(T), CART, hopeless, DT, 0.0, **REPLAN)

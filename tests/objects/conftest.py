@@ -1,4 +1,5 @@
-"""Fixtures for the object tests: a private build folder, settings, a headless world, the hand."""
+"""Fixtures for the object tests: a private build folder, a headless world, the hand (``settings``
+comes from tests/conftest.py)."""
 
 from __future__ import annotations
 
@@ -8,12 +9,6 @@ import pytest
 from pipeline.objects import catalog
 from pipeline.objects.cache import build
 from pipeline.objects.verify import new_world, robot_hand
-from pipeline.settings import load_settings
-
-
-@pytest.fixture(scope="session")
-def settings():
-    return load_settings()
 
 
 @pytest.fixture(scope="session")

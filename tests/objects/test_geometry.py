@@ -36,21 +36,21 @@ def test_registry_holds_the_papers_five_and_seven_more():
 
 
 @pytest.mark.parametrize("name", catalog.names())
-def test_each_object_is_sized_like_a_hand_tool(name, assets, hand):
+def test_each_object_is_sized_like_a_hand_tool(name, assets, hand, settings):
     a = assets[name]
     x0, y0, x1, y1 = a.profile.bounds
     length = max(x1 - x0, y1 - y0)
     assert 0.04 <= length <= 0.30, f"{name} is {length * 1000:.0f} mm long"
     assert 0.002 <= a.mass_kg <= 0.5
     # At least one finger-wide section narrower than the opening, with the real Panda pad width.
-    (grip,) = check_grip(a, hand.opening_m, hand.pad_width_m)
+    (grip,) = check_grip(a, hand.opening_m, hand.pad_width_m, settings.objects)
     assert grip.passed and grip.value < OPENING_M
 
 
 @pytest.mark.parametrize("name", catalog.names())
 def test_each_object_builds_with_sound_files_and_mass(name, assets, settings):
     a = assets[name]
-    items = check_meshes(a) + check_mass(a, settings.objects, catalog.spec(name)) + check_decomposition_exact(a)
+    items = check_meshes(a, settings.objects) + check_mass(a, settings.objects, catalog.spec(name)) + check_decomposition_exact(a)
     assert {i.name for i in items} >= {"watertight", "convex_pieces", "volume", "tiling", "collision_iou",
                                         "mass", "mass_density", "inertia", "urdf_inertial", "profile_tiling"}
     failed = [f"{i.name}: {i.detail}" for i in items if not i.passed]

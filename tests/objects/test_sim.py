@@ -36,11 +36,11 @@ def test_a_finger_passes_through_each_scissors_ring_and_the_test_can_fail(assets
         obj = spawn(world, assets[name], settings.objects, TablePose(float(xy[0]), float(xy[1]), 0.7))
         try:
             world.step(10)
-            ok = finger_holes(world, obj, pad)
+            ok = finger_holes(world, obj, pad, settings.objects)
             assert ok.passed and ok.value == 2, (name, ok.detail)
-            assert hole_rays(world, obj).passed
+            assert hole_rays(world, obj, settings.objects).passed
             # Negative control: a finger twice as thick does not fit, and a ray through solid metal is blocked.
-            fat = finger_holes(world, obj, (hand.pad_width_m, 2.2 * hand.pad_thickness_m))
+            fat = finger_holes(world, obj, (hand.pad_width_m, 2.2 * hand.pad_thickness_m), settings.objects)
             assert fat.value == 0
             T = centroid_pose(world, obj.body_id)
             solid = np.asarray(assets[name].profile.representative_point().coords[0])

@@ -12,11 +12,6 @@ from pipeline.sim.world import World
 
 
 @pytest.fixture(scope="module")
-def settings():
-    return load_settings()
-
-
-@pytest.fixture(scope="module")
 def cam(settings):
     return rig_camera(settings.scene.camera)
 
@@ -49,7 +44,7 @@ def test_pixel_to_plane_lands_on_the_plane_and_projects_back(cam):
 
 
 def test_image_axes_follow_the_configured_mount(cam):
-    """rpy (180, 0, -90): image up is world +x, image right is world -y (DESIGN: top-down view)."""
+    """rpy (180, 0, -90): image up is world +x, image right is world -y (a top-down view)."""
     centre = cam.project(np.array([0.5, 0.0, 0.0]))
     ahead = cam.project(np.array([0.6, 0.0, 0.0]))
     left = cam.project(np.array([0.5, 0.1, 0.0]))

@@ -8,8 +8,9 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
+from pipeline.frames import pose_error
 from pipeline.robot.description import load_robot_description
-from pipeline.robot.kinematics import Kinematics, pose_error
+from pipeline.robot.kinematics import Kinematics
 from pipeline.settings import load_settings
 
 N_FK = 1000
@@ -22,7 +23,7 @@ ITERS, RESTARTS = ROBOT.ik_max_iterations, ROBOT.ik_restarts
 @pytest.fixture(scope="module")
 def panda():
     desc = load_robot_description(load_settings().robot.description)
-    return desc, Kinematics(desc)
+    return desc, Kinematics(desc, ROBOT)
 
 
 @pytest.fixture(scope="module")

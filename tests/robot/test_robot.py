@@ -11,33 +11,12 @@ import numpy as np
 import pytest
 
 from pipeline.errors import ConfigError
-from pipeline.frames import make_T, rot_z
+from pipeline.frames import make_T, pose_error, rot_z
 from pipeline.perception.camera import model_camera
 from pipeline.perception.locate import R_WORLD_TCP_DOWN
-from pipeline.robot.arm import Robot
 from pipeline.robot.description import load_robot_description, load_spec, resolve_package_uri
-from pipeline.robot.kinematics import pose_error
 from pipeline.settings import REPO_ROOT, load_settings
-from pipeline.sim.world import World
 from pipeline.task.detector_box import derive_box_px, detector_settings, work_pixel_size_m
-
-
-@pytest.fixture(scope="module")
-def settings():
-    return load_settings()
-
-
-@pytest.fixture(scope="module")
-def description(settings):
-    return load_robot_description(settings.robot.description)
-
-
-@pytest.fixture()
-def cell(settings, description):
-    world = World(settings.scene, np.random.default_rng(0))
-    robot = Robot(world, description, settings.robot)
-    yield world, robot
-    world.close()
 
 
 def test_description_resolves_from_the_installed_package_not_the_working_directory(settings, tmp_path):
@@ -67,14 +46,14 @@ def test_gripper_geometry_comes_from_the_urdf(cell):
     assert g.max_opening_m == pytest.approx(0.08, abs=1e-4)  # 2 x 0.04 travel, pads flush at zero
     assert g.finger_width_m == pytest.approx(0.0175)
     assert g.tip_thickness_m == pytest.approx(0.0152)
-    assert g.pad_below_tcp_m == pytest.approx(0.0095, abs=1e-4)  # DESIGN: pads end ~9.5 mm below the TCP
+    assert g.pad_below_tcp_m == pytest.approx(0.0095, abs=1e-4)  # the pads end ~9.5 mm below the TCP
     assert robot.opening_m() == pytest.approx(g.max_opening_m)
 
 
-def test_detector_box_is_derived_or_taken_from_config(settings, description):
+def test_detector_box_is_derived_or_taken_from_config(settings, robot_description):
     from pipeline.robot.gripper import gripper_geometry
 
-    g = gripper_geometry(description)
+    g = gripper_geometry(robot_description)
     cam = model_camera(settings)
     m = work_pixel_size_m(cam, settings.detector.work_size, settings.scene.table_height_m)
     assert m == pytest.approx(0.45 / 220, rel=2e-3)  # 0.45 m of table over 220 work pixels
@@ -157,3 +136,19 @@ def test_grip_force_saturates_above_what_the_closing_speed_allows(cell):
     cap = robot.finger_forces_n()
     assert np.all(cap < 100.0)
     assert np.all(cap > robot.spec.grip_force_n)  # the default force is below the cap, hence reached
+
+
+def test_joint_and_finger_states_and_contacts_are_small_records(cell):
+    world, robot = cell
+    T = robot.tcp_pose()
+    box = world.add_box([0.01, 0.015, 0.01], make_T(R=T[:3, :3], t=T[:3, 3]), rgba=(1, 0, 0, 1), mass=0.0)
+    robot.grip()
+    world.step(world.steps_for(0.5))
+    arm, fingers = robot.joint_states(), robot.finger_states()
+    assert len(arm.q) == len(arm.qd) == len(arm.effort) == robot.n_arm and len(fingers.q) == 2
+    assert np.array_equal(robot.q(), arm.q) and np.allclose(robot.spec.home_rad, arm.q, atol=1e-3)
+    assert np.array_equal(robot.finger_forces_n(), -np.array(fingers.effort))
+    with pytest.raises(AttributeError):
+        arm.q = ()  # frozen
+    touching = {(c.link, c.other_body) for c in robot.contacts()}
+    assert {(robot.fingers[0], box), (robot.fingers[1], box)} <= touching

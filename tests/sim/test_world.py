@@ -9,7 +9,6 @@ from pipeline.errors import InputError
 from pipeline.frames import make_T
 from pipeline.robot.arm import Robot
 from pipeline.robot.description import load_robot_description
-from pipeline.settings import load_settings
 from pipeline.sim.world import World
 
 CUBE_URDF = """<?xml version="1.0"?>
@@ -21,11 +20,6 @@ CUBE_URDF = """<?xml version="1.0"?>
   </link>
 </robot>
 """
-
-
-@pytest.fixture(scope="module")
-def settings():
-    return load_settings()
 
 
 @pytest.fixture()
@@ -116,3 +110,48 @@ def test_quaternions_round_trip_including_half_turns():
         q = quat_from_matrix(R)
         assert np.allclose(matrix_from_quat(q), R, atol=1e-12)
         assert np.allclose(np.array(pybullet.getMatrixFromQuaternion(q)).reshape(3, 3), R, atol=1e-9)
+
+
+def test_typed_reads_agree_with_the_client(settings, cube_urdf):
+    """The World's doors (velocity, AABB, dynamics, closest points, rays) say what PyBullet says."""
+    with World(settings.scene, np.random.default_rng(0)) as world:
+        b = world.bullet
+        body = world.load_urdf(cube_urdf, make_T(t=[0.5, 0.0, 0.10]), inertia_from_file=True)
+        world.step(5)
+        lin, ang = world.base_velocity(body)
+        assert lin.shape == ang.shape == (3,) and lin[2] < 0  # falling
+        assert np.array_equal(np.concatenate([lin, ang]), np.concatenate(b.getBaseVelocity(body)))
+        assert world.position_quat(body) == b.getBasePositionAndOrientation(body)
+        lo, hi = world.aabb(body)
+        assert np.all(hi - lo >= 0.04) and np.all(lo <= world.body_pose(body)[:3, 3])
+        info = world.dynamics_info(body)
+        assert info.mass_kg == pytest.approx(0.1) and np.allclose(info.inertia_diagonal_kg_m2, 1e-4)
+        assert np.allclose(info.T_link_inertial, np.eye(4))
+        gap = world.closest_distances(body, world.table_id, 1.0)
+        assert gap.size and gap.min() == pytest.approx(world.body_pose(body)[2, 3] - 0.02 - world.table_top_z, abs=1e-3)
+        assert world.closest_distances(body, world.table_id, 0.001).size == 0
+        hits = world.ray_hits([[0.5, 0.0, 0.5], [0.5, 0.3, 0.5]], [[0.5, 0.0, -0.1], [0.5, 0.3, -0.1]])
+        assert hits == [body, world.table_id]
+
+
+def test_render_view_and_visual_mesh(settings):
+    from pipeline.sim.video import side_camera
+
+    with World(settings.scene, np.random.default_rng(0)) as world:
+        v = settings.video
+        b = world.bullet  # the video's camera is the look-at PyBullet would build
+        view = b.computeViewMatrix(cameraEyePosition=list(v.eye_m), cameraTargetPosition=list(v.target_m),
+                                   cameraUpVector=[0.0, 0.0, 1.0])
+        proj = b.computeProjectionMatrixFOV(fov=v.fov_deg, aspect=v.width / v.height, nearVal=v.near_m, farVal=v.far_m)
+        cam = side_camera(v)
+        assert np.allclose(cam.view_matrix_gl(), view, atol=1e-6)
+        assert np.allclose(cam.projection_matrix_gl(shift_px=(0.0, 0.0)), proj, atol=1e-6)
+        before = world.render_view(view, proj, 64, 48)
+        assert before.shape == (48, 64, 3) and before.dtype == np.uint8
+        verts = [[-1, -1, 0], [1, -1, 0], [1, 1, 0], [-1, 1, 0]]
+        body = world.add_visual_mesh(verts, [0, 1, 2, 0, 2, 3], [[0, 0], [1, 0], [1, 1], [0, 1]], [[0, 0, 1]] * 4,
+                                     make_T(t=[0.4, -0.1, 0.3]), rgba=(1, 0, 0, 1))
+        assert world.closest_distances(body, world.table_id, 1.0).size == 0  # visual only: no collision shape
+        after = world.render_view(view, proj, 64, 48)
+        redness = [(img[..., 0].astype(int) - img[..., 1]).max() for img in (before, after)]
+        assert redness[0] < 100 < redness[1]  # the red square shows up

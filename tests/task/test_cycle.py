@@ -8,7 +8,7 @@ import json
 import pytest
 
 from pipeline.cli import main
-from pipeline.runs.bench import PAPER_OBJECTS
+from pipeline.objects.catalog import PAPER_OBJECTS
 from pipeline.runs.report import build_report, write_run
 from pipeline.settings import load_settings
 from pipeline.task.cycle import run_cycle

@@ -1,7 +1,7 @@
 """A contact sheet: every object as the mounted camera sees it, binarized, with the detector's grasp.
 
-Each object is laid under the camera (centroid on the optical axis, yaw :data:`SHEET_YAW_DEG`),
-left to settle, captured with the mounted camera, and run through the paper's detector with the
+Each object is laid under the camera (centroid on the optical axis, yaw ``objects.sheet_yaw_deg``),
+left to settle (``objects.sheet_settle_s``), captured with the mounted camera, and run through the paper's detector with the
 settings the pipeline uses (box size derived from the gripper and the camera when
 ``robot.detector_box = derived``). Each tile is the detector's own Fig. 11 drawing
 (:func:`pipeline.detector.overlay.draw_detection`) with the object's name on top.
@@ -17,16 +17,12 @@ import numpy as np
 
 from ..detector import GraspPx
 from ..detector.overlay import draw_detection
+from ..objects.asset import ObjectAsset
+from ..objects.placement import TablePose
+from ..objects.spawn import spawn
 from ..settings import Settings
 from ..sim.world import World
-from .asset import ObjectAsset
-from .placement import TablePose
-from .spawn import spawn
 
-#: Yaw of every object on the sheet, degrees (not a multiple of the detector's grade).
-SHEET_YAW_DEG = 20.0
-#: Time each object settles before the capture, seconds.
-SHEET_SETTLE_S = 0.25
 #: Tiles per row, and each tile's width in pixels.
 SHEET_COLUMNS = 5
 TILE_WIDTH_PX = 330
@@ -53,9 +49,9 @@ def capture_detections(world: World, assets: list[ObjectAsset], settings: Settin
     xy = world.camera.position_m[:2]
     out = []
     for asset in assets:
-        obj = spawn(world, asset, settings.objects, TablePose(float(xy[0]), float(xy[1]), math.radians(SHEET_YAW_DEG)))
+        obj = spawn(world, asset, settings.objects, TablePose(float(xy[0]), float(xy[1]), math.radians(settings.objects.sheet_yaw_deg)))
         try:
-            world.step(world.steps_for(SHEET_SETTLE_S))
+            world.step(world.steps_for(settings.objects.sheet_settle_s))
             frame = world.capture()
             image = segment(frame, world.table_top_z, settings.perception).gray \
                 if settings.perception.source == "depth" else frame.gray

@@ -1,13 +1,17 @@
-"""Atomic file writes: a crash never leaves a half-written report, result or image.
+"""Files on disk: atomic writes, and names safe to put in a file name.
 
-Each writer writes to a temporary file in the destination folder and renames it over the target
-(``os.replace`` is atomic on POSIX), so readers see either the old file or the new one.
+Atomic writes: a crash never leaves a half-written report, result or image. Each writer writes to a
+temporary file in the destination folder and renames it over the target (``os.replace`` is atomic
+on POSIX), so readers see either the old file or the new one. :func:`safe_name` is the one rule
+that turns an object name or path into part of a file or folder name (run folders, bench results,
+imported meshes).
 """
 
 from __future__ import annotations
 
 import json
 import os
+import re
 import tempfile
 from pathlib import Path
 from typing import Any, Callable
@@ -15,10 +19,17 @@ from typing import Any, Callable
 import cv2
 import numpy as np
 
-from ..errors import InputError
+from .errors import InputError
 
 _UMASK = os.umask(0)
 os.umask(_UMASK)
+
+
+def safe_name(text: str, default: str) -> str:
+    """``text`` with every run of characters other than ASCII letters, digits, ``_``, ``.`` and ``-``
+    replaced by one ``-``, and leading and trailing ``-`` and ``.`` removed (no hidden files, no
+    ``..``); ``default`` when nothing is left. Registered object names pass unchanged."""
+    return re.sub(r"[^A-Za-z0-9_.-]+", "-", str(text)).strip("-.") or default
 
 
 def _atomic(path: Path, write: Callable[[Path], None]) -> Path:
