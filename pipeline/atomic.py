@@ -80,7 +80,10 @@ def write_json(path: str | Path, obj: Any) -> Path:
 def write_image(path: str | Path, image: np.ndarray) -> Path:
     """Atomically write an image (format from the suffix; BGR or gray uint8)."""
     path = Path(path)
-    ok, buf = cv2.imencode(path.suffix or ".png", image)
+    try:
+        ok, buf = cv2.imencode(path.suffix or ".png", image)
+    except cv2.error:  # OpenCV 5 raises for an unknown suffix where 4 returned False
+        ok = False
     if not ok:
         raise InputError(f"cannot encode an image as {path.suffix!r}: {path}")
     return write_bytes(path, buf.tobytes())

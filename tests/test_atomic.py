@@ -154,11 +154,8 @@ def test_image_encoder_failure_leaves_the_old_file(old_file, monkeypatch):
     assert_untouched(target)
 
 
-UNKNOWN_SUFFIX_BUG = ("bug: OpenCV raises cv2.error for an unknown suffix instead of returning False, so write_image's "
-                      "InputError is never raised (detect --overlay x.xyz: a traceback and exit 1, not exit 2)")
 
 
-@pytest.mark.xfail(strict=True, raises=cv2.error, reason=UNKNOWN_SUFFIX_BUG)
 def test_an_unknown_image_suffix_is_an_input_error(tmp_path):
     with pytest.raises(InputError):
         atomic.write_image(tmp_path / "img.xyz", np.zeros((4, 4), np.uint8))

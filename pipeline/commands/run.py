@@ -58,7 +58,7 @@ def run(args: argparse.Namespace) -> int:
         info(f"{result.object_name} seed {args.seed}: {status}; wall {wall:.2f} s ({stages})")
         if result.score is not None:
             s = result.score
-            info(f"  lift {s.lift_height_mm:.0f} mm, place error {s.place_error_mm:.1f} mm, slip {s.slip_mm:.1f} mm, "
+            info(f"  lift {s.lift_height_mm:.0f} mm, place error {s.place_error_mm:.1f} mm, slip {'-' if s.slip_mm is None else f'{s.slip_mm:.1f}'} mm, "
                  f"grasp {s.grasp_offset_true_mm:.0f} mm from the true centroid, limits respected: {s.limits_respected}, "
                  f"unwanted contacts: {len(s.unwanted_contacts)}")
         info(f"  logs: {folder}")

@@ -10,6 +10,7 @@ at the end) aggregates per object and overall. Backends: ``local`` (a process po
 from __future__ import annotations
 
 import json
+import re
 import multiprocessing as mp
 import statistics
 import time
@@ -91,7 +92,7 @@ def _reason_kind(reason: str | None) -> str:
     """Group failure reasons that differ only in numbers ("placed 57 mm from the target")."""
     if reason is None:
         return "unknown"
-    return "".join("#" if c.isdigit() else c for c in reason).replace("##", "#").replace("##", "#")
+    return re.sub(r"\d+", "#", reason)
 
 
 def format_summary(summary: dict[str, Any]) -> str:

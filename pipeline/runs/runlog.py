@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import datetime as _dt
 import importlib.metadata
+import os
 import platform
 import re
 from pathlib import Path
@@ -31,12 +32,15 @@ def utc_stamp(now: _dt.datetime | None = None) -> str:
 def run_dir(object_name: str, seed: int, root: Path | None = None) -> Path:
     """A new, unique run folder ``<root>/<UTC time>_<object>_<seed>`` (created)."""
     base = (root or LOGS_DIR) / f"{utc_stamp()}_{atomic.safe_name(object_name, 'object')}_{seed}"
+    os.makedirs(base.parent, exist_ok=True)
     path, k = base, 1
-    while path.exists():
-        k += 1
-        path = base.with_name(f"{base.name}-{k}")
-    path.mkdir(parents=True)
-    return path
+    while True:  # mkdir itself decides: two runs starting in the same second get different folders
+        try:
+            path.mkdir()
+            return path
+        except FileExistsError:
+            k += 1
+            path = base.with_name(f"{base.name}-{k}")
 
 
 def package_versions() -> dict[str, str]:

@@ -9,7 +9,6 @@ work-frame pixels, as in the paper.
 
 from __future__ import annotations
 
-import math
 from dataclasses import asdict, dataclass
 
 import numpy as np
@@ -31,7 +30,7 @@ class Score:
     pads_on_object_after_hold: bool
     place_error_mm: float
     at_rest: bool
-    slip_mm: float
+    slip_mm: float | None  # None when nothing was grasped (JSON null, not NaN)
     grasp_offset_true_mm: float
     grasp_arrival_error_mm: float
     tracking_error_max_rad: float
@@ -99,7 +98,7 @@ def score_cycle(log: ExecutionLog, segments: list[Segment], allowed: Limits, joi
         pads_on_object_after_hold=pads,
         place_error_mm=place_err * 1000,
         at_rest=at_rest,
-        slip_mm=float(np.linalg.norm(rel_place - rel_hold)) * 1000 if grasp_ok else math.nan,
+        slip_mm=float(np.linalg.norm(rel_place - rel_hold)) * 1000 if grasp_ok else None,
         grasp_offset_true_mm=float(np.linalg.norm(T_world_tcp_grasp[:2, 3] - true_centroid_xy)) * 1000,
         grasp_arrival_error_mm=float(np.linalg.norm(tcp_desc - T_world_tcp_grasp[:3, 3])) * 1000,
         tracking_error_max_rad=float(np.abs(log.q_cmd - log.q_meas).max()),

@@ -80,11 +80,8 @@ def test_failure_reasons_collapse_every_number_and_name_a_missing_one():
     assert s["overall"]["failure_reasons"] == {"unknown": 1}
 
 
-LONG_NUMBER_BUG = ("bug: _reason_kind collapses '##' twice, so runs of 5 or more digits stay '##' "
-                   "('placed 12345 mm' is grouped apart from 'placed 57 mm')")
 
 
-@pytest.mark.xfail(strict=True, raises=AssertionError, reason=LONG_NUMBER_BUG)
 def test_long_numbers_collapse_too():
     assert _reason_kind("placed 12345 mm from the target") == "placed # mm from the target"
 

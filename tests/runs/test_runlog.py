@@ -65,11 +65,8 @@ def test_two_real_runs_started_at_once_do_not_share_a_folder(tmp_path):
     assert a != b and a.is_dir() and b.is_dir()
 
 
-RACE_BUG = ("bug: run_dir checks exists() then mkdir() without retrying, so a second process creating the same "
-            "folder in between makes it raise FileExistsError")
 
 
-@pytest.mark.xfail(strict=True, raises=FileExistsError, reason=RACE_BUG)
 def test_a_folder_created_by_another_process_meanwhile_is_skipped(tmp_path, monkeypatch):
     monkeypatch.setattr(runlog, "utc_stamp", lambda now=None: "20260101T000000Z")
     real_mkdir = type(tmp_path).mkdir
@@ -151,11 +148,8 @@ def test_a_failed_cycle_still_writes_its_report(settings, tmp_path):
     assert data["failure_reason"] == "object not lifted"
 
 
-NAN_BUG = ("bug: score.slip_mm is NaN when the grasp failed and json.dumps writes it as NaN, which is not JSON "
-           "(jq, JavaScript, most parsers refuse the report)")
 
 
-@pytest.mark.xfail(strict=True, raises=ValueError, reason=NAN_BUG)
 def test_a_failed_cycles_report_is_strict_json(settings, tmp_path):
     log = execution_log(min_z_end={"hold": TABLE_Z})
     strict_json(runlog.write_report(tmp_path, build_report(synthetic_result(settings, log), tmp_path, 1.0)).read_text())

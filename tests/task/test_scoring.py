@@ -82,7 +82,7 @@ def test_lift_a_millimetre_short_is_not_lifted(task):
     assert not s.grasp_success and not s.place_success and not s.success
     assert s.failure_reason == "object not lifted"
     assert s.lift_height_mm == pytest.approx(task.lift_min_m * 1000 - 1)
-    assert math.isnan(s.slip_mm)  # no slip without a grasp
+    assert s.slip_mm is None  # no slip without a grasp
 
 
 def test_lift_is_measured_from_the_table_top(task):
