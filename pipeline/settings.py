@@ -43,13 +43,23 @@ class DetectorSettings(Section):
     """
 
     work_size: int = Field(..., ge=16, le=2048, description="side of the square work image, px")
-    threshold: float = Field(..., gt=0.0, lt=1.0,
-                             description="binarization fixed: gray level (0-1) above which a pixel is background")
-    binarization: str = Field(..., pattern=f"^({'|'.join(BINARIZATIONS)})$",
-                              description="step 3: fixed threshold (the paper), otsu, or a border background model")
-    border_px: int = Field(..., ge=1, le=100, description="otsu/border: rows and columns of the image edge read as background, input px")
-    border_k: float = Field(..., gt=0.0, le=100.0, description="border: object when |gray - median| > max(floor, k * spread)")
-    border_floor: float = Field(..., gt=0.0, lt=1.0, description="border: smallest gray difference (0-1) from the background that is object")
+    threshold: float = Field(
+        ..., gt=0.0, lt=1.0, description="binarization fixed: gray level (0-1) above which a pixel is background"
+    )
+    binarization: str = Field(
+        ...,
+        pattern=f"^({'|'.join(BINARIZATIONS)})$",
+        description="step 3: fixed threshold (the paper), otsu, or a border background model",
+    )
+    border_px: int = Field(
+        ..., ge=1, le=100, description="otsu/border: rows and columns of the image edge read as background, input px"
+    )
+    border_k: float = Field(
+        ..., gt=0.0, le=100.0, description="border: object when |gray - median| > max(floor, k * spread)"
+    )
+    border_floor: float = Field(
+        ..., gt=0.0, lt=1.0, description="border: smallest gray difference (0-1) from the background that is object"
+    )
     A: int = Field(..., ge=3, description="box rows: gripper opening plus tip thickness, work px")
     B: int = Field(..., ge=1, description="box columns: finger width, work px")
     stride: int = Field(..., ge=1, le=1000, description="box displacement between cuts, work px")
@@ -60,15 +70,16 @@ class DetectorSettings(Section):
     pg_pct: float = Field(..., gt=0.0, lt=50.0, validation_alias=AliasChoices("pg_pct", "pg"))
     wh_pct: float = Field(..., ge=0.0, le=100.0, validation_alias=AliasChoices("wh_pct", "wh"))
     top_k_area: int = Field(..., ge=1, description="step 15: how many largest-S2 cuts compete on |inc|")
-    inclination: str = Field(..., pattern="^(ellipse|edges)$",
-                             description="step 10: the paper's equal-moment ellipse, or the section's two edges")
+    inclination: str = Field(
+        ...,
+        pattern="^(ellipse|edges)$",
+        description="step 10: the paper's equal-moment ellipse, or the section's two edges",
+    )
 
     @model_validator(mode="after")
-    def _check_relations(self) -> "DetectorSettings":
+    def _check_relations(self) -> DetectorSettings:
         if self.pmin_pct >= self.pmax_pct:
-            raise ValueError(
-                f"pmin_pct = {self.pmin_pct:g}: must be less than pmax_pct ({self.pmax_pct:g})"
-            )
+            raise ValueError(f"pmin_pct = {self.pmin_pct:g}: must be less than pmax_pct ({self.pmax_pct:g})")
         for name in ("A", "B"):
             value = getattr(self, name)
             if value > self.work_size:
@@ -92,8 +103,12 @@ class DetectorSettings(Section):
 
 
 Vec3 = tuple[float, float, float]
-Rgba = tuple[Annotated[float, Field(ge=0.0, le=1.0)], Annotated[float, Field(ge=0.0, le=1.0)],
-             Annotated[float, Field(ge=0.0, le=1.0)], Annotated[float, Field(ge=0.0, le=1.0)]]
+Rgba = tuple[
+    Annotated[float, Field(ge=0.0, le=1.0)],
+    Annotated[float, Field(ge=0.0, le=1.0)],
+    Annotated[float, Field(ge=0.0, le=1.0)],
+    Annotated[float, Field(ge=0.0, le=1.0)],
+]
 """A colour: red, green, blue, alpha, each in [0, 1]."""
 
 
@@ -114,7 +129,7 @@ class CameraRigSettings(Section):
     rpy_deg: Vec3 = Field(..., description="roll, pitch, yaw of the OpenCV camera frame in the world, deg")
 
     @model_validator(mode="after")
-    def _check_planes(self) -> "CameraRigSettings":
+    def _check_planes(self) -> CameraRigSettings:
         if self.far_m <= self.near_m:
             raise ValueError(f"far_m = {self.far_m:g}: must be greater than near_m ({self.near_m:g})")
         return self
@@ -139,11 +154,17 @@ class SceneSettings(Section):
     table_size_m: Vec3 = Field(..., description="table box sides x, y and thickness, m")
     table_center_xy_m: tuple[float, float] = Field(..., description="table centre in the world, m")
     table_height_m: float = Field(..., ge=-2.0, le=2.0, description="z of the table top in the world, m")
-    table_rgba: tuple[float, float, float, float] = Field(..., description="table colour (or tint of its print), each 0-1")
-    table_texture: str = Field(..., pattern=f"^({'|'.join(TABLE_TEXTURES)})$",
-                               description="table-top print: none (uniform table_rgba), wood, checker or noise")
-    table_texture_scale_m: float = Field(..., ge=0.005, le=1.0,
-                                         description="one period of the print on the table (square, ring, speckle), m")
+    table_rgba: tuple[float, float, float, float] = Field(
+        ..., description="table colour (or tint of its print), each 0-1"
+    )
+    table_texture: str = Field(
+        ...,
+        pattern=f"^({'|'.join(TABLE_TEXTURES)})$",
+        description="table-top print: none (uniform table_rgba), wood, checker or noise",
+    )
+    table_texture_scale_m: float = Field(
+        ..., ge=0.005, le=1.0, description="one period of the print on the table (square, ring, speckle), m"
+    )
     table_texture_seed: int = Field(..., ge=0, description="seed of the print (its own generator, not the run's)")
     table_lateral_friction: float = Field(..., ge=0.0)
     light_direction: Vec3 = Field(..., description="towards the light, world frame, any non-zero vector")
@@ -154,7 +175,7 @@ class SceneSettings(Section):
     camera: CameraRigSettings = Field(..., description="the camera as mounted")
 
     @model_validator(mode="after")
-    def _check_table_and_light(self) -> "SceneSettings":
+    def _check_table_and_light(self) -> SceneSettings:
         if min(self.table_size_m) <= 0.0:
             raise ValueError(f"table_size_m = {list(self.table_size_m)}: every side must be positive")
         if not all(0.0 <= c <= 1.0 for c in self.table_rgba):
@@ -185,61 +206,97 @@ class RobotSettings(Section):
 
     description: str = Field(..., description="robot description YAML, relative to the repo")
     ik_tolerance_m: float = Field(..., gt=0.0, le=1e-3, description="IK position tolerance (path and endpoints), m")
-    ik_tolerance_deg: float = Field(..., gt=0.0, le=1.0, description="IK orientation tolerance (path and endpoints), deg")
+    ik_tolerance_deg: float = Field(
+        ..., gt=0.0, le=1.0, description="IK orientation tolerance (path and endpoints), deg"
+    )
     ik_max_iterations: int = Field(..., ge=1, le=10000, description="IK damped-least-squares steps per start")
-    ik_restarts: int = Field(..., ge=0, le=64, description="isolated IK targets: cold restarts (home, seed, fixed offsets)")
-    ik_restart_spread: float = Field(..., gt=0.0, le=1.0,
-                                     description="cold restarts: offset by up to this share of each joint's half range")
-    ik_max_step: float = Field(..., gt=0.0, le=10.0,
-                               description="largest task-space correction per IK step (norm of the 6-vector, m and rad)")
+    ik_restarts: int = Field(
+        ..., ge=0, le=64, description="isolated IK targets: cold restarts (home, seed, fixed offsets)"
+    )
+    ik_restart_spread: float = Field(
+        ..., gt=0.0, le=1.0, description="cold restarts: offset by up to this share of each joint's half range"
+    )
+    ik_max_step: float = Field(
+        ..., gt=0.0, le=10.0, description="largest task-space correction per IK step (norm of the 6-vector, m and rad)"
+    )
     ik_damping_min: float = Field(..., gt=0.0, le=1.0, description="least damping lambda of an IK step")
-    ik_damping_gain: float = Field(..., ge=0.0, le=100.0,
-                                   description="lambda^2 = ik_damping_min^2 + ik_damping_gain * |error|^2 (m, rad)")
+    ik_damping_gain: float = Field(
+        ..., ge=0.0, le=100.0, description="lambda^2 = ik_damping_min^2 + ik_damping_gain * |error|^2 (m, rad)"
+    )
     settle_steps: int = Field(..., ge=1, description="max physics steps for a position-controlled move")
-    settle_tolerance_rad: float = Field(..., gt=0.0, le=0.1,
-                                        description="a position-controlled move ends with every joint this close, rad")
-    settle_rest_speed_per_s: float = Field(..., gt=0.0, le=1000.0,
-                                           description="... and slower than this many tolerances per second")
-    detector_box: str = Field(..., pattern="^(derived|config)$",
-                              description="detector A/B: derived from the gripper and camera, or detector.A/B")
-    min_section_m: float = Field(..., gt=0.0, le=0.05,
-                                 description="derived box: thinnest graspable section, m (sets Pmin)")
-    grasp_openings_m: tuple[float, ...] = Field(..., min_length=1, max_length=6,
-                                                description="jaw openings tried in turn (A follows); clipped to the maximum")
-    inclination: str = Field(..., pattern="^(ellipse|edges)$",
-                             description="derived box: step 10 from the ellipse (paper) or the section's edges")
+    settle_tolerance_rad: float = Field(
+        ..., gt=0.0, le=0.1, description="a position-controlled move ends with every joint this close, rad"
+    )
+    settle_rest_speed_per_s: float = Field(
+        ..., gt=0.0, le=1000.0, description="... and slower than this many tolerances per second"
+    )
+    detector_box: str = Field(
+        ...,
+        pattern="^(derived|config)$",
+        description="detector A/B: derived from the gripper and camera, or detector.A/B",
+    )
+    min_section_m: float = Field(
+        ..., gt=0.0, le=0.05, description="derived box: thinnest graspable section, m (sets Pmin)"
+    )
+    grasp_openings_m: tuple[float, ...] = Field(
+        ..., min_length=1, max_length=6, description="jaw openings tried in turn (A follows); clipped to the maximum"
+    )
+    inclination: str = Field(
+        ...,
+        pattern="^(ellipse|edges)$",
+        description="derived box: step 10 from the ellipse (paper) or the section's edges",
+    )
     box_stride_m: float = Field(..., gt=0.0, le=0.1, description="derived box: displacement between cuts, m")
-    finer_retries: int = Field(..., ge=0, le=6, description="no grip zone: search again with half the stride, this often")
+    finer_retries: int = Field(
+        ..., ge=0, le=6, description="no grip zone: search again with half the stride, this often"
+    )
 
 
 class PerceptionSettings(Section):
     """RGB-D frame -> object mask (:mod:`pipeline.perception.segmentation`): depth first, colour where depth cannot tell."""
 
-    source: str = Field(..., pattern="^(depth|gray)$",
-                        description="cell mask: height above the table (+ colour), or the paper's gray threshold")
+    source: str = Field(
+        ...,
+        pattern="^(depth|gray)$",
+        description="cell mask: height above the table (+ colour), or the paper's gray threshold",
+    )
     min_height_m: float = Field(..., gt=0.0, le=0.05, description="a surface this far above the table is object, m")
     close_px: int = Field(..., ge=0, le=10, description="morphological closing radius of the flattened mask, camera px")
     colour: bool = Field(..., description="add flat parts whose colour differs from the table's")
-    colour_min_distance: float = Field(..., gt=0.0, le=2.0, description="least RGB distance (0-1 units) from the table colour")
-    colour_spread_k: float = Field(..., ge=0.0, le=100.0, description="... or this many table colour spreads, if larger")
-    colour_max_table_spread: float = Field(..., ge=0.0, le=3.0, description="colour is off on tables more varied than this")
-    shadow_min_scale: float = Field(..., ge=0.0, le=1.0, description="the table colour darkened to at least this share is a shadow")
-    shadow_ratio_tolerance: float = Field(..., ge=0.0, le=1.0, description="channel ratios of a shadow agree within this")
+    colour_min_distance: float = Field(
+        ..., gt=0.0, le=2.0, description="least RGB distance (0-1 units) from the table colour"
+    )
+    colour_spread_k: float = Field(
+        ..., ge=0.0, le=100.0, description="... or this many table colour spreads, if larger"
+    )
+    colour_max_table_spread: float = Field(
+        ..., ge=0.0, le=3.0, description="colour is off on tables more varied than this"
+    )
+    shadow_min_scale: float = Field(
+        ..., ge=0.0, le=1.0, description="the table colour darkened to at least this share is a shadow"
+    )
+    shadow_ratio_tolerance: float = Field(
+        ..., ge=0.0, le=1.0, description="channel ratios of a shadow agree within this"
+    )
     colour_open_px: int = Field(..., ge=0, le=10, description="opening radius that removes colour specks, camera px")
-    table_sample_stride_px: int = Field(..., ge=1, le=64,
-                                        description="every n-th pixel along each axis estimates the table colour, camera px")
+    table_sample_stride_px: int = Field(
+        ..., ge=1, le=64, description="every n-th pixel along each axis estimates the table colour, camera px"
+    )
 
 
 class GraspChoiceSettings(Section):
     """Which candidate the cell grasps (:mod:`pipeline.task.grasp_choice`): the paper's steps 15-17 or a robot-side cost."""
 
     rule: str = Field(..., pattern="^(paper|robot)$", description="paper: steps 15-17; robot: the weighted cost")
-    closing_weight: float = Field(..., ge=0.0, le=10.0, description="cost per px of centroid offset along the closing axis")
+    closing_weight: float = Field(
+        ..., ge=0.0, le=10.0, description="cost per px of centroid offset along the closing axis"
+    )
     contact_weight: float = Field(..., ge=0.0, le=10.0, description="cost per px of pad width not on the object")
     clearance_weight: float = Field(..., ge=0.0, le=10.0, description="credit per px of free gap beside the section")
     clearance_cap_m: float = Field(..., ge=0.0, le=0.05, description="free gap beyond this earns nothing, m")
-    min_clearance_m: float = Field(..., ge=0.0, le=0.05,
-                                   description="least free gap per side; less: try the next approach opening first")
+    min_clearance_m: float = Field(
+        ..., ge=0.0, le=0.05, description="least free gap per side; less: try the next approach opening first"
+    )
     inc_weight_m_per_deg: float = Field(..., ge=0.0, le=0.01, description="cost of one degree of |inc|, m of lever")
 
 
@@ -253,40 +310,60 @@ class LocateSettings(Section):
 
     pad_centre_fraction: float = Field(..., ge=0.0, le=1.0, description="pad centre height as a share of the object's")
     min_grip_depth_m: float = Field(..., ge=0.0, le=0.05, description="pad ends at least this far below the top, m")
-    hand_clearance_m: float = Field(..., ge=0.0, le=0.05, description="gap kept between the hand and the object's top, m")
+    hand_clearance_m: float = Field(
+        ..., ge=0.0, le=0.05, description="gap kept between the hand and the object's top, m"
+    )
     table_clearance_m: float = Field(..., ge=0.0, le=0.05, description="lowest pad end above the table, m")
-    depth_window_px: int = Field(..., ge=0, le=50, description="half window (camera px) searched for the highest surface")
-    height_sample_m: float = Field(..., gt=0.0, le=0.02, description="spacing of the height samples between the jaws, m")
+    depth_window_px: int = Field(
+        ..., ge=0, le=50, description="half window (camera px) searched for the highest surface"
+    )
+    height_sample_m: float = Field(
+        ..., gt=0.0, le=0.02, description="spacing of the height samples between the jaws, m"
+    )
 
 
 class CalibrationSettings(Section):
     """``pickdemo calibrate``: the target, the markers, and the pass thresholds."""
 
-    supersample: int = Field(..., ge=1, le=8, description="samples per pixel side while calibrating (sub-pixel corners)")
+    supersample: int = Field(
+        ..., ge=1, le=8, description="samples per pixel side while calibrating (sub-pixel corners)"
+    )
     board_squares: tuple[int, int] = Field(..., description="checkerboard squares (columns, rows)")
     board_square_m: float = Field(..., gt=0.001, le=0.2)
     board_thickness_m: float = Field(..., gt=0.0, le=0.05)
     board_texture_px_per_square: int = Field(..., ge=4, le=512)
     n_poses: int = Field(..., ge=3, le=100, description="board poses rendered for calibrateCamera")
     max_tilt_deg: float = Field(..., ge=0.0, le=70.0, description="largest tilt of a board pose, deg")
-    min_tilt_fraction: float = Field(..., ge=0.0, le=1.0, description="tilted poses tilt by at least this share of max_tilt_deg")
-    heading_jitter: float = Field(..., ge=0.0, le=0.5,
-                                  description="random shift of each tilt axis, as a share of the even spacing between axes")
+    min_tilt_fraction: float = Field(
+        ..., ge=0.0, le=1.0, description="tilted poses tilt by at least this share of max_tilt_deg"
+    )
+    heading_jitter: float = Field(
+        ..., ge=0.0, le=0.5, description="random shift of each tilt axis, as a share of the even spacing between axes"
+    )
     max_offset_m: float = Field(..., ge=0.0, le=0.5, description="board centre offset from the view centre, m")
-    lift_m: float = Field(..., ge=0.0, le=1.0, description="clearance of a tilted board's lowest edge above the table, m")
+    lift_m: float = Field(
+        ..., ge=0.0, le=1.0, description="clearance of a tilted board's lowest edge above the table, m"
+    )
     pose_attempts: int = Field(..., ge=1, le=100000, description="random draws per tilted board pose before giving up")
-    pose_retry_shrink: float = Field(..., gt=0.0, lt=1.0,
-                                     description="a draw that leaves the view scales tilt and offset by this for the next")
+    pose_retry_shrink: float = Field(
+        ..., gt=0.0, lt=1.0, description="a draw that leaves the view scales tilt and offset by this for the next"
+    )
     corner_window_px: int = Field(..., ge=2, le=50, description="cornerSubPix half window, px")
     markers_grid: tuple[int, int] = Field(..., description="markers (columns, rows)")
     marker_size_m: float = Field(..., gt=0.001, le=0.1)
-    marker_height_m: float = Field(..., gt=0.0, le=0.1, description="printed-marker thickness, m (thin: its sides stay out of the centroid)")
+    marker_height_m: float = Field(
+        ..., gt=0.0, le=0.1, description="printed-marker thickness, m (thin: its sides stay out of the centroid)"
+    )
     marker_fov_fraction: float = Field(..., gt=0.0, le=1.0, description="share of the view the marker grid spans")
-    marker_gray_max: float = Field(..., gt=0.0, lt=1.0, description="gray level (0-1) below which a pixel belongs to a marker")
-    min_marker_area_fraction: float = Field(..., gt=0.0, le=1.0,
-                                            description="a dark blob covering this share of a marker's area is a marker")
-    marker_blob_pad_px: int = Field(..., ge=0, le=20,
-                                    description="px added around a blob's box for its darkness-weighted centroid")
+    marker_gray_max: float = Field(
+        ..., gt=0.0, lt=1.0, description="gray level (0-1) below which a pixel belongs to a marker"
+    )
+    min_marker_area_fraction: float = Field(
+        ..., gt=0.0, le=1.0, description="a dark blob covering this share of a marker's area is a marker"
+    )
+    marker_blob_pad_px: int = Field(
+        ..., ge=0, le=20, description="px added around a blob's box for its darkness-weighted centroid"
+    )
     touch_clearance_m: float = Field(..., ge=0.0, le=0.05, description="gap between finger pads and marker top, m")
     touch_hover_m: float = Field(..., gt=0.0, le=0.5, description="the touch test approaches from this far above, m")
     seed: int = Field(..., ge=0)
@@ -314,7 +391,9 @@ class ObjectsSettings(Section):
     mesh_density_kg_m3: float = Field(..., gt=0.0, le=25000.0, description="density given to a user mesh")
     mesh_lateral_friction: float = Field(..., ge=0.0, description="lateral friction given to a user mesh")
     mesh_rgba: Rgba = Field(..., description="colour given to a user mesh, each 0-1")
-    mesh_vhacd_max_hulls: int = Field(..., ge=1, le=1024, description="V-HACD: most convex hulls of a non-convex user mesh")
+    mesh_vhacd_max_hulls: int = Field(
+        ..., ge=1, le=1024, description="V-HACD: most convex hulls of a non-convex user mesh"
+    )
     mesh_vhacd_resolution: int = Field(..., ge=10000, le=64000000, description="V-HACD voxel resolution")
     pose: ObjectPose | None = Field(..., description="fixed pose; null: random inside view and reach")
     reach_min_m: float = Field(..., ge=0.0, description="nearest object centre to the robot base, horizontal, m")
@@ -323,8 +402,9 @@ class ObjectsSettings(Section):
     placement_tries: int = Field(..., ge=1, description="rejection-sampling attempts before giving up")
     spawn_gap_m: float = Field(..., ge=0.0, le=0.05, description="gap left under an object put on the table, m")
     check_iou_min: float = Field(..., gt=0.0, le=1.0, description="rendered mask vs profile, intersection over union")
-    check_collision_iou_min: float = Field(..., gt=0.0, le=1.0,
-                                           description="collision outline (core + margin) vs profile, intersection over union")
+    check_collision_iou_min: float = Field(
+        ..., gt=0.0, le=1.0, description="collision outline (core + margin) vs profile, intersection over union"
+    )
     check_settle_s: float = Field(..., gt=0.0, le=10.0, description="time an object gets to come to rest, s")
     check_drop_m: float = Field(..., ge=0.0, le=0.1, description="height the object is dropped from in the check, m")
     check_drift_max_m: float = Field(..., gt=0.0, description="largest x-y travel while settling, m")
@@ -332,22 +412,35 @@ class ObjectsSettings(Section):
     check_rest_speed_max_m_s: float = Field(..., gt=0.0, description="speed that counts as at rest, m/s")
     check_max_tilt_deg: float = Field(..., gt=0.0, le=90.0, description="largest tilt of a settled plate's z axis, deg")
     check_mass_range_kg: tuple[float, float] = Field(..., description="plausible mass (low, high), kg")
-    check_section_step_deg: float = Field(..., gt=0.0, le=90.0, description="grip check: step between closing directions, deg")
-    check_section_stride_m: float = Field(..., gt=0.0, le=0.05, description="grip check: spacing of finger-wide strips, m")
-    check_section_pad_fill: float = Field(..., gt=0.0, le=1.0,
-                                          description="grip check: share of the pad width the object must fill")
-    check_ray_clearance_m: float = Field(..., gt=0.0, le=1.0,
-                                         description="hole rays start this far above the object, end this far below the table, m")
-    check_finger_box_height_m: float = Field(..., gt=0.0, le=1.0, description="height of the finger box pushed through a hole, m")
-    check_mask_view_fill: float = Field(..., gt=0.0, le=1.0,
-                                        description="mask check: the object spans this share of the half image")
+    check_section_step_deg: float = Field(
+        ..., gt=0.0, le=90.0, description="grip check: step between closing directions, deg"
+    )
+    check_section_stride_m: float = Field(
+        ..., gt=0.0, le=0.05, description="grip check: spacing of finger-wide strips, m"
+    )
+    check_section_pad_fill: float = Field(
+        ..., gt=0.0, le=1.0, description="grip check: share of the pad width the object must fill"
+    )
+    check_ray_clearance_m: float = Field(
+        ..., gt=0.0, le=1.0, description="hole rays start this far above the object, end this far below the table, m"
+    )
+    check_finger_box_height_m: float = Field(
+        ..., gt=0.0, le=1.0, description="height of the finger box pushed through a hole, m"
+    )
+    check_mask_view_fill: float = Field(
+        ..., gt=0.0, le=1.0, description="mask check: the object spans this share of the half image"
+    )
     sheet_yaw_deg: float = Field(..., ge=-180.0, le=180.0, description="objects sheet: yaw of every object, deg")
-    sheet_settle_s: float = Field(..., ge=0.0, le=10.0, description="objects sheet: settling time before the capture, s")
+    sheet_settle_s: float = Field(
+        ..., ge=0.0, le=10.0, description="objects sheet: settling time before the capture, s"
+    )
 
     @model_validator(mode="after")
-    def _check_ranges(self) -> "ObjectsSettings":
+    def _check_ranges(self) -> ObjectsSettings:
         if self.reach_max_m <= self.reach_min_m:
-            raise ValueError(f"reach_max_m = {self.reach_max_m:g}: must be greater than reach_min_m ({self.reach_min_m:g})")
+            raise ValueError(
+                f"reach_max_m = {self.reach_max_m:g}: must be greater than reach_min_m ({self.reach_min_m:g})"
+            )
         lo, hi = self.check_mass_range_kg
         if not 0.0 < lo < hi:
             raise ValueError(f"check_mass_range_kg = {self.check_mass_range_kg}: need 0 < low < high")
@@ -368,8 +461,9 @@ class MotionSettings(Section):
     yaw_speed_deg_s: float = Field(..., gt=0.0, le=720.0)
     yaw_accel_deg_s2: float = Field(..., gt=0.0, le=5000.0)
     yaw_jerk_deg_s3: float = Field(..., gt=0.0, le=100000.0)
-    replan_speed_scale: float = Field(..., gt=0.0, lt=1.0,
-                                      description="a line over the joint limits is re-planned with its limits scaled by this")
+    replan_speed_scale: float = Field(
+        ..., gt=0.0, lt=1.0, description="a line over the joint limits is re-planned with its limits scaled by this"
+    )
     max_replans: int = Field(..., ge=0, le=100, description="slower re-plans before a straight line is infeasible")
     pregrasp_height_m: float = Field(..., gt=0.0, le=0.5, description="TCP height above the grasp to descend from")
     lift_height_m: float = Field(..., gt=0.0, le=0.5, description="straight lift after closing")
@@ -379,8 +473,12 @@ class MotionSettings(Section):
     hold_s: float = Field(..., ge=0.0, le=10.0, description="hold after lifting, before the grasp check, s")
     release_s: float = Field(..., gt=0.0, le=5.0, description="time given to the fingers to open, s")
     release_above_m: float = Field(..., ge=0.0, le=0.1, description="placing stops this far above the grasp height")
-    path_ik_max_error_m: float = Field(..., gt=0.0, le=0.01, description="a path sample farther than this is out of reach, m")
-    path_ik_max_error_deg: float = Field(..., gt=0.0, le=5.0, description="... or turned more than this (1e-3 rad), deg")
+    path_ik_max_error_m: float = Field(
+        ..., gt=0.0, le=0.01, description="a path sample farther than this is out of reach, m"
+    )
+    path_ik_max_error_deg: float = Field(
+        ..., gt=0.0, le=5.0, description="... or turned more than this (1e-3 rad), deg"
+    )
 
 
 class TaskSettings(Section):
@@ -409,7 +507,7 @@ class VideoSettings(Section):
     target_m: Vec3 = Field(..., description="point the camera looks at, world frame, m")
 
     @model_validator(mode="after")
-    def _check_planes(self) -> "VideoSettings":
+    def _check_planes(self) -> VideoSettings:
         if self.far_m <= self.near_m:
             raise ValueError(f"far_m = {self.far_m:g}: must be greater than near_m ({self.near_m:g})")
         return self
@@ -528,8 +626,9 @@ def _merge(base: dict[str, Any], user: dict[str, Any]) -> None:
             base[key] = value
 
 
-def load_settings(path: str | Path | None = None, overrides: list[str] | tuple[str, ...] = (),
-                  defaults: str | Path = DEFAULT_CONFIG) -> Settings:
+def load_settings(
+    path: str | Path | None = None, overrides: list[str] | tuple[str, ...] = (), defaults: str | Path = DEFAULT_CONFIG
+) -> Settings:
     """The defaults (``configs/default.yaml``), a user config ``path`` merged over them key by key,
     then the ``--set`` overrides; validated.
 

@@ -90,10 +90,16 @@ _RESTING_AT_PICK = np.array([*GRASP_TCP[:2], TABLE_Z + OBJ_HALF_HEIGHT])
 _RESTING_AT_PLACE = np.array([*PLACE_XY, TABLE_Z + OBJ_HALF_HEIGHT])
 #: Object centroid during each phase of a clean cycle (constant over the phase's rows).
 OBJ_POS = {
-    "approach": _RESTING_AT_PICK, "descend": _RESTING_AT_PICK, "close": _RESTING_AT_PICK,
-    "lift": TCP_END["lift"] - [0, 0, OBJ_BELOW_TCP], "hold": TCP_END["hold"] - [0, 0, OBJ_BELOW_TCP],
-    "transport": TCP_END["transport"] - [0, 0, OBJ_BELOW_TCP], "place": PLACE_TCP - [0, 0, OBJ_BELOW_TCP],
-    "release": _RESTING_AT_PLACE, "retreat": _RESTING_AT_PLACE, "home": _RESTING_AT_PLACE,
+    "approach": _RESTING_AT_PICK,
+    "descend": _RESTING_AT_PICK,
+    "close": _RESTING_AT_PICK,
+    "lift": TCP_END["lift"] - [0, 0, OBJ_BELOW_TCP],
+    "hold": TCP_END["hold"] - [0, 0, OBJ_BELOW_TCP],
+    "transport": TCP_END["transport"] - [0, 0, OBJ_BELOW_TCP],
+    "place": PLACE_TCP - [0, 0, OBJ_BELOW_TCP],
+    "release": _RESTING_AT_PLACE,
+    "retreat": _RESTING_AT_PLACE,
+    "home": _RESTING_AT_PLACE,
 }
 HELD = {"close", "lift", "hold", "transport", "place"}
 
@@ -103,9 +109,15 @@ def synthetic_task(task: TaskSettings) -> TaskSettings:
     return TaskSettings.model_validate(task.model_dump() | {"place_xy_m": PLACE_XY})
 
 
-def execution_log(steps: int = 3, tcp_end: dict | None = None, obj_pos: dict | None = None,
-                  min_z_end: dict | None = None, final_obj_pos=None, unwanted: tuple[UnwantedContact, ...] = (),
-                  q_error_rad: float = 0.0) -> ExecutionLog:
+def execution_log(
+    steps: int = 3,
+    tcp_end: dict | None = None,
+    obj_pos: dict | None = None,
+    min_z_end: dict | None = None,
+    final_obj_pos=None,
+    unwanted: tuple[UnwantedContact, ...] = (),
+    q_error_rad: float = 0.0,
+) -> ExecutionLog:
     """A synthetic :class:`ExecutionLog` of a clean pick and place, ``steps`` rows per phase.
 
     Args:
@@ -121,8 +133,10 @@ def execution_log(steps: int = 3, tcp_end: dict | None = None, obj_pos: dict | N
     tcp = TCP_END | {k: np.asarray(v, float) for k, v in (tcp_end or {}).items()}
     pos = OBJ_POS | {k: np.asarray(v, float) for k, v in (obj_pos or {}).items()}
     n = steps * len(PHASES)
-    phases = tuple(Phase(name, "cartesian" if name in CARTESIAN else "joint", k * steps, (k + 1) * steps)
-                   for k, name in enumerate(PHASES))
+    phases = tuple(
+        Phase(name, "cartesian" if name in CARTESIAN else "joint", k * steps, (k + 1) * steps)
+        for k, name in enumerate(PHASES)
+    )
     obj = np.concatenate([np.repeat(pos[p][None], steps, axis=0) for p in PHASES])
     if final_obj_pos is not None:
         obj[-1] = final_obj_pos
@@ -132,10 +146,20 @@ def execution_log(steps: int = 3, tcp_end: dict | None = None, obj_pos: dict | N
     q_meas = q_cmd.copy()
     q_meas[phases[PHASES.index("hold")].start, 0] += q_error_rad
     return ExecutionLog(
-        dt_s=DT_S, t_s=np.arange(1, n + 1) * DT_S, q_cmd=q_cmd, qd_cmd=np.zeros((n, DOF)), qdd_cmd=np.zeros((n, DOF)),
-        q_meas=q_meas, obj_pos=obj, obj_quat=np.tile([0.0, 0.0, 0.0, 1.0], (n, 1)), opening_m=np.full(n, 0.02),
-        finger_force_n=np.zeros((n, 2)), pads_on_object=pads, phases=phases,
-        tcp_pos_end=np.array([tcp[p] for p in PHASES]), obj_min_z_end=np.array([min_z[p] for p in PHASES]),
+        dt_s=DT_S,
+        t_s=np.arange(1, n + 1) * DT_S,
+        q_cmd=q_cmd,
+        qd_cmd=np.zeros((n, DOF)),
+        qdd_cmd=np.zeros((n, DOF)),
+        q_meas=q_meas,
+        obj_pos=obj,
+        obj_quat=np.tile([0.0, 0.0, 0.0, 1.0], (n, 1)),
+        opening_m=np.full(n, 0.02),
+        finger_force_n=np.zeros((n, 2)),
+        pads_on_object=pads,
+        phases=phases,
+        tcp_pos_end=np.array([tcp[p] for p in PHASES]),
+        obj_min_z_end=np.array([min_z[p] for p in PHASES]),
         unwanted=tuple(unwanted),
     )
 
@@ -145,8 +169,13 @@ def limits(velocity: float = 2.0, acceleration: float = 10.0, jerk: float = 1000
     return Limits(np.full(DOF, velocity), np.full(DOF, acceleration), np.full(DOF, jerk))
 
 
-def segment(name: str = "approach", steps: int = 5, qd: float | np.ndarray = 0.0, qdd: float | np.ndarray = 0.0,
-            gripper_opening_m: float | None = 0.08) -> Segment:
+def segment(
+    name: str = "approach",
+    steps: int = 5,
+    qd: float | np.ndarray = 0.0,
+    qdd: float | np.ndarray = 0.0,
+    gripper_opening_m: float | None = 0.08,
+) -> Segment:
     """A sampled segment of ``steps`` samples with constant commanded velocity and acceleration
     (per joint if arrays are given); its finite-difference jerk is zero."""
     t = np.arange(steps) * DT_S

@@ -71,7 +71,7 @@ def test_the_temporary_file_is_in_the_target_folder(tmp_path, monkeypatch):
     real = os.replace
     monkeypatch.setattr(os, "replace", lambda a, b: (renames.append((Path(a), Path(b))), real(a, b))[1])
     path = atomic.write_text(tmp_path / "sub" / "t.txt", "x")
-    (src, dst), = renames
+    ((src, dst),) = renames
     assert dst == path and src.parent == path.parent and src.name.startswith(".t.txt.")
 
 
@@ -152,8 +152,6 @@ def test_image_encoder_failure_leaves_the_old_file(old_file, monkeypatch):
     with pytest.raises(InputError, match="cannot encode an image"):
         atomic.write_image(target, np.zeros((4, 4), np.uint8))
     assert_untouched(target)
-
-
 
 
 def test_an_unknown_image_suffix_is_an_input_error(tmp_path):

@@ -64,8 +64,20 @@ def test_bad_binarize_choice_exits_2(capsys, grey_png):
 
 def test_sweep_takes_binarize(capsys, grey_png, tmp_path):
     plot = tmp_path / "fig21.png"
-    code, out, _ = run_cli(capsys, "sweep", grey_png, "--grades", "5,10", "--repeat", "1", "--binarize", "border",
-                           "--json", "--plot", str(plot))
+    code, out, _ = run_cli(
+        capsys,
+        "sweep",
+        grey_png,
+        "--grades",
+        "5,10",
+        "--repeat",
+        "1",
+        "--binarize",
+        "border",
+        "--json",
+        "--plot",
+        str(plot),
+    )
     data = json.loads(out)
     assert code == 0 and data["params"]["binarization"] == "border"
     assert all(r["found"] for r in data["rows"]) and plot.stat().st_size > 10_000

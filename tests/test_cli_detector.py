@@ -15,8 +15,24 @@ from pipeline.detector import synthetic as syn
 from pipeline.settings import REPO_ROOT
 
 EXAMPLE = str(REPO_ROOT / "objects" / "images" / "scissors.png")
-DETECT_KEYS = {"found", "u", "v", "u_work", "v_work", "angle_deg", "criterion", "n_candidates", "centroid_uv",
-               "distance_px", "A", "B", "grade", "time_s", "impl", "params"}
+DETECT_KEYS = {
+    "found",
+    "u",
+    "v",
+    "u_work",
+    "v_work",
+    "angle_deg",
+    "criterion",
+    "n_candidates",
+    "centroid_uv",
+    "distance_px",
+    "A",
+    "B",
+    "grade",
+    "time_s",
+    "impl",
+    "params",
+}
 
 
 def run_cli(capsys, *argv):
@@ -102,7 +118,9 @@ def test_not_an_image_via_subprocess_has_no_traceback(tmp_path):
 
 def test_sweep_json_and_plot(capsys, tmp_path):
     plot = tmp_path / "fig21.png"
-    code, out, _ = run_cli(capsys, "sweep", EXAMPLE, "--grades", "1,5,10", "--json", "--plot", str(plot), "--repeat", "1")
+    code, out, _ = run_cli(
+        capsys, "sweep", EXAMPLE, "--grades", "1,5,10", "--json", "--plot", str(plot), "--repeat", "1"
+    )
     assert code == 0
     data = json.loads(out)
     rows = data["rows"]

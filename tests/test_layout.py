@@ -77,8 +77,12 @@ def _scan() -> dict[str, tuple[set[str], set[str], bool]]:
                     inner.add(target)
             elif isinstance(node, ast.Attribute) and node.attr == "bullet":
                 bullet = True
-            elif (isinstance(node, ast.Call) and isinstance(node.func, ast.Name) and node.func.id == "getattr"
-                  and any(isinstance(a, ast.Constant) and a.value == "bullet" for a in node.args)):
+            elif (
+                isinstance(node, ast.Call)
+                and isinstance(node.func, ast.Name)
+                and node.func.id == "getattr"
+                and any(isinstance(a, ast.Constant) and a.value == "bullet" for a in node.args)
+            ):
                 bullet = True
         out[name] = (inner, outer, bullet)
     return out
@@ -144,8 +148,12 @@ def test_every_stage_is_a_package_with_a_docstring_and_no_imports():
         tree = ast.parse(init.read_text())
         assert ast.get_docstring(tree), f"pipeline/{stage}/__init__.py has no docstring"
         if stage != "detector":  # the detector's package is its API (numpy/OpenCV only)
-            imports = [n for n in ast.walk(tree) if isinstance(n, (ast.Import, ast.ImportFrom))
-                       and not (isinstance(n, ast.ImportFrom) and n.module == "__future__")]
+            imports = [
+                n
+                for n in ast.walk(tree)
+                if isinstance(n, (ast.Import, ast.ImportFrom))
+                and not (isinstance(n, ast.ImportFrom) and n.module == "__future__")
+            ]
             assert not imports, f"pipeline/{stage}/__init__.py imports at package import time"
 
 
@@ -158,10 +166,13 @@ def test_no_cycles_between_subpackages():
 
 def test_known_upward_edges_are_still_there_and_no_others_from_objects():
     for (src, dst), mods in UPWARD_EDGES_TODO.items():
-        assert GRAPH[src].get(dst) == mods, f"{src} -> {dst}: now {sorted(GRAPH[src].get(dst, ()))}; update UPWARD_EDGES_TODO"
+        assert GRAPH[src].get(dst) == mods, (
+            f"{src} -> {dst}: now {sorted(GRAPH[src].get(dst, ()))}; update UPWARD_EDGES_TODO"
+        )
     below = SHARED | {"detector", "sim", "perception", "robot"}
-    assert set(GRAPH["objects"]) - {dst for _, dst in UPWARD_EDGES_TODO} <= below, \
-        {k: sorted(v) for k, v in GRAPH["objects"].items() if k not in below}
+    assert set(GRAPH["objects"]) - {dst for _, dst in UPWARD_EDGES_TODO} <= below, {
+        k: sorted(v) for k, v in GRAPH["objects"].items() if k not in below
+    }
 
 
 def test_detector_imports_only_settings_frames_errors():
@@ -170,8 +181,9 @@ def test_detector_imports_only_settings_frames_errors():
 
 @pytest.mark.parametrize("stage", ["sim", "perception"])
 def test_capture_and_perception_do_not_import_the_task(stage):
-    assert not set(GRAPH[stage]) & {"task", "motion", "calibration", "runs", "commands", "cli", "objects"}, \
-        {k: sorted(v) for k, v in GRAPH[stage].items()}
+    assert not set(GRAPH[stage]) & {"task", "motion", "calibration", "runs", "commands", "cli", "objects"}, {
+        k: sorted(v) for k, v in GRAPH[stage].items()
+    }
 
 
 def test_perception_does_not_import_the_simulator_or_the_robot():
@@ -184,11 +196,15 @@ def test_only_the_world_and_the_arm_reach_pybullet():
     assert importers <= PYBULLET_DOORS, sorted(importers - PYBULLET_DOORS)
     assert reach - PYBULLET_DOORS == PYBULLET_DOORS_TODO, (
         f"new: {sorted(reach - PYBULLET_DOORS - PYBULLET_DOORS_TODO)}, "
-        f"gone (drop from PYBULLET_DOORS_TODO): {sorted(PYBULLET_DOORS_TODO - reach)}")
+        f"gone (drop from PYBULLET_DOORS_TODO): {sorted(PYBULLET_DOORS_TODO - reach)}"
+    )
 
 
 def test_the_detector_and_the_stage_packages_load_without_pybullet():
-    code = ("import sys, pipeline.detector, " + ", ".join(f"pipeline.{s}" for s in STAGES if s != "detector")
-            + "; print(sorted(m for m in ('pybullet', 'pinocchio', 'ruckig') if m in sys.modules))")
+    code = (
+        "import sys, pipeline.detector, "
+        + ", ".join(f"pipeline.{s}" for s in STAGES if s != "detector")
+        + "; print(sorted(m for m in ('pybullet', 'pinocchio', 'ruckig') if m in sys.modules))"
+    )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
     assert out.strip() == "[]"

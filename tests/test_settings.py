@@ -104,8 +104,10 @@ def test_a_partial_user_config_is_merged_over_the_defaults(tmp_path):
     assert s.detector.grade_deg == 10
     # Everything else, in that section and in the others, is the default.
     default = load_settings()
-    assert s.model_dump() == default.model_copy(update={"detector": default.detector.model_copy(
-        update={"grade_deg": 10.0})}).model_dump()
+    assert (
+        s.model_dump()
+        == default.model_copy(update={"detector": default.detector.model_copy(update={"grade_deg": 10.0})}).model_dump()
+    )
     # Key by key, nested too; the paper's names work; --set still wins over the file.
     user.write_text("detector: {grade: 20}\nscene: {camera: {fov_deg: 40}}\nobjects: {pose: {x_m: 0.5, y_m: 0.0}}\n")
     s = load_settings(user, overrides=["detector.grade=30"])

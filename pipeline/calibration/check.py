@@ -58,7 +58,9 @@ class MarkerResult:
 
     @property
     def deprojection_error_m(self) -> float | None:
-        return None if self.deprojected_world is None else float(np.linalg.norm(self.deprojected_world - self.true_world))
+        return (
+            None if self.deprojected_world is None else float(np.linalg.norm(self.deprojected_world - self.true_world))
+        )
 
     @property
     def touch_error_m(self) -> float | None:
@@ -87,12 +89,21 @@ class CalibrationReport:
 
     def to_json(self) -> dict:
         out = dict(self.figures)
-        out.update(passed=self.passed, failures=self.failures, limits=self.limits,
-                   K_estimated=self.K_est, K_model=self.model.K, K_true=self.truth.K,
-                   T_world_cam_estimated=self.T_world_cam_est, T_world_cam_model=self.model.T_world_cam,
-                   T_world_cam_true=self.truth.T_world_cam,
-                   boards_found=sum(v.corners_px is not None for v in self.views), boards=len(self.views),
-                   markers_found=sum(m.uv is not None for m in self.markers), markers=len(self.markers))
+        out.update(
+            passed=self.passed,
+            failures=self.failures,
+            limits=self.limits,
+            K_estimated=self.K_est,
+            K_model=self.model.K,
+            K_true=self.truth.K,
+            T_world_cam_estimated=self.T_world_cam_est,
+            T_world_cam_model=self.model.T_world_cam,
+            T_world_cam_true=self.truth.T_world_cam,
+            boards_found=sum(v.corners_px is not None for v in self.views),
+            boards=len(self.views),
+            markers_found=sum(m.uv is not None for m in self.markers),
+            markers=len(self.markers),
+        )
         return out
 
 
@@ -104,12 +115,16 @@ def _in_view(cam: PinholeCamera, p_world: np.ndarray, margin_px: float) -> bool:
     if np.any(p_cam[:, 2] <= cam.near_m):
         return False
     uv = cam.project_cam(p_cam)
-    return bool(np.all(uv >= margin_px) and np.all(uv[:, 0] <= cam.width - 1 - margin_px)
-                and np.all(uv[:, 1] <= cam.height - 1 - margin_px))
+    return bool(
+        np.all(uv >= margin_px)
+        and np.all(uv[:, 0] <= cam.width - 1 - margin_px)
+        and np.all(uv[:, 1] <= cam.height - 1 - margin_px)
+    )
 
 
-def board_poses(c: CalibrationSettings, board: Board, cam: PinholeCamera, table_z: float,
-                rng: np.random.Generator) -> list[np.ndarray]:
+def board_poses(
+    c: CalibrationSettings, board: Board, cam: PinholeCamera, table_z: float, rng: np.random.Generator
+) -> list[np.ndarray]:
     """``n_poses`` board poses, all fully in view of ``cam``.
 
     Pose 0 lies flat on the table under the view centre (the reference a user would measure). The
@@ -188,12 +203,14 @@ def _mean_pose(Ts: list[np.ndarray]) -> np.ndarray:
     return make_T(R, t)
 
 
-def estimate_camera(views: list[BoardView], board: Board, size: tuple[int, int]) -> tuple[float, np.ndarray, np.ndarray]:
+def estimate_camera(
+    views: list[BoardView], board: Board, size: tuple[int, int]
+) -> tuple[float, np.ndarray, np.ndarray]:
     """(reprojection RMS px, K (3, 3), T_world_cam (4, 4)) from the views whose corners were found."""
     used = [v for v in views if v.corners_px is not None]
     obj = [board.corners_board().astype(np.float32) for _ in used]
     img = [v.corners_px.astype(np.float32).reshape(-1, 1, 2) for v in used]
-    flags = (cv2.CALIB_ZERO_TANGENT_DIST | cv2.CALIB_FIX_K1 | cv2.CALIB_FIX_K2 | cv2.CALIB_FIX_K3)
+    flags = cv2.CALIB_ZERO_TANGENT_DIST | cv2.CALIB_FIX_K1 | cv2.CALIB_FIX_K2 | cv2.CALIB_FIX_K3
     crit = (cv2.TERM_CRITERIA_EPS + cv2.TERM_CRITERIA_MAX_ITER, 200, 1e-12)
     rms, K, dist, _, _ = cv2.calibrateCamera(obj, img, size, None, None, flags=flags, criteria=crit)
     Ts = []
@@ -223,8 +240,9 @@ def marker_points(c: CalibrationSettings, cam: PinholeCamera, table_z: float) ->
     return cam.pixel_to_plane(uv, table_z + c.marker_height_m)
 
 
-def find_markers(gray: np.ndarray, expected_uv: np.ndarray, min_area_px: float, gray_max: float,
-                 pad_px: int) -> list[np.ndarray | None]:
+def find_markers(
+    gray: np.ndarray, expected_uv: np.ndarray, min_area_px: float, gray_max: float, pad_px: int
+) -> list[np.ndarray | None]:
     """Centre (2,) of the dark blob nearest each expected pixel (within half the grid spacing), or None.
 
     Blobs are the pixels darker than ``gray_max`` (``calibration.marker_gray_max``) with at least
@@ -246,8 +264,11 @@ def find_markers(gray: np.ndarray, expected_uv: np.ndarray, min_area_px: float, 
         weight = 1.0 - gray[y0:y1, x0:x1]
         vs, us = np.mgrid[y0:y1, x0:x1]
         blobs.append(np.array([(weight * us).sum(), (weight * vs).sum()]) / weight.sum())
-    spacing = np.min([np.linalg.norm(a - b) for i, a in enumerate(expected_uv) for b in expected_uv[i + 1:]]) \
-        if len(expected_uv) > 1 else np.inf
+    spacing = (
+        np.min([np.linalg.norm(a - b) for i, a in enumerate(expected_uv) for b in expected_uv[i + 1 :]])
+        if len(expected_uv) > 1
+        else np.inf
+    )
     out: list[np.ndarray | None] = []
     for e in expected_uv:
         d = [np.linalg.norm(b - e) for b in blobs]
@@ -289,13 +310,17 @@ def run_check(settings: Settings, gui: bool = False) -> CalibrationReport:
     # The check renders each pixel as the mean of supersample x supersample samples, as a sensor
     # integrates light over its area: sub-pixel corners need it (the pick cycle does not).
     scene = settings.scene.model_copy(
-        update={"camera": settings.scene.camera.model_copy(update={"supersample": c.supersample})})
-    with World(scene, np.random.default_rng(c.seed), gui=gui) as world, \
-            tempfile.TemporaryDirectory(prefix="pickdemo_calibrate_") as tmp:
+        update={"camera": settings.scene.camera.model_copy(update={"supersample": c.supersample})}
+    )
+    with (
+        World(scene, np.random.default_rng(c.seed), gui=gui) as world,
+        tempfile.TemporaryDirectory(prefix="pickdemo_calibrate_") as tmp,
+    ):
         truth = world.camera
         robot = Robot(world, load_robot_description(settings.robot.description), settings.robot)
-        board = add_board(world, c.board_squares, c.board_square_m, c.board_thickness_m,
-                          c.board_texture_px_per_square, Path(tmp))
+        board = add_board(
+            world, c.board_squares, c.board_square_m, c.board_thickness_m, c.board_texture_px_per_square, Path(tmp)
+        )
         views = []
         for T in board_poses(c, board, model, table_z, world.rng):
             place_board(world, board, T)
@@ -313,7 +338,7 @@ def run_check(settings: Settings, gui: bool = False) -> CalibrationReport:
         area = c.min_marker_area_fraction * side_px**2
         found_uv = find_markers(frame.gray, model.project(markers_true), area, c.marker_gray_max, c.marker_blob_pad_px)
         markers = []
-        for p_true, uv in zip(markers_true, found_uv):
+        for p_true, uv in zip(markers_true, found_uv, strict=False):
             if uv is None:
                 markers.append(MarkerResult(p_true, None, None, None))
                 continue
@@ -336,9 +361,19 @@ def _stats(values: list[float | None]) -> tuple[float, float]:
     return float(np.mean(vals)), float(np.max(vals))
 
 
-def _judge(c: CalibrationSettings, rms: float, K_est: np.ndarray, T_est: np.ndarray, model: PinholeCamera,
-           truth: PinholeCamera, board: Board, views: list[BoardView], markers: list[MarkerResult], m_per_work_px: float,
-           marker_gray: np.ndarray) -> CalibrationReport:
+def _judge(
+    c: CalibrationSettings,
+    rms: float,
+    K_est: np.ndarray,
+    T_est: np.ndarray,
+    model: PinholeCamera,
+    truth: PinholeCamera,
+    board: Board,
+    views: list[BoardView],
+    markers: list[MarkerResult],
+    m_per_work_px: float,
+    marker_gray: np.ndarray,
+) -> CalibrationReport:
     ext_t, ext_r = pose_error(T_est, model.T_world_cam)
     true_t, true_r = pose_error(T_est, truth.T_world_cam)
     dep_mean, dep_max = _stats([m.deprojection_error_m for m in markers])
@@ -370,8 +405,19 @@ def _judge(c: CalibrationSettings, rms: float, K_est: np.ndarray, T_est: np.ndar
         "truth_extrinsic_rotation_deg": c.max_extrinsic_rotation_deg,
     }
     failures = [k for k, lim in limits.items() if not figures[k] <= lim]
-    return CalibrationReport(figures=figures, limits=limits, failures=failures, K_est=K_est, T_world_cam_est=T_est,
-                             model=model, truth=truth, board=board, views=views, markers=markers, marker_gray=marker_gray)
+    return CalibrationReport(
+        figures=figures,
+        limits=limits,
+        failures=failures,
+        K_est=K_est,
+        T_world_cam_est=T_est,
+        model=model,
+        truth=truth,
+        board=board,
+        views=views,
+        markers=markers,
+        marker_gray=marker_gray,
+    )
 
 
 __all__ = ["CalibrationReport", "run_check", "estimate_camera", "find_corners", "marker_points"]

@@ -91,7 +91,7 @@ def checker_texture(squares: tuple[int, int], px_per_square: int) -> np.ndarray:
         for i in range(nx):
             if (i + j) % 2 == 0:
                 r, c = (j + m) * px_per_square, (i + m) * px_per_square
-                img[r: r + px_per_square, c: c + px_per_square] = 0
+                img[r : r + px_per_square, c : c + px_per_square] = 0
     return img
 
 
@@ -115,8 +115,11 @@ def _box_mesh(hx: float, hy: float, hz: float, cells: tuple[int, int]):
         for c in range(nv):
             u0, u1, v0, v1 = a / nu, (a + 1) / nu, c / nv, (c + 1) / nv
             x0, x1, y0, y1 = -hx + 2 * hx * u0, -hx + 2 * hx * u1, -hy + 2 * hy * v0, -hy + 2 * hy * v1
-            face([[x0, y0, hz], [x1, y0, hz], [x1, y1, hz], [x0, y1, hz]], [[u0, v0], [u1, v0], [u1, v1], [u0, v1]],
-                 [0, 0, 1])
+            face(
+                [[x0, y0, hz], [x1, y0, hz], [x1, y1, hz], [x0, y1, hz]],
+                [[u0, v0], [u1, v0], [u1, v1], [u0, v1]],
+                [0, 0, 1],
+            )
     face([[-hx, -hy, -hz], [-hx, hy, -hz], [hx, hy, -hz], [hx, -hy, -hz]], white, [0, 0, -1])
     face([[-hx, -hy, -hz], [hx, -hy, -hz], [hx, -hy, hz], [-hx, -hy, hz]], white, [0, -1, 0])
     face([[hx, hy, -hz], [-hx, hy, -hz], [-hx, hy, hz], [hx, hy, hz]], white, [0, 1, 0])
@@ -125,8 +128,9 @@ def _box_mesh(hx: float, hy: float, hz: float, cells: tuple[int, int]):
     return verts, idx, uvs, normals
 
 
-def add_board(world: World, squares: tuple[int, int], square_m: float, thickness_m: float,
-              px_per_square: int, texture_dir: Path) -> Board:
+def add_board(
+    world: World, squares: tuple[int, int], square_m: float, thickness_m: float, px_per_square: int, texture_dir: Path
+) -> Board:
     """Create a (visual-only, static) checkerboard body; its texture PNG is written into ``texture_dir``."""
     board = Board(body=-1, squares=tuple(squares), square_m=float(square_m), thickness_m=float(thickness_m))
     hx, hy, hz = (float(h) for h in board.half_extents_m)

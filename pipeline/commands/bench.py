@@ -15,17 +15,25 @@ HELP = "run many seeded pick cycles (objects x trials) in parallel and summarise
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     add_config_arguments(p)
-    p.add_argument("--objects", default=None,
-                   help="comma-separated objects, paths or groups: paper (the paper's five, the default), "
-                        "catalog (every registered object), primitives:N or primitives:FIRST-LAST (generated)")
+    p.add_argument(
+        "--objects",
+        default=None,
+        help="comma-separated objects, paths or groups: paper (the paper's five, the default), "
+        "catalog (every registered object), primitives:N or primitives:FIRST-LAST (generated)",
+    )
     p.add_argument("--trials", type=int, default=20, metavar="N", help="seeds per object (default 20)")
     p.add_argument("--first-seed", type=int, default=0, metavar="S", help="first seed (default 0)")
     p.add_argument("--workers", type=int, default=None, metavar="K", help="worker processes (default: CPU count)")
     p.add_argument("--backend", choices=("local", "ray"), default="local")
     p.add_argument("--out", metavar="DIR", help="results folder (default logs/bench_<UTC time>)")
     p.add_argument("--resume", action="store_true", help="continue an interrupted bench in --out")
-    p.add_argument("--min-success", type=float, default=0.0, metavar="RATE",
-                   help="exit 1 when the overall success rate is below RATE (0-1; default 0)")
+    p.add_argument(
+        "--min-success",
+        type=float,
+        default=0.0,
+        metavar="RATE",
+        help="exit 1 when the overall success rate is below RATE (0-1; default 0)",
+    )
     p.add_argument("--json", action="store_true", help="print the summary as one JSON object on stdout")
 
 

@@ -47,8 +47,9 @@ TEXT_SCALE = 0.45
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     add_config_arguments(p)
-    p.add_argument("--out", metavar="DIR", help="folder for report.json and calibration.png "
-                   "(default logs/calibrate_<UTC time>/)")
+    p.add_argument(
+        "--out", metavar="DIR", help="folder for report.json and calibration.png (default logs/calibrate_<UTC time>/)"
+    )
     p.add_argument("--gui", action="store_true", help="show PyBullet's GUI while checking")
     p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
 
@@ -77,11 +78,19 @@ def draw(report: CalibrationReport) -> np.ndarray:
     board = report.board
     if view.corners_px is not None:
         expected = model.project(transform_points(view.T_world_board, board.corners_board()))
-        for found, exp in zip(view.corners_px, expected):
+        for found, exp in zip(view.corners_px, expected, strict=False):
             cv2.circle(left, tuple(int(round(x)) for x in found), 4, GREEN, 1, cv2.LINE_AA)
             cv2.drawMarker(left, tuple(int(round(x)) for x in exp), RED, cv2.MARKER_CROSS, 8, 1, cv2.LINE_AA)
-    cv2.putText(left, f"board: reprojection RMS {report.figures['reprojection_rms_px']:.3f} px (all views)",
-                (8, 18), cv2.FONT_HERSHEY_SIMPLEX, TEXT_SCALE, BLUE, 1, cv2.LINE_AA)
+    cv2.putText(
+        left,
+        f"board: reprojection RMS {report.figures['reprojection_rms_px']:.3f} px (all views)",
+        (8, 18),
+        cv2.FONT_HERSHEY_SIMPLEX,
+        TEXT_SCALE,
+        BLUE,
+        1,
+        cv2.LINE_AA,
+    )
     right = cv2.cvtColor(np.round(report.marker_gray * 255).astype(np.uint8), cv2.COLOR_GRAY2BGR)
     for m in report.markers:
         exp = model.project(m.true_world)
@@ -92,10 +101,26 @@ def draw(report: CalibrationReport) -> np.ndarray:
         cv2.circle(right, tuple(int(round(x)) for x in m.uv), 6, GREEN, 1, cv2.LINE_AA)
         touch = "-" if m.touch_error_m is None else f"{m.touch_error_m * 1000:.2f}"
         text = f"{m.deprojection_error_m * 1000:.2f}/{touch}"
-        cv2.putText(right, text, (int(m.uv[0]) - 30, int(m.uv[1]) + 22), cv2.FONT_HERSHEY_SIMPLEX, TEXT_SCALE,
-                    YELLOW if m.touch_error_m is None else BLUE, 1, cv2.LINE_AA)
-    cv2.putText(right, "markers: deprojection / touch error, mm", (8, 18), cv2.FONT_HERSHEY_SIMPLEX, TEXT_SCALE,
-                BLUE, 1, cv2.LINE_AA)
+        cv2.putText(
+            right,
+            text,
+            (int(m.uv[0]) - 30, int(m.uv[1]) + 22),
+            cv2.FONT_HERSHEY_SIMPLEX,
+            TEXT_SCALE,
+            YELLOW if m.touch_error_m is None else BLUE,
+            1,
+            cv2.LINE_AA,
+        )
+    cv2.putText(
+        right,
+        "markers: deprojection / touch error, mm",
+        (8, 18),
+        cv2.FONT_HERSHEY_SIMPLEX,
+        TEXT_SCALE,
+        BLUE,
+        1,
+        cv2.LINE_AA,
+    )
     return np.hstack([left, right])
 
 

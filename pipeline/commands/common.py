@@ -15,15 +15,23 @@ def add_config_arguments(p: argparse.ArgumentParser) -> None:
     """``--config F`` and repeatable ``--set section.key=value``."""
     p.add_argument("--config", metavar="F", help="YAML config file (default: configs/default.yaml)")
     p.add_argument(
-        "--set", dest="overrides", metavar="K=V", action="append", default=[],
+        "--set",
+        dest="overrides",
+        metavar="K=V",
+        action="append",
+        default=[],
         help="override a config value, e.g. --set detector.grade=10 (repeatable)",
     )
 
 
 def add_binarize_argument(p: argparse.ArgumentParser) -> None:
     """``--binarize fixed|otsu|border``: the same as ``--set detector.binarization=...`` (applied after it)."""
-    p.add_argument("--binarize", choices=BINARIZATIONS, default=None,
-                   help="step 3: fixed threshold (the paper, default), otsu, or border background model")
+    p.add_argument(
+        "--binarize",
+        choices=BINARIZATIONS,
+        default=None,
+        help="step 3: fixed threshold (the paper, default), otsu, or border background model",
+    )
 
 
 def settings_from(args: argparse.Namespace) -> Settings:

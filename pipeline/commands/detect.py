@@ -15,10 +15,14 @@ HELP = "find a grasp (pixel centre + angle) in an image (white background, or se
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument("image", metavar="IMAGE", help="image file (PNG, JPEG, ...), object on a white background (--binarize fixed)")
+    p.add_argument(
+        "image", metavar="IMAGE", help="image file (PNG, JPEG, ...), object on a white background (--binarize fixed)"
+    )
     add_config_arguments(p)
     add_binarize_argument(p)
-    p.add_argument("--impl", choices=sorted(IMPLEMENTATIONS), default="fast", help="detector implementation (default fast)")
+    p.add_argument(
+        "--impl", choices=sorted(IMPLEMENTATIONS), default="fast", help="detector implementation (default fast)"
+    )
     p.add_argument("--repeat", type=int, default=1, metavar="N", help="run N times; time_s is the median")
     p.add_argument("--overlay", metavar="PNG", help="write the paper's Fig. 11 view of the result")
     p.add_argument("--json", action="store_true", help="print one JSON object on stdout")

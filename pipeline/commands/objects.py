@@ -35,15 +35,33 @@ DEFAULT_GENERATE_SEED = 0
 def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("action", choices=ACTIONS, help="what to do")
     p.add_argument("objects", nargs="*", metavar="NAME|PATH", help="objects (default: every registered one)")
-    p.add_argument("--object", dest="extra", action="append", default=[], metavar="NAME|PATH",
-                   help="an object: registered name, URDF, or OBJ/STL mesh (repeatable)")
+    p.add_argument(
+        "--object",
+        dest="extra",
+        action="append",
+        default=[],
+        metavar="NAME|PATH",
+        help="an object: registered name, URDF, or OBJ/STL mesh (repeatable)",
+    )
     p.add_argument("--scale", type=float, metavar="S", help="metres per unit of an OBJ/STL mesh (objects.mesh_scale)")
     p.add_argument("--force", action="store_true", help="build: rebuild even if the cache is current")
-    p.add_argument("--out", metavar="PNG", help=f"sheet: output image (default {DEFAULT_SHEET}); generate: contact sheet")
-    p.add_argument("--count", type=int, default=DEFAULT_GENERATE_COUNT, metavar="N",
-                   help=f"generate: how many primitives (default {DEFAULT_GENERATE_COUNT})")
-    p.add_argument("--seed", type=int, default=DEFAULT_GENERATE_SEED, metavar="S",
-                   help=f"generate: the first seed (default {DEFAULT_GENERATE_SEED})")
+    p.add_argument(
+        "--out", metavar="PNG", help=f"sheet: output image (default {DEFAULT_SHEET}); generate: contact sheet"
+    )
+    p.add_argument(
+        "--count",
+        type=int,
+        default=DEFAULT_GENERATE_COUNT,
+        metavar="N",
+        help=f"generate: how many primitives (default {DEFAULT_GENERATE_COUNT})",
+    )
+    p.add_argument(
+        "--seed",
+        type=int,
+        default=DEFAULT_GENERATE_SEED,
+        metavar="S",
+        help=f"generate: the first seed (default {DEFAULT_GENERATE_SEED})",
+    )
     add_config_arguments(p)
     p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
 
@@ -53,7 +71,9 @@ def _settings(args: argparse.Namespace):
     if args.scale is not None:
         if not args.scale > 0:
             raise InputError(f"--scale {args.scale:g}: must be positive")
-        settings = settings.model_copy(update={"objects": settings.objects.model_copy(update={"mesh_scale": args.scale})})
+        settings = settings.model_copy(
+            update={"objects": settings.objects.model_copy(update={"mesh_scale": args.scale})}
+        )
     return settings
 
 
@@ -78,12 +98,18 @@ def _list(args, settings) -> int:
     for name in catalog.names():
         spec = catalog.spec(name)
         hit = cached(spec, catalog.BUILD_DIR)
-        rows.append({
-            "name": name, "description": spec.description, "paper": name in PAPER_OBJECTS,
-            "thickness_m": spec.thickness_m, "built": hit is not None,
-            "mass_kg": hit.mass_kg if hit else None, "holes": hit.n_holes if hit else None,
-            "hash": spec.content_hash()[:12],
-        })
+        rows.append(
+            {
+                "name": name,
+                "description": spec.description,
+                "paper": name in PAPER_OBJECTS,
+                "thickness_m": spec.thickness_m,
+                "built": hit is not None,
+                "mass_kg": hit.mass_kg if hit else None,
+                "holes": hit.n_holes if hit else None,
+                "hash": spec.content_hash()[:12],
+            }
+        )
     if args.json:
         print_json({"objects": rows, "count": len(rows)})
         return EXIT_OK
@@ -91,7 +117,9 @@ def _list(args, settings) -> int:
     for r in rows:
         mass = f"{r['mass_kg'] * 1000:7.1f}" if r["mass_kg"] is not None else f"{'-':>7s}"
         holes = f"{r['holes']:5d}" if r["holes"] is not None else "    -"
-        print(f"{r['name']:16s} {'yes' if r['paper'] else '':5s} {r['thickness_m'] * 1000:5.1f} {mass} {holes}  {r['description']}")
+        print(
+            f"{r['name']:16s} {'yes' if r['paper'] else '':5s} {r['thickness_m'] * 1000:5.1f} {mass} {holes}  {r['description']}"
+        )
     return EXIT_OK
 
 
@@ -137,8 +165,9 @@ def _check(args, settings) -> int:
     passed = all(r.passed for r in reports)
     elapsed = time.perf_counter() - t0
     if args.json:
-        print_json({"passed": passed, "objects": [r.to_json() for r in reports], "time_s": elapsed,
-                    "hand": asdict(hand)})
+        print_json(
+            {"passed": passed, "objects": [r.to_json() for r in reports], "time_s": elapsed, "hand": asdict(hand)}
+        )
     else:
         _print_table(reports)
         print(f"{sum(r.passed for r in reports)}/{len(reports)} objects pass ({elapsed:.1f} s)")
@@ -163,8 +192,10 @@ def _fmt(report, name: str, scale: float, spec: str) -> str:
 
 
 def _print_table(reports) -> None:
-    head = (f"{'object':16s} {'mass g':>7s} {'pieces':>6s} {'holes':>5s} {'rays':>4s} {'finger':>6s} "
-            f"{'narrow mm':>9s} {'settle s':>8s} {'drift mm':>8s} {'IoU':>6s}  result")
+    head = (
+        f"{'object':16s} {'mass g':>7s} {'pieces':>6s} {'holes':>5s} {'rays':>4s} {'finger':>6s} "
+        f"{'narrow mm':>9s} {'settle s':>8s} {'drift mm':>8s} {'IoU':>6s}  result"
+    )
     print(head)
     for r in reports:
         mass = r.summary.get("mass_kg")
@@ -196,12 +227,12 @@ def _sheet(args, settings) -> int:
     entries = _write_sheet(assets, settings, out)
     found = {e.name: e.grasp.found for e in entries}
     if args.json:
-        print_json({"sheet": str(out), "objects": [
-            {"name": e.name} | e.grasp.to_json() for e in entries
-        ]})
+        print_json({"sheet": str(out), "objects": [{"name": e.name} | e.grasp.to_json() for e in entries]})
     else:
-        info(f"contact sheet of {len(entries)} objects written to {out} "
-             f"(grasp found for {sum(found.values())}/{len(found)})")
+        info(
+            f"contact sheet of {len(entries)} objects written to {out} "
+            f"(grasp found for {sum(found.values())}/{len(found)})"
+        )
     return EXIT_OK
 
 
@@ -228,8 +259,15 @@ def _generate(args, settings) -> int:
         _write_sheet(assets, settings, out)
         info(f"contact sheet of {len(assets)} primitives written to {out}")
     if args.json:
-        print_json({"objects": rows, "count": len(rows), "first_seed": args.seed,
-                    "sheet": None if out is None else str(out), "time_s": elapsed})
+        print_json(
+            {
+                "objects": rows,
+                "count": len(rows),
+                "first_seed": args.seed,
+                "sheet": None if out is None else str(out),
+                "time_s": elapsed,
+            }
+        )
         return EXIT_OK
     _print_primitives(rows)
     info(f"{len(rows)} primitives ready in {elapsed:.2f} s under {root}")
@@ -237,9 +275,13 @@ def _generate(args, settings) -> int:
 
 
 def _print_primitives(rows: list[dict]) -> None:
-    print(f"{'name':16s} {'kind':9s} {'pose':8s} {'section mm':>10s} {'length mm':>9s} {'height mm':>9s} "
-          f"{'mass g':>7s}  colour")
+    print(
+        f"{'name':16s} {'kind':9s} {'pose':8s} {'section mm':>10s} {'length mm':>9s} {'height mm':>9s} "
+        f"{'mass g':>7s}  colour"
+    )
     for r in rows:
         rgb = "#" + "".join(f"{round(c * 255):02x}" for c in r["rgba"][:3])
-        print(f"{r['name']:16s} {r['kind']:9s} {r['pose']:8s} {r['section_m'] * 1000:10.1f} "
-              f"{r['length_m'] * 1000:9.1f} {r['height_m'] * 1000:9.1f} {r['mass_kg'] * 1000:7.1f}  {r['colour']} {rgb}")
+        print(
+            f"{r['name']:16s} {r['kind']:9s} {r['pose']:8s} {r['section_m'] * 1000:10.1f} "
+            f"{r['length_m'] * 1000:9.1f} {r['height_m'] * 1000:9.1f} {r['mass_kg'] * 1000:7.1f}  {r['colour']} {rgb}"
+        )

@@ -16,7 +16,9 @@ HELP = "run one pick-and-place cycle (capture, detect, locate, plan, execute, sc
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     add_config_arguments(p)
-    p.add_argument("--object", metavar="NAME|PATH", help="registered object, or a .urdf/.obj/.stl (default objects.name)")
+    p.add_argument(
+        "--object", metavar="NAME|PATH", help="registered object, or a .urdf/.obj/.stl (default objects.name)"
+    )
     p.add_argument("--seed", type=int, default=0, help="seed of the run's random generator (default 0)")
     p.add_argument("--out", metavar="DIR", help="parent folder of the run folder (default logs/)")
     p.add_argument("--video", action="store_true", help="also write video.mp4 from a side camera (slower)")
@@ -58,9 +60,11 @@ def run(args: argparse.Namespace) -> int:
         info(f"{result.object_name} seed {args.seed}: {status}; wall {wall:.2f} s ({stages})")
         if result.score is not None:
             s = result.score
-            info(f"  lift {s.lift_height_mm:.0f} mm, place error {s.place_error_mm:.1f} mm, slip {'-' if s.slip_mm is None else f'{s.slip_mm:.1f}'} mm, "
-                 f"grasp {s.grasp_offset_true_mm:.0f} mm from the true centroid, limits respected: {s.limits_respected}, "
-                 f"unwanted contacts: {len(s.unwanted_contacts)}")
+            info(
+                f"  lift {s.lift_height_mm:.0f} mm, place error {s.place_error_mm:.1f} mm, slip {'-' if s.slip_mm is None else f'{s.slip_mm:.1f}'} mm, "
+                f"grasp {s.grasp_offset_true_mm:.0f} mm from the true centroid, limits respected: {s.limits_respected}, "
+                f"unwanted contacts: {len(s.unwanted_contacts)}"
+            )
         info(f"  logs: {folder}")
     return EXIT_OK if result.success else EXIT_TASK_FAILED
 

@@ -31,11 +31,15 @@ def _grades(text: str) -> list[float]:
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("image", metavar="IMAGE")
-    p.add_argument("--grades", default=DEFAULT_GRADES, help=f"comma-separated Grades in degrees (default {DEFAULT_GRADES})")
+    p.add_argument(
+        "--grades", default=DEFAULT_GRADES, help=f"comma-separated Grades in degrees (default {DEFAULT_GRADES})"
+    )
     add_config_arguments(p)
     add_binarize_argument(p)
     p.add_argument("--impl", choices=sorted(IMPLEMENTATIONS), default="fast")
-    p.add_argument("--repeat", type=int, default=3, metavar="N", help="time each Grade as the median of N runs (default 3)")
+    p.add_argument(
+        "--repeat", type=int, default=3, metavar="N", help="time each Grade as the median of N runs (default 3)"
+    )
     p.add_argument("--plot", metavar="PNG", help="write a plot like the paper's Fig. 21")
     p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
 
@@ -55,8 +59,15 @@ def run(args: argparse.Namespace) -> int:
         atomic.write_figure(args.plot, fig)
         plt.close(fig)
     if args.json:
-        print_json({"image": str(args.image), "impl": args.impl, "params": p.model_dump(), "rows": rows_json(rows),
-                    "plot": args.plot})
+        print_json(
+            {
+                "image": str(args.image),
+                "impl": args.impl,
+                "params": p.model_dump(),
+                "rows": rows_json(rows),
+                "plot": args.plot,
+            }
+        )
     else:
         print(format_table(rows), flush=True)
         if args.plot:

@@ -20,8 +20,9 @@ from __future__ import annotations
 
 import functools
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Any, Callable
+from typing import Any
 
 import numpy as np
 
@@ -181,7 +182,9 @@ def detect(image: np.ndarray, p: DetectorSettings, impl: str = "fast") -> GraspP
     return _pack(b, candidates, centroid, sel, p, impl, elapsed)
 
 
-def _sample_rotated(im_hb: np.ndarray, canvas: Canvas, angle: float, row0: int, col0: int, h: int, w: int) -> np.ndarray:
+def _sample_rotated(
+    im_hb: np.ndarray, canvas: Canvas, angle: float, row0: int, col0: int, h: int, w: int
+) -> np.ndarray:
     """Canvas rows ``row0:row0+h``, columns ``col0:col0+w`` of imHB rotated by ``angle``, sampled
     by nearest neighbour straight from the work image (within rounding ties of the warped canvas)."""
     rr, cc = np.mgrid[row0 : row0 + h, col0 : col0 + w]
@@ -248,9 +251,20 @@ def _pack(
     )
     if sel is None:
         return GraspPx(
-            found=False, reason=reason, u=None, v=None, u_work=None, v_work=None, angle_deg=None, inc_deg=None,
-            criterion=None, distance_px=None, distance_largest_area_px=None,
-            distance_best_fit_px=None, winner=None, **common,
+            found=False,
+            reason=reason,
+            u=None,
+            v=None,
+            u_work=None,
+            v_work=None,
+            angle_deg=None,
+            inc_deg=None,
+            criterion=None,
+            distance_px=None,
+            distance_largest_area_px=None,
+            distance_best_fit_px=None,
+            winner=None,
+            **common,
         )
     i = sel.winner
     u_work, v_work = (float(x) for x in candidates.uv_work[i])
@@ -273,4 +287,14 @@ def _pack(
     )
 
 
-__all__ = ["GraspPx", "Candidates", "detect", "load_image", "binarize", "binarize_with", "IMPLEMENTATIONS", "NO_GRIP_ZONE", "NO_BACKGROUND"]
+__all__ = [
+    "GraspPx",
+    "Candidates",
+    "detect",
+    "load_image",
+    "binarize",
+    "binarize_with",
+    "IMPLEMENTATIONS",
+    "NO_GRIP_ZONE",
+    "NO_BACKGROUND",
+]

@@ -20,7 +20,7 @@ import os
 import statistics
 import sys
 import time
-from typing import Callable
+from collections.abc import Callable
 
 import cv2
 import numpy as np
@@ -55,8 +55,15 @@ def lower_bound(im_hb: np.ndarray, p: DetectorSettings) -> None:
         cv2.integral(rot, sdepth=cv2.CV_32S)
 
 
-def run(shapes: list[str], grades: tuple[float, ...], strides: tuple[int, ...], repeat: int,
-        ref_repeat: int, ref_repeat_stride1: int, log=print) -> list[dict]:
+def run(
+    shapes: list[str],
+    grades: tuple[float, ...],
+    strides: tuple[int, ...],
+    repeat: int,
+    ref_repeat: int,
+    ref_repeat_stride1: int,
+    log=print,
+) -> list[dict]:
     base = load_settings().detector
     rows = []
     for name in shapes:
@@ -66,13 +73,21 @@ def run(shapes: list[str], grades: tuple[float, ...], strides: tuple[int, ...], 
             for grade in grades:
                 p = DetectorSettings.model_validate(base.model_dump() | {"grade_deg": grade, "stride": stride})
                 n_ref = ref_repeat_stride1 if stride == 1 else ref_repeat
-                t_ref = _median_time(lambda: detect(image, p, "reference"), n_ref, warmup=0)
-                t_fast = _median_time(lambda: detect(image, p, "fast"), repeat, warmup=3)
-                t_bound = _median_time(lambda: lower_bound(im_hb, p), repeat, warmup=3)
+                t_ref = _median_time(lambda image=image, p=p: detect(image, p, "reference"), n_ref, warmup=0)
+                t_fast = _median_time(lambda image=image, p=p: detect(image, p, "fast"), repeat, warmup=3)
+                t_bound = _median_time(lambda im_hb=im_hb, p=p: lower_bound(im_hb, p), repeat, warmup=3)
                 n = detect(image, p, "fast").n_candidates
-                row = dict(shape=name, stride=stride, grade=grade, n=n, reference_ms=t_ref * 1e3,
-                           fast_ms=t_fast * 1e3, bound_ms=t_bound * 1e3, reference_over_fast=t_ref / t_fast,
-                           fast_over_bound=t_fast / t_bound)
+                row = dict(
+                    shape=name,
+                    stride=stride,
+                    grade=grade,
+                    n=n,
+                    reference_ms=t_ref * 1e3,
+                    fast_ms=t_fast * 1e3,
+                    bound_ms=t_bound * 1e3,
+                    reference_over_fast=t_ref / t_fast,
+                    fast_over_bound=t_fast / t_bound,
+                )
                 rows.append(row)
                 log(_format_row(row))
     return rows
@@ -82,8 +97,10 @@ HEADER = f"{'shape':>9} {'stride':>6} {'Grade':>5} {'n':>6} {'reference ms':>13}
 
 
 def _format_row(r: dict) -> str:
-    return (f"{r['shape']:>9} {r['stride']:>6} {r['grade']:>5g} {r['n']:>6} {r['reference_ms']:>13.1f} "
-            f"{r['fast_ms']:>9.2f} {r['bound_ms']:>9.2f} {r['reference_over_fast']:>8.0f}x {r['fast_over_bound']:>9.2f}x")
+    return (
+        f"{r['shape']:>9} {r['stride']:>6} {r['grade']:>5g} {r['n']:>6} {r['reference_ms']:>13.1f} "
+        f"{r['fast_ms']:>9.2f} {r['bound_ms']:>9.2f} {r['reference_over_fast']:>8.0f}x {r['fast_over_bound']:>9.2f}x"
+    )
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -112,7 +129,9 @@ def main(argv: list[str] | None = None) -> int:
     os.sched_setaffinity(0, {cpu})
     cv2.setNumThreads(1)
     log = (lambda s: print(s, file=sys.stderr, flush=True)) if args.json else (lambda s: print(s, flush=True))
-    log(f"one core (cpu {cpu}), OpenCV threads 1, numpy {np.__version__}, OpenCV {cv2.__version__}; medians of {args.repeat} (fast, bound)")
+    log(
+        f"one core (cpu {cpu}), OpenCV threads 1, numpy {np.__version__}, OpenCV {cv2.__version__}; medians of {args.repeat} (fast, bound)"
+    )
     log(HEADER)
     rows = run(shapes, grades, strides, args.repeat, args.ref_repeat, args.ref_repeat_stride1, log)
     if args.json:

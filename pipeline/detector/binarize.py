@@ -231,8 +231,9 @@ def border_rule(median: float, spread: float, border: BorderModel) -> Rule:
     return Rule(BORDER, median, tolerance=max(border.floor, border.k * spread), spread=spread)
 
 
-def binarize(gray: np.ndarray, work_size: int, threshold: float, mode: str = FIXED,
-             border: BorderModel | None = None) -> Binarized:
+def binarize(
+    gray: np.ndarray, work_size: int, threshold: float, mode: str = FIXED, border: BorderModel | None = None
+) -> Binarized:
     """Steps 2-3: pad to square with background, resize to ``work_size``, binarize.
 
     Args:
@@ -258,7 +259,7 @@ def binarize(gray: np.ndarray, work_size: int, threshold: float, mode: str = FIX
     return Binarized(im_hb=im_hb, frame=frame, rule=rule, has_background=not bool(rule.is_object(gray).all()))
 
 
-def binarize_with(gray: np.ndarray, p: "DetectorSettings") -> Binarized:
+def binarize_with(gray: np.ndarray, p: DetectorSettings) -> Binarized:
     """Steps 2-3 with the detector settings' work size and rule (``binarization``, ``threshold``,
     ``border_px``, ``border_k``, ``border_floor``)."""
     border = BorderModel(width_px=p.border_px, k=p.border_k, floor=p.border_floor)

@@ -103,15 +103,26 @@ def measure_cuts(cuts_hb: np.ndarray) -> CutMeasures:
     y = np.arange(A, dtype=np.float64)
     rows, rows_x, rows_xx = per_row[:, :, 0], per_row[:, :, 1], per_row[:, :, 2]
     return measures_from_moments(
-        m00=rows.sum(axis=1), m10=rows_x.sum(axis=1), m01=rows @ y,
-        m20=rows_xx.sum(axis=1), m02=rows @ (y * y), m11=rows_x @ y,
-        rows_extent=extent(rows > 0), cols_extent=extent(per_col > 0),
+        m00=rows.sum(axis=1),
+        m10=rows_x.sum(axis=1),
+        m01=rows @ y,
+        m20=rows_xx.sum(axis=1),
+        m02=rows @ (y * y),
+        m11=rows_x @ y,
+        rows_extent=extent(rows > 0),
+        cols_extent=extent(per_col > 0),
     )
 
 
 def measures_from_moments(
-    m00: np.ndarray, m10: np.ndarray, m01: np.ndarray, m20: np.ndarray, m02: np.ndarray, m11: np.ndarray,
-    rows_extent: np.ndarray, cols_extent: np.ndarray,
+    m00: np.ndarray,
+    m10: np.ndarray,
+    m01: np.ndarray,
+    m20: np.ndarray,
+    m02: np.ndarray,
+    m11: np.ndarray,
+    rows_extent: np.ndarray,
+    cols_extent: np.ndarray,
 ) -> CutMeasures:
     """:class:`CutMeasures` from the raw moments of n cuts, each (n,) float64 holding exact integers.
 
@@ -260,8 +271,21 @@ class Candidates:
     edge_inc_deg: np.ndarray
     inclination: str = "ellipse"
 
-    FIELDS = ("rotation", "angle_deg", "row", "col", "s2", "mu20", "mu02", "mu11", "bbox_area", "uv_work",
-              "rows_extent", "cols_extent", "edge_inc_deg")
+    FIELDS = (
+        "rotation",
+        "angle_deg",
+        "row",
+        "col",
+        "s2",
+        "mu20",
+        "mu02",
+        "mu11",
+        "bbox_area",
+        "uv_work",
+        "rows_extent",
+        "cols_extent",
+        "edge_inc_deg",
+    )
 
     def __len__(self) -> int:
         return int(self.rotation.shape[0])
@@ -283,7 +307,7 @@ class Candidates:
         return inclination_deg(self.mu20[i], self.mu02[i], self.mu11[i])
 
     @classmethod
-    def empty(cls, inclination: str = "ellipse") -> "Candidates":
+    def empty(cls, inclination: str = "ellipse") -> Candidates:
         z = np.zeros(0)
         zi = np.zeros(0, dtype=np.int64)
         return cls(zi, z, zi, zi, zi, z, z, z, zi, np.zeros((0, 2)), zi, zi, z, inclination)

@@ -39,7 +39,13 @@ import numpy as np
 
 from ..settings import DetectorSettings
 from .criteria import (
-    Candidates, CutMeasures, edge_inclinations, extent, inclination_ok, measures_from_moments, thresholds,
+    Candidates,
+    CutMeasures,
+    edge_inclinations,
+    extent,
+    inclination_ok,
+    measures_from_moments,
+    thresholds,
 )
 from .rotation import Canvas, RotationPlan, plan_rotations
 
@@ -79,7 +85,9 @@ class _Strip:
 def _layout(plan: RotationPlan, A: int, B: int, s: int) -> _Strip | None:
     """Place the rotations whose grid holds a box and whose region is not empty; None if there are none."""
     g, w = plan.grid, plan.warp
-    rot = np.flatnonzero((g[:, 1] - g[:, 0] >= A) & (g[:, 3] - g[:, 2] >= B) & (w[:, 1] > w[:, 0]) & (w[:, 3] > w[:, 2]))
+    rot = np.flatnonzero(
+        (g[:, 1] - g[:, 0] >= A) & (g[:, 3] - g[:, 2] >= B) & (w[:, 1] > w[:, 0]) & (w[:, 3] > w[:, 2])
+    )
     if rot.size == 0:
         return None
     g, w = g[rot], w[rot]
@@ -91,8 +99,16 @@ def _layout(plan: RotationPlan, A: int, B: int, s: int) -> _Strip | None:
     win0 = int(first.min())
     wins = np.arange(win0, int(last.max()) + 1)[:, None]
     return _Strip(
-        rot=rot, offset=offset, row0=w[:, 0], height=height, shift=shift, width=int((w[:, 3] - shift).max()),
-        top0=g[:, 0], n_tops=(g[:, 1] - g[:, 0] - A) // s + 1, win0=win0, win_ok=(wins >= first) & (wins <= last),
+        rot=rot,
+        offset=offset,
+        row0=w[:, 0],
+        height=height,
+        shift=shift,
+        width=int((w[:, 3] - shift).max()),
+        top0=g[:, 0],
+        n_tops=(g[:, 1] - g[:, 0] - A) // s + 1,
+        win0=win0,
+        win_ok=(wins >= first) & (wins <= last),
     )
 
 
@@ -106,8 +122,13 @@ def _fill(plan: RotationPlan, im_hb: np.ndarray, st: _Strip) -> np.ndarray:
     order = np.argsort(plan.source[st.rot], kind="stable")  # a pair's two slots one after the other
     source, patch = -1, None
     for k, c0, c1, sh, off, h in zip(
-        st.rot[order].tolist(), plan.warp[st.rot[order], 2].tolist(), plan.warp[st.rot[order], 3].tolist(),
-        st.shift[order].tolist(), st.offset[order].tolist(), st.height[order].tolist(),
+        st.rot[order].tolist(),
+        plan.warp[st.rot[order], 2].tolist(),
+        plan.warp[st.rot[order], 3].tolist(),
+        st.shift[order].tolist(),
+        st.offset[order].tolist(),
+        st.height[order].tolist(),
+        strict=False,
     ):
         j, r0, r1, p0, p1, turned = plan.pieces[k]
         if j != source:
@@ -141,7 +162,9 @@ def _rows(st: _Strip, j: np.ndarray, tops: np.ndarray, offsets: np.ndarray) -> n
     return st.offset[j] + _clip(tops + offsets - st.row0[j], 0, st.height[j])
 
 
-def _box_tests(Q: np.ndarray, st: _Strip, p: DetectorSettings, s: int, slots: range) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def _box_tests(
+    Q: np.ndarray, st: _Strip, p: DetectorSettings, s: int, slots: range
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Steps 8, 9 and 11 for every box of the given slots; the passing (slot, window, top index) in scan order."""
     A, B = p.A, p.B
     limits = thresholds(p)
@@ -150,7 +173,9 @@ def _box_tests(Q: np.ndarray, st: _Strip, p: DetectorSettings, s: int, slots: ra
     t = np.arange(int(st.n_tops[j].max()))
     tops = (st.top0[j, None] + t * s)[:, :, None]
     offs = np.array([0, 1, fp, A - fp, A - 1, A])
-    cols = np.where(t[None, :, None] < st.n_tops[j, None, None], _rows(st, j[:, None, None], tops, offs), st.offset[j, None, None])
+    cols = np.where(
+        t[None, :, None] < st.n_tops[j, None, None], _rows(st, j[:, None, None], tops, offs), st.offset[j, None, None]
+    )
     w = np.arange(Q.shape[0])[:, None, None]
     s2 = _take(Q, w, cols[:, :, 5]) - _take(Q, w, cols[:, :, 0])  # Eq. 2, (windows, slots, tops)
     ok = (s2 > limits.s2_min) & (s2 < limits.s2_max) & st.win_ok[:, j, None]  # step 9, on the grid
@@ -173,7 +198,9 @@ def _measure(ii: np.ndarray, Q: np.ndarray, X: tuple, st: _Strip, jj, wi, tops, 
     inside = rows[:, 1:] > rows[:, :-1]  # box rows inside the slot's region
     prefix, hi, lo = X
     at = np.minimum(rows[:, :-1], prefix.shape[1] - 1)
-    xsum = np.where(inside, _take(prefix, hi[wi][:, None], at) - _take(prefix, lo[wi][:, None], at), 0).astype(np.float64)
+    xsum = np.where(inside, _take(prefix, hi[wi][:, None], at) - _take(prefix, lo[wi][:, None], at), 0).astype(
+        np.float64
+    )
     left = (st.win0 + wi) * s  # strip row of the box's first column
     edges = _clip(left[:, None] + np.arange(B + 1), 0, st.width)
     below = _take(ii, edges, rows[:, -1:]).astype(np.int64) - _take(ii, edges, rows[:, :1])
@@ -182,9 +209,14 @@ def _measure(ii: np.ndarray, Q: np.ndarray, X: tuple, st: _Strip, jj, wi, tops, 
     x = np.arange(B, dtype=np.float64)
     m01 = counts @ y
     return measures_from_moments(
-        m00=counts.sum(axis=1), m10=per_col @ x, m01=m01, m20=per_col @ (x * x), m02=counts @ (y * y),
+        m00=counts.sum(axis=1),
+        m10=per_col @ x,
+        m01=m01,
+        m20=per_col @ (x * x),
+        m02=counts @ (y * y),
         m11=xsum @ y - left * m01,
-        rows_extent=extent(counts > 0), cols_extent=extent(per_col > 0),
+        rows_extent=extent(counts > 0),
+        cols_extent=extent(per_col > 0),
     )
 
 
@@ -204,7 +236,7 @@ def _row_weighted_prefix(strip: np.ndarray, st: _Strip, B: int, s: int) -> tuple
     lo, hi = _clip(starts, 0, width), _clip(starts + B, 0, width)
     edges = np.array(sorted(set(lo.tolist()) | set(hi.tolist())))
     prefix = np.zeros((edges.size, columns), dtype=dtype)  # row i: sums over strip rows [edges[0], edges[i])
-    for i, (a, b) in enumerate(zip(edges[:-1].tolist(), edges[1:].tolist())):
+    for i, (a, b) in enumerate(zip(edges[:-1].tolist(), edges[1:].tolist(), strict=False)):
         cv2.reduce(weighted[a:b], 0, cv2.REDUCE_SUM, dst=prefix[i + 1 : i + 2], dtype=depth)
         prefix[i + 1] += prefix[i]
     return prefix, np.searchsorted(edges, hi), np.searchsorted(edges, lo)
@@ -219,20 +251,32 @@ def _passing_boxes(Q: np.ndarray, st: _Strip, p: DetectorSettings, s: int) -> tu
     per_slot = Q.shape[0] * int(st.n_tops.max())
     step = max(1, _BOXES_PER_CHUNK // per_slot)
     parts = [_box_tests(Q, st, p, s, range(a, min(a + step, st.rot.size))) for a in range(0, st.rot.size, step)]
-    return tuple(np.concatenate(x) for x in zip(*parts))
+    return tuple(np.concatenate(x) for x in zip(*parts, strict=False))
 
 
 def _measure_all(ii, Q, X, st: _Strip, jj, wi, tops, A: int, B: int, s: int) -> CutMeasures:
     """:func:`_measure` over all survivors, a chunk at a time."""
     parts = [
-        _measure(ii, Q, X, st, jj[a : a + _CUTS_PER_CHUNK], wi[a : a + _CUTS_PER_CHUNK], tops[a : a + _CUTS_PER_CHUNK], A, B, s)
+        _measure(
+            ii,
+            Q,
+            X,
+            st,
+            jj[a : a + _CUTS_PER_CHUNK],
+            wi[a : a + _CUTS_PER_CHUNK],
+            tops[a : a + _CUTS_PER_CHUNK],
+            A,
+            B,
+            s,
+        )
         for a in range(0, jj.size, _CUTS_PER_CHUNK)
     ]
     return CutMeasures(*(np.concatenate([getattr(m, f.name) for m in parts]) for f in fields(CutMeasures)))
 
 
-def _cut_pixels(strip: np.ndarray, st: _Strip, jj: np.ndarray, wi: np.ndarray, tops: np.ndarray, A: int, B: int,
-                s: int) -> np.ndarray:
+def _cut_pixels(
+    strip: np.ndarray, st: _Strip, jj: np.ndarray, wi: np.ndarray, tops: np.ndarray, A: int, B: int, s: int
+) -> np.ndarray:
     """The (n, A, B) uint8 cuts imcHB of n boxes (slot jj, window wi, canvas top row), read from the strip.
 
     Box rows outside the slot's computed region and box columns off the strip are 0, as on the

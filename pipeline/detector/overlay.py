@@ -25,7 +25,9 @@ TEXT_BGR = (20, 20, 20)
 def box_corners_work(c: Candidates, i: int, A: int, B: int, canvas: Canvas) -> np.ndarray:
     """(4, 2) corners of candidate i's box in work pixels (outer pixel edges), drawing order."""
     r, col = float(c.row[i]), float(c.col[i])
-    rot = np.array([[col - 0.5, r - 0.5], [col + B - 0.5, r - 0.5], [col + B - 0.5, r + A - 0.5], [col - 0.5, r + A - 0.5]])
+    rot = np.array(
+        [[col - 0.5, r - 0.5], [col + B - 0.5, r - 0.5], [col + B - 0.5, r + A - 0.5], [col - 0.5, r + A - 0.5]]
+    )
     return canvas.to_work(rot, float(c.angle_deg[i]))
 
 
@@ -44,13 +46,29 @@ def draw_detection(g: GraspPx, extra_lines: tuple[str, ...] = ()) -> np.ndarray:
     canvas = Canvas(n)
     layer = img.copy()
     for i in range(len(g.candidates)):
-        cv2.polylines(layer, [_px(box_corners_work(g.candidates, i, g.A, g.B, canvas))], True, CANDIDATE_BGR, 1, cv2.LINE_AA, shift=4)
+        cv2.polylines(
+            layer,
+            [_px(box_corners_work(g.candidates, i, g.A, g.B, canvas))],
+            True,
+            CANDIDATE_BGR,
+            1,
+            cv2.LINE_AA,
+            shift=4,
+        )
     img = cv2.addWeighted(layer, 0.5, img, 0.5, 0)
     if g.centroid_uv_work is not None:
         cx, cy = _px(np.array(g.centroid_uv_work))
         cv2.drawMarker(img, (int(cx) >> 4, int(cy) >> 4), CENTROID_BGR, cv2.MARKER_CROSS, 14, 2)
     if g.found and g.winner is not None:
-        cv2.polylines(img, [_px(box_corners_work(g.candidates, g.winner, g.A, g.B, canvas))], True, WINNER_BGR, 2, cv2.LINE_AA, shift=4)
+        cv2.polylines(
+            img,
+            [_px(box_corners_work(g.candidates, g.winner, g.A, g.B, canvas))],
+            True,
+            WINNER_BGR,
+            2,
+            cv2.LINE_AA,
+            shift=4,
+        )
         cu, cv = _px(np.array([g.u_work, g.v_work]))
         cv2.circle(img, (int(cu), int(cv)), 4 * 16, WINNER_BGR, -1, cv2.LINE_AA, shift=4)
         if g.u_section_work is not None and (g.u_section_work, g.v_section_work) != (g.u_work, g.v_work):
@@ -64,8 +82,11 @@ def draw_detection(g: GraspPx, extra_lines: tuple[str, ...] = ()) -> np.ndarray:
     else:
         lines = [f"{g.reason}  (n=0, t={g.time_s * 1000:.1f} ms)"]
     rule = g.binarized.rule
-    lines += [f"A={g.A} B={g.B} Grade={g.grade_deg:g} stride={g.stride}  impl={g.impl}"
-              + (f"  {rule.describe()}" if rule is not None else ""), *extra_lines]
+    lines += [
+        f"A={g.A} B={g.B} Grade={g.grade_deg:g} stride={g.stride}  impl={g.impl}"
+        + (f"  {rule.describe()}" if rule is not None else ""),
+        *extra_lines,
+    ]
     band = np.full((22 * len(lines) + 10, img.shape[1], 3), 255, dtype=np.uint8)
     for k, text in enumerate(lines):
         cv2.putText(band, text, (8, 22 * (k + 1)), cv2.FONT_HERSHEY_SIMPLEX, 0.5, TEXT_BGR, 1, cv2.LINE_AA)

@@ -64,11 +64,26 @@ def find_candidates(im_hb: np.ndarray, p: DetectorSettings) -> Candidates:
                 # Step 12: store the possible grasp (box centre mapped back to the work frame).
                 centre = np.array([col + (B - 1) / 2.0, row + (A - 1) / 2.0])
                 uv = canvas.to_work(centre, angle)
-                stored.append((k, angle, row, col, s2, m.mu20[0], m.mu02[0], m.mu11[0], m.bbox_area[0], uv,
-                               m.rows_extent[0], m.cols_extent[0], edge_inc))
+                stored.append(
+                    (
+                        k,
+                        angle,
+                        row,
+                        col,
+                        s2,
+                        m.mu20[0],
+                        m.mu02[0],
+                        m.mu11[0],
+                        m.bbox_area[0],
+                        uv,
+                        m.rows_extent[0],
+                        m.cols_extent[0],
+                        edge_inc,
+                    )
+                )
     if not stored:
         return Candidates.empty(p.inclination)
-    cols = list(zip(*stored))
+    cols = list(zip(*stored, strict=False))
     return Candidates(
         rotation=np.array(cols[0], dtype=np.int64),
         angle_deg=np.array(cols[1], dtype=float),

@@ -140,8 +140,12 @@ class RotationPlan:
         """Source j's resampled patch ``patch[j]`` of its canvas, (row1 - row0, col1 - col0) uint8."""
         row0, row1, col0, col1 = self.patch[j].tolist()
         return cv2.warpAffine(
-            im_hb, self.matrices[j], (col1 - col0, row1 - row0),
-            flags=cv2.INTER_NEAREST, borderMode=cv2.BORDER_CONSTANT, borderValue=0,
+            im_hb,
+            self.matrices[j],
+            (col1 - col0, row1 - row0),
+            flags=cv2.INTER_NEAREST,
+            borderMode=cv2.BORDER_CONSTANT,
+            borderValue=0,
         )
 
     @functools.cached_property
@@ -151,7 +155,7 @@ class RotationPlan:
         side = self.canvas.side
         out = []
         for k, (j, (r0, r1, c0, c1), (p_r0, _, p_c0, _)) in enumerate(
-            zip(self.source.tolist(), self.warp.tolist(), self.patch[self.source].tolist())
+            zip(self.source.tolist(), self.warp.tolist(), self.patch[self.source].tolist(), strict=False)
         ):
             if j == k:
                 out.append((j, r0 - p_r0, r1 - p_r0, c0 - p_c0, c1 - p_c0, False))
@@ -198,7 +202,7 @@ def _patches(warp: np.ndarray, source: np.ndarray, side: int) -> np.ndarray:
     row0, row1, col0, col1 = (warp[:, i].copy() for i in range(4))
     back = np.stack([side - warp[turned, 3], side - warp[turned, 2], warp[turned, 0], warp[turned, 1]], axis=1)
     j = source[turned]
-    own_empty = (warp[:, 1] <= warp[:, 0])
+    own_empty = warp[:, 1] <= warp[:, 0]
     for i, (lo, hi) in enumerate(((row0, row1), (col0, col1))):
         lo[own_empty], hi[own_empty] = side, 0
         np.minimum.at(lo, j, back[:, 2 * i])

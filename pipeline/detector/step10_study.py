@@ -11,9 +11,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..settings import DetectorSettings, load_settings
 from . import detect
 from . import synthetic as syn
-from ..settings import DetectorSettings, load_settings
 
 #: The cell's derived box for the Panda at the default camera (see pipeline.task.detector_box).
 CELL_BOX = dict(A=39, B=9, pg_pct=19.5, pmin_pct=5.0, stride=5)
@@ -43,8 +43,16 @@ def study(thicknesses=THICKNESSES_PX) -> list[dict]:
                     true = (ang - c.angle_deg[i] + 90) % 180 - 90
                     errs.append(abs((c.inc_deg(i) - true + 90) % 180 - 90))
             e = np.array(errs) if errs else np.array([np.nan])
-            rows.append(dict(thickness_px=thick, method=method, found=found, bars=18,
-                             inc_err_median_deg=float(np.median(e)), inc_err_max_deg=float(e.max())))
+            rows.append(
+                dict(
+                    thickness_px=thick,
+                    method=method,
+                    found=found,
+                    bars=18,
+                    inc_err_median_deg=float(np.median(e)),
+                    inc_err_max_deg=float(e.max()),
+                )
+            )
     return rows
 
 
@@ -53,8 +61,10 @@ def main() -> None:
     print(" thick px | ellipse: found  inc err med / max deg | edges: found  inc err med / max deg")
     for k in range(0, len(rows), 2):
         line = f"{rows[k]['thickness_px']:9d} |"
-        for r in rows[k:k + 2]:
-            line += f"  {r['found']:3d}/{r['bars']}   {r['inc_err_median_deg']:6.2f} / {r['inc_err_max_deg']:5.1f}        |"
+        for r in rows[k : k + 2]:
+            line += (
+                f"  {r['found']:3d}/{r['bars']}   {r['inc_err_median_deg']:6.2f} / {r['inc_err_max_deg']:5.1f}        |"
+            )
         print(line)
 
 

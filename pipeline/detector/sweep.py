@@ -34,8 +34,9 @@ class SweepRow:
     relative_error_pct: float | None  # Eq. 10
 
 
-def sweep(image: np.ndarray, p: DetectorSettings, grades: list[float], impl: str = "fast", repeat: int = 1,
-          progress=None) -> list[SweepRow]:
+def sweep(
+    image: np.ndarray, p: DetectorSettings, grades: list[float], impl: str = "fast", repeat: int = 1, progress=None
+) -> list[SweepRow]:
     """Detect once per Grade (time = median of ``repeat`` runs). ``progress(i)`` is called per Grade."""
     raw = []
     detect(image, p, impl)  # warm-up: the first calls pay for caches and lazy imports
@@ -50,17 +51,27 @@ def sweep(image: np.ndarray, p: DetectorSettings, grades: list[float], impl: str
     for grade, t, g in raw:
         n_calc = n1 / grade if n1 is not None else None
         err = abs(g.n_candidates - n_calc) / n_calc * 100.0 if n_calc else None
-        rows.append(SweepRow(
-            grade_deg=grade, time_s=t, found=g.found,
-            distance_largest_area_px=g.distance_largest_area_px, distance_best_fit_px=g.distance_best_fit_px,
-            criterion=g.criterion, n=g.n_candidates, distance_px=g.distance_px,
-            n_times_grade=g.n_candidates * grade, n_calculated=n_calc, relative_error_pct=err,
-        ))
+        rows.append(
+            SweepRow(
+                grade_deg=grade,
+                time_s=t,
+                found=g.found,
+                distance_largest_area_px=g.distance_largest_area_px,
+                distance_best_fit_px=g.distance_best_fit_px,
+                criterion=g.criterion,
+                n=g.n_candidates,
+                distance_px=g.distance_px,
+                n_times_grade=g.n_candidates * grade,
+                n_calculated=n_calc,
+                relative_error_pct=err,
+            )
+        )
     return rows
 
 
 def format_table(rows: list[SweepRow]) -> str:
     """A plain-text table with the columns of Tables 2-3 plus Eq. 9-10."""
+
     def f(x, spec):
         return "-" if x is None else format(x, spec)
 
@@ -90,8 +101,13 @@ def plot(rows: list[SweepRow], title: str):
     grades = [r.grade_deg for r in rows]
     fig, ax_n = plt.subplots(figsize=(7.5, 4.5))
     ax_n.plot(grades, [r.n for r in rows], "o-", color="tab:blue", label="n (possible grasps)")
-    ax_n.plot(grades, [np.nan if r.distance_px is None else r.distance_px for r in rows], "^-",
-              color="tab:green", label="distance to centroid (work px)")
+    ax_n.plot(
+        grades,
+        [np.nan if r.distance_px is None else r.distance_px for r in rows],
+        "^-",
+        color="tab:green",
+        label="distance to centroid (work px)",
+    )
     ax_n.set_xlabel("Grade (deg)")
     ax_n.set_ylabel("n, distance (px)")
     ax_t = ax_n.twinx()

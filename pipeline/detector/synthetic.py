@@ -30,7 +30,9 @@ def _rect_points(cu: float, cv: float, length: float, thickness: float, angle_de
     return np.array(pts)
 
 
-def draw_bar(img: np.ndarray, centre: tuple[float, float], length: float, thickness: float, angle_deg: float) -> np.ndarray:
+def draw_bar(
+    img: np.ndarray, centre: tuple[float, float], length: float, thickness: float, angle_deg: float
+) -> np.ndarray:
     """Draw a filled rectangle (a bar) in place; returns ``img``."""
     pts = _rect_points(centre[0], centre[1], length, thickness, angle_deg)
     shift = 4  # sub-pixel vertex precision
@@ -38,8 +40,13 @@ def draw_bar(img: np.ndarray, centre: tuple[float, float], length: float, thickn
     return img
 
 
-def bar(angle_deg: float = 0.0, length: float = 150, thickness: float = 14, size: int = 220,
-        centre: tuple[float, float] | None = None) -> np.ndarray:
+def bar(
+    angle_deg: float = 0.0,
+    length: float = 150,
+    thickness: float = 14,
+    size: int = 220,
+    centre: tuple[float, float] | None = None,
+) -> np.ndarray:
     """A single bar through the image centre (or ``centre``)."""
     c = centre if centre is not None else ((size - 1) / 2.0, (size - 1) / 2.0)
     return draw_bar(blank(size), c, length, thickness, angle_deg)
@@ -91,7 +98,13 @@ def scissors(size: int = 220, angle_deg: float = 20.0) -> np.ndarray:
         blade = np.array([pivot + 7 * s * n, pivot - 5 * s * n, tip - 1.0 * s * n, tip + 1.0 * s * n])
         cv2.fillPoly(img, [np.round(blade).astype(np.int32)], BLACK)
         ring_c = pivot - 62 * s * np.array([math.cos(a + side * 0.35), -math.sin(a + side * 0.35)])
-        draw_bar(img, tuple((pivot + ring_c) / 2), 45 * s, 7 * s, math.degrees(math.atan2(-(ring_c - pivot)[1], (ring_c - pivot)[0])))
+        draw_bar(
+            img,
+            tuple((pivot + ring_c) / 2),
+            45 * s,
+            7 * s,
+            math.degrees(math.atan2(-(ring_c - pivot)[1], (ring_c - pivot)[0])),
+        )
         cv2.circle(img, tuple(int(x) for x in np.round(ring_c)), int(19 * s), BLACK, max(2, int(6 * s)))
     cv2.circle(img, tuple(int(x) for x in np.round(pivot)), int(7 * s), BLACK, -1)
     return img
@@ -108,7 +121,9 @@ def pliers(size: int = 220, angle_deg: float = -30.0) -> np.ndarray:
     pivot = centre + 30 * s * d
     for side in (-1, 1):
         end = pivot - 120 * s * d + side * 22 * s * n
-        handle = np.array([pivot + side * 6 * s * n, pivot - side * 4 * s * n, end - side * 4 * s * n, end + side * 7 * s * n])
+        handle = np.array(
+            [pivot + side * 6 * s * n, pivot - side * 4 * s * n, end - side * 4 * s * n, end + side * 7 * s * n]
+        )
         cv2.fillPoly(img, [np.round(handle).astype(np.int32)], BLACK)
         jaw_tip = pivot + 42 * s * d + side * 3 * s * n
         jaw = np.array([pivot + side * 10 * s * n, pivot, jaw_tip, jaw_tip + side * 6 * s * n])

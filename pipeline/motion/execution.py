@@ -11,8 +11,8 @@ physics step; wall-clock time is only measured, never used.
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Callable
 
 import numpy as np
 
@@ -129,7 +129,7 @@ class Executor:
             start = i
             m = len(seg.t_s)
             for name in ("q", "qd", "qdd"):  # the commands, logged as given
-                rows[f"{name}_cmd"][start:start + m] = getattr(seg, name)[:m]
+                rows[f"{name}_cmd"][start : start + m] = getattr(seg, name)[:m]
             for k in range(m):
                 robot.hold_arm(seg.q[k], seg.qd[k])
                 world.step()
@@ -146,8 +146,14 @@ class Executor:
                         key = (seg.name, link, what)
                         if key not in seen:
                             seen.add(key)
-                            unwanted.append(UnwantedContact(seg.name, (i + 1) * self.world.time_step_s,
-                                                            self._link_names.get(link, str(link)), what))
+                            unwanted.append(
+                                UnwantedContact(
+                                    seg.name,
+                                    (i + 1) * self.world.time_step_s,
+                                    self._link_names.get(link, str(link)),
+                                    what,
+                                )
+                            )
                 if on_step is not None:
                     on_step(i)
                 i += 1
@@ -157,7 +163,17 @@ class Executor:
         dt = world.time_step_s
         opening = robot.gripper.opening_from(finger_q)
         return ExecutionLog(
-            dt_s=dt, t_s=np.arange(1, n + 1) * dt, obj_pos=obj, obj_quat=quat, opening_m=opening,
-            finger_force_n=-effort, pads_on_object=pads, phases=tuple(phases), tcp_pos_end=np.array(tcp_end),
-            obj_min_z_end=np.array(min_z_end), unwanted=tuple(unwanted), wall_s=time.perf_counter() - t0, **rows,
+            dt_s=dt,
+            t_s=np.arange(1, n + 1) * dt,
+            obj_pos=obj,
+            obj_quat=quat,
+            opening_m=opening,
+            finger_force_n=-effort,
+            pads_on_object=pads,
+            phases=tuple(phases),
+            tcp_pos_end=np.array(tcp_end),
+            obj_min_z_end=np.array(min_z_end),
+            unwanted=tuple(unwanted),
+            wall_s=time.perf_counter() - t0,
+            **rows,
         )

@@ -19,8 +19,8 @@ start; Cartesian poses are ``T_world_tcp`` 4 x 4 in the world frame (see :mod:`p
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Callable
 
 import numpy as np
 from ruckig import InputParameter, Result, Ruckig, Synchronization, Trajectory
@@ -53,7 +53,7 @@ class Limits:
     acceleration: np.ndarray
     jerk: np.ndarray
 
-    def scaled(self, factor: float) -> "Limits":
+    def scaled(self, factor: float) -> Limits:
         """Velocity x factor, acceleration x factor^2, jerk x factor^3: the same profile, slower."""
         return Limits(self.velocity * factor, self.acceleration * factor**2, self.jerk * factor**3)
 
@@ -125,8 +125,9 @@ def _sample(traj: Trajectory, t_s: np.ndarray) -> tuple[np.ndarray, np.ndarray, 
     return pos, vel, acc
 
 
-def joint_move(name: str, q_start: np.ndarray, q_goal: np.ndarray, limits: Limits, dt_s: float,
-               gripper_opening_m: float | None) -> Segment:
+def joint_move(
+    name: str, q_start: np.ndarray, q_goal: np.ndarray, limits: Limits, dt_s: float, gripper_opening_m: float | None
+) -> Segment:
     """Time-synchronised, jerk-limited joint motion between two rest states."""
     traj = _ruckig(np.asarray(q_start), np.asarray(q_goal), limits, Synchronization.Time)
     t = _sample_times(traj.duration, dt_s)
@@ -151,9 +152,20 @@ def _pose(xyzyaw: np.ndarray, R_down: np.ndarray) -> np.ndarray:
     return make_T(rot_z(float(xyzyaw[3])) @ R_down, xyzyaw[:3])
 
 
-def cartesian_line(name: str, T_start: np.ndarray, T_goal: np.ndarray, q_start: np.ndarray, ik: IKSolver,
-                   cart_limits: Limits, joint_limits: Limits, dt_s: float,
-                   gripper_opening_m: float | None, *, replan_scale: float, max_replans: int) -> Segment:
+def cartesian_line(
+    name: str,
+    T_start: np.ndarray,
+    T_goal: np.ndarray,
+    q_start: np.ndarray,
+    ik: IKSolver,
+    cart_limits: Limits,
+    joint_limits: Limits,
+    dt_s: float,
+    gripper_opening_m: float | None,
+    *,
+    replan_scale: float,
+    max_replans: int,
+) -> Segment:
     """A straight TCP line from ``T_start`` to ``T_goal`` (tool pointing down, yaw may change).
 
     Args:

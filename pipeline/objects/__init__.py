@@ -30,6 +30,13 @@ from .source import resolve
 from .spawn import SpawnedObject, centroid_pose, spawn
 
 __all__ = [
-    "ObjectAsset", "PAPER_OBJECTS", "names", "TablePose", "resolve", "SpawnedObject", "centroid_pose", "spawn",
+    "ObjectAsset",
+    "PAPER_OBJECTS",
+    "names",
+    "TablePose",
+    "resolve",
+    "SpawnedObject",
+    "centroid_pose",
+    "spawn",
     "primitive_names",
 ]

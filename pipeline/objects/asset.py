@@ -100,7 +100,7 @@ class ObjectAsset:
         atomic.write_json(path, data)
 
     @classmethod
-    def read_meta(cls, path: Path) -> "ObjectAsset":
+    def read_meta(cls, path: Path) -> ObjectAsset:
         """Load a record written by :meth:`write_meta` (``ValueError``/``OSError`` if unreadable)."""
         d = json.loads(path.read_text())
         inertia = d.get("inertia_kg_m2")

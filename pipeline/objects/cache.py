@@ -90,12 +90,18 @@ def build(spec: ObjectSpec, build_root: Path, force: bool = False) -> tuple[Obje
         content_hash=spec.content_hash(),
     )
     contact = Contact(spec.lateral_friction, spec.rolling_friction, spec.spinning_friction, spec.restitution)
-    install_build(asset, target, {
-        VISUAL_FILE: obj_text((meshes.visual,), (spec.name,)),
-        COLLISION_FILE: obj_text(meshes.pieces),
-        asset.urdf_path.name: urdf_text(spec.name, VISUAL_FILE, COLLISION_FILE, props.mass_kg, props.inertia_kg_m2,
-                                        spec.color_rgba, contact),
-    }, replace=force)
+    install_build(
+        asset,
+        target,
+        {
+            VISUAL_FILE: obj_text((meshes.visual,), (spec.name,)),
+            COLLISION_FILE: obj_text(meshes.pieces),
+            asset.urdf_path.name: urdf_text(
+                spec.name, VISUAL_FILE, COLLISION_FILE, props.mass_kg, props.inertia_kg_m2, spec.color_rgba, contact
+            ),
+        },
+        replace=force,
+    )
     prune_builds(spec.name, build_root, keep=target)
     return asset, True
 
@@ -137,6 +143,11 @@ def install_folder(tmp: Path, target: Path, replace: bool = False) -> None:
 def prune_builds(name: str, build_root: Path, keep: Path) -> None:
     """Remove the other ``<name>-<hash12>`` folders under ``build_root`` (stale builds of ``name``)."""
     for old in build_root.glob(f"{name}-*"):
-        stem_hash = old.name[len(name) + 1:]
-        if old != keep and old.is_dir() and len(stem_hash) == HASH_CHARS and all(c in "0123456789abcdef" for c in stem_hash):
+        stem_hash = old.name[len(name) + 1 :]
+        if (
+            old != keep
+            and old.is_dir()
+            and len(stem_hash) == HASH_CHARS
+            and all(c in "0123456789abcdef" for c in stem_hash)
+        ):
             shutil.rmtree(old, ignore_errors=True)

@@ -73,8 +73,12 @@ class ObjectReport:
         return [f"{i.name}: {i.detail}" for i in self.items if not i.passed]
 
     def to_json(self) -> dict[str, Any]:
-        return {"name": self.name, "passed": self.passed, "summary": self.summary,
-                "checks": [i.to_json() for i in self.items]}
+        return {
+            "name": self.name,
+            "passed": self.passed,
+            "summary": self.summary,
+            "checks": [i.to_json() for i in self.items],
+        }
 
 
 def _iou(a, b) -> float:
@@ -94,37 +98,66 @@ def check_meshes(asset: ObjectAsset, settings: ObjectsSettings) -> list[CheckIte
     pieces = read_obj_groups((folder / COLLISION_FILE).read_text())
     bad = [k for k, p in enumerate(pieces) if not (p.is_watertight and p.is_convex and p.volume > 0)]
     items = [
-        CheckItem("watertight", bool(visual.is_watertight and visual.is_winding_consistent and visual.volume > 0),
-                  float(visual.volume), f"visual mesh volume {visual.volume * 1e6:.3f} cm^3"),
-        CheckItem("convex_pieces", not bad and len(pieces) == asset.n_collision_pieces, float(len(pieces)),
-                  f"{len(pieces)} convex watertight pieces" if not bad else f"pieces {bad[:5]} not convex/watertight"),
+        CheckItem(
+            "watertight",
+            bool(visual.is_watertight and visual.is_winding_consistent and visual.volume > 0),
+            float(visual.volume),
+            f"visual mesh volume {visual.volume * 1e6:.3f} cm^3",
+        ),
+        CheckItem(
+            "convex_pieces",
+            not bad and len(pieces) == asset.n_collision_pieces,
+            float(len(pieces)),
+            f"{len(pieces)} convex watertight pieces" if not bad else f"pieces {bad[:5]} not convex/watertight",
+        ),
     ]
     if asset.profile is not None and asset.thickness_m is not None:
         t = asset.thickness_m
         expected = asset.profile.area * t
-        items.append(CheckItem("volume", abs(visual.volume - expected) <= REL_TOL * expected, float(visual.volume),
-                               f"extrusion {visual.volume * 1e6:.4f} vs area x thickness {expected * 1e6:.4f} cm^3"))
+        items.append(
+            CheckItem(
+                "volume",
+                abs(visual.volume - expected) <= REL_TOL * expected,
+                float(visual.volume),
+                f"extrusion {visual.volume * 1e6:.4f} vs area x thickness {expected * 1e6:.4f} cm^3",
+            )
+        )
         core_t = t - 2 * BULLET_MESH_MARGIN_M
         slabs = [_footprint(p) for p in pieces]
         tiled = sum(s.area for s in slabs) * core_t
         union = shapely.union_all(slabs)
         overlap = sum(s.area for s in slabs) - union.area
         vol = sum(p.volume for p in pieces)
-        items.append(CheckItem("tiling", abs(vol - tiled) <= REL_TOL * tiled and overlap <= REL_TOL * union.area,
-                               float(overlap), f"pieces overlap by {overlap * 1e6:.2e} mm^2"))
+        items.append(
+            CheckItem(
+                "tiling",
+                abs(vol - tiled) <= REL_TOL * tiled and overlap <= REL_TOL * union.area,
+                float(overlap),
+                f"pieces overlap by {overlap * 1e6:.2e} mm^2",
+            )
+        )
         footprint = union.buffer(BULLET_MESH_MARGIN_M, quad_segs=QUAD_SEGS)
         iou = _iou(footprint, asset.profile)
         iou_min = settings.check_collision_iou_min
-        items.append(CheckItem("collision_iou", iou >= iou_min, iou,
-                               f"collision outline vs profile IoU {iou:.4f} (min {iou_min:g})"))
+        items.append(
+            CheckItem(
+                "collision_iou", iou >= iou_min, iou, f"collision outline vs profile IoU {iou:.4f} (min {iou_min:g})"
+            )
+        )
         if asset.profile.interiors:
             # The collision holes are coarser polygons around the true ones; only the core's own
             # simplification may reach into a hole, by at most COLLISION_TOLERANCE_M.
             deep = [Polygon(r.coords).buffer(-(COLLISION_TOLERANCE_M + HOLE_SLACK_M)) for r in asset.profile.interiors]
             inside = sum(footprint.intersection(d).area for d in deep if not d.is_empty)
-            items.append(CheckItem("holes_open", inside <= 0.0, float(inside),
-                                   f"collision reaches {inside * 1e6:.3f} mm^2 deeper than "
-                                   f"{COLLISION_TOLERANCE_M * 1000:g} mm into the {len(deep)} holes"))
+            items.append(
+                CheckItem(
+                    "holes_open",
+                    inside <= 0.0,
+                    float(inside),
+                    f"collision reaches {inside * 1e6:.3f} mm^2 deeper than "
+                    f"{COLLISION_TOLERANCE_M * 1000:g} mm into the {len(deep)} holes",
+                )
+            )
     return items
 
 
@@ -142,8 +175,14 @@ def check_mass(asset: ObjectAsset, settings: ObjectsSettings, spec: ObjectSpec |
     items = [CheckItem("mass", lo <= m <= hi, m, f"{m * 1000:.1f} g (allowed {lo * 1000:g}-{hi * 1000:g} g)")]
     if spec is not None and asset.profile is not None:
         expected = spec.density_kg_m3 * asset.profile.area * spec.thickness_m
-        items.append(CheckItem("mass_density", abs(m - expected) <= REL_TOL * expected, m,
-                               f"{m * 1000:.3f} g vs density x volume {expected * 1000:.3f} g"))
+        items.append(
+            CheckItem(
+                "mass_density",
+                abs(m - expected) <= REL_TOL * expected,
+                m,
+                f"{m * 1000:.3f} g vs density x volume {expected * 1000:.3f} g",
+            )
+        )
     eig = np.linalg.eigvalsh(I)
     triangle = eig[0] + eig[1] >= eig[2] * (1 - REL_TOL)
     ok = bool(np.allclose(I, I.T) and eig[0] > 0 and triangle)
@@ -151,7 +190,7 @@ def check_mass(asset: ObjectAsset, settings: ObjectsSettings, spec: ObjectSpec |
     if asset.thickness_m is not None:
         # A plate of thickness t: Ixx + Iyy - Izz = 2 * integral of z^2 dm = m t^2 / 6, exactly.
         plate = I[0, 0] + I[1, 1] - I[2, 2]
-        expected = m * asset.thickness_m ** 2 / 6
+        expected = m * asset.thickness_m**2 / 6
         ok = ok and abs(plate - expected) <= REL_TOL * max(expected, I[2, 2] * REL_TOL)
         detail += f"; Ixx+Iyy-Izz = {plate:.3e} vs m t^2/6 = {expected:.3e}"
     items.append(CheckItem("inertia", ok, float(eig[2]), detail))
@@ -166,24 +205,46 @@ def _check_urdf_inertial(asset: ObjectAsset) -> CheckItem:
         return CheckItem("urdf_inertial", False, None, "no <inertial> in the URDF")
     mass = float(inertial.find("mass").get("value"))
     i = inertial.find("inertia").attrib
-    I = np.array([[i["ixx"], i["ixy"], i["ixz"]], [i["ixy"], i["iyy"], i["iyz"]], [i["ixz"], i["iyz"], i["izz"]]], dtype=float)
-    ok = math.isclose(mass, asset.mass_kg, rel_tol=REL_TOL) and np.allclose(I, asset.inertia_kg_m2, rtol=REL_TOL, atol=1e-15)
-    return CheckItem("urdf_inertial", bool(ok), mass, "URDF mass and inertia match the mesh" if ok else "URDF inertial differs from the mesh")
+    I = np.array(
+        [[i["ixx"], i["ixy"], i["ixz"]], [i["ixy"], i["iyy"], i["iyz"]], [i["ixz"], i["iyz"], i["izz"]]], dtype=float
+    )
+    ok = math.isclose(mass, asset.mass_kg, rel_tol=REL_TOL) and np.allclose(
+        I, asset.inertia_kg_m2, rtol=REL_TOL, atol=1e-15
+    )
+    return CheckItem(
+        "urdf_inertial",
+        bool(ok),
+        mass,
+        "URDF mass and inertia match the mesh" if ok else "URDF inertial differs from the mesh",
+    )
 
 
-def check_grip(asset: ObjectAsset, opening_m: float, finger_width_m: float, settings: ObjectsSettings) -> list[CheckItem]:
+def check_grip(
+    asset: ObjectAsset, opening_m: float, finger_width_m: float, settings: ObjectsSettings
+) -> list[CheckItem]:
     """At least one finger-wide section of the profile is narrower than the gripper's opening
     (sections sampled as ``check_section_*`` say)."""
     if asset.profile is None:
         return []
-    ok = graspable(asset.profile, opening_m, finger_width_m, settings.check_section_step_deg,
-                   settings.check_section_stride_m, settings.check_section_pad_fill)
+    ok = graspable(
+        asset.profile,
+        opening_m,
+        finger_width_m,
+        settings.check_section_step_deg,
+        settings.check_section_stride_m,
+        settings.check_section_pad_fill,
+    )
     narrowest = min((s.width_m for s in ok), default=float("nan"))
-    return [CheckItem(
-        "grip_section", bool(ok), narrowest,
-        f"{len(ok)} sections fit the {opening_m * 1000:.1f} mm opening, narrowest {narrowest * 1000:.1f} mm"
-        if ok else f"no {finger_width_m * 1000:.1f} mm wide section is narrower than {opening_m * 1000:.1f} mm",
-    )]
+    return [
+        CheckItem(
+            "grip_section",
+            bool(ok),
+            narrowest,
+            f"{len(ok)} sections fit the {opening_m * 1000:.1f} mm opening, narrowest {narrowest * 1000:.1f} mm"
+            if ok
+            else f"no {finger_width_m * 1000:.1f} mm wide section is narrower than {opening_m * 1000:.1f} mm",
+        )
+    ]
 
 
 def check_decomposition_exact(asset: ObjectAsset) -> list[CheckItem]:
@@ -193,4 +254,11 @@ def check_decomposition_exact(asset: ObjectAsset) -> list[CheckItem]:
     pieces = convex_pieces(asset.profile)
     total = sum(p.area for p in pieces)
     ok = abs(total - asset.profile.area) <= REL_TOL * asset.profile.area
-    return [CheckItem("profile_tiling", ok, float(len(pieces)), f"{len(pieces)} convex pieces, area error {abs(total - asset.profile.area):.2e} m^2")]
+    return [
+        CheckItem(
+            "profile_tiling",
+            ok,
+            float(len(pieces)),
+            f"{len(pieces)} convex pieces, area error {abs(total - asset.profile.area):.2e} m^2",
+        )
+    ]

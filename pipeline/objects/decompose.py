@@ -32,10 +32,10 @@ def _is_convex_at(cycle: list[int], i: int, xy: np.ndarray) -> bool:
 def _merge(p: list[int], q: list[int], u: int, v: int) -> list[int]:
     """Join CCW cycles ``p`` (holding edge u->v) and ``q`` (holding v->u) across that edge."""
     i = p.index(v)
-    p_path = p[i:] + p[:i]          # v ... u   (walks p from v round to u)
+    p_path = p[i:] + p[:i]  # v ... u   (walks p from v round to u)
     j = q.index(u)
-    q_path = q[j:] + q[:j]          # u ... v
-    return p_path + q_path[1:-1]    # v ... u ... (q's interior) ... back to v
+    q_path = q[j:] + q[:j]  # u ... v
+    return p_path + q_path[1:-1]  # v ... u ... (q's interior) ... back to v
 
 
 def _area(cycle: list[int], xy: np.ndarray) -> float:
@@ -62,14 +62,14 @@ def convex_pieces(polygon: Polygon) -> list[Polygon]:
     pieces: dict[int, list[int]] = dict(enumerate(cycles))
     owner: dict[tuple[int, int], int] = {}
     for k, cyc in pieces.items():
-        for a, b in zip(cyc, cyc[1:] + cyc[:1]):
+        for a, b in zip(cyc, cyc[1:] + cyc[:1], strict=False):
             owner[(a, b)] = k
     heap: list[tuple[float, int, int, int, int]] = []
 
     def offer(k: int) -> None:
         """Queue every convex merge of piece k with a neighbour, largest result first."""
         cyc = pieces[k]
-        for u, v in zip(cyc, cyc[1:] + cyc[:1]):
+        for u, v in zip(cyc, cyc[1:] + cyc[:1], strict=False):
             q = owner.get((v, u))
             if q is None or q == k or q not in pieces:
                 continue
@@ -83,10 +83,10 @@ def convex_pieces(polygon: Polygon) -> list[Polygon]:
     while heap:
         _, kp, kq, u, v = heapq.heappop(heap)
         if kp not in pieces or kq not in pieces:
-            continue                                   # one side has merged since: stale
+            continue  # one side has merged since: stale
         merged = _merge(pieces.pop(kp), pieces.pop(kq), u, v)
         pieces[next_id] = merged
-        for a, b in zip(merged, merged[1:] + merged[:1]):
+        for a, b in zip(merged, merged[1:] + merged[:1], strict=False):
             owner[(a, b)] = next_id
         offer(next_id)
         next_id += 1

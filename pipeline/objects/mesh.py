@@ -123,7 +123,7 @@ def coarse_hole(hole: Polygon, tolerance_m: float) -> Polygon:
     n = len(xy)
     e = np.roll(xy, -1, axis=0) - xy
     heading = np.unwrap(np.arctan2(e[:, 1], e[:, 0]))
-    nrm = np.column_stack([e[:, 1], -e[:, 0]]) / np.hypot(e[:, 0], e[:, 1])[:, None]   # outward
+    nrm = np.column_stack([e[:, 1], -e[:, 0]]) / np.hypot(e[:, 0], e[:, 1])[:, None]  # outward
     off = np.einsum("ij,ij->i", nrm, xy)
     cache: dict[tuple[int, int], np.ndarray | None] = {}
 
@@ -135,13 +135,15 @@ def coarse_hole(hole: Polygon, tolerance_m: float) -> Polygon:
             turn = heading[j] - heading[i] + (2 * np.pi if j < i else 0.0)
             point = None
             if m == 1:
-                point = xy[j]                                   # the hole's own vertex
+                point = xy[j]  # the hole's own vertex
             elif 1e-9 < turn < np.pi * (1 - 1e-6):
                 x = np.linalg.solve(np.array([nrm[i], nrm[j]]), np.array([off[i], off[j]]))
-                chain = xy[[(i + k) % n for k in range(1, m + 1)]]            # vertices cut away
+                chain = xy[[(i + k) % n for k in range(1, m + 1)]]  # vertices cut away
                 a, b = np.vstack([chain[:1], chain])[:-1], chain
                 seg = b - a
-                t = np.clip(np.einsum("ij,ij->i", x - a, seg) / np.maximum(np.einsum("ij,ij->i", seg, seg), 1e-30), 0, 1)
+                t = np.clip(
+                    np.einsum("ij,ij->i", x - a, seg) / np.maximum(np.einsum("ij,ij->i", seg, seg), 1e-30), 0, 1
+                )
                 if np.min(np.hypot(*(a + seg * t[:, None] - x).T)) <= tolerance_m:
                     point = x
             cache[key] = point
@@ -168,8 +170,9 @@ def _topology(shape) -> tuple[int, int]:
     return len(parts), sum(len(p.interiors) for p in parts)
 
 
-def collision_outline(polygon: Polygon, margin_m: float = BULLET_MESH_MARGIN_M,
-                      tolerance_m: float = COLLISION_HOLE_TOLERANCE_M) -> Polygon:
+def collision_outline(
+    polygon: Polygon, margin_m: float = BULLET_MESH_MARGIN_M, tolerance_m: float = COLLISION_HOLE_TOLERANCE_M
+) -> Polygon:
     """``polygon`` with each convex hole replaced by a :func:`coarse_hole` (fewer convex pieces).
 
     The outline is a subset of ``polygon`` (holes only grow) with the same exterior and holes. One
@@ -194,13 +197,13 @@ def collision_outline(polygon: Polygon, margin_m: float = BULLET_MESH_MARGIN_M,
     def keeps_topology(cand: Polygon) -> bool:
         return cand.is_valid and _topology(collision_core(cand, margin_m)) == target
 
-    for k, tol in enumerate(steps):
+    for k, _tol in enumerate(steps):
         coarse = []
         for i, hole in enumerate(holes):
             pick = hole
             for t in steps[k:]:
                 trial = coarse_hole(hole, t)
-                if keeps_topology(with_holes(holes[:i] + [trial] + holes[i + 1:])):
+                if keeps_topology(with_holes(holes[:i] + [trial] + holes[i + 1 :])):
                     pick = trial
                     break
             coarse.append(pick)

@@ -57,12 +57,24 @@ def settle(world: World, obj: SpawnedObject, settings: ObjectsSettings) -> list[
     tilt_deg = math.degrees(math.acos(float(np.clip(T[2, 2], -1.0, 1.0))))
     settle_s = last_moving * world.time_step_s
     return [
-        CheckItem("settle", last_moving < n and tilt_deg <= settings.check_max_tilt_deg, settle_s,
-                  f"at rest after {settle_s:.3f} s (max {settings.check_settle_s:g}), lying flat (tilt {tilt_deg:.2f} deg)"),
-        CheckItem("bounce", rise <= settings.check_bounce_max_m, rise,
-                  f"rose {rise * 1000:.3f} mm after touching down (max {settings.check_bounce_max_m * 1000:g})"),
-        CheckItem("drift", drift <= settings.check_drift_max_m, drift,
-                  f"slid {drift * 1000:.3f} mm while settling (max {settings.check_drift_max_m * 1000:g})"),
+        CheckItem(
+            "settle",
+            last_moving < n and tilt_deg <= settings.check_max_tilt_deg,
+            settle_s,
+            f"at rest after {settle_s:.3f} s (max {settings.check_settle_s:g}), lying flat (tilt {tilt_deg:.2f} deg)",
+        ),
+        CheckItem(
+            "bounce",
+            rise <= settings.check_bounce_max_m,
+            rise,
+            f"rose {rise * 1000:.3f} mm after touching down (max {settings.check_bounce_max_m * 1000:g})",
+        ),
+        CheckItem(
+            "drift",
+            drift <= settings.check_drift_max_m,
+            drift,
+            f"slid {drift * 1000:.3f} mm while settling (max {settings.check_drift_max_m * 1000:g})",
+        ),
     ]
 
 
@@ -81,9 +93,13 @@ def hole_rays(world: World, obj: SpawnedObject, settings: ObjectsSettings) -> Ch
     ends = [[x, y, bottom] for x, y, _ in p_world]
     hits = world.ray_hits(starts, ends)
     blocked = [k for k, h in enumerate(hits) if h != world.table_id]
-    return CheckItem("hole_rays", not blocked, float(asset.n_holes - len(blocked)),
-                     f"{asset.n_holes - len(blocked)}/{asset.n_holes} rays through holes reach the table"
-                     + (f" (blocked: {blocked})" if blocked else ""))
+    return CheckItem(
+        "hole_rays",
+        not blocked,
+        float(asset.n_holes - len(blocked)),
+        f"{asset.n_holes - len(blocked)}/{asset.n_holes} rays through holes reach the table"
+        + (f" (blocked: {blocked})" if blocked else ""),
+    )
 
 
 def _finger_slot(hole: Polygon, center: np.ndarray, pad_xy_m: tuple[float, float]) -> float | None:
@@ -100,8 +116,9 @@ def _finger_slot(hole: Polygon, center: np.ndarray, pad_xy_m: tuple[float, float
     return None
 
 
-def finger_holes(world: World, obj: SpawnedObject, pad_xy_m: tuple[float, float],
-                 settings: ObjectsSettings) -> CheckItem | None:
+def finger_holes(
+    world: World, obj: SpawnedObject, pad_xy_m: tuple[float, float], settings: ObjectsSettings
+) -> CheckItem | None:
     """Put a finger-pad box (``check_finger_box_height_m`` high) through every hole it fits in (2-D);
     PyBullet must see no contact."""
     asset = obj.asset
@@ -110,7 +127,7 @@ def finger_holes(world: World, obj: SpawnedObject, pad_xy_m: tuple[float, float]
     T = centroid_pose(world, obj.body_id)
     holes = [Polygon(r.coords) for r in asset.profile.interiors]
     tested = touching = 0
-    for hole, c in zip(holes, asset.hole_points_m):
+    for hole, c in zip(holes, asset.hole_points_m, strict=False):
         yaw = _finger_slot(hole, c, pad_xy_m)
         if yaw is None:
             continue
@@ -122,11 +139,19 @@ def finger_holes(world: World, obj: SpawnedObject, pad_xy_m: tuple[float, float]
             touching += 1
         world.remove_body(finger)
     if tested == 0:
-        return CheckItem("finger_holes", True, 0.0, f"no hole is large enough for a {pad_xy_m[0] * 1000:.1f} x "
-                         f"{pad_xy_m[1] * 1000:.1f} mm finger pad")
-    return CheckItem("finger_holes", touching == 0, float(tested - touching),
-                     f"a {pad_xy_m[0] * 1000:.1f} x {pad_xy_m[1] * 1000:.1f} mm finger passes through "
-                     f"{tested - touching}/{tested} finger-sized holes")
+        return CheckItem(
+            "finger_holes",
+            True,
+            0.0,
+            f"no hole is large enough for a {pad_xy_m[0] * 1000:.1f} x {pad_xy_m[1] * 1000:.1f} mm finger pad",
+        )
+    return CheckItem(
+        "finger_holes",
+        touching == 0,
+        float(tested - touching),
+        f"a {pad_xy_m[0] * 1000:.1f} x {pad_xy_m[1] * 1000:.1f} mm finger passes through "
+        f"{tested - touching}/{tested} finger-sized holes",
+    )
 
 
 def silhouette_mask(camera: PinholeCamera, profile: Polygon, thickness_m: float, T_world_obj: np.ndarray) -> np.ndarray:
@@ -147,7 +172,7 @@ def silhouette_mask(camera: PinholeCamera, profile: Polygon, thickness_m: float,
     vs = np.arange(max(0, math.floor(v0)), min(camera.height, math.ceil(v1) + 1))
     if len(us) and len(vs):
         uu, vv = np.meshgrid(us, vs)
-        mask[vs[0]:vs[-1] + 1, us[0]:us[-1] + 1] = shapely.contains_xy(image, uu, vv)
+        mask[vs[0] : vs[-1] + 1, us[0] : us[-1] + 1] = shapely.contains_xy(image, uu, vv)
     return mask
 
 
@@ -168,14 +193,20 @@ def mask_iou(world: World, obj: SpawnedObject, settings: ObjectsSettings) -> Che
     if asset.profile is None or asset.thickness_m is None or asset.radius_m is None:
         return None
     T = centroid_pose(world, obj.body_id)
-    cam = overhead_camera(world, T[:2, 3], asset.radius_m, world.table_top_z + obj.height_m, settings.check_mask_view_fill)
+    cam = overhead_camera(
+        world, T[:2, 3], asset.radius_m, world.table_top_z + obj.height_m, settings.check_mask_view_fill
+    )
     _, _, seg = world.render(cam)
     rendered = seg == obj.body_id
     expected = silhouette_mask(cam, asset.profile, asset.thickness_m, T)
     union = np.logical_or(rendered, expected).sum()
     iou = float(np.logical_and(rendered, expected).sum() / union) if union else 0.0
-    return CheckItem("mask_iou", iou >= settings.check_iou_min, iou,
-                     f"rendered mask vs profile IoU {iou:.4f} (min {settings.check_iou_min:g}, {int(expected.sum())} px)")
+    return CheckItem(
+        "mask_iou",
+        iou >= settings.check_iou_min,
+        iou,
+        f"rendered mask vs profile IoU {iou:.4f} (min {settings.check_iou_min:g}, {int(expected.sum())} px)",
+    )
 
 
 def loaded_mass(world: World, obj: SpawnedObject, settings: ObjectsSettings) -> CheckItem:
@@ -186,21 +217,33 @@ def loaded_mass(world: World, obj: SpawnedObject, settings: ObjectsSettings) -> 
     ok = lo <= mass <= hi and inertia[0] > 0 and inertia[0] + inertia[1] >= inertia[2] * (1 - LOADED_REL_TOL)
     a = obj.asset
     if a.mass_kg is not None and a.inertia_kg_m2 is not None:
-        ok = ok and math.isclose(mass, a.mass_kg, rel_tol=LOADED_REL_TOL) and np.allclose(
-            inertia, np.linalg.eigvalsh(a.inertia_kg_m2), rtol=LOADED_REL_TOL, atol=0.0)
-    return CheckItem("loaded_inertia", bool(ok), mass,
-                     f"PyBullet body: {mass * 1000:.1f} g, principal inertia "
-                     f"{', '.join(f'{i:.3e}' for i in inertia)} kg m^2")
+        ok = (
+            ok
+            and math.isclose(mass, a.mass_kg, rel_tol=LOADED_REL_TOL)
+            and np.allclose(inertia, np.linalg.eigvalsh(a.inertia_kg_m2), rtol=LOADED_REL_TOL, atol=0.0)
+        )
+    return CheckItem(
+        "loaded_inertia",
+        bool(ok),
+        mass,
+        f"PyBullet body: {mass * 1000:.1f} g, principal inertia {', '.join(f'{i:.3e}' for i in inertia)} kg m^2",
+    )
 
 
-def physics_checks(world: World, asset: ObjectAsset, settings: ObjectsSettings,
-                   pad_xy_m: tuple[float, float]) -> list[CheckItem]:
+def physics_checks(
+    world: World, asset: ObjectAsset, settings: ObjectsSettings, pad_xy_m: tuple[float, float]
+) -> list[CheckItem]:
     """Lay ``asset`` under the camera, let it settle, then cast rays, push fingers and render."""
     cam_xy = world.camera.position_m[:2]
     obj = spawn(world, asset, settings, TablePose(float(cam_xy[0]), float(cam_xy[1]), 0.0))
     try:
-        items = [loaded_mass(world, obj, settings), *settle(world, obj, settings), hole_rays(world, obj, settings),
-                 finger_holes(world, obj, pad_xy_m, settings), mask_iou(world, obj, settings)]
+        items = [
+            loaded_mass(world, obj, settings),
+            *settle(world, obj, settings),
+            hole_rays(world, obj, settings),
+            finger_holes(world, obj, pad_xy_m, settings),
+            mask_iou(world, obj, settings),
+        ]
     finally:
         world.remove_body(obj.body_id)
     return [i for i in items if i is not None]

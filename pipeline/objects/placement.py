@@ -82,8 +82,9 @@ class Placer:
         scene, objects: the cell's and the objects' settings.
     """
 
-    def __init__(self, footprint: Polygon, top_z_m: float, camera: PinholeCamera,
-                 scene: SceneSettings, objects: ObjectsSettings):
+    def __init__(
+        self, footprint: Polygon, top_z_m: float, camera: PinholeCamera, scene: SceneSettings, objects: ObjectsSettings
+    ):
         self.footprint = footprint.buffer(objects.view_margin_m)
         self.view = view_polygon(camera, top_z_m)
         self.table = table_polygon(scene)
@@ -93,8 +94,10 @@ class Placer:
         """None if ``pose`` is acceptable, else a short reason."""
         r = math.hypot(pose.x_m, pose.y_m)
         if not self.objects.reach_min_m <= r <= self.objects.reach_max_m:
-            return (f"centroid {r:.3f} m from the robot base, outside the reach "
-                    f"[{self.objects.reach_min_m:g}, {self.objects.reach_max_m:g}] m")
+            return (
+                f"centroid {r:.3f} m from the robot base, outside the reach "
+                f"[{self.objects.reach_min_m:g}, {self.objects.reach_max_m:g}] m"
+            )
         placed = footprint_world(self.footprint, pose)
         if not self.view.contains(placed):
             return "object not entirely inside the camera's view"
@@ -106,7 +109,9 @@ class Placer:
         """A random acceptable pose (``InputError`` if none is found in ``placement_tries``)."""
         x0, y0, x1, y1 = self.view.bounds
         for _ in range(self.objects.placement_tries):
-            pose = TablePose(float(rng.uniform(x0, x1)), float(rng.uniform(y0, y1)), float(rng.uniform(0.0, 2 * math.pi)))
+            pose = TablePose(
+                float(rng.uniform(x0, x1)), float(rng.uniform(y0, y1)), float(rng.uniform(0.0, 2 * math.pi))
+            )
             if self.why_not(pose) is None:
                 return pose
         raise InputError(

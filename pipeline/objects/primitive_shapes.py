@@ -62,7 +62,7 @@ def ring_hull(radius_m: float, z_m: np.ndarray, scale: np.ndarray, sides: int) -
     height ``z_m[k]`` with vertex radius ``radius_m * scale[k]`` (metres)."""
     a = (2 * np.arange(sides) + 1) * math.pi / sides
     ring = np.column_stack([np.cos(a), np.sin(a)]) * radius_m
-    points = [np.column_stack([ring * k, np.full(sides, z)]) for z, k in zip(z_m, scale)]
+    points = [np.column_stack([ring * k, np.full(sides, z)]) for z, k in zip(z_m, scale, strict=False)]
     return trimesh.convex.convex_hull(np.vstack(points))
 
 
@@ -88,8 +88,9 @@ def round_meshes(radius_m: float, length_m: float, capped: bool) -> tuple[trimes
     if not capped:
         return ring_hull(radius_m, np.array([-half, half]), np.ones(2), VISUAL_SEGMENTS), (straight,)
     rings = [_cap(radius_m, z, VISUAL_SEGMENTS) for z in (-half, half)]
-    visual = ring_hull(radius_m, np.concatenate([z for z, _ in rings]), np.concatenate([k for _, k in rings]),
-                       VISUAL_SEGMENTS)
+    visual = ring_hull(
+        radius_m, np.concatenate([z for z, _ in rings]), np.concatenate([k for _, k in rings]), VISUAL_SEGMENTS
+    )
     cap_r = radius_m - m - CAP_CLEARANCE_M
     caps = tuple(ring_hull(cap_r * grow, *_cap(cap_r, z, n), n) for z in (-half, half))
     return visual, (straight, *caps)

@@ -26,9 +26,10 @@ import json
 import math
 import operator
 import re
+from collections.abc import Callable
 from dataclasses import asdict, dataclass
 from pathlib import Path
-from typing import Callable, Literal
+from typing import Literal
 
 import numpy as np
 
@@ -91,8 +92,13 @@ DRAWS_MAX = 1000
 Kind = Literal["box", "cylinder", "capsule", "l_plate", "t_plate"]
 Pose = Literal["lying", "standing"]
 CHOICES: tuple[tuple[Kind, Pose], ...] = (
-    ("box", "lying"), ("box", "standing"), ("cylinder", "lying"), ("cylinder", "standing"),
-    ("capsule", "lying"), ("l_plate", "lying"), ("t_plate", "lying"),
+    ("box", "lying"),
+    ("box", "standing"),
+    ("cylinder", "lying"),
+    ("cylinder", "standing"),
+    ("capsule", "lying"),
+    ("l_plate", "lying"),
+    ("t_plate", "lying"),
 )
 _NAME_RE = re.compile(rf"{NAME_PREFIX}(\d+)")
 
@@ -162,11 +168,19 @@ class PrimitiveSpec:
     def to_json(self) -> dict:
         """JSON-ready description (SI units, plus the derived sizes and the colour's class)."""
         return {
-            "name": self.name, "seed": self.seed, "kind": self.kind, "pose": self.pose,
-            "section_m": self.section_m, "length_m": self.length_m, "height_m": self.height_m,
-            "dimensions_m": dict(self.dimensions_m), "mass_kg": self.mass_kg,
-            "density_kg_m3": self.density_kg_m3, "lateral_friction": self.lateral_friction,
-            "rgba": list(self.rgba), "colour": colour_class(self.rgba),
+            "name": self.name,
+            "seed": self.seed,
+            "kind": self.kind,
+            "pose": self.pose,
+            "section_m": self.section_m,
+            "length_m": self.length_m,
+            "height_m": self.height_m,
+            "dimensions_m": dict(self.dimensions_m),
+            "mass_kg": self.mass_kg,
+            "density_kg_m3": self.density_kg_m3,
+            "lateral_friction": self.lateral_friction,
+            "rgba": list(self.rgba),
+            "colour": colour_class(self.rgba),
         }
 
 
@@ -189,7 +203,7 @@ def _volume(kind: Kind, d: dict[str, float]) -> float:
     if kind in ("cylinder", "capsule"):
         r = d["diameter_m"] / 2
         straight = d["length_m"] - (2 * r if kind == "capsule" else 0.0)
-        return math.pi * r * r * straight + (4 / 3 * math.pi * r ** 3 if kind == "capsule" else 0.0)
+        return math.pi * r * r * straight + (4 / 3 * math.pi * r**3 if kind == "capsule" else 0.0)
     area = d["arm1_width_m"] * d["arm1_length_m"] + d["arm2_width_m"] * (d["arm2_length_m"] - d["arm1_width_m"])
     return d["thickness_m"] * area
 
@@ -197,8 +211,10 @@ def _volume(kind: Kind, d: dict[str, float]) -> float:
 def mass_range_kg(volume_m3: float) -> tuple[float, float]:
     """(low, high) masses allowed for ``volume_m3``, kg: MASS_RANGE_KG within DENSITY_RANGE_KG_M3 x
     volume (empty when low > high)."""
-    return (max(MASS_RANGE_KG[0], DENSITY_RANGE_KG_M3[0] * volume_m3),
-            min(MASS_RANGE_KG[1], DENSITY_RANGE_KG_M3[1] * volume_m3))
+    return (
+        max(MASS_RANGE_KG[0], DENSITY_RANGE_KG_M3[0] * volume_m3),
+        min(MASS_RANGE_KG[1], DENSITY_RANGE_KG_M3[1] * volume_m3),
+    )
 
 
 # --- drawing ---------------------------------------------------------------------------------------
@@ -209,7 +225,7 @@ def _u(rng: np.random.Generator, lo: float, hi: float) -> float:
 def _box_lying(rng: np.random.Generator) -> dict[str, float]:
     w = _u(rng, *SECTION_RANGE_M)
     length = _u(rng, max(LENGTH_RANGE_M[0], w), LENGTH_RANGE_M[1])
-    h = _u(rng, HEIGHT_RANGE_M[0], min(HEIGHT_RANGE_M[1], w))       # on its largest face
+    h = _u(rng, HEIGHT_RANGE_M[0], min(HEIGHT_RANGE_M[1], w))  # on its largest face
     return {"size_x_m": length, "size_y_m": w, "size_z_m": h}
 
 
@@ -217,7 +233,7 @@ def _box_standing(rng: np.random.Generator) -> dict[str, float]:
     w = _u(rng, *SECTION_RANGE_M)
     top = min(SECTION_RANGE_M[1], HEIGHT_RANGE_M[1], STANDING_HEIGHT_MAX_PER_SIDE * w)
     length = _u(rng, w, top)
-    h = _u(rng, length, top)                                          # on its smallest face
+    h = _u(rng, length, top)  # on its smallest face
     return {"size_x_m": length, "size_y_m": w, "size_z_m": h}
 
 
@@ -243,10 +259,13 @@ def _plate(rng: np.random.Generator, bar_sides: int) -> dict[str, float]:
 
 
 _SAMPLERS: dict[tuple[Kind, Pose], Callable[[np.random.Generator], dict[str, float]]] = {
-    ("box", "lying"): _box_lying, ("box", "standing"): _box_standing,
-    ("cylinder", "lying"): _round_lying, ("cylinder", "standing"): _cylinder_standing,
+    ("box", "lying"): _box_lying,
+    ("box", "standing"): _box_standing,
+    ("cylinder", "lying"): _round_lying,
+    ("cylinder", "standing"): _cylinder_standing,
     ("capsule", "lying"): _round_lying,
-    ("l_plate", "lying"): lambda rng: _plate(rng, 1), ("t_plate", "lying"): lambda rng: _plate(rng, 2),
+    ("l_plate", "lying"): lambda rng: _plate(rng, 1),
+    ("t_plate", "lying"): lambda rng: _plate(rng, 2),
 }
 
 
@@ -301,8 +320,15 @@ def generate(seed: int) -> PrimitiveSpec:
     dims = _dimensions(kind, pose, rng)
     mass = _mass(_volume(kind, dims), rng)
     friction = _u(rng, *FRICTION_RANGE)
-    return PrimitiveSpec(seed=seed, kind=kind, pose=pose, dimensions_m=tuple(dims.items()), mass_kg=mass,
-                         lateral_friction=friction, rgba=_colour(rng))
+    return PrimitiveSpec(
+        seed=seed,
+        kind=kind,
+        pose=pose,
+        dimensions_m=tuple(dims.items()),
+        mass_kg=mass,
+        lateral_friction=friction,
+        rgba=_colour(rng),
+    )
 
 
 def primitive_names(count: int, first_seed: int = 0) -> list[str]:
@@ -335,10 +361,17 @@ def build(spec: PrimitiveSpec, root: Path = PRIMITIVES_DIR, force: bool = False)
     props = mass_properties(geo.visual, spec.mass_kg / geo.visual.volume)
     pieces = () if isinstance(geo.collision, Geometry) else geo.collision
     asset = ObjectAsset(
-        name=spec.name, source="primitive", urdf_path=target / f"{spec.name}.urdf",
-        mass_kg=spec.mass_kg, inertia_kg_m2=props.inertia_kg_m2, rest_height_m=spec.height_m / 2,
+        name=spec.name,
+        source="primitive",
+        urdf_path=target / f"{spec.name}.urdf",
+        mass_kg=spec.mass_kg,
+        inertia_kg_m2=props.inertia_kg_m2,
+        rest_height_m=spec.height_m / 2,
         radius_m=float(np.hypot(*np.asarray(geo.profile.exterior.coords).T).max()),
-        thickness_m=spec.height_m, profile=geo.profile, n_collision_pieces=max(len(pieces), 1), content_hash=key,
+        thickness_m=spec.height_m,
+        profile=geo.profile,
+        n_collision_pieces=max(len(pieces), 1),
+        content_hash=key,
     )
     rolling = ROUND_ROLLING_FRICTION if spec.kind in ROUND_KINDS and spec.pose == "lying" else DEFAULT_ROLLING_FRICTION
     contact = Contact(spec.lateral_friction, rolling, DEFAULT_SPINNING_FRICTION, DEFAULT_RESTITUTION)
@@ -346,8 +379,9 @@ def build(spec: PrimitiveSpec, root: Path = PRIMITIVES_DIR, force: bool = False)
     files = {VISUAL_FILE: obj_text((geo.visual,), (spec.name,))}
     if pieces:
         files[COLLISION_FILE] = obj_text(pieces)
-    files[asset.urdf_path.name] = link_urdf_text(spec.name, mesh_geometry(VISUAL_FILE), collision, spec.mass_kg,
-                                                 props.inertia_kg_m2, spec.rgba, contact)
+    files[asset.urdf_path.name] = link_urdf_text(
+        spec.name, mesh_geometry(VISUAL_FILE), collision, spec.mass_kg, props.inertia_kg_m2, spec.rgba, contact
+    )
     install_build(asset, target, files, replace=force)
     prune_builds(spec.name, root, keep=target)
     return asset, True

@@ -55,7 +55,9 @@ def ring(center: tuple[float, float], radii: tuple[float, float], wall: float, a
     return Polygon(outer.exterior.coords, [ellipse(center, inner, angle_rad).exterior.coords])
 
 
-def taper(start: tuple[float, float], end: tuple[float, float], w0: float, w1: float, round_ends: bool = False) -> Polygon:
+def taper(
+    start: tuple[float, float], end: tuple[float, float], w0: float, w1: float, round_ends: bool = False
+) -> Polygon:
     """A bar from ``start`` to ``end`` whose width goes linearly from ``w0`` to ``w1`` m.
 
     With ``round_ends`` each end gets a half-disc of its width (a stadium when ``w0 == w1``).
@@ -106,7 +108,14 @@ def part_geometry(part) -> Polygon:
     if isinstance(part, Taper):
         return taper(part.start_m, part.end_m, part.start_width_m, part.end_width_m, part.round_ends)
     if isinstance(part, Arc):
-        return arc(part.center_m, part.radius_m, math.radians(part.start_deg), math.radians(part.end_deg), part.start_width_m, part.end_width_m)
+        return arc(
+            part.center_m,
+            part.radius_m,
+            math.radians(part.start_deg),
+            math.radians(part.end_deg),
+            part.start_width_m,
+            part.end_width_m,
+        )
     if isinstance(part, PolygonPart):
         poly = Polygon(part.points_m)
         if not poly.is_valid:
@@ -154,7 +163,7 @@ class Profile:
     def hole_clearance_m(self) -> np.ndarray:
         """(H,) radius of the largest circle inside each hole, metres (what a finger can pass)."""
         return np.array(
-            [h.exterior.distance(Point(p)) for h, p in zip(self.holes, self.hole_points())], dtype=float
+            [h.exterior.distance(Point(p)) for h, p in zip(self.holes, self.hole_points(), strict=False)], dtype=float
         )
 
 

@@ -38,8 +38,9 @@ class Section:
         return math.hypot(*self.center_m)
 
 
-def sections(profile: Polygon, finger_width_m: float, step_deg: float, stride_m: float,
-             pad_fill: float) -> list[Section]:
+def sections(
+    profile: Polygon, finger_width_m: float, step_deg: float, stride_m: float, pad_fill: float
+) -> list[Section]:
     """Every full-pad section of ``profile`` over closing directions in [0, pi).
 
     Args:
@@ -67,8 +68,9 @@ def sections(profile: Polygon, finger_width_m: float, step_deg: float, stride_m:
     return out
 
 
-def graspable(profile: Polygon, opening_m: float, finger_width_m: float, step_deg: float, stride_m: float,
-              pad_fill: float) -> list[Section]:
+def graspable(
+    profile: Polygon, opening_m: float, finger_width_m: float, step_deg: float, stride_m: float, pad_fill: float
+) -> list[Section]:
     """Sections narrower than ``opening_m``, nearest to the centroid first (arguments as :func:`sections`)."""
     ok = [s for s in sections(profile, finger_width_m, step_deg, stride_m, pad_fill) if s.width_m <= opening_m]
     return sorted(ok, key=lambda s: s.offset_m)

@@ -33,8 +33,9 @@ SPEC_SUFFIXES = (".yaml", ".yml")
 USER_BUILD_DIR = "user"
 
 
-def resolve(ref: str, settings: ObjectsSettings, build_root: Path = catalog.BUILD_DIR,
-            specs_dir: Path = catalog.SPECS_DIR) -> ObjectAsset:
+def resolve(
+    ref: str, settings: ObjectsSettings, build_root: Path = catalog.BUILD_DIR, specs_dir: Path = catalog.SPECS_DIR
+) -> ObjectAsset:
     """The asset named by ``ref``: a registered name, ``primitive_<N>`` (the primitive of seed N,
     built on demand under ``<build_root>/primitives/``), a ``.urdf`` path, an ``.obj``/``.stl`` path,
     or the path of a spec file (``.yaml``, the format of ``objects/specs/``) not yet registered.
@@ -62,7 +63,9 @@ def resolve(ref: str, settings: ObjectsSettings, build_root: Path = catalog.BUIL
     if suffix in SPEC_SUFFIXES:
         asset, _ = build(load_spec(path), build_root / USER_BUILD_DIR)
         return asset
-    raise InputError(f"object {path}: unsupported file type {path.suffix or '(none)'!r} (use .urdf, .obj, .stl or .yaml)")
+    raise InputError(
+        f"object {path}: unsupported file type {path.suffix or '(none)'!r} (use .urdf, .obj, .stl or .yaml)"
+    )
 
 
 def user_urdf(path: Path) -> ObjectAsset:
@@ -99,9 +102,12 @@ def user_mesh(path: Path, settings: ObjectsSettings, build_root: Path = catalog.
     except OSError as exc:
         raise InputError(f"cannot read mesh {path}: {exc.strerror}") from None
     params = {
-        "builder": BUILDER_VERSION, "scale": settings.mesh_scale,
-        "density": settings.mesh_density_kg_m3, "friction": settings.mesh_lateral_friction,
-        "rgba": list(settings.mesh_rgba), "vhacd_max_hulls": settings.mesh_vhacd_max_hulls,
+        "builder": BUILDER_VERSION,
+        "scale": settings.mesh_scale,
+        "density": settings.mesh_density_kg_m3,
+        "friction": settings.mesh_lateral_friction,
+        "rgba": list(settings.mesh_rgba),
+        "vhacd_max_hulls": settings.mesh_vhacd_max_hulls,
         "vhacd_resolution": settings.mesh_vhacd_resolution,
     }
     key = hashlib.sha256(data + json.dumps(params, sort_keys=True).encode()).hexdigest()
@@ -138,12 +144,18 @@ def user_mesh(path: Path, settings: ObjectsSettings, build_root: Path = catalog.
         n_collision_pieces=len(pieces),
         content_hash=key,
     )
-    contact = Contact(settings.mesh_lateral_friction, DEFAULT_ROLLING_FRICTION, DEFAULT_SPINNING_FRICTION,
-                      DEFAULT_RESTITUTION)
-    install_build(asset, target, {
-        VISUAL_FILE: obj_text((mesh,), (name,)),
-        COLLISION_FILE: obj_text(pieces),
-        asset.urdf_path.name: urdf_text(name, VISUAL_FILE, COLLISION_FILE, props.mass_kg, props.inertia_kg_m2,
-                                        settings.mesh_rgba, contact),
-    })
+    contact = Contact(
+        settings.mesh_lateral_friction, DEFAULT_ROLLING_FRICTION, DEFAULT_SPINNING_FRICTION, DEFAULT_RESTITUTION
+    )
+    install_build(
+        asset,
+        target,
+        {
+            VISUAL_FILE: obj_text((mesh,), (name,)),
+            COLLISION_FILE: obj_text(pieces),
+            asset.urdf_path.name: urdf_text(
+                name, VISUAL_FILE, COLLISION_FILE, props.mass_kg, props.inertia_kg_m2, settings.mesh_rgba, contact
+            ),
+        },
+    )
     return asset

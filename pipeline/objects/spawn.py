@@ -110,4 +110,6 @@ def spawn(world: World, asset: ObjectAsset, settings: ObjectsSettings, pose: Tab
             world.remove_body(body)
             raise
     set_centroid_pose(world, body, pose.T_world_obj(table_z + rest_h + settings.spawn_gap_m))
-    return SpawnedObject(body_id=body, asset=asset, pose=pose, rest_height_m=rest_h, height_m=height, footprint=footprint)
+    return SpawnedObject(
+        body_id=body, asset=asset, pose=pose, rest_height_m=rest_h, height_m=height, footprint=footprint
+    )

@@ -29,7 +29,7 @@ from __future__ import annotations
 import hashlib
 import json
 from pathlib import Path
-from typing import Annotated, Literal, Union
+from typing import Annotated, Literal
 
 import yaml
 from pydantic import AfterValidator, BaseModel, ConfigDict, Field, ValidationError, field_validator
@@ -120,7 +120,7 @@ class PolygonPart(_Part):
     points_m: tuple[Vec2, ...] = Field(min_length=3)
 
 
-Part = Annotated[Union[Disc, Ring, Ellipse, Taper, Arc, PolygonPart], Field(discriminator="kind")]
+Part = Annotated[Disc | Ring | Ellipse | Taper | Arc | PolygonPart, Field(discriminator="kind")]
 
 
 class ObjectSpec(_Model):

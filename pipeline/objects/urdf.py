@@ -80,9 +80,14 @@ def link_urdf_text(
     ET.SubElement(inertial, "mass", value=f"{mass_kg:.9g}")
     I = inertia_kg_m2
     ET.SubElement(
-        inertial, "inertia",
-        ixx=f"{I[0, 0]:.9g}", ixy=f"{I[0, 1]:.9g}", ixz=f"{I[0, 2]:.9g}",
-        iyy=f"{I[1, 1]:.9g}", iyz=f"{I[1, 2]:.9g}", izz=f"{I[2, 2]:.9g}",
+        inertial,
+        "inertia",
+        ixx=f"{I[0, 0]:.9g}",
+        ixy=f"{I[0, 1]:.9g}",
+        ixz=f"{I[0, 2]:.9g}",
+        iyy=f"{I[1, 1]:.9g}",
+        iyz=f"{I[1, 2]:.9g}",
+        izz=f"{I[2, 2]:.9g}",
     )
     vis = ET.SubElement(link, "visual")
     _add_geometry(vis, visual)
@@ -105,8 +110,15 @@ def urdf_text(
 ) -> str:
     """URDF XML of one link with a visual mesh, a collision mesh (OBJ groups = convex pieces),
     the inertia tensor (kg m^2, about the COM at the link origin) and contact coefficients."""
-    return link_urdf_text(name, mesh_geometry(visual_file, mesh_scale), mesh_geometry(collision_file, mesh_scale),
-                          mass_kg, inertia_kg_m2, rgba, contact)
+    return link_urdf_text(
+        name,
+        mesh_geometry(visual_file, mesh_scale),
+        mesh_geometry(collision_file, mesh_scale),
+        mass_kg,
+        inertia_kg_m2,
+        rgba,
+        contact,
+    )
 
 
 def validate_urdf(path: Path) -> ET.Element:

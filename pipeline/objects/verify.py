@@ -67,8 +67,11 @@ def _verify_primitive(asset: ObjectAsset, settings: Settings, world: World, hand
     profile is a footprint, not an extruded outline, so the plate checks (volume, tiling, collision
     outline, Ixx + Iyy - Izz = m t^2 / 6, rendered mask) do not apply."""
     unplated = replace(asset, thickness_m=None)
-    items = [*check_mass(unplated, settings.objects, None), *check_grip(asset, hand.opening_m, hand.pad_width_m, settings.objects),
-             *physics_checks(world, unplated, settings.objects, (hand.pad_width_m, hand.pad_thickness_m))]
+    items = [
+        *check_mass(unplated, settings.objects, None),
+        *check_grip(asset, hand.opening_m, hand.pad_width_m, settings.objects),
+        *physics_checks(world, unplated, settings.objects, (hand.pad_width_m, hand.pad_thickness_m)),
+    ]
     grip = next((i for i in items if i.name == "grip_section"), None)
     summary = asset.summary() | {"narrowest_section_m": grip.value if grip is not None else None}
     return ObjectReport(name=asset.name, items=tuple(items), summary=summary)

@@ -166,17 +166,18 @@ class PinholeCamera:
         )
         return [float(x) for x in P.T.reshape(-1)]
 
-    def supersampled(self, factor: int) -> "PinholeCamera":
+    def supersampled(self, factor: int) -> PinholeCamera:
         """The camera whose ``factor`` x ``factor`` pixel blocks average to this camera's pixels.
 
         Coarse pixel ``u`` is the mean of fine pixels ``factor * u ... factor * u + factor - 1``,
         whose centre is ``factor * u + (factor - 1) / 2`` in fine pixels.
         """
         S = np.array([[factor, 0.0, (factor - 1) / 2.0], [0.0, factor, (factor - 1) / 2.0], [0.0, 0.0, 1.0]])
-        return PinholeCamera(self.width * factor, self.height * factor, S @ self.K, self.T_world_cam, self.near_m,
-                             self.far_m)
+        return PinholeCamera(
+            self.width * factor, self.height * factor, S @ self.K, self.T_world_cam, self.near_m, self.far_m
+        )
 
-    def with_pose(self, T_world_cam: np.ndarray) -> "PinholeCamera":
+    def with_pose(self, T_world_cam: np.ndarray) -> PinholeCamera:
         """The same camera at another pose."""
         return PinholeCamera(self.width, self.height, self.K, np.asarray(T_world_cam, float), self.near_m, self.far_m)
 
@@ -197,8 +198,9 @@ def rig_camera(rig: CameraRigSettings) -> PinholeCamera:
 def model_camera(settings: Settings) -> PinholeCamera:
     """The camera model the pipeline trusts: ``scene.camera`` with the ``camera`` section's overrides."""
     rig, c = settings.scene.camera, settings.camera
-    overrides = {k: v for k, v in (("fov_deg", c.fov_deg), ("position_m", c.position_m), ("rpy_deg", c.rpy_deg))
-                 if v is not None}
+    overrides = {
+        k: v for k, v in (("fov_deg", c.fov_deg), ("position_m", c.position_m), ("rpy_deg", c.rpy_deg)) if v is not None
+    }
     return rig_camera(rig.model_copy(update=overrides))
 
 

@@ -110,7 +110,7 @@ def surface_depth_m(depth_m: np.ndarray, uv: np.ndarray, half_window_px: int) ->
     if not (0 <= u < w and 0 <= v < h):
         raise InputError(f"grasp pixel ({uv[0]:.1f}, {uv[1]:.1f}) lies outside the {w} x {h} image")
     r = half_window_px
-    patch = depth_m[max(0, v - r): v + r + 1, max(0, u - r): u + r + 1]
+    patch = depth_m[max(0, v - r) : v + r + 1, max(0, u - r) : u + r + 1]
     return float(patch.min())
 
 
@@ -123,8 +123,15 @@ def pad_end_height_m(object_height_m: float, gripper: Jaws, p: LocateSettings) -
     return max(z, p.table_clearance_m)
 
 
-def height_between_jaws(scene: SceneMask, camera, centre_xy: np.ndarray, yaw_rad: float, opening_m: float,
-                        finger_width_m: float, step_m: float) -> float:
+def height_between_jaws(
+    scene: SceneMask,
+    camera,
+    centre_xy: np.ndarray,
+    yaw_rad: float,
+    opening_m: float,
+    finger_width_m: float,
+    step_m: float,
+) -> float:
     """Highest object point (m above the table) over the jaws' footprint: opening x finger width at the grasp."""
     closing = np.array([-math.sin(yaw_rad), math.cos(yaw_rad)])
     section = np.array([math.cos(yaw_rad), math.sin(yaw_rad)])
@@ -136,8 +143,16 @@ def height_between_jaws(scene: SceneMask, camera, centre_xy: np.ndarray, yaw_rad
     return float(scene.height_at(camera.project(pts)).max())
 
 
-def locate_uv(uv: np.ndarray, angle_deg: float, frame: RGBDFrame, scene: SceneMask, gripper: Jaws,
-              p: LocateSettings, opening_m: float | None = None, flattened: bool = True) -> GraspPose:
+def locate_uv(
+    uv: np.ndarray,
+    angle_deg: float,
+    frame: RGBDFrame,
+    scene: SceneMask,
+    gripper: Jaws,
+    p: LocateSettings,
+    opening_m: float | None = None,
+    flattened: bool = True,
+) -> GraspPose:
     """A mask-pixel grasp ``(u, v)``, ``angle_deg`` -> :class:`GraspPose` (see the module docstring).
 
     ``flattened``: ``uv`` is a pixel of the flattened depth mask (True) or of the camera image (False).
@@ -161,12 +176,27 @@ def locate_uv(uv: np.ndarray, angle_deg: float, frame: RGBDFrame, scene: SceneMa
     pad_end = pad_end_height_m(height, gripper, p)
     T = make_T(rot_z(yaw) @ R_WORLD_TCP_DOWN, [foot[0], foot[1], table_z + pad_end + gripper.pad_below_tcp_m])
     surface = np.array([foot[0], foot[1], table_z + height])
-    return GraspPose(T_world_tcp=T, opening_m=opening, yaw_rad=yaw, surface_world=surface, uv=uv,
-                     object_height_m=height, pad_end_height_m=pad_end)
+    return GraspPose(
+        T_world_tcp=T,
+        opening_m=opening,
+        yaw_rad=yaw,
+        surface_world=surface,
+        uv=uv,
+        object_height_m=height,
+        pad_end_height_m=pad_end,
+    )
 
 
-def locate(grasp: GraspPx, frame: RGBDFrame, scene: SceneMask, gripper: Jaws, p: LocateSettings,
-           work_size: int, opening_m: float | None = None, flattened: bool = True) -> GraspPose:
+def locate(
+    grasp: GraspPx,
+    frame: RGBDFrame,
+    scene: SceneMask,
+    gripper: Jaws,
+    p: LocateSettings,
+    work_size: int,
+    opening_m: float | None = None,
+    flattened: bool = True,
+) -> GraspPose:
     """Detector output -> TCP pose.
 
     Args:
@@ -187,6 +217,10 @@ def locate(grasp: GraspPx, frame: RGBDFrame, scene: SceneMask, gripper: Jaws, p:
     work = WorkFrame(frame.camera.width, frame.camera.height, work_size)
     # The section-centred point (same box, moved along the closing axis onto the section) when the
     # detector gives one: symmetric jaws then meet the section in the middle of their travel.
-    centre = (grasp.u_section_work, grasp.v_section_work) if grasp.u_section_work is not None else (grasp.u_work, grasp.v_work)
+    centre = (
+        (grasp.u_section_work, grasp.v_section_work)
+        if grasp.u_section_work is not None
+        else (grasp.u_work, grasp.v_work)
+    )
     uv = work.to_input(np.array(centre))
     return locate_uv(uv, grasp.angle_deg, frame, scene, gripper, p, opening_m, flattened)

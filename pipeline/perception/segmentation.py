@@ -92,12 +92,14 @@ def height_above_table(frame: RGBDFrame, table_z: float) -> np.ndarray:
     h, w = frame.depth_m.shape
     a, b, c = cam.T_world_cam[2, :3] @ np.linalg.inv(cam.K)  # world z of the ray per unit u, v and 1
     r = (np.float32(a) * np.arange(w, dtype=np.float32))[None, :] + (
-        np.float32(b) * np.arange(h, dtype=np.float32) + np.float32(c))[:, None]
+        np.float32(b) * np.arange(h, dtype=np.float32) + np.float32(c)
+    )[:, None]
     return np.float32(cam.T_world_cam[2, 3] - table_z) + frame.depth_m.astype(np.float32) * r
 
 
-def _flatten(frame: RGBDFrame, height: np.ndarray, obj: np.ndarray, table_z: float, close_px: int
-             ) -> tuple[np.ndarray, np.ndarray]:
+def _flatten(
+    frame: RGBDFrame, height: np.ndarray, obj: np.ndarray, table_z: float, close_px: int
+) -> tuple[np.ndarray, np.ndarray]:
     """Drop the object pixels' world points onto the table plane and draw them in camera pixels."""
     shape = obj.shape
     mask = np.zeros(shape, dtype=np.uint8)
@@ -125,8 +127,9 @@ def _flatten(frame: RGBDFrame, height: np.ndarray, obj: np.ndarray, table_z: flo
     return mask, height_map
 
 
-
-def _colour_pixels(rgb: np.ndarray, table: np.ndarray, p: PerceptionSettings) -> tuple[np.ndarray, np.ndarray | None, float]:
+def _colour_pixels(
+    rgb: np.ndarray, table: np.ndarray, p: PerceptionSettings
+) -> tuple[np.ndarray, np.ndarray | None, float]:
     """Table pixels (``table`` mask) whose colour says object; the table's median colour and spread (0-1).
 
     The colour model reads every ``table_sample_stride_px``-th pixel along each axis (a median needs no more).
@@ -154,8 +157,11 @@ def _colour_pixels(rgb: np.ndarray, table: np.ndarray, p: PerceptionSettings) ->
     v, u = np.nonzero(far)
     ratio = (rgb[v, u].astype(np.float32) / 255.0) / np.maximum(median, 1e-3)
     scale = ratio.mean(axis=1)
-    shadow = (np.abs(ratio - scale[:, None]).max(axis=1) <= p.shadow_ratio_tolerance) & (
-        scale >= p.shadow_min_scale) & (scale < 1.0)
+    shadow = (
+        (np.abs(ratio - scale[:, None]).max(axis=1) <= p.shadow_ratio_tolerance)
+        & (scale >= p.shadow_min_scale)
+        & (scale < 1.0)
+    )
     picked = none.copy()
     picked[v[~shadow], u[~shadow]] = True
     if p.colour_open_px > 0 and picked.any():
@@ -181,8 +187,13 @@ def segment(frame: RGBDFrame, table_z: float, p: PerceptionSettings) -> SceneMas
         height = np.where(colour, np.float32(0.0), height)
     mask, height_map = _flatten(frame, height, obj | colour, table_z, p.close_px)
     return SceneMask(
-        mask=mask, height_m=height_map, table_z=float(table_z), table_rgb=table_rgb, table_spread=spread,
-        n_depth_px=int(obj.sum()), n_colour_px=int(colour.sum()),
+        mask=mask,
+        height_m=height_map,
+        table_z=float(table_z),
+        table_rgb=table_rgb,
+        table_spread=spread,
+        n_depth_px=int(obj.sum()),
+        n_colour_px=int(colour.sum()),
         colour_used=bool(p.colour and spread <= p.colour_max_table_spread),
     )
 

@@ -66,7 +66,7 @@ class JointIndex:
     links: dict[str, int]
 
     @classmethod
-    def of(cls, world: World, body: int) -> "JointIndex":
+    def of(cls, world: World, body: int) -> JointIndex:
         b = world.bullet
         joints: dict[str, int] = {}
         links: dict[str, int] = {b.getBodyInfo(body)[0].decode(): -1}
@@ -114,8 +114,9 @@ class Robot:
         b = self.world.bullet
         self._get_joint_states, self._get_contacts = b.getJointStates, b.getContactPoints
         self._motor_control, self._position_control = b.setJointMotorControlArray, b.POSITION_CONTROL
-        self._arm_force = [self.spec.max_arm_force_scale * self.world.bullet.getJointInfo(self.body, j)[10]
-                           for j in self.arm]
+        self._arm_force = [
+            self.spec.max_arm_force_scale * self.world.bullet.getJointInfo(self.body, j)[10] for j in self.arm
+        ]
         self._apply_contact_settings()
         self.reset(self.spec.home_rad, opening_m=self.gripper.max_opening_m)
 
@@ -136,8 +137,13 @@ class Robot:
             if a in links and c in links:
                 b.setCollisionFilterPair(self.body, self.body, links[a], links[c], 0)
         for j in self.fingers:
-            b.changeDynamics(self.body, j, lateralFriction=s.finger_lateral_friction,
-                             rollingFriction=s.finger_rolling_friction, spinningFriction=s.finger_spinning_friction)
+            b.changeDynamics(
+                self.body,
+                j,
+                lateralFriction=s.finger_lateral_friction,
+                rollingFriction=s.finger_rolling_friction,
+                spinningFriction=s.finger_spinning_friction,
+            )
 
     @functools.cached_property
     def kinematics(self) -> Kinematics:
@@ -153,12 +159,12 @@ class Robot:
 
     def joint_states(self) -> JointStates:
         """The arm joints' measured positions, velocities and motor torques (``spec.arm_joints`` order)."""
-        q, qd, _, effort = zip(*self._get_joint_states(self.body, self._arm_list))
+        q, qd, _, effort = zip(*self._get_joint_states(self.body, self._arm_list), strict=False)
         return JointStates(q, qd, effort)
 
     def finger_states(self) -> JointStates:
         """The two finger joints' measured positions (m), velocities and motor forces."""
-        q, qd, _, effort = zip(*self._get_joint_states(self.body, self._finger_list))
+        q, qd, _, effort = zip(*self._get_joint_states(self.body, self._finger_list), strict=False)
         return JointStates(q, qd, effort)
 
     def contacts(self) -> tuple[Contact, ...]:
@@ -191,11 +197,11 @@ class Robot:
     def reset(self, q_arm: np.ndarray, opening_m: float | None = None) -> None:
         """Teleport the arm (and fingers) to a configuration and hold it there (no physics step)."""
         b = self.world.bullet
-        for j, q in zip(self.arm, np.asarray(q_arm, dtype=float)):
+        for j, q in zip(self.arm, np.asarray(q_arm, dtype=float), strict=False):
             b.resetJointState(self.body, j, float(q), 0.0)
         self.hold_arm(q_arm)
         if opening_m is not None:
-            for j, q in zip(self.fingers, self.gripper.finger_positions(opening_m)):
+            for j, q in zip(self.fingers, self.gripper.finger_positions(opening_m), strict=False):
                 b.resetJointState(self.body, j, q, 0.0)
             self.set_opening(opening_m)
 
@@ -203,8 +209,14 @@ class Robot:
         """Position-control targets (and optional velocity targets) for the arm joints."""
         q = np.asarray(q_arm, dtype=float).tolist()
         qd = [0.0] * self.n_arm if qd_arm is None else np.asarray(qd_arm, dtype=float).tolist()
-        self._motor_control(self.body, self._arm_list, self._position_control, targetPositions=q,
-                            targetVelocities=qd, forces=self._arm_force)
+        self._motor_control(
+            self.body,
+            self._arm_list,
+            self._position_control,
+            targetPositions=q,
+            targetVelocities=qd,
+            forces=self._arm_force,
+        )
 
     def move_to(self, q_arm: np.ndarray) -> int:
         """Hold ``q_arm`` and step physics until every arm joint is within ``robot.settle_tolerance_rad``
@@ -229,8 +241,13 @@ class Robot:
         """Position-control both fingers to a pad gap of ``opening_m`` (clipped to the travel)."""
         b = self.world.bullet
         targets = self.gripper.finger_positions(opening_m)
-        b.setJointMotorControlArray(self.body, list(self.fingers), b.POSITION_CONTROL, targetPositions=list(targets),
-                                    forces=[self.spec.grip_force_n] * 2)
+        b.setJointMotorControlArray(
+            self.body,
+            list(self.fingers),
+            b.POSITION_CONTROL,
+            targetPositions=list(targets),
+            forces=[self.spec.grip_force_n] * 2,
+        )
 
     def grip(self, force_n: float | None = None) -> None:
         """Close both fingers at ``finger_speed_m_s`` with at most ``force_n`` each (velocity control).
@@ -241,5 +258,10 @@ class Robot:
         """
         b = self.world.bullet
         force = self.spec.grip_force_n if force_n is None else float(force_n)
-        b.setJointMotorControlArray(self.body, list(self.fingers), b.VELOCITY_CONTROL,
-                                    targetVelocities=[-self.spec.finger_speed_m_s] * 2, forces=[force] * 2)
+        b.setJointMotorControlArray(
+            self.body,
+            list(self.fingers),
+            b.VELOCITY_CONTROL,
+            targetVelocities=[-self.spec.finger_speed_m_s] * 2,
+            forces=[force] * 2,
+        )

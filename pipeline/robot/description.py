@@ -36,7 +36,9 @@ class RobotSpec(BaseModel):
     distribution: str = Field(description="pip distribution holding the URDF and meshes")
     share_dir: str = Field(description="folder inside the distribution that package://<name>/ maps to")
     urdf: str = Field(description="URDF path relative to share_dir")
-    srdf: str | None = Field(None, description="SRDF path relative to share_dir: link pairs never checked for self-collision")
+    srdf: str | None = Field(
+        None, description="SRDF path relative to share_dir: link pairs never checked for self-collision"
+    )
     base_link: str
     hand_link: str
     tcp_link: str
@@ -54,7 +56,7 @@ class RobotSpec(BaseModel):
     grip_force_n: float = Field(gt=0.0)
 
     @model_validator(mode="after")
-    def _check_lengths(self) -> "RobotSpec":
+    def _check_lengths(self) -> RobotSpec:
         n = len(self.arm_joints)
         for key in ("home_deg", "max_velocity_rad_s", "max_acceleration_rad_s2", "max_jerk_rad_s3"):
             if len(getattr(self, key)) != n:
@@ -102,7 +104,7 @@ def resolve_package_uri(uri: str, root: Path) -> str:
     """``package://<pkg>/a/b`` -> ``<root>/a/b`` (absolute); other paths are returned unchanged."""
     if not uri.startswith(PACKAGE_PREFIX):
         return uri
-    _, _, rest = uri[len(PACKAGE_PREFIX):].partition("/")
+    _, _, rest = uri[len(PACKAGE_PREFIX) :].partition("/")
     return str(root / rest)
 
 
@@ -156,7 +158,10 @@ def load_description(spec: RobotSpec) -> Description:
         raise ConfigError(f"robot {spec.name}: URDF not found: {path}")
     try:
         urdf = yourdfpy.URDF.load(
-            str(path), build_scene_graph=True, load_meshes=False, build_collision_scene_graph=False,
+            str(path),
+            build_scene_graph=True,
+            load_meshes=False,
+            build_collision_scene_graph=False,
             filename_handler=lambda fname: resolve_package_uri(fname, root),
         )
     except Exception as exc:  # yourdfpy raises lxml and ValueError alike
@@ -186,11 +191,11 @@ def _check_names(spec: RobotSpec, urdf: yourdfpy.URDF) -> None:
     for joint in spec.arm_joints + spec.finger_joints:
         if joint not in urdf.joint_map:
             raise ConfigError(f"robot {spec.name}: joint {joint!r} not in the URDF")
-    for joint, vmax in zip(spec.arm_joints, spec.max_velocity_rad_s):
+    for joint, vmax in zip(spec.arm_joints, spec.max_velocity_rad_s, strict=False):
         urdf_v = urdf.joint_map[joint].limit.velocity
         if urdf_v is not None and vmax > urdf_v + 1e-9:
             raise ConfigError(f"robot {spec.name}: {joint} velocity {vmax} exceeds the URDF's {urdf_v}")
-    for joint, q in zip(spec.arm_joints, spec.home_rad):
+    for joint, q in zip(spec.arm_joints, spec.home_rad, strict=False):
         lim = urdf.joint_map[joint].limit
         if not lim.lower <= q <= lim.upper:
             raise ConfigError(f"robot {spec.name}: home of {joint} outside [{lim.lower}, {lim.upper}] rad")
@@ -201,8 +206,15 @@ def load_robot_description(path: str | Path) -> Description:
     return load_description(load_spec(path))
 
 
-__all__ = ["RobotSpec", "Description", "load_spec", "load_description", "load_robot_description",
-           "resolve_package_uri", "share_root"]
+__all__ = [
+    "RobotSpec",
+    "Description",
+    "load_spec",
+    "load_description",
+    "load_robot_description",
+    "resolve_package_uri",
+    "share_root",
+]
 
 
 def _xml_text(urdf: yourdfpy.URDF) -> str:

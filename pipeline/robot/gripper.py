@@ -58,7 +58,9 @@ def _pad_box(desc: Description, finger_joint: str) -> tuple[np.ndarray, np.ndarr
     urdf = desc.urdf
     spec = desc.spec
     link = urdf.joint_map[finger_joint].child
-    T_tcp_finger = invert_T(urdf.get_transform(spec.tcp_link, spec.hand_link)) @ urdf.get_transform(link, spec.hand_link)
+    T_tcp_finger = invert_T(urdf.get_transform(spec.tcp_link, spec.hand_link)) @ urdf.get_transform(
+        link, spec.hand_link
+    )
     best = None
     for c in urdf.link_map[link].collisions:
         if c.geometry is None or c.geometry.box is None:
@@ -110,7 +112,7 @@ def gripper_geometry(desc: Description) -> GripperGeometry:
     travel = tuple(desc.joint_limits(j)[1] for j in spec.finger_joints)
     urdf = desc.urdf
     # Both fingers at their upper limit (a <mimic> finger follows its leader inside yourdfpy).
-    open_cfg = dict(zip(spec.finger_joints, travel))
+    open_cfg = dict(zip(spec.finger_joints, travel, strict=False))
     urdf.update_cfg({j: open_cfg.get(j, 0.0) for j in urdf.actuated_joint_names})
     pads = [_pad_box(desc, j) for j in spec.finger_joints]
     (c0, s0), (c1, s1) = pads

@@ -45,7 +45,7 @@ def _reduced_model(description: Description) -> pin.Model:
     locked = [j for j in range(1, full.njoints) if full.names[j] not in keep]
     q_ref = pin.neutral(full)
     for j in locked:
-        q_ref[full.joints[j].idx_q:full.joints[j].idx_q + full.joints[j].nq] = 0.0
+        q_ref[full.joints[j].idx_q : full.joints[j].idx_q + full.joints[j].nq] = 0.0
     model = pin.buildReducedModel(full, locked, q_ref)
     names = tuple(model.names[j] for j in range(1, model.njoints))
     if names != tuple(spec.arm_joints) or model.nq != len(spec.arm_joints):
@@ -100,13 +100,21 @@ class Kinematics:
     def jacobian(self, q: np.ndarray) -> np.ndarray:
         """(6, 7) geometric Jacobian at ``q``: rows (v_x, v_y, v_z m/rad; w_x, w_y, w_z rad/rad),
         world-aligned, about the TCP origin."""
-        return pin.computeFrameJacobian(self.model, self.data, np.asarray(q, dtype=float), self.tcp,
-                                        pin.LOCAL_WORLD_ALIGNED)
+        return pin.computeFrameJacobian(
+            self.model, self.data, np.asarray(q, dtype=float), self.tcp, pin.LOCAL_WORLD_ALIGNED
+        )
 
     # --- inverse kinematics -------------------------------------------------------------------------
 
-    def ik(self, T_target: np.ndarray, q_seed: np.ndarray, tol_m: float, tol_rad: float, max_iterations: int,
-           restarts: int = 0) -> tuple[np.ndarray, float, float]:
+    def ik(
+        self,
+        T_target: np.ndarray,
+        q_seed: np.ndarray,
+        tol_m: float,
+        tol_rad: float,
+        max_iterations: int,
+        restarts: int = 0,
+    ) -> tuple[np.ndarray, float, float]:
         """Arm joints that put the TCP at ``T_target``: Levenberg-Marquardt from ``q_seed``.
 
         Each step solves ``(J J^T + lambda^2 I) y = e``, ``dq = J^T y``, with ``e`` (6,) = (position
@@ -148,16 +156,17 @@ class Kinematics:
         home and the seed in turn, each offset by the k-th point of a Halton sequence scaled to
         +-``robot.ik_restart_spread`` of the joint half ranges."""
         seed = np.clip(np.asarray(q_seed, dtype=float), self.lower, self.upper)
-        out = [seed, self.home][:1 + restarts]
+        out = [seed, self.home][: 1 + restarts]
         half_range = (self.upper - self.lower) / 2.0
         for k in range(1, restarts):
-            h = np.array([_halton((k + 1) // 2, b) for b in HALTON_BASES[:self.n]])
+            h = np.array([_halton((k + 1) // 2, b) for b in HALTON_BASES[: self.n]])
             centre = self.home if k % 2 else seed
             out.append(np.clip(centre + self.restart_spread * half_range * (2.0 * h - 1.0), self.lower, self.upper))
         return out
 
-    def _descend(self, T_target: np.ndarray, q0: np.ndarray, tol_m: float, tol_rad: float,
-                 max_iterations: int) -> tuple[np.ndarray, float, float]:
+    def _descend(
+        self, T_target: np.ndarray, q0: np.ndarray, tol_m: float, tol_rad: float, max_iterations: int
+    ) -> tuple[np.ndarray, float, float]:
         """One damped-least-squares run from ``q0``: (q, position error m, rotation error rad)."""
         p_target, R_target = T_target[:3, 3], T_target[:3, :3]
         lower, upper = self.lower, self.upper
@@ -173,7 +182,9 @@ class Kinematics:
             norm2 = dp * dp + dr * dr
             if norm2 > self.max_step**2:
                 e *= self.max_step / math.sqrt(norm2)
-            q = np.minimum(np.maximum(q + self._step(J, e, self.damping_min2 + self.damping_gain * norm2, q), lower), upper)
+            q = np.minimum(
+                np.maximum(q + self._step(J, e, self.damping_min2 + self.damping_gain * norm2, q), lower), upper
+            )
         return q, dp, dr
 
     def _step(self, J: np.ndarray, e: np.ndarray, damping2: float, q: np.ndarray) -> np.ndarray:
@@ -198,8 +209,9 @@ class Kinematics:
         """(7,) joints reaching ``T_target`` within ``robot.ik_tolerance_m`` / ``ik_tolerance_deg``
         (with ``robot.ik_restarts`` cold restarts), or None when no start gets there."""
         tol_rad = math.radians(settings.ik_tolerance_deg)
-        q, dp, dr = self.ik(T_target, q_seed, settings.ik_tolerance_m, tol_rad, settings.ik_max_iterations,
-                            settings.ik_restarts)
+        q, dp, dr = self.ik(
+            T_target, q_seed, settings.ik_tolerance_m, tol_rad, settings.ik_max_iterations, settings.ik_restarts
+        )
         return q if dp <= settings.ik_tolerance_m and dr <= tol_rad else None
 
 

@@ -10,15 +10,16 @@ at the end) aggregates per object and overall. Backends: ``local`` (a process po
 from __future__ import annotations
 
 import json
-import re
 import multiprocessing as mp
+import re
 import statistics
 import time
 from collections import Counter
+from collections.abc import Callable, Iterable
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Callable, Iterable
+from typing import Any
 
 from .. import atomic
 from ..errors import InputError
@@ -104,14 +105,23 @@ def format_summary(summary: dict[str, Any]) -> str:
         pct = lambda x: "-" if x is None else f"{100 * x:.0f}%"  # noqa: E731
         wall = b["median_wall_s"].get("total_wall")
         fails = ", ".join(f"{k} x{v}" for k, v in b["failure_reasons"].items()) or "-"
-        lines.append(f"{name:<18} {b['trials']:>6} {pct(b['success_rate']):>8} {pct(b['grasp_success_rate']):>6} "
-                     f"{pct(b['place_success_rate']):>6} {b['limits_exceeded']:>6} {b['unwanted_contacts_in_successes']:>8} "
-                     f"{'-' if wall is None else f'{wall:.2f}':>7}  {fails}")
+        lines.append(
+            f"{name:<18} {b['trials']:>6} {pct(b['success_rate']):>8} {pct(b['grasp_success_rate']):>6} "
+            f"{pct(b['place_success_rate']):>6} {b['limits_exceeded']:>6} {b['unwanted_contacts_in_successes']:>8} "
+            f"{'-' if wall is None else f'{wall:.2f}':>7}  {fails}"
+        )
     return "\n".join(lines)
 
 
-def run_bench(settings: Settings, trials: list[Trial], out: Path, workers: int, backend: str = "local",
-              resume: bool = False, progress: Callable[[int, int], None] | None = None) -> dict[str, Any]:
+def run_bench(
+    settings: Settings,
+    trials: list[Trial],
+    out: Path,
+    workers: int,
+    backend: str = "local",
+    resume: bool = False,
+    progress: Callable[[int, int], None] | None = None,
+) -> dict[str, Any]:
     """Run (or finish, with ``resume``) ``trials``; returns the summary (also in ``out/summary.json``)."""
     out = Path(out)
     trial_dir = out / "trials"

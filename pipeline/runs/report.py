@@ -27,10 +27,14 @@ def _grasp_json(r: CycleResult) -> dict[str, Any] | None:
     if r.grasp is not None:
         T = r.grasp.T_world_tcp
         out["world"] = {
-            "x_m": float(T[0, 3]), "y_m": float(T[1, 3]), "z_m": float(T[2, 3]),
-            "yaw_deg": math.degrees(r.grasp.yaw_rad), "opening_m": r.grasp.opening_m,
+            "x_m": float(T[0, 3]),
+            "y_m": float(T[1, 3]),
+            "z_m": float(T[2, 3]),
+            "yaw_deg": math.degrees(r.grasp.yaw_rad),
+            "opening_m": r.grasp.opening_m,
             "surface_m": [float(v) for v in r.grasp.surface_world],
-            "object_height_m": r.grasp.object_height_m, "pad_end_height_m": r.grasp.pad_end_height_m,
+            "object_height_m": r.grasp.object_height_m,
+            "pad_end_height_m": r.grasp.pad_end_height_m,
         }
         if r.true_centroid_world is not None:
             out["world"]["true_centroid_m"] = [float(v) for v in r.true_centroid_world]
@@ -71,11 +75,15 @@ def grasp_picture(r: CycleResult) -> np.ndarray | None:
     extra: tuple[str, ...] = ()
     if r.grasp is not None:
         T = r.grasp.T_world_tcp
-        extra = (f"world: x={T[0, 3]:.3f} y={T[1, 3]:.3f} z={T[2, 3]:.3f} m  yaw={math.degrees(r.grasp.yaw_rad):.1f} deg"
-                 f"  opening={r.grasp.opening_m * 1000:.0f} mm",)
+        extra = (
+            f"world: x={T[0, 3]:.3f} y={T[1, 3]:.3f} z={T[2, 3]:.3f} m  yaw={math.degrees(r.grasp.yaw_rad):.1f} deg"
+            f"  opening={r.grasp.opening_m * 1000:.0f} mm",
+        )
         if r.score is not None:
-            extra += (f"grasp offset from true centroid {r.score.grasp_offset_true_mm:.1f} mm;  "
-                      f"{'SUCCESS' if r.success else 'FAILED: ' + str(r.failure_reason)}",)
+            extra += (
+                f"grasp offset from true centroid {r.score.grasp_offset_true_mm:.1f} mm;  "
+                f"{'SUCCESS' if r.success else 'FAILED: ' + str(r.failure_reason)}",
+            )
     elif r.failure_reason:
         extra = (f"FAILED: {r.failure_reason}",)
     return draw_detection(r.grasp_px, extra)
@@ -85,7 +93,9 @@ def trajectory_picture(r: CycleResult):
     """Joint position/velocity/acceleration/jerk of the executed plan against the limits."""
     if not r.segments or r.allowed is None:
         return None
-    dt = r.segments[0].t_s[1] - r.segments[0].t_s[0] if len(r.segments[0].t_s) > 1 else 1.0 / r.settings.scene.physics_hz
+    dt = (
+        r.segments[0].t_s[1] - r.segments[0].t_s[0] if len(r.segments[0].t_s) > 1 else 1.0 / r.settings.scene.physics_hz
+    )
     q = np.concatenate([s.q for s in r.segments])
     qd = np.concatenate([s.qd for s in r.segments])
     qdd = np.concatenate([s.qdd for s in r.segments])

@@ -64,8 +64,16 @@ def write_report(folder: Path, report: dict[str, Any]) -> Path:
     return atomic.write_json(Path(folder) / "report.json", report)
 
 
-def plot_trajectory(t_s: np.ndarray, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray, jerk: np.ndarray,
-                    limits: dict[str, np.ndarray], joint_names: list[str], phases: list[tuple[str, float, float]]):
+def plot_trajectory(
+    t_s: np.ndarray,
+    q: np.ndarray,
+    qd: np.ndarray,
+    qdd: np.ndarray,
+    jerk: np.ndarray,
+    limits: dict[str, np.ndarray],
+    joint_names: list[str],
+    phases: list[tuple[str, float, float]],
+):
     """Joint position, velocity, acceleration and jerk over time with their limits (4 panels).
 
     Args:
@@ -79,10 +87,14 @@ def plot_trajectory(t_s: np.ndarray, q: np.ndarray, qd: np.ndarray, qdd: np.ndar
     import matplotlib.pyplot as plt
 
     fig, axes = plt.subplots(4, 1, figsize=(10, 11), sharex=True)
-    panels = [("position (rad)", q, None), ("velocity (rad/s)", qd, "velocity"),
-              ("acceleration (rad/s²)", qdd, "acceleration"), ("jerk (rad/s³)", jerk, "jerk")]
+    panels = [
+        ("position (rad)", q, None),
+        ("velocity (rad/s)", qd, "velocity"),
+        ("acceleration (rad/s²)", qdd, "acceleration"),
+        ("jerk (rad/s³)", jerk, "jerk"),
+    ]
     colors = plt.cm.tab10(np.arange(q.shape[1]))
-    for ax, (label, data, key) in zip(axes, panels):
+    for ax, (label, data, key) in zip(axes, panels, strict=False):
         for j in range(data.shape[1]):
             ax.plot(t_s, data[:, j], color=colors[j], lw=1.0, label=joint_names[j] if key is None else None)
             if key is not None:
@@ -93,12 +105,20 @@ def plot_trajectory(t_s: np.ndarray, q: np.ndarray, qd: np.ndarray, qdd: np.ndar
             peak = np.abs(data).max(axis=0) / np.asarray(limits[key])
             ax.set_title(f"peak |{key}| / limit: max {peak.max():.2f}", fontsize=9, loc="right")
         ax.set_ylabel(label)
-        for k, (name, t0, t1) in enumerate(phases):
+        for k, (_name, t0, t1) in enumerate(phases):
             if k % 2 == 0:
                 ax.axvspan(t0, t1, color="0.92", lw=0)
     for name, t0, t1 in phases:
-        axes[0].text((t0 + t1) / 2, 1.0, name, transform=axes[0].get_xaxis_transform(), ha="center", va="bottom",
-                     fontsize=7, rotation=30)
+        axes[0].text(
+            (t0 + t1) / 2,
+            1.0,
+            name,
+            transform=axes[0].get_xaxis_transform(),
+            ha="center",
+            va="bottom",
+            fontsize=7,
+            rotation=30,
+        )
     axes[0].legend(ncol=7, fontsize=7, loc="lower left")
     axes[-1].set_xlabel("time (s, simulated)")
     fig.tight_layout()

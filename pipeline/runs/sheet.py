@@ -49,12 +49,20 @@ def capture_detections(world: World, assets: list[ObjectAsset], settings: Settin
     xy = world.camera.position_m[:2]
     out = []
     for asset in assets:
-        obj = spawn(world, asset, settings.objects, TablePose(float(xy[0]), float(xy[1]), math.radians(settings.objects.sheet_yaw_deg)))
+        obj = spawn(
+            world,
+            asset,
+            settings.objects,
+            TablePose(float(xy[0]), float(xy[1]), math.radians(settings.objects.sheet_yaw_deg)),
+        )
         try:
             world.step(world.steps_for(settings.objects.sheet_settle_s))
             frame = world.capture()
-            image = segment(frame, world.table_top_z, settings.perception).gray \
-                if settings.perception.source == "depth" else frame.gray
+            image = (
+                segment(frame, world.table_top_z, settings.perception).gray
+                if settings.perception.source == "depth"
+                else frame.gray
+            )
             out.append(SheetEntry(asset.name, detect_grasp(image, gripper, world.camera, settings)[0]))
         finally:
             world.remove_body(obj.body_id)
@@ -78,7 +86,7 @@ def contact_sheet(entries: list[SheetEntry]) -> np.ndarray:
     blank = np.full_like(tiles[0], 255)
     rows = []
     for r in range(0, len(tiles), SHEET_COLUMNS):
-        row = tiles[r:r + SHEET_COLUMNS]
+        row = tiles[r : r + SHEET_COLUMNS]
         row += [blank] * (SHEET_COLUMNS - len(row))
         rows.append(np.hstack([np.pad(t, ((2, 2), (2, 2), (0, 0)), constant_values=160) for t in row]))
     return np.vstack(rows)

@@ -91,7 +91,7 @@ class TexelGrid:
     shape: tuple[int, int]
 
     @classmethod
-    def for_table(cls, size_xy_m: tuple[float, float]) -> "TexelGrid":
+    def for_table(cls, size_xy_m: tuple[float, float]) -> TexelGrid:
         """The grid at :data:`TEXELS_PER_M` (coarser if a side would exceed :data:`MAX_TEXTURE_SIDE`)."""
         sx, sy = (float(s) for s in size_xy_m)
         density = min(TEXELS_PER_M, MAX_TEXTURE_SIDE / max(sx, sy))
@@ -143,12 +143,18 @@ def wood_albedo(grid: TexelGrid, scale_m: float, rng: np.random.Generator) -> np
     """(rows, cols, 3) RGB albedo: rings ``scale_m`` apart across y, grain along x."""
     _, y = grid.centres_m()
     tx, ty = grid.texel_m
-    warp = value_noise(rng, grid.shape, tuple(p * scale_m / t for p, t in zip(WOOD_WARP_CELL_PERIODS, (ty, tx))))
-    grain = value_noise(rng, grid.shape, tuple(p * scale_m / t for p, t in zip(WOOD_GRAIN_CELL_PERIODS, (ty, tx))))
+    warp = value_noise(
+        rng, grid.shape, tuple(p * scale_m / t for p, t in zip(WOOD_WARP_CELL_PERIODS, (ty, tx), strict=False))
+    )
+    grain = value_noise(
+        rng, grid.shape, tuple(p * scale_m / t for p, t in zip(WOOD_GRAIN_CELL_PERIODS, (ty, tx), strict=False))
+    )
     f32 = np.float32
     t = y / f32(scale_m) + f32(WOOD_WARP) * warp + f32(rng.uniform())
     rings = (f32(0.5) + f32(0.5) * np.sin(f32(2.0 * np.pi) * t)) ** f32(WOOD_RING_SHARPNESS)
-    dark = np.clip(f32(1.0 - WOOD_GRAIN_SHARE) * rings + f32(WOOD_GRAIN_SHARE) * (f32(0.5) + f32(0.25) * grain), 0.0, 1.0)
+    dark = np.clip(
+        f32(1.0 - WOOD_GRAIN_SHARE) * rings + f32(WOOD_GRAIN_SHARE) * (f32(0.5) + f32(0.25) * grain), 0.0, 1.0
+    )
     light, darker = np.asarray(WOOD_LIGHT_RGB, np.float32), np.asarray(WOOD_DARK_RGB, np.float32)
     return light + (darker - light) * dark[..., None]
 
@@ -211,13 +217,31 @@ def table_mesh(half_extents_m, cell_m: float = MESH_CELL_M) -> Mesh:
     us, vs = us.tolist(), vs.tolist()
     for a in range(nu):
         for c in range(nv):
-            mesh.add_quad([[xs[a], ys[c], hz], [xs[a + 1], ys[c], hz], [xs[a + 1], ys[c + 1], hz], [xs[a], ys[c + 1], hz]],
-                          [[us[a], vs[c]], [us[a + 1], vs[c]], [us[a + 1], vs[c + 1]], [us[a], vs[c + 1]]], [0.0, 0.0, 1.0])
-    mesh.add_quad([[-hx, -hy, -hz], [-hx, hy, -hz], [hx, hy, -hz], [hx, -hy, -hz]],
-                  [[0, 0], [0, 1], [1, 1], [1, 0]], [0.0, 0.0, -1.0])
+            mesh.add_quad(
+                [[xs[a], ys[c], hz], [xs[a + 1], ys[c], hz], [xs[a + 1], ys[c + 1], hz], [xs[a], ys[c + 1], hz]],
+                [[us[a], vs[c]], [us[a + 1], vs[c]], [us[a + 1], vs[c + 1]], [us[a], vs[c + 1]]],
+                [0.0, 0.0, 1.0],
+            )
+    mesh.add_quad(
+        [[-hx, -hy, -hz], [-hx, hy, -hz], [hx, hy, -hz], [hx, -hy, -hz]],
+        [[0, 0], [0, 1], [1, 1], [1, 0]],
+        [0.0, 0.0, -1.0],
+    )
     # Sides: each bottom corner takes the texture coordinate of the top corner above it.
-    mesh.add_quad([[-hx, -hy, -hz], [hx, -hy, -hz], [hx, -hy, hz], [-hx, -hy, hz]], [[0, 0], [1, 0], [1, 0], [0, 0]], [0.0, -1.0, 0.0])
-    mesh.add_quad([[hx, hy, -hz], [-hx, hy, -hz], [-hx, hy, hz], [hx, hy, hz]], [[1, 1], [0, 1], [0, 1], [1, 1]], [0.0, 1.0, 0.0])
-    mesh.add_quad([[hx, -hy, -hz], [hx, hy, -hz], [hx, hy, hz], [hx, -hy, hz]], [[1, 0], [1, 1], [1, 1], [1, 0]], [1.0, 0.0, 0.0])
-    mesh.add_quad([[-hx, hy, -hz], [-hx, -hy, -hz], [-hx, -hy, hz], [-hx, hy, hz]], [[0, 1], [0, 0], [0, 0], [0, 1]], [-1.0, 0.0, 0.0])
+    mesh.add_quad(
+        [[-hx, -hy, -hz], [hx, -hy, -hz], [hx, -hy, hz], [-hx, -hy, hz]],
+        [[0, 0], [1, 0], [1, 0], [0, 0]],
+        [0.0, -1.0, 0.0],
+    )
+    mesh.add_quad(
+        [[hx, hy, -hz], [-hx, hy, -hz], [-hx, hy, hz], [hx, hy, hz]], [[1, 1], [0, 1], [0, 1], [1, 1]], [0.0, 1.0, 0.0]
+    )
+    mesh.add_quad(
+        [[hx, -hy, -hz], [hx, hy, -hz], [hx, hy, hz], [hx, -hy, hz]], [[1, 0], [1, 1], [1, 1], [1, 0]], [1.0, 0.0, 0.0]
+    )
+    mesh.add_quad(
+        [[-hx, hy, -hz], [-hx, -hy, -hz], [-hx, -hy, hz], [-hx, hy, hz]],
+        [[0, 1], [0, 0], [0, 0], [0, 1]],
+        [-1.0, 0.0, 0.0],
+    )
     return mesh

@@ -31,8 +31,14 @@ def side_camera(s: VideoSettings) -> PinholeCamera:
     x = np.cross(z, [0.0, 0.0, 1.0])  # OpenCV camera frame: x right, y down, z forward
     x /= np.linalg.norm(x)
     R_world_cam = np.column_stack([x, np.cross(z, x), z])
-    return PinholeCamera(s.width, s.height, intrinsics_from_fov(s.width, s.height, s.fov_deg),
-                         make_T(R_world_cam, eye), s.near_m, s.far_m)
+    return PinholeCamera(
+        s.width,
+        s.height,
+        intrinsics_from_fov(s.width, s.height, s.fov_deg),
+        make_T(R_world_cam, eye),
+        s.near_m,
+        s.far_m,
+    )
 
 
 class VideoRecorder:
@@ -58,7 +64,9 @@ class VideoRecorder:
         """Encode the frames as MP4 (mp4v) at ``fps``, atomically; returns the path."""
         path = Path(path)
         tmp = path.with_name(f".{path.stem}.tmp{path.suffix}")
-        writer = cv2.VideoWriter(str(tmp), cv2.VideoWriter_fourcc(*"mp4v"), float(self.s.fps), (self.s.width, self.s.height))
+        writer = cv2.VideoWriter(
+            str(tmp), cv2.VideoWriter_fourcc(*"mp4v"), float(self.s.fps), (self.s.width, self.s.height)
+        )
         if not writer.isOpened():
             raise InputError(f"cannot open a video writer for {path}")
         try:

@@ -153,7 +153,7 @@ class World:
             self._texture_dir.cleanup()
             self._texture_dir = None
 
-    def __enter__(self) -> "World":
+    def __enter__(self) -> World:
         return self
 
     def __exit__(self, *exc) -> None:
@@ -201,12 +201,19 @@ class World:
         in the texture, the visual's colour is white with ``table_rgba``'s alpha."""
         b = self.bullet
         mesh = table_mesh(half_extents_m)
-        vis = b.createVisualShape(b.GEOM_MESH, vertices=mesh.vertices, indices=mesh.indices, uvs=mesh.uvs,
-                                  normals=mesh.normals, rgbaColor=[1.0, 1.0, 1.0, 1.0])
+        vis = b.createVisualShape(
+            b.GEOM_MESH,
+            vertices=mesh.vertices,
+            indices=mesh.indices,
+            uvs=mesh.uvs,
+            normals=mesh.normals,
+            rgbaColor=[1.0, 1.0, 1.0, 1.0],
+        )
         col = b.createCollisionShape(b.GEOM_BOX, halfExtents=[float(h) for h in half_extents_m])
         pos, quat = pose_from_T(T_world_table)
-        body = b.createMultiBody(baseMass=0.0, baseCollisionShapeIndex=col, baseVisualShapeIndex=vis,
-                                 basePosition=pos, baseOrientation=quat)
+        body = b.createMultiBody(
+            baseMass=0.0, baseCollisionShapeIndex=col, baseVisualShapeIndex=vis, basePosition=pos, baseOrientation=quat
+        )
         self._texture_dir = tempfile.TemporaryDirectory(prefix="pickdemo-table-")
         path = Path(self._texture_dir.name) / f"table_{self.scene.table_texture}.png"
         cv2.imwrite(str(path), texture_image(self.scene))
@@ -216,8 +223,14 @@ class World:
 
     # --- bodies -----------------------------------------------------------------------------------
 
-    def add_box(self, half_extents_m, T_world_box: np.ndarray, rgba=(1.0, 1.0, 1.0, 1.0), mass: float = 0.0,
-                collide: bool = True) -> int:
+    def add_box(
+        self,
+        half_extents_m,
+        T_world_box: np.ndarray,
+        rgba=(1.0, 1.0, 1.0, 1.0),
+        mass: float = 0.0,
+        collide: bool = True,
+    ) -> int:
         """A box of half extents (3,) metres centred at ``T_world_box``; mass 0 makes it static.
 
         Returns:
@@ -228,11 +241,17 @@ class World:
         vis = b.createVisualShape(b.GEOM_BOX, halfExtents=half, rgbaColor=[float(c) for c in rgba])
         col = b.createCollisionShape(b.GEOM_BOX, halfExtents=half) if collide else -1
         pos, quat = pose_from_T(T_world_box)
-        return b.createMultiBody(baseMass=float(mass), baseCollisionShapeIndex=col, baseVisualShapeIndex=vis,
-                                 basePosition=pos, baseOrientation=quat)
+        return b.createMultiBody(
+            baseMass=float(mass),
+            baseCollisionShapeIndex=col,
+            baseVisualShapeIndex=vis,
+            basePosition=pos,
+            baseOrientation=quat,
+        )
 
-    def add_visual_mesh(self, vertices, indices, uvs, normals, T_world_body: np.ndarray | None = None,
-                        rgba=(1.0, 1.0, 1.0, 1.0)) -> int:
+    def add_visual_mesh(
+        self, vertices, indices, uvs, normals, T_world_body: np.ndarray | None = None, rgba=(1.0, 1.0, 1.0, 1.0)
+    ) -> int:
         """A static, visual-only (non-colliding) triangle mesh body at ``T_world_body`` (default identity).
 
         Args:
@@ -243,14 +262,28 @@ class World:
             the PyBullet body id.
         """
         b = self.bullet
-        vis = b.createVisualShape(b.GEOM_MESH, vertices=vertices, indices=indices, uvs=uvs, normals=normals,
-                                  rgbaColor=[float(c) for c in rgba])
+        vis = b.createVisualShape(
+            b.GEOM_MESH,
+            vertices=vertices,
+            indices=indices,
+            uvs=uvs,
+            normals=normals,
+            rgbaColor=[float(c) for c in rgba],
+        )
         pos, quat = pose_from_T(np.eye(4) if T_world_body is None else T_world_body)
-        return b.createMultiBody(baseMass=0.0, baseCollisionShapeIndex=-1, baseVisualShapeIndex=vis,
-                                 basePosition=pos, baseOrientation=quat)
+        return b.createMultiBody(
+            baseMass=0.0, baseCollisionShapeIndex=-1, baseVisualShapeIndex=vis, basePosition=pos, baseOrientation=quat
+        )
 
-    def load_urdf(self, path: str | Path, T_world_base: np.ndarray | None = None, fixed: bool = False,
-                  scale: float = 1.0, flags: int = 0, inertia_from_file: bool = False) -> int:
+    def load_urdf(
+        self,
+        path: str | Path,
+        T_world_base: np.ndarray | None = None,
+        fixed: bool = False,
+        scale: float = 1.0,
+        flags: int = 0,
+        inertia_from_file: bool = False,
+    ) -> int:
         """Load a URDF file with its base link at ``T_world_base`` (default identity).
 
         ``inertia_from_file`` keeps the file's inertia (``URDF_USE_INERTIA_FROM_FILE``; otherwise
@@ -266,8 +299,9 @@ class World:
         if inertia_from_file:
             flags = int(flags) | pybullet.URDF_USE_INERTIA_FROM_FILE
         try:
-            return self.bullet.loadURDF(str(path), pos, quat, useFixedBase=bool(fixed), globalScaling=float(scale),
-                                        flags=int(flags))
+            return self.bullet.loadURDF(
+                str(path), pos, quat, useFixedBase=bool(fixed), globalScaling=float(scale), flags=int(flags)
+            )
         except pybullet.error:
             raise InputError(f"PyBullet cannot load the URDF {path}") from None
 
@@ -301,8 +335,11 @@ class World:
     def dynamics_info(self, body_id: int) -> DynamicsInfo:
         """Mass, principal inertia and inertial frame of a body's base, as PyBullet holds them."""
         info = self.bullet.getDynamicsInfo(int(body_id), -1)
-        return DynamicsInfo(mass_kg=float(info[0]), inertia_diagonal_kg_m2=np.asarray(info[2], dtype=float),
-                            T_link_inertial=T_from_pose(info[3], info[4]))
+        return DynamicsInfo(
+            mass_kg=float(info[0]),
+            inertia_diagonal_kg_m2=np.asarray(info[2], dtype=float),
+            T_link_inertial=T_from_pose(info[3], info[4]),
+        )
 
     def closest_distances(self, body_a: int, body_b: int, max_distance_m: float) -> np.ndarray:
         """Signed distances (metres, < 0 in penetration) of the closest point pairs of two bodies that
@@ -352,9 +389,16 @@ class World:
         s = self.scene
         b = self.bullet
         _, _, rgba, buf, seg = b.getCameraImage(
-            fine.width, fine.height, viewMatrix=fine.view_matrix_gl(), projectionMatrix=fine.projection_matrix_gl(),
-            lightDirection=list(s.light_direction), shadow=int(s.shadows), lightAmbientCoeff=s.light_ambient,
-            lightDiffuseCoeff=s.light_diffuse, lightSpecularCoeff=s.light_specular, renderer=b.ER_TINY_RENDERER,
+            fine.width,
+            fine.height,
+            viewMatrix=fine.view_matrix_gl(),
+            projectionMatrix=fine.projection_matrix_gl(),
+            lightDirection=list(s.light_direction),
+            shadow=int(s.shadows),
+            lightAmbientCoeff=s.light_ambient,
+            lightDiffuseCoeff=s.light_diffuse,
+            lightSpecularCoeff=s.light_specular,
+            renderer=b.ER_TINY_RENDERER,
         )
         rgb = np.asarray(rgba, dtype=np.uint8).reshape(fine.height, fine.width, 4)[..., :3]
         depth = np.asarray(buf, dtype=float).reshape(fine.height, fine.width)
@@ -366,15 +410,21 @@ class World:
             depth, seg = depth[c::k, c::k], seg[c::k, c::k]
         return np.ascontiguousarray(rgb), cam.depth_from_buffer(depth), np.ascontiguousarray(seg)
 
-    def render_view(self, view_matrix: list[float], projection_matrix: list[float], width: int,
-                    height: int) -> np.ndarray:
+    def render_view(
+        self, view_matrix: list[float], projection_matrix: list[float], width: int, height: int
+    ) -> np.ndarray:
         """(height, width, 3) uint8 RGB through OpenGL matrices (16 floats column-major each, e.g.
         :meth:`PinholeCamera.view_matrix_gl`), TinyRenderer, PyBullet's default light, no shadows,
         no supersampling: a quick picture (a video frame), not a sensor image (:meth:`render`)."""
         b = self.bullet
-        _, _, rgba, _, _ = b.getCameraImage(int(width), int(height), viewMatrix=list(view_matrix),
-                                            projectionMatrix=list(projection_matrix), shadow=0,
-                                            renderer=b.ER_TINY_RENDERER)
+        _, _, rgba, _, _ = b.getCameraImage(
+            int(width),
+            int(height),
+            viewMatrix=list(view_matrix),
+            projectionMatrix=list(projection_matrix),
+            shadow=0,
+            renderer=b.ER_TINY_RENDERER,
+        )
         return np.ascontiguousarray(np.asarray(rgba, dtype=np.uint8).reshape(height, width, 4)[..., :3])
 
     def capture(self, model: PinholeCamera | None = None) -> RGBDFrame:

@@ -10,9 +10,9 @@ from __future__ import annotations
 
 import math
 import time
+from collections.abc import Callable
 from contextlib import contextmanager
 from dataclasses import dataclass, field
-from typing import Callable
 
 import numpy as np
 
@@ -78,7 +78,9 @@ def _timed(timings: dict[str, float], stage: str):
 def joint_limits(robot: Robot, speed_factor: float) -> Limits:
     """The robot's joint limits scaled by ``speed_factor`` (velocity f, acceleration f^2, jerk f^3)."""
     s = robot.spec
-    base = Limits(np.asarray(s.max_velocity_rad_s), np.asarray(s.max_acceleration_rad_s2), np.asarray(s.max_jerk_rad_s3))
+    base = Limits(
+        np.asarray(s.max_velocity_rad_s), np.asarray(s.max_acceleration_rad_s2), np.asarray(s.max_jerk_rad_s3)
+    )
     return base.scaled(speed_factor)
 
 
@@ -86,9 +88,11 @@ def cartesian_limits(settings: Settings) -> Limits:
     """Limits on (x, y, z, yaw) of straight TCP lines: m/s, m/s^2, m/s^3 and rad/s, rad/s^2, rad/s^3."""
     m = settings.motion
     lin = lambda v: [v, v, v]  # noqa: E731
-    return Limits(np.array(lin(m.cartesian_speed_m_s) + [math.radians(m.yaw_speed_deg_s)]),
-                  np.array(lin(m.cartesian_accel_m_s2) + [math.radians(m.yaw_accel_deg_s2)]),
-                  np.array(lin(m.cartesian_jerk_m_s3) + [math.radians(m.yaw_jerk_deg_s3)]))
+    return Limits(
+        np.array(lin(m.cartesian_speed_m_s) + [math.radians(m.yaw_speed_deg_s)]),
+        np.array(lin(m.cartesian_accel_m_s2) + [math.radians(m.yaw_accel_deg_s2)]),
+        np.array(lin(m.cartesian_jerk_m_s3) + [math.radians(m.yaw_jerk_deg_s3)]),
+    )
 
 
 def _path_ik(kinematics: Kinematics, settings: Settings) -> planning.IKSolver:
@@ -123,8 +127,9 @@ def _raised(T: np.ndarray, dz: float) -> np.ndarray:
     return out
 
 
-def plan_cycle(robot: Robot, kinematics: Kinematics, grasp: GraspPose, place_tcp_xy: np.ndarray, settings: Settings
-               ) -> tuple[list[Segment], Limits]:
+def plan_cycle(
+    robot: Robot, kinematics: Kinematics, grasp: GraspPose, place_tcp_xy: np.ndarray, settings: Settings
+) -> tuple[list[Segment], Limits]:
     """All segments of the cycle, from home back to home, and the joint limits they respect.
 
     ``kinematics`` (usually ``robot.kinematics``) solves the endpoints and every straight-line sample.
@@ -146,8 +151,19 @@ def plan_cycle(robot: Robot, kinematics: Kinematics, grasp: GraspPose, place_tcp
     q_preplace = _endpoint(kinematics, T_preplace, q_pre, "the place target", settings)
 
     def line(name, T0, T1, q0, gripper):
-        return planning.cartesian_line(name, T0, T1, q0, ik, cart, allowed, dt, gripper,
-                                       replan_scale=m.replan_speed_scale, max_replans=m.max_replans)
+        return planning.cartesian_line(
+            name,
+            T0,
+            T1,
+            q0,
+            ik,
+            cart,
+            allowed,
+            dt,
+            gripper,
+            replan_scale=m.replan_speed_scale,
+            max_replans=m.max_replans,
+        )
 
     segs = [planning.joint_move("approach", home, q_pre, allowed, dt, open_m)]
     segs.append(line("descend", T_pre, T_grasp, q_pre, open_m))
@@ -167,8 +183,9 @@ def plan_cycle(robot: Robot, kinematics: Kinematics, grasp: GraspPose, place_tcp
     return segs, allowed
 
 
-def place_tcp_target(grasp: GraspPose, grasp_px: GraspPx, frame: RGBDFrame, place_xy: tuple[float, float],
-                     flattened: bool = True) -> np.ndarray:
+def place_tcp_target(
+    grasp: GraspPose, grasp_px: GraspPx, frame: RGBDFrame, place_xy: tuple[float, float], flattened: bool = True
+) -> np.ndarray:
     """TCP (x, y) that puts the *detected* centroid on ``place_xy``: the grasp keeps its in-hand offset.
 
     ``flattened``: the centroid is a pixel of the flattened mask (at the table plane), else of the
@@ -185,8 +202,13 @@ def _object_speed(world: World, body: int) -> float:
     return float(np.linalg.norm(lin))
 
 
-def run_cycle(settings: Settings, object_ref: str | None = None, seed: int = 0, gui: bool = False,
-              on_step: Callable[[World, int], None] | None = None) -> CycleResult:
+def run_cycle(
+    settings: Settings,
+    object_ref: str | None = None,
+    seed: int = 0,
+    gui: bool = False,
+    on_step: Callable[[World, int], None] | None = None,
+) -> CycleResult:
     """Run one cycle on ``object_ref`` (default ``objects.name``) with the generator seeded by ``seed``.
 
     Bad input (unknown object, broken URDF, bad config) raises :class:`~pipeline.errors.InputError`;
@@ -217,15 +239,26 @@ def run_cycle(settings: Settings, object_ref: str | None = None, seed: int = 0, 
             result.scene = segment(result.frame, world.table_top_z, settings.perception)
         with _timed(t, "detect"):
             image = result.scene.gray if flattened else result.frame.gray
-            result.grasp_px, result.detector, opening = detect_grasp(image, robot.gripper, result.frame.camera, settings)
+            result.grasp_px, result.detector, opening = detect_grasp(
+                image, robot.gripper, result.frame.camera, settings
+            )
         if not result.grasp_px.found:
             result.failure_reason = f"detector: {result.grasp_px.reason}"
             return result
         with _timed(t, "locate"):
-            result.grasp = locate(result.grasp_px, result.frame, result.scene, robot.gripper, settings.locate,
-                                  result.detector.work_size, opening, flattened)
-            result.place_tcp_xy = place_tcp_target(result.grasp, result.grasp_px, result.frame, settings.task.place_xy_m,
-                                                   flattened)
+            result.grasp = locate(
+                result.grasp_px,
+                result.frame,
+                result.scene,
+                robot.gripper,
+                settings.locate,
+                result.detector.work_size,
+                opening,
+                flattened,
+            )
+            result.place_tcp_xy = place_tcp_target(
+                result.grasp, result.grasp_px, result.frame, settings.task.place_xy_m, flattened
+            )
         try:
             with _timed(t, "plan"):
                 result.segments, result.allowed = plan_cycle(robot, chain, result.grasp, result.place_tcp_xy, settings)
@@ -237,9 +270,17 @@ def run_cycle(settings: Settings, object_ref: str | None = None, seed: int = 0, 
             result.log = Executor(world, robot, obj.body_id, world.table_id).run(result.segments, hook)
             speed = _settle(world, obj.body_id, settings)
         with _timed(t, "score"):
-            result.score = score_cycle(result.log, result.segments, result.allowed, result.joint_names, settings.task,
-                                       world.table_top_z, result.grasp.T_world_tcp, result.true_centroid_world[:2],
-                                       speed)
+            result.score = score_cycle(
+                result.log,
+                result.segments,
+                result.allowed,
+                result.joint_names,
+                settings.task,
+                world.table_top_z,
+                result.grasp.T_world_tcp,
+                result.true_centroid_world[:2],
+                speed,
+            )
         result.failure_reason = result.score.failure_reason
         return result
     finally:

@@ -31,8 +31,9 @@ def detect_finer(gray: np.ndarray, p: DetectorSettings, retries: int) -> tuple[G
     return grasp, p
 
 
-def detect_grasp(image: np.ndarray, gripper: GripperGeometry, camera, settings: Settings
-                 ) -> tuple[GraspPx, DetectorSettings, float]:
+def detect_grasp(
+    image: np.ndarray, gripper: GripperGeometry, camera, settings: Settings
+) -> tuple[GraspPx, DetectorSettings, float]:
     """The cell's detection: the paper's steps on ``image`` (the mask, or the camera's gray image),
     with the box made for each approach opening of ``robot.grasp_openings_m`` in turn until a grip
     zone is found (each with the finer-stride retries), then the cell's choice among the candidates.

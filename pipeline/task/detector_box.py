@@ -47,8 +47,9 @@ def _box_px(gripper: GripperGeometry, opening_m: float, m_per_px: float) -> tupl
     return _to_px(opening_m + 2.0 * gripper.tip_thickness_m, m_per_px), _to_px(gripper.finger_width_m, m_per_px)
 
 
-def derive_box_px(gripper: GripperGeometry, camera: PinholeCamera, work_size: int, table_z: float,
-                  opening_m: float | None = None) -> tuple[int, int]:
+def derive_box_px(
+    gripper: GripperGeometry, camera: PinholeCamera, work_size: int, table_z: float, opening_m: float | None = None
+) -> tuple[int, int]:
     """The detector's A and B, work-frame pixels, from the gripper and the camera's scale at the table.
 
     A (rows along the closing axis) = the opening (default: the maximum) plus both tips'
@@ -58,8 +59,9 @@ def derive_box_px(gripper: GripperGeometry, camera: PinholeCamera, work_size: in
     return _box_px(gripper, opening, work_pixel_size_m(camera, work_size, table_z))
 
 
-def detector_settings(settings: Settings, gripper: GripperGeometry, camera: PinholeCamera,
-                      opening_m: float | None = None) -> DetectorSettings:
+def detector_settings(
+    settings: Settings, gripper: GripperGeometry, camera: PinholeCamera, opening_m: float | None = None
+) -> DetectorSettings:
     """The detector settings the pipeline runs with: ``detector`` with A and B derived or as configured.
 
     ``robot.detector_box = derived`` replaces ``detector.A`` / ``detector.B`` by :func:`derive_box_px`
@@ -75,7 +77,9 @@ def detector_settings(settings: Settings, gripper: GripperGeometry, camera: Pinh
     p = settings.detector
     if settings.robot.detector_box == "config":
         return p
-    opening = grasp_openings_m(gripper, settings)[0] if opening_m is None else min(float(opening_m), gripper.max_opening_m)
+    opening = (
+        grasp_openings_m(gripper, settings)[0] if opening_m is None else min(float(opening_m), gripper.max_opening_m)
+    )
     m_per_px = work_pixel_size_m(camera, p.work_size, settings.scene.table_height_m)
     A, B = _box_px(gripper, opening, m_per_px)
     data = settings.model_dump()
@@ -85,8 +89,14 @@ def detector_settings(settings: Settings, gripper: GripperGeometry, camera: Pinh
     pg_pct = 100.0 * gripper.tip_thickness_m / box_m
     pmin_pct = 100.0 * settings.robot.min_section_m / box_m
     stride = _to_px(settings.robot.box_stride_m, m_per_px)
-    data["detector"].update(A=A, B=B, pg_pct=round(pg_pct, 3), pmin_pct=round(pmin_pct, 3), stride=stride,
-                            inclination=settings.robot.inclination)
+    data["detector"].update(
+        A=A,
+        B=B,
+        pg_pct=round(pg_pct, 3),
+        pmin_pct=round(pmin_pct, 3),
+        stride=stride,
+        inclination=settings.robot.inclination,
+    )
     try:
         return validate_settings(data).detector
     except ConfigError as exc:

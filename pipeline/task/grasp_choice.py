@@ -58,10 +58,18 @@ def candidate_costs(grasp: GraspPx, p: GraspChoiceSettings, m_per_px: float) -> 
     missing = params.B - c.cols_extent
     clearance = clearance_px(grasp)
     cap = p.clearance_cap_m / m_per_px
-    inc = np.abs(c.edge_inc_deg) if c.inclination == "edges" else np.abs(
-        -0.5 * np.degrees(np.arctan2(2.0 * c.mu11, c.mu20 - c.mu02)))
-    return (off_section + p.closing_weight * off_closing + p.contact_weight * missing
-            - p.clearance_weight * np.minimum(clearance, cap) + (p.inc_weight_m_per_deg / m_per_px) * inc)
+    inc = (
+        np.abs(c.edge_inc_deg)
+        if c.inclination == "edges"
+        else np.abs(-0.5 * np.degrees(np.arctan2(2.0 * c.mu11, c.mu20 - c.mu02)))
+    )
+    return (
+        off_section
+        + p.closing_weight * off_closing
+        + p.contact_weight * missing
+        - p.clearance_weight * np.minimum(clearance, cap)
+        + (p.inc_weight_m_per_deg / m_per_px) * inc
+    )
 
 
 def choose(grasp: GraspPx, p: GraspChoiceSettings, m_per_px: float, need_clearance: bool = True) -> GraspPx | None:
@@ -85,8 +93,16 @@ def choose(grasp: GraspPx, p: GraspChoiceSettings, m_per_px: float, need_clearan
     u_in, v_in = (float(x) for x in grasp.binarized.frame.to_input(c.uv_work[i])) if grasp.binarized else (None, None)
     cu, cv = grasp.centroid_uv_work  # type: ignore[misc]
     return dataclasses.replace(
-        grasp, u=u_in, v=v_in, u_work=u_work, v_work=v_work, angle_deg=float(c.angle_deg[i]), inc_deg=c.inc_deg(i),
-        criterion=CRITERION, winner=i, distance_px=math.hypot(u_work - cu, v_work - cv),
+        grasp,
+        u=u_in,
+        v=v_in,
+        u_work=u_work,
+        v_work=v_work,
+        angle_deg=float(c.angle_deg[i]),
+        inc_deg=c.inc_deg(i),
+        criterion=CRITERION,
+        winner=i,
+        distance_px=math.hypot(u_work - cu, v_work - cv),
     )
 
 

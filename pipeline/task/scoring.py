@@ -51,15 +51,26 @@ def joint_limit_report(segments: list[Segment], allowed: Limits, dt_s: float, jo
     out: dict = {}
     for key in LIMIT_KINDS:
         peak, bound = reached[key], getattr(allowed, key)
-        out[key] = {name: {"max": float(r), "allowed": float(b)} for name, r, b in zip(joint_names, peak, bound)}
+        out[key] = {
+            name: {"max": float(r), "allowed": float(b)} for name, r, b in zip(joint_names, peak, bound, strict=False)
+        }
         out[f"{key}_max_ratio"] = float(np.max(peak / bound))
     out["respected"] = all(bool(v.all()) for v in ok.values())
     return out
 
 
-def score_cycle(log: ExecutionLog, segments: list[Segment], allowed: Limits, joint_names: list[str],
-                task: TaskSettings, table_z: float, T_world_tcp_grasp: np.ndarray, true_centroid_xy: np.ndarray,
-                final_speed_m_s: float, failure_reason: str | None = None) -> Score:
+def score_cycle(
+    log: ExecutionLog,
+    segments: list[Segment],
+    allowed: Limits,
+    joint_names: list[str],
+    task: TaskSettings,
+    table_z: float,
+    T_world_tcp_grasp: np.ndarray,
+    true_centroid_xy: np.ndarray,
+    final_speed_m_s: float,
+    failure_reason: str | None = None,
+) -> Score:
     """Score an executed cycle.
 
     Args:

@@ -17,14 +17,23 @@ from pipeline.perception.camera import rig_camera
 from pipeline.settings import load_settings
 
 REQUIRED_KEYS = {
-    "reprojection_rms_px", "intrinsics_max_rel_error", "extrinsic_translation_mm", "extrinsic_rotation_deg",
-    "deprojection_mean_mm", "deprojection_max_mm", "deprojection_mean_px", "touch_mean_mm", "touch_max_mm", "passed",
+    "reprojection_rms_px",
+    "intrinsics_max_rel_error",
+    "extrinsic_translation_mm",
+    "extrinsic_rotation_deg",
+    "deprojection_mean_mm",
+    "deprojection_max_mm",
+    "deprojection_mean_px",
+    "touch_mean_mm",
+    "touch_max_mm",
+    "passed",
 }
 
 
 def run_cli(*args: str) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, "-m", "pipeline", "calibrate", *args], capture_output=True, text=True,
-                          timeout=600)
+    return subprocess.run(
+        [sys.executable, "-m", "pipeline", "calibrate", *args], capture_output=True, text=True, timeout=600
+    )
 
 
 @pytest.mark.slow

@@ -34,8 +34,9 @@ def still(robot, name, steps, opening=None, grip=False) -> Segment:
     """Hold the current arm configuration for ``steps`` samples (open to ``opening``, or grip)."""
     q = np.repeat(robot.q()[None], steps, axis=0)
     opening = None if grip else (opening or robot.gripper.max_opening_m)
-    return Segment(name, "joint", np.arange(steps) * robot.world.time_step_s, q, np.zeros_like(q), np.zeros_like(q),
-                   opening)
+    return Segment(
+        name, "joint", np.arange(steps) * robot.world.time_step_s, q, np.zeros_like(q), np.zeros_like(q), opening
+    )
 
 
 def hand_box(world, robot) -> int:
@@ -65,8 +66,15 @@ def test_log_has_one_row_per_step_and_the_phases_partition_them(cell):
     n1 = 4
     qd = np.linspace(0.01, 0.07, robot.n_arm)
     t = np.arange(n1) * dt
-    moving = Segment("approach", "joint", t, home + np.outer(t, qd), np.tile(qd, (n1, 1)),
-                     np.zeros((n1, robot.n_arm)), robot.gripper.max_opening_m)
+    moving = Segment(
+        "approach",
+        "joint",
+        t,
+        home + np.outer(t, qd),
+        np.tile(qd, (n1, 1)),
+        np.zeros((n1, robot.n_arm)),
+        robot.gripper.max_opening_m,
+    )
     segs = [moving, still(robot, "close", 1), still(robot, "lift", 3)]
     calls: list[int] = []
     step0 = world.step_count
@@ -77,8 +85,13 @@ def test_log_has_one_row_per_step_and_the_phases_partition_them(cell):
     np.testing.assert_allclose(log.t_s, np.arange(1, n + 1) * dt)
     for name in ("q_cmd", "qd_cmd", "qdd_cmd", "q_meas"):
         assert getattr(log, name).shape == (n, robot.n_arm), name
-    for name, shape in (("obj_pos", (n, 3)), ("obj_quat", (n, 4)), ("opening_m", (n,)),
-                        ("finger_force_n", (n, 2)), ("pads_on_object", (n, 2))):
+    for name, shape in (
+        ("obj_pos", (n, 3)),
+        ("obj_quat", (n, 4)),
+        ("opening_m", (n,)),
+        ("finger_force_n", (n, 2)),
+        ("pads_on_object", (n, 2)),
+    ):
         assert getattr(log, name).shape == shape, name
     np.testing.assert_array_equal(log.q_cmd, np.concatenate([s.q for s in segs]))
     np.testing.assert_array_equal(log.qd_cmd, np.concatenate([s.qd for s in segs]))
@@ -107,7 +120,7 @@ def test_each_segment_commands_the_gripper(cell):
     segs = [still(robot, "close", 6, grip=True), still(robot, "release", 6, opening=robot.gripper.max_opening_m)]
     log = Executor(world, robot, box, world.table_id).run(segs)
     close, release = log.phase("close"), log.phase("release")
-    grip = log.opening_m[close.start:close.end]
+    grip = log.opening_m[close.start : close.end]
     assert np.all(np.diff(grip) < 0) and grip[-1] < robot.gripper.max_opening_m - 0.003  # closing
     assert log.opening_m[release.end - 1] > grip[-1]  # opening again
 
@@ -121,8 +134,10 @@ def test_the_hand_on_the_object_is_an_unwanted_contact_once_per_phase(cell):
     dt = world.time_step_s
     log = Executor(world, robot, box, world.table_id).run([still(robot, "descend", 4), still(robot, "lift", 3)])
     assert links_touching(world, robot, box) == {robot.index.links["panda_hand"]}
-    assert log.unwanted == (UnwantedContact("descend", pytest.approx(1 * dt), "panda_hand", "object"),
-                            UnwantedContact("lift", pytest.approx(5 * dt), "panda_hand", "object"))
+    assert log.unwanted == (
+        UnwantedContact("descend", pytest.approx(1 * dt), "panda_hand", "object"),
+        UnwantedContact("lift", pytest.approx(5 * dt), "panda_hand", "object"),
+    )
     assert not log.pads_on_object.any()
 
 

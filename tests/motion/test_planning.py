@@ -9,7 +9,14 @@ import pytest
 
 from pipeline.frames import make_T, rot_z
 from pipeline.motion.planning import (
-    Limits, PlanningError, cartesian_line, hold, joint_move, peak_values, pose_xyzyaw, within_limits,
+    Limits,
+    PlanningError,
+    cartesian_line,
+    hold,
+    joint_move,
+    peak_values,
+    pose_xyzyaw,
+    within_limits,
 )
 from pipeline.settings import load_settings
 
@@ -89,4 +96,6 @@ def test_impossible_limits_raise():
     T1 = make_T(DOWN, [0.5, 0.0, 0.1])
     hopeless = Limits(np.full(4, 1e-6), np.full(4, 1e-6), np.full(4, 1e-6))
     with pytest.raises(PlanningError):
-        cartesian_line("descend", T0, T1, pose_xyzyaw(T0), lambda T, s: 1e6 * pose_xyzyaw(T), CART, hopeless, DT, 0.0, **REPLAN)
+        cartesian_line(
+            "descend", T0, T1, pose_xyzyaw(T0), lambda T, s: 1e6 * pose_xyzyaw(T), CART, hopeless, DT, 0.0, **REPLAN
+        )

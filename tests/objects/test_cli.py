@@ -56,8 +56,11 @@ def test_bad_spec_exits_2_with_one_line(tmp_path, capsys, stem):
     code, out, err = _run(capsys, "build", "--object", str(path))
     assert code == 2 and out == ""
     line = _one_line_error(err)
-    assert {"self_intersecting": "self-intersection", "zero_thickness": "thickness_m = 0",
-            "wrong_name": "differs from the file name"}[stem] in line
+    assert {
+        "self_intersecting": "self-intersection",
+        "zero_thickness": "thickness_m = 0",
+        "wrong_name": "differs from the file name",
+    }[stem] in line
 
 
 def test_unknown_name_exits_2(capsys):
@@ -98,8 +101,12 @@ def test_build_json_reports_every_object(capsys):
 
 def test_check_json_is_one_object_on_stdout_in_a_real_process():
     # A subprocess, so that anything PyBullet's C code prints on stdout would break the parse.
-    proc = subprocess.run([sys.executable, "-m", "pipeline", "objects", "check", "scissors_open", "--json"],
-                          capture_output=True, text=True, timeout=300)
+    proc = subprocess.run(
+        [sys.executable, "-m", "pipeline", "objects", "check", "scissors_open", "--json"],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
     assert proc.returncode == 0, proc.stderr
     data = json.loads(proc.stdout)
     assert data["passed"] is True and data["objects"][0]["name"] == "scissors_open"
@@ -113,6 +120,6 @@ def test_sheet_draws_a_tile_per_object(tmp_path, capsys):
     data = json.loads(out)
     assert code == 0 and [o["name"] for o in data["objects"]] == ["scissors_open", "wrench"]
     img = cv2.imread(str(out_png))
-    assert img is not None and img.shape[1] > 5 * 300       # one row of five tiles
+    assert img is not None and img.shape[1] > 5 * 300  # one row of five tiles
     # The binarized object is drawn: the tile holds black pixels.
     assert (img[:, :330] < 30).all(axis=2).sum() > 100

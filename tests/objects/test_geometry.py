@@ -23,8 +23,12 @@ OPENING_M = 0.08  # the Panda's opening, for the size sanity tests below
 
 
 def _spec(**over):
-    data = {"name": "plate", "thickness_m": 0.004, "density_kg_m3": 2700.0,
-            "parts": [{"kind": "polygon", "points_m": [[0, 0], [0.06, 0], [0.06, 0.02], [0, 0.02]]}]}
+    data = {
+        "name": "plate",
+        "thickness_m": 0.004,
+        "density_kg_m3": 2700.0,
+        "parts": [{"kind": "polygon", "points_m": [[0, 0], [0.06, 0], [0.06, 0.02], [0, 0.02]]}],
+    }
     data.update(over)
     return parse_spec(data, "test")
 
@@ -50,9 +54,23 @@ def test_each_object_is_sized_like_a_hand_tool(name, assets, hand, settings):
 @pytest.mark.parametrize("name", catalog.names())
 def test_each_object_builds_with_sound_files_and_mass(name, assets, settings):
     a = assets[name]
-    items = check_meshes(a, settings.objects) + check_mass(a, settings.objects, catalog.spec(name)) + check_decomposition_exact(a)
-    assert {i.name for i in items} >= {"watertight", "convex_pieces", "volume", "tiling", "collision_iou",
-                                        "mass", "mass_density", "inertia", "urdf_inertial", "profile_tiling"}
+    items = (
+        check_meshes(a, settings.objects)
+        + check_mass(a, settings.objects, catalog.spec(name))
+        + check_decomposition_exact(a)
+    )
+    assert {i.name for i in items} >= {
+        "watertight",
+        "convex_pieces",
+        "volume",
+        "tiling",
+        "collision_iou",
+        "mass",
+        "mass_density",
+        "inertia",
+        "urdf_inertial",
+        "profile_tiling",
+    }
     failed = [f"{i.name}: {i.detail}" for i in items if not i.passed]
     assert not failed
 
@@ -68,11 +86,11 @@ def test_scissors_rings_are_holes_a_panda_finger_fits(assets, hand):
 def test_decomposition_tiles_a_ring_exactly_with_convex_pieces():
     r = ring((0.0, 0.0), (0.018, 0.014), 0.0035)
     pieces = convex_pieces(r)
-    assert len(pieces) > 4                                   # a ring cannot be one convex piece
+    assert len(pieces) > 4  # a ring cannot be one convex piece
     assert all(abs(p.convex_hull.area - p.area) < 1e-15 for p in pieces)
     assert math.isclose(sum(p.area for p in pieces), r.area, rel_tol=1e-12)
     assert shapely.union_all(pieces).symmetric_difference(r).area < 1e-12
-    assert not any(p.intersects(Point(0, 0).buffer(0.005)) for p in pieces)   # the hole stays empty
+    assert not any(p.intersects(Point(0, 0).buffer(0.005)) for p in pieces)  # the hole stays empty
 
 
 def test_decomposition_of_random_star_polygons_is_exact():
@@ -97,7 +115,7 @@ def test_plate_inertia_matches_the_textbook_formula():
     props = mass_properties(meshes.visual, rho)
     m = rho * a * b * t
     assert math.isclose(props.mass_kg, m, rel_tol=1e-9)
-    assert np.allclose(props.com_m, 0.0, atol=1e-12)      # object frame = centre of mass
+    assert np.allclose(props.com_m, 0.0, atol=1e-12)  # object frame = centre of mass
     expected = np.diag([m * (b**2 + t**2) / 12, m * (a**2 + t**2) / 12, m * (a**2 + b**2) / 12])
     assert np.allclose(props.inertia_kg_m2, expected, rtol=1e-9, atol=1e-15)
 
@@ -113,11 +131,21 @@ def test_collision_core_is_the_profile_shrunk_by_the_margin():
 @pytest.mark.parametrize(
     "over, message",
     [
-        ({"parts": [{"kind": "polygon", "points_m": [[0, 0], [0.05, 0.05], [0.05, 0], [0, 0.05]]}]}, "self-intersection"),
+        (
+            {"parts": [{"kind": "polygon", "points_m": [[0, 0], [0.05, 0.05], [0.05, 0], [0, 0.05]]}]},
+            "self-intersection",
+        ),
         ({"thickness_m": 0.0}, "thickness_m = 0.0"),
         ({"density_kg_m3": -1.0}, "density_kg_m3"),
-        ({"parts": [{"kind": "disc", "center_m": [0, 0], "radius_m": 0.01},
-                    {"kind": "disc", "center_m": [0.1, 0], "radius_m": 0.01}]}, "not one connected piece"),
+        (
+            {
+                "parts": [
+                    {"kind": "disc", "center_m": [0, 0], "radius_m": 0.01},
+                    {"kind": "disc", "center_m": [0.1, 0], "radius_m": 0.01},
+                ]
+            },
+            "not one connected piece",
+        ),
         ({"parts": [{"kind": "ring", "center_m": [0, 0], "radii_m": [0.01, 0.01], "wall_m": 0.02}]}, "leaves no hole"),
         ({"parts": [{"kind": "blob"}]}, "parts.0"),
         ({"colour": [1, 0, 0, 1]}, "unknown key"),
@@ -140,7 +168,7 @@ def test_cache_reuses_rebuilds_on_change_and_prunes(tmp_path):
     assert thicker.content_hash() != spec.content_hash()
     changed, built = build(thicker, tmp_path)
     assert built and changed.mass_kg > first.mass_kg
-    assert not build_dir(spec, tmp_path).exists()            # the stale build is gone
+    assert not build_dir(spec, tmp_path).exists()  # the stale build is gone
     assert [p.name for p in tmp_path.iterdir()] == [build_dir(thicker, tmp_path).name]
 
 
@@ -176,7 +204,7 @@ def test_coarse_hole_contains_the_hole_within_the_tolerance_with_fewer_edges():
     for tol in (0.0002, 0.0005, 0.001):
         coarse = coarse_hole(hole, tol)
         assert coarse.is_valid and coarse.convex_hull.area - coarse.area < 1e-15
-        assert coarse.buffer(1e-9).contains(hole)                        # holes only grow
+        assert coarse.buffer(1e-9).contains(hole)  # holes only grow
         assert coarse.hausdorff_distance(hole) <= tol + 1e-9
         counts.append(len(coarse.exterior.coords) - 1)
     # 32 edges; coarser with a larger tolerance (a regular 8-gon around a circle is 8 % out).
@@ -194,7 +222,7 @@ def test_collision_outline_is_coarser_only_at_holes_and_keeps_them_open(name, as
     outline = collision_outline(profile.polygon)
     assert outline.is_valid and len(outline.interiors) == len(profile.polygon.interiors)
     assert outline.exterior.equals(profile.polygon.exterior)
-    assert profile.polygon.buffer(1e-9).contains(outline)                # material only removed, at holes
+    assert profile.polygon.buffer(1e-9).contains(outline)  # material only removed, at holes
     loss = profile.polygon.area - outline.area
     assert 0 < loss <= COLLISION_AREA_LOSS_MAX * profile.polygon.area
     assert outline.hausdorff_distance(profile.polygon) <= COLLISION_HOLE_TOLERANCE_M + 1e-9
@@ -202,7 +230,9 @@ def test_collision_outline_is_coarser_only_at_holes_and_keeps_them_open(name, as
     assert sum(len(r.coords) - 1 for r in outline.interiors) < fine
     # The asset's mass is still that of the true (fine) profile, and its collision has fewer pieces.
     a = assets[name]
-    assert math.isclose(a.mass_kg, catalog.spec(name).density_kg_m3 * profile.area_m2 * catalog.spec(name).thickness_m, rel_tol=1e-6)
+    assert math.isclose(
+        a.mass_kg, catalog.spec(name).density_kg_m3 * profile.area_m2 * catalog.spec(name).thickness_m, rel_tol=1e-6
+    )
     assert a.n_collision_pieces < len(convex_pieces(profile.polygon))
 
 
@@ -211,4 +241,4 @@ def test_scissors_collision_has_a_few_dozen_pieces(assets):
     # merging bring them to about one piece per collision-hole vertex plus the blades.
     for name in ("scissors_open", "scissors_closed"):
         assert assets[name].n_collision_pieces <= 30, name
-    assert assets["scissors_curved"].n_collision_pieces <= 58     # thin 2.5 mm rims keep finer holes
+    assert assets["scissors_curved"].n_collision_pieces <= 58  # thin 2.5 mm rims keep finer holes

@@ -11,8 +11,7 @@ import pytest
 
 from pipeline.cli import main
 from pipeline.errors import InputError
-from pipeline.objects import centroid_pose, primitive_names, resolve, spawn
-from pipeline.objects import primitives
+from pipeline.objects import centroid_pose, primitive_names, primitives, resolve, spawn
 from pipeline.objects.asset import ObjectAsset
 from pipeline.objects.cache import COLLISION_FILE, META_FILE
 from pipeline.objects.mesh import BULLET_MESH_MARGIN_M, read_obj_groups
@@ -55,7 +54,7 @@ def built(tmp_path_factory):
 
 def test_same_seed_same_spec_and_hash_different_seeds_differ(specs):
     assert generate(17) == generate(17) and generate(17).content_hash() == generate(17).content_hash()
-    assert generate(0) == specs[0] and generate(0).seed == 0          # seed 0 is a seed, not "no seed"
+    assert generate(0) == specs[0] and generate(0).seed == 0  # seed 0 is a seed, not "no seed"
     assert len({s.content_hash() for s in specs}) == len(specs)
     assert len({s.dimensions_m for s in specs}) == len(specs)
     assert generate(np.int64(5)) == generate(5)
@@ -89,9 +88,9 @@ def test_all_200_seeds_respect_the_ranges(specs):
             assert all(_within(d[k], ARM_LENGTH_MM, MM) for k in ("arm1_length_m", "arm2_length_m"))
         if s.kind == "box":
             x, y, z = d["size_x_m"], d["size_y_m"], d["size_z_m"]
-            if s.pose == "lying":                                      # on its largest face
+            if s.pose == "lying":  # on its largest face
                 assert z <= min(x, y) + EPS
-            else:                                                       # on its smallest face, stable
+            else:  # on its smallest face, stable
                 assert max(x, y) <= z + EPS and z <= STANDING_ASPECT_MAX * min(x, y) + EPS
         if (s.kind, s.pose) == ("cylinder", "standing"):
             assert d["length_m"] <= STANDING_ASPECT_MAX * d["diameter_m"] + EPS
@@ -100,7 +99,7 @@ def test_all_200_seeds_respect_the_ranges(specs):
 def test_the_volume_is_the_ideal_shapes(specs):
     cap = next(s for s in specs if s.kind == "capsule")
     r, length = cap.dim("diameter_m") / 2, cap.dim("length_m")
-    assert math.isclose(cap.volume_m3, math.pi * r * r * (length - 2 * r) + 4 / 3 * math.pi * r ** 3)
+    assert math.isclose(cap.volume_m3, math.pi * r * r * (length - 2 * r) + 4 / 3 * math.pi * r**3)
     box = next(s for s in specs if s.kind == "box")
     assert math.isclose(box.volume_m3, math.prod(v for _, v in box.dimensions_m))
 
@@ -112,23 +111,23 @@ def test_the_colours_include_the_hard_cases(specs):
     black = [c for c in rgb if c[0] == c[1] == c[2] and 0.02 <= c[0] <= 0.08]
     coloured = [c for c in rgb if not c[0] == c[1] == c[2]]
     for share in (white, grey, black):
-        assert 15 <= len(share) <= 55                                   # about 1 in 6 of 200
+        assert 15 <= len(share) <= 55  # about 1 in 6 of 200
     assert len(white) + len(grey) + len(black) + len(coloured) == len(specs)
     assert {colour_class(s.rgba) for s in specs} == {"white", "light grey", "black", "saturated", "muted"}
 
 
 def test_built_assets_carry_frame_sizes_and_mass(built):
-    for (kind, pose), a in built.items():
+    for (kind, _pose), a in built.items():
         s = generate(int(a.name.removeprefix("primitive_")))
         assert a.source == "primitive" and a.name == s.name and a.urdf_path.is_file()
         assert a.thickness_m == pytest.approx(s.height_m) and a.rest_height_m == pytest.approx(s.height_m / 2)
         assert a.mass_kg == pytest.approx(s.mass_kg)
         assert np.all(np.linalg.eigvalsh(a.inertia_kg_m2) > 0)
         c = a.profile.centroid
-        assert abs(c.x) < 1e-9 and abs(c.y) < 1e-9                       # profile centred on the COM
+        assert abs(c.x) < 1e-9 and abs(c.y) < 1e-9  # profile centred on the COM
         minx, miny, maxx, maxy = a.profile.bounds
         assert max(maxx - minx, maxy - miny) == pytest.approx(s.length_m, rel=1e-6)
-        if kind not in ("l_plate", "t_plate"):                          # a plate's section is an arm's width
+        if kind not in ("l_plate", "t_plate"):  # a plate's section is an arm's width
             assert min(maxx - minx, maxy - miny) == pytest.approx(s.section_m, rel=1e-6)
         assert a.radius_m == pytest.approx(np.hypot(*np.asarray(a.profile.exterior.coords).T).max())
         back = ObjectAsset.read_meta(a.urdf_path.parent / META_FILE)
@@ -168,13 +167,15 @@ def test_round_collision_hulls_padded_by_the_margin_are_the_shape(built):
         assert all(p.is_convex for p in pieces)
         assert lo[2] == pytest.approx(-s.height_m / 2, abs=1e-9) and hi[2] == pytest.approx(s.height_m / 2, abs=1e-9)
         axis = 2 if s.pose == "standing" else 0
-        assert hi[axis] - lo[axis] == pytest.approx(s.dim("length_m"), abs=2 * CAP_CLEARANCE_M + 1e-9)   # caps hang clear
+        assert hi[axis] - lo[axis] == pytest.approx(
+            s.dim("length_m"), abs=2 * CAP_CLEARANCE_M + 1e-9
+        )  # caps hang clear
 
 
 @pytest.mark.parametrize("choice", CHOICES, ids=lambda c: f"{c[1]}_{c[0]}")
 def test_spawned_primitives_settle_at_their_rest_height(choice, built, settings, world):
     a = built[choice]
-    obj = spawn(world, a, settings.objects)                             # random pose from world.rng
+    obj = spawn(world, a, settings.objects)  # random pose from world.rng
     try:
         T0 = centroid_pose(world, obj.body_id)
         world.step(world.steps_for(SETTLE_S))
@@ -182,8 +183,8 @@ def test_spawned_primitives_settle_at_their_rest_height(choice, built, settings,
         v, w = (np.linalg.norm(x) for x in world.bullet.getBaseVelocity(obj.body_id))
         assert abs(T[2, 3] - world.table_top_z - a.rest_height_m) < REST_TOL_M
         assert np.hypot(*(T[:2, 3] - T0[:2, 3])) < DRIFT_MAX_M
-        assert v + w * a.radius_m < settings.objects.check_rest_speed_max_m_s     # at rest
-        assert T[2, 2] > math.cos(math.radians(1.0))                    # still lying as generated
+        assert v + w * a.radius_m < settings.objects.check_rest_speed_max_m_s  # at rest
+        assert T[2, 2] > math.cos(math.radians(1.0))  # still lying as generated
     finally:
         world.remove_body(obj.body_id)
 
@@ -228,7 +229,10 @@ def test_generate_json_is_one_object_and_the_table_has_a_row_each(tmp_path, caps
     data = json.loads(out)
     assert code == 0 and [o["name"] for o in data["objects"]] == ["primitive_4", "primitive_5", "primitive_6"]
     assert data["objects"][0] | {"urdf": None, "hash": None, "rebuilt": None} == generate(4).to_json() | {
-        "urdf": None, "hash": None, "rebuilt": None}
+        "urdf": None,
+        "hash": None,
+        "rebuilt": None,
+    }
     assert all(o["rebuilt"] for o in data["objects"]) and len(list(tmp_path.iterdir())) == 3
     code, out, _ = _run(capsys, "generate", "--count", "2")
     lines = out.strip().splitlines()

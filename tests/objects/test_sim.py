@@ -10,8 +10,8 @@ import trimesh
 
 from pipeline.errors import InputError
 from pipeline.objects import catalog, centroid_pose, resolve, spawn
-from pipeline.objects.placement import Placer, TablePose, footprint_world, view_polygon
 from pipeline.objects.physics_check import finger_holes, hole_rays, physics_checks
+from pipeline.objects.placement import Placer, TablePose, footprint_world, view_polygon
 from pipeline.objects.verify import verify
 from pipeline.settings import ObjectPose
 
@@ -59,7 +59,7 @@ def test_spawned_object_rests_at_its_centroid_pose(assets, settings, world):
         world.step(world.steps_for(0.5))
         T = centroid_pose(world, obj.body_id)
         assert np.allclose(T[:2, 3], [0.52, -0.05], atol=1e-4)
-        assert abs(T[2, 3] - (world.table_top_z + a.thickness_m / 2)) < 1e-4    # margin compensated
+        assert abs(T[2, 3] - (world.table_top_z + a.thickness_m / 2)) < 1e-4  # margin compensated
         assert abs(math.atan2(T[1, 0], T[0, 0]) - pose.yaw_rad) < 1e-3
     finally:
         world.remove_body(obj.body_id)
@@ -71,7 +71,7 @@ def test_random_placement_is_seeded_inside_view_reach_and_table(assets, settings
     top = world.table_top_z + a.thickness_m
     placer = Placer(a.profile, top, world.camera, world.scene, o)
     poses = [placer.sample(np.random.default_rng(s)) for s in range(40)]
-    assert poses[0] == placer.sample(np.random.default_rng(0))      # seeded: same seed, same pose
+    assert poses[0] == placer.sample(np.random.default_rng(0))  # seeded: same seed, same pose
     assert len({(p.x_m, p.y_m) for p in poses}) == 40
     view = view_polygon(world.camera, top)
     for p in poses:
@@ -79,7 +79,12 @@ def test_random_placement_is_seeded_inside_view_reach_and_table(assets, settings
         assert view.contains(footprint_world(a.profile, p))
     # The whole spatula, projected, lies inside the image.
     u, v = world.camera.project(np.array([[*xy, top] for xy in footprint_world(a.profile, poses[0]).exterior.coords])).T
-    assert u.min() >= -0.5 and v.min() >= -0.5 and u.max() <= world.camera.width - 0.5 and v.max() <= world.camera.height - 0.5
+    assert (
+        u.min() >= -0.5
+        and v.min() >= -0.5
+        and u.max() <= world.camera.width - 0.5
+        and v.max() <= world.camera.height - 0.5
+    )
 
 
 def test_pose_from_config_is_used_and_checked(assets, settings, world):
@@ -93,7 +98,7 @@ def test_pose_from_config_is_used_and_checked(assets, settings, world):
     far = settings.objects.model_copy(update={"pose": ObjectPose(x_m=0.9, y_m=0.0)})
     with pytest.raises(InputError, match="outside the reach"):
         spawn(world, a, far)
-    assert world.bullet.getNumBodies() == 1     # only the table: the failed object was removed
+    assert world.bullet.getNumBodies() == 1  # only the table: the failed object was removed
 
 
 def test_user_stl_in_millimetres_with_a_scale(tmp_path, settings, world, build_root):
@@ -112,7 +117,7 @@ def test_user_obj_with_a_hole_keeps_it_open(tmp_path, settings, world, build_roo
     trimesh.creation.annulus(r_min=12.0, r_max=20.0, height=8.0).export(path)
     o = settings.objects.model_copy(update={"mesh_scale": 0.001})
     a = resolve(str(path), o, build_root=build_root)
-    assert a.n_collision_pieces > 1                     # V-HACD split the non-convex ring
+    assert a.n_collision_pieces > 1  # V-HACD split the non-convex ring
     obj = spawn(world, a, o, TablePose(0.5, 0.0, 0.0))
     try:
         world.step(world.steps_for(0.3))
@@ -134,7 +139,7 @@ def test_user_urdf_loads_and_settles(tmp_path, settings, world, assets):
     assert a.source == "urdf" and a.profile is None
     obj = spawn(world, a, settings.objects, TablePose(0.5, 0.0, 0.0))
     try:
-        assert abs(obj.rest_height_m - 0.00125) < 1e-4          # measured by collision distance
+        assert abs(obj.rest_height_m - 0.00125) < 1e-4  # measured by collision distance
         world.step(world.steps_for(0.5))
         T = centroid_pose(world, obj.body_id)
         assert abs(T[2, 3] - (world.table_top_z + 0.00125)) < 2e-4
@@ -148,8 +153,10 @@ def test_user_urdf_loads_and_settles(tmp_path, settings, world, assets):
         (None, "object file not found"),
         ("<robot name='x'><link name='a'>", "not valid XML"),
         ("<robot name='x'></robot>", "no <link>"),
-        ("<robot name='x'><link name='a'><visual><geometry><mesh filename='gone.obj'/></geometry></visual></link></robot>",
-         "mesh file not found"),
+        (
+            "<robot name='x'><link name='a'><visual><geometry><mesh filename='gone.obj'/></geometry></visual></link></robot>",
+            "mesh file not found",
+        ),
         ("<sdf/>", "expected <robot>"),
     ],
 )
@@ -184,7 +191,7 @@ def test_asymmetric_object_keeps_its_file_inertia_and_its_frame(assets, settings
     try:
         info = world.bullet.getDynamicsInfo(obj.body_id, -1)
         assert np.allclose(sorted(info[2]), np.linalg.eigvalsh(a.inertia_kg_m2), rtol=1e-5)
-        assert abs(info[4][2]) > 1e-3                                   # PyBullet's inertial frame is rotated
+        assert abs(info[4][2]) > 1e-3  # PyBullet's inertial frame is rotated
         T = centroid_pose(world, obj.body_id)
         assert np.allclose(T[:3, :3], pose.T_world_obj(0.0)[:3, :3], atol=1e-9)
         world.step(world.steps_for(0.5))
@@ -214,7 +221,7 @@ def test_collision_surface_is_the_profile_sideways_too(assets, settings, world, 
     # The collision pieces are shrunk by PyBullet's 1 mm margin: contacts must start at the profile's edge.
     from pipeline.frames import make_T
 
-    a = assets["l_bracket"]            # its outer edges are straight: x = x_max along the lower arm
+    a = assets["l_bracket"]  # its outer edges are straight: x = x_max along the lower arm
     obj = spawn(world, a, settings.objects, TablePose(0.5, 0.0, 0.0))
     try:
         world.step(10)

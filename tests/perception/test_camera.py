@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from pipeline.frames import WorkFrame, make_T, transform_points
-from pipeline.perception.camera import PinholeCamera, T_GL_CV, intrinsics_from_fov, model_camera, rig_camera, rpy_matrix
+from pipeline.perception.camera import T_GL_CV, PinholeCamera, intrinsics_from_fov, model_camera, rig_camera, rpy_matrix
 from pipeline.settings import load_settings
 from pipeline.sim.world import World
 
@@ -94,7 +94,9 @@ def test_cube_centre_projects_to_the_expected_pixel(settings, supersample, n_cub
     A single face's centroid is quantised by whole pixels (up to ~0.4 px); over many cubes the mean
     offset shows any systematic shift (TinyRenderer's own is 0.48 px, see TINY_RENDERER_SHIFT_PX).
     """
-    scene = settings.scene.model_copy(update={"camera": settings.scene.camera.model_copy(update={"supersample": supersample})})
+    scene = settings.scene.model_copy(
+        update={"camera": settings.scene.camera.model_copy(update={"supersample": supersample})}
+    )
     with World(scene, np.random.default_rng(0)) as world:
         cam = world.camera
         rng = np.random.default_rng(3)

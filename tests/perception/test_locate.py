@@ -90,7 +90,9 @@ def test_image_angle_maps_to_world_yaw_through_the_camera(cell):
         pose = locate_uv(centre, angle_deg, frame, scene, gripper, settings.locate)
         assert math.degrees(pose.yaw_rad) == pytest.approx(yaw_deg, abs=1e-6)
         # Empty table under the grasp: pads stop table_clearance above it.
-        assert pose.position_m[2] == pytest.approx(settings.locate.table_clearance_m + gripper.pad_below_tcp_m, abs=1e-4)
+        assert pose.position_m[2] == pytest.approx(
+            settings.locate.table_clearance_m + gripper.pad_below_tcp_m, abs=1e-4
+        )
         assert np.allclose(pose.position_m[:2], [0.5, 0.0], atol=1e-4)
 
 

@@ -35,7 +35,7 @@ def random_q(panda):
 def _yourdfpy_fk(desc, q: np.ndarray) -> np.ndarray:
     spec, urdf = desc.spec, desc.urdf
     cfg = dict.fromkeys(urdf.actuated_joint_names, 0.0)
-    cfg.update(zip(spec.arm_joints, map(float, q)))
+    cfg.update(zip(spec.arm_joints, map(float, q), strict=False))
     urdf.update_cfg(cfg)
     return np.asarray(urdf.get_transform(spec.tcp_link, spec.base_link), dtype=float)
 
@@ -117,4 +117,3 @@ def test_unreachable_target_reports_its_error(panda):
     assert dp > 0.5
     assert np.all(q >= kin.lower) and np.all(q <= kin.upper)
     assert kin.reach(T, desc.spec.home_rad, ROBOT) is None
-

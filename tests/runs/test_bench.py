@@ -12,7 +12,11 @@ from pipeline.runs.bench import Trial, _reason_kind, format_summary, summarise, 
 
 def _report(obj, ok, reason=None, wall=1.0, limits_ok=True, contacts=0):
     return {
-        "object": obj, "success": ok, "grasp_success": ok, "place_success": ok, "failure_reason": reason,
+        "object": obj,
+        "success": ok,
+        "grasp_success": ok,
+        "place_success": ok,
+        "failure_reason": reason,
         "timings_s": {"execute": wall / 2, "total_wall": wall},
         "limits": {"respected": limits_ok},
         "score": {"unwanted_contacts": [{}] * contacts, "place_error_mm": 5.0, "grasp_offset_true_mm": 20.0},
@@ -31,8 +35,12 @@ def test_failure_reasons_group_by_kind():
 
 
 def test_summary_counts():
-    reports = [_report("a", True, wall=1.0), _report("a", False, "placed 40 mm from the target", wall=3.0),
-               _report("b", True, contacts=2), _report("b", True, limits_ok=False)]
+    reports = [
+        _report("a", True, wall=1.0),
+        _report("a", False, "placed 40 mm from the target", wall=3.0),
+        _report("b", True, contacts=2),
+        _report("b", True, limits_ok=False),
+    ]
     s = summarise(reports)
     assert s["overall"]["trials"] == 4 and s["overall"]["success"] == 3
     assert s["objects"]["a"]["success_rate"] == 0.5
@@ -63,8 +71,12 @@ def test_ray_backend_without_ray_is_a_clear_input_error(tmp_path, capsys):
 
 def test_rates_count_grasp_and_place_separately():
     dropped = _report("a", False, "placed 57 mm from the target") | {"grasp_success": True}
-    reports = [_report("a", True), dropped, _report("a", False, "object not lifted"),
-               _report("a", False, "placed 208 mm from the target") | {"grasp_success": True}]
+    reports = [
+        _report("a", True),
+        dropped,
+        _report("a", False, "object not lifted"),
+        _report("a", False, "placed 208 mm from the target") | {"grasp_success": True},
+    ]
     b = summarise(reports)["objects"]["a"]
     assert (b["trials"], b["success"]) == (4, 1)
     assert b["success_rate"] == 0.25 and b["grasp_success_rate"] == 0.75 and b["place_success_rate"] == 0.25
@@ -80,15 +92,17 @@ def test_failure_reasons_collapse_every_number_and_name_a_missing_one():
     assert s["overall"]["failure_reasons"] == {"unknown": 1}
 
 
-
-
 def test_long_numbers_collapse_too():
     assert _reason_kind("placed 12345 mm from the target") == "placed # mm from the target"
 
 
 def test_medians_over_successes_and_stages():
-    reports = [_report("a", True, wall=1.0), _report("a", True, wall=2.0), _report("a", True, wall=6.0),
-               _report("a", False, "object not lifted", wall=100.0)]
+    reports = [
+        _report("a", True, wall=1.0),
+        _report("a", True, wall=2.0),
+        _report("a", True, wall=6.0),
+        _report("a", False, "object not lifted", wall=100.0),
+    ]
     reports[0]["score"] = reports[0]["score"] | {"place_error_mm": 1.0, "grasp_offset_true_mm": 4.0}
     reports[3]["score"] = reports[3]["score"] | {"place_error_mm": 900.0, "grasp_offset_true_mm": 900.0}
     reports[1]["timings_s"]["plan"] = 0.3  # a stage only one trial has
@@ -122,8 +136,13 @@ def test_empty_summary_and_table():
 
 
 def test_table_rows():
-    s = summarise([_report("pliers", True, wall=0.5), _report("pliers", False, "object not lifted", wall=1.5),
-                   _report("pliers", False, "object not lifted", wall=1.0)])
+    s = summarise(
+        [
+            _report("pliers", True, wall=0.5),
+            _report("pliers", False, "object not lifted", wall=1.5),
+            _report("pliers", False, "object not lifted", wall=1.0),
+        ]
+    )
     head, rule, row, overall = format_summary(s).splitlines()
     assert head.split()[:2] == ["object", "trials"] and set(rule) == {"-"} and len(rule) == len(head)
     assert row.split() == ["pliers", "3", "33%", "33%", "33%", "0", "0", "1.00", "object", "not", "lifted", "x2"]
@@ -149,8 +168,12 @@ def fake_runner(monkeypatch):
         if trial.key in fail_on:
             raise RuntimeError(f"crash in {trial.key}")
         calls.append(trial)
-        return _report(trial.object_ref, trial.seed % 2 == 0, None if trial.seed % 2 == 0 else "object not lifted",
-                       wall=1.0 + trial.seed) | {"seed": trial.seed, "object_ref": trial.object_ref}
+        return _report(
+            trial.object_ref,
+            trial.seed % 2 == 0,
+            None if trial.seed % 2 == 0 else "object not lifted",
+            wall=1.0 + trial.seed,
+        ) | {"seed": trial.seed, "object_ref": trial.object_ref}
 
     monkeypatch.setattr(bench, "run_trial", run_trial)
     return calls, fail_on

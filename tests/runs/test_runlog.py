@@ -20,8 +20,18 @@ from tests.conftest import DOF, GRASP_TCP, PLACE_XY, TABLE_Z, cycle_segments, ex
 
 STAMP = re.compile(r"^\d{8}T\d{6}Z$")
 #: The report's keys (pipeline/runs/report.py), beyond which it also carries the score, config, versions.
-REPORT_KEYS = {"success", "grasp_success", "place_success", "failure_reason", "object", "seed", "grasp", "timings_s",
-               "limits", "log_dir"}
+REPORT_KEYS = {
+    "success",
+    "grasp_success",
+    "place_success",
+    "failure_reason",
+    "object",
+    "seed",
+    "grasp",
+    "timings_s",
+    "limits",
+    "log_dir",
+}
 
 
 def test_utc_stamp_is_sortable_and_filesystem_safe():
@@ -42,8 +52,16 @@ def test_run_dir_is_stamp_object_seed_and_created(tmp_path):
     assert STAMP.match(stamp) and rest == "pliers_7"
 
 
-@pytest.mark.parametrize("name, safe", [("my part/x.stl", "my-part-x.stl"), ("scissors_open", "scissors_open"),
-                                        ("/abs/path/../obj", "abs-path-..-obj"), ("///", "object"), ("", "object")])
+@pytest.mark.parametrize(
+    "name, safe",
+    [
+        ("my part/x.stl", "my-part-x.stl"),
+        ("scissors_open", "scissors_open"),
+        ("/abs/path/../obj", "abs-path-..-obj"),
+        ("///", "object"),
+        ("", "object"),
+    ],
+)
 def test_run_dir_makes_the_object_name_filesystem_safe(tmp_path, monkeypatch, name, safe):
     monkeypatch.setattr(runlog, "utc_stamp", lambda now=None: "20260101T000000Z")
     path = runlog.run_dir(name, 3, tmp_path)
@@ -53,8 +71,11 @@ def test_run_dir_makes_the_object_name_filesystem_safe(tmp_path, monkeypatch, na
 def test_runs_in_the_same_second_get_their_own_folders(tmp_path, monkeypatch):
     monkeypatch.setattr(runlog, "utc_stamp", lambda now=None: "20260101T000000Z")
     paths = [runlog.run_dir("pliers", 0, tmp_path) for _ in range(3)]
-    assert [p.name for p in paths] == ["20260101T000000Z_pliers_0", "20260101T000000Z_pliers_0-2",
-                                       "20260101T000000Z_pliers_0-3"]
+    assert [p.name for p in paths] == [
+        "20260101T000000Z_pliers_0",
+        "20260101T000000Z_pliers_0-2",
+        "20260101T000000Z_pliers_0-3",
+    ]
     assert all(p.is_dir() for p in paths)
     other = runlog.run_dir("pliers", 1, tmp_path)  # another seed is another name, no suffix
     assert other.name == "20260101T000000Z_pliers_1"
@@ -63,8 +84,6 @@ def test_runs_in_the_same_second_get_their_own_folders(tmp_path, monkeypatch):
 def test_two_real_runs_started_at_once_do_not_share_a_folder(tmp_path):
     a, b = runlog.run_dir("pliers", 0, tmp_path), runlog.run_dir("pliers", 0, tmp_path)
     assert a != b and a.is_dir() and b.is_dir()
-
-
 
 
 def test_a_folder_created_by_another_process_meanwhile_is_skipped(tmp_path, monkeypatch):
@@ -90,8 +109,11 @@ def test_package_versions_name_python_this_package_and_its_installed_requirement
     v = runlog.package_versions()
     assert v["python"] == platform.python_version()
     assert v[runlog.DISTRIBUTION] == importlib.metadata.version(runlog.DISTRIBUTION)
-    required = [re.split(r"[\s<>=!~;\[]", r, maxsplit=1)[0]
-                for r in importlib.metadata.requires(runlog.DISTRIBUTION) or [] if "extra ==" not in r]
+    required = [
+        re.split(r"[\s<>=!~;\[]", r, maxsplit=1)[0]
+        for r in importlib.metadata.requires(runlog.DISTRIBUTION) or []
+        if "extra ==" not in r
+    ]
     assert required and set(required) <= set(v)
     assert "pytest" not in v  # extras are not requirements
     assert v["numpy"] == np.__version__
@@ -104,16 +126,34 @@ def synthetic_result(settings, log=None) -> CycleResult:
     """A scored CycleResult from a synthetic log (no detection pictures, no grasp pose)."""
     task = synthetic_task(settings.task)
     segments, allowed, joints = cycle_segments(), limits(), [f"j{k}" for k in range(DOF)]
-    score = score_cycle(log if log is not None else execution_log(), segments, allowed, joints, task, TABLE_Z,
-                        make_T(t=GRASP_TCP), GRASP_TCP[:2], 0.0)
+    score = score_cycle(
+        log if log is not None else execution_log(),
+        segments,
+        allowed,
+        joints,
+        task,
+        TABLE_Z,
+        make_T(t=GRASP_TCP),
+        GRASP_TCP[:2],
+        0.0,
+    )
     settings = settings.model_copy(update={"task": task})
-    return CycleResult(object_name="pliers", seed=4, settings=settings, segments=segments, allowed=allowed,
-                       score=score, failure_reason=score.failure_reason, joint_names=joints,
-                       timings_s={"plan": 0.125, "execute": 0.5})
+    return CycleResult(
+        object_name="pliers",
+        seed=4,
+        settings=settings,
+        segments=segments,
+        allowed=allowed,
+        score=score,
+        failure_reason=score.failure_reason,
+        joint_names=joints,
+        timings_s={"plan": 0.125, "execute": 0.5},
+    )
 
 
 def strict_json(text: str):
     """json.loads that refuses NaN and Infinity (not JSON, and refused by most other parsers)."""
+
     def refuse(name):
         raise ValueError(f"not JSON: {name}")
 
@@ -142,12 +182,11 @@ def test_write_report_is_valid_json_with_the_report_keys(settings, tmp_path):
 
 def test_a_failed_cycle_still_writes_its_report(settings, tmp_path):
     log = execution_log(min_z_end={"hold": TABLE_Z})  # not lifted
-    data = json.loads(runlog.write_report(tmp_path, build_report(synthetic_result(settings, log), tmp_path, 1.0))
-                      .read_text())
+    data = json.loads(
+        runlog.write_report(tmp_path, build_report(synthetic_result(settings, log), tmp_path, 1.0)).read_text()
+    )
     assert data["success"] is False and data["grasp_success"] is False
     assert data["failure_reason"] == "object not lifted"
-
-
 
 
 def test_a_failed_cycles_report_is_strict_json(settings, tmp_path):

@@ -112,7 +112,10 @@ def test_a_print_does_not_draw_from_the_run_generator():
         ("scene.table_size_m=[1.2,0,0.05]", "scene.table_size_m = [1.2, 0.0, 0.05]: every side must be positive"),
         ("scene.light_direction=[0,.inf,1]", "scene.light_direction.1 = inf"),
         ("scene.light_ambient=.nan", "scene.light_ambient = nan"),
-        ("scene.camera.position_m=[.nan,0,0.84]", "scene.camera.position_m = [nan, 0.0, 0.84]: every value must be finite"),
+        (
+            "scene.camera.position_m=[.nan,0,0.84]",
+            "scene.camera.position_m = [nan, 0.0, 0.84]: every value must be finite",
+        ),
         ("scene.table_texture=marble", "scene.table_texture = 'marble'"),
         ("scene.table_texture_scale_m=0", "scene.table_texture_scale_m = 0"),
         ("scene.table_texture_seed=-1", "scene.table_texture_seed = -1"),

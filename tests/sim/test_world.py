@@ -140,8 +140,9 @@ def test_render_view_and_visual_mesh(settings):
     with World(settings.scene, np.random.default_rng(0)) as world:
         v = settings.video
         b = world.bullet  # the video's camera is the look-at PyBullet would build
-        view = b.computeViewMatrix(cameraEyePosition=list(v.eye_m), cameraTargetPosition=list(v.target_m),
-                                   cameraUpVector=[0.0, 0.0, 1.0])
+        view = b.computeViewMatrix(
+            cameraEyePosition=list(v.eye_m), cameraTargetPosition=list(v.target_m), cameraUpVector=[0.0, 0.0, 1.0]
+        )
         proj = b.computeProjectionMatrixFOV(fov=v.fov_deg, aspect=v.width / v.height, nearVal=v.near_m, farVal=v.far_m)
         cam = side_camera(v)
         assert np.allclose(cam.view_matrix_gl(), view, atol=1e-6)
@@ -149,8 +150,14 @@ def test_render_view_and_visual_mesh(settings):
         before = world.render_view(view, proj, 64, 48)
         assert before.shape == (48, 64, 3) and before.dtype == np.uint8
         verts = [[-1, -1, 0], [1, -1, 0], [1, 1, 0], [-1, 1, 0]]
-        body = world.add_visual_mesh(verts, [0, 1, 2, 0, 2, 3], [[0, 0], [1, 0], [1, 1], [0, 1]], [[0, 0, 1]] * 4,
-                                     make_T(t=[0.4, -0.1, 0.3]), rgba=(1, 0, 0, 1))
+        body = world.add_visual_mesh(
+            verts,
+            [0, 1, 2, 0, 2, 3],
+            [[0, 0], [1, 0], [1, 1], [0, 1]],
+            [[0, 0, 1]] * 4,
+            make_T(t=[0.4, -0.1, 0.3]),
+            rgba=(1, 0, 0, 1),
+        )
         assert world.closest_distances(body, world.table_id, 1.0).size == 0  # visual only: no collision shape
         after = world.render_view(view, proj, 64, 48)
         redness = [(img[..., 0].astype(int) - img[..., 1]).max() for img in (before, after)]

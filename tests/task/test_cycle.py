@@ -15,8 +15,18 @@ from pipeline.task.cycle import run_cycle
 
 pytestmark = pytest.mark.slow
 
-REPORT_KEYS = {"success", "grasp_success", "place_success", "failure_reason", "object", "seed", "grasp", "timings_s",
-               "limits", "log_dir"}
+REPORT_KEYS = {
+    "success",
+    "grasp_success",
+    "place_success",
+    "failure_reason",
+    "object",
+    "seed",
+    "grasp",
+    "timings_s",
+    "limits",
+    "log_dir",
+}
 RUN_FILES = {"report.json", "camera.png", "binary.png", "grasp.png", "trajectory.png"}
 
 
@@ -61,7 +71,9 @@ def test_same_seed_gives_the_same_report():
 
 
 def test_place_target_out_of_reach_fails_clearly(tmp_path, capsys):
-    code = main(["run", "--object", "scissors_closed", "--set", "task.place_xy_m=[2.5, 0.0]", "--out", str(tmp_path), "--json"])
+    code = main(
+        ["run", "--object", "scissors_closed", "--set", "task.place_xy_m=[2.5, 0.0]", "--out", str(tmp_path), "--json"]
+    )
     report = json.loads(capsys.readouterr().out)
     assert code == 1
     assert report["success"] is False and "out of reach" in report["failure_reason"]
@@ -105,11 +117,14 @@ def _first_primitive(predicate) -> str:
     raise AssertionError("no such primitive in the first 500 seeds")
 
 
-@pytest.mark.parametrize("what, predicate", [
-    ("a lying box", lambda s, c: s.kind == "box" and s.pose == "lying" and c != "white"),
-    ("a lying cylinder", lambda s, c: s.kind == "cylinder" and s.pose == "lying"),
-    ("a white object", lambda s, c: c == "white" and s.kind == "box"),
-])
+@pytest.mark.parametrize(
+    "what, predicate",
+    [
+        ("a lying box", lambda s, c: s.kind == "box" and s.pose == "lying" and c != "white"),
+        ("a lying cylinder", lambda s, c: s.kind == "cylinder" and s.pose == "lying"),
+        ("a white object", lambda s, c: c == "white" and s.kind == "box"),
+    ],
+)
 def test_generated_primitive_is_picked_and_placed(what, predicate):
     """Objects the paper never saw: the depth mask, the edges' step 10 and the height rule at work."""
     name = _first_primitive(predicate)

@@ -3,8 +3,6 @@ both sides, the limit report, slip, grasp offsets and contacts (no physics)."""
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 import pytest
 
@@ -38,12 +36,21 @@ def task(settings):
     return synthetic_task(settings.task)
 
 
-def score(task, log=None, segments=None, allowed=None, speed=0.0, table_z=TABLE_Z, true_xy=TRUE_XY,
-          failure_reason=None):
-    return score_cycle(log if log is not None else execution_log(),
-                       segments if segments is not None else cycle_segments(),
-                       allowed if allowed is not None else limits(), JOINTS, task, table_z,
-                       make_T(t=GRASP_TCP), np.asarray(true_xy), speed, failure_reason)
+def score(
+    task, log=None, segments=None, allowed=None, speed=0.0, table_z=TABLE_Z, true_xy=TRUE_XY, failure_reason=None
+):
+    return score_cycle(
+        log if log is not None else execution_log(),
+        segments if segments is not None else cycle_segments(),
+        allowed if allowed is not None else limits(),
+        JOINTS,
+        task,
+        table_z,
+        make_T(t=GRASP_TCP),
+        np.asarray(true_xy),
+        speed,
+        failure_reason,
+    )
 
 
 def held_at_hold(lowest_z):
@@ -114,8 +121,8 @@ def test_a_pad_off_at_the_end_of_the_hold_is_not_held(task, pad):
 def test_pads_off_before_the_last_hold_step_do_not_matter(task):
     log = execution_log()
     hold = log.phase("hold")
-    log.pads_on_object[hold.start:hold.end - 1] = False
-    log.pads_on_object[log.phase("transport").start:] = False
+    log.pads_on_object[hold.start : hold.end - 1] = False
+    log.pads_on_object[log.phase("transport").start :] = False
     assert score(task, log).success
 
 
@@ -176,8 +183,9 @@ def test_the_last_row_is_where_the_object_ended(task):
     # On the target during the place phase, pushed away on the last row: the last row counts.
     far = task.place_tolerance_m + 0.01
     assert not score(task, placed_at((far, 0.0))).place_success
-    log = execution_log(obj_pos={"home": [PLACE_XY[0] + far, PLACE_XY[1], OBJ_POS["home"][2]]},
-                        final_obj_pos=OBJ_POS["home"])
+    log = execution_log(
+        obj_pos={"home": [PLACE_XY[0] + far, PLACE_XY[1], OBJ_POS["home"][2]]}, final_obj_pos=OBJ_POS["home"]
+    )
     assert score(task, log).place_success
 
 
@@ -203,8 +211,9 @@ def test_slip_is_the_change_of_the_object_tcp_offset_from_hold_to_place(task):
     log = execution_log(obj_pos={"place": PLACE_TCP - [0, 0, OBJ_BELOW_TCP] + slip})
     assert score(task, log).slip_mm == pytest.approx(5.0)
     # The TCP moving with the object is no slip; the TCP moving alone is.
-    both = execution_log(obj_pos={"place": PLACE_TCP - [0, 0, OBJ_BELOW_TCP] + slip},
-                         tcp_end={"place": PLACE_TCP + slip})
+    both = execution_log(
+        obj_pos={"place": PLACE_TCP - [0, 0, OBJ_BELOW_TCP] + slip}, tcp_end={"place": PLACE_TCP + slip}
+    )
     assert score(task, both).slip_mm == pytest.approx(0.0, abs=1e-9)
     tcp_only = execution_log(tcp_end={"hold": TCP_END["hold"] + [0.0, 0.006, 0.008]})
     assert score(task, tcp_only).slip_mm == pytest.approx(10.0)
@@ -213,8 +222,8 @@ def test_slip_is_the_change_of_the_object_tcp_offset_from_hold_to_place(task):
 def test_slip_uses_the_last_rows_of_hold_and_place(task):
     log = execution_log()
     hold, place = log.phase("hold"), log.phase("place")
-    log.obj_pos[hold.start:hold.end - 1] += [0.05, 0, 0]  # earlier rows do not count
-    log.obj_pos[place.start:place.end - 1] += [0.05, 0, 0]
+    log.obj_pos[hold.start : hold.end - 1] += [0.05, 0, 0]  # earlier rows do not count
+    log.obj_pos[place.start : place.end - 1] += [0.05, 0, 0]
     assert score(task, log).slip_mm == pytest.approx(0.0, abs=1e-9)
     log.obj_pos[log.last_index("place")] += [0.0, 0.002, 0]
     assert score(task, log).slip_mm == pytest.approx(2.0)
@@ -239,8 +248,10 @@ def test_tracking_error_is_the_largest_commanded_minus_measured(task):
 
 
 def test_unwanted_contacts_are_passed_through_and_do_not_fail_the_cycle(task):
-    contacts = (UnwantedContact("descend", 0.25, "panda_hand", "object"),
-                UnwantedContact("place", 1.5, "panda_link7", "table"))
+    contacts = (
+        UnwantedContact("descend", 0.25, "panda_hand", "object"),
+        UnwantedContact("place", 1.5, "panda_link7", "table"),
+    )
     s = score(task, execution_log(unwanted=contacts))
     assert s.unwanted_contacts == [
         {"phase": "descend", "t_s": 0.25, "robot_link": "panda_hand", "other": "object"},
@@ -304,8 +315,15 @@ def test_limits_take_the_peak_over_all_segments():
     allowed = limits(velocity=2.0)
     rep = joint_limit_report([segment(qd=0.5), segment(qd=-1.8), segment(qd=1.0)], allowed, DT_S, JOINTS)
     assert rep["respected"] and rep["velocity_max_ratio"] == pytest.approx(0.9)
-    assert set(rep) == {"velocity", "acceleration", "jerk", "velocity_max_ratio", "acceleration_max_ratio",
-                        "jerk_max_ratio", "respected"}
+    assert set(rep) == {
+        "velocity",
+        "acceleration",
+        "jerk",
+        "velocity_max_ratio",
+        "acceleration_max_ratio",
+        "jerk_max_ratio",
+        "respected",
+    }
     assert list(rep["velocity"]) == JOINTS
 
 
