@@ -6,7 +6,7 @@ VENV   ?= .venv
 BIN     = $(VENV)/bin
 STAMP   = $(VENV)/.installed-stamp
 
-.PHONY: demo test lint typecheck bench bench-detector install clean
+.PHONY: demo test lint bench bench-detector install clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -25,8 +25,6 @@ test: lint
 lint: $(STAMP)
 	$(BIN)/ruff check pipeline tests
 	$(BIN)/ruff format --check pipeline tests
-
-typecheck: $(STAMP)
 	$(BIN)/mypy
 
 bench-detector: $(STAMP)

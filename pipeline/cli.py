@@ -12,6 +12,7 @@ import argparse
 import importlib
 import sys
 from collections.abc import Sequence
+from types import ModuleType
 from typing import NoReturn
 
 from .errors import EXIT_BAD_INPUT, PipelineError
@@ -26,10 +27,10 @@ class _Parser(argparse.ArgumentParser):
         self.exit(EXIT_BAD_INPUT, f"{self.prog}: error: {message}\n")
 
 
-def build_parser() -> tuple[argparse.ArgumentParser, dict[str, object]]:
+def build_parser() -> tuple[argparse.ArgumentParser, dict[str, ModuleType]]:
     parser = _Parser(prog="pickdemo", description="Headless PyBullet pick-and-place around a classical grasp detector.")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
-    modules: dict[str, object] = {}
+    modules: dict[str, ModuleType] = {}
     for name in COMMANDS:
         mod = importlib.import_module(f".commands.{name}", __package__)
         p = sub.add_parser(mod.NAME, help=mod.HELP, description=mod.HELP)

@@ -41,9 +41,10 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 
-def make_T(R: np.ndarray | None = None, t: np.ndarray | None = None) -> np.ndarray:
+def make_T(R: ArrayLike | None = None, t: ArrayLike | None = None) -> np.ndarray:
     """Homogeneous 4 x 4 transform from a 3 x 3 rotation and a 3-vector translation."""
     T = np.eye(4)
     if R is not None:

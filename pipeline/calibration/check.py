@@ -22,6 +22,7 @@ import math
 import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import cv2
 import numpy as np
@@ -81,14 +82,14 @@ class CalibrationReport:
     board: Board
     views: list[BoardView] = field(repr=False)
     markers: list[MarkerResult] = field(repr=False)
-    marker_gray: np.ndarray = field(repr=False, default=None)  # type: ignore[assignment]
+    marker_gray: np.ndarray | None = field(repr=False, default=None)
 
     @property
     def passed(self) -> bool:
         return not self.failures
 
     def to_json(self) -> dict:
-        out = dict(self.figures)
+        out: dict[str, Any] = dict(self.figures)
         out.update(
             passed=self.passed,
             failures=self.failures,
@@ -207,15 +208,15 @@ def estimate_camera(
     views: list[BoardView], board: Board, size: tuple[int, int]
 ) -> tuple[float, np.ndarray, np.ndarray]:
     """(reprojection RMS px, K (3, 3), T_world_cam (4, 4)) from the views whose corners were found."""
-    used = [v for v in views if v.corners_px is not None]
+    used = [(v, v.corners_px) for v in views if v.corners_px is not None]
     obj = [board.corners_board().astype(np.float32) for _ in used]
-    img = [v.corners_px.astype(np.float32).reshape(-1, 1, 2) for v in used]
+    img = [corners.astype(np.float32).reshape(-1, 1, 2) for _, corners in used]
     flags = cv2.CALIB_ZERO_TANGENT_DIST | cv2.CALIB_FIX_K1 | cv2.CALIB_FIX_K2 | cv2.CALIB_FIX_K3
     crit = (cv2.TERM_CRITERIA_EPS + cv2.TERM_CRITERIA_MAX_ITER, 200, 1e-12)
     rms, K, dist, _, _ = cv2.calibrateCamera(obj, img, size, None, None, flags=flags, criteria=crit)
     Ts = []
-    for v in used:
-        ok, rvec, tvec = cv2.solvePnP(board.corners_board(), v.corners_px, K, dist, flags=cv2.SOLVEPNP_ITERATIVE)
+    for v, corners in used:
+        ok, rvec, tvec = cv2.solvePnP(board.corners_board(), corners, K, dist, flags=cv2.SOLVEPNP_ITERATIVE)
         T_cam_board = make_T(cv2.Rodrigues(rvec)[0], tvec.reshape(3))
         Ts.append(v.T_world_board @ invert_T(T_cam_board))
     return float(rms), K, _mean_pose(Ts)

@@ -97,7 +97,10 @@ def checker_texture(squares: tuple[int, int], px_per_square: int) -> np.ndarray:
 
 def _box_mesh(hx: float, hy: float, hz: float, cells: tuple[int, int]):
     """Vertices, indices, uvs and normals of a box whose top face (``cells`` quads) spans the whole texture."""
-    verts, uvs, normals, idx = [], [], [], []
+    verts: list[list[float]] = []
+    uvs: list[list[float]] = []
+    normals: list[list[int]] = []
+    idx: list[int] = []
 
     def face(corners, uv, n):
         base = len(verts)
@@ -132,9 +135,10 @@ def add_board(
     world: World, squares: tuple[int, int], square_m: float, thickness_m: float, px_per_square: int, texture_dir: Path
 ) -> Board:
     """Create a (visual-only, static) checkerboard body; its texture PNG is written into ``texture_dir``."""
-    board = Board(body=-1, squares=tuple(squares), square_m=float(square_m), thickness_m=float(thickness_m))
+    nx, ny = squares
+    board = Board(body=-1, squares=(nx, ny), square_m=float(square_m), thickness_m=float(thickness_m))
     hx, hy, hz = (float(h) for h in board.half_extents_m)
-    cells = tuple(SUBDIVISIONS * (n + 2 * MARGIN_SQUARES) for n in board.squares)
+    cells = (SUBDIVISIONS * (nx + 2 * MARGIN_SQUARES), SUBDIVISIONS * (ny + 2 * MARGIN_SQUARES))
     verts, idx, uvs, normals = _box_mesh(hx, hy, hz, cells)
     body = world.add_visual_mesh(verts, idx, uvs, normals)
     path = Path(texture_dir) / "checkerboard.png"

@@ -91,6 +91,7 @@ def draw(report: CalibrationReport) -> np.ndarray:
         1,
         cv2.LINE_AA,
     )
+    assert report.marker_gray is not None
     right = cv2.cvtColor(np.round(report.marker_gray * 255).astype(np.uint8), cv2.COLOR_GRAY2BGR)
     for m in report.markers:
         exp = model.project(m.true_world)
@@ -100,7 +101,9 @@ def draw(report: CalibrationReport) -> np.ndarray:
             continue
         cv2.circle(right, tuple(int(round(x)) for x in m.uv), 6, GREEN, 1, cv2.LINE_AA)
         touch = "-" if m.touch_error_m is None else f"{m.touch_error_m * 1000:.2f}"
-        text = f"{m.deprojection_error_m * 1000:.2f}/{touch}"
+        dep = m.deprojection_error_m
+        assert dep is not None  # set whenever the marker was found
+        text = f"{dep * 1000:.2f}/{touch}"
         cv2.putText(
             right,
             text,

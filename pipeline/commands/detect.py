@@ -46,6 +46,7 @@ def run(args: argparse.Namespace) -> int:
     if args.json:
         print_json(out)
     elif grasp.found:
+        assert grasp.criterion is not None  # set whenever a grasp was found
         info(
             f"grasp at u={grasp.u:.1f} v={grasp.v:.1f} px (work {grasp.u_work:.1f}, {grasp.v_work:.1f}), "
             f"angle {grasp.angle_deg:g} deg, {grasp.criterion.replace('_', ' ')}, n={grasp.n_candidates}, "

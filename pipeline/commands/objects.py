@@ -18,6 +18,7 @@ import argparse
 import time
 from dataclasses import asdict
 from pathlib import Path
+from typing import Any
 
 from .. import atomic
 from ..errors import EXIT_OK, EXIT_TASK_FAILED, InputError
@@ -94,7 +95,7 @@ def _list(args, settings) -> int:
     from ..objects import PAPER_OBJECTS, catalog
     from ..objects.cache import cached
 
-    rows = []
+    rows: list[dict[str, Any]] = []
     for name in catalog.names():
         spec = catalog.spec(name)
         hit = cached(spec, catalog.BUILD_DIR)

@@ -235,7 +235,7 @@ def _pack(
     reason: str = NO_GRIP_ZONE,
 ) -> GraspPx:
     centroid_in = tuple(float(x) for x in b.frame.to_input(np.array(centroid))) if centroid else None
-    common = dict(
+    common: dict[str, Any] = dict(
         n_candidates=len(candidates),
         centroid_uv=centroid_in,
         centroid_uv_work=centroid,

@@ -15,6 +15,7 @@ thread. Absolute times drift on shared machines; the ratios are the figures to q
 from __future__ import annotations
 
 import argparse
+import functools
 import json
 import os
 import statistics
@@ -73,9 +74,9 @@ def run(
             for grade in grades:
                 p = DetectorSettings.model_validate(base.model_dump() | {"grade_deg": grade, "stride": stride})
                 n_ref = ref_repeat_stride1 if stride == 1 else ref_repeat
-                t_ref = _median_time(lambda image=image, p=p: detect(image, p, "reference"), n_ref, warmup=0)
-                t_fast = _median_time(lambda image=image, p=p: detect(image, p, "fast"), repeat, warmup=3)
-                t_bound = _median_time(lambda im_hb=im_hb, p=p: lower_bound(im_hb, p), repeat, warmup=3)
+                t_ref = _median_time(functools.partial(detect, image, p, "reference"), n_ref, warmup=0)
+                t_fast = _median_time(functools.partial(detect, image, p, "fast"), repeat, warmup=3)
+                t_bound = _median_time(functools.partial(lower_bound, im_hb, p), repeat, warmup=3)
                 n = detect(image, p, "fast").n_candidates
                 row = dict(
                     shape=name,

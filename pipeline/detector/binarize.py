@@ -174,6 +174,7 @@ def to_gray(image: np.ndarray, name: str = "image") -> np.ndarray:
     img = np.asarray(image)
     if img.size == 0 or img.ndim not in (2, 3) or img.shape[0] == 0 or img.shape[1] == 0:
         raise ImageError(f"{name} has no pixels")
+    f: np.ndarray
     if img.dtype == np.uint8:
         f = img.astype(np.float32) / 255.0
     elif img.dtype == np.uint16:

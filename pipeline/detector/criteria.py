@@ -96,8 +96,8 @@ def measure_cuts(cuts_hb: np.ndarray) -> CutMeasures:
     """
     n, A, B = cuts_hb.shape
     dtype = np.float32 if B <= _F32_MAX_B else np.float64
-    x = np.arange(B, dtype=dtype)
-    flat = cuts_hb.reshape(n * A, B).astype(dtype)
+    x: np.ndarray = np.arange(B, dtype=dtype)
+    flat: np.ndarray = cuts_hb.reshape(n * A, B).astype(dtype)
     per_row = (flat @ np.stack([np.ones(B, dtype), x, x * x], axis=1)).reshape(n, A, 3).astype(np.float64)
     per_col = np.einsum("nab->nb", flat.reshape(n, A, B))  # (n, B) white pixels per column
     y = np.arange(A, dtype=np.float64)

@@ -133,6 +133,7 @@ def _fill(plan: RotationPlan, im_hb: np.ndarray, st: _Strip) -> np.ndarray:
         j, r0, r1, p0, p1, turned = plan.pieces[k]
         if j != source:
             source, patch = j, plan.patch_pixels(im_hb, j)
+        assert patch is not None  # source starts at -1, so the first piece loads its patch
         piece, slot = patch[r0:r1, p0:p1], strip[c0 - sh : c1 - sh, off : off + h]
         if turned:
             cv2.flip(piece, 0, dst=slot)
@@ -228,6 +229,8 @@ def _row_weighted_prefix(strip: np.ndarray, st: _Strip, B: int, s: int) -> tuple
     (``cv2.reduce``, exact integers), so no second full-size integral is needed.
     """
     width, columns = strip.shape
+    weighted: np.ndarray
+    dtype: type[np.int32] | type[np.float64]
     if width <= 256:
         weighted, depth, dtype = strip * np.arange(width, dtype=np.uint8)[:, None], cv2.CV_32S, np.int32
     else:
@@ -251,7 +254,8 @@ def _passing_boxes(Q: np.ndarray, st: _Strip, p: DetectorSettings, s: int) -> tu
     per_slot = Q.shape[0] * int(st.n_tops.max())
     step = max(1, _BOXES_PER_CHUNK // per_slot)
     parts = [_box_tests(Q, st, p, s, range(a, min(a + step, st.rot.size))) for a in range(0, st.rot.size, step)]
-    return tuple(np.concatenate(x) for x in zip(*parts, strict=False))
+    jj, wi, ti = (np.concatenate(x) for x in zip(*parts, strict=False))
+    return jj, wi, ti
 
 
 def _measure_all(ii, Q, X, st: _Strip, jj, wi, tops, A: int, B: int, s: int) -> CutMeasures:
@@ -297,7 +301,7 @@ def find_candidates(im_hb: np.ndarray, p: DetectorSettings) -> Candidates:
     A, B, s = p.A, p.B, p.stride
     plan = plan_rotations(im_hb, canvas, p.angles_deg, (A, B, s))
     st = _layout(plan, A, B, s) if plan is not None else None
-    if st is None:
+    if plan is None or st is None:
         return Candidates.empty(p.inclination)
     strip = _fill(plan, im_hb, st)
     ii = cv2.integral(strip, sdepth=cv2.CV_32S)

@@ -75,6 +75,7 @@ def draw_detection(g: GraspPx, extra_lines: tuple[str, ...] = ()) -> np.ndarray:
             su, sv = _px(np.array([g.u_section_work, g.v_section_work]))
             cv2.circle(img, (int(su), int(sv)), 4 * 16, SECTION_BGR, 2, cv2.LINE_AA, shift=4)
             cv2.line(img, (int(cu), int(cv)), (int(su), int(sv)), SECTION_BGR, 1, cv2.LINE_AA, shift=4)
+        assert g.criterion is not None  # set whenever a grasp was found
         lines = [
             f"Xc={g.u_work:.1f}  Yc={g.v_work:.1f}  Ang={g.angle_deg:g} deg  (work px)",
             f"n={g.n_candidates}  g={g.criterion.replace('_', ' ')}  distance={g.distance_px:.1f} px  t={g.time_s * 1000:.1f} ms",

@@ -114,7 +114,7 @@ def plot(rows: list[SweepRow], title: str):
     ax_t.plot(grades, [r.time_s * 1000 for r in rows], "s--", color="tab:red", label="time (ms)")
     ax_t.set_ylabel("time (ms)", color="tab:red")
     handles = ax_n.get_legend_handles_labels()[0] + ax_t.get_legend_handles_labels()[0]
-    ax_n.legend(handles, [h.get_label() for h in handles], loc="upper right")
+    ax_n.legend(handles, [str(h.get_label()) for h in handles], loc="upper right")
     ax_n.set_title(title)
     ax_n.grid(alpha=0.3)
     fig.tight_layout()

@@ -192,8 +192,8 @@ def cartesian_line(
             # Warm start from the previous sample, not an extrapolation of the last two: that could
             # overshoot a joint limit and jump branches near the reach limit.
             seed = q[i] = ik(_pose(x, R_down), seed)
-        qd = np.gradient(q, dt_s, axis=0)
-        qdd = np.gradient(qd, dt_s, axis=0)
+        qd = np.asarray(np.gradient(q, dt_s, axis=0))  # one axis: one array (the stubs say a tuple)
+        qdd = np.asarray(np.gradient(qd, dt_s, axis=0))
         qd[0] = qd[-1] = 0.0
         qdd[0] = qdd[-1] = 0.0
         seg = Segment(name, "cartesian", t, q, qd, qdd, gripper_opening_m)

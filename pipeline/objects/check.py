@@ -95,6 +95,7 @@ def check_meshes(asset: ObjectAsset, settings: ObjectsSettings) -> list[CheckIte
     """
     folder = asset.urdf_path.parent
     visual = trimesh.load(folder / VISUAL_FILE, force="mesh", process=False)
+    assert isinstance(visual, trimesh.Trimesh)
     pieces = read_obj_groups((folder / COLLISION_FILE).read_text())
     bad = [k for k, p in enumerate(pieces) if not (p.is_watertight and p.is_convex and p.volume > 0)]
     items = [
@@ -203,8 +204,12 @@ def _check_urdf_inertial(asset: ObjectAsset) -> CheckItem:
     inertial = link.find("inertial") if link is not None else None
     if inertial is None:
         return CheckItem("urdf_inertial", False, None, "no <inertial> in the URDF")
-    mass = float(inertial.find("mass").get("value"))
-    i = inertial.find("inertia").attrib
+    mass_el = inertial.find("mass")
+    inertia_el = inertial.find("inertia")
+    assert mass_el is not None and inertia_el is not None, "<inertial> without <mass> or <inertia>"
+    assert asset.mass_kg is not None and asset.inertia_kg_m2 is not None  # check_mass returns early otherwise
+    mass = float(mass_el.attrib["value"])
+    i = inertia_el.attrib
     I = np.array(
         [[i["ixx"], i["ixy"], i["ixz"]], [i["ixy"], i["iyy"], i["iyz"]], [i["ixz"], i["iyz"], i["izz"]]], dtype=float
     )

@@ -151,12 +151,15 @@ def coarse_hole(hole: Polygon, tolerance_m: float) -> Polygon:
 
     best: list[np.ndarray] | None = None
     for start in range(n):
-        corners, pos = [], start
+        corners: list[np.ndarray] = []
+        pos = start
         while pos < start + n:
             m = 1
             while pos + m < start + n and meet(pos % n, m + 1) is not None:
                 m += 1
-            corners.append(meet(pos % n, m))
+            corner = meet(pos % n, m)
+            assert corner is not None  # m == 1 is the hole's own vertex, larger m were tested above
+            corners.append(corner)
             pos += m
         if best is None or len(corners) < len(best):
             best = corners

@@ -91,7 +91,7 @@ def hole_rays(world: World, obj: SpawnedObject, settings: ObjectsSettings) -> Ch
     bottom = world.table_top_z - settings.check_ray_clearance_m
     starts = [[x, y, top] for x, y, _ in p_world]
     ends = [[x, y, bottom] for x, y, _ in p_world]
-    hits = world.ray_hits(starts, ends)
+    hits = world.ray_hits(np.asarray(starts), np.asarray(ends))
     blocked = [k for k, h in enumerate(hits) if h != world.table_id]
     return CheckItem(
         "hole_rays",

@@ -375,7 +375,7 @@ def build(spec: PrimitiveSpec, root: Path = PRIMITIVES_DIR, force: bool = False)
     )
     rolling = ROUND_ROLLING_FRICTION if spec.kind in ROUND_KINDS and spec.pose == "lying" else DEFAULT_ROLLING_FRICTION
     contact = Contact(spec.lateral_friction, rolling, DEFAULT_SPINNING_FRICTION, DEFAULT_RESTITUTION)
-    collision = mesh_geometry(COLLISION_FILE) if pieces else geo.collision
+    collision = geo.collision if isinstance(geo.collision, Geometry) else mesh_geometry(COLLISION_FILE)
     files = {VISUAL_FILE: obj_text((geo.visual,), (spec.name,))}
     if pieces:
         files[COLLISION_FILE] = obj_text(pieces)

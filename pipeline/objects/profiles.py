@@ -174,7 +174,8 @@ def build_profile(spec: ObjectSpec) -> Profile:
         InputError: a part is degenerate or self-intersecting, the result is empty, tiny, split
             into several pieces, or invalid.
     """
-    adds, cuts = [], []
+    adds: list[Polygon] = []
+    cuts: list[Polygon] = []
     for i, part in enumerate(spec.parts):
         try:
             geom = part_geometry(part)

@@ -123,6 +123,7 @@ def user_mesh(path: Path, settings: ObjectsSettings, build_root: Path = catalog.
     props = mass_properties(solid, settings.mesh_density_kg_m3)
     mesh.apply_translation(-props.com_m)
     solid = mesh if mesh.is_watertight else mesh.convex_hull
+    pieces: tuple[trimesh.Trimesh, ...]
     if solid.is_convex:
         pieces = (solid,)
     else:

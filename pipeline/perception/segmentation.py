@@ -102,7 +102,7 @@ def _flatten(
 ) -> tuple[np.ndarray, np.ndarray]:
     """Drop the object pixels' world points onto the table plane and draw them in camera pixels."""
     shape = obj.shape
-    mask = np.zeros(shape, dtype=np.uint8)
+    mask: np.ndarray = np.zeros(shape, dtype=np.uint8)
     height_map = np.zeros(shape, dtype=np.float32)
     if not obj.any():
         return mask, height_map
@@ -145,7 +145,8 @@ def _colour_pixels(
         return none, median, spread
     limit = max(p.colour_min_distance, p.colour_spread_k * spread)
     levels = limit * 255.0  # the L1 colour distance, in gray levels
-    diff = cv2.absdiff(np.ascontiguousarray(rgb), tuple(float(c) for c in np.rint(median * 255.0)) + (0.0,))
+    scalar = tuple(float(c) for c in np.rint(median * 255.0)) + (0.0,)
+    diff = cv2.absdiff(np.ascontiguousarray(rgb), scalar)  # type: ignore[call-overload]  # stubs lack Scalar
     if levels < 255.0:  # a saturating uint8 channel sum decides exactly below 255
         far = cv2.transform(diff, np.ones((1, 3), np.float32)) > levels
     else:

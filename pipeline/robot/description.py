@@ -137,7 +137,12 @@ class Description:
             tree = ET.parse(path)
         except ET.ParseError:
             raise ConfigError(f"robot {self.spec.name}: cannot parse {path.name}") from None
-        return [(e.get("link1"), e.get("link2")) for e in tree.getroot().iter("disable_collisions")]
+        # A pair missing a link name names no link (the robot skips unknown links anyway).
+        return [
+            (a, b)
+            for e in tree.getroot().iter("disable_collisions")
+            if (a := e.get("link1")) is not None and (b := e.get("link2")) is not None
+        ]
 
     def joint_limits(self, name: str) -> tuple[float, float]:
         """(lower, upper) of a joint from the URDF, radians or metres."""

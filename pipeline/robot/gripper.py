@@ -89,6 +89,7 @@ def _hand_bottom_tcp_z(desc: Description) -> float:
         origin = np.eye(4) if c.origin is None else np.asarray(c.origin)
         if g is not None and g.mesh is not None:
             mesh = trimesh.load(g.mesh.filename, force="mesh")
+            assert isinstance(mesh, trimesh.Trimesh)
             scale = 1.0 if g.mesh.scale is None else np.asarray(g.mesh.scale, dtype=float)
             pts = np.asarray(mesh.vertices) * scale
         elif g is not None and g.box is not None:

@@ -143,12 +143,10 @@ def wood_albedo(grid: TexelGrid, scale_m: float, rng: np.random.Generator) -> np
     """(rows, cols, 3) RGB albedo: rings ``scale_m`` apart across y, grain along x."""
     _, y = grid.centres_m()
     tx, ty = grid.texel_m
-    warp = value_noise(
-        rng, grid.shape, tuple(p * scale_m / t for p, t in zip(WOOD_WARP_CELL_PERIODS, (ty, tx), strict=False))
-    )
-    grain = value_noise(
-        rng, grid.shape, tuple(p * scale_m / t for p, t in zip(WOOD_GRAIN_CELL_PERIODS, (ty, tx), strict=False))
-    )
+    warp_rows, warp_cols = WOOD_WARP_CELL_PERIODS
+    grain_rows, grain_cols = WOOD_GRAIN_CELL_PERIODS
+    warp = value_noise(rng, grid.shape, (warp_rows * scale_m / ty, warp_cols * scale_m / tx))
+    grain = value_noise(rng, grid.shape, (grain_rows * scale_m / ty, grain_cols * scale_m / tx))
     f32 = np.float32
     t = y / f32(scale_m) + f32(WOOD_WARP) * warp + f32(rng.uniform())
     rings = (f32(0.5) + f32(0.5) * np.sin(f32(2.0 * np.pi) * t)) ** f32(WOOD_RING_SHARPNESS)

@@ -65,7 +65,7 @@ class VideoRecorder:
         path = Path(path)
         tmp = path.with_name(f".{path.stem}.tmp{path.suffix}")
         writer = cv2.VideoWriter(
-            str(tmp), cv2.VideoWriter_fourcc(*"mp4v"), float(self.s.fps), (self.s.width, self.s.height)
+            str(tmp), cv2.VideoWriter.fourcc(*"mp4v"), float(self.s.fps), (self.s.width, self.s.height)
         )
         if not writer.isOpened():
             raise InputError(f"cannot open a video writer for {path}")

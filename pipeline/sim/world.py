@@ -87,7 +87,7 @@ def quat_from_matrix(R: np.ndarray) -> tuple[float, float, float, float]:
     if q[3] < 0:
         q = -q
     q /= np.linalg.norm(q)
-    return tuple(float(c) for c in q)
+    return float(q[0]), float(q[1]), float(q[2]), float(q[3])
 
 
 def matrix_from_quat(q_xyzw) -> np.ndarray:

@@ -55,7 +55,9 @@ def detect_grasp(
         if chosen is not None:
             return chosen, p, opening
         if fallback is None:  # a grip zone without the wanted clearance: kept in case no wider opening has one
-            fallback = (choose(grasp, settings.grasp_choice, m_per_px, need_clearance=False), p, opening)
+            relaxed = choose(grasp, settings.grasp_choice, m_per_px, need_clearance=False)
+            assert relaxed is not None  # without the clearance test choose always returns a grasp
+            fallback = (relaxed, p, opening)
     if fallback is not None:
         return fallback
     return grasp, p, opening
