@@ -192,3 +192,18 @@ def cycle_segments(steps: int = 5, qd: float = 1.0) -> list[Segment]:
 
 
 __all__ = ["with_params", "synthetic_task", "execution_log", "limits", "segment", "cycle_segments"]
+
+
+#: The keys every run report carries (pipeline/runs/report.py), beside the score, config and versions.
+REPORT_KEYS = {
+    "success",
+    "grasp_success",
+    "place_success",
+    "failure_reason",
+    "object",
+    "seed",
+    "grasp",
+    "timings_s",
+    "limits",
+    "log_dir",
+}

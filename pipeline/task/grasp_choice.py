@@ -58,11 +58,7 @@ def candidate_costs(grasp: GraspPx, p: GraspChoiceSettings, m_per_px: float) -> 
     missing = params.B - c.cols_extent
     clearance = clearance_px(grasp)
     cap = p.clearance_cap_m / m_per_px
-    inc = (
-        np.abs(c.edge_inc_deg)
-        if c.inclination == "edges"
-        else np.abs(-0.5 * np.degrees(np.arctan2(2.0 * c.mu11, c.mu20 - c.mu02)))
-    )
+    inc = np.abs(np.array([c.inc_deg(k) for k in range(len(c))]))  # step 10's own measure, one definition
     return (
         off_section
         + p.closing_weight * off_closing

@@ -16,22 +16,19 @@ from pipeline.runs import runlog
 from pipeline.runs.report import build_report
 from pipeline.task.cycle import CycleResult
 from pipeline.task.scoring import score_cycle
-from tests.conftest import DOF, GRASP_TCP, PLACE_XY, TABLE_Z, cycle_segments, execution_log, limits, synthetic_task
+from tests.conftest import (
+    DOF,
+    GRASP_TCP,
+    PLACE_XY,
+    REPORT_KEYS,
+    TABLE_Z,
+    cycle_segments,
+    execution_log,
+    limits,
+    synthetic_task,
+)
 
 STAMP = re.compile(r"^\d{8}T\d{6}Z$")
-#: The report's keys (pipeline/runs/report.py), beyond which it also carries the score, config, versions.
-REPORT_KEYS = {
-    "success",
-    "grasp_success",
-    "place_success",
-    "failure_reason",
-    "object",
-    "seed",
-    "grasp",
-    "timings_s",
-    "limits",
-    "log_dir",
-}
 
 
 def test_utc_stamp_is_sortable_and_filesystem_safe():

@@ -12,21 +12,10 @@ from pipeline.objects.catalog import PAPER_OBJECTS
 from pipeline.runs.report import build_report, write_run
 from pipeline.settings import load_settings
 from pipeline.task.cycle import run_cycle
+from tests.conftest import REPORT_KEYS
 
 pytestmark = pytest.mark.slow
 
-REPORT_KEYS = {
-    "success",
-    "grasp_success",
-    "place_success",
-    "failure_reason",
-    "object",
-    "seed",
-    "grasp",
-    "timings_s",
-    "limits",
-    "log_dir",
-}
 RUN_FILES = {"report.json", "camera.png", "binary.png", "grasp.png", "trajectory.png"}
 
 
