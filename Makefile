@@ -6,7 +6,7 @@ VENV   ?= .venv
 BIN     = $(VENV)/bin
 STAMP   = $(VENV)/.installed-stamp
 
-.PHONY: demo test lint bench bench-detector install clean
+.PHONY: demo test lint bench bench-cycle bench-detector install clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -29,6 +29,10 @@ lint: $(STAMP)
 
 bench-detector: $(STAMP)
 	$(BIN)/python -m pipeline.detector.benchmark
+
+# Cost of a cycle on one core; COMPARE=<commit> runs the same cycles on that commit, back to back.
+bench-cycle: $(STAMP)
+	$(BIN)/pickdemo bench-cycle --trials 20 $(if $(COMPARE),--compare $(COMPARE))
 
 bench: $(STAMP)
 	$(BIN)/pickdemo bench --trials 20

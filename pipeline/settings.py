@@ -479,6 +479,17 @@ class MotionSettings(Section):
     path_ik_max_error_deg: float = Field(
         ..., gt=0.0, le=5.0, description="... or turned more than this (1e-3 rad), deg"
     )
+    path_knot_spacing_m: float = Field(
+        ..., gt=0.0, le=0.5, description="straight lines: IK knots at most this far apart, m"
+    )
+    path_knot_spacing_deg: float = Field(..., gt=0.0, le=90.0, description="... and this far apart in yaw, deg")
+    path_max_deviation_m: float = Field(
+        ..., gt=0.0, le=0.01, description="every control sample's TCP within this of the line, m"
+    )
+    path_max_deviation_deg: float = Field(..., gt=0.0, le=5.0, description="... and turned at most this, deg")
+    path_max_refinements: int = Field(
+        ..., ge=0, le=10, description="a spline off the line is redone with half the knot spacing, at most this often"
+    )
 
 
 class TaskSettings(Section):

@@ -6,8 +6,10 @@ Two kinds of segment, both sampled at the control period ``dt_s`` (the physics s
   and acceleration at every sample, exactly within the limits.
 * :func:`cartesian_line` — a straight TCP line: ruckig plans (x, y, z, yaw) with *phase*
   synchronisation, which keeps every axis on the same normalised profile and so makes the path a
-  straight segment; each sample is solved by inverse kinematics (warm-started from the previous
-  one) and joint velocity, acceleration and jerk come from finite differences. If a joint would
+  straight segment. Inverse kinematics solves evenly spaced knots along it (warm-started from the
+  previous one); a cubic spline through them in the path parameter gives every control sample,
+  whose TCP is checked by forward kinematics against the line (:class:`PathSolver`); joint velocity,
+  acceleration and jerk come from finite differences. If a joint would
   exceed its limits the Cartesian limits are scaled down and the line re-planned
   (``motion.replan_speed_scale``, at most ``motion.max_replans`` times).
 
@@ -24,6 +26,7 @@ from dataclasses import dataclass
 
 import numpy as np
 from ruckig import InputParameter, Result, Ruckig, Synchronization, Trajectory
+from scipy.interpolate import CubicSpline
 
 from ..errors import PipelineError
 from ..frames import make_T, rot_z
@@ -152,12 +155,93 @@ def _pose(xyzyaw: np.ndarray, R_down: np.ndarray) -> np.ndarray:
     return make_T(rot_z(float(xyzyaw[3])) @ R_down, xyzyaw[:3])
 
 
+@dataclass(frozen=True)
+class PathSolver:
+    """How a straight TCP line becomes joint positions: IK at knots, a cubic spline between them.
+
+    Attributes:
+        ik: inverse kinematics of one knot, warm-started from the previous one (:data:`IKSolver`).
+        fk: ``fk(q) -> T_world_tcp`` (4 x 4), to check the spline at every control sample.
+        knot_spacing_m, knot_spacing_rad: knots at most this far apart along the line (m) and in
+            yaw (rad) (``motion.path_knot_spacing_m`` / ``path_knot_spacing_deg``).
+        max_deviation_m, max_deviation_rad: every control sample's TCP within this of the straight
+            line (``motion.path_max_deviation_m`` / ``path_max_deviation_deg``); else the knots are
+            halved in spacing, at most ``max_refinements`` times.
+    """
+
+    ik: IKSolver
+    fk: Callable[[np.ndarray], np.ndarray]
+    knot_spacing_m: float
+    knot_spacing_rad: float
+    max_deviation_m: float
+    max_deviation_rad: float
+    max_refinements: int = 4
+
+
+def _rotation_angles(R: np.ndarray) -> np.ndarray:
+    """(N,) angles of rotation matrices ``R`` (N, 3, 3), rad: atan2 of the skew and symmetric
+    parts (accurate near 0, unlike acos of the trace)."""
+    skew = np.stack((R[:, 2, 1] - R[:, 1, 2], R[:, 0, 2] - R[:, 2, 0], R[:, 1, 0] - R[:, 0, 1]), axis=1)
+    trace = R[:, 0, 0] + R[:, 1, 1] + R[:, 2, 2]
+    return np.arctan2(np.linalg.norm(skew, axis=1) / 2.0, (trace - 1.0) / 2.0)
+
+
+def _line_joints(
+    xs: np.ndarray, start: np.ndarray, goal: np.ndarray, q_start: np.ndarray, R_down: np.ndarray, path: PathSolver
+) -> np.ndarray:
+    """(N, dof) joints along the sampled line ``xs`` (N, 4): IK at evenly spaced knots (the first is
+    ``q_start``), a not-a-knot cubic spline through them in the path parameter, checked by FK."""
+    delta = goal - start
+    spans = np.abs(delta) / np.array([path.knot_spacing_m] * 3 + [path.knot_spacing_rad])
+    axis = int(np.argmax(spans))
+    if spans[axis] == 0.0:  # no motion: stand still
+        return np.repeat(np.asarray(q_start, dtype=float)[None], len(xs), axis=0)
+    s = np.clip((xs[:, axis] - start[axis]) / delta[axis], 0.0, 1.0)  # phase sync: one profile for all axes
+    n_knots = max(2, math.ceil(float(spans[axis]) - 1e-9)) + 1
+    for _ in range(path.max_refinements + 1):
+        s_knots = np.linspace(0.0, 1.0, n_knots)
+        q_knots = np.empty((n_knots, len(q_start)))
+        q_knots[0] = seed = np.asarray(q_start, dtype=float)
+        for k in range(1, n_knots):
+            # Warm start from the previous knot, not an extrapolation: that could overshoot a joint
+            # limit and jump branches near the reach limit.
+            seed = q_knots[k] = path.ik(_pose(start + s_knots[k] * delta, R_down), seed)
+        q = (
+            np.asarray(CubicSpline(s_knots, q_knots, axis=0)(s))
+            if n_knots > 2
+            else q_knots[0] + np.outer(s, q_knots[1] - q_knots[0])
+        )
+        dev_m, dev_rad = _deviation(q, xs, R_down, path.fk)
+        if dev_m <= path.max_deviation_m and dev_rad <= path.max_deviation_rad:
+            return q
+        n_knots = 2 * n_knots - 1
+    raise PlanningError(
+        f"the joint path leaves the straight line by {dev_m * 1e3:.3f} mm / {math.degrees(dev_rad):.3f} deg "
+        f"even with knots every {1e3 * path.knot_spacing_m / 2**path.max_refinements:.2f} mm"
+    )
+
+
+def _deviation(
+    q: np.ndarray, xs: np.ndarray, R_down: np.ndarray, fk: Callable[[np.ndarray], np.ndarray]
+) -> tuple[float, float]:
+    """Largest TCP position (m) and rotation (rad) error of joints ``q`` (N, dof) from the sampled
+    line ``xs`` (N, 4: x, y, z, yaw; the tool at ``rot_z(yaw) @ R_down``)."""
+    T = np.array([fk(qi) for qi in q])  # (N, 4, 4)
+    dev_m = float(np.linalg.norm(T[:, :3, 3] - xs[:, :3], axis=1).max())
+    c, s = np.cos(xs[:, 3]), np.sin(xs[:, 3])
+    Rz = np.zeros((len(xs), 3, 3))
+    Rz[:, 0, 0], Rz[:, 0, 1], Rz[:, 1, 0], Rz[:, 1, 1], Rz[:, 2, 2] = c, -s, s, c, 1.0
+    R_target = Rz @ R_down
+    R_err = np.swapaxes(T[:, :3, :3], 1, 2) @ R_target
+    return dev_m, float(_rotation_angles(R_err).max())
+
+
 def cartesian_line(
     name: str,
     T_start: np.ndarray,
     T_goal: np.ndarray,
     q_start: np.ndarray,
-    ik: IKSolver,
+    path: PathSolver,
     cart_limits: Limits,
     joint_limits: Limits,
     dt_s: float,
@@ -170,8 +254,8 @@ def cartesian_line(
 
     Args:
         T_start, T_goal: 4 x 4 world poses of the TCP; their rotations differ only by a yaw about z.
-        q_start: joint positions at ``T_start`` (the IK seed), rad.
-        ik: inverse kinematics, see :data:`IKSolver`.
+        q_start: joint positions at ``T_start``, rad (the first knot, and the IK seed).
+        path: how the line becomes joints (:class:`PathSolver`).
         cart_limits: limits on (x, y, z, yaw): m/s, m/s^2, m/s^3 and rad/s, rad/s^2, rad/s^3.
         joint_limits: the joint limits the result must respect.
         replan_scale: when a joint would exceed ``joint_limits``, the line is planned again with
@@ -186,12 +270,7 @@ def cartesian_line(
         traj = _ruckig(start, goal, limits, Synchronization.Phase)
         t = _sample_times(traj.duration, dt_s)
         xs, _, _ = _sample(traj, t)
-        q = np.empty((len(t), len(q_start)))
-        seed = np.asarray(q_start, dtype=float)
-        for i, x in enumerate(xs):
-            # Warm start from the previous sample, not an extrapolation of the last two: that could
-            # overshoot a joint limit and jump branches near the reach limit.
-            seed = q[i] = ik(_pose(x, R_down), seed)
+        q = _line_joints(xs, start, goal, q_start, R_down, path)
         qd = np.asarray(np.gradient(q, dt_s, axis=0))  # one axis: one array (the stubs say a tuple)
         qdd = np.asarray(np.gradient(qd, dt_s, axis=0))
         qd[0] = qd[-1] = 0.0

@@ -95,10 +95,11 @@ def cartesian_limits(settings: Settings) -> Limits:
     )
 
 
-def _path_ik(kinematics: Kinematics, settings: Settings) -> planning.IKSolver:
-    """IK of one path sample, warm-started from the previous one (no restarts: a restart could jump
-    to another branch mid-line). A sample farther than ``motion.path_ik_max_error_m`` /
-    ``path_ik_max_error_deg`` from its target is out of reach (:class:`PlanningError`)."""
+def _path_solver(kinematics: Kinematics, settings: Settings) -> planning.PathSolver:
+    """Straight lines on ``kinematics``: IK of one knot, warm-started from the previous one (no
+    restarts: a restart could jump to another branch mid-line); a knot farther than
+    ``motion.path_ik_max_error_m`` / ``path_ik_max_error_deg`` from its target is out of reach
+    (:class:`PlanningError`). Knot spacing and the spline's allowed deviation from ``motion``."""
     r, m = settings.robot, settings.motion
     tol_m, tol_rad = r.ik_tolerance_m, math.radians(r.ik_tolerance_deg)
     max_m, max_rad = m.path_ik_max_error_m, math.radians(m.path_ik_max_error_deg)
@@ -109,7 +110,15 @@ def _path_ik(kinematics: Kinematics, settings: Settings) -> planning.IKSolver:
             raise PlanningError(f"TCP pose at ({T[0, 3]:.3f}, {T[1, 3]:.3f}, {T[2, 3]:.3f}) m is out of reach")
         return q
 
-    return ik
+    return planning.PathSolver(
+        ik=ik,
+        fk=kinematics.fk,
+        knot_spacing_m=m.path_knot_spacing_m,
+        knot_spacing_rad=math.radians(m.path_knot_spacing_deg),
+        max_deviation_m=m.path_max_deviation_m,
+        max_deviation_rad=math.radians(m.path_max_deviation_deg),
+        max_refinements=m.path_max_refinements,
+    )
 
 
 def _endpoint(kinematics: Kinematics, T: np.ndarray, seed: np.ndarray, what: str, settings: Settings) -> np.ndarray:
@@ -138,7 +147,7 @@ def plan_cycle(
     dt = robot.world.time_step_s
     allowed = joint_limits(robot, m.speed_factor)
     cart = cartesian_limits(settings)
-    ik = _path_ik(kinematics, settings)
+    path = _path_solver(kinematics, settings)
     home = robot.spec.home_rad
     open_m = grasp.opening_m
     T_grasp = grasp.T_world_tcp
@@ -156,7 +165,7 @@ def plan_cycle(
             T0,
             T1,
             q0,
-            ik,
+            path,
             cart,
             allowed,
             dt,

@@ -10,6 +10,7 @@ import pytest
 from pipeline.frames import make_T, rot_z
 from pipeline.motion.planning import (
     Limits,
+    PathSolver,
     PlanningError,
     cartesian_line,
     hold,
@@ -57,6 +58,14 @@ def _identity_ik(T, seed):
     return pose_xyzyaw(T)
 
 
+def _cartesian_fk(q):
+    return make_T(rot_z(float(q[3])) @ DOWN, q[:3])
+
+
+def _path(ik=_identity_ik, fk=_cartesian_fk, spacing_m=0.01, deviation_m=1e-9, refinements=4):
+    return PathSolver(ik, fk, spacing_m, math.radians(5.0), deviation_m, math.radians(1e-6), refinements)
+
+
 CART = Limits(np.array([0.2, 0.2, 0.2, 1.0]), np.array([1.0, 1.0, 1.0, 3.0]), np.array([8.0, 8.0, 8.0, 20.0]))
 
 
@@ -64,7 +73,7 @@ def test_cartesian_line_is_straight_and_reaches_the_goal():
     T0 = make_T(rot_z(0.3) @ DOWN, [0.5, 0.1, 0.3])
     T1 = make_T(rot_z(0.3) @ DOWN, [0.45, 0.05, 0.12])
     lim = Limits(np.full(4, 10.0), np.full(4, 100.0), np.full(4, 1e4))
-    seg = cartesian_line("descend", T0, T1, pose_xyzyaw(T0), _identity_ik, CART, lim, DT, 0.08, **REPLAN)
+    seg = cartesian_line("descend", T0, T1, pose_xyzyaw(T0), _path(), CART, lim, DT, 0.08, **REPLAN)
     p = seg.q[:, :3]
     d = (T1[:3, 3] - T0[:3, 3]) / np.linalg.norm(T1[:3, 3] - T0[:3, 3])
     off_line = np.linalg.norm(np.cross(p - T0[:3, 3], d), axis=1)
@@ -84,10 +93,11 @@ def test_cartesian_line_slows_down_to_respect_joint_limits():
         return 5.0 * pose_xyzyaw(T)
 
     tight = Limits(np.full(4, 0.5), np.full(4, 5.0), np.full(4, 200.0))
-    seg = cartesian_line("descend", T0, T1, 5 * pose_xyzyaw(T0), geared_ik, CART, tight, DT, 0.08, **REPLAN)
+    geared = _path(geared_ik, lambda q: _cartesian_fk(q / 5.0))
+    seg = cartesian_line("descend", T0, T1, 5 * pose_xyzyaw(T0), geared, CART, tight, DT, 0.08, **REPLAN)
     assert within_limits(seg, tight, DT)
     assert peak_values(seg, DT)["velocity"][2] <= 0.5 + 1e-9
-    fast = cartesian_line("descend", T0, T1, pose_xyzyaw(T0), _identity_ik, CART, tight, DT, 0.08, **REPLAN)
+    fast = cartesian_line("descend", T0, T1, pose_xyzyaw(T0), _path(), CART, tight, DT, 0.08, **REPLAN)
     assert seg.duration_s > fast.duration_s
 
 
@@ -97,5 +107,70 @@ def test_impossible_limits_raise():
     hopeless = Limits(np.full(4, 1e-6), np.full(4, 1e-6), np.full(4, 1e-6))
     with pytest.raises(PlanningError):
         cartesian_line(
-            "descend", T0, T1, pose_xyzyaw(T0), lambda T, s: 1e6 * pose_xyzyaw(T), CART, hopeless, DT, 0.0, **REPLAN
+            "descend",
+            T0,
+            T1,
+            pose_xyzyaw(T0),
+            _path(lambda T, s: 1e6 * pose_xyzyaw(T), lambda q: _cartesian_fk(q / 1e6)),
+            CART,
+            hopeless,
+            DT,
+            0.0,
+            **REPLAN,
         )
+
+
+class _WarpedRobot:
+    """A Cartesian robot whose z joint is exp(10 z): joints curved in the path parameter, so a spline
+    through few knots leaves the line. Counts IK calls."""
+
+    def __init__(self):
+        self.calls = 0
+
+    def ik(self, T, seed):
+        self.calls += 1
+        q = pose_xyzyaw(T)
+        q[2] = math.exp(10.0 * q[2])
+        return q
+
+    @staticmethod
+    def fk(q):
+        return _cartesian_fk(np.array([q[0], q[1], math.log(q[2]) / 10.0, q[3]]))
+
+
+def test_cartesian_line_refines_its_knots_until_the_spline_is_on_the_line():
+    T0 = make_T(DOWN, [0.5, 0.0, 0.3])
+    T1 = make_T(DOWN, [0.5, 0.0, 0.0])
+    lim = Limits(np.full(4, 100.0), np.full(4, 1e4), np.full(4, 1e7))
+    robot = _WarpedRobot()
+    coarse = _path(robot.ik, robot.fk, spacing_m=0.15, deviation_m=1e-6, refinements=6)
+    seg = cartesian_line("descend", T0, T1, robot.ik(T0, None), coarse, CART, lim, DT, 0.08, **REPLAN)
+    z = np.array([robot.fk(q)[2, 3] for q in seg.q])
+    exact = cartesian_line("descend", T0, T1, pose_xyzyaw(T0), _path(), CART, lim, DT, 0.08, **REPLAN)
+    np.testing.assert_allclose(z, exact.q[:, 2], atol=1e-6)  # the same profile, on the line
+    # The first try (2 spans) was off the line, so knots were added; still far fewer than samples.
+    assert 3 < robot.calls - 1 < len(seg.t_s) / 2
+    with pytest.raises(PlanningError, match="leaves the straight line"):
+        cartesian_line(
+            "descend",
+            T0,
+            T1,
+            robot.ik(T0, None),
+            _path(robot.ik, robot.fk, 0.15, 1e-6, 0),
+            CART,
+            lim,
+            DT,
+            0.08,
+            **REPLAN,
+        )
+
+
+def test_cartesian_line_solves_far_fewer_knots_than_samples():
+    T0 = make_T(DOWN, [0.5, 0.0, 0.3])
+    T1 = make_T(DOWN, [0.5, 0.0, 0.24])
+    lim = Limits(np.full(4, 10.0), np.full(4, 100.0), np.full(4, 1e4))
+    calls = []
+    path = _path(lambda T, s: calls.append(1) or pose_xyzyaw(T))
+    seg = cartesian_line("descend", T0, T1, pose_xyzyaw(T0), path, CART, lim, DT, 0.08, **REPLAN)
+    assert len(calls) == 6  # 6 cm at 1 cm knots: 7 knots, the first is the given start
+    assert len(seg.t_s) > 50

@@ -1,0 +1,82 @@
+"""``pickdemo bench-cycle``: what a pick cycle costs, and the same cycles on another commit."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+from typing import Any
+
+from ..errors import EXIT_OK, InputError
+from .common import add_config_arguments, info, print_json
+
+NAME = "bench-cycle"
+HELP = "cost of pick cycles on one core: stage medians, physics steps, cost per step, cycles per core-minute"
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    add_config_arguments(p)
+    p.add_argument("--objects", default="paper", help="objects or groups, as for bench (default paper)")
+    p.add_argument("--trials", type=int, default=20, metavar="N", help="seeds per object (default 20)")
+    p.add_argument("--first-seed", type=int, default=0, metavar="S", help="first seed (default 0)")
+    p.add_argument(
+        "--compare",
+        metavar="REV",
+        help="also run every cycle on git commit REV (a temporary worktree), back to back, and print both",
+    )
+    p.add_argument("--out", metavar="FILE", help="write every cycle's record and the summaries to this JSON file")
+    p.add_argument("--json", action="store_true", help="print the summaries as one JSON object on stdout")
+
+
+def run(args: argparse.Namespace) -> int:
+    from contextlib import ExitStack
+
+    from tqdm import tqdm
+
+    from .. import atomic
+    from ..runs.checkouts import PACKAGE_ROOT, Worker, worktree
+    from ..runs.cycle_bench import format_table, summarise
+    from .bench import _check_objects, expand_objects
+    from .common import settings_from
+
+    if args.trials < 1:
+        raise InputError(f"--trials {args.trials}: must be at least 1")
+    if args.first_seed < 0:
+        raise InputError(f"--first-seed {args.first_seed}: must be 0 or more")
+    settings = settings_from(args)  # bad --config / --set: exit 2 here, before any worker starts
+    objects = expand_objects(args.objects)
+    if not objects:
+        raise InputError("--objects: no object named")
+    _check_objects(objects, settings)
+    jobs = [(o, args.first_seed + k) for k in range(args.trials) for o in objects]
+    records: dict[str, list[dict[str, Any]]] = {}
+    with ExitStack() as stack:
+        sides = []
+        if args.compare:
+            root, sha = stack.enter_context(worktree(args.compare))
+            sides.append((f"{args.compare}"[:12] if args.compare != sha else sha, root))
+        sides.append(("this checkout", PACKAGE_ROOT))
+        workers = []
+        for label, root in sides:
+            info(f"bench-cycle: starting the worker for {label} ({root})")
+            w = Worker(label, root, args.config, list(args.overrides))
+            stack.callback(w.close)
+            w.run(*jobs[0])  # warm-up (imports, caches), not counted
+            workers.append(w)
+            records[label] = []
+        for k, (obj, seed) in enumerate(tqdm(jobs, desc="bench-cycle", unit="cycle", disable=None)):
+            order = workers if k % 2 == 0 else workers[::-1]  # alternate who goes first
+            for w in order:
+                records[w.label].append(w.run(obj, seed))
+    summaries = {label: summarise(rs) for label, rs in records.items()}
+    if args.out:
+        atomic.write_json(Path(args.out), {"jobs": jobs, "summaries": summaries, "records": records})
+    if args.json:
+        print_json(summaries)
+    else:
+        print(
+            f"{len(jobs)} cycles ({', '.join(objects[:6])}{' ...' if len(objects) > 6 else ''}; seeds "
+            f"{args.first_seed}-{args.first_seed + args.trials - 1}), one worker each, back to back",
+            flush=True,
+        )
+        print(format_table(summaries), flush=True)
+    return EXIT_OK
