@@ -96,7 +96,9 @@ task:
 scene:
   # The simulated cell (world frame: z up, origin at the robot base).
   physics_hz: 240               # fixed time step 1/240 s; simulated time = steps / physics_hz
-  solver_iterations: 150        # PyBullet constraint solver iterations per step
+  solver_iterations: 150        # PyBullet constraint solver iterations per step, at most; while the fingers grip ...
+  solver_iterations_free: 30    # ... and while they are open (no held object to keep in the pads)
+  solver_residual_threshold: 1.0e-4   # the solver stops early once no impulse changes by more (N s; 20 N x 1/240 s = 0.08)
   gravity_mps2: 9.81
   table_size_m: [1.2, 1.0, 0.05]     # the table box: x, y, thickness
   table_center_xy_m: [0.45, 0.0]     # its centre in the world
@@ -112,8 +114,8 @@ scene:
   light_specular: 0.0
   shadows: false                # shadows put dark pixels on the white table
   camera:                       # the camera as mounted: the simulator's ground truth
-    width: 640                  # image size, px
-    height: 640
+    width: 512                  # image size, px: 2.3 camera px per work px (detector.work_size 220)
+    height: 512
     fov_deg: 30                 # vertical; 0.45 m of table seen from 0.84 m
     near_m: 0.1                 # clipping planes
     far_m: 3.0
@@ -140,7 +142,8 @@ robot:
   ik_damping_gain: 1.0          # ... keeps singular poses finite and large steps short
   settle_steps: 480             # position-controlled moves (calibrate's touch test): at most this many steps ...
   settle_tolerance_rad: 1.0e-4  # ... until every joint is this close to its target ...
-  settle_rest_speed_per_s: 10.0 # ... and slower than this many tolerances per second
+  settle_rest_speed_per_s: 10.0 # ... and slower than this many tolerances per second ...
+  settle_solver_residual: 1.0e-7   # ... with the solver run to PyBullet's own residual, not scene's early stop
   detector_box: derived         # detector A/B from gripper geometry + camera scale; "config" uses detector.A/B
   min_section_m: 0.004          # derived box: Pmin = this / (opening + 2 tips); Table 1's 20 % would mean 16 mm
   grasp_openings_m: [0.05, 0.08]   # jaws approach 50 mm open (A = 50 mm + 2 tips); no grip zone: 80 mm (the Panda's max)

@@ -149,7 +149,15 @@ class SceneSettings(Section):
     model_config = ConfigDict(allow_inf_nan=False)
 
     physics_hz: float = Field(..., ge=30.0, le=10000.0, description="fixed physics step rate, Hz")
-    solver_iterations: int = Field(..., ge=10, le=10000, description="PyBullet constraint solver iterations")
+    solver_iterations: int = Field(
+        ..., ge=10, le=10000, description="PyBullet constraint solver iterations (most), and while the fingers grip"
+    )
+    solver_iterations_free: int = Field(
+        ..., ge=1, le=10000, description="... while the fingers are open (approach, descend, release, retreat, home)"
+    )
+    solver_residual_threshold: float = Field(
+        ..., gt=0.0, le=1.0, description="the solver stops early once its largest impulse change is below this, N s"
+    )
     gravity_mps2: float = Field(..., ge=0.0, le=100.0)
     table_size_m: Vec3 = Field(..., description="table box sides x, y and thickness, m")
     table_center_xy_m: tuple[float, float] = Field(..., description="table centre in the world, m")
@@ -229,6 +237,9 @@ class RobotSettings(Section):
     )
     settle_rest_speed_per_s: float = Field(
         ..., gt=0.0, le=1000.0, description="... and slower than this many tolerances per second"
+    )
+    settle_solver_residual: float = Field(
+        ..., gt=0.0, le=1.0, description="... with the solver run to this residual (N s), not the scene's early stop"
     )
     detector_box: str = Field(
         ...,
@@ -557,11 +568,19 @@ def _format_error(err: ValidationError) -> str:
     return f"{loc}{shown}: {msg}"
 
 
+_YAML_LOADER = getattr(yaml, "CSafeLoader", yaml.SafeLoader)  # libyaml's parser when built in: ~10x faster
+
+
+def parse_yaml(text: str) -> Any:
+    """``yaml.safe_load`` with libyaml's C parser where available (same result, same errors)."""
+    return yaml.load(text, Loader=_YAML_LOADER)
+
+
 def _read_yaml(path: Path) -> dict[str, Any]:
     if not path.is_file():
         raise ConfigError(f"config file not found: {path}")
     try:
-        data = yaml.safe_load(path.read_text()) or {}
+        data = parse_yaml(path.read_text()) or {}
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         where = f" (line {mark.line + 1})" if mark is not None else ""
@@ -623,7 +642,7 @@ def _apply_override(data: dict[str, Any], item: str) -> None:
     model = _section_model(parts[:-1])
     leaf = _aliases(model).get(parts[-1], parts[-1]) if model is not None else parts[-1]
     try:
-        node[leaf] = yaml.safe_load(raw) if raw.strip() else None
+        node[leaf] = parse_yaml(raw) if raw.strip() else None
     except yaml.YAMLError:
         raise ConfigError(f"--set {key}: cannot parse value {raw!r}") from None
 

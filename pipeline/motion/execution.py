@@ -105,9 +105,15 @@ class Executor:
         self._link_names = {i: name for name, i in robot.index.links.items()}
 
     def _gripper(self, seg: Segment) -> None:
+        """The segment's finger command, and the solver effort it needs: a grip holds the object by
+        friction in the pads (``scene.solver_iterations``); open fingers hold nothing
+        (``scene.solver_iterations_free``)."""
+        scene = self.world.scene
         if seg.gripper_opening_m is None:
+            self.world.set_solver_iterations(scene.solver_iterations)
             self.robot.grip()
         else:
+            self.world.set_solver_iterations(scene.solver_iterations_free)
             self.robot.set_opening(seg.gripper_opening_m)
 
     def run(self, segments: list[Segment], on_step: Callable[[int], None] | None = None) -> ExecutionLog:
@@ -133,12 +139,9 @@ class Executor:
             for k in range(m):
                 robot.hold_arm(seg.q[k], seg.qd[k])
                 world.step()
-                q_meas[i] = robot.joint_states().q
-                f = robot.finger_states()
-                finger_q[i], effort[i] = f.q, f.effort
+                q_meas[i], finger_q[i], effort[i] = robot.step_states()
                 obj[i], quat[i] = world.position_quat(obj_body)
-                for c in robot.contacts():
-                    other, link = c.other_body, c.link
+                for link, other in robot.touching():
                     if other == obj_body and link in self.pads:
                         pads[i, self.pads.index(link)] = True
                     elif other in (obj_body, self.table_body) and link not in self.pads:

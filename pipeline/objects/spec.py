@@ -35,6 +35,7 @@ import yaml
 from pydantic import AfterValidator, BaseModel, ConfigDict, Field, ValidationError, field_validator
 
 from ..errors import InputError
+from ..settings import parse_yaml
 
 Vec2 = tuple[float, float]
 
@@ -191,7 +192,7 @@ def parse_spec(data: object, source: str) -> ObjectSpec:
 def load_spec(path: Path) -> ObjectSpec:
     """Read and validate one spec YAML file; its ``name`` must equal the file's stem."""
     try:
-        data = yaml.safe_load(path.read_text())
+        data = parse_yaml(path.read_text())
     except OSError as exc:
         raise InputError(f"cannot read object spec {path}: {exc.strerror}") from None
     except yaml.YAMLError:

@@ -167,6 +167,19 @@ class Robot:
         q, qd, _, effort = zip(*self._get_joint_states(self.body, self._finger_list), strict=False)
         return JointStates(q, qd, effort)
 
+    def step_states(self) -> tuple[tuple[float, ...], tuple[float, ...], tuple[float, ...]]:
+        """(arm q rad, finger q m, finger motor forces N) after the last step, in one simulator read
+        (what the executor logs every step)."""
+        states = self._get_joint_states(self.body, self._arm_list + self._finger_list)
+        q = tuple(s[0] for s in states)
+        n = self.n_arm
+        return q[:n], q[n:], (states[n][3], states[n + 1][3])
+
+    def touching(self) -> set[tuple[int, int]]:
+        """Distinct (robot link, other body) pairs in contact after the last step (cheaper than
+        :meth:`contacts` when only who touches whom matters)."""
+        return {(c[3], c[2]) for c in self._get_contacts(bodyA=self.body)}
+
     def contacts(self) -> tuple[Contact, ...]:
         """Every contact point of the robot after the last step (several per touching pair)."""
         return tuple(Contact(c[3], c[2], c[4]) for c in self._get_contacts(bodyA=self.body))
@@ -222,19 +235,21 @@ class Robot:
         """Hold ``q_arm`` and step physics until every arm joint is within ``robot.settle_tolerance_rad``
         of it and slower than ``robot.settle_rest_speed_per_s`` tolerances per second.
 
-        A plain settle, not a planned trajectory (the pick cycle plans with ruckig). Returns the steps
-        used (at most ``robot.settle_steps``).
+        A plain settle, not a planned trajectory (the pick cycle plans with ruckig), with the solver
+        run to ``robot.settle_solver_residual`` (the cycle's early stop would leave the motors short
+        of so tight a tolerance). Returns the steps used (at most ``robot.settle_steps``).
         """
         self.hold_arm(q_arm)
         target = np.asarray(q_arm, dtype=float)
         tolerance_rad = self.settings.settle_tolerance_rad
         rest_speed = self.settings.settle_rest_speed_per_s * tolerance_rad
         b = self.world.bullet
-        for n in range(1, self.settings.settle_steps + 1):
-            self.world.step()
-            qd = np.array([b.getJointState(self.body, j)[1] for j in self.arm])
-            if np.max(np.abs(self.q() - target)) < tolerance_rad and np.max(np.abs(qd)) < rest_speed:
-                return n
+        with self.world.solver_residual(self.settings.settle_solver_residual):
+            for n in range(1, self.settings.settle_steps + 1):
+                self.world.step()
+                qd = np.array([b.getJointState(self.body, j)[1] for j in self.arm])
+                if np.max(np.abs(self.q() - target)) < tolerance_rad and np.max(np.abs(qd)) < rest_speed:
+                    return n
         return self.settings.settle_steps
 
     def set_opening(self, opening_m: float) -> None:

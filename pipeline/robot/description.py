@@ -12,6 +12,7 @@ and geometry) and the URDF text with absolute mesh paths (for PyBullet).
 
 from __future__ import annotations
 
+import functools
 import importlib.metadata
 from dataclasses import dataclass
 from pathlib import Path
@@ -22,7 +23,7 @@ import yourdfpy
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
 from ..errors import ConfigError
-from ..settings import REPO_ROOT
+from ..settings import REPO_ROOT, parse_yaml
 
 PACKAGE_PREFIX = "package://"
 
@@ -79,7 +80,7 @@ def load_spec(path: str | Path) -> RobotSpec:
     if not path.is_file():
         raise ConfigError(f"robot description not found: {path}")
     try:
-        return RobotSpec.model_validate(yaml.safe_load(path.read_text()) or {})
+        return RobotSpec.model_validate(parse_yaml(path.read_text()) or {})
     except ValidationError as err:
         first = err.errors()[0]
         loc = ".".join(str(p) for p in first["loc"])
@@ -207,7 +208,20 @@ def _check_names(spec: RobotSpec, urdf: yourdfpy.URDF) -> None:
 
 
 def load_robot_description(path: str | Path) -> Description:
-    """Spec file -> validated description (the one call most code needs)."""
+    """Spec file -> validated description (the one call most code needs).
+
+    Kept per process for each (file, modification time): a bench worker parses the robot once, not
+    once per cycle. The description is read-only; an edited spec file is read again."""
+    p = Path(path) if Path(path).is_absolute() else REPO_ROOT / path
+    try:
+        stat = p.stat()
+    except OSError:
+        return load_description(load_spec(path))  # load_spec reports the missing file
+    return _cached_description(str(p.resolve()), stat.st_mtime_ns, stat.st_size)
+
+
+@functools.lru_cache(maxsize=4)
+def _cached_description(path: str, mtime_ns: int, size: int) -> Description:
     return load_description(load_spec(path))
 
 

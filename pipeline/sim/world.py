@@ -24,6 +24,8 @@ from __future__ import annotations
 
 import math
 import tempfile
+from collections.abc import Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -135,7 +137,11 @@ class World:
         self._texture_dir: tempfile.TemporaryDirectory | None = None
         b = self.bullet
         b.resetSimulation()
-        b.setPhysicsEngineParameter(fixedTimeStep=self.time_step_s, numSolverIterations=scene.solver_iterations)
+        b.setPhysicsEngineParameter(
+            fixedTimeStep=self.time_step_s,
+            numSolverIterations=scene.solver_iterations,
+            solverResidualThreshold=scene.solver_residual_threshold,
+        )
         b.setGravity(0.0, 0.0, -scene.gravity_mps2)
         if gui:
             b.configureDebugVisualizer(b.COV_ENABLE_SHADOWS, int(scene.shadows))
@@ -172,6 +178,19 @@ class World:
         for _ in range(int(n)):
             step()
         self.step_count += int(n)
+
+    def set_solver_iterations(self, n: int) -> None:
+        """Most constraint-solver iterations per step from now on (``scene.solver_iterations[_free]``)."""
+        self.bullet.setPhysicsEngineParameter(numSolverIterations=int(n))
+
+    @contextmanager
+    def solver_residual(self, threshold: float) -> Iterator[None]:
+        """Run the solver to ``threshold`` (N s) inside the block, then back to ``scene.solver_residual_threshold``."""
+        self.bullet.setPhysicsEngineParameter(solverResidualThreshold=float(threshold))
+        try:
+            yield
+        finally:
+            self.bullet.setPhysicsEngineParameter(solverResidualThreshold=self.scene.solver_residual_threshold)
 
     def steps_for(self, duration_s: float) -> int:
         """Number of physics steps covering ``duration_s`` seconds (rounded up)."""
