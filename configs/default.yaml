@@ -71,7 +71,10 @@ motion:
   lift_height_m: 0.10          # lowest object point ends >= 5 cm up (task.lift_min_m)
   retreat_height_m: 0.06       # straight retreat after the release
   settle_s: 0.25               # object settles on the table before the capture
-  close_s: 0.3                 # 25 mm per finger at 0.1 m/s, then the force builds
+  close_max_s: 0.6             # the close ends once gripped (below), or after this (50 -> 3 mm takes about 0.4 s) ...
+  grip_force_fraction: 0.95    # ... gripped: both fingers push with 95 % of robot grip_force_n ...
+  grip_stall_m: 1.0e-5         # ... and the pad gap changed by less than 10 um ...
+  grip_settle_steps: 3         # ... over the last 3 physics steps
   hold_s: 1.0                  # hold after lifting, then the grasp check
   release_s: 0.25              # fingers open for this long before the retreat
   release_above_m: 0.004       # the place descent stops this far above the grasp height
@@ -96,9 +99,11 @@ task:
 scene:
   # The simulated cell (world frame: z up, origin at the robot base).
   physics_hz: 240               # fixed time step 1/240 s; simulated time = steps / physics_hz
-  solver_iterations: 150        # PyBullet constraint solver iterations per step, at most; while the fingers grip ...
-  solver_iterations_free: 30    # ... and while they are open (no held object to keep in the pads)
-  solver_residual_threshold: 1.0e-4   # the solver stops early once no impulse changes by more (N s; 20 N x 1/240 s = 0.08)
+  solver_iterations: 150        # PyBullet constraint solver iterations per step, at most ...
+  solver_residual_threshold: 1.0e-7   # ... fewer once no impulse changes by more (N s; PyBullet's default)
+  # Approach and home cross free space with empty fingers: nothing to hold, nothing to touch.
+  solver_iterations_transit: 30
+  solver_residual_threshold_transit: 1.0e-4   # (a 15 g finger at 0.1 m/s is 1.5e-3 N s)
   gravity_mps2: 9.81
   table_size_m: [1.2, 1.0, 0.05]     # the table box: x, y, thickness
   table_center_xy_m: [0.45, 0.0]     # its centre in the world

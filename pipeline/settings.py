@@ -150,13 +150,16 @@ class SceneSettings(Section):
 
     physics_hz: float = Field(..., ge=30.0, le=10000.0, description="fixed physics step rate, Hz")
     solver_iterations: int = Field(
-        ..., ge=10, le=10000, description="PyBullet constraint solver iterations (most), and while the fingers grip"
+        ..., ge=10, le=10000, description="PyBullet constraint solver iterations per step, at most"
     )
-    solver_iterations_free: int = Field(
-        ..., ge=1, le=10000, description="... while the fingers are open (approach, descend, release, retreat, home)"
+    solver_iterations_transit: int = Field(
+        ..., ge=1, le=10000, description="... while the arm crosses free space with empty fingers (approach, home)"
     )
     solver_residual_threshold: float = Field(
         ..., gt=0.0, le=1.0, description="the solver stops early once its largest impulse change is below this, N s"
+    )
+    solver_residual_threshold_transit: float = Field(
+        ..., gt=0.0, le=1.0, description="... and in free space (approach, home), N s"
     )
     gravity_mps2: float = Field(..., ge=0.0, le=100.0)
     table_size_m: Vec3 = Field(..., description="table box sides x, y and thickness, m")
@@ -480,7 +483,14 @@ class MotionSettings(Section):
     lift_height_m: float = Field(..., gt=0.0, le=0.5, description="straight lift after closing")
     retreat_height_m: float = Field(..., gt=0.0, le=0.5, description="straight retreat after releasing")
     settle_s: float = Field(..., ge=0.0, le=5.0, description="object settling before the capture, s")
-    close_s: float = Field(..., gt=0.0, le=5.0, description="time given to the fingers to close, s")
+    close_max_s: float = Field(
+        ..., gt=0.0, le=5.0, description="longest wait for the fingers to stop on the object at full force, s"
+    )
+    grip_force_fraction: float = Field(
+        ..., gt=0.0, le=1.0, description="gripped: both finger forces at least this share of robot grip_force_n ..."
+    )
+    grip_stall_m: float = Field(..., gt=0.0, le=0.01, description="... and the pad gap changing by less than this ...")
+    grip_settle_steps: int = Field(..., ge=1, le=1000, description="... over this many physics steps")
     hold_s: float = Field(..., ge=0.0, le=10.0, description="hold after lifting, before the grasp check, s")
     release_s: float = Field(..., gt=0.0, le=5.0, description="time given to the fingers to open, s")
     release_above_m: float = Field(..., ge=0.0, le=0.1, description="placing stops this far above the grasp height")

@@ -17,6 +17,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..robot.arm import Robot
+from ..settings import MotionSettings
 from ..sim.world import World
 from .planning import Segment
 
@@ -94,27 +95,47 @@ class ExecutionLog:
 
 
 class Executor:
-    """Steps ``world`` through segments with ``robot``, watching ``object_body`` and ``table_body``."""
+    """Steps ``world`` through segments with ``robot``, watching ``object_body`` and ``table_body``.
 
-    def __init__(self, world: World, robot: Robot, object_body: int, table_body: int):
+    ``motion`` says when a hold that waits for the grip (:attr:`Segment.until_gripped`) is over:
+    both finger forces at least ``grip_force_fraction`` of the robot's grip force and the pad gap
+    changed by less than ``grip_stall_m`` over the last ``grip_settle_steps`` steps.
+    """
+
+    def __init__(self, world: World, robot: Robot, object_body: int, table_body: int, motion: MotionSettings):
         self.world = world
         self.robot = robot
         self.object_body = object_body
         self.table_body = table_body
+        self.gripped_force_n = motion.grip_force_fraction * robot.spec.grip_force_n
+        self.grip_stall_m = motion.grip_stall_m
+        self.grip_settle_steps = motion.grip_settle_steps
         self.pads = tuple(robot.fingers)  # a PyBullet joint index is its child link's index
         self._link_names = {i: name for name, i in robot.index.links.items()}
 
     def _gripper(self, seg: Segment) -> None:
-        """The segment's finger command, and the solver effort it needs: a grip holds the object by
-        friction in the pads (``scene.solver_iterations``); open fingers hold nothing
-        (``scene.solver_iterations_free``)."""
+        """The segment's finger command, and the solver effort it needs: a transit through free space
+        (:attr:`Segment.transit`) touches nothing (``scene.solver_iterations_transit``,
+        ``solver_residual_threshold_transit``); every other segment grips, or has the pads at the
+        object or the table (``scene.solver_iterations``, ``solver_residual_threshold``)."""
         scene = self.world.scene
+        if seg.transit:
+            self.world.set_solver(scene.solver_iterations_transit, scene.solver_residual_threshold_transit)
+        else:
+            self.world.set_solver(scene.solver_iterations, scene.solver_residual_threshold)
         if seg.gripper_opening_m is None:
-            self.world.set_solver_iterations(scene.solver_iterations)
             self.robot.grip()
         else:
-            self.world.set_solver_iterations(scene.solver_iterations_free)
             self.robot.set_opening(seg.gripper_opening_m)
+
+    def _gripped(self, finger_q: np.ndarray, effort: np.ndarray) -> bool:
+        """Whether the fingers, logged over this segment so far as (steps, 2) positions and motor
+        efforts, have stopped with their full force (see the class docstring)."""
+        k = self.grip_settle_steps
+        if len(finger_q) <= k or (-effort[-1]).min() < self.gripped_force_n:
+            return False
+        gap = self.robot.gripper.opening_from(finger_q[-k - 1 :])
+        return bool(np.ptp(gap) < self.grip_stall_m)
 
     def run(self, segments: list[Segment], on_step: Callable[[int], None] | None = None) -> ExecutionLog:
         """Execute ``segments`` back to back; ``on_step(i)`` is called after step i (e.g. video)."""
@@ -160,10 +181,15 @@ class Executor:
                 if on_step is not None:
                     on_step(i)
                 i += 1
+                if seg.until_gripped and self._gripped(finger_q[start:i], effort[start:i]):
+                    break
             phases.append(Phase(seg.name, seg.kind, start, i))
             tcp_end.append(robot.tcp_pose()[:3, 3])
             min_z_end.append(world.aabb(obj_body)[0][2])
         dt = world.time_step_s
+        n = i  # a hold that ended once gripped leaves rows unused
+        finger_q, effort, obj, quat, pads = finger_q[:n], effort[:n], obj[:n], quat[:n], pads[:n]
+        rows = {k: v[:n] for k, v in rows.items()}
         opening = robot.gripper.opening_from(finger_q)
         return ExecutionLog(
             dt_s=dt,

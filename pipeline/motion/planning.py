@@ -78,6 +78,11 @@ class Segment:
         q, qd, qdd: (N, dof) joint positions rad, velocities rad/s, accelerations rad/s^2.
         gripper_opening_m: finger opening to hold during the segment, m; None: grip (close with
             the configured force and keep squeezing).
+        until_gripped: a hold that ends as soon as the fingers have stopped on the object with
+            their full force (:class:`~pipeline.motion.execution.Executor`); its duration is then
+            the longest wait.
+        transit: the motion crosses free space with nothing in the hand and nothing near it (the
+            executor may then spend less solver effort: ``scene.solver_*_transit``).
     """
 
     name: str
@@ -87,6 +92,8 @@ class Segment:
     qd: np.ndarray
     qdd: np.ndarray
     gripper_opening_m: float | None
+    until_gripped: bool = False
+    transit: bool = False
 
     @property
     def duration_s(self) -> float:
@@ -129,20 +136,33 @@ def _sample(traj: Trajectory, t_s: np.ndarray) -> tuple[np.ndarray, np.ndarray, 
 
 
 def joint_move(
-    name: str, q_start: np.ndarray, q_goal: np.ndarray, limits: Limits, dt_s: float, gripper_opening_m: float | None
+    name: str,
+    q_start: np.ndarray,
+    q_goal: np.ndarray,
+    limits: Limits,
+    dt_s: float,
+    gripper_opening_m: float | None,
+    transit: bool = False,
 ) -> Segment:
-    """Time-synchronised, jerk-limited joint motion between two rest states."""
+    """Time-synchronised, jerk-limited joint motion between two rest states (``transit``: see :class:`Segment`)."""
     traj = _ruckig(np.asarray(q_start), np.asarray(q_goal), limits, Synchronization.Time)
     t = _sample_times(traj.duration, dt_s)
     q, qd, qdd = _sample(traj, t)
-    return Segment(name, "joint", t, q, qd, qdd, gripper_opening_m)
+    return Segment(name, "joint", t, q, qd, qdd, gripper_opening_m, transit=transit)
 
 
-def hold(name: str, q: np.ndarray, duration_s: float, dt_s: float, gripper_opening_m: float | None) -> Segment:
-    """Stand still at ``q`` for ``duration_s`` (e.g. while the fingers close)."""
+def hold(
+    name: str,
+    q: np.ndarray,
+    duration_s: float,
+    dt_s: float,
+    gripper_opening_m: float | None,
+    until_gripped: bool = False,
+) -> Segment:
+    """Stand still at ``q`` for ``duration_s`` (with ``until_gripped``: at most that long)."""
     t = _sample_times(duration_s, dt_s)
     qs = np.repeat(np.asarray(q, dtype=float)[None], len(t), axis=0)
-    return Segment(name, "joint", t, qs, np.zeros_like(qs), np.zeros_like(qs), gripper_opening_m)
+    return Segment(name, "joint", t, qs, np.zeros_like(qs), np.zeros_like(qs), gripper_opening_m, until_gripped)
 
 
 def pose_xyzyaw(T_world_tcp: np.ndarray) -> np.ndarray:

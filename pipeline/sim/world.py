@@ -179,9 +179,12 @@ class World:
             step()
         self.step_count += int(n)
 
-    def set_solver_iterations(self, n: int) -> None:
-        """Most constraint-solver iterations per step from now on (``scene.solver_iterations[_free]``)."""
-        self.bullet.setPhysicsEngineParameter(numSolverIterations=int(n))
+    def set_solver(self, iterations: int, residual_threshold: float) -> None:
+        """From now on the constraint solver runs at most ``iterations`` per step and stops early once
+        no impulse changes by more than ``residual_threshold`` (N s)."""
+        self.bullet.setPhysicsEngineParameter(
+            numSolverIterations=int(iterations), solverResidualThreshold=float(residual_threshold)
+        )
 
     @contextmanager
     def solver_residual(self, threshold: float) -> Iterator[None]:

@@ -174,10 +174,11 @@ def plan_cycle(
             max_replans=m.max_replans,
         )
 
-    segs = [planning.joint_move("approach", home, q_pre, allowed, dt, open_m)]
+    # Approach and home cross free space with empty, open fingers (a cheaper solver: Segment.transit).
+    segs = [planning.joint_move("approach", home, q_pre, allowed, dt, open_m, transit=True)]
     segs.append(line("descend", T_pre, T_grasp, q_pre, open_m))
     q_grasp = segs[-1].q[-1]
-    segs.append(planning.hold("close", q_grasp, m.close_s, dt, None))
+    segs.append(planning.hold("close", q_grasp, m.close_max_s, dt, None, until_gripped=True))
     segs.append(line("lift", T_grasp, T_lift, q_grasp, None))
     q_lift = segs[-1].q[-1]
     segs.append(planning.hold("hold", q_lift, m.hold_s, dt, None))
@@ -188,7 +189,7 @@ def plan_cycle(
     release_m = robot.gripper.max_opening_m
     segs.append(planning.hold("release", q_place, m.release_s, dt, release_m))
     segs.append(line("retreat", T_place, T_retreat, q_place, release_m))
-    segs.append(planning.joint_move("home", segs[-1].q[-1], home, allowed, dt, release_m))
+    segs.append(planning.joint_move("home", segs[-1].q[-1], home, allowed, dt, release_m, transit=True))
     return segs, allowed
 
 
@@ -276,7 +277,8 @@ def run_cycle(
             return result
         with _timed(t, "execute"):
             hook = (lambda i: on_step(world, i)) if on_step is not None else None
-            result.log = Executor(world, robot, obj.body_id, world.table_id).run(result.segments, hook)
+            executor = Executor(world, robot, obj.body_id, world.table_id, settings.motion)
+            result.log = executor.run(result.segments, hook)
             speed = _settle(world, obj.body_id, settings)
         with _timed(t, "score"):
             result.score = score_cycle(

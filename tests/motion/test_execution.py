@@ -11,8 +11,10 @@ from pipeline.frames import make_T
 from pipeline.motion.execution import Executor, UnwantedContact
 from pipeline.motion.planning import Segment
 from pipeline.perception.locate import R_WORLD_TCP_DOWN
+from pipeline.settings import load_settings
 
 HALF = 0.005  # half side of the small boxes put against the robot
+MOTION = load_settings().motion
 
 
 def at_tcp(robot, offset_tcp) -> np.ndarray:
@@ -30,13 +32,12 @@ def far_box(world) -> int:
     return static_box(world, [0.8, 0.35, world.table_top_z + HALF])
 
 
-def still(robot, name, steps, opening=None, grip=False) -> Segment:
+def still(robot, name, steps, opening=None, grip=False, until_gripped=False) -> Segment:
     """Hold the current arm configuration for ``steps`` samples (open to ``opening``, or grip)."""
     q = np.repeat(robot.q()[None], steps, axis=0)
     opening = None if grip else (opening or robot.gripper.max_opening_m)
-    return Segment(
-        name, "joint", np.arange(steps) * robot.world.time_step_s, q, np.zeros_like(q), np.zeros_like(q), opening
-    )
+    t = np.arange(steps) * robot.world.time_step_s
+    return Segment(name, "joint", t, q, np.zeros_like(q), np.zeros_like(q), opening, until_gripped)
 
 
 def hand_box(world, robot) -> int:
@@ -78,7 +79,7 @@ def test_log_has_one_row_per_step_and_the_phases_partition_them(cell):
     segs = [moving, still(robot, "close", 1), still(robot, "lift", 3)]
     calls: list[int] = []
     step0 = world.step_count
-    log = Executor(world, robot, box, world.table_id).run(segs, on_step=calls.append)
+    log = Executor(world, robot, box, world.table_id, MOTION).run(segs, on_step=calls.append)
     n = sum(len(s.t_s) for s in segs)
     assert n == 8
     assert world.step_count - step0 == n and calls == list(range(n))
@@ -118,7 +119,7 @@ def test_each_segment_commands_the_gripper(cell):
     world, robot = cell
     box = far_box(world)
     segs = [still(robot, "close", 6, grip=True), still(robot, "release", 6, opening=robot.gripper.max_opening_m)]
-    log = Executor(world, robot, box, world.table_id).run(segs)
+    log = Executor(world, robot, box, world.table_id, MOTION).run(segs)
     close, release = log.phase("close"), log.phase("release")
     grip = log.opening_m[close.start : close.end]
     assert np.all(np.diff(grip) < 0) and grip[-1] < robot.gripper.max_opening_m - 0.003  # closing
@@ -132,7 +133,7 @@ def test_the_hand_on_the_object_is_an_unwanted_contact_once_per_phase(cell):
     world, robot = cell
     box = hand_box(world, robot)
     dt = world.time_step_s
-    log = Executor(world, robot, box, world.table_id).run([still(robot, "descend", 4), still(robot, "lift", 3)])
+    log = Executor(world, robot, box, world.table_id, MOTION).run([still(robot, "descend", 4), still(robot, "lift", 3)])
     assert links_touching(world, robot, box) == {robot.index.links["panda_hand"]}
     assert log.unwanted == (
         UnwantedContact("descend", pytest.approx(1 * dt), "panda_hand", "object"),
@@ -145,7 +146,7 @@ def test_the_hand_on_the_object_is_an_unwanted_contact_once_per_phase(cell):
 def test_one_pad_on_the_object_is_a_pad_contact_not_an_unwanted_one(cell, side):
     world, robot = cell
     box = pad_box(world, robot, side)
-    log = Executor(world, robot, box, world.table_id).run([still(robot, "close", 3)])
+    log = Executor(world, robot, box, world.table_id, MOTION).run([still(robot, "close", 3)])
     touching = links_touching(world, robot, box)
     assert len(touching) == 1 and touching <= set(robot.fingers)
     k = robot.fingers.index(touching.pop())  # columns of pads_on_object follow robot.fingers
@@ -157,7 +158,7 @@ def test_both_pads_on_the_object(cell):
     world, robot = cell
     y = robot.gripper.max_opening_m / 2 + 0.0015
     box = static_box(world, at_tcp(robot, [0.0, 0.0, 0.003]), half=(0.01, y, 0.008))
-    log = Executor(world, robot, box, world.table_id).run([still(robot, "close", 3)])
+    log = Executor(world, robot, box, world.table_id, MOTION).run([still(robot, "close", 3)])
     assert links_touching(world, robot, box) == set(robot.fingers)
     assert log.pads_on_object.all() and log.unwanted == ()
 
@@ -170,7 +171,7 @@ def test_a_pad_on_the_table_is_neither_unwanted_nor_on_the_object(cell):
     q = robot.kinematics.reach(T, robot.q(), robot.settings)
     assert q is not None
     robot.reset(q, opening_m=robot.gripper.max_opening_m)
-    log = Executor(world, robot, box, world.table_id).run([still(robot, "descend", 3)])
+    log = Executor(world, robot, box, world.table_id, MOTION).run([still(robot, "descend", 3)])
     touching = links_touching(world, robot, world.table_id)
     assert touching and touching <= set(robot.fingers)
     assert log.unwanted == () and not log.pads_on_object.any()
@@ -180,7 +181,7 @@ def test_another_link_on_the_table_is_an_unwanted_contact(cell):
     # The executor tells the table by its body id: here the box in the palm is that body.
     world, robot = cell
     table = hand_box(world, robot)
-    log = Executor(world, robot, far_box(world), table).run([still(robot, "place", 3)])
+    log = Executor(world, robot, far_box(world), table, MOTION).run([still(robot, "place", 3)])
     assert log.unwanted == (UnwantedContact("place", pytest.approx(world.time_step_s), "panda_hand", "table"),)
     assert not log.pads_on_object.any()
 
@@ -188,13 +189,36 @@ def test_another_link_on_the_table_is_an_unwanted_contact(cell):
 def test_a_pad_on_the_body_given_as_table_is_not_a_pad_contact(cell):
     world, robot = cell
     table = pad_box(world, robot, 1)
-    log = Executor(world, robot, far_box(world), table).run([still(robot, "place", 3)])
+    log = Executor(world, robot, far_box(world), table, MOTION).run([still(robot, "place", 3)])
     assert links_touching(world, robot, table) and log.unwanted == () and not log.pads_on_object.any()
 
 
 def test_contacts_with_other_bodies_are_ignored(cell):
     world, robot = cell
     hand_other, pad_other = hand_box(world, robot), pad_box(world, robot, -1)
-    log = Executor(world, robot, far_box(world), world.table_id).run([still(robot, "transport", 3)])
+    log = Executor(world, robot, far_box(world), world.table_id, MOTION).run([still(robot, "transport", 3)])
     assert links_touching(world, robot, hand_other) and links_touching(world, robot, pad_other)
     assert log.unwanted == () and not log.pads_on_object.any()
+
+
+# --- a close that waits for the grip ---------------------------------------------------------------
+
+
+def test_a_close_that_waits_for_the_grip_ends_once_the_fingers_squeeze(cell):
+    world, robot = cell
+    box = static_box(world, at_tcp(robot, [0.0, 0.0, 0.003]), half=(0.01, 0.01, 0.008))  # 20 mm between the pads
+    segs = [still(robot, "close", 240, grip=True, until_gripped=True), still(robot, "lift", 5, grip=True)]
+    log = Executor(world, robot, box, world.table_id, MOTION).run(segs)
+    close = log.phase("close")
+    assert close.end - close.start < 240  # ended early ...
+    assert log.finger_force_n[close.end - 1].min() >= MOTION.grip_force_fraction * robot.spec.grip_force_n
+    assert abs(log.opening_m[close.end - 1] - 0.02) < 0.002  # ... on the box
+    assert log.phase("lift").end == len(log.t_s) == close.end + 5  # the rest follows at once
+    assert log.q_cmd.shape == (len(log.t_s), robot.n_arm) and log.pads_on_object[close.end - 1].all()
+
+
+def test_a_plain_close_runs_its_whole_duration(cell):
+    world, robot = cell
+    box = static_box(world, at_tcp(robot, [0.0, 0.0, 0.003]), half=(0.01, 0.01, 0.008))
+    log = Executor(world, robot, box, world.table_id, MOTION).run([still(robot, "close", 120, grip=True)])
+    assert len(log.t_s) == 120
