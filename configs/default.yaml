@@ -101,9 +101,15 @@ scene:
   physics_hz: 240               # fixed time step 1/240 s; simulated time = steps / physics_hz
   solver_iterations: 150        # PyBullet constraint solver iterations per step, at most ...
   solver_residual_threshold: 1.0e-7   # ... fewer once no impulse changes by more (N s; PyBullet's default)
-  # Approach and home cross free space with empty fingers: nothing to hold, nothing to touch.
-  solver_iterations_transit: 30
-  solver_residual_threshold_transit: 1.0e-4   # (a 15 g finger at 0.1 m/s is 1.5e-3 N s)
+  # While the fingers are open (position control), no robot link touches anything and the hand and
+  # fingers are clear of the table and the object, the arm moves through free space: little solver
+  # effort suffices. A grip, a contact or a near approach gets the full effort above.
+  solver_iterations_free: 30
+  solver_residual_threshold_free: 1.0e-4   # (a 15 g finger at 0.1 m/s is 1.5e-3 N s)
+  solver_free_margin_m: 0.01    # clear: 1 cm (6 physics steps at 0.4 m/s) between the gripper's box and table or object box
+  # Once closed, the stalled fingers push with their force limit from lift to place: the impulses
+  # converge to it well before PyBullet's 1e-7.
+  solver_residual_threshold_holding: 1.0e-5
   gravity_mps2: 9.81
   table_size_m: [1.2, 1.0, 0.05]     # the table box: x, y, thickness
   table_center_xy_m: [0.45, 0.0]     # its centre in the world

@@ -152,14 +152,21 @@ class SceneSettings(Section):
     solver_iterations: int = Field(
         ..., ge=10, le=10000, description="PyBullet constraint solver iterations per step, at most"
     )
-    solver_iterations_transit: int = Field(
-        ..., ge=1, le=10000, description="... while the arm crosses free space with empty fingers (approach, home)"
+    solver_iterations_free: int = Field(
+        ..., ge=1, le=10000, description="... while the fingers are open and no robot link touches anything"
     )
     solver_residual_threshold: float = Field(
         ..., gt=0.0, le=1.0, description="the solver stops early once its largest impulse change is below this, N s"
     )
-    solver_residual_threshold_transit: float = Field(
-        ..., gt=0.0, le=1.0, description="... and in free space (approach, home), N s"
+    solver_residual_threshold_free: float = Field(..., gt=0.0, le=1.0, description="... and then, N s")
+    solver_residual_threshold_holding: float = Field(
+        ..., gt=0.0, le=1.0, description="while the closed fingers squeeze the object (lift to place), N s"
+    )
+    solver_free_margin_m: float = Field(
+        ...,
+        ge=0.0,
+        le=1.0,
+        description="... and the hand and fingers farther than this from the table and the object, m",
     )
     gravity_mps2: float = Field(..., ge=0.0, le=100.0)
     table_size_m: Vec3 = Field(..., description="table box sides x, y and thickness, m")

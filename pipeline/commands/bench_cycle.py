@@ -23,6 +23,14 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
         metavar="REV",
         help="also run every cycle on git commit REV (a temporary worktree), back to back, and print both",
     )
+    p.add_argument(
+        "--baseline-set",
+        dest="baseline_overrides",
+        metavar="K=V",
+        action="append",
+        default=[],
+        help="also run every cycle on this checkout with these overrides (repeatable): a setting, side by side",
+    )
     p.add_argument("--out", metavar="FILE", help="write every cycle's record and the summaries to this JSON file")
     p.add_argument("--json", action="store_true", help="print the summaries as one JSON object on stdout")
 
@@ -50,15 +58,20 @@ def run(args: argparse.Namespace) -> int:
     jobs = [(o, args.first_seed + k) for k in range(args.trials) for o in objects]
     records: dict[str, list[dict[str, Any]]] = {}
     with ExitStack() as stack:
-        sides = []
+        sides: list[tuple[str, Path, list[str]]] = []
+        if args.compare and args.baseline_overrides:
+            raise InputError("--compare and --baseline-set: give one of them")
         if args.compare:
             root, sha = stack.enter_context(worktree(args.compare))
-            sides.append((f"{args.compare}"[:12] if args.compare != sha else sha, root))
-        sides.append(("this checkout", PACKAGE_ROOT))
+            sides.append((args.compare[:12], root, list(args.overrides)))
+        elif args.baseline_overrides:
+            settings_from(argparse.Namespace(config=args.config, overrides=args.overrides + args.baseline_overrides))
+            sides.append(("baseline-set", PACKAGE_ROOT, list(args.overrides) + list(args.baseline_overrides)))
+        sides.append(("this checkout", PACKAGE_ROOT, list(args.overrides)))
         workers = []
-        for label, root in sides:
+        for label, root, overrides in sides:
             info(f"bench-cycle: starting the worker for {label} ({root})")
-            w = Worker(label, root, args.config, list(args.overrides))
+            w = Worker(label, root, args.config, overrides)
             stack.callback(w.close)
             w.run(*jobs[0])  # warm-up (imports, caches), not counted
             workers.append(w)

@@ -97,6 +97,9 @@ class ExecutionLog:
 class Executor:
     """Steps ``world`` through segments with ``robot``, watching ``object_body`` and ``table_body``.
 
+    The solver works hard only where it matters (:meth:`_solver`): while the fingers grip, touch,
+    or come near the table or the object; an arm moving through free space needs few iterations.
+
     ``motion`` says when a hold that waits for the grip (:attr:`Segment.until_gripped`) is over:
     both finger forces at least ``grip_force_fraction`` of the robot's grip force and the pad gap
     changed by less than ``grip_stall_m`` over the last ``grip_settle_steps`` steps.
@@ -110,23 +113,52 @@ class Executor:
         self.gripped_force_n = motion.grip_force_fraction * robot.spec.grip_force_n
         self.grip_stall_m = motion.grip_stall_m
         self.grip_settle_steps = motion.grip_settle_steps
+        self._mode: str | None = None  # the solver mode last set (None: not yet)
         self.pads = tuple(robot.fingers)  # a PyBullet joint index is its child link's index
         self._link_names = {i: name for name, i in robot.index.links.items()}
 
     def _gripper(self, seg: Segment) -> None:
-        """The segment's finger command, and the solver effort it needs: a transit through free space
-        (:attr:`Segment.transit`) touches nothing (``scene.solver_iterations_transit``,
-        ``solver_residual_threshold_transit``); every other segment grips, or has the pads at the
-        object or the table (``scene.solver_iterations``, ``solver_residual_threshold``)."""
-        scene = self.world.scene
-        if seg.transit:
-            self.world.set_solver(scene.solver_iterations_transit, scene.solver_residual_threshold_transit)
-        else:
-            self.world.set_solver(scene.solver_iterations, scene.solver_residual_threshold)
         if seg.gripper_opening_m is None:
             self.robot.grip()
         else:
             self.robot.set_opening(seg.gripper_opening_m)
+
+    def _clear(self) -> bool:
+        """Whether the hand and fingers are more than ``scene.solver_free_margin_m`` from the table
+        top and from the object's box (after the last step; boxes, so conservative)."""
+        margin = self.world.scene.solver_free_margin_m
+        lo, hi = self.robot.gripper_aabb()
+        if lo[2] < self.world.table_top_z + margin:
+            return False
+        olo, ohi = self.world.aabb(self.object_body)
+        return any(lo[k] > ohi[k] + margin or hi[k] < olo[k] - margin for k in range(3))
+
+    def _solver(self, mode: str) -> None:
+        """Solver effort for the next step, set only when ``mode`` changes:
+
+        * ``"free"``: fingers position-controlled, no robot link touching anything and the gripper
+          clear of table and object (:meth:`_clear`): ``scene.solver_iterations_free`` and
+          ``solver_residual_threshold_free``;
+        * ``"holding"``: the fingers squeeze after the close: ``scene.solver_iterations`` and
+          ``solver_residual_threshold_holding``;
+        * ``"full"``: anything else (closing, touching, near): ``scene.solver_iterations`` and
+          ``solver_residual_threshold``.
+        """
+        if mode != self._mode:
+            scene = self.world.scene
+            iterations, residual = {
+                "free": (scene.solver_iterations_free, scene.solver_residual_threshold_free),
+                "holding": (scene.solver_iterations, scene.solver_residual_threshold_holding),
+                "full": (scene.solver_iterations, scene.solver_residual_threshold),
+            }[mode]
+            self.world.set_solver(iterations, residual)
+            self._mode = mode
+
+    def _mode_for(self, seg: Segment, touching: set[tuple[int, int]]) -> str:
+        """The solver mode (:meth:`_solver`) of the next step of ``seg``."""
+        if seg.gripper_opening_m is None:
+            return "full" if seg.until_gripped else "holding"
+        return "free" if not touching and self._clear() else "full"
 
     def _gripped(self, finger_q: np.ndarray, effort: np.ndarray) -> bool:
         """Whether the fingers, logged over this segment so far as (steps, 2) positions and motor
@@ -157,12 +189,15 @@ class Executor:
             m = len(seg.t_s)
             for name in ("q", "qd", "qdd"):  # the commands, logged as given
                 rows[f"{name}_cmd"][start : start + m] = getattr(seg, name)[:m]
+            touching: set[tuple[int, int]] = robot.touching()
             for k in range(m):
                 robot.hold_arm(seg.q[k], seg.qd[k])
+                self._solver(self._mode_for(seg, touching))
                 world.step()
                 q_meas[i], finger_q[i], effort[i] = robot.step_states()
                 obj[i], quat[i] = world.position_quat(obj_body)
-                for link, other in robot.touching():
+                touching = robot.touching()
+                for link, other in touching:
                     if other == obj_body and link in self.pads:
                         pads[i, self.pads.index(link)] = True
                     elif other in (obj_body, self.table_body) and link not in self.pads:

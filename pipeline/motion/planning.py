@@ -81,8 +81,6 @@ class Segment:
         until_gripped: a hold that ends as soon as the fingers have stopped on the object with
             their full force (:class:`~pipeline.motion.execution.Executor`); its duration is then
             the longest wait.
-        transit: the motion crosses free space with nothing in the hand and nothing near it (the
-            executor may then spend less solver effort: ``scene.solver_*_transit``).
     """
 
     name: str
@@ -93,7 +91,6 @@ class Segment:
     qdd: np.ndarray
     gripper_opening_m: float | None
     until_gripped: bool = False
-    transit: bool = False
 
     @property
     def duration_s(self) -> float:
@@ -136,19 +133,13 @@ def _sample(traj: Trajectory, t_s: np.ndarray) -> tuple[np.ndarray, np.ndarray, 
 
 
 def joint_move(
-    name: str,
-    q_start: np.ndarray,
-    q_goal: np.ndarray,
-    limits: Limits,
-    dt_s: float,
-    gripper_opening_m: float | None,
-    transit: bool = False,
+    name: str, q_start: np.ndarray, q_goal: np.ndarray, limits: Limits, dt_s: float, gripper_opening_m: float | None
 ) -> Segment:
-    """Time-synchronised, jerk-limited joint motion between two rest states (``transit``: see :class:`Segment`)."""
+    """Time-synchronised, jerk-limited joint motion between two rest states."""
     traj = _ruckig(np.asarray(q_start), np.asarray(q_goal), limits, Synchronization.Time)
     t = _sample_times(traj.duration, dt_s)
     q, qd, qdd = _sample(traj, t)
-    return Segment(name, "joint", t, q, qd, qdd, gripper_opening_m, transit=transit)
+    return Segment(name, "joint", t, q, qd, qdd, gripper_opening_m)
 
 
 def hold(

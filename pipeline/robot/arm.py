@@ -112,7 +112,8 @@ class Robot:
         # The executor's every-step calls, bound once (each attribute read of a BulletClient builds a
         # new functools.partial).
         b = self.world.bullet
-        self._get_joint_states, self._get_contacts = b.getJointStates, b.getContactPoints
+        self._get_joint_states, self._get_contacts, self._get_aabb = b.getJointStates, b.getContactPoints, b.getAABB
+        self._gripper_links = [self.index.links[self.spec.hand_link], *self.fingers]
         self._motor_control, self._position_control = b.setJointMotorControlArray, b.POSITION_CONTROL
         self._arm_force = [
             self.spec.max_arm_force_scale * self.world.bullet.getJointInfo(self.body, j)[10] for j in self.arm
@@ -174,6 +175,14 @@ class Robot:
         q = tuple(s[0] for s in states)
         n = self.n_arm
         return q[:n], q[n:], (states[n][3], states[n + 1][3])
+
+    def gripper_aabb(self) -> tuple[tuple[float, float, float], tuple[float, float, float]]:
+        """(lower, upper) corners of the box around the hand and both fingers, world frame, m
+        (PyBullet's padded link boxes: conservative)."""
+        boxes = [self._get_aabb(self.body, link) for link in self._gripper_links]
+        lo = tuple(min(b[0][k] for b in boxes) for k in range(3))
+        hi = tuple(max(b[1][k] for b in boxes) for k in range(3))
+        return lo, hi
 
     def touching(self) -> set[tuple[int, int]]:
         """Distinct (robot link, other body) pairs in contact after the last step (cheaper than

@@ -174,8 +174,7 @@ def plan_cycle(
             max_replans=m.max_replans,
         )
 
-    # Approach and home cross free space with empty, open fingers (a cheaper solver: Segment.transit).
-    segs = [planning.joint_move("approach", home, q_pre, allowed, dt, open_m, transit=True)]
+    segs = [planning.joint_move("approach", home, q_pre, allowed, dt, open_m)]
     segs.append(line("descend", T_pre, T_grasp, q_pre, open_m))
     q_grasp = segs[-1].q[-1]
     segs.append(planning.hold("close", q_grasp, m.close_max_s, dt, None, until_gripped=True))
@@ -189,7 +188,7 @@ def plan_cycle(
     release_m = robot.gripper.max_opening_m
     segs.append(planning.hold("release", q_place, m.release_s, dt, release_m))
     segs.append(line("retreat", T_place, T_retreat, q_place, release_m))
-    segs.append(planning.joint_move("home", segs[-1].q[-1], home, allowed, dt, release_m, transit=True))
+    segs.append(planning.joint_move("home", segs[-1].q[-1], home, allowed, dt, release_m))
     return segs, allowed
 
 
