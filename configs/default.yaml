@@ -76,7 +76,8 @@ motion:
   grip_stall_m: 1.0e-5         # ... and the pad gap changed by less than 10 um ...
   grip_settle_steps: 3         # ... over the last 3 physics steps
   hold_s: 1.0                  # hold after lifting, then the grasp check
-  release_s: 0.25              # fingers open for this long before the retreat
+  release_max_s: 0.25          # the release ends once the pads are open (below), or after this
+  open_tolerance_m: 0.001      # open: the pad gap within 1 mm of the commanded opening
   release_above_m: 0.004       # the place descent stops this far above the grasp height
   path_ik_max_error_m: 1.0e-4    # a path sample whose IK misses by more is out of reach ...
   path_ik_max_error_deg: 0.0573  # ... or by more than this (1e-3 rad)
@@ -107,6 +108,12 @@ scene:
   solver_iterations_free: 30
   solver_residual_threshold_free: 1.0e-4   # (a 15 g finger at 0.1 m/s is 1.5e-3 N s)
   solver_free_margin_m: 0.01    # clear: 1 cm (6 physics steps at 0.4 m/s) between the gripper's box and table or object box
+  # An object at rest that the robot does not touch sleeps: the simulator skips its contacts with
+  # the table (most of a step's cost for a plate of many convex pieces) until the fingers touch it.
+  sleep_at_rest: true
+  sleep_speed_m_s: 0.002        # at rest: slower than 2 mm/s ...
+  sleep_spin_rad_s: 0.02        # ... turning slower than 0.02 rad/s ...
+  sleep_after_steps: 12         # ... for 12 physics steps (50 ms)
   # Once closed, the stalled fingers push with their force limit from lift to place: the impulses
   # converge to it well before PyBullet's 1e-7.
   solver_residual_threshold_holding: 1.0e-5

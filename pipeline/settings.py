@@ -162,6 +162,10 @@ class SceneSettings(Section):
     solver_residual_threshold_holding: float = Field(
         ..., gt=0.0, le=1.0, description="while the closed fingers squeeze the object (lift to place), N s"
     )
+    sleep_at_rest: bool = Field(..., description="an object at rest that the robot does not touch sleeps")
+    sleep_speed_m_s: float = Field(..., gt=0.0, le=1.0, description="at rest: slower than this, m/s ...")
+    sleep_spin_rad_s: float = Field(..., gt=0.0, le=10.0, description="... turning slower than this, rad/s ...")
+    sleep_after_steps: int = Field(..., ge=1, le=10000, description="... for this many physics steps")
     solver_free_margin_m: float = Field(
         ...,
         ge=0.0,
@@ -499,7 +503,10 @@ class MotionSettings(Section):
     grip_stall_m: float = Field(..., gt=0.0, le=0.01, description="... and the pad gap changing by less than this ...")
     grip_settle_steps: int = Field(..., ge=1, le=1000, description="... over this many physics steps")
     hold_s: float = Field(..., ge=0.0, le=10.0, description="hold after lifting, before the grasp check, s")
-    release_s: float = Field(..., gt=0.0, le=5.0, description="time given to the fingers to open, s")
+    release_max_s: float = Field(..., gt=0.0, le=5.0, description="longest wait for the fingers to open, s ...")
+    open_tolerance_m: float = Field(
+        ..., gt=0.0, le=0.01, description="... open: the pad gap this close to its target, m"
+    )
     release_above_m: float = Field(..., ge=0.0, le=0.1, description="placing stops this far above the grasp height")
     path_ik_max_error_m: float = Field(
         ..., gt=0.0, le=0.01, description="a path sample farther than this is out of reach, m"

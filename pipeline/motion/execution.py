@@ -10,6 +10,7 @@ physics step; wall-clock time is only measured, never used.
 
 from __future__ import annotations
 
+import math
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -99,10 +100,12 @@ class Executor:
 
     The solver works hard only where it matters (:meth:`_solver`): while the fingers grip, touch,
     or come near the table or the object; an arm moving through free space needs few iterations.
+    An object at rest that the robot does not touch sleeps (:meth:`_watch_rest`).
 
-    ``motion`` says when a hold that waits for the grip (:attr:`Segment.until_gripped`) is over:
-    both finger forces at least ``grip_force_fraction`` of the robot's grip force and the pad gap
-    changed by less than ``grip_stall_m`` over the last ``grip_settle_steps`` steps.
+    ``motion`` says when a hold that ends early (:attr:`Segment.until`) is over: "gripped", both
+    finger forces at least ``grip_force_fraction`` of the robot's grip force and the pad gap
+    changed by less than ``grip_stall_m`` over the last ``grip_settle_steps`` steps; "opened", the
+    pad gap within ``open_tolerance_m`` of the commanded opening.
     """
 
     def __init__(self, world: World, robot: Robot, object_body: int, table_body: int, motion: MotionSettings):
@@ -113,7 +116,12 @@ class Executor:
         self.gripped_force_n = motion.grip_force_fraction * robot.spec.grip_force_n
         self.grip_stall_m = motion.grip_stall_m
         self.grip_settle_steps = motion.grip_settle_steps
+        self.open_tolerance_m = motion.open_tolerance_m
         self._mode: str | None = None  # the solver mode last set (None: not yet)
+        scene = world.scene
+        self.sleep_speed_m_s, self.sleep_spin_rad_s = scene.sleep_speed_m_s, scene.sleep_spin_rad_s
+        self.sleep_after_steps = scene.sleep_after_steps if scene.sleep_at_rest else 0
+        self._still_steps = 0  # steps the object has been at rest and untouched
         self.pads = tuple(robot.fingers)  # a PyBullet joint index is its child link's index
         self._link_names = {i: name for name, i in robot.index.links.items()}
 
@@ -157,8 +165,34 @@ class Executor:
     def _mode_for(self, seg: Segment, touching: set[tuple[int, int]]) -> str:
         """The solver mode (:meth:`_solver`) of the next step of ``seg``."""
         if seg.gripper_opening_m is None:
-            return "full" if seg.until_gripped else "holding"
+            return "full" if seg.until == "gripped" else "holding"
         return "free" if not touching and self._clear() else "full"
+
+    def _watch_rest(self, touched: bool) -> None:
+        """Put the object to sleep (:meth:`World.put_to_sleep`) once it has been untouched by the
+        robot and slower than ``scene.sleep_speed_m_s`` / ``sleep_spin_rad_s`` for
+        ``scene.sleep_after_steps`` steps; the robot's next touch wakes it."""
+        if not self.sleep_after_steps:
+            return
+        if touched:
+            self._still_steps = 0
+            return
+        lin, ang = self.world.base_velocity(self.object_body)
+        if math.hypot(*lin) > self.sleep_speed_m_s or math.hypot(*ang) > self.sleep_spin_rad_s:
+            self._still_steps = 0
+            return
+        self._still_steps += 1
+        if self._still_steps == self.sleep_after_steps:
+            self.world.put_to_sleep(self.object_body)
+
+    def _ended(self, seg: Segment, finger_q: np.ndarray, effort: np.ndarray) -> bool:
+        """Whether a hold with ``seg.until`` is over, from its (steps, 2) finger positions and efforts."""
+        if seg.until == "gripped":
+            return self._gripped(finger_q, effort)
+        assert seg.gripper_opening_m is not None  # "opened": the pads at the commanded gap
+        gap = float(self.robot.gripper.opening_from(finger_q[-1]))
+        target = min(seg.gripper_opening_m, self.robot.gripper.max_opening_m)
+        return abs(gap - target) <= self.open_tolerance_m
 
     def _gripped(self, finger_q: np.ndarray, effort: np.ndarray) -> bool:
         """Whether the fingers, logged over this segment so far as (steps, 2) positions and motor
@@ -197,6 +231,7 @@ class Executor:
                 q_meas[i], finger_q[i], effort[i] = robot.step_states()
                 obj[i], quat[i] = world.position_quat(obj_body)
                 touching = robot.touching()
+                self._watch_rest(any(other == obj_body for _, other in touching))
                 for link, other in touching:
                     if other == obj_body and link in self.pads:
                         pads[i, self.pads.index(link)] = True
@@ -216,7 +251,7 @@ class Executor:
                 if on_step is not None:
                     on_step(i)
                 i += 1
-                if seg.until_gripped and self._gripped(finger_q[start:i], effort[start:i]):
+                if seg.until is not None and self._ended(seg, finger_q[start:i], effort[start:i]):
                     break
             phases.append(Phase(seg.name, seg.kind, start, i))
             tcp_end.append(robot.tcp_pose()[:3, 3])

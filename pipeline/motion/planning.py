@@ -44,6 +44,9 @@ class PlanningError(PipelineError):
 LIMIT_KINDS = ("velocity", "acceleration", "jerk")
 """What :class:`Limits` bound, in this order (the keys of :func:`peak_values`)."""
 
+UNTIL = (None, "gripped", "opened")
+"""How a hold may end early (:attr:`Segment.until`)."""
+
 LIMIT_SLACK = 1e-6
 """Relative slack of a limit check: ruckig's profiles touch their limits up to rounding."""
 
@@ -78,9 +81,10 @@ class Segment:
         q, qd, qdd: (N, dof) joint positions rad, velocities rad/s, accelerations rad/s^2.
         gripper_opening_m: finger opening to hold during the segment, m; None: grip (close with
             the configured force and keep squeezing).
-        until_gripped: a hold that ends as soon as the fingers have stopped on the object with
-            their full force (:class:`~pipeline.motion.execution.Executor`); its duration is then
-            the longest wait.
+        until: a hold that ends early (:class:`~pipeline.motion.execution.Executor`), its
+            duration then the longest wait: "gripped" once the fingers have stopped on the object
+            with their full force, "opened" once the pads are at ``gripper_opening_m``; None runs
+            the whole segment.
     """
 
     name: str
@@ -90,7 +94,7 @@ class Segment:
     qd: np.ndarray
     qdd: np.ndarray
     gripper_opening_m: float | None
-    until_gripped: bool = False
+    until: str | None = None
 
     @property
     def duration_s(self) -> float:
@@ -148,12 +152,14 @@ def hold(
     duration_s: float,
     dt_s: float,
     gripper_opening_m: float | None,
-    until_gripped: bool = False,
+    until: str | None = None,
 ) -> Segment:
-    """Stand still at ``q`` for ``duration_s`` (with ``until_gripped``: at most that long)."""
+    """Stand still at ``q`` for ``duration_s`` (with ``until``: at most that long, see :class:`Segment`)."""
+    if until not in UNTIL:
+        raise ValueError(f"until={until!r}: expected one of {UNTIL}")
     t = _sample_times(duration_s, dt_s)
     qs = np.repeat(np.asarray(q, dtype=float)[None], len(t), axis=0)
-    return Segment(name, "joint", t, qs, np.zeros_like(qs), np.zeros_like(qs), gripper_opening_m, until_gripped)
+    return Segment(name, "joint", t, qs, np.zeros_like(qs), np.zeros_like(qs), gripper_opening_m, until)
 
 
 def pose_xyzyaw(T_world_tcp: np.ndarray) -> np.ndarray:

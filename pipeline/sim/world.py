@@ -131,6 +131,7 @@ class World:
             self.bullet = BulletClient(connection_mode=pybullet.GUI if gui else pybullet.DIRECT)
         self._step_simulation = self.bullet.stepSimulation  # bound once (a BulletClient attribute read
         self._base_pose = self.bullet.getBasePositionAndOrientation  # builds a new partial each time)
+        self._base_velocity = self.bullet.getBaseVelocity
         self.time_step_s = 1.0 / scene.physics_hz
         self.step_count = 0
         self.camera: PinholeCamera = rig_camera(scene.camera)
@@ -343,8 +344,15 @@ class World:
 
     def base_velocity(self, body_id: int) -> tuple[np.ndarray, np.ndarray]:
         """(linear (3,) m/s, angular (3,) rad/s) velocity of a body's base, world frame."""
-        lin, ang = self.bullet.getBaseVelocity(int(body_id))
+        lin, ang = self._base_velocity(int(body_id))
         return np.asarray(lin, dtype=float), np.asarray(ang, dtype=float)
+
+    def put_to_sleep(self, body_id: int) -> None:
+        """Let a body at rest sleep: the simulator skips it until an awake body touches it (then it
+        wakes by itself), so a resting object costs nothing while the arm moves elsewhere."""
+        b = self.bullet
+        b.changeDynamics(int(body_id), -1, activationState=pybullet.ACTIVATION_STATE_ENABLE_SLEEPING)
+        b.changeDynamics(int(body_id), -1, activationState=pybullet.ACTIVATION_STATE_SLEEP)
 
     def aabb(self, body_id: int) -> tuple[np.ndarray, np.ndarray]:
         """(lower (3,), upper (3,)) corners of a body's axis-aligned bounding box, world frame, metres.

@@ -177,7 +177,7 @@ def plan_cycle(
     segs = [planning.joint_move("approach", home, q_pre, allowed, dt, open_m)]
     segs.append(line("descend", T_pre, T_grasp, q_pre, open_m))
     q_grasp = segs[-1].q[-1]
-    segs.append(planning.hold("close", q_grasp, m.close_max_s, dt, None, until_gripped=True))
+    segs.append(planning.hold("close", q_grasp, m.close_max_s, dt, None, until="gripped"))
     segs.append(line("lift", T_grasp, T_lift, q_grasp, None))
     q_lift = segs[-1].q[-1]
     segs.append(planning.hold("hold", q_lift, m.hold_s, dt, None))
@@ -186,7 +186,7 @@ def plan_cycle(
     q_place = segs[-1].q[-1]
     # Released wide open: an object that shifted in the hand must not stay on a pad during the retreat.
     release_m = robot.gripper.max_opening_m
-    segs.append(planning.hold("release", q_place, m.release_s, dt, release_m))
+    segs.append(planning.hold("release", q_place, m.release_max_s, dt, release_m, until="opened"))
     segs.append(line("retreat", T_place, T_retreat, q_place, release_m))
     segs.append(planning.joint_move("home", segs[-1].q[-1], home, allowed, dt, release_m))
     return segs, allowed

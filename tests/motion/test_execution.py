@@ -32,12 +32,12 @@ def far_box(world) -> int:
     return static_box(world, [0.8, 0.35, world.table_top_z + HALF])
 
 
-def still(robot, name, steps, opening=None, grip=False, until_gripped=False) -> Segment:
+def still(robot, name, steps, opening=None, grip=False, until=None) -> Segment:
     """Hold the current arm configuration for ``steps`` samples (open to ``opening``, or grip)."""
     q = np.repeat(robot.q()[None], steps, axis=0)
     opening = None if grip else (opening or robot.gripper.max_opening_m)
     t = np.arange(steps) * robot.world.time_step_s
-    return Segment(name, "joint", t, q, np.zeros_like(q), np.zeros_like(q), opening, until_gripped)
+    return Segment(name, "joint", t, q, np.zeros_like(q), np.zeros_like(q), opening, until)
 
 
 def hand_box(world, robot) -> int:
@@ -207,7 +207,7 @@ def test_contacts_with_other_bodies_are_ignored(cell):
 def test_a_close_that_waits_for_the_grip_ends_once_the_fingers_squeeze(cell):
     world, robot = cell
     box = static_box(world, at_tcp(robot, [0.0, 0.0, 0.003]), half=(0.01, 0.01, 0.008))  # 20 mm between the pads
-    segs = [still(robot, "close", 240, grip=True, until_gripped=True), still(robot, "lift", 5, grip=True)]
+    segs = [still(robot, "close", 240, grip=True, until="gripped"), still(robot, "lift", 5, grip=True)]
     log = Executor(world, robot, box, world.table_id, MOTION).run(segs)
     close = log.phase("close")
     assert close.end - close.start < 240  # ended early ...
@@ -222,3 +222,14 @@ def test_a_plain_close_runs_its_whole_duration(cell):
     box = static_box(world, at_tcp(robot, [0.0, 0.0, 0.003]), half=(0.01, 0.01, 0.008))
     log = Executor(world, robot, box, world.table_id, MOTION).run([still(robot, "close", 120, grip=True)])
     assert len(log.t_s) == 120
+
+
+def test_a_release_that_waits_for_the_pads_ends_once_they_are_open(cell):
+    world, robot = cell
+    box = far_box(world)
+    Executor(world, robot, box, world.table_id, MOTION).run([still(robot, "close", 60, opening=0.02)])
+    wide = robot.gripper.max_opening_m
+    log = Executor(world, robot, box, world.table_id, MOTION).run([still(robot, "release", 240, wide, until="opened")])
+    assert len(log.t_s) < 240
+    assert abs(log.opening_m[-1] - wide) <= MOTION.open_tolerance_m
+    assert abs(log.opening_m[-2] - wide) > MOTION.open_tolerance_m  # it ended on the first step there
