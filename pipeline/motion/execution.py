@@ -118,6 +118,7 @@ class Executor:
         self.grip_settle_steps = motion.grip_settle_steps
         self.open_tolerance_m = motion.open_tolerance_m
         self._mode: str | None = None  # the solver mode last set (None: not yet)
+        self._free_margin, self._table_z = world.scene.solver_free_margin_m, world.table_top_z
         scene = world.scene
         self.sleep_speed_m_s, self.sleep_spin_rad_s = scene.sleep_speed_m_s, scene.sleep_spin_rad_s
         self.sleep_after_steps = scene.sleep_after_steps if scene.sleep_at_rest else 0
@@ -134,12 +135,19 @@ class Executor:
     def _clear(self) -> bool:
         """Whether the hand and fingers are more than ``scene.solver_free_margin_m`` from the table
         top and from the object's box (after the last step; boxes, so conservative)."""
-        margin = self.world.scene.solver_free_margin_m
+        margin = self._free_margin
         lo, hi = self.robot.gripper_aabb()
-        if lo[2] < self.world.table_top_z + margin:
+        if lo[2] < self._table_z + margin:
             return False
         olo, ohi = self.world.aabb(self.object_body)
-        return any(lo[k] > ohi[k] + margin or hi[k] < olo[k] - margin for k in range(3))
+        return (
+            lo[0] > ohi[0] + margin
+            or hi[0] < olo[0] - margin
+            or lo[1] > ohi[1] + margin
+            or hi[1] < olo[1] - margin
+            or lo[2] > ohi[2] + margin
+            or hi[2] < olo[2] - margin
+        )
 
     def _solver(self, mode: str) -> None:
         """Solver effort for the next step, set only when ``mode`` changes:
@@ -177,6 +185,8 @@ class Executor:
         if touched:
             self._still_steps = 0
             return
+        if self._still_steps >= self.sleep_after_steps:
+            return  # asleep since, and untouched: nothing can have moved it
         lin, ang = self.world.base_velocity(self.object_body)
         if math.hypot(*lin) > self.sleep_speed_m_s or math.hypot(*ang) > self.sleep_spin_rad_s:
             self._still_steps = 0

@@ -179,9 +179,10 @@ class Robot:
     def gripper_aabb(self) -> tuple[tuple[float, float, float], tuple[float, float, float]]:
         """(lower, upper) corners of the box around the hand and both fingers, world frame, m
         (PyBullet's padded link boxes: conservative)."""
-        boxes = [self._get_aabb(self.body, link) for link in self._gripper_links]
-        lo = tuple(min(b[0][k] for b in boxes) for k in range(3))
-        hi = tuple(max(b[1][k] for b in boxes) for k in range(3))
+        get, body = self._get_aabb, self.body
+        (l0, h0), (l1, h1), (l2, h2) = (get(body, link) for link in self._gripper_links)
+        lo = (min(l0[0], l1[0], l2[0]), min(l0[1], l1[1], l2[1]), min(l0[2], l1[2], l2[2]))
+        hi = (max(h0[0], h1[0], h2[0]), max(h0[1], h1[1], h2[1]), max(h0[2], h1[2], h2[2]))
         return lo, hi
 
     def touching(self) -> set[tuple[int, int]]:
