@@ -132,8 +132,8 @@ scene:
   light_specular: 0.0
   shadows: false                # shadows put dark pixels on the white table
   camera:                       # the camera as mounted: the simulator's ground truth
-    width: 512                  # image size, px: 2.3 camera px per work px (detector.work_size 220)
-    height: 512
+    width: 480                  # image size, px: 2.2 camera px per work px (detector.work_size 220)
+    height: 480
     fov_deg: 30                 # vertical; 0.45 m of table seen from 0.84 m
     near_m: 0.1                 # clipping planes
     far_m: 3.0
@@ -207,7 +207,7 @@ calibration:
   board_square_m: 0.03          # side of one square
   board_thickness_m: 0.004      # the board is a thin textured box
   board_texture_px_per_square: 64   # texture resolution of the print
-  n_poses: 8                    # one flat on the table (extrinsics reference) + 7 tilted
+  n_poses: 12                   # one flat on the table (extrinsics reference) + 11 tilted
   max_tilt_deg: 35              # tilted poses: at most this tilt ...
   min_tilt_fraction: 0.7        # ... and at least this share of it
   heading_jitter: 0.25          # tilt axes evenly spread around the vertical, each shifted by up to this share of the spacing

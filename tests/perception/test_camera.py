@@ -35,7 +35,8 @@ def test_project_deproject_round_trip(settings, make):
 
 
 def test_pixel_to_plane_lands_on_the_plane_and_projects_back(cam):
-    uv = np.array([[0.0, 0.0], [639.0, 639.0], [319.5, 319.5], [100.25, 500.75]])
+    cu, cv = (cam.width - 1) / 2.0, (cam.height - 1) / 2.0  # the image centre
+    uv = np.array([[0.0, 0.0], [cam.width - 1.0, cam.height - 1.0], [cu, cv], [100.25, 300.75]])
     p = cam.pixel_to_plane(uv, 0.02)
     assert np.allclose(p[:, 2], 0.02, atol=1e-12)
     assert np.abs(cam.project(p) - uv).max() < 1e-9
@@ -83,7 +84,7 @@ def test_model_camera_takes_overrides(settings):
 def test_work_frame_to_camera_pixels(cam):
     wf = WorkFrame(cam.width, cam.height, 220)
     centre = wf.to_input(np.array([109.5, 109.5]))
-    assert np.allclose(centre, [319.5, 319.5])
+    assert np.allclose(centre, [(cam.width - 1) / 2.0, (cam.height - 1) / 2.0])
     assert np.allclose(wf.to_work(wf.to_input(np.array([12.0, 200.0]))), [12.0, 200.0])
 
 

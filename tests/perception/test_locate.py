@@ -85,7 +85,7 @@ def test_image_angle_maps_to_world_yaw_through_the_camera(cell):
     settings, world, gripper = cell
     frame = world.capture()
     scene = segment(frame, settings.scene.table_height_m, settings.perception)
-    centre = np.array([319.5, 319.5])
+    centre = np.array([(frame.camera.width - 1) / 2.0, (frame.camera.height - 1) / 2.0])
     for angle_deg, yaw_deg in [(90.0, 0.0), (0.0, 90.0), (45.0, -45.0), (135.0, 45.0)]:
         pose = locate_uv(centre, angle_deg, frame, scene, gripper, settings.locate)
         assert math.degrees(pose.yaw_rad) == pytest.approx(yaw_deg, abs=1e-6)
