@@ -493,7 +493,9 @@ class MotionSettings(Section):
     pregrasp_height_m: float = Field(..., gt=0.0, le=0.5, description="TCP height above the grasp to descend from")
     lift_height_m: float = Field(..., gt=0.0, le=0.5, description="straight lift after closing")
     retreat_height_m: float = Field(..., gt=0.0, le=0.5, description="straight retreat after releasing")
-    settle_s: float = Field(..., ge=0.0, le=5.0, description="object settling before the capture, s")
+    settle_max_s: float = Field(
+        ..., gt=0.0, le=5.0, description="longest wait for the dropped object to come to rest before the capture, s"
+    )
     close_max_s: float = Field(
         ..., gt=0.0, le=5.0, description="longest wait for the fingers to stop on the object at full force, s"
     )

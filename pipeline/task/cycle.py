@@ -239,7 +239,7 @@ def run_cycle(
             result.joint_names = list(robot.spec.arm_joints)
             obj: SpawnedObject = spawn(world, asset, settings.objects)
             _mark_place(world, settings)
-            world.step(world.steps_for(settings.motion.settle_s))
+            _settle_before_capture(world, obj.body_id, settings)
             result.true_centroid_world = centroid_pose(world, obj.body_id)[:3, 3].copy()
         with _timed(t, "capture"):
             result.frame = world.capture(model_camera(settings))
@@ -305,6 +305,25 @@ def _settle(world: World, body: int, settings: Settings) -> float:
             return speed
         world.step()
     return _object_speed(world, body)
+
+
+def _settle_before_capture(world: World, body: int, settings: Settings) -> int:
+    """Step until the dropped object has been at rest (``scene.sleep_speed_m_s`` /
+    ``sleep_spin_rad_s``) for ``scene.sleep_after_steps`` steps, at most ``motion.settle_max_s``;
+    it then sleeps until the fingers come near (``scene.sleep_at_rest``). The steps taken."""
+    scene = settings.scene
+    still = 0
+    n_max = world.steps_for(settings.motion.settle_max_s)
+    for n in range(1, n_max + 1):
+        world.step()
+        lin, ang = world.base_velocity(body)
+        slow = np.linalg.norm(lin) <= scene.sleep_speed_m_s and np.linalg.norm(ang) <= scene.sleep_spin_rad_s
+        still = still + 1 if slow else 0
+        if still >= scene.sleep_after_steps:
+            if scene.sleep_at_rest:
+                world.put_to_sleep(body)
+            return n
+    return n_max
 
 
 def _mark_place(world: World, settings: Settings) -> int:
