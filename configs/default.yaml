@@ -102,9 +102,10 @@ scene:
   physics_hz: 240               # fixed time step 1/240 s; simulated time = steps / physics_hz
   solver_iterations: 150        # PyBullet constraint solver iterations per step, at most ...
   solver_residual_threshold: 1.0e-7   # ... fewer once no impulse changes by more (N s; PyBullet's default)
-  # While the fingers are open (position control), no robot link touches anything and the hand and
-  # fingers are clear of the table and the object, the arm moves through free space: little solver
-  # effort suffices. A grip, a contact or a near approach gets the full effort above.
+  # While the fingers are open (position control), no robot link touches anything, the object sleeps
+  # (below) and the hand and fingers are clear of the table and the object, the arm moves through
+  # free space: little solver effort suffices. A grip, a contact or a near approach gets the full
+  # effort above (a resting object awake under the cheap solver rocks).
   solver_iterations_free: 30
   solver_residual_threshold_free: 1.0e-4   # (a 15 g finger at 0.1 m/s is 1.5e-3 N s)
   solver_free_margin_m: 0.01    # clear: 1 cm (6 physics steps at 0.4 m/s) between the gripper's box and table or object box

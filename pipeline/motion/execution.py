@@ -152,9 +152,9 @@ class Executor:
     def _solver(self, mode: str) -> None:
         """Solver effort for the next step, set only when ``mode`` changes:
 
-        * ``"free"``: fingers position-controlled, no robot link touching anything and the gripper
-          clear of table and object (:meth:`_clear`): ``scene.solver_iterations_free`` and
-          ``solver_residual_threshold_free``;
+        * ``"free"``: fingers position-controlled, no robot link touching anything, the object
+          asleep (:meth:`_asleep`) and the gripper clear of table and object (:meth:`_clear`):
+          ``scene.solver_iterations_free`` and ``solver_residual_threshold_free``;
         * ``"holding"``: the fingers squeeze after the close: ``scene.solver_iterations`` and
           ``solver_residual_threshold_holding``;
         * ``"full"``: anything else (closing, touching, near): ``scene.solver_iterations`` and
@@ -174,7 +174,12 @@ class Executor:
         """The solver mode (:meth:`_solver`) of the next step of ``seg``."""
         if seg.gripper_opening_m is None:
             return "full" if seg.until == "gripped" else "holding"
-        return "free" if not touching and self._clear() else "full"
+        return "free" if not touching and self._asleep() and self._clear() else "full"
+
+    def _asleep(self) -> bool:
+        """Whether the object sleeps (put to sleep by :meth:`_watch_rest` and untouched since). The
+        cheap solver of free space is only for then: it leaves resting contacts rocking."""
+        return 0 < self.sleep_after_steps <= self._still_steps
 
     def _watch_rest(self, touched: bool) -> None:
         """Put the object to sleep (:meth:`World.put_to_sleep`) once it has been untouched by the

@@ -233,3 +233,58 @@ def test_a_release_that_waits_for_the_pads_ends_once_they_are_open(cell):
     assert len(log.t_s) < 240
     assert abs(log.opening_m[-1] - wide) <= MOTION.open_tolerance_m
     assert abs(log.opening_m[-2] - wide) > MOTION.open_tolerance_m  # it ended on the first step there
+
+
+# --- solver effort and sleep -----------------------------------------------------------------------
+
+
+def _resting_box(world) -> int:
+    """A dynamic 2 cm cube resting on the table, far from the robot, settled."""
+    body = world.add_box([0.01, 0.01, 0.01], make_T(t=[0.6, 0.3, world.table_top_z + 0.01]), mass=0.05)
+    world.step(60)
+    return body
+
+
+def test_a_resting_untouched_object_sleeps_and_a_touch_wakes_it(cell, settings):
+    world, robot = cell
+    box = _resting_box(world)
+    n = settings.scene.sleep_after_steps
+    Executor(world, robot, box, world.table_id, MOTION).run([still(robot, "approach", n + 2)])
+    # Asleep: the simulator no longer moves it, not even when gravity points up.
+    world.bullet.setGravity(0.0, 0.0, 9.81)
+    z0 = world.position_quat(box)[0][2]
+    world.step(30)
+    assert world.position_quat(box)[0][2] == pytest.approx(z0, abs=1e-9)
+    # A touch wakes it: a second box dropped on it, then it flies up under the reversed gravity.
+    world.add_box([0.01, 0.01, 0.01], make_T(t=[0.6, 0.3, world.table_top_z + 0.0205]), mass=0.05)
+    world.step(30)
+    assert world.position_quat(box)[0][2] > z0 + 0.01
+
+
+def test_with_sleep_off_the_resting_object_stays_awake(cell, settings):
+    world, robot = cell
+    box = _resting_box(world)
+    awake = MOTION.model_copy()
+    scene = settings.scene.model_copy(update={"sleep_at_rest": False})
+    world.scene = scene
+    Executor(world, robot, box, world.table_id, awake).run([still(robot, "approach", scene.sleep_after_steps + 2)])
+    world.bullet.setGravity(0.0, 0.0, 9.81)
+    z0 = world.position_quat(box)[0][2]
+    world.step(30)
+    assert world.position_quat(box)[0][2] > z0 + 0.001
+
+
+def test_solver_effort_follows_what_the_gripper_does(cell):
+    world, robot = cell
+    box = far_box(world)
+    ex = Executor(world, robot, box, world.table_id, MOTION)
+    open_seg, close_seg = still(robot, "approach", 1), still(robot, "close", 1, grip=True, until="gripped")
+    assert ex._mode_for(open_seg, set()) == "full"  # the box is not known to rest yet
+    ex._still_steps = ex.sleep_after_steps  # ... now it sleeps
+    assert ex._mode_for(open_seg, set()) == "free"  # home: the gripper far above the table and the box
+    assert ex._mode_for(open_seg, {(robot.fingers[0], world.table_id)}) == "full"  # touching something
+    assert ex._mode_for(close_seg, set()) == "full"  # closing
+    assert ex._mode_for(still(robot, "hold", 1, grip=True), set()) == "holding"  # closed and squeezing
+    assert ex._clear()
+    near = static_box(world, at_tcp(robot, [0.0, 0.0, 0.02]))  # 2 cm beyond the TCP, below the pads
+    assert not Executor(world, robot, near, world.table_id, MOTION)._clear()
