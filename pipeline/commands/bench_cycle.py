@@ -7,7 +7,7 @@ from pathlib import Path
 from typing import Any
 
 from ..errors import EXIT_OK, InputError
-from .common import add_config_arguments, info, print_json
+from .common import add_config_arguments, add_cycle_set_arguments, info, print_json
 
 NAME = "bench-cycle"
 HELP = "cost of pick cycles on one core: stage medians, physics steps, cost per step, cycles per core-minute"
@@ -15,9 +15,7 @@ HELP = "cost of pick cycles on one core: stage medians, physics steps, cost per 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     add_config_arguments(p)
-    p.add_argument("--objects", default="paper", help="objects or groups, as for bench (default paper)")
-    p.add_argument("--trials", type=int, default=20, metavar="N", help="seeds per object (default 20)")
-    p.add_argument("--first-seed", type=int, default=0, metavar="S", help="first seed (default 0)")
+    add_cycle_set_arguments(p)
     p.add_argument(
         "--compare",
         metavar="REV",
@@ -41,28 +39,21 @@ def run(args: argparse.Namespace) -> int:
     from tqdm import tqdm
 
     from .. import atomic
+    from ..runs.bench import trials_for
     from ..runs.checkouts import PACKAGE_ROOT, Worker, worktree
     from ..runs.cycle_bench import format_table, summarise
-    from .bench import _check_objects, expand_objects
-    from .common import settings_from
+    from .common import cycle_set_from, settings_from
 
-    if args.trials < 1:
-        raise InputError(f"--trials {args.trials}: must be at least 1")
-    if args.first_seed < 0:
-        raise InputError(f"--first-seed {args.first_seed}: must be 0 or more")
     settings = settings_from(args)  # bad --config / --set: exit 2 here, before any worker starts
-    objects = expand_objects(args.objects)
-    if not objects:
-        raise InputError("--objects: no object named")
-    _check_objects(objects, settings)
-    jobs = [(o, args.first_seed + k) for k in range(args.trials) for o in objects]
+    objects = cycle_set_from(args, settings)
+    jobs = [(t.object_ref, t.seed) for t in trials_for(objects, args.trials, args.first_seed)]
     records: dict[str, list[dict[str, Any]]] = {}
     with ExitStack() as stack:
         sides: list[tuple[str, Path, list[str]]] = []
         if args.compare and args.baseline_overrides:
             raise InputError("--compare and --baseline-set: give one of them")
         if args.compare:
-            root, sha = stack.enter_context(worktree(args.compare))
+            root, _ = stack.enter_context(worktree(args.compare))
             sides.append((args.compare[:12], root, list(args.overrides)))
         elif args.baseline_overrides:
             settings_from(argparse.Namespace(config=args.config, overrides=args.overrides + args.baseline_overrides))

@@ -8,6 +8,7 @@ import sys
 from typing import Any
 
 from ..atomic import json_default
+from ..errors import InputError
 from ..settings import BINARIZATIONS, Settings, load_settings
 
 
@@ -22,6 +23,66 @@ def add_config_arguments(p: argparse.ArgumentParser) -> None:
         default=[],
         help="override a config value, e.g. --set detector.grade=10 (repeatable)",
     )
+
+
+def add_cycle_set_arguments(p: argparse.ArgumentParser) -> None:
+    """``--objects``, ``--trials`` and ``--first-seed``: which cycles a bench runs (see :func:`cycle_set_from`)."""
+    p.add_argument(
+        "--objects",
+        default=None,
+        help="comma-separated objects, paths or groups: paper (the paper's five, the default), "
+        "catalog (every registered object), primitives:N or primitives:FIRST-LAST (generated)",
+    )
+    p.add_argument("--trials", type=int, default=20, metavar="N", help="seeds per object (default 20)")
+    p.add_argument("--first-seed", type=int, default=0, metavar="S", help="first seed (default 0)")
+
+
+def cycle_set_from(args: argparse.Namespace, settings: Settings) -> list[str]:
+    """The object references of ``--objects`` (default the paper's five), checked to exist; InputError
+    (exit 2) on a bad ``--trials`` / ``--first-seed`` or an unknown object, before any worker starts."""
+    from ..objects.catalog import PAPER_OBJECTS
+    from ..objects.source import resolve
+
+    if args.trials < 1:
+        raise InputError(f"--trials {args.trials}: must be at least 1")
+    if args.first_seed < 0:
+        raise InputError(f"--first-seed {args.first_seed}: must be 0 or more")
+    objects = expand_objects(args.objects) if args.objects else list(PAPER_OBJECTS)
+    if not objects:
+        raise InputError("--objects: no object named")
+    for ref in objects:
+        resolve(ref, settings.objects)
+    return objects
+
+
+def expand_objects(text: str) -> list[str]:
+    """``--objects`` -> object references: names and paths as given, groups expanded in place.
+
+    Groups: ``paper`` (the paper's five), ``catalog`` (every registered spec), ``primitives:N``
+    (generated primitives 0..N-1) and ``primitives:FIRST-LAST`` (inclusive).
+    """
+    from ..objects.catalog import PAPER_OBJECTS, names
+
+    out: list[str] = []
+    for item in (o.strip() for o in text.split(",")):
+        if not item:
+            continue
+        if item == "paper":
+            out.extend(PAPER_OBJECTS)
+        elif item == "catalog":
+            out.extend(names())
+        elif item.startswith("primitives:"):
+            spec = item.split(":", 1)[1]
+            try:
+                first, last = (int(x) for x in spec.split("-", 1)) if "-" in spec else (0, int(spec) - 1)
+            except ValueError:
+                raise InputError(f"--objects {item}: expected primitives:N or primitives:FIRST-LAST") from None
+            if first < 0 or last < first:
+                raise InputError(f"--objects {item}: need 0 <= FIRST <= LAST (or N >= 1)")
+            out.extend(f"primitive_{k}" for k in range(first, last + 1))
+        else:
+            out.append(item)
+    return list(dict.fromkeys(out))
 
 
 def add_binarize_argument(p: argparse.ArgumentParser) -> None:

@@ -10,7 +10,6 @@ physics step; wall-clock time is only measured, never used.
 
 from __future__ import annotations
 
-import math
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -192,8 +191,7 @@ class Executor:
             return
         if self._still_steps >= self.sleep_after_steps:
             return  # asleep since, and untouched: nothing can have moved it
-        lin, ang = self.world.base_velocity(self.object_body)
-        if math.hypot(*lin) > self.sleep_speed_m_s or math.hypot(*ang) > self.sleep_spin_rad_s:
+        if not self.world.slower_than(self.object_body, self.sleep_speed_m_s, self.sleep_spin_rad_s):
             self._still_steps = 0
             return
         self._still_steps += 1

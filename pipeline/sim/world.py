@@ -138,11 +138,8 @@ class World:
         self._texture_dir: tempfile.TemporaryDirectory | None = None
         b = self.bullet
         b.resetSimulation()
-        b.setPhysicsEngineParameter(
-            fixedTimeStep=self.time_step_s,
-            numSolverIterations=scene.solver_iterations,
-            solverResidualThreshold=scene.solver_residual_threshold,
-        )
+        b.setPhysicsEngineParameter(fixedTimeStep=self.time_step_s)
+        self.set_solver(scene.solver_iterations, scene.solver_residual_threshold)
         b.setGravity(0.0, 0.0, -scene.gravity_mps2)
         if gui:
             b.configureDebugVisualizer(b.COV_ENABLE_SHADOWS, int(scene.shadows))
@@ -346,6 +343,11 @@ class World:
         """(linear (3,) m/s, angular (3,) rad/s) velocity of a body's base, world frame."""
         lin, ang = self._base_velocity(int(body_id))
         return np.asarray(lin, dtype=float), np.asarray(ang, dtype=float)
+
+    def slower_than(self, body_id: int, speed_m_s: float, spin_rad_s: float) -> bool:
+        """Whether a body's base moves slower than ``speed_m_s`` and turns slower than ``spin_rad_s``."""
+        lin, ang = self._base_velocity(int(body_id))
+        return math.hypot(*lin) <= speed_m_s and math.hypot(*ang) <= spin_rad_s
 
     def put_to_sleep(self, body_id: int) -> None:
         """Let a body at rest sleep: the simulator skips it until an awake body touches it (then it

@@ -316,9 +316,7 @@ def _settle_before_capture(world: World, body: int, settings: Settings) -> int:
     n_max = world.steps_for(settings.motion.settle_max_s)
     for n in range(1, n_max + 1):
         world.step()
-        lin, ang = world.base_velocity(body)
-        slow = np.linalg.norm(lin) <= scene.sleep_speed_m_s and np.linalg.norm(ang) <= scene.sleep_spin_rad_s
-        still = still + 1 if slow else 0
+        still = still + 1 if world.slower_than(body, scene.sleep_speed_m_s, scene.sleep_spin_rad_s) else 0
         if still >= scene.sleep_after_steps:
             if scene.sleep_at_rest:
                 world.put_to_sleep(body)
