@@ -109,6 +109,10 @@ scene:
   solver_iterations_free: 30
   solver_residual_threshold_free: 1.0e-4   # (a 15 g finger at 0.1 m/s is 1.5e-3 N s)
   solver_free_margin_m: 0.01    # clear: 1 cm (6 physics steps at 0.4 m/s) between the gripper's box and table or object box
+  # The object and the table are plain rigid bodies (maximal coordinates), not one-link multibodies:
+  # their contacts with each other then take the rigid-body rows of the solver, not multibody rows
+  # (a resting scissors has 60-200 of them). The table always is; the object when this is true.
+  object_maximal_coordinates: true
   # An object at rest that the robot does not touch sleeps: the simulator skips its contacts with
   # the table (most of a step's cost for a plate of many convex pieces) until the fingers touch it.
   sleep_at_rest: true
@@ -118,6 +122,7 @@ scene:
   # Once closed, the stalled fingers push with their force limit from lift to place: the impulses
   # converge to it well before PyBullet's 1e-7.
   solver_residual_threshold_holding: 1.0e-5
+  solver_iterations_holding: 150   # (40 cuts the holding steps' solve by 40 %, untried for success)
   gravity_mps2: 9.81
   table_size_m: [1.2, 1.0, 0.05]     # the table box: x, y, thickness
   table_center_xy_m: [0.45, 0.0]     # its centre in the world
@@ -177,6 +182,7 @@ locate:
   table_clearance_m: 0.0        # ... and the pad ends not below the table top (thin plates need them there)
   depth_window_px: 3            # gray source: half window (camera px) searched for the nearest surface
   height_sample_m: 0.002        # spacing of the height samples between the jaws
+  preshape_clearance_m: 0.004   # the jaws descend open to the object's width under them plus this each side (null: the approach opening)
 
 grasp_choice:
   # Which candidate the cell grasps (pipeline/task/grasp_choice.py). Costs in work pixels of lever.

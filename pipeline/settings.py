@@ -162,6 +162,12 @@ class SceneSettings(Section):
     solver_residual_threshold_holding: float = Field(
         ..., gt=0.0, le=1.0, description="while the closed fingers squeeze the object (lift to place), N s"
     )
+    solver_iterations_holding: int = Field(
+        ..., ge=1, le=1000, description="solver iterations while the closed fingers squeeze the object"
+    )
+    object_maximal_coordinates: bool = Field(
+        ..., description="the picked object is a plain rigid body (not a one-link multibody)"
+    )
     sleep_at_rest: bool = Field(..., description="an object at rest that the robot does not touch sleeps")
     sleep_speed_m_s: float = Field(..., gt=0.0, le=1.0, description="at rest: slower than this, m/s ...")
     sleep_spin_rad_s: float = Field(..., gt=0.0, le=10.0, description="... turning slower than this, rad/s ...")
@@ -344,6 +350,12 @@ class LocateSettings(Section):
     )
     height_sample_m: float = Field(
         ..., gt=0.0, le=0.02, description="spacing of the height samples between the jaws, m"
+    )
+    preshape_clearance_m: float | None = Field(
+        ...,
+        ge=0.0,
+        le=0.05,
+        description="free gap each side of the object's width the jaws descend with, m (None: the approach opening)",
     )
 
 

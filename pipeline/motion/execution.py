@@ -163,7 +163,7 @@ class Executor:
             scene = self.world.scene
             iterations, residual = {
                 "free": (scene.solver_iterations_free, scene.solver_residual_threshold_free),
-                "holding": (scene.solver_iterations, scene.solver_residual_threshold_holding),
+                "holding": (scene.solver_iterations_holding, scene.solver_residual_threshold_holding),
                 "full": (scene.solver_iterations, scene.solver_residual_threshold),
             }[mode]
             self.world.set_solver(iterations, residual)

@@ -99,7 +99,9 @@ def spawn(world: World, asset: ObjectAsset, settings: ObjectsSettings, pose: Tab
     table_z = world.table_top_z
     cx, cy = world.scene.table_center_xy_m
     park = TablePose(cx, cy, 0.0).T_world_obj(table_z + PARK_HEIGHT_M)
-    body = world.load_urdf(asset.urdf_path, park, inertia_from_file=True)
+    body = world.load_urdf(
+        asset.urdf_path, park, inertia_from_file=True, maximal=world.scene.object_maximal_coordinates
+    )
     set_centroid_pose(world, body, park)
     footprint, rest_h, height = _measure(world, body, asset)
     if pose is None:

@@ -123,6 +123,27 @@ def pad_end_height_m(object_height_m: float, gripper: Jaws, p: LocateSettings) -
     return max(z, p.table_clearance_m)
 
 
+def _jaw_samples(
+    scene: SceneMask,
+    camera,
+    centre_xy: np.ndarray,
+    yaw_rad: float,
+    opening_m: float,
+    finger_width_m: float,
+    step_m: float,
+) -> tuple[np.ndarray, np.ndarray]:
+    """A grid over the jaws' footprint (opening x finger width) at the grasp: (N,) signed offsets
+    along the closing axis, metres, and (N, 2) the mask pixels of the grid points."""
+    closing = np.array([-math.sin(yaw_rad), math.cos(yaw_rad)])
+    section = np.array([math.cos(yaw_rad), math.sin(yaw_rad)])
+    a = np.arange(-opening_m / 2.0, opening_m / 2.0 + 1e-12, step_m)
+    b = np.arange(-finger_width_m / 2.0, finger_width_m / 2.0 + 1e-12, step_m)
+    aa, bb = np.meshgrid(a, b)
+    xy = centre_xy + aa.reshape(-1, 1) * closing + bb.reshape(-1, 1) * section
+    pts = np.column_stack([xy, np.full(len(xy), scene.table_z)])
+    return aa.ravel(), camera.project(pts)
+
+
 def height_between_jaws(
     scene: SceneMask,
     camera,
@@ -133,14 +154,41 @@ def height_between_jaws(
     step_m: float,
 ) -> float:
     """Highest object point (m above the table) over the jaws' footprint: opening x finger width at the grasp."""
-    closing = np.array([-math.sin(yaw_rad), math.cos(yaw_rad)])
-    section = np.array([math.cos(yaw_rad), math.sin(yaw_rad)])
-    a = np.arange(-opening_m / 2.0, opening_m / 2.0 + 1e-12, step_m)
-    b = np.arange(-finger_width_m / 2.0, finger_width_m / 2.0 + 1e-12, step_m)
-    aa, bb = np.meshgrid(a, b)
-    xy = centre_xy + aa.reshape(-1, 1) * closing + bb.reshape(-1, 1) * section
-    pts = np.column_stack([xy, np.full(len(xy), scene.table_z)])
-    return float(scene.height_at(camera.project(pts)).max())
+    _, uv = _jaw_samples(scene, camera, centre_xy, yaw_rad, opening_m, finger_width_m, step_m)
+    return float(scene.height_at(uv).max())
+
+
+def preshaped_jaws(
+    scene: SceneMask,
+    camera,
+    centre_xy: np.ndarray,
+    yaw_rad: float,
+    opening_m: float,
+    finger_width_m: float,
+    step_m: float,
+    clearance_m: float,
+) -> tuple[float, float]:
+    """The jaws to descend with: (shift of the grasp centre along the closing axis, pad gap), metres.
+
+    The object's footprint under the jaws (within ``opening_m`` x the finger width, sampled every
+    ``step_m``) spans ``[lo, hi]`` along the closing axis from ``centre_xy``; the jaws are centred
+    on it and open to its width plus ``clearance_m`` and half a sample on each side, never beyond
+    the approach opening's own span ``[-opening_m / 2, opening_m / 2]`` (the free space the
+    detector checked). No object under the jaws: no shift, ``opening_m``.
+
+    The jaws then close a few millimetres instead of from the approach opening, and both pads meet
+    the object together: the close is the dearest phase of a cycle (pads, object pieces and table
+    contacts all solved at full effort), and a pad arriving early pushes the object across.
+    """
+    a, uv = _jaw_samples(scene, camera, centre_xy, yaw_rad, opening_m, finger_width_m, step_m)
+    on_object = scene.mask_at(uv) > 0
+    if not on_object.any():
+        return 0.0, opening_m
+    margin = step_m / 2.0 + clearance_m
+    half_span = opening_m / 2.0
+    lo = max(float(a[on_object].min()) - margin, -half_span)
+    hi = min(float(a[on_object].max()) + margin, half_span)
+    return (lo + hi) / 2.0, hi - lo
 
 
 def locate_uv(
@@ -172,6 +220,11 @@ def locate_uv(
     yaw = fold_yaw(math.atan2(tip[1] - seen[1], tip[0] - seen[0]))
     foot = np.array([seen[0], seen[1], table_z])
     opening = gripper.max_opening_m if opening_m is None else min(float(opening_m), gripper.max_opening_m)
+    if p.preshape_clearance_m is not None:
+        shift, opening = preshaped_jaws(
+            scene, cam, foot[:2], yaw, opening, gripper.finger_width_m, p.height_sample_m, p.preshape_clearance_m
+        )
+        foot[:2] += shift * np.array([-math.sin(yaw), math.cos(yaw)])
     height = height_between_jaws(scene, cam, foot[:2], yaw, opening, gripper.finger_width_m, p.height_sample_m)
     pad_end = pad_end_height_m(height, gripper, p)
     T = make_T(rot_z(yaw) @ R_WORLD_TCP_DOWN, [foot[0], foot[1], table_z + pad_end + gripper.pad_below_tcp_m])

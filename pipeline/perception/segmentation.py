@@ -68,15 +68,23 @@ class SceneMask:
         """(H, W) float32 image for the detector: object 0 (black), free 1 (white), as the paper's input."""
         return (1.0 - self.mask).astype(np.float32)
 
+    def mask_at(self, uv: np.ndarray) -> np.ndarray:
+        """Mask values (N,) uint8 at mask pixels ``uv`` (N, 2) (nearest pixel; 0 off the image)."""
+        return self._sample(self.mask, uv)
+
     def height_at(self, uv: np.ndarray) -> np.ndarray:
         """Heights (N,) metres at mask pixels ``uv`` (N, 2) (nearest pixel; 0 off the image)."""
+        return self._sample(self.height_m, uv).astype(float)
+
+    @staticmethod
+    def _sample(image: np.ndarray, uv: np.ndarray) -> np.ndarray:
         uv = np.atleast_2d(np.asarray(uv, dtype=float))
-        h, w = self.mask.shape
+        h, w = image.shape
         u = np.rint(uv[:, 0]).astype(np.intp)
         v = np.rint(uv[:, 1]).astype(np.intp)
         inside = (u >= 0) & (u < w) & (v >= 0) & (v < h)
-        out = np.zeros(len(uv))
-        out[inside] = self.height_m[v[inside], u[inside]]
+        out = np.zeros(len(uv), dtype=image.dtype)
+        out[inside] = image[v[inside], u[inside]]
         return out
 
 

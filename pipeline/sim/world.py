@@ -39,7 +39,7 @@ with silenced_fds():  # PyBullet prints a build banner on import
     from pybullet_utils.bullet_client import BulletClient
 
 from ..errors import InputError
-from ..frames import make_T
+from ..frames import invert_T, make_T
 from ..perception.camera import PinholeCamera, RGBDFrame, rig_camera
 from ..settings import SceneSettings
 from .table import NONE as NO_TEXTURE
@@ -136,6 +136,7 @@ class World:
         self.step_count = 0
         self.camera: PinholeCamera = rig_camera(scene.camera)
         self._texture_dir: tempfile.TemporaryDirectory | None = None
+        self._T_link_inertial: dict[int, np.ndarray] = {}  # per body of load_urdf (see there)
         b = self.bullet
         b.resetSimulation()
         b.setPhysicsEngineParameter(fixedTimeStep=self.time_step_s)
@@ -232,7 +233,12 @@ class World:
         col = b.createCollisionShape(b.GEOM_BOX, halfExtents=[float(h) for h in half_extents_m])
         pos, quat = pose_from_T(T_world_table)
         body = b.createMultiBody(
-            baseMass=0.0, baseCollisionShapeIndex=col, baseVisualShapeIndex=vis, basePosition=pos, baseOrientation=quat
+            baseMass=0.0,
+            baseCollisionShapeIndex=col,
+            baseVisualShapeIndex=vis,
+            basePosition=pos,
+            baseOrientation=quat,
+            useMaximalCoordinates=True,
         )
         self._texture_dir = tempfile.TemporaryDirectory(prefix="pickdemo-table-")
         path = Path(self._texture_dir.name) / f"table_{self.scene.table_texture}.png"
@@ -267,6 +273,7 @@ class World:
             baseVisualShapeIndex=vis,
             basePosition=pos,
             baseOrientation=quat,
+            useMaximalCoordinates=True,  # a plain rigid body: cheaper contact rows than a multibody
         )
 
     def add_visual_mesh(
@@ -303,11 +310,14 @@ class World:
         scale: float = 1.0,
         flags: int = 0,
         inertia_from_file: bool = False,
+        maximal: bool = False,
     ) -> int:
         """Load a URDF file with its base link at ``T_world_base`` (default identity).
 
         ``inertia_from_file`` keeps the file's inertia (``URDF_USE_INERTIA_FROM_FILE``; otherwise
         PyBullet replaces it by a box estimate); ``flags`` are further PyBullet URDF flags.
+        ``maximal``: a one-link body becomes a plain rigid body (maximal coordinates) instead of a
+        multibody: its contacts then take the cheaper rigid-body rows of the solver.
 
         Raises:
             InputError: the file is missing or PyBullet cannot parse it.
@@ -319,15 +329,27 @@ class World:
         if inertia_from_file:
             flags = int(flags) | pybullet.URDF_USE_INERTIA_FROM_FILE
         try:
-            return self.bullet.loadURDF(
-                str(path), pos, quat, useFixedBase=bool(fixed), globalScaling=float(scale), flags=int(flags)
+            body = self.bullet.loadURDF(
+                str(path),
+                pos,
+                quat,
+                useFixedBase=bool(fixed),
+                globalScaling=float(scale),
+                flags=int(flags),
+                useMaximalCoordinates=bool(maximal),
             )
         except pybullet.error:
             raise InputError(f"PyBullet cannot load the URDF {path}") from None
+        # The base pose PyBullet reports is the inertial frame; where it sits in the link frame is
+        # measured here, once, against the link pose just given (getDynamicsInfo reports a zero
+        # quaternion for it on a maximal-coordinate body).
+        self._T_link_inertial[body] = invert_T(T_from_pose(pos, quat)) @ self.body_pose(body)
+        return body
 
     def remove_body(self, body_id: int) -> None:
         """Remove a body from the world."""
         self.bullet.removeBody(int(body_id))
+        self._T_link_inertial.pop(int(body_id), None)
 
     def body_pose(self, body_id: int) -> np.ndarray:
         """(4, 4) ``T_world_body`` of a body's base."""
@@ -353,7 +375,15 @@ class World:
         """Let a body at rest sleep: the simulator skips it until an awake body touches it (then it
         wakes by itself), so a resting object costs nothing while the arm moves elsewhere."""
         b = self.bullet
-        b.changeDynamics(int(body_id), -1, activationState=pybullet.ACTIVATION_STATE_ENABLE_SLEEPING)
+        # Woken, it counts as moving (and stays awake) above scene.sleep_speed_m_s, not above
+        # Bullet's default 0.8 m/s: a rigid body woken by a touch and slower than its threshold
+        # would fall asleep again the moment the touch ends, mid-fall.
+        b.changeDynamics(
+            int(body_id),
+            -1,
+            sleepThreshold=self.scene.sleep_speed_m_s,
+            activationState=pybullet.ACTIVATION_STATE_ENABLE_SLEEPING,
+        )
         b.changeDynamics(int(body_id), -1, activationState=pybullet.ACTIVATION_STATE_SLEEP)
 
     def aabb(self, body_id: int) -> tuple[np.ndarray, np.ndarray]:
@@ -367,10 +397,11 @@ class World:
     def dynamics_info(self, body_id: int) -> DynamicsInfo:
         """Mass, principal inertia and inertial frame of a body's base, as PyBullet holds them."""
         info = self.bullet.getDynamicsInfo(int(body_id), -1)
+        measured = self._T_link_inertial.get(int(body_id))  # bodies from load_urdf
         return DynamicsInfo(
             mass_kg=float(info[0]),
             inertia_diagonal_kg_m2=np.asarray(info[2], dtype=float),
-            T_link_inertial=T_from_pose(info[3], info[4]),
+            T_link_inertial=T_from_pose(info[3], info[4]) if measured is None else measured.copy(),
         )
 
     def closest_distances(self, body_a: int, body_b: int, max_distance_m: float) -> np.ndarray:

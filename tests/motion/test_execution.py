@@ -255,10 +255,13 @@ def test_a_resting_untouched_object_sleeps_and_a_touch_wakes_it(cell, settings):
     z0 = world.position_quat(box)[0][2]
     world.step(30)
     assert world.position_quat(box)[0][2] == pytest.approx(z0, abs=1e-9)
-    # A touch wakes it: a second box dropped on it, then it flies up under the reversed gravity.
-    world.add_box([0.01, 0.01, 0.01], make_T(t=[0.6, 0.3, world.table_top_z + 0.0205]), mass=0.05)
+    # A knock wakes it: a second box slid into it at 0.6 m/s pushes it along the table.
+    world.bullet.setGravity(0.0, 0.0, -9.81)
+    x0 = world.position_quat(box)[0][0]
+    other = world.add_box([0.01, 0.01, 0.01], make_T(t=[0.575, 0.3, world.table_top_z + 0.01]), mass=0.05)
+    world.bullet.resetBaseVelocity(other, [0.6, 0.0, 0.0])
     world.step(30)
-    assert world.position_quat(box)[0][2] > z0 + 0.01
+    assert world.position_quat(box)[0][0] > x0 + 0.002
 
 
 def test_with_sleep_off_the_resting_object_stays_awake(cell, settings):

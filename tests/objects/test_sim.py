@@ -191,7 +191,8 @@ def test_asymmetric_object_keeps_its_file_inertia_and_its_frame(assets, settings
     try:
         info = world.bullet.getDynamicsInfo(obj.body_id, -1)
         assert np.allclose(sorted(info[2]), np.linalg.eigvalsh(a.inertia_kg_m2), rtol=1e-5)
-        assert abs(info[4][2]) > 1e-3  # PyBullet's inertial frame is rotated
+        R_link_inertial = world.dynamics_info(obj.body_id).T_link_inertial[:3, :3]
+        assert abs(R_link_inertial[0, 1]) > 1e-3  # PyBullet's inertial frame is rotated
         T = centroid_pose(world, obj.body_id)
         assert np.allclose(T[:3, :3], pose.T_world_obj(0.0)[:3, :3], atol=1e-9)
         world.step(world.steps_for(0.5))
