@@ -110,3 +110,43 @@ def test_a_grasp_not_found_cannot_be_located(cell):
     assert not grasp.found
     with pytest.raises(InputError):
         locate(grasp, frame, scene, gripper, settings.locate, settings.detector.work_size)
+
+
+@pytest.mark.parametrize("offset_m", [0.0, 0.005, -0.008])
+def test_jaws_descend_centred_on_the_object_and_opened_to_its_width(cell, offset_m):
+    # A 24 mm wide bar along world x; the grasp pixel lies offset_m beside its middle line (along the
+    # closing axis, world y). The jaws move onto the middle and open to 24 mm + clearance + a sample.
+    settings, world, gripper = cell
+    p = settings.locate
+    centre = np.array([0.52, 0.03, BAR_HALF[2]])
+    bar = world.add_box(BAR_HALF, make_T(t=centre), rgba=(0.1, 0.1, 0.1, 1.0))
+    try:
+        frame = world.capture()
+        scene = segment(frame, settings.scene.table_height_m, settings.perception)
+        uv = frame.camera.project(np.array([[0.52, 0.03 + offset_m, 0.0]]))[0]
+        pose = locate_uv(uv, 90.0, frame, scene, gripper, p, opening_m=0.05)
+        wide = locate_uv(uv, 90.0, frame, scene, gripper, p.model_copy(update={"preshape_clearance_m": None}), 0.05)
+    finally:
+        world.remove_body(bar)
+    px_m = 0.0015  # about one camera pixel at the table: the mask's own rounding
+    assert pose.position_m[1] == pytest.approx(0.03, abs=px_m)
+    width = 2 * BAR_HALF[1] + 2 * p.preshape_clearance_m + p.height_sample_m
+    assert pose.opening_m == pytest.approx(width, abs=2 * px_m + p.height_sample_m)
+    # Without the pre-shape: the approach opening, at the pixel as given.
+    assert wide.opening_m == pytest.approx(0.05)
+    assert wide.position_m[1] == pytest.approx(0.03 + offset_m, abs=px_m)
+
+
+def test_jaws_never_open_beyond_the_approach_opening_nor_shift_past_it(cell):
+    # A 60 mm wide block under 50 mm jaws fills their span: nothing to shift, the approach opening kept.
+    settings, world, gripper = cell
+    block = world.add_box((0.04, 0.03, 0.01), make_T(t=[0.5, 0.0, 0.01]), rgba=(0.1, 0.1, 0.1, 1.0))
+    try:
+        frame = world.capture()
+        scene = segment(frame, settings.scene.table_height_m, settings.perception)
+        uv = frame.camera.project(np.array([[0.5, 0.0, 0.0]]))[0]
+        pose = locate_uv(uv, 90.0, frame, scene, gripper, settings.locate, opening_m=0.05)
+    finally:
+        world.remove_body(block)
+    assert pose.opening_m == pytest.approx(0.05)
+    assert np.allclose(pose.position_m[:2], [0.5, 0.0], atol=1e-3)

@@ -162,3 +162,30 @@ def test_render_view_and_visual_mesh(settings):
         after = world.render_view(view, proj, 64, 48)
         redness = [(img[..., 0].astype(int) - img[..., 1]).max() for img in (before, after)]
         assert redness[0] < 100 < redness[1]  # the red square shows up
+
+
+LOPSIDED_URDF = """<robot name='lopsided'><link name='plate'>
+<inertial><origin xyz='0.01 -0.004 0.002' rpy='0 0 0'/><mass value='0.08'/>
+<inertia ixx='2e-5' iyy='9e-5' izz='1.05e-4' ixy='1.5e-5' ixz='0' iyz='0'/></inertial>
+<collision><geometry><box size='0.1 0.04 0.004'/></geometry></collision></link></robot>"""
+
+
+def test_a_rigid_body_and_a_multibody_report_the_same_link_frame(settings, tmp_path):
+    # The inertial frame (centre of mass, principal axes: the tensor has a product of inertia) is
+    # measured at load for both kinds; PyBullet's getDynamicsInfo gives none for a rigid body.
+    from pipeline.frames import invert_T, rot_z
+
+    path = tmp_path / "lopsided.urdf"
+    path.write_text(LOPSIDED_URDF)
+    T_world_link = make_T(rot_z(0.7), [0.4, -0.1, 0.2])
+    with World(settings.scene, np.random.default_rng(0)) as world:
+        frames = {}
+        for maximal in (False, True):
+            body = world.load_urdf(path, T_world_link, inertia_from_file=True, maximal=maximal)
+            T_link_inertial = world.dynamics_info(body).T_link_inertial
+            frames[maximal] = T_link_inertial
+            assert np.allclose(world.body_pose(body) @ invert_T(T_link_inertial), T_world_link, atol=1e-9)
+            world.remove_body(body)
+    assert np.allclose(frames[False], frames[True], atol=1e-9)
+    assert np.allclose(frames[True][:3, 3], [0.01, -0.004, 0.002], atol=1e-9)
+    assert abs(frames[True][0, 1]) > 0.1  # rotated to the principal axes
