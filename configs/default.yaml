@@ -96,6 +96,8 @@ task:
   place_tolerance_m: 0.03      # place success: at rest within 3 cm of the target
   rest_speed_m_s: 0.01         # an object slower than this is at rest
   rest_wait_s: 1.0             # longest wait for the placed object to come to rest
+  max_attempts: 3              # a grasp that fails (not lifted, slipped) is retried: re-capture, re-detect, up to 3 attempts
+  retry_exclusion_m: 0.01      # ... each retry grasping at least 1 cm from every failed grasp's place
 
 scene:
   # The simulated cell (world frame: z up, origin at the robot base).
@@ -250,3 +252,31 @@ video:
   far_m: 5.0
   eye_m: [1.2, -1.2, 1.0]       # camera position, world frame
   target_m: [0.4, -0.1, 0.25]   # the point it looks at
+
+faults:
+  # Faults injected into a cycle (pipeline/task/faults.py), all off here. `pickdemo bench --faults`
+  # runs named conditions (presets, below) or KEY=LEVEL grids; `--set faults.KEY=V` works anywhere.
+  rgb_noise_sigma: 0.0         # Gaussian noise on the RGB image, gray levels (0-255)
+  salt_pepper_fraction: 0.0    # share of pixels turned black or white
+  exposure_fraction: 0.0       # brightness gain drawn from U(1 - e, 1 + e)
+  depth_noise_m: 0.0           # Gaussian noise on depth, m
+  depth_missing_fraction: 0.0  # share of depth pixels lost (NaN)
+  camera_pose_mm: 0.0          # the trusted camera model shifted this far in a random direction, mm ...
+  camera_pose_deg: 0.0         # ... and turned this much about a random axis, deg
+  intrinsics_pct: 0.0          # its focal lengths off by this percent (random sign)
+  mass_scale: 1.0              # object mass (and inertia) x this
+  friction_scale: 1.0          # object lateral friction x this
+  grip_force_scale: 1.0        # gripper force x this
+  nudge_m: 0.0                 # the object pushed this far (random direction) after the capture, m
+  presets:                     # `bench --faults NAME` (issue 10's default strengths)
+    rgb_noise: {rgb_noise_sigma: 8.0}
+    salt_pepper: {salt_pepper_fraction: 0.01}
+    exposure: {exposure_fraction: 0.25}
+    depth_noise: {depth_noise_m: 0.002}
+    depth_missing: {depth_missing_fraction: 0.05}
+    camera_pose: {camera_pose_mm: 3.0, camera_pose_deg: 0.5}
+    intrinsics: {intrinsics_pct: 1.0}
+    friction: {friction_scale: 0.6}
+    mass: {mass_scale: 2.0}
+    grip_force: {grip_force_scale: 0.5}
+    nudge: {nudge_m: 0.005}

@@ -552,6 +552,10 @@ class TaskSettings(Section):
     place_tolerance_m: float = Field(..., gt=0.0, description="place success: centroid this close to the target")
     rest_speed_m_s: float = Field(..., gt=0.0, description="an object slower than this is at rest")
     rest_wait_s: float = Field(..., ge=0.0, le=10.0, description="longest wait for the object to come to rest, s")
+    max_attempts: int = Field(..., ge=1, le=20, description="grasp attempts per cycle (a failed grasp is retried)")
+    retry_exclusion_m: float = Field(
+        ..., ge=0.0, le=0.2, description="a retry grasps at least this far from every failed grasp, m"
+    )
 
 
 class VideoSettings(Section):
@@ -573,6 +577,52 @@ class VideoSettings(Section):
         return self
 
 
+FAULT_NEUTRAL: dict[str, float] = {"mass_scale": 1.0, "friction_scale": 1.0, "grip_force_scale": 1.0}
+"""Faults whose neutral value is a scale of 1; every other fault is off at 0."""
+
+
+class FaultSettings(Section):
+    """Faults injected into a cycle (:mod:`pipeline.task.faults`), all off by default.
+
+    ``presets`` names conditions for ``pickdemo bench --faults NAME``: each sets one or more of the
+    fault keys above it (issue 10's default strengths).
+    """
+
+    rgb_noise_sigma: float = Field(..., ge=0.0, le=128.0, description="Gaussian RGB noise, gray levels (0-255)")
+    salt_pepper_fraction: float = Field(..., ge=0.0, le=0.5, description="share of pixels turned black or white")
+    exposure_fraction: float = Field(..., ge=0.0, lt=1.0, description="brightness gain drawn from U(1 - e, 1 + e)")
+    depth_noise_m: float = Field(..., ge=0.0, le=0.1, description="Gaussian depth noise, m")
+    depth_missing_fraction: float = Field(..., ge=0.0, le=0.9, description="share of depth pixels lost (NaN)")
+    camera_pose_mm: float = Field(
+        ..., ge=0.0, le=100.0, description="camera model shifted this far, random direction, mm"
+    )
+    camera_pose_deg: float = Field(..., ge=0.0, le=20.0, description="camera model turned this much, random axis, deg")
+    intrinsics_pct: float = Field(..., ge=0.0, le=50.0, description="focal lengths off by this percent")
+    mass_scale: float = Field(..., gt=0.0, le=100.0, description="object mass (and inertia) times this")
+    friction_scale: float = Field(..., gt=0.0, le=10.0, description="object lateral friction times this")
+    grip_force_scale: float = Field(..., gt=0.0, le=2.0, description="gripper force times this")
+    nudge_m: float = Field(..., ge=0.0, le=0.05, description="object pushed this far after the capture, m")
+    presets: dict[str, dict[str, float]] = Field(..., description="named fault conditions for bench --faults")
+
+    def active_names(self) -> tuple[str, ...]:
+        """The faults that are on (away from their neutral value), in field order."""
+        names = [k for k in type(self).model_fields if k != "presets"]
+        return tuple(k for k in names if getattr(self, k) != FAULT_NEUTRAL.get(k, 0.0))
+
+    @model_validator(mode="after")
+    def _check_presets(self) -> FaultSettings:
+        keys = set(type(self).model_fields) - {"presets"}
+        for name, values in self.presets.items():
+            unknown = sorted(set(values) - keys)
+            if unknown:
+                raise ValueError(
+                    f"preset {name!r} sets unknown fault {unknown[0]!r} (faults: {', '.join(sorted(keys))})"
+                )
+            if not values:
+                raise ValueError(f"preset {name!r} sets no fault")
+        return self
+
+
 class Settings(Section):
     """All settings of one run. Sections mirror the pipeline's modules."""
 
@@ -588,6 +638,7 @@ class Settings(Section):
     motion: MotionSettings
     task: TaskSettings
     video: VideoSettings
+    faults: FaultSettings
 
 
 def _format_error(err: ValidationError) -> str:

@@ -112,7 +112,7 @@ class Executor:
         self.robot = robot
         self.object_body = object_body
         self.table_body = table_body
-        self.gripped_force_n = motion.grip_force_fraction * robot.spec.grip_force_n
+        self.gripped_force_n = motion.grip_force_fraction * robot.grip_force_n
         self.grip_stall_m = motion.grip_stall_m
         self.grip_settle_steps = motion.grip_settle_steps
         self.open_tolerance_m = motion.open_tolerance_m

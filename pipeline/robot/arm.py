@@ -118,6 +118,7 @@ class Robot:
         self._arm_force = [
             self.spec.max_arm_force_scale * self.world.bullet.getJointInfo(self.body, j)[10] for j in self.arm
         ]
+        self.grip_force_n = self.spec.grip_force_n  # what :meth:`grip` pushes with (a fault may scale it)
         self._apply_contact_settings()
         self.reset(self.spec.home_rad, opening_m=self.gripper.max_opening_m)
 
@@ -278,11 +279,12 @@ class Robot:
         """Close both fingers at ``finger_speed_m_s`` with at most ``force_n`` each (velocity control).
 
         Blocked by an object, each finger motor saturates at exactly ``force_n`` (default
-        ``grip_force_n``): the force is reached, unlike position control with a low ``maxVelocity``.
+        :attr:`grip_force_n`: the spec's ``grip_force_n`` unless a fault scaled it): the force is
+        reached, unlike position control with a low ``maxVelocity``.
         Read it back with :meth:`finger_forces_n` after a step.
         """
         b = self.world.bullet
-        force = self.spec.grip_force_n if force_n is None else float(force_n)
+        force = self.grip_force_n if force_n is None else float(force_n)
         b.setJointMotorControlArray(
             self.body,
             list(self.fingers),

@@ -3,7 +3,9 @@
 ``report.json`` (keys: success, grasp_success, place_success, failure_reason, object,
 seed, grasp (pixel and world), timings per stage, limits (max reached vs allowed), log_dir, plus
 the score, the resolved config and package versions), ``camera.png``, ``binary.png``, ``grasp.png``
-(the paper's Fig. 11 view with world coordinates) and ``trajectory.png``.
+(the paper's Fig. 11 view with world coordinates), ``attempt_<k>.png`` (each attempt's view, when a
+failed grasp was retried) and ``trajectory.png``. The report's ``attempts`` lists every attempt
+(grasp, outcome, stage times) and ``first_attempt_success`` says whether the first alone succeeded.
 """
 
 from __future__ import annotations
@@ -15,7 +17,7 @@ from typing import Any
 import numpy as np
 
 from .. import atomic
-from ..task.cycle import CycleResult
+from ..task.cycle import Attempt, CycleResult
 from . import runlog
 
 
@@ -41,6 +43,24 @@ def _grasp_json(r: CycleResult) -> dict[str, Any] | None:
     return out
 
 
+def _attempt_json(a: Attempt) -> dict[str, Any]:
+    g = a.grasp_px
+    out: dict[str, Any] = {
+        "index": a.index,
+        "success": a.success,
+        "grasp_success": bool(a.score and a.score.grasp_success),
+        "failure_reason": a.failure_reason,
+        "pixel": None if g is None or not g.found else {"u": g.u, "v": g.v, "angle_deg": g.angle_deg},
+        "world": None,
+        "nudge_xy_m": [float(v) for v in a.nudge_xy_m],
+        "timings_s": dict(a.timings_s),
+    }
+    if a.grasp is not None:
+        T = a.grasp.T_world_tcp
+        out["world"] = {"x_m": float(T[0, 3]), "y_m": float(T[1, 3]), "yaw_deg": math.degrees(a.grasp.yaw_rad)}
+    return out
+
+
 def build_report(r: CycleResult, log_dir: Path | None, wall_s: float) -> dict[str, Any]:
     """The run report as a JSON-ready dict."""
     score = r.score.to_json() if r.score is not None else None
@@ -51,6 +71,9 @@ def build_report(r: CycleResult, log_dir: Path | None, wall_s: float) -> dict[st
         "grasp_success": bool(r.score and r.score.grasp_success),
         "place_success": bool(r.score and r.score.place_success),
         "failure_reason": r.failure_reason,
+        "first_attempt_success": r.first_attempt_success,
+        "attempts": [_attempt_json(a) for a in r.attempts],
+        "faults": list(r.settings.faults.active_names()),
         "object": r.object_name,
         "seed": r.seed,
         "grasp": _grasp_json(r),
@@ -66,16 +89,19 @@ def build_report(r: CycleResult, log_dir: Path | None, wall_s: float) -> dict[st
     }
 
 
-def grasp_picture(r: CycleResult) -> np.ndarray | None:
-    """The paper's Fig. 11 view, with the grasp's world coordinates added below."""
+def grasp_picture(r: CycleResult | Attempt) -> np.ndarray | None:
+    """The paper's Fig. 11 view, with the grasp's world coordinates added below (of the cycle's
+    last attempt, or of one attempt)."""
     from ..detector.overlay import draw_detection
 
     if r.grasp_px is None:
         return None
     extra: tuple[str, ...] = ()
+    if isinstance(r, Attempt):
+        extra = (f"attempt {r.index}",)
     if r.grasp is not None:
         T = r.grasp.T_world_tcp
-        extra = (
+        extra += (
             f"world: x={T[0, 3]:.3f} y={T[1, 3]:.3f} z={T[2, 3]:.3f} m  yaw={math.degrees(r.grasp.yaw_rad):.1f} deg"
             f"  opening={r.grasp.opening_m * 1000:.0f} mm",
         )
@@ -85,7 +111,7 @@ def grasp_picture(r: CycleResult) -> np.ndarray | None:
                 f"{'SUCCESS' if r.success else 'FAILED: ' + str(r.failure_reason)}",
             )
     elif r.failure_reason:
-        extra = (f"FAILED: {r.failure_reason}",)
+        extra += (f"FAILED: {r.failure_reason}",)
     return draw_detection(r.grasp_px, extra)
 
 
@@ -121,6 +147,11 @@ def write_run(r: CycleResult, folder: Path, wall_s: float) -> dict[str, Any]:
     pic = grasp_picture(r)
     if pic is not None:
         atomic.write_image(folder / "grasp.png", pic)
+    if len(r.attempts) > 1:  # a retried cycle: every attempt's view, grasp.png being the last
+        for a in r.attempts:
+            view = grasp_picture(a)
+            if view is not None:
+                atomic.write_image(folder / f"attempt_{a.index}.png", view)
     fig = trajectory_picture(r)
     if fig is not None:
         atomic.write_figure(folder / "trajectory.png", fig)

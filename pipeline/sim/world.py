@@ -404,6 +404,18 @@ class World:
             T_link_inertial=T_from_pose(info[3], info[4]) if measured is None else measured.copy(),
         )
 
+    def scale_dynamics(self, body_id: int, mass_scale: float, friction_scale: float) -> None:
+        """Scale a body's base mass (its inertia with it: the same shape, denser) and lateral friction."""
+        b = self.bullet
+        info = b.getDynamicsInfo(int(body_id), -1)
+        b.changeDynamics(
+            int(body_id),
+            -1,
+            mass=float(info[0]) * mass_scale,
+            localInertiaDiagonal=[float(v) * mass_scale for v in info[2]],
+            lateralFriction=float(info[1]) * friction_scale,
+        )
+
     def closest_distances(self, body_a: int, body_b: int, max_distance_m: float) -> np.ndarray:
         """Signed distances (metres, < 0 in penetration) of the closest point pairs of two bodies that
         are at most ``max_distance_m`` apart, as the collision detection sees them; empty if none."""

@@ -8,7 +8,6 @@ alone or in a batch (``pickdemo bench`` calls the same function in worker proces
 
 from __future__ import annotations
 
-import math
 import time
 from collections.abc import Callable
 from contextlib import contextmanager
@@ -18,7 +17,6 @@ import numpy as np
 
 from ..detector import GraspPx
 from ..frames import make_T
-from ..motion import planning
 from ..motion.execution import ExecutionLog, Executor
 from ..motion.planning import Limits, PlanningError, Segment
 from ..objects.source import resolve
@@ -28,11 +26,47 @@ from ..perception.locate import GraspPose, locate
 from ..perception.segmentation import SceneMask, segment
 from ..robot.arm import Robot
 from ..robot.description import load_robot_description
-from ..robot.kinematics import Kinematics
 from ..settings import DetectorSettings, Settings
 from ..sim.world import World
-from .detection import detect_grasp
+from . import faults
+from .detection import chosen_box_xy, detect_grasp
+from .plan import place_tcp_target, plan_cycle
 from .scoring import Score, score_cycle
+
+NOTHING_IN_VIEW = "perception: no object in view"
+"""Failure reason of an attempt whose segmentation found nothing (e.g. the object slid away)."""
+
+
+@dataclass(frozen=True)
+class Attempt:
+    """One grasp attempt of a cycle: what it saw, where it grasped, how it ended.
+
+    Attributes:
+        index: 1 for the first attempt.
+        frame, scene: the frame it detected on (as the sensor returned it, faults included) and its
+            segmentation; grasp_px, detector: the detection and its settings.
+        grasp: the world grasp (None when none was found).
+        score: None when the attempt stopped before execution; failure_reason: None on success.
+        timings_s: wall time per stage of this attempt, s.
+        true_centroid_world: (3,) the object's true centroid before the capture, world, m.
+        nudge_xy_m: (2,) the nudge fault's push after the capture, world, m (zero when off).
+    """
+
+    index: int
+    frame: RGBDFrame | None
+    scene: SceneMask | None
+    grasp_px: GraspPx | None
+    detector: DetectorSettings | None
+    grasp: GraspPose | None
+    score: Score | None
+    failure_reason: str | None
+    timings_s: dict[str, float]
+    true_centroid_world: np.ndarray | None
+    nudge_xy_m: np.ndarray
+
+    @property
+    def success(self) -> bool:
+        return self.score is not None and self.score.success
 
 
 @dataclass
@@ -40,7 +74,8 @@ class CycleResult:
     """Everything a cycle produced (in-memory; :mod:`pipeline.runs.runlog` writes it out).
 
     ``score`` is None when the cycle stopped before execution (no grip zone, unreachable target);
-    ``failure_reason`` then says why.
+    ``failure_reason`` then says why. With retries, the fields from ``frame`` to ``score`` are the
+    last attempt's; ``attempts`` holds every attempt and ``timings_s`` sums their stages.
     """
 
     object_name: str
@@ -60,10 +95,16 @@ class CycleResult:
     true_centroid_world: np.ndarray | None = None
     place_tcp_xy: np.ndarray | None = None
     joint_names: list[str] = field(default_factory=list)
+    attempts: list[Attempt] = field(default_factory=list)
 
     @property
     def success(self) -> bool:
         return self.score is not None and self.score.success
+
+    @property
+    def first_attempt_success(self) -> bool:
+        """Whether the first grasp attempt alone succeeded."""
+        return bool(self.attempts) and self.attempts[0].success
 
 
 @contextmanager
@@ -73,137 +114,6 @@ def _timed(timings: dict[str, float], stage: str):
         yield
     finally:
         timings[stage] = timings.get(stage, 0.0) + time.perf_counter() - t0
-
-
-def joint_limits(robot: Robot, speed_factor: float) -> Limits:
-    """The robot's joint limits scaled by ``speed_factor`` (velocity f, acceleration f^2, jerk f^3)."""
-    s = robot.spec
-    base = Limits(
-        np.asarray(s.max_velocity_rad_s), np.asarray(s.max_acceleration_rad_s2), np.asarray(s.max_jerk_rad_s3)
-    )
-    return base.scaled(speed_factor)
-
-
-def cartesian_limits(settings: Settings) -> Limits:
-    """Limits on (x, y, z, yaw) of straight TCP lines: m/s, m/s^2, m/s^3 and rad/s, rad/s^2, rad/s^3."""
-    m = settings.motion
-    lin = lambda v: [v, v, v]  # noqa: E731
-    return Limits(
-        np.array(lin(m.cartesian_speed_m_s) + [math.radians(m.yaw_speed_deg_s)]),
-        np.array(lin(m.cartesian_accel_m_s2) + [math.radians(m.yaw_accel_deg_s2)]),
-        np.array(lin(m.cartesian_jerk_m_s3) + [math.radians(m.yaw_jerk_deg_s3)]),
-    )
-
-
-def _path_solver(kinematics: Kinematics, settings: Settings) -> planning.PathSolver:
-    """Straight lines on ``kinematics``: IK of one knot, warm-started from the previous one (no
-    restarts: a restart could jump to another branch mid-line); a knot farther than
-    ``motion.path_ik_max_error_m`` / ``path_ik_max_error_deg`` from its target is out of reach
-    (:class:`PlanningError`). Knot spacing and the spline's allowed deviation from ``motion``."""
-    r, m = settings.robot, settings.motion
-    tol_m, tol_rad = r.ik_tolerance_m, math.radians(r.ik_tolerance_deg)
-    max_m, max_rad = m.path_ik_max_error_m, math.radians(m.path_ik_max_error_deg)
-
-    def ik(T: np.ndarray, seed: np.ndarray) -> np.ndarray:
-        q, dp, dr = kinematics.ik(T, seed, tol_m, tol_rad, r.ik_max_iterations)
-        if dp > max_m or dr > max_rad:
-            raise PlanningError(f"TCP pose at ({T[0, 3]:.3f}, {T[1, 3]:.3f}, {T[2, 3]:.3f}) m is out of reach")
-        return q
-
-    return planning.PathSolver(
-        ik=ik,
-        fk=kinematics.fk,
-        knot_spacing_m=m.path_knot_spacing_m,
-        knot_spacing_rad=math.radians(m.path_knot_spacing_deg),
-        max_deviation_m=m.path_max_deviation_m,
-        max_deviation_rad=math.radians(m.path_max_deviation_deg),
-        max_refinements=m.path_max_refinements,
-    )
-
-
-def _endpoint(kinematics: Kinematics, T: np.ndarray, seed: np.ndarray, what: str, settings: Settings) -> np.ndarray:
-    """(7,) joints of an isolated target ``T_world_tcp`` (pre-grasp, place): warm start from ``seed``,
-    then ``robot.ik_restarts`` cold restarts; :class:`PlanningError` when none reaches it."""
-    q = kinematics.reach(T, seed, settings.robot)
-    if q is None:
-        raise PlanningError(f"{what} at ({T[0, 3]:.3f}, {T[1, 3]:.3f}, {T[2, 3]:.3f}) m is out of reach")
-    return q
-
-
-def _raised(T: np.ndarray, dz: float) -> np.ndarray:
-    out = T.copy()
-    out[2, 3] += dz
-    return out
-
-
-def plan_cycle(
-    robot: Robot, kinematics: Kinematics, grasp: GraspPose, place_tcp_xy: np.ndarray, settings: Settings
-) -> tuple[list[Segment], Limits]:
-    """All segments of the cycle, from home back to home, and the joint limits they respect.
-
-    ``kinematics`` (usually ``robot.kinematics``) solves the endpoints and every straight-line sample.
-    """
-    m = settings.motion
-    dt = robot.world.time_step_s
-    allowed = joint_limits(robot, m.speed_factor)
-    cart = cartesian_limits(settings)
-    path = _path_solver(kinematics, settings)
-    home = robot.spec.home_rad
-    open_m = grasp.opening_m
-    T_grasp = grasp.T_world_tcp
-    T_pre = _raised(T_grasp, m.pregrasp_height_m)
-    T_lift = _raised(T_grasp, m.lift_height_m)
-    T_place = make_T(T_grasp[:3, :3], [place_tcp_xy[0], place_tcp_xy[1], T_grasp[2, 3] + m.release_above_m])
-    T_preplace = _raised(T_place, m.lift_height_m - m.release_above_m)
-    T_retreat = _raised(T_place, m.retreat_height_m)
-    q_pre = _endpoint(kinematics, T_pre, home, "the pre-grasp pose", settings)
-    q_preplace = _endpoint(kinematics, T_preplace, q_pre, "the place target", settings)
-
-    def line(name, T0, T1, q0, gripper):
-        return planning.cartesian_line(
-            name,
-            T0,
-            T1,
-            q0,
-            path,
-            cart,
-            allowed,
-            dt,
-            gripper,
-            replan_scale=m.replan_speed_scale,
-            max_replans=m.max_replans,
-        )
-
-    segs = [planning.joint_move("approach", home, q_pre, allowed, dt, open_m)]
-    segs.append(line("descend", T_pre, T_grasp, q_pre, open_m))
-    q_grasp = segs[-1].q[-1]
-    segs.append(planning.hold("close", q_grasp, m.close_max_s, dt, None, until="gripped"))
-    segs.append(line("lift", T_grasp, T_lift, q_grasp, None))
-    q_lift = segs[-1].q[-1]
-    segs.append(planning.hold("hold", q_lift, m.hold_s, dt, None))
-    segs.append(planning.joint_move("transport", q_lift, q_preplace, allowed, dt, None))
-    segs.append(line("place", T_preplace, T_place, q_preplace, None))
-    q_place = segs[-1].q[-1]
-    # Released wide open: an object that shifted in the hand must not stay on a pad during the retreat.
-    release_m = robot.gripper.max_opening_m
-    segs.append(planning.hold("release", q_place, m.release_max_s, dt, release_m, until="opened"))
-    segs.append(line("retreat", T_place, T_retreat, q_place, release_m))
-    segs.append(planning.joint_move("home", segs[-1].q[-1], home, allowed, dt, release_m))
-    return segs, allowed
-
-
-def place_tcp_target(
-    grasp: GraspPose, grasp_px: GraspPx, frame: RGBDFrame, place_xy: tuple[float, float], flattened: bool = True
-) -> np.ndarray:
-    """TCP (x, y) that puts the *detected* centroid on ``place_xy``: the grasp keeps its in-hand offset.
-
-    ``flattened``: the centroid is a pixel of the flattened mask (at the table plane), else of the
-    camera image (taken at the height of the surface under the grasp).
-    """
-    plane_z = float(grasp.surface_world[2] - grasp.object_height_m) if flattened else float(grasp.surface_world[2])
-    centroid_world = frame.camera.pixel_to_plane(np.asarray(grasp_px.centroid_uv), plane_z)
-    offset = centroid_world[:2] - grasp.T_world_tcp[:2, 3]
-    return np.asarray(place_xy, dtype=float) - offset
 
 
 def _object_speed(world: World, body: int) -> float:
@@ -220,6 +130,12 @@ def run_cycle(
 ) -> CycleResult:
     """Run one cycle on ``object_ref`` (default ``objects.name``) with the generator seeded by ``seed``.
 
+    A grasp that fails (the object not lifted, or not held between the pads) is retried up to
+    ``task.max_attempts`` in all: the object is left to rest, captured and detected again, away
+    from every failed grasp's place (``task.retry_exclusion_m``). Each attempt is in
+    :attr:`CycleResult.attempts`; the result's own fields are the last attempt's. Faults
+    (``settings.faults``) are applied where :mod:`pipeline.task.faults` says.
+
     Bad input (unknown object, broken URDF, bad config) raises :class:`~pipeline.errors.InputError`;
     a task that fails (no grip zone, out of reach, dropped object) is reported in the result.
     """
@@ -235,25 +151,64 @@ def run_cycle(
     try:
         with _timed(t, "setup"):
             robot = Robot(world, description, settings.robot, visuals=gui or on_step is not None)
-            chain = robot.kinematics  # the arm's Pinocchio kinematics (pipeline/robot/kinematics.py)
+            robot.kinematics  # noqa: B018  (Pinocchio's model, built once here: a setup cost, not a plan cost)
             result.joint_names = list(robot.spec.arm_joints)
             obj: SpawnedObject = spawn(world, asset, settings.objects)
+            faults.apply_to_world(world, robot, obj.body_id, settings.faults)
+            camera = faults.miscalibrated(model_camera(settings), settings.faults, world.rng)
             _mark_place(world, settings)
+        failed_xy: list[np.ndarray] = []
+        for k in range(1, settings.task.max_attempts + 1):
+            attempt = _attempt(k, world, robot, obj, camera, result, np.array(failed_xy).reshape(-1, 2), on_step)
+            result.attempts.append(attempt)
+            score = attempt.score
+            if attempt.success or score is None or score.grasp_success or attempt.grasp is None:
+                break  # done, or a failure a retry does not mend (no grip zone, unreachable, misplaced)
+            assert attempt.grasp_px is not None
+            failed_xy.append(chosen_box_xy(attempt.grasp_px, camera, world.table_top_z))
+        return result
+    finally:
+        world.close()
+
+
+def _attempt(
+    index: int,
+    world: World,
+    robot: Robot,
+    obj: SpawnedObject,
+    camera,
+    result: CycleResult,
+    avoid_xy: np.ndarray,
+    on_step: Callable[[World, int], None] | None,
+) -> Attempt:
+    """One grasp attempt from a resting object to the score, written into ``result`` (its fields
+    become this attempt's) and returned as an :class:`Attempt`."""
+    settings = result.settings
+    t: dict[str, float] = {}
+    for key in ("grasp_px", "grasp", "score", "failure_reason", "place_tcp_xy", "log"):
+        setattr(result, key, None)
+    result.segments = []
+    nudged = np.zeros(2)
+    try:
+        with _timed(t, "setup"):
             _settle_before_capture(world, obj.body_id, settings)
             result.true_centroid_world = centroid_pose(world, obj.body_id)[:3, 3].copy()
         with _timed(t, "capture"):
-            result.frame = world.capture(model_camera(settings))
+            result.frame = faults.corrupt_frame(world.capture(camera), settings.faults, world.rng)
         flattened = settings.perception.source == "depth"
         with _timed(t, "perceive"):
             result.scene = segment(result.frame, world.table_top_z, settings.perception)
+        if not result.scene.mask.any():
+            result.failure_reason = NOTHING_IN_VIEW
+            return _record(index, result, t, nudged)
         with _timed(t, "detect"):
             image = result.scene.gray if flattened else result.frame.gray
             result.grasp_px, result.detector, opening = detect_grasp(
-                image, robot.gripper, result.frame.camera, settings
+                image, robot.gripper, result.frame.camera, settings, avoid_xy
             )
         if not result.grasp_px.found:
             result.failure_reason = f"detector: {result.grasp_px.reason}"
-            return result
+            return _record(index, result, t, nudged)
         with _timed(t, "locate"):
             result.grasp = locate(
                 result.grasp_px,
@@ -270,10 +225,13 @@ def run_cycle(
             )
         try:
             with _timed(t, "plan"):
-                result.segments, result.allowed = plan_cycle(robot, chain, result.grasp, result.place_tcp_xy, settings)
+                result.segments, result.allowed = plan_cycle(
+                    robot, robot.kinematics, result.grasp, result.place_tcp_xy, settings
+                )
         except PlanningError as exc:
             result.failure_reason = f"planning: {exc}"
-            return result
+            return _record(index, result, t, nudged)
+        nudged = faults.nudge(world, obj.body_id, settings.faults, world.rng)
         with _timed(t, "execute"):
             hook = (lambda i: on_step(world, i)) if on_step is not None else None
             executor = Executor(world, robot, obj.body_id, world.table_id, settings.motion)
@@ -292,9 +250,26 @@ def run_cycle(
                 speed,
             )
         result.failure_reason = result.score.failure_reason
-        return result
+        return _record(index, result, t, nudged)
     finally:
-        world.close()
+        for stage, dt in t.items():
+            result.timings_s[stage] = result.timings_s.get(stage, 0.0) + dt
+
+
+def _record(index: int, result: CycleResult, timings: dict[str, float], nudged: np.ndarray) -> Attempt:
+    return Attempt(
+        index=index,
+        frame=result.frame,
+        scene=result.scene,
+        grasp_px=result.grasp_px,
+        detector=result.detector,
+        grasp=result.grasp,
+        score=result.score,
+        failure_reason=result.failure_reason,
+        timings_s=timings,
+        true_centroid_world=result.true_centroid_world,
+        nudge_xy_m=nudged,
+    )
 
 
 def _settle(world: World, body: int, settings: Settings) -> float:
@@ -333,4 +308,4 @@ def _mark_place(world: World, settings: Settings) -> int:
     return world.add_box([half, half, half_z], T, rgba=task.place_marker_rgba, collide=False)
 
 
-__all__ = ["CycleResult", "run_cycle", "plan_cycle"]
+__all__ = ["Attempt", "CycleResult", "NOTHING_IN_VIEW", "run_cycle"]

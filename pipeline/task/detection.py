@@ -8,6 +8,8 @@ settings that produced it and the approach opening.
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 
 from ..detector import GraspPx, detect
@@ -15,6 +17,8 @@ from ..robot.gripper import GripperGeometry
 from ..settings import DetectorSettings, Settings
 from .detector_box import detector_settings, grasp_openings_m, work_pixel_size_m
 from .grasp_choice import choose
+
+EVERY_ZONE_TRIED = "every grip zone lies near a failed grasp"
 
 
 def detect_finer(gray: np.ndarray, p: DetectorSettings, retries: int) -> tuple[GraspPx, DetectorSettings]:
@@ -31,17 +35,54 @@ def detect_finer(gray: np.ndarray, p: DetectorSettings, retries: int) -> tuple[G
     return grasp, p
 
 
+def _boxes_xy(grasp: GraspPx, camera, table_z: float, uv_work: np.ndarray) -> np.ndarray:
+    assert grasp.binarized is not None
+    uv = grasp.binarized.frame.to_input(np.atleast_2d(np.asarray(uv_work, dtype=float)))
+    return camera.pixel_to_plane(np.atleast_2d(uv), table_z)[:, :2]
+
+
+def chosen_box_xy(grasp: GraspPx, camera, table_z: float) -> np.ndarray:
+    """(2,) world x, y of the chosen candidate's box centre on the table plane: the place a retry
+    stays away from (box centres are what :func:`candidates_near` compares)."""
+    if grasp.winner is None or grasp.binarized is None:
+        raise ValueError("the grasp has no chosen candidate")
+    return _boxes_xy(grasp, camera, table_z, grasp.candidates.uv_work[grasp.winner])[0]
+
+
+def candidates_near(grasp: GraspPx, camera, table_z: float, avoid_xy: np.ndarray, radius_m: float) -> np.ndarray:
+    """(n,) bool: which of ``grasp``'s candidates have their box centre, taken to the table plane,
+    within ``radius_m`` of any of the (k, 2) world points ``avoid_xy``."""
+    c = grasp.candidates
+    if len(c) == 0 or len(avoid_xy) == 0 or grasp.binarized is None:
+        return np.zeros(len(c), dtype=bool)
+    xy = _boxes_xy(grasp, camera, table_z, c.uv_work)
+    d = np.linalg.norm(xy[:, None, :] - np.asarray(avoid_xy, dtype=float)[None, :, :], axis=2)
+    return (d < radius_m).any(axis=1)
+
+
 def detect_grasp(
-    image: np.ndarray, gripper: GripperGeometry, camera, settings: Settings
+    image: np.ndarray,
+    gripper: GripperGeometry,
+    camera,
+    settings: Settings,
+    avoid_xy: np.ndarray | None = None,
 ) -> tuple[GraspPx, DetectorSettings, float]:
     """The cell's detection: the paper's steps on ``image`` (the mask, or the camera's gray image),
     with the box made for each approach opening of ``robot.grasp_openings_m`` in turn until a grip
     zone is found (each with the finer-stride retries), then the cell's choice among the candidates.
 
+    ``avoid_xy`` (k, 2), world metres: places of failed grasps (a retry; :func:`chosen_box_xy`).
+    Candidates whose box centre lies within
+    ``task.retry_exclusion_m`` of one are left out, and the choice is the cell's even under the
+    paper's rule (the paper's steps 15-17 would pick the failed grasp again). When every candidate
+    is left out the result is "no grip zone" (reason: every grip zone was tried).
+
     Returns the grasp, the detector settings that found it (the last tried if none did) and the
     approach opening, metres.
     """
-    robot_rule = settings.grasp_choice.rule != "paper"
+    retry = avoid_xy is not None and len(avoid_xy) > 0
+    robot_rule = settings.grasp_choice.rule != "paper" or retry
+    table_z = settings.scene.table_height_m
     fallback: tuple[GraspPx, DetectorSettings, float] | None = None
     for opening in grasp_openings_m(gripper, settings):
         p = detector_settings(settings, gripper, camera, opening)
@@ -50,17 +91,24 @@ def detect_grasp(
             continue
         if not robot_rule:
             return grasp, p, opening
-        m_per_px = work_pixel_size_m(camera, p.work_size, settings.scene.table_height_m)
-        chosen = choose(grasp, settings.grasp_choice, m_per_px)
+        m_per_px = work_pixel_size_m(camera, p.work_size, table_z)
+        excluded = (
+            candidates_near(grasp, camera, table_z, np.asarray(avoid_xy), settings.task.retry_exclusion_m)
+            if retry
+            else None
+        )
+        chosen = choose(grasp, settings.grasp_choice, m_per_px, excluded=excluded)
         if chosen is not None:
             return chosen, p, opening
         if fallback is None:  # a grip zone without the wanted clearance: kept in case no wider opening has one
-            relaxed = choose(grasp, settings.grasp_choice, m_per_px, need_clearance=False)
-            assert relaxed is not None  # without the clearance test choose always returns a grasp
-            fallback = (relaxed, p, opening)
+            relaxed = choose(grasp, settings.grasp_choice, m_per_px, need_clearance=False, excluded=excluded)
+            if relaxed is not None:
+                fallback = (relaxed, p, opening)
     if fallback is not None:
         return fallback
+    if grasp.found:  # candidates, but every one near a failed grasp
+        grasp = dataclasses.replace(grasp, found=False, reason=EVERY_ZONE_TRIED, winner=None)
     return grasp, p, opening
 
 
-__all__ = ["detect_finer", "detect_grasp"]
+__all__ = ["EVERY_ZONE_TRIED", "candidates_near", "chosen_box_xy", "detect_finer", "detect_grasp"]

@@ -68,17 +68,28 @@ def candidate_costs(grasp: GraspPx, p: GraspChoiceSettings, m_per_px: float) -> 
     )
 
 
-def choose(grasp: GraspPx, p: GraspChoiceSettings, m_per_px: float, need_clearance: bool = True) -> GraspPx | None:
+def choose(
+    grasp: GraspPx,
+    p: GraspChoiceSettings,
+    m_per_px: float,
+    need_clearance: bool = True,
+    excluded: np.ndarray | None = None,
+) -> GraspPx | None:
     """``grasp`` with its winner replaced by the cheapest candidate (criterion ``"robot"``).
 
     With ``need_clearance`` only candidates leaving at least ``min_clearance_m`` of free gap on
     each side of the object pixels between the tips compete (a tolerance for the jaws' position);
-    None when there is none. A result without candidates is returned unchanged. ``m_per_px``: size
-    of a work pixel, metres.
+    None when there is none. ``excluded`` (n,) bool leaves those candidates out too (a retry's
+    failed places); None when every candidate is. A result without candidates is returned
+    unchanged. ``m_per_px``: size of a work pixel, metres.
     """
     if not grasp.found or len(grasp.candidates) == 0:
         return grasp
     cost = candidate_costs(grasp, p, m_per_px)
+    if excluded is not None:
+        cost = np.where(excluded, np.inf, cost)
+        if not np.isfinite(cost).any():
+            return None
     if need_clearance:
         cost = np.where(clearance_px(grasp) * m_per_px >= p.min_clearance_m, cost, np.inf)
         if not np.isfinite(cost).any():

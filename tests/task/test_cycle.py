@@ -47,6 +47,8 @@ def _comparable(report: dict) -> dict:
     out.pop("planning_time_s")
     out["grasp"]["pixel"].pop("time_s")
     out.pop("log_dir")
+    for attempt in out["attempts"]:
+        attempt.pop("timings_s")
     return out
 
 
