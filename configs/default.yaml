@@ -98,6 +98,7 @@ task:
   rest_wait_s: 1.0             # longest wait for the placed object to come to rest
   max_attempts: 3              # a grasp that fails (not lifted, slipped) is retried: re-capture, re-detect, up to 3 attempts
   retry_exclusion_m: 0.01      # ... each retry grasping at least 1 cm from every failed grasp's place
+  retry_wide_open: true        # ... and descending with the approach opening (a pre-shaped grasp that failed may have met the object early)
 
 scene:
   # The simulated cell (world frame: z up, origin at the robot base).
@@ -200,6 +201,7 @@ perception:
   # RGB-D frame -> object mask (pipeline/perception/segmentation.py): the detector's steps 4-19 run on it.
   source: depth                 # height above the table plane (+ colour); "gray": the paper's step 3 on the image
   min_height_m: 0.0015          # a surface this far above the table is object (thinnest object part 2.5 mm)
+  depth_median_px: 0            # median window over the height map (camera px; 0: none, 3 or 5): a noisy depth sensor's filter
   close_px: 1                   # closing radius of the flattened mask (camera px)
   colour: true                  # flat parts: colour far from the table's colour model, shadows excluded
   colour_min_distance: 0.15     # least RGB distance (0-1 units, summed over channels) from the table colour ...

@@ -292,6 +292,12 @@ class PerceptionSettings(Section):
         description="cell mask: height above the table (+ colour), or the paper's gray threshold",
     )
     min_height_m: float = Field(..., gt=0.0, le=0.05, description="a surface this far above the table is object, m")
+    depth_median_px: int = Field(
+        ...,
+        ge=0,
+        le=5,
+        description="median window over the height map, camera px (0: none; at most 5, OpenCV's float limit)",
+    )
     close_px: int = Field(..., ge=0, le=10, description="morphological closing radius of the flattened mask, camera px")
     colour: bool = Field(..., description="add flat parts whose colour differs from the table's")
     colour_min_distance: float = Field(
@@ -553,6 +559,7 @@ class TaskSettings(Section):
     rest_speed_m_s: float = Field(..., gt=0.0, description="an object slower than this is at rest")
     rest_wait_s: float = Field(..., ge=0.0, le=10.0, description="longest wait for the object to come to rest, s")
     max_attempts: int = Field(..., ge=1, le=20, description="grasp attempts per cycle (a failed grasp is retried)")
+    retry_wide_open: bool = Field(..., description="a retry descends with the approach opening, not pre-shaped")
     retry_exclusion_m: float = Field(
         ..., ge=0.0, le=0.2, description="a retry grasps at least this far from every failed grasp, m"
     )

@@ -105,6 +105,20 @@ def height_above_table(frame: RGBDFrame, table_z: float) -> np.ndarray:
     return np.float32(cam.T_world_cam[2, 3] - table_z) + frame.depth_m.astype(np.float32) * r
 
 
+def denoised(height: np.ndarray, median_px: int) -> np.ndarray:
+    """``height`` (H, W) float32 through a ``median_px`` x ``median_px`` median (0 or 1: unchanged).
+
+    A depth sensor's noise and holes: a 5 x 5 median cuts Gaussian noise to about a quarter (2 mm
+    becomes 0.5 mm, well under ``min_height_m``) and fills holes (NaN, taken as the table first)
+    narrower than half the window, while an edge moves by less than a pixel. Parts narrower than
+    half the window are lost with the noise (about 2.5 mm at 5 px on the cell's camera).
+    """
+    if median_px <= 1:
+        return height
+    filled = np.where(np.isfinite(height), height, np.float32(0.0)).astype(np.float32)
+    return cv2.medianBlur(filled, median_px)
+
+
 def _flatten(
     frame: RGBDFrame, height: np.ndarray, obj: np.ndarray, table_z: float, close_px: int
 ) -> tuple[np.ndarray, np.ndarray]:
@@ -187,7 +201,7 @@ def segment(frame: RGBDFrame, table_z: float, p: PerceptionSettings) -> SceneMas
         table_z: world z of the table top, metres.
         p: perception settings.
     """
-    height = height_above_table(frame, table_z)
+    height = denoised(height_above_table(frame, table_z), p.depth_median_px)
     finite = np.isfinite(height)
     obj = finite & (height > p.min_height_m)
     table = finite & ~obj
@@ -207,4 +221,4 @@ def segment(frame: RGBDFrame, table_z: float, p: PerceptionSettings) -> SceneMas
     )
 
 
-__all__ = ["SceneMask", "segment", "height_above_table"]
+__all__ = ["SceneMask", "denoised", "segment", "height_above_table"]

@@ -16,6 +16,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..detector import GraspPx
+from ..errors import InputError
 from ..frames import make_T
 from ..motion.execution import ExecutionLog, Executor
 from ..motion.planning import Limits, PlanningError, Segment
@@ -209,17 +210,24 @@ def _attempt(
         if not result.grasp_px.found:
             result.failure_reason = f"detector: {result.grasp_px.reason}"
             return _record(index, result, t, nudged)
+        locate_settings = settings.locate
+        if index > 1 and settings.task.retry_wide_open:
+            locate_settings = locate_settings.model_copy(update={"preshape_clearance_m": None})
         with _timed(t, "locate"):
-            result.grasp = locate(
-                result.grasp_px,
-                result.frame,
-                result.scene,
-                robot.gripper,
-                settings.locate,
-                result.detector.work_size,
-                opening,
-                flattened,
-            )
+            try:
+                result.grasp = locate(
+                    result.grasp_px,
+                    result.frame,
+                    result.scene,
+                    robot.gripper,
+                    locate_settings,
+                    result.detector.work_size,
+                    opening,
+                    flattened,
+                )
+            except InputError as exc:  # the image led there: a failed task, not the user's input
+                result.failure_reason = f"locate: {exc}"
+                return _record(index, result, t, nudged)
             result.place_tcp_xy = place_tcp_target(
                 result.grasp, result.grasp_px, result.frame, settings.task.place_xy_m, flattened
             )
