@@ -40,10 +40,10 @@ def _atomic(path: Path, write: Callable[[Path], object]) -> Path:
     except OSError as exc:
         raise InputError(f"cannot create folder {path.parent}: {exc.strerror}") from None
     fd, tmp_name = tempfile.mkstemp(prefix=f".{path.name}.", suffix=path.suffix or ".tmp", dir=path.parent)
-    os.close(fd)
     tmp = Path(tmp_name)
-    os.chmod(tmp, 0o666 & ~_UMASK)  # mkstemp makes 0600; give the file the usual permissions
-    try:
+    try:  # from here on, an exception or Ctrl-C removes the temporary file
+        os.close(fd)
+        os.chmod(tmp, 0o666 & ~_UMASK)  # mkstemp makes 0600; give the file the usual permissions
         write(tmp)
         os.replace(tmp, path)
     except BaseException:

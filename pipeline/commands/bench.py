@@ -11,15 +11,32 @@ from .common import add_config_arguments, add_cycle_set_arguments, cycle_set_fro
 
 NAME = "bench"
 HELP = "run many seeded pick cycles (objects x trials) in parallel and summarise them"
+EXIT_INTERRUPTED = 130  # Ctrl-C, as cli.main returns it
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     add_config_arguments(p)
     add_cycle_set_arguments(p)
-    p.add_argument("--workers", type=int, default=None, metavar="K", help="worker processes (default: CPU count)")
+    p.add_argument(
+        "--workers",
+        type=int,
+        default=None,
+        metavar="K",
+        help="worker processes (default: CPU count; never more than the trials still to run)",
+    )
     p.add_argument("--backend", choices=("local", "ray"), default="local")
     p.add_argument("--out", metavar="DIR", help="results folder (default logs/bench_<UTC time>)")
-    p.add_argument("--resume", action="store_true", help="continue an interrupted bench in --out")
+    p.add_argument(
+        "--resume",
+        action="store_true",
+        help="continue the bench in --out: run its missing trials and those whose file is unreadable; "
+        "the configuration (--config/--set) must be the one it was run with; objects, trials and seeds may grow",
+    )
+    p.add_argument(
+        "--force",
+        action="store_true",
+        help="with --resume: go on even if the configuration differs from the folder's config.json (says how)",
+    )
     p.add_argument(
         "--min-success",
         type=float,
@@ -34,7 +51,7 @@ def run(args: argparse.Namespace) -> int:
     from tqdm import tqdm
 
     from ..runs import runlog
-    from ..runs.bench import format_summary, run_bench, trials_for
+    from ..runs.bench import BenchInterrupted, format_summary, run_bench, trials_for
 
     if not 0.0 <= args.min_success <= 1.0:
         raise InputError(f"--min-success {args.min_success}: must be between 0 and 1")
@@ -43,6 +60,8 @@ def run(args: argparse.Namespace) -> int:
         raise InputError(f"--workers {workers}: must be at least 1")
     if args.resume and not args.out:
         raise InputError("--resume needs the --out folder of the bench to continue")
+    if args.force and not args.resume:
+        raise InputError("--force only applies with --resume")
     settings = settings_from(args)
     objects = cycle_set_from(args, settings)
     out = Path(args.out) if args.out else runlog.LOGS_DIR / f"bench_{runlog.utc_stamp()}"
@@ -53,14 +72,27 @@ def run(args: argparse.Namespace) -> int:
         bar.n = done
         bar.refresh()
 
+    interrupted = False
     try:
-        summary = run_bench(settings, trials, out, workers, args.backend, args.resume, progress)
+        summary = run_bench(
+            settings, trials, out, workers, args.backend, args.resume, progress, force=args.force, notify=info
+        )
+    except BenchInterrupted as stop:
+        summary, interrupted = stop.summary, True
     finally:
         bar.close()
     if args.json:
         print_json(summary)
     else:
         print(format_summary(summary), flush=True)
+    if interrupted:
+        done = summary["overall"]["trials"]
+        info(
+            f"pickdemo bench: interrupted: {done} of {len(trials)} trials finished, kept in {out} "
+            f"(--resume --out {out} runs the rest)"
+        )
+        return EXIT_INTERRUPTED
+    if not args.json:
         info(f"results: {out}")
     rate = summary["overall"]["success_rate"] or 0.0
     return EXIT_OK if rate >= args.min_success else EXIT_TASK_FAILED

@@ -2,22 +2,34 @@
 
 Each trial is one :func:`~pipeline.task.cycle.run_cycle` call (object, seed); its compact report is written
 atomically to ``<out>/trials/<object>_<seed>.json`` the moment it finishes, so an interrupted bench
-loses nothing and ``--resume`` runs only the missing trials. ``summary.json`` (rewritten atomically
-at the end) aggregates per object and overall. Backends: ``local`` (a process pool) or ``ray``
-(``ray.remote`` tasks, if the optional ``ray`` package is installed).
+loses nothing and ``--resume`` runs only the missing trials (and those whose file is unreadable or
+not a report of its trial). ``summary.json`` (written atomically at the end, or on Ctrl-C with
+``"interrupted": true``) aggregates per object and overall; ``config.json`` records the validated
+settings, which a resume must match (or ``force``).
+
+Faults stay inside their trial: a trial that raises (InputError included) is recorded as a failure
+with ``failure_reason`` ``"error: <Type>: <message>"``; a worker that dies (SIGKILL, OOM) is
+replaced and its trial run once more, then recorded as ``"worker died twice: killed by SIGKILL"``.
+
+Backends: ``local`` (forked worker processes, one trial each at a time, at most one per trial to
+run) or ``ray`` (``ray.remote`` tasks, if the optional ``ray`` package is installed).
 """
 
 from __future__ import annotations
 
+import contextlib
 import json
 import multiprocessing as mp
+import pickle
 import re
+import signal
 import statistics
 import time
-from collections import Counter
-from collections.abc import Callable, Iterable
-from concurrent.futures import ProcessPoolExecutor, as_completed
+import traceback
+from collections import Counter, deque
+from collections.abc import Callable, Generator, Iterable
 from dataclasses import dataclass
+from multiprocessing import connection as mp_connection
 from pathlib import Path
 from typing import Any
 
@@ -38,6 +50,9 @@ class Trial:
     def key(self) -> str:
         """``<object>_<seed>``: the name of the trial's result file (the object's file name for a path)."""
         return f"{atomic.safe_name(Path(self.object_ref).name, 'object')}_{self.seed}"
+
+
+_Results = Generator[tuple[Trial, dict[str, Any]], None, None]
 
 
 def trials_for(objects: Iterable[str], n: int, first_seed: int = 0) -> list[Trial]:
@@ -121,45 +136,367 @@ def run_bench(
     backend: str = "local",
     resume: bool = False,
     progress: Callable[[int, int], None] | None = None,
+    force: bool = False,
+    notify: Callable[[str], None] | None = None,
 ) -> dict[str, Any]:
-    """Run (or finish, with ``resume``) ``trials``; returns the summary (also in ``out/summary.json``)."""
+    """Run (or finish, with ``resume``) ``trials``; returns the summary (also in ``out/summary.json``).
+
+    ``workers`` is capped at the number of trials still to run. With ``resume``, the folder's
+    ``config.json`` must hold the same configuration (the validated settings) unless ``force``;
+    trial files that are unreadable or not a report of their trial are run again. ``notify`` gets
+    one-line messages (differences accepted with ``force``, trial files run again).
+
+    Raises:
+        InputError: results in ``out`` without ``resume``, or a configuration mismatch without ``force``.
+        BenchInterrupted: on Ctrl-C, after the workers are stopped and ``summary.json`` is written
+            for the finished trials (``"interrupted": true``).
+    """
     out = Path(out)
     trial_dir = out / "trials"
     if out.exists() and any(trial_dir.glob("*.json")) and not resume:
         raise InputError(f"{out} already holds bench results: use --resume to continue it, or another --out")
-    trial_dir.mkdir(parents=True, exist_ok=True)
-    todo = [t for t in trials if not (trial_dir / f"{t.key}.json").exists()]
     data = settings.model_dump(mode="json")
-    atomic.write_json(out / "config.json", {"config": data, "versions": runlog.package_versions()})
-    done = len(trials) - len(todo)
-    if progress:
-        progress(done, len(trials))
-    for trial, report in _execute(data, todo, workers, backend):
-        atomic.write_json(trial_dir / f"{trial.key}.json", report)
-        done += 1
+    record: dict[str, Any] = {"config": data, "versions": runlog.package_versions()}
+    if resume:
+        previous = _check_config(out, data, force, notify)
+        if previous is not None:
+            record["replaced_config"] = previous
+    try:
+        trial_dir.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise InputError(f"cannot create folder {trial_dir}: {exc.strerror}") from None
+    _remove_temp_files(out)
+    finished = 0
+    todo: list[Trial] = []
+    rerun: list[str] = []
+    for t in trials:
+        path = trial_dir / f"{t.key}.json"
+        if load_trial(path, t) is not None:
+            finished += 1
+        else:
+            todo.append(t)
+            if path.exists():
+                rerun.append(path.name)
+    if rerun and notify:
+        notify(f"running {len(rerun)} unreadable or mismatched trial file(s) again: {_shortlist(rerun)}")
+    workers = max(1, min(workers, len(todo)))
+    atomic.write_json(out / "config.json", record)
+    interrupted = False
+    try:
         if progress:
-            progress(done, len(trials))
-    wanted = {t.key for t in trials}
-    reports = [json.loads(p.read_text()) for p in sorted(trial_dir.glob("*.json")) if p.stem in wanted]
-    summary = summarise(reports) | {"out": str(out), "workers": workers, "backend": backend}
-    atomic.write_json(out / "summary.json", summary)
+            progress(finished, len(trials))
+        with contextlib.closing(_execute(data, todo, workers, backend)) as results:
+            for trial, report in results:
+                atomic.write_json(trial_dir / f"{trial.key}.json", report)
+                finished += 1
+                if progress:
+                    progress(finished, len(trials))
+    except KeyboardInterrupt:
+        interrupted = True
+    with _sigint_ignored():  # a second Ctrl-C must not lose the summary
+        reports = [r for t in trials if (r := load_trial(trial_dir / f"{t.key}.json", t)) is not None]
+        summary = summarise(reports) | {
+            "out": str(out),
+            "workers": workers,
+            "backend": backend,
+            "trials_planned": len(trials),
+            "interrupted": interrupted,
+        }
+        atomic.write_json(out / "summary.json", summary)
+    if interrupted:
+        raise BenchInterrupted(summary)
     return summary
 
 
-def _execute(data: dict, todo: list[Trial], workers: int, backend: str):
+class BenchInterrupted(KeyboardInterrupt):
+    """Ctrl-C during a bench: the workers are stopped and ``summary`` (also in ``summary.json``)
+    covers the trials that finished."""
+
+    def __init__(self, summary: dict[str, Any]) -> None:
+        super().__init__("bench interrupted")
+        self.summary = summary
+
+
+@contextlib.contextmanager
+def _sigint_ignored():
+    """Ignore SIGINT inside the block (main thread only; elsewhere a no-op)."""
+    try:
+        previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    except ValueError:  # not the main thread
+        yield
+        return
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, previous)
+
+
+def _remove_temp_files(out: Path) -> None:
+    """Temporary files a killed bench left behind (``atomic`` writes ``.<name>.<random><suffix>``)."""
+    for pattern in (".config.json.*", ".summary.json.*"):
+        for p in out.glob(pattern):
+            p.unlink(missing_ok=True)
+    for p in (out / "trials").glob(".*.json"):
+        p.unlink(missing_ok=True)
+
+
+def _shortlist(names: list[str], n: int = 5) -> str:
+    return ", ".join(names[:n]) + (f" and {len(names) - n} more" if len(names) > n else "")
+
+
+# --- trial files and the recorded configuration ----------------------------------------------------
+
+
+REPORT_KEYS = frozenset(
+    {"success", "grasp_success", "place_success", "failure_reason", "object", "object_ref", "seed"}
+    | {"timings_s", "limits", "score"}
+)
+"""The fields every trial file has (:func:`load_trial` checks them; :func:`failure_report` fills them)."""
+
+
+def load_trial(path: Path, trial: Trial) -> dict[str, Any] | None:
+    """The report in ``path`` if it is a complete report of ``trial`` (its object reference and
+    seed, with every field :func:`summarise` reads), else None (missing, not JSON, truncated, ...)."""
+    try:
+        report = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return None
+    if not isinstance(report, dict) or not REPORT_KEYS <= report.keys():
+        return None
+    seed = report["seed"]
+    if report["object_ref"] != trial.object_ref or isinstance(seed, bool) or seed != trial.seed:
+        return None
+    if not all(isinstance(report[k], bool) for k in ("success", "grasp_success", "place_success")):
+        return None
+    if not isinstance(report["object"], str) or not isinstance(report["timings_s"], dict):
+        return None
+    try:
+        summarise([report])  # every figure the summary takes from it is there and has the right type
+    except (KeyError, TypeError, ValueError, AttributeError, statistics.StatisticsError):
+        return None
+    return report
+
+
+def _check_config(out: Path, data: dict, force: bool, notify: Callable[[str], None] | None) -> dict | None:
+    """Compare ``out/config.json`` with the current settings ``data`` before a resume.
+
+    "Configuration" means the validated settings (``--config`` and ``--set``); the objects, trials
+    and seeds are not part of it (a resume may add some). Package versions are recorded, not
+    compared. A folder without results needs no record. Returns the recorded configuration when it
+    differs and ``force`` accepts it, else None.
+    """
+    path = out / "config.json"
+    recorded: dict | None = None
+    try:
+        loaded = json.loads(path.read_text(encoding="utf-8"))
+        if not isinstance(loaded, dict) or not isinstance(loaded.get("config"), dict):
+            raise ValueError
+        recorded = loaded["config"]
+    except FileNotFoundError:
+        if not any((out / "trials").glob("*.json")):
+            return None
+        problem = f"--resume: {out} has trial results but no config.json"
+    except (OSError, ValueError):
+        problem = f"--resume: {path} is unreadable"
+    if recorded is not None:
+        changes = config_changes(recorded, data)
+        if not changes:
+            return None
+        problem = f"--resume: {out} was run with another configuration ({_shortlist(changes, 4)})"
+    if not force:
+        raise InputError(f"{problem}: use the same --config/--set, --force to resume anyway, or another --out")
+    if notify:
+        notify(f"{problem}; --force: resuming with the current configuration")
+    return recorded
+
+
+def config_changes(old: dict, new: dict) -> list[str]:
+    """``key: old -> new`` for each dotted key whose value differs (added and removed keys too)."""
+    flat_old, flat_new = _flatten(old), _flatten(new)
+    missing = object()
+    out = []
+    for key in sorted(flat_old.keys() | flat_new.keys()):
+        a, b = flat_old.get(key, missing), flat_new.get(key, missing)
+        if a != b:
+            show = lambda v: "(none)" if v is missing else json.dumps(v, separators=(",", ":"))  # noqa: E731
+            out.append(f"{key}: {show(a)} -> {show(b)}")
+    return out
+
+
+def _flatten(d: dict, prefix: str = "") -> dict[str, Any]:
+    flat: dict[str, Any] = {}
+    for k, v in d.items():
+        if isinstance(v, dict) and v:
+            flat |= _flatten(v, f"{prefix}{k}.")
+        else:
+            flat[f"{prefix}{k}"] = v
+    return flat
+
+
+# --- running trials: worker processes, one trial each at a time ------------------------------------
+
+
+def _execute(data: dict, todo: list[Trial], workers: int, backend: str) -> _Results:
     if not todo:
         return
     if backend == "ray":
         yield from _execute_ray(data, todo, workers)
         return
-    if workers <= 1:
-        for t in todo:
-            yield t, run_trial(data, t)
-        return
-    with ProcessPoolExecutor(max_workers=workers, mp_context=mp.get_context("fork")) as pool:
-        futures = {pool.submit(run_trial, data, t): t for t in todo}
-        for fut in as_completed(futures):
-            yield futures[fut], fut.result()
+    yield from _execute_local(data, todo, workers)
+
+
+def _execute_local(data: dict, todo: list[Trial], workers: int) -> _Results:
+    """Run ``todo`` in ``workers`` forked processes, each holding one trial at a time.
+
+    A worker that dies (SIGKILL, the OOM killer, a crash in C) is replaced and its trial runs once
+    more; a trial that kills its worker twice gets a failed report. On Ctrl-C or when the caller
+    stops iterating, the workers are terminated (SIGTERM, then SIGKILL after a second).
+    """
+    from ..task import cycle  # noqa: F401  (imported once here, shared by the forked workers)
+
+    ctx = mp.get_context("fork")
+    queue = deque(todo)
+    deaths: Counter[str] = Counter()
+    idle: list[_Worker] = []
+    busy: dict[_Worker, Trial] = {}
+    try:
+        while queue or busy:
+            while queue and len(busy) < workers:
+                trial = queue.popleft()
+                worker = idle.pop() if idle else _Worker(ctx, data)
+                try:
+                    worker.conn.send(trial)
+                except OSError:  # it died while idle: a new one takes the trial
+                    worker.stop()
+                    worker = _Worker(ctx, data)
+                    worker.conn.send(trial)
+                busy[worker] = trial
+            ready = set(mp_connection.wait([w.conn for w in busy] + [w.process.sentinel for w in busy]))
+            for worker in [w for w in busy if w.conn in ready or w.process.sentinel in ready]:
+                trial = busy.pop(worker)
+                report = worker.receive()
+                if report is not None:
+                    idle.append(worker)
+                    yield trial, report
+                    continue
+                cause = worker.stop()
+                deaths[trial.key] += 1
+                if deaths[trial.key] >= 2:
+                    yield trial, failure_report(trial, f"worker died twice: {cause}", 0.0)
+                else:
+                    queue.appendleft(trial)
+    finally:
+        with _sigint_ignored():
+            _stop_all(list(busy), idle)
+
+
+def _stop_all(busy: list[_Worker], idle: list[_Worker]) -> None:
+    for w in idle:
+        with contextlib.suppress(OSError):
+            w.conn.send(None)
+    for w in busy:
+        w.process.terminate()
+    deadline = time.monotonic() + 1.0
+    for w in busy + idle:
+        w.process.join(max(0.0, deadline - time.monotonic()))
+    for w in busy + idle:
+        w.stop()
+
+
+class _Worker:
+    """A forked process that runs the trials it is sent, one at a time, and sends back their reports."""
+
+    def __init__(self, ctx: Any, data: dict) -> None:
+        self.conn, child = ctx.Pipe()
+        self.process = ctx.Process(target=_worker_main, args=(child, data), daemon=True)
+        self.process.start()
+        child.close()
+
+    def receive(self) -> dict[str, Any] | None:
+        """The report of the trial it held, or None if the process died."""
+        try:
+            if self.conn.poll():
+                report = self.conn.recv()
+                if isinstance(report, dict):
+                    return report
+        except (EOFError, OSError, pickle.UnpicklingError):
+            pass
+        return None
+
+    def stop(self) -> str:
+        """Make sure the process is gone; returns how it ended ("killed by SIGKILL", "exit code 1")."""
+        if self.process.is_alive():
+            self.process.kill()
+        self.process.join(5.0)
+        self.conn.close()
+        code = self.process.exitcode
+        if code is not None and code < 0:
+            try:
+                return f"killed by {signal.Signals(-code).name}"
+            except ValueError:
+                return f"killed by signal {-code}"
+        return "ended without a report" if code is None else f"exit code {code}"
+
+
+def _worker_main(conn: Any, data: dict) -> None:
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is the main process's business
+    signal.signal(signal.SIGTERM, _exit_on_sigterm)  # unwind, so temporary files are removed
+    while True:
+        try:
+            trial = conn.recv()
+        except (EOFError, OSError):
+            return
+        if trial is None:
+            return
+        report = run_trial_safely(data, trial)
+        try:
+            conn.send(report)
+        except (BrokenPipeError, EOFError):
+            return
+        except Exception as exc:  # an unpicklable report
+            conn.send(failure_report(trial, _error_reason(exc), 0.0))
+
+
+def _exit_on_sigterm(signum: int, frame: Any) -> None:
+    raise SystemExit(128 + signum)
+
+
+def run_trial_safely(data: dict, trial: Trial) -> dict[str, Any]:
+    """:func:`run_trial`, with an exception (InputError included) turned into a failed trial's report."""
+    t0 = time.perf_counter()
+    try:
+        return run_trial(data, trial)
+    except Exception as exc:
+        return failure_report(trial, _error_reason(exc), time.perf_counter() - t0, traceback.format_exc())
+
+
+def _error_reason(exc: BaseException) -> str:
+    message = " ".join(str(exc).split())
+    return f"error: {type(exc).__name__}: {message}" if message else f"error: {type(exc).__name__}"
+
+
+def failure_report(trial: Trial, reason: str, wall_s: float, trace: str | None = None) -> dict[str, Any]:
+    """The report of a trial that gave no cycle result (it raised, or its worker died): a failure with
+    every field the summary reads; the object is named by its reference (the file's stem for a path,
+    as a cycle names a user's URDF or mesh)."""
+    report: dict[str, Any] = {
+        "success": False,
+        "grasp_success": False,
+        "place_success": False,
+        "failure_reason": reason,
+        "object": Path(trial.object_ref).stem or trial.object_ref,
+        "seed": trial.seed,
+        "grasp": None,
+        "timings_s": {"total_wall": wall_s},
+        "planning_time_s": None,
+        "limits": None,
+        "score": None,
+        "log_dir": None,
+        "object_ref": trial.object_ref,
+    }
+    if trace is not None:
+        report["traceback"] = trace
+    return report
 
 
 def _execute_ray(data: dict, todo: list[Trial], workers: int):
@@ -169,9 +506,14 @@ def _execute_ray(data: dict, todo: list[Trial], workers: int):
         raise InputError("--backend ray needs the optional 'ray' package (pip install ray)") from None
     if not ray.is_initialized():
         ray.init(num_cpus=workers, include_dashboard=False, log_to_driver=False)
-    remote = ray.remote(run_trial)
+    remote = ray.remote(run_trial_safely)
     pending = {remote.remote(data, t): t for t in todo}
     while pending:
         ready, _ = ray.wait(list(pending), num_returns=1)
         for ref in ready:
-            yield pending.pop(ref), ray.get(ref)
+            trial = pending.pop(ref)
+            try:
+                report = ray.get(ref)
+            except Exception as exc:  # the worker died (ray raises instead of returning)
+                report = failure_report(trial, _error_reason(exc), 0.0)
+            yield trial, report

@@ -9,18 +9,9 @@ import pytest
 
 from pipeline.runs.bench import Trial, _reason_kind, format_summary, summarise, trials_for
 
+from .conftest import fake_report
 
-def _report(obj, ok, reason=None, wall=1.0, limits_ok=True, contacts=0):
-    return {
-        "object": obj,
-        "success": ok,
-        "grasp_success": ok,
-        "place_success": ok,
-        "failure_reason": reason,
-        "timings_s": {"execute": wall / 2, "total_wall": wall},
-        "limits": {"respected": limits_ok},
-        "score": {"unwanted_contacts": [{}] * contacts, "place_error_mm": 5.0, "grasp_offset_true_mm": 20.0},
-    }
+_report = fake_report
 
 
 def test_trials_interleave_objects():
@@ -152,33 +143,6 @@ def test_table_rows():
 # --- run_bench: trial files, resume ------------------------------------------------------------------
 
 
-@pytest.fixture
-def fake_runner(monkeypatch):
-    """Replaces the cycle: ``run_bench`` with one worker calls ``bench.run_trial`` in this process.
-
-    (``run_bench`` takes no runner argument; the serial path looks ``run_trial`` up at call time.)
-    """
-    from pipeline.runs import bench
-
-    calls: list[Trial] = []
-    fail_on: set[str] = set()
-
-    def run_trial(data, trial):
-        assert "task" in data  # the settings, as JSON data
-        if trial.key in fail_on:
-            raise RuntimeError(f"crash in {trial.key}")
-        calls.append(trial)
-        return _report(
-            trial.object_ref,
-            trial.seed % 2 == 0,
-            None if trial.seed % 2 == 0 else "object not lifted",
-            wall=1.0 + trial.seed,
-        ) | {"seed": trial.seed, "object_ref": trial.object_ref}
-
-    monkeypatch.setattr(bench, "run_trial", run_trial)
-    return calls, fail_on
-
-
 def trial_files(out):
     return sorted(p.name for p in (out / "trials").iterdir())
 
@@ -186,12 +150,12 @@ def trial_files(out):
 def test_run_bench_writes_one_file_per_trial_and_the_summary(settings, tmp_path, fake_runner):
     from pipeline.runs.bench import run_bench
 
-    calls, _ = fake_runner
+    runner = fake_runner
     trials = trials_for(["a", "b"], 2)
     out = tmp_path / "bench"
     seen = []
     summary = run_bench(settings, trials, out, workers=1, progress=lambda done, total: seen.append((done, total)))
-    assert calls == trials
+    assert runner.calls == trials
     assert trial_files(out) == ["a_0.json", "a_1.json", "b_0.json", "b_1.json"]
     assert json.loads((out / "trials" / "a_1.json").read_text())["failure_reason"] == "object not lifted"
     assert seen == [(0, 4), (1, 4), (2, 4), (3, 4), (4, 4)]
@@ -206,51 +170,58 @@ def test_run_bench_writes_one_file_per_trial_and_the_summary(settings, tmp_path,
 def test_resume_runs_only_the_missing_trials(settings, tmp_path, fake_runner):
     from pipeline.runs.bench import run_bench
 
-    calls, _ = fake_runner
+    runner = fake_runner
     trials = trials_for(["a", "b"], 3)
     out = tmp_path / "bench"
     run_bench(settings, trials, out, workers=1)
     (out / "trials" / "b_1.json").unlink()
     (out / "trials" / "a_2.json").unlink()
-    calls.clear()
+    runner.clear()
     seen = []
     summary = run_bench(settings, trials, out, workers=1, resume=True, progress=lambda d, t: seen.append((d, t)))
-    assert calls == [Trial("b", 1), Trial("a", 2)]  # in trial order, nothing else
+    assert runner.calls == [Trial("b", 1), Trial("a", 2)]  # in trial order, nothing else
     assert seen[0] == (4, 6) and seen[-1] == (6, 6)
     assert summary["overall"]["trials"] == 6
-    calls.clear()
+    runner.clear()
     assert run_bench(settings, trials, out, workers=1, resume=True)["overall"]["trials"] == 6
-    assert calls == []  # complete: nothing to run
+    assert runner.calls == []  # complete: nothing to run
 
 
 def test_without_resume_existing_results_are_refused(settings, tmp_path, fake_runner):
     from pipeline.errors import InputError
     from pipeline.runs.bench import run_bench
 
-    calls, _ = fake_runner
+    runner = fake_runner
     out = tmp_path / "bench"
     run_bench(settings, trials_for(["a"], 1), out, workers=1)
     before = (out / "trials" / "a_0.json").read_text()
-    calls.clear()
+    runner.clear()
     with pytest.raises(InputError, match="--resume"):
         run_bench(settings, trials_for(["a"], 2), out, workers=1)
-    assert calls == [] and (out / "trials" / "a_0.json").read_text() == before
+    assert runner.calls == [] and (out / "trials" / "a_0.json").read_text() == before
 
 
 def test_an_interrupted_bench_keeps_finished_trials_and_resumes(settings, tmp_path, fake_runner):
-    from pipeline.runs.bench import run_bench
+    from pipeline.runs.bench import BenchInterrupted, run_bench
 
-    calls, fail_on = fake_runner
     trials = trials_for(["a"], 4)
     out = tmp_path / "bench"
-    fail_on.add("a_2")
-    with pytest.raises(RuntimeError, match="crash in a_2"):
-        run_bench(settings, trials, out, workers=1)
-    assert trial_files(out) == ["a_0.json", "a_1.json"] and not (out / "summary.json").exists()
-    fail_on.clear()
-    calls.clear()
+
+    def ctrl_c_after_two(done, total):
+        if done == 2:
+            raise KeyboardInterrupt
+
+    with pytest.raises(BenchInterrupted) as stop:
+        run_bench(settings, trials, out, workers=1, progress=ctrl_c_after_two)
+    assert trial_files(out) == ["a_0.json", "a_1.json"]
+    partial = json.loads((out / "summary.json").read_text())
+    assert partial == stop.value.summary and partial["interrupted"] is True
+    assert partial["overall"]["trials"] == 2 and partial["trials_planned"] == 4
+    assert sorted(p.name for p in out.iterdir()) == ["config.json", "summary.json", "trials"]  # no temp files
+    fake_runner.clear()
     summary = run_bench(settings, trials, out, workers=1, resume=True)
-    assert calls == [Trial("a", 2), Trial("a", 3)] and summary["overall"]["trials"] == 4
+    assert fake_runner.calls == [Trial("a", 2), Trial("a", 3)] and summary["overall"]["trials"] == 4
+    assert summary["interrupted"] is False
 
 
 def test_the_summary_counts_only_the_requested_trials(settings, tmp_path, fake_runner):
