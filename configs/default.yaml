@@ -201,7 +201,13 @@ perception:
   # RGB-D frame -> object mask (pipeline/perception/segmentation.py): the detector's steps 4-19 run on it.
   source: depth                 # height above the table plane (+ colour); "gray": the paper's step 3 on the image
   min_height_m: 0.0015          # a surface this far above the table is object (thinnest object part 2.5 mm)
-  depth_median_px: 0            # median window over the height map (camera px; 0: none, 3 or 5): a noisy depth sensor's filter
+  table_plane: fit              # heights above the table plane fitted to the depth (known: from the camera model's pose)
+  fit_stride_px: 4              # plane fit: every 4th pixel along each axis ...
+  fit_iterations: 5             # ... refitted 5 times on the inliers of the last fit ...
+  fit_inlier_k: 3.0             # ... inliers within 3 robust spreads ...
+  fit_inlier_min_m: 0.001       # ... or 1 mm of it
+  depth_median_px: 5            # median window over the height map (camera px; 0: none, 3 or 5): depth noise and holes
+  min_blob_px: 20               # mask blobs smaller than this (camera px, about 20 mm^2) are noise, not object
   close_px: 1                   # closing radius of the flattened mask (camera px)
   colour: true                  # flat parts: colour far from the table's colour model, shadows excluded
   colour_min_distance: 0.15     # least RGB distance (0-1 units, summed over channels) from the table colour ...

@@ -292,6 +292,14 @@ class PerceptionSettings(Section):
         description="cell mask: height above the table (+ colour), or the paper's gray threshold",
     )
     min_height_m: float = Field(..., gt=0.0, le=0.05, description="a surface this far above the table is object, m")
+    table_plane: str = Field(
+        ..., pattern="^(fit|known)$", description="heights above the plane fitted to the depth, or the model's"
+    )
+    fit_stride_px: int = Field(..., ge=1, le=64, description="plane fit: every n-th pixel along each axis")
+    fit_iterations: int = Field(..., ge=1, le=50, description="plane fit: refits on the inliers of the last")
+    fit_inlier_k: float = Field(..., gt=0.0, le=100.0, description="plane fit: inliers within k robust spreads ...")
+    fit_inlier_min_m: float = Field(..., gt=0.0, le=0.05, description="... or within this, m")
+    min_blob_px: int = Field(..., ge=0, le=100000, description="mask blobs smaller than this are noise, camera px")
     depth_median_px: int = Field(
         ...,
         ge=0,

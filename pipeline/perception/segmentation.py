@@ -36,6 +36,7 @@ import numpy as np
 
 from ..settings import PerceptionSettings
 from .camera import RGBDFrame
+from .table_plane import TablePlane, camera_points, heights, table_plane
 
 
 @dataclass(frozen=True)
@@ -120,20 +121,24 @@ def denoised(height: np.ndarray, median_px: int) -> np.ndarray:
 
 
 def _flatten(
-    frame: RGBDFrame, height: np.ndarray, obj: np.ndarray, table_z: float, close_px: int
+    frame: RGBDFrame, points: np.ndarray, plane: TablePlane, height: np.ndarray, obj: np.ndarray, close_px: int
 ) -> tuple[np.ndarray, np.ndarray]:
-    """Drop the object pixels' world points onto the table plane and draw them in camera pixels."""
+    """Drop the object pixels' points onto the table plane (along its normal) and draw them in
+    camera pixels; (H, W, 3) ``points`` in the camera frame, ``height`` above ``plane``."""
     shape = obj.shape
     mask: np.ndarray = np.zeros(shape, dtype=np.uint8)
     height_map = np.zeros(shape, dtype=np.float32)
     if not obj.any():
         return mask, height_map
     v, u = np.nonzero(obj)
-    cam = frame.camera
-    p = cam.deproject(np.column_stack([u, v]).astype(float), frame.depth_m[v, u])
-    hgt = height[v, u]
-    p[:, 2] = table_z
-    uv = np.rint(cam.project(p)).astype(np.intp)
+    hgt = np.nan_to_num(height[v, u], nan=0.0)
+    P = np.where(np.isfinite(points[v, u]), points[v, u], 0.0).astype(np.float64)
+    foot = P + hgt[:, None].astype(np.float64) * plane.n[None, :]
+    proj = foot @ frame.camera.K.T
+    with np.errstate(divide="ignore", invalid="ignore"):
+        uv = np.rint(proj[:, :2] / proj[:, 2:3])
+    ok = np.isfinite(uv).all(axis=1) & (proj[:, 2] > 0)
+    uv, hgt = uv[ok].astype(np.intp), hgt[ok]
     inside = (uv[:, 0] >= 0) & (uv[:, 0] < shape[1]) & (uv[:, 1] >= 0) & (uv[:, 1] < shape[0])
     u, v, hgt = uv[inside, 0], uv[inside, 1], hgt[inside]
     mask[v, u] = 1
@@ -147,6 +152,20 @@ def _flatten(
             height_map[filled] = grown[filled]
         mask = closed
     return mask, height_map
+
+
+def without_specks(mask: np.ndarray, min_px: int) -> np.ndarray:
+    """``mask`` (H, W) uint8 without its 8-connected blobs of fewer than ``min_px`` pixels (sensor
+    noise that passed the height or colour test; an object is far larger)."""
+    if min_px <= 1 or not mask.any():
+        return mask
+    n, labels, stats, _ = cv2.connectedComponentsWithStats(mask, connectivity=8)
+    small = np.nonzero(stats[1:, cv2.CC_STAT_AREA] < min_px)[0] + 1
+    if small.size == 0:
+        return mask
+    out = mask.copy()
+    out[np.isin(labels, small)] = 0
+    return out
 
 
 def _colour_pixels(
@@ -201,14 +220,18 @@ def segment(frame: RGBDFrame, table_z: float, p: PerceptionSettings) -> SceneMas
         table_z: world z of the table top, metres.
         p: perception settings.
     """
-    height = denoised(height_above_table(frame, table_z), p.depth_median_px)
+    points = camera_points(frame)
+    plane = table_plane(frame, points, table_z, p)
+    height = denoised(heights(points, plane), p.depth_median_px)
     finite = np.isfinite(height)
     obj = finite & (height > p.min_height_m)
     table = finite & ~obj
     colour, table_rgb, spread = _colour_pixels(frame.rgb, table, p)
     if colour.any():  # a flat part lies on the table: its points are already at the table plane
         height = np.where(colour, np.float32(0.0), height)
-    mask, height_map = _flatten(frame, height, obj | colour, table_z, p.close_px)
+    mask, height_map = _flatten(frame, points, plane, height, obj | colour, p.close_px)
+    mask = without_specks(mask, p.min_blob_px)
+    height_map = np.where(mask > 0, height_map, np.float32(0.0))
     return SceneMask(
         mask=mask,
         height_m=height_map,
@@ -221,4 +244,4 @@ def segment(frame: RGBDFrame, table_z: float, p: PerceptionSettings) -> SceneMas
     )
 
 
-__all__ = ["SceneMask", "denoised", "segment", "height_above_table"]
+__all__ = ["SceneMask", "denoised", "segment", "height_above_table", "without_specks"]
