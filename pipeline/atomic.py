@@ -33,19 +33,75 @@ def safe_name(text: str, default: str) -> str:
     return re.sub(r"[^A-Za-z0-9_.-]+", "-", str(text)).strip("-.") or default
 
 
+IMAGE_SUFFIXES = (".png", ".jpg", ".jpeg", ".bmp", ".tif", ".tiff", ".webp")
+"""What :func:`write_image` writes (OpenCV picks the format from the suffix)."""
+FIGURE_SUFFIXES = (".png", ".pdf", ".svg", ".jpg", ".jpeg", ".tif", ".tiff", ".eps", ".ps")
+"""What :func:`write_figure` writes (matplotlib picks the format from the suffix)."""
+JSON_SUFFIXES = (".json",)
+
+
+def _writable_folder(path: Path, option: str) -> None:
+    """``path`` (a folder to be, or a file's folder) exists as a writable folder or can be created:
+    its nearest existing ancestor is a folder we may write in."""
+    ancestor = path
+    while not ancestor.exists() and ancestor != ancestor.parent:
+        if ancestor.is_symlink():  # a dangling link: mkdir would fail on it
+            raise InputError(f"{option} {path}: {ancestor} is a broken link")
+        ancestor = ancestor.parent
+    if not ancestor.is_dir():
+        raise InputError(f"{option} {path}: {ancestor} is not a folder")
+    if not os.access(ancestor, os.W_OK | os.X_OK):
+        raise InputError(f"{option} {path}: cannot write in {ancestor} (permission denied)")
+
+
+def check_output_file(path: str | Path | None, option: str, suffixes: tuple[str, ...]) -> Path:
+    """A file the command will write, checked before any work starts (exit 2 on a bad one): not
+    empty, ending in one of ``suffixes``, not an existing folder, in a folder that exists or can be
+    created and may be written in. ``option`` (e.g. ``--overlay``) names it in the message."""
+    if path is None or not str(path).strip():
+        raise InputError(f"{option}: empty path")
+    p = Path(path).expanduser()
+    if p.is_dir():
+        raise InputError(f"{option} {p}: is a folder, not a file")
+    if p.suffix.lower() not in suffixes:
+        raise InputError(f"{option} {p}: must end in {' '.join(suffixes)} (got {p.suffix or 'no suffix'!r})")
+    if p.exists() and not os.access(p, os.W_OK):
+        raise InputError(f"{option} {p}: cannot be overwritten (permission denied)")
+    _writable_folder(p.parent, option)
+    return p
+
+
+def check_output_dir(path: str | Path | None, option: str) -> Path:
+    """A folder the command will write into, checked before any work starts (exit 2 on a bad one):
+    not empty, not an existing file, existing or creatable, writable."""
+    if path is None or not str(path).strip():
+        raise InputError(f"{option}: empty path")
+    p = Path(path).expanduser()
+    if p.exists() and not p.is_dir():
+        raise InputError(f"{option} {p}: is a file, not a folder")
+    _writable_folder(p, option)
+    return p
+
+
 def _atomic(path: Path, write: Callable[[Path], object]) -> Path:
     path = Path(path)
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
         raise InputError(f"cannot create folder {path.parent}: {exc.strerror}") from None
-    fd, tmp_name = tempfile.mkstemp(prefix=f".{path.name}.", suffix=path.suffix or ".tmp", dir=path.parent)
+    try:
+        fd, tmp_name = tempfile.mkstemp(prefix=f".{path.name}.", suffix=path.suffix or ".tmp", dir=path.parent)
+    except OSError as exc:
+        raise InputError(f"cannot write {path}: {exc.strerror}") from None
     os.close(fd)
     tmp = Path(tmp_name)
     os.chmod(tmp, 0o666 & ~_UMASK)  # mkstemp makes 0600; give the file the usual permissions
     try:
         write(tmp)
-        os.replace(tmp, path)
+        try:
+            os.replace(tmp, path)
+        except OSError as exc:  # e.g. the target is a folder
+            raise InputError(f"cannot write {path}: {exc.strerror}") from None
     except BaseException:
         tmp.unlink(missing_ok=True)
         raise

@@ -46,9 +46,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     except SystemExit as exc:  # --help (0) or a usage error (2), already printed by argparse
         return int(exc.code or 0)
     if args.command is None:
-        parser.print_help(sys.stderr)
+        print(f"pickdemo: error: a command is required ({', '.join(modules)}; see pickdemo --help)", file=sys.stderr)
         return EXIT_BAD_INPUT
     try:
+        if getattr(args, "json", False):
+            return _run_json(modules[args.command], args)
         return int(modules[args.command].run(args))
     except PipelineError as exc:
         print(f"pickdemo {args.command}: error: {exc}", file=sys.stderr)
@@ -56,6 +58,21 @@ def main(argv: Sequence[str] | None = None) -> int:
     except KeyboardInterrupt:
         print(f"pickdemo {args.command}: interrupted", file=sys.stderr)
         return 130
+
+
+def _run_json(module: ModuleType, args: argparse.Namespace) -> int:
+    """Run a ``--json`` command with file descriptor 1 sent to stderr (C code printing while the
+    simulator runs cannot break stdout's one JSON object), then print the object on the real stdout."""
+    from .commands.common import deferred_json
+    from .sim.quiet import stdout_to_stderr
+
+    with deferred_json() as pending:
+        with stdout_to_stderr():
+            code = int(module.run(args))
+    for text in pending:
+        sys.stdout.write(text)
+    sys.stdout.flush()
+    return code
 
 
 if __name__ == "__main__":

@@ -12,6 +12,7 @@ names the key and the allowed range.
 from __future__ import annotations
 
 import math
+import reprlib
 from pathlib import Path
 from typing import Annotated, Any
 
@@ -28,8 +29,11 @@ DEFAULT_CONFIG = CONFIG_DIR / "default.yaml"
 class Section(BaseModel):
     """Base of every config section: immutable, unknown keys refused."""
 
-    model_config = ConfigDict(extra="forbid", frozen=True, populate_by_name=True)
+    model_config = ConfigDict(extra="forbid", frozen=True, populate_by_name=True, allow_inf_nan=False)
 
+
+MIN_GRADE_DEG = 0.1
+"""The finest rotation step (``detector.grade_deg``, ``sweep --grades``): 1800 rotations of the work image."""
 
 BINARIZATIONS = ("fixed", "otsu", "border")
 """Step 3 rules (``detector.binarization``), documented in :mod:`pipeline.detector.binarize`."""
@@ -63,7 +67,7 @@ class DetectorSettings(Section):
     A: int = Field(..., ge=3, description="box rows: gripper opening plus tip thickness, work px")
     B: int = Field(..., ge=1, description="box columns: finger width, work px")
     stride: int = Field(..., ge=1, le=1000, description="box displacement between cuts, work px")
-    grade_deg: float = Field(..., gt=0.0, lt=180.0, validation_alias=AliasChoices("grade_deg", "grade"))
+    grade_deg: float = Field(..., ge=MIN_GRADE_DEG, lt=180.0, validation_alias=AliasChoices("grade_deg", "grade"))
     inc_max_deg: float = Field(..., ge=0.0, le=90.0, validation_alias=AliasChoices("inc_max_deg", "inc_max"))
     pmax_pct: float = Field(..., ge=0.0, le=100.0, validation_alias=AliasChoices("pmax_pct", "pmax"))
     pmin_pct: float = Field(..., ge=0.0, le=100.0, validation_alias=AliasChoices("pmin_pct", "pmin"))
@@ -103,6 +107,8 @@ class DetectorSettings(Section):
 
 
 Vec3 = tuple[float, float, float]
+PositiveM = Annotated[float, Field(gt=0.0, le=100.0)]
+"""A length that must be positive, m (at most 100 m)."""
 Rgba = tuple[
     Annotated[float, Field(ge=0.0, le=1.0)],
     Annotated[float, Field(ge=0.0, le=1.0)],
@@ -110,6 +116,19 @@ Rgba = tuple[
     Annotated[float, Field(ge=0.0, le=1.0)],
 ]
 """A colour: red, green, blue, alpha, each in [0, 1]."""
+
+GridCount = Annotated[int, Field(ge=1, le=50)]
+"""Markers along one side of the calibration grid."""
+BoardCount = Annotated[int, Field(ge=4, le=50)]
+"""Checkerboard squares along one side: OpenCV's corner finder needs at least 3 inner corners."""
+
+
+def optical_axis(rpy_deg: tuple[float, float, float]) -> tuple[float, float, float]:
+    """The camera's z axis (OpenCV: forward) in the world for roll, pitch, yaw about fixed x, y, z
+    (``Rz @ Ry @ Rx``, as :func:`pipeline.perception.camera.rpy_matrix`): its rotation's third column."""
+    r, p, y = (math.radians(a) for a in rpy_deg)
+    vx, vy, vz = math.sin(p) * math.cos(r), -math.sin(r), math.cos(p) * math.cos(r)
+    return (math.cos(y) * vx - math.sin(y) * vy, math.sin(y) * vx + math.cos(y) * vy, vz)
 
 
 class CameraRigSettings(Section):
@@ -179,12 +198,12 @@ class SceneSettings(Section):
         description="... and the hand and fingers farther than this from the table and the object, m",
     )
     gravity_mps2: float = Field(..., ge=0.0, le=100.0)
-    table_size_m: Vec3 = Field(..., description="table box sides x, y and thickness, m")
+    table_size_m: tuple[PositiveM, PositiveM, PositiveM] = Field(
+        ..., description="table box sides x, y and thickness, m"
+    )
     table_center_xy_m: tuple[float, float] = Field(..., description="table centre in the world, m")
     table_height_m: float = Field(..., ge=-2.0, le=2.0, description="z of the table top in the world, m")
-    table_rgba: tuple[float, float, float, float] = Field(
-        ..., description="table colour (or tint of its print), each 0-1"
-    )
+    table_rgba: Rgba = Field(..., description="table colour (or tint of its print), each 0-1")
     table_texture: str = Field(
         ...,
         pattern=f"^({'|'.join(TABLE_TEXTURES)})$",
@@ -208,13 +227,40 @@ class SceneSettings(Section):
             raise ValueError(f"table_size_m = {list(self.table_size_m)}: every side must be positive")
         if not all(0.0 <= c <= 1.0 for c in self.table_rgba):
             raise ValueError(f"table_rgba = {list(self.table_rgba)}: every value must be in [0, 1]")
-        if not any(self.light_direction):
+        if math.hypot(*self.light_direction) < 1e-9:
             raise ValueError(f"light_direction = {list(self.light_direction)}: must not be the zero vector")
-        for name in ("position_m", "rpy_deg"):  # the nested camera has its own config: check it here
-            value = getattr(self.camera, name)
-            if not all(math.isfinite(c) for c in value):
-                raise ValueError(f"camera.{name} = {list(value)}: every value must be finite")
+        self._check_camera_sees_table()
         return self
+
+    def _check_camera_sees_table(self) -> None:
+        """The mounted camera is above the table top, looks down, and its optical axis meets the
+        table inside its sides, between the clipping planes."""
+        cam = self.camera
+        cx, cy, cz = cam.position_m
+        if cz <= self.table_height_m:
+            raise ValueError(
+                f"camera.position_m = {list(cam.position_m)}: the camera must be above the table top "
+                f"(z > table_height_m = {self.table_height_m:g})"
+            )
+        dx, dy, dz = optical_axis(cam.rpy_deg)
+        if dz > -1e-6:
+            raise ValueError(
+                f"camera.rpy_deg = {list(cam.rpy_deg)}: the camera must look down at the table "
+                f"(its optical axis is ({dx:.2f}, {dy:.2f}, {dz:.2f}) in the world)"
+            )
+        t = (self.table_height_m - cz) / dz
+        hx, hy = cx + t * dx, cy + t * dy
+        (tx, ty), (sx, sy) = self.table_center_xy_m, self.table_size_m[:2]
+        if abs(hx - tx) > sx / 2 or abs(hy - ty) > sy / 2:
+            raise ValueError(
+                f"camera: its optical axis meets the table plane at ({hx:.3f}, {hy:.3f}) m, outside the table "
+                f"({sx:g} x {sy:g} m around {list(self.table_center_xy_m)})"
+            )
+        if not cam.near_m < t < cam.far_m:
+            raise ValueError(
+                f"camera.far_m = {cam.far_m:g}: the table is {t:.3f} m along the optical axis, "
+                f"outside the clipping planes ({cam.near_m:g} .. {cam.far_m:g} m)"
+            )
 
 
 class CameraSettings(Section):
@@ -365,7 +411,7 @@ class CalibrationSettings(Section):
     supersample: int = Field(
         ..., ge=1, le=8, description="samples per pixel side while calibrating (sub-pixel corners)"
     )
-    board_squares: tuple[int, int] = Field(..., description="checkerboard squares (columns, rows)")
+    board_squares: tuple[BoardCount, BoardCount] = Field(..., description="checkerboard squares (columns, rows), 4-50")
     board_square_m: float = Field(..., gt=0.001, le=0.2)
     board_thickness_m: float = Field(..., gt=0.0, le=0.05)
     board_texture_px_per_square: int = Field(..., ge=4, le=512)
@@ -386,7 +432,7 @@ class CalibrationSettings(Section):
         ..., gt=0.0, lt=1.0, description="a draw that leaves the view scales tilt and offset by this for the next"
     )
     corner_window_px: int = Field(..., ge=2, le=50, description="cornerSubPix half window, px")
-    markers_grid: tuple[int, int] = Field(..., description="markers (columns, rows)")
+    markers_grid: tuple[GridCount, GridCount] = Field(..., description="markers (columns, rows), 1-50")
     marker_size_m: float = Field(..., gt=0.001, le=0.1)
     marker_height_m: float = Field(
         ..., gt=0.0, le=0.1, description="printed-marker thickness, m (thin: its sides stay out of the centroid)"
@@ -570,6 +616,13 @@ class VideoSettings(Section):
     def _check_planes(self) -> VideoSettings:
         if self.far_m <= self.near_m:
             raise ValueError(f"far_m = {self.far_m:g}: must be greater than near_m ({self.near_m:g})")
+        d = [t - e for t, e in zip(self.target_m, self.eye_m, strict=True)]
+        if math.hypot(*d) < 1e-6:
+            raise ValueError(f"eye_m = {list(self.eye_m)}: must differ from target_m")
+        if math.hypot(d[0], d[1]) < 1e-6 * math.hypot(*d):
+            raise ValueError(
+                f"target_m = {list(self.target_m)}: the video camera cannot look straight up or down (world z is up in its image)"
+            )
         return self
 
 
@@ -590,9 +643,28 @@ class Settings(Section):
     video: VideoSettings
 
 
+_SHOWN = reprlib.Repr()
+_SHOWN.maxstring = _SHOWN.maxother = 60
+_SHOWN.maxlist = _SHOWN.maxtuple = 6
+_SHOWN.maxdict = 4
+_SHOWN.maxlevel = 2
+MAX_MESSAGE_CHARS = 300
+
+
+def shown(value: Any) -> str:
+    """A short repr of a user's value for a one-line message: long strings and big or deep
+    containers are cut (``...``), never expanded."""
+    return _SHOWN.repr(value)
+
+
 def _format_error(err: ValidationError) -> str:
-    first = err.errors()[0]
-    loc = ".".join(str(p) for p in first["loc"])
+    first = err.errors(include_url=False, include_context=False)[0]
+    loc = ".".join(str(p)[:60] for p in first["loc"])
+    text = _format_first(first, loc)
+    return text if len(text) <= MAX_MESSAGE_CHARS else text[: MAX_MESSAGE_CHARS - 3] + "..."
+
+
+def _format_first(first: Any, loc: str) -> str:
     if first["type"] == "extra_forbidden":
         return f"{loc}: unknown key"
     if first["type"] == "missing":
@@ -602,27 +674,110 @@ def _format_error(err: ValidationError) -> str:
         # Cross-field checks name their own key first: "pmin_pct = 95: must be ...".
         return f"{loc}.{msg}" if loc else msg
     value = first.get("input")
-    shown = f" = {value!r}" if not isinstance(value, dict) else ""
-    return f"{loc}{shown}: {msg}"
+    value_text = f" = {shown(value)}" if not isinstance(value, dict) else ""
+    return f"{loc}{value_text}: {msg}"
 
 
 _YAML_LOADER = getattr(yaml, "CSafeLoader", yaml.SafeLoader)  # libyaml's parser when built in: ~10x faster
 
+MAX_YAML_BYTES = 1_000_000
+"""The largest YAML file (config, object spec, robot description) or ``--set`` value read, bytes."""
+MAX_YAML_VALUES = 100_000
+"""The most values (mappings, lists, scalars) a YAML document may hold once its aliases are expanded."""
+MAX_YAML_DEPTH = 64
+"""The deepest nesting of mappings and lists in a YAML document."""
+
+
+class YamlLimitError(yaml.YAMLError):
+    """A YAML document over one of the limits above (size, alias expansion, nesting)."""
+
+
+def _expanded_size(root: yaml.Node) -> int:
+    """How many values ``root`` holds with every alias expanded, without expanding anything:
+    each distinct node is counted once and its size reused where an alias repeats it."""
+    sizes: dict[int, int] = {}
+    active: set[int] = set()
+
+    def size(node: yaml.Node, depth: int) -> int:
+        key = id(node)
+        if key in sizes:
+            return sizes[key]
+        if key in active:
+            raise YamlLimitError("a recursive alias (an anchor used inside itself)")
+        if depth > MAX_YAML_DEPTH:
+            raise YamlLimitError(f"nested deeper than {MAX_YAML_DEPTH} levels")
+        active.add(key)
+        total = 1
+        if isinstance(node, yaml.MappingNode):
+            total += sum(size(k, depth + 1) + size(v, depth + 1) for k, v in node.value)
+        elif isinstance(node, yaml.SequenceNode):
+            total += sum(size(c, depth + 1) for c in node.value)
+        active.discard(key)
+        if total > MAX_YAML_VALUES:
+            raise YamlLimitError(f"aliases expand it to more than {MAX_YAML_VALUES} values")
+        sizes[key] = total
+        return total
+
+    return size(root, 0)
+
 
 def parse_yaml(text: str) -> Any:
-    """``yaml.safe_load`` with libyaml's C parser where available (same result, same errors)."""
-    return yaml.load(text, Loader=_YAML_LOADER)
+    """``yaml.safe_load`` with libyaml's C parser where available, within limits: at most
+    :data:`MAX_YAML_BYTES` characters, :data:`MAX_YAML_VALUES` values with aliases expanded (no
+    "billion laughs"), :data:`MAX_YAML_DEPTH` levels, no recursive alias.
+
+    Raises:
+        YamlLimitError: over a limit (a ``yaml.YAMLError``).
+        yaml.YAMLError: not valid YAML.
+    """
+    if len(text) > MAX_YAML_BYTES:
+        raise YamlLimitError(f"larger than {MAX_YAML_BYTES // 1_000_000} MB")
+    loader = _YAML_LOADER(text)
+    try:
+        node = loader.get_single_node()
+        if node is None:
+            return None
+        _expanded_size(node)
+        return loader.construct_document(node)
+    finally:
+        loader.dispose()
+
+
+def read_text_file(path: Path, what: str, error: type[Exception] = ConfigError) -> str:
+    """The UTF-8 text of a user's file of at most :data:`MAX_YAML_BYTES` bytes; ``error`` (exit 2)
+    when it is missing, a folder, unreadable, too large or not UTF-8. ``what`` names it in the message."""
+    if path.is_dir():
+        raise error(f"{what} {path} is a folder, not a file")
+    if not path.is_file():
+        raise error(f"{what} not found: {path}")
+    try:
+        with path.open("rb") as f:
+            raw = f.read(MAX_YAML_BYTES + 1)
+    except OSError as exc:
+        raise error(f"cannot read {what} {path}: {exc.strerror}") from None
+    if len(raw) > MAX_YAML_BYTES:
+        raise error(f"{what} {path} is larger than {MAX_YAML_BYTES // 1_000_000} MB")
+    try:
+        return raw.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise error(f"{what} {path} is not UTF-8 text (byte {exc.start})") from None
+
+
+def yaml_problem(exc: yaml.YAMLError) -> str:
+    """What is wrong with a YAML text, for a one-line message: the limit it breaks, or
+    ``not valid YAML`` with the line of the problem."""
+    if isinstance(exc, YamlLimitError):
+        return f"refused: {exc}"
+    mark = getattr(exc, "problem_mark", None)
+    return "is not valid YAML" + (f" (line {mark.line + 1})" if mark is not None else "")
 
 
 def _read_yaml(path: Path) -> dict[str, Any]:
-    if not path.is_file():
-        raise ConfigError(f"config file not found: {path}")
+    text = read_text_file(path, "config file")
     try:
-        data = parse_yaml(path.read_text()) or {}
+        data = parse_yaml(text) or {}
     except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        where = f" (line {mark.line + 1})" if mark is not None else ""
-        raise ConfigError(f"config file {path} is not valid YAML{where}") from None
+        raise ConfigError(f"config file {path} {yaml_problem(exc)}") from None
     if not isinstance(data, dict):
         raise ConfigError(f"config file {path} must hold a mapping of sections")
     return data
@@ -667,8 +822,12 @@ def _canonical_keys(data: dict[str, Any], parts: list[str] | None = None) -> Non
 def _apply_override(data: dict[str, Any], item: str) -> None:
     key, sep, raw = item.partition("=")
     if not sep or not key.strip():
-        raise ConfigError(f"--set {item!r}: expected section.key=value")
-    parts = key.strip().split(".")
+        raise ConfigError(f"--set {shown(item)}: expected section.key=value")
+    if len(item) > 10_000:
+        raise ConfigError(f"--set {shown(key)}: value too long ({len(raw)} characters; at most 10000)")
+    parts = [p.strip() for p in key.strip().split(".")]
+    if not all(parts):
+        raise ConfigError(f"--set {shown(key)}: empty key between dots")
     node = data
     for part in parts[:-1]:
         child = node.setdefault(part, {})
@@ -681,8 +840,10 @@ def _apply_override(data: dict[str, Any], item: str) -> None:
     leaf = _aliases(model).get(parts[-1], parts[-1]) if model is not None else parts[-1]
     try:
         node[leaf] = parse_yaml(raw) if raw.strip() else None
+    except YamlLimitError as exc:
+        raise ConfigError(f"--set {key}: value refused: {exc}") from None
     except yaml.YAMLError:
-        raise ConfigError(f"--set {key}: cannot parse value {raw!r}") from None
+        raise ConfigError(f"--set {key}: cannot parse value {shown(raw)}") from None
 
 
 def _merge(base: dict[str, Any], user: dict[str, Any]) -> None:

@@ -6,6 +6,7 @@ import argparse
 import os
 from pathlib import Path
 
+from ..atomic import check_output_dir
 from ..errors import EXIT_OK, EXIT_TASK_FAILED, InputError
 from .common import add_config_arguments, add_cycle_set_arguments, cycle_set_from, info, print_json, settings_from
 
@@ -43,6 +44,8 @@ def run(args: argparse.Namespace) -> int:
         raise InputError(f"--workers {workers}: must be at least 1")
     if args.resume and not args.out:
         raise InputError("--resume needs the --out folder of the bench to continue")
+    if args.out is not None:
+        check_output_dir(args.out, "--out")
     settings = settings_from(args)
     objects = cycle_set_from(args, settings)
     out = Path(args.out) if args.out else runlog.LOGS_DIR / f"bench_{runlog.utc_stamp()}"

@@ -44,6 +44,8 @@ def run(args: argparse.Namespace) -> int:
     from ..runs.cycle_bench import format_table, summarise
     from .common import cycle_set_from, settings_from
 
+    if args.out is not None:
+        atomic.check_output_file(args.out, "--out", atomic.JSON_SUFFIXES)
     settings = settings_from(args)  # bad --config / --set: exit 2 here, before any worker starts
     objects = cycle_set_from(args, settings)
     jobs = [(t.object_ref, t.seed) for t in trials_for(objects, args.trials, args.first_seed)]

@@ -20,7 +20,7 @@ from ..calibration.check import CalibrationReport, run_check
 from ..errors import EXIT_OK, EXIT_TASK_FAILED
 from ..frames import transform_points
 from ..runs import runlog
-from .common import add_config_arguments, info, print_json, settings_from
+from .common import add_config_arguments, info, print_json, require_display, settings_from
 
 NAME = "calibrate"
 HELP = "check camera intrinsics, extrinsics, deprojection and TCP touch accuracy against the simulator"
@@ -133,8 +133,10 @@ def default_out_dir() -> Path:
 
 
 def run(args: argparse.Namespace) -> int:
+    if args.gui:
+        require_display()
+    out_dir = atomic.check_output_dir(args.out, "--out") if args.out is not None else default_out_dir()
     settings = settings_from(args)
-    out_dir = Path(args.out) if args.out else default_out_dir()
     info("calibrate: rendering the checkerboard and markers, estimating the camera, touching the markers ...")
     report = run_check(settings, gui=args.gui)
     image_path = atomic.write_image(out_dir / "calibration.png", draw(report))

@@ -4,7 +4,10 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
+from collections.abc import Iterator
+from contextlib import contextmanager
 from typing import Any
 
 from ..atomic import json_default
@@ -103,10 +106,34 @@ def settings_from(args: argparse.Namespace) -> Settings:
     return load_settings(args.config, overrides)
 
 
+def require_display() -> None:
+    """``--gui``: InputError (exit 2) without a display, before PyBullet tries to open a window."""
+    if not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
+        raise InputError("--gui needs a display (DISPLAY is not set); leave it out to run headless")
+
+
+_pending_json: list[str] | None = None
+
+
+@contextmanager
+def deferred_json() -> Iterator[list[str]]:
+    """Within the block, :func:`print_json` collects its text in the list yielded instead of
+    printing it (the command line prints it once stdout is its own again, see ``cli._run_json``)."""
+    global _pending_json
+    previous, _pending_json = _pending_json, []
+    try:
+        yield _pending_json
+    finally:
+        _pending_json = previous
+
+
 def print_json(obj: Any) -> None:
     """Print exactly one JSON object on stdout."""
-    json.dump(obj, sys.stdout, indent=2, default=json_default)
-    sys.stdout.write("\n")
+    text = json.dumps(obj, indent=2, default=json_default) + "\n"
+    if _pending_json is not None:
+        _pending_json.append(text)
+        return
+    sys.stdout.write(text)
     sys.stdout.flush()
 
 

@@ -31,6 +31,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     if args.repeat < 1:
         raise InputError(f"--repeat {args.repeat}: must be at least 1")
+    if args.overlay is not None:
+        atomic.check_output_file(args.overlay, "--overlay", atomic.IMAGE_SUFFIXES)
     settings = settings_from(args)
     p = settings.detector
     image = load_image(args.image)
@@ -38,7 +40,7 @@ def run(args: argparse.Namespace) -> int:
     grasp = runs[-1]
     time_s = statistics.median(r.time_s for r in runs)
     out = grasp.to_json(params=p.model_dump()) | {"time_s": time_s, "repeat": args.repeat, "image": str(args.image)}
-    if args.overlay:
+    if args.overlay is not None:
         from ..detector.overlay import draw_detection
 
         atomic.write_image(args.overlay, draw_detection(grasp))
@@ -54,6 +56,6 @@ def run(args: argparse.Namespace) -> int:
         )
     else:
         info(f"{grasp.reason} ({time_s * 1000:.2f} ms, {args.impl})")
-    if args.overlay and not args.json:
+    if args.overlay is not None and not args.json:
         info(f"overlay written to {args.overlay}")
     return EXIT_OK if grasp.found else EXIT_TASK_FAILED

@@ -70,8 +70,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 def _settings(args: argparse.Namespace):
     settings = settings_from(args)
     if args.scale is not None:
-        if not args.scale > 0:
-            raise InputError(f"--scale {args.scale:g}: must be positive")
+        if not 0 < args.scale <= 1000:  # also NaN and inf
+            raise InputError(f"--scale {args.scale:g}: must be positive, at most 1000 (metres per mesh unit)")
         settings = settings.model_copy(
             update={"objects": settings.objects.model_copy(update={"mesh_scale": args.scale})}
         )
@@ -86,6 +86,8 @@ def _refs(args: argparse.Namespace) -> list[str]:
 
 
 def run(args: argparse.Namespace) -> int:
+    if args.out is not None and args.action in ("sheet", "generate"):
+        atomic.check_output_file(args.out, "--out", atomic.IMAGE_SUFFIXES)
     settings = _settings(args)
     actions = {"list": _list, "build": _build, "check": _check, "sheet": _sheet, "generate": _generate}
     return actions[args.action](args, settings)

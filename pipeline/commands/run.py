@@ -3,12 +3,11 @@
 from __future__ import annotations
 
 import argparse
-import os
 import time
-from pathlib import Path
 
+from .. import atomic
 from ..errors import EXIT_OK, EXIT_TASK_FAILED, InputError
-from .common import add_config_arguments, info, print_json, settings_from
+from .common import add_config_arguments, info, print_json, require_display, settings_from
 
 NAME = "run"
 HELP = "run one pick-and-place cycle (capture, detect, locate, plan, execute, score) and log it"
@@ -33,8 +32,11 @@ def run(args: argparse.Namespace) -> int:
 
     if args.seed < 0:
         raise InputError(f"--seed {args.seed}: must be 0 or more")
-    if args.gui and not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
-        raise InputError("--gui needs a display (DISPLAY is not set); leave it out to run headless")
+    if args.object is not None and not args.object.strip():
+        raise InputError("--object: empty object name")
+    if args.gui:
+        require_display()
+    out = atomic.check_output_dir(args.out, "--out") if args.out is not None else None
     settings = settings_from(args)
     on_step = None
     recorder = None
@@ -48,7 +50,7 @@ def run(args: argparse.Namespace) -> int:
     t0 = time.perf_counter()
     result = run_cycle(settings, args.object, args.seed, gui=args.gui, on_step=on_step)
     wall = time.perf_counter() - t0
-    folder = runlog.run_dir(result.object_name, args.seed, Path(args.out) if args.out else None)
+    folder = runlog.run_dir(result.object_name, args.seed, out)
     if recorder is not None and recorder.frames:
         recorder.write(folder / "video.mp4")
     report = write_run(result, folder, wall)

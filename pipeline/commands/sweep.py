@@ -11,6 +11,7 @@ from .. import atomic
 from ..detector import IMPLEMENTATIONS, load_image
 from ..detector.sweep import format_table, plot, rows_json, sweep
 from ..errors import EXIT_OK, InputError
+from ..settings import MIN_GRADE_DEG
 from .common import add_binarize_argument, add_config_arguments, info, print_json, settings_from
 
 NAME = "sweep"
@@ -22,10 +23,10 @@ def _grades(text: str) -> list[float]:
     try:
         grades = [float(x) for x in text.split(",") if x.strip()]
     except ValueError:
-        raise InputError(f"--grades {text!r}: expected comma-separated numbers, e.g. 1,5,10") from None
-    bad = [g for g in grades if not 0 < g < 180]
+        raise InputError(f"--grades {text[:60]!r}: expected comma-separated numbers, e.g. 1,5,10") from None
+    bad = [g for g in grades if not MIN_GRADE_DEG <= g < 180]  # also NaN and inf
     if not grades or bad:
-        raise InputError(f"--grades {text!r}: every Grade must be in (0, 180)")
+        raise InputError(f"--grades {text[:60]!r}: every Grade must be in [{MIN_GRADE_DEG:g}, 180) degrees")
     return grades
 
 
@@ -48,11 +49,13 @@ def run(args: argparse.Namespace) -> int:
     grades = _grades(args.grades)
     if args.repeat < 1:
         raise InputError(f"--repeat {args.repeat}: must be at least 1")
+    if args.plot is not None:
+        atomic.check_output_file(args.plot, "--plot", atomic.FIGURE_SUFFIXES)
     p = settings_from(args).detector
     image = load_image(args.image)
     with tqdm(total=len(grades), desc="sweep", unit="grade", disable=None, leave=False) as bar:
         rows = sweep(image, p, grades, args.impl, args.repeat, progress=lambda i: bar.update())
-    if args.plot:
+    if args.plot is not None:
         import matplotlib.pyplot as plt
 
         fig = plot(rows, f"{Path(args.image).name}: A={p.A} B={p.B} stride={p.stride} ({args.impl}, {p.binarization})")
@@ -70,6 +73,6 @@ def run(args: argparse.Namespace) -> int:
         )
     else:
         print(format_table(rows), flush=True)
-        if args.plot:
+        if args.plot is not None:
             info(f"plot written to {args.plot}")
     return EXIT_OK

@@ -158,7 +158,11 @@ def load_image(path: str | Path) -> np.ndarray:
     channel is composited over white. Raises :class:`ImageError` for a missing file, a file that
     is not an image, or an image without pixels.
     """
+    if not str(path).strip():
+        raise ImageError("empty image path")
     p = Path(path)
+    if p.is_dir():
+        raise ImageError(f"image {p} is a folder, not a file")
     if not p.is_file():
         raise ImageError(f"image not found: {p}")
     if p.stat().st_size == 0:

@@ -67,6 +67,13 @@ def table_polygon(scene: SceneSettings) -> Polygon:
     return box(cx - hx, cy - hy, cx + hx, cy + hy)
 
 
+def _short_side_m(poly: Polygon) -> float:
+    """The shorter side of the smallest rotated rectangle around ``poly``: no turn makes it narrower."""
+    rect = np.asarray(poly.minimum_rotated_rectangle.exterior.coords)
+    sides = np.linalg.norm(np.diff(rect[:3], axis=0), axis=1)
+    return float(sides.min())
+
+
 def _span_m(poly: Polygon) -> float:
     x0, y0, x1, y1 = poly.bounds
     return max(x1 - x0, y1 - y0)
@@ -86,9 +93,21 @@ class Placer:
         self, footprint: Polygon, top_z_m: float, camera: PinholeCamera, scene: SceneSettings, objects: ObjectsSettings
     ):
         self.footprint = footprint.buffer(objects.view_margin_m)
-        self.view = view_polygon(camera, top_z_m)
+        camera_z = float(camera.T_world_cam[2, 3])
+        try:
+            self.view = view_polygon(camera, top_z_m)
+        except ValueError:  # the object's top at or above the camera: the plane is behind it
+            raise InputError(
+                f"object too large for the scene: its top ({top_z_m:.3f} m) reaches the camera ({camera_z:.3f} m)"
+            ) from None
         self.table = table_polygon(scene)
         self.objects = objects
+        for name, region in (("camera's view", self.view), ("table", self.table)):
+            if self.footprint.area > region.area or _short_side_m(self.footprint) > _span_m(region):
+                raise InputError(
+                    f"object too large for the scene: {_span_m(self.footprint):.3f} m across (with the "
+                    f"{objects.view_margin_m:g} m margin), the {name} {_span_m(region):.3f} m"
+                )
 
     def why_not(self, pose: TablePose) -> str | None:
         """None if ``pose`` is acceptable, else a short reason."""

@@ -35,7 +35,7 @@ import yaml
 from pydantic import AfterValidator, BaseModel, ConfigDict, Field, ValidationError, field_validator
 
 from ..errors import InputError
-from ..settings import parse_yaml
+from ..settings import parse_yaml, read_text_file, yaml_problem
 
 Vec2 = tuple[float, float]
 
@@ -191,12 +191,11 @@ def parse_spec(data: object, source: str) -> ObjectSpec:
 
 def load_spec(path: Path) -> ObjectSpec:
     """Read and validate one spec YAML file; its ``name`` must equal the file's stem."""
+    text = read_text_file(path, "object spec", InputError)
     try:
-        data = parse_yaml(path.read_text())
-    except OSError as exc:
-        raise InputError(f"cannot read object spec {path}: {exc.strerror}") from None
-    except yaml.YAMLError:
-        raise InputError(f"object spec {path} is not valid YAML") from None
+        data = parse_yaml(text)
+    except yaml.YAMLError as exc:
+        raise InputError(f"object spec {path} {yaml_problem(exc)}") from None
     spec = parse_spec(data, str(path))
     if spec.name != path.stem:
         raise InputError(f"object spec {path}: name {spec.name!r} differs from the file name {path.stem!r}")

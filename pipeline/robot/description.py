@@ -23,7 +23,7 @@ import yourdfpy
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
 from ..errors import ConfigError
-from ..settings import REPO_ROOT, parse_yaml
+from ..settings import REPO_ROOT, parse_yaml, read_text_file, yaml_problem
 
 PACKAGE_PREFIX = "package://"
 
@@ -80,13 +80,13 @@ def load_spec(path: str | Path) -> RobotSpec:
     if not path.is_file():
         raise ConfigError(f"robot description not found: {path}")
     try:
-        return RobotSpec.model_validate(parse_yaml(path.read_text()) or {})
+        return RobotSpec.model_validate(parse_yaml(read_text_file(path, "robot description")) or {})
     except ValidationError as err:
         first = err.errors()[0]
         loc = ".".join(str(p) for p in first["loc"])
         raise ConfigError(f"{path.name}: {loc}: {first['msg'].removeprefix('Value error, ')}") from None
-    except yaml.YAMLError:
-        raise ConfigError(f"{path}: not valid YAML") from None
+    except yaml.YAMLError as exc:
+        raise ConfigError(f"robot description {path} {yaml_problem(exc)}") from None
 
 
 def share_root(spec: RobotSpec) -> Path:

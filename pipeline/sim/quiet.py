@@ -35,3 +35,33 @@ def silenced_fds():
         os.dup2(saved[1], 2)
         for fd in (*saved, devnull):
             os.close(fd)
+
+
+@contextmanager
+def stdout_to_stderr():
+    """Send file descriptor 1 to file descriptor 2 for the duration of the block.
+
+    ``--json`` wraps a whole command in this, so whatever C code prints on stdout while the
+    simulator runs (PyBullet's URDF warnings, for example) lands on stderr; the command's JSON
+    object is printed after the block, on the real stdout.
+    """
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            stream.flush()
+        except (AttributeError, ValueError):
+            pass
+    try:
+        saved = os.dup(1)
+        os.dup2(2, 1)
+    except OSError:  # no real descriptors: nothing to redirect
+        yield
+        return
+    try:
+        yield
+    finally:
+        try:
+            sys.stdout.flush()  # Python-level writes made during the block go to stderr too
+        except (AttributeError, ValueError):
+            pass
+        os.dup2(saved, 1)
+        os.close(saved)

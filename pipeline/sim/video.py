@@ -67,12 +67,16 @@ class VideoRecorder:
         writer = cv2.VideoWriter(
             str(tmp), cv2.VideoWriter.fourcc(*"mp4v"), float(self.s.fps), (self.s.width, self.s.height)
         )
-        if not writer.isOpened():
-            raise InputError(f"cannot open a video writer for {path}")
         try:
-            for frame in self.frames:
-                writer.write(frame)
-        finally:
-            writer.release()
-        os.replace(tmp, path)
+            if not writer.isOpened():
+                raise InputError(f"cannot open a video writer for {path}")
+            try:
+                for frame in self.frames:
+                    writer.write(frame)
+            finally:
+                writer.release()
+            os.replace(tmp, path)
+        except BaseException:  # an error or Ctrl-C while encoding: no half-written temporary file
+            tmp.unlink(missing_ok=True)
+            raise
         return path
