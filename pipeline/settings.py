@@ -233,34 +233,41 @@ class SceneSettings(Section):
         return self
 
     def _check_camera_sees_table(self) -> None:
-        """The mounted camera is above the table top, looks down, and its optical axis meets the
-        table inside its sides, between the clipping planes."""
         cam = self.camera
-        cx, cy, cz = cam.position_m
-        if cz <= self.table_height_m:
-            raise ValueError(
-                f"camera.position_m = {list(cam.position_m)}: the camera must be above the table top "
-                f"(z > table_height_m = {self.table_height_m:g})"
-            )
-        dx, dy, dz = optical_axis(cam.rpy_deg)
-        if dz > -1e-6:
-            raise ValueError(
-                f"camera.rpy_deg = {list(cam.rpy_deg)}: the camera must look down at the table "
-                f"(its optical axis is ({dx:.2f}, {dy:.2f}, {dz:.2f}) in the world)"
-            )
-        t = (self.table_height_m - cz) / dz
-        hx, hy = cx + t * dx, cy + t * dy
-        (tx, ty), (sx, sy) = self.table_center_xy_m, self.table_size_m[:2]
-        if abs(hx - tx) > sx / 2 or abs(hy - ty) > sy / 2:
-            raise ValueError(
-                f"camera: its optical axis meets the table plane at ({hx:.3f}, {hy:.3f}) m, outside the table "
-                f"({sx:g} x {sy:g} m around {list(self.table_center_xy_m)})"
-            )
-        if not cam.near_m < t < cam.far_m:
-            raise ValueError(
-                f"camera.far_m = {cam.far_m:g}: the table is {t:.3f} m along the optical axis, "
-                f"outside the clipping planes ({cam.near_m:g} .. {cam.far_m:g} m)"
-            )
+        camera_sees_table(self, "camera", cam.position_m, cam.rpy_deg, cam.near_m, cam.far_m)
+
+
+def camera_sees_table(
+    scene: SceneSettings, key: str, position_m: Vec3, rpy_deg: Vec3, near_m: float, far_m: float
+) -> None:
+    """ValueError unless a camera at ``position_m`` turned by ``rpy_deg`` is above the table top,
+    looks down, and its optical axis meets the table inside its sides between the clipping planes.
+    ``key`` prefixes the keys named in the message (``camera`` within ``scene``)."""
+    cx, cy, cz = position_m
+    if cz <= scene.table_height_m:
+        raise ValueError(
+            f"{key}.position_m = {list(position_m)}: the camera must be above the table top "
+            f"(z > table_height_m = {scene.table_height_m:g})"
+        )
+    dx, dy, dz = optical_axis(rpy_deg)
+    if dz > -1e-6:
+        raise ValueError(
+            f"{key}.rpy_deg = {list(rpy_deg)}: the camera must look down at the table "
+            f"(its optical axis is ({dx:.2f}, {dy:.2f}, {dz:.2f}) in the world)"
+        )
+    t = (scene.table_height_m - cz) / dz
+    hx, hy = cx + t * dx, cy + t * dy
+    (tx, ty), (sx, sy) = scene.table_center_xy_m, scene.table_size_m[:2]
+    if abs(hx - tx) > sx / 2 or abs(hy - ty) > sy / 2:
+        raise ValueError(
+            f"{key}: its optical axis meets the table plane at ({hx:.3f}, {hy:.3f}) m, outside the table "
+            f"({sx:g} x {sy:g} m around {list(scene.table_center_xy_m)})"
+        )
+    if not near_m < t < far_m:
+        raise ValueError(
+            f"{key}.far_m = {far_m:g}: the table is {t:.3f} m along the optical axis, "
+            f"outside the clipping planes ({near_m:g} .. {far_m:g} m)"
+        )
 
 
 class CameraSettings(Section):
@@ -641,6 +648,20 @@ class Settings(Section):
     motion: MotionSettings
     task: TaskSettings
     video: VideoSettings
+
+    @model_validator(mode="after")
+    def _check_camera_model(self) -> Settings:
+        """The trusted camera model may be off (to rehearse a bad calibration) but must still be a
+        camera above the table looking at it, or nothing can be deprojected onto it."""
+        c, rig = self.camera, self.scene.camera
+        if c.position_m is not None or c.rpy_deg is not None:
+            position = c.position_m if c.position_m is not None else rig.position_m
+            rpy = c.rpy_deg if c.rpy_deg is not None else rig.rpy_deg
+            try:
+                camera_sees_table(self.scene, "camera", position, rpy, rig.near_m, rig.far_m)
+            except ValueError as exc:
+                raise ValueError(f"(the trusted model) {exc}") from None
+        return self
 
 
 _SHOWN = reprlib.Repr()

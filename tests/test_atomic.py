@@ -124,7 +124,7 @@ def test_failure_to_rename_leaves_the_old_file(old_file, monkeypatch):
         raise OSError(18, "Invalid cross-device link")
 
     monkeypatch.setattr(os, "replace", fail)
-    with pytest.raises(OSError):
+    with pytest.raises(InputError, match="cannot write"):
         atomic.write_json(old_file, {"new": 1})
     monkeypatch.undo()
     assert_untouched(old_file)

@@ -174,6 +174,10 @@ CASES: list[tuple[list[str], int, str]] = [
     (["calibrate", "--set", "calibration.max_touch_mm=.inf"], 2, "calibration.max_touch_mm"),
     (["calibrate", "--set", "camera.position_m=[.nan,0,0.84]"], 2, "camera.position_m"),
     (["calibrate", "--set", "camera.fov_deg=0"], 2, "camera.fov_deg"),
+    (["calibrate", "--set", "camera.position_m=[0.5,0,-5]"], 2, "camera.position_m"),
+    (["calibrate", "--set", "camera.rpy_deg=[0,0,0]"], 2, "camera.rpy_deg"),
+    (["detect", IMG, "--set", "detector.A=" + "[" * 200 + "]" * 200], 2, "nested deeper"),
+    (["detect", IMG, "--set", "detector.A=&a [*a]"], 2, "detector.A"),
     # --- objects ---
     (["objects", "frobnicate"], 2, "invalid choice"),
     (["objects", "check", "no_such_object"], 2, "no_such_object"),
@@ -321,6 +325,7 @@ def test_json_stdout_is_one_object_whatever_pybullet_prints(tmp_path):
     report = json.loads(proc.stdout)  # the whole of stdout: exactly one object
     assert isinstance(report, dict) and "success" in report
     assert "Traceback" not in proc.stderr
+    assert "No inertial data" in proc.stderr  # PyBullet did print its warning: on stderr
 
 
 def test_bad_input_in_a_real_process_is_one_line(tmp_path):

@@ -97,7 +97,7 @@ def test_all_black_exits_1(capsys, tmp_path):
         (["detect", EXAMPLE, "--impl", "slow"], "invalid choice"),
         (["detect", EXAMPLE, "--config", "nope.yaml"], "config file not found"),
         (["sweep", EXAMPLE, "--grades", "1,x"], "--grades"),
-        (["sweep", EXAMPLE, "--grades", "0,5"], "(0, 180)"),
+        (["sweep", EXAMPLE, "--grades", "0,5"], "[0.1, 180)"),
         (["frobnicate"], "invalid choice"),
     ],
 )
