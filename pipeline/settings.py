@@ -107,8 +107,6 @@ class DetectorSettings(Section):
 
 
 Vec3 = tuple[float, float, float]
-PositiveM = Annotated[float, Field(gt=0.0, le=100.0)]
-"""A length that must be positive, m (at most 100 m)."""
 Rgba = tuple[
     Annotated[float, Field(ge=0.0, le=1.0)],
     Annotated[float, Field(ge=0.0, le=1.0)],
@@ -198,12 +196,12 @@ class SceneSettings(Section):
         description="... and the hand and fingers farther than this from the table and the object, m",
     )
     gravity_mps2: float = Field(..., ge=0.0, le=100.0)
-    table_size_m: tuple[PositiveM, PositiveM, PositiveM] = Field(
-        ..., description="table box sides x, y and thickness, m"
-    )
+    table_size_m: Vec3 = Field(..., description="table box sides x, y and thickness, m")
     table_center_xy_m: tuple[float, float] = Field(..., description="table centre in the world, m")
     table_height_m: float = Field(..., ge=-2.0, le=2.0, description="z of the table top in the world, m")
-    table_rgba: Rgba = Field(..., description="table colour (or tint of its print), each 0-1")
+    table_rgba: tuple[float, float, float, float] = Field(
+        ..., description="table colour (or tint of its print), each 0-1"
+    )
     table_texture: str = Field(
         ...,
         pattern=f"^({'|'.join(TABLE_TEXTURES)})$",

@@ -114,7 +114,7 @@ def test_a_print_does_not_draw_from_the_run_generator():
         ("scene.light_ambient=.nan", "scene.light_ambient = nan"),
         (
             "scene.camera.position_m=[.nan,0,0.84]",
-            "scene.camera.position_m = [nan, 0.0, 0.84]: every value must be finite",
+            "scene.camera.position_m.0 = nan: Input should be a finite number",
         ),
         ("scene.table_texture=marble", "scene.table_texture = 'marble'"),
         ("scene.table_texture_scale_m=0", "scene.table_texture_scale_m = 0"),
