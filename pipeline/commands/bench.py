@@ -45,6 +45,12 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
         metavar="RATE",
         help="exit 1 when the overall success rate is below RATE (0-1; default 0)",
     )
+    p.add_argument(
+        "--faults",
+        metavar="SPEC",
+        help="run every cycle under each fault condition: presets (faults.presets, or all), none (no fault), "
+        "KEY=LEVEL or KEY=L1/L2/... (a grid), comma-separated; e.g. --faults none,camera_pose,rgb_noise_sigma=4/8",
+    )
     p.add_argument("--json", action="store_true", help="print the summary as one JSON object on stdout")
 
 
@@ -53,6 +59,7 @@ def run(args: argparse.Namespace) -> int:
 
     from ..runs import runlog
     from ..runs.bench import BenchInterrupted, format_summary, run_bench, trials_for
+    from ..runs.conditions import parse_conditions
 
     if not 0.0 <= args.min_success <= 1.0:
         raise InputError(f"--min-success {args.min_success}: must be between 0 and 1")
@@ -68,7 +75,8 @@ def run(args: argparse.Namespace) -> int:
     settings = settings_from(args)
     objects = cycle_set_from(args, settings)
     out = Path(args.out) if args.out else runlog.LOGS_DIR / f"bench_{runlog.utc_stamp()}"
-    trials = trials_for(objects, args.trials, args.first_seed)
+    conditions = parse_conditions(args.faults, settings.faults) if args.faults is not None else []
+    trials = trials_for(objects, args.trials, args.first_seed, conditions)
     bar = tqdm(total=len(trials), desc="bench", unit="cycle", disable=None)
 
     def progress(done: int, total: int) -> None:

@@ -27,7 +27,7 @@ import statistics
 import time
 import traceback
 from collections import Counter, deque
-from collections.abc import Callable, Generator, Iterable
+from collections.abc import Callable, Generator, Iterable, Sequence
 from dataclasses import dataclass
 from multiprocessing import connection as mp_connection
 from pathlib import Path
@@ -37,27 +37,39 @@ from .. import atomic
 from ..errors import InputError
 from ..settings import Settings, validate_settings
 from . import runlog
+from .conditions import Condition
 
 
 @dataclass(frozen=True)
 class Trial:
-    """One cycle to run: an object reference and a seed."""
+    """One cycle to run: an object reference and a seed, under a fault condition (``condition``
+    names it, ``faults`` are its (fault key, value) pairs; none: the configuration as it is)."""
 
     object_ref: str
     seed: int
+    condition: str = ""
+    faults: tuple[tuple[str, float], ...] = ()
 
     @property
     def key(self) -> str:
-        """``<object>_<seed>``: the name of the trial's result file (the object's file name for a path)."""
-        return f"{atomic.safe_name(Path(self.object_ref).name, 'object')}_{self.seed}"
+        """``[<condition>__]<object>_<seed>``: the name of the trial's result file (the object's file
+        name for a path)."""
+        base = f"{atomic.safe_name(Path(self.object_ref).name, 'object')}_{self.seed}"
+        return f"{atomic.safe_name(self.condition, 'condition')}__{base}" if self.condition else base
 
 
 _Results = Generator[tuple[Trial, dict[str, Any]], None, None]
 
 
-def trials_for(objects: Iterable[str], n: int, first_seed: int = 0) -> list[Trial]:
-    """``n`` seeds per object, objects interleaved so partial results cover every object."""
-    return [Trial(o, first_seed + k) for k in range(n) for o in objects]
+def trials_for(
+    objects: Iterable[str], n: int, first_seed: int = 0, conditions: Sequence[Condition] = ()
+) -> list[Trial]:
+    """``n`` seeds per object (per condition, if any), interleaved so partial results cover every
+    object and condition."""
+    objects = list(objects)
+    if not conditions:
+        return [Trial(o, first_seed + k) for k in range(n) for o in objects]
+    return [Trial(o, first_seed + k, c.name, c.overrides) for k in range(n) for c in conditions for o in objects]
 
 
 def run_trial(settings_data: dict, trial: Trial) -> dict[str, Any]:
@@ -72,6 +84,7 @@ def run_trial(settings_data: dict, trial: Trial) -> dict[str, Any]:
     report.pop("config")
     report.pop("versions")
     report["object_ref"] = trial.object_ref
+    report["condition"] = trial.condition
     return report
 
 
@@ -90,6 +103,11 @@ def summarise(reports: list[dict[str, Any]]) -> dict[str, Any]:
             "trials": n,
             "success": len(ok),
             "success_rate": len(ok) / n if n else None,
+            "first_attempt_success": sum(bool(r.get("first_attempt_success", r["success"])) for r in rs),
+            "first_attempt_success_rate": (
+                sum(bool(r.get("first_attempt_success", r["success"])) for r in rs) / n if n else None
+            ),
+            "attempts": sum(len(r.get("attempts") or [None]) for r in rs),
             "grasp_success_rate": sum(r["grasp_success"] for r in rs) / n if n else None,
             "place_success_rate": sum(r["place_success"] for r in rs) / n if n else None,
             "failure_reasons": dict(Counter(_reason_kind(r["failure_reason"]) for r in rs if not r["success"])),
@@ -101,7 +119,11 @@ def summarise(reports: list[dict[str, Any]]) -> dict[str, Any]:
         }
 
     objects = sorted({r["object"] for r in reports})
-    return {"overall": block(reports), "objects": {o: block([r for r in reports if r["object"] == o]) for o in objects}}
+    out = {"overall": block(reports), "objects": {o: block([r for r in reports if r["object"] == o]) for o in objects}}
+    conditions = list(dict.fromkeys(r.get("condition", "") for r in reports))
+    if conditions != [""] and conditions:
+        out["conditions"] = {c: block([r for r in reports if r.get("condition", "") == c]) for c in conditions}
+    return out
 
 
 def _reason_kind(reason: str | None) -> str:
@@ -124,6 +146,22 @@ def format_summary(summary: dict[str, Any]) -> str:
             f"{name:<18} {b['trials']:>6} {pct(b['success_rate']):>8} {pct(b['grasp_success_rate']):>6} "
             f"{pct(b['place_success_rate']):>6} {b['limits_exceeded']:>6} {b['unwanted_contacts_in_successes']:>8} "
             f"{'-' if wall is None else f'{wall:.2f}':>7}  {fails}"
+        )
+    if summary.get("conditions"):
+        lines += ["", format_conditions(summary["conditions"])]
+    return "\n".join(lines)
+
+
+def format_conditions(conditions: dict[str, Any]) -> str:
+    """One row per fault condition: trials, success at the first attempt and after retries, attempts."""
+    head = f"{'condition':<26} {'trials':>6} {'first':>6} {'final':>6} {'attempts':>8}  failures"
+    lines = [head, "-" * len(head)]
+    for name, b in conditions.items():
+        pct = lambda x: "-" if x is None else f"{100 * x:.0f}%"  # noqa: E731
+        fails = ", ".join(f"{k} x{v}" for k, v in b["failure_reasons"].items()) or "-"
+        lines.append(
+            f"{name or 'as configured':<26} {b['trials']:>6} {pct(b['first_attempt_success_rate']):>6} "
+            f"{pct(b['success_rate']):>6} {b['attempts']:>8}  {fails}"
         )
     return "\n".join(lines)
 
@@ -265,6 +303,8 @@ def load_trial(path: Path, trial: Trial) -> dict[str, Any] | None:
         return None
     seed = report["seed"]
     if report["object_ref"] != trial.object_ref or isinstance(seed, bool) or seed != trial.seed:
+        return None
+    if report.get("condition", "") != trial.condition:
         return None
     if not all(isinstance(report[k], bool) for k in ("success", "grasp_success", "place_success")):
         return None
@@ -461,11 +501,19 @@ def _exit_on_sigterm(signum: int, frame: Any) -> None:
     raise SystemExit(128 + signum)
 
 
+def with_faults(data: dict, trial: Trial) -> dict:
+    """The settings data of ``trial``: ``data`` with the trial's fault levels over its ``faults``."""
+    if not trial.faults:
+        return data
+    return data | {"faults": data["faults"] | dict(trial.faults)}
+
+
 def run_trial_safely(data: dict, trial: Trial) -> dict[str, Any]:
-    """:func:`run_trial`, with an exception (InputError included) turned into a failed trial's report."""
+    """:func:`run_trial` on the trial's settings (:func:`with_faults`), with an exception (InputError
+    included) turned into a failed trial's report."""
     t0 = time.perf_counter()
     try:
-        return run_trial(data, trial)
+        return run_trial(with_faults(data, trial), trial)
     except Exception as exc:
         return failure_report(trial, _error_reason(exc), time.perf_counter() - t0, traceback.format_exc())
 
@@ -493,6 +541,9 @@ def failure_report(trial: Trial, reason: str, wall_s: float, trace: str | None =
         "score": None,
         "log_dir": None,
         "object_ref": trial.object_ref,
+        "condition": trial.condition,
+        "first_attempt_success": False,
+        "attempts": [],
     }
     if trace is not None:
         report["traceback"] = trace

@@ -1,0 +1,86 @@
+"""Fault conditions of a bench: parsing ``--faults`` and one bench under two conditions."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from pipeline.errors import InputError
+from pipeline.runs import bench
+from pipeline.runs.conditions import CLEAN, parse_conditions
+from pipeline.settings import load_settings
+
+
+@pytest.fixture(scope="module")
+def faults():
+    return load_settings().faults
+
+
+def test_presets_grids_all_and_none(faults):
+    cs = parse_conditions("none,camera_pose,rgb_noise_sigma=4/8", faults)
+    assert [c.name for c in cs] == [CLEAN, "camera_pose", "rgb_noise_sigma=4", "rgb_noise_sigma=8"]
+    assert cs[0].overrides == ()
+    assert dict(cs[1].overrides) == {"camera_pose_mm": 3.0, "camera_pose_deg": 0.5}
+    assert cs[3].overrides == (("rgb_noise_sigma", 8.0),)
+    assert [c.name for c in parse_conditions("all", faults)] == list(faults.presets)
+    assert parse_conditions("faults.nudge_m=0.005", faults)[0].overrides == (("nudge_m", 0.005),)
+
+
+@pytest.mark.parametrize(
+    "spec, fragment",
+    [
+        ("", "at least one condition"),
+        ("nudge,,mass", "empty item"),
+        ("wobble", "no such preset"),
+        ("wobble_m=1", "unknown fault"),
+        ("rgb_noise_sigma=loud", "not a number"),
+        ("rgb_noise_sigma=-1", "rgb_noise_sigma"),
+        ("mass_scale=0", "mass_scale"),
+        ("nudge,nudge", "given twice"),
+        ("rgb_noise_sigma=nan", "rgb_noise_sigma"),
+    ],
+)
+def test_bad_specs_are_input_errors(faults, spec, fragment):
+    with pytest.raises(InputError, match=fragment):
+        parse_conditions(spec, faults)
+
+
+def test_a_bench_under_two_conditions_sets_each_trials_faults(tmp_path, monkeypatch):
+    seen = []
+
+    def fake(data, trial):
+        seen.append((trial.condition, data["faults"]["nudge_m"]))
+        hit = data["faults"]["nudge_m"] > 0
+        return {
+            "object": trial.object_ref,
+            "object_ref": trial.object_ref,
+            "seed": trial.seed,
+            "condition": trial.condition,
+            "success": not hit or trial.seed % 2 == 0,
+            "first_attempt_success": not hit,
+            "attempts": [{}] if not hit else [{}, {}],
+            "grasp_success": True,
+            "place_success": True,
+            "failure_reason": None if not hit or trial.seed % 2 == 0 else "object not lifted",
+            "timings_s": {"total_wall": 1.0},
+            "limits": None,
+            "score": {"unwanted_contacts": [], "place_error_mm": 1.0, "grasp_offset_true_mm": 1.0},
+        }
+
+    monkeypatch.setattr(bench, "run_trial", fake)
+    settings = load_settings()
+    conditions = parse_conditions("none,nudge", settings.faults)
+    trials = bench.trials_for(["a", "b"], 2, first_seed=0, conditions=conditions)
+    assert len(trials) == 8 and {t.key for t in trials} >= {"none__a_0", "nudge__b_1"}
+    summary = bench.run_bench(settings, trials, tmp_path / "out", workers=1)
+    clean, nudged = summary["conditions"]["none"], summary["conditions"]["nudge"]
+    assert (clean["trials"], clean["success"], clean["first_attempt_success"], clean["attempts"]) == (4, 4, 4, 4)
+    assert (nudged["trials"], nudged["success"], nudged["first_attempt_success"], nudged["attempts"]) == (4, 2, 0, 8)
+    table = bench.format_summary(summary)
+    assert "nudge" in table and "first" in table
+    # Each condition's trial files are its own; a resume finds them all.
+    stored = json.loads((tmp_path / "out" / "trials" / "nudge__a_1.json").read_text())
+    assert stored["condition"] == "nudge"
+    again = bench.run_bench(settings, trials, tmp_path / "out", workers=1, resume=True)
+    assert again["conditions"] == summary["conditions"]
