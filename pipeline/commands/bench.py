@@ -51,6 +51,20 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
         help="run every cycle under each fault condition: presets (faults.presets, or all), none (no fault), "
         "KEY=LEVEL or KEY=L1/L2/... (a grid), comma-separated; e.g. --faults none,camera_pose,rgb_noise_sigma=4/8",
     )
+    p.add_argument(
+        "--task",
+        choices=("pick", "clear"),
+        default="pick",
+        help="pick: one object per cycle (the default); clear: scenes of several objects cleared into the bin",
+    )
+    p.add_argument("--scenes", type=int, metavar="N", help="--task clear: scenes (seeds from --first-seed; default 50)")
+    p.add_argument("--count", type=int, metavar="N", help="--task clear: objects per scene (default clear.count)")
+    p.add_argument(
+        "--from", dest="source", choices=("catalog", "primitives"), default="catalog", help="--task clear: objects drawn from"
+    )
+    p.add_argument(
+        "--layout", choices=("scattered", "packed", "pile"), help="--task clear: the scenes' layout (default clear.layout)"
+    )
     p.add_argument("--json", action="store_true", help="print the summary as one JSON object on stdout")
 
 
@@ -59,6 +73,7 @@ def run(args: argparse.Namespace) -> int:
 
     from ..runs import runlog
     from ..runs.bench import BenchInterrupted, format_summary, run_bench, trials_for
+    from ..runs.clear_bench import scene_ref
     from ..runs.conditions import parse_conditions
 
     if not 0.0 <= args.min_success <= 1.0:
@@ -76,7 +91,19 @@ def run(args: argparse.Namespace) -> int:
     objects = cycle_set_from(args, settings)
     out = Path(args.out) if args.out else runlog.LOGS_DIR / f"bench_{runlog.utc_stamp()}"
     conditions = parse_conditions(args.faults, settings.faults) if args.faults is not None else []
-    trials = trials_for(objects, args.trials, args.first_seed, conditions)
+    if args.task == "clear":
+        scenes = 50 if args.scenes is None else args.scenes
+        count = settings.clear.count if args.count is None else args.count
+        if scenes < 1:
+            raise InputError(f"--scenes {scenes}: must be at least 1")
+        if not 2 <= count <= 10:
+            raise InputError(f"--count {count}: give 2 to 10")
+        objects = [scene_ref(args.layout or settings.clear.layout, args.source, count)]
+        trials = trials_for(objects, scenes, args.first_seed, conditions)
+    else:
+        if args.scenes is not None or args.count is not None or args.layout is not None:
+            raise InputError("--scenes, --count and --layout need --task clear")
+        trials = trials_for(objects, args.trials, args.first_seed, conditions)
     bar = tqdm(total=len(trials), desc="bench", unit="cycle", disable=None)
 
     def progress(done: int, total: int) -> None:

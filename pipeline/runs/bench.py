@@ -37,6 +37,7 @@ from .. import atomic
 from ..errors import InputError
 from ..settings import Settings, validate_settings
 from . import runlog
+from .clear_bench import format_clear, parse_scene_ref, run_clear_trial, summarise_clear
 from .conditions import Condition
 
 
@@ -78,6 +79,11 @@ def run_trial(settings_data: dict, trial: Trial) -> dict[str, Any]:
     from .report import build_report
 
     settings = validate_settings(settings_data)
+    if parse_scene_ref(trial.object_ref) is not None:  # a clearing scene (bench --task clear)
+        return run_clear_trial(settings, trial.object_ref, trial.seed) | {
+            "object_ref": trial.object_ref,
+            "condition": trial.condition,
+        }
     t0 = time.perf_counter()
     result = run_cycle(settings, trial.object_ref, trial.seed)
     report = build_report(result, None, time.perf_counter() - t0)
@@ -93,7 +99,10 @@ def _median(values: list[float]) -> float | None:
 
 
 def summarise(reports: list[dict[str, Any]]) -> dict[str, Any]:
-    """Success rates, failure reasons, limits and contacts, and median wall times per stage."""
+    """Success rates, failure reasons, limits and contacts, and median wall times per stage
+    (clearing scenes: :func:`~pipeline.runs.clear_bench.summarise_clear`)."""
+    if reports and all(r.get("task") == "clear" for r in reports):
+        return summarise_clear(reports)
 
     def block(rs: list[dict[str, Any]]) -> dict[str, Any]:
         n = len(rs)
@@ -135,6 +144,8 @@ def _reason_kind(reason: str | None) -> str:
 
 def format_summary(summary: dict[str, Any]) -> str:
     """A plain-text table: one row per object and the overall row."""
+    if summary.get("task") == "clear":
+        return format_clear(summary)
     head = f"{'object':<18} {'trials':>6} {'success':>8} {'grasp':>6} {'place':>6} {'limits':>6} {'contacts':>8} {'wall s':>7}  failures"
     lines = [head, "-" * len(head)]
     rows = list(summary["objects"].items()) + [("overall", summary["overall"])]

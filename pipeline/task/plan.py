@@ -83,9 +83,17 @@ def _raised(T: np.ndarray, dz: float) -> np.ndarray:
 
 
 def plan_cycle(
-    robot: Robot, kinematics: Kinematics, grasp: GraspPose, place_tcp_xy: np.ndarray, settings: Settings
+    robot: Robot,
+    kinematics: Kinematics,
+    grasp: GraspPose,
+    place_tcp_xy: np.ndarray,
+    settings: Settings,
+    place_rise_m: float = 0.0,
 ) -> tuple[list[Segment], Limits]:
     """All segments of the cycle, from home back to home, and the joint limits they respect.
+
+    The object is released ``motion.release_above_m`` above the height it was grasped at, plus
+    ``place_rise_m`` (a bin's walls: the object is let go above them and drops in).
 
     ``kinematics`` (usually ``robot.kinematics``) solves the endpoints and every straight-line sample.
     """
@@ -99,7 +107,9 @@ def plan_cycle(
     T_grasp = grasp.T_world_tcp
     T_pre = _raised(T_grasp, m.pregrasp_height_m)
     T_lift = _raised(T_grasp, m.lift_height_m)
-    T_place = make_T(T_grasp[:3, :3], [place_tcp_xy[0], place_tcp_xy[1], T_grasp[2, 3] + m.release_above_m])
+    T_place = make_T(
+        T_grasp[:3, :3], [place_tcp_xy[0], place_tcp_xy[1], T_grasp[2, 3] + m.release_above_m + place_rise_m]
+    )
     T_preplace = _raised(T_place, m.lift_height_m - m.release_above_m)
     T_retreat = _raised(T_place, m.retreat_height_m)
     q_pre = _endpoint(kinematics, T_pre, home, "the pre-grasp pose", settings)

@@ -1,0 +1,120 @@
+"""Clearing benches: ``pickdemo bench --task clear --scenes N``.
+
+A scene is a trial of the bench runner (:mod:`pipeline.runs.bench`) whose object reference is a
+scene spec ``clear:<layout>:<source>:<count>`` (:func:`scene_ref`); its seed draws the objects
+(``source`` catalog or primitives) and lays them out. The trial file holds the clearing report
+(:func:`pipeline.runs.clear_report.build_clear_report`, without config and versions) plus the
+fields the runner checks; :func:`summarise_clear` aggregates like the clutter-removal benchmarks:
+percent cleared and grasp success rate (successful picks / attempts) per layout and overall, with
+the median wall time per pick and its per-stage split.
+"""
+
+from __future__ import annotations
+
+import statistics
+import time
+from typing import Any
+
+import numpy as np
+
+PREFIX = "clear:"
+
+
+def scene_ref(layout: str, source: str, count: int) -> str:
+    """The object reference of a clearing trial."""
+    return f"{PREFIX}{layout}:{source}:{count}"
+
+
+def parse_scene_ref(ref: str) -> tuple[str, str, int] | None:
+    """(layout, source, count) of a clearing trial's reference; None for a pick trial's."""
+    if not ref.startswith(PREFIX):
+        return None
+    layout, source, count = ref[len(PREFIX) :].split(":")
+    return layout, source, int(count)
+
+
+def run_clear_trial(settings: Any, ref: str, seed: int) -> dict[str, Any]:
+    """Run one clearing scene in this process; its compact report (runner fields included)."""
+    from ..objects.scene import draw_assets
+    from ..task.clear import run_clear
+    from .clear_report import build_clear_report
+
+    spec = parse_scene_ref(ref)
+    assert spec is not None
+    layout, source, count = spec
+    refs = draw_assets(count, source, settings, np.random.default_rng(seed))
+    t0 = time.perf_counter()
+    result = run_clear(settings, refs, seed, layout)
+    report = build_clear_report(result, None, time.perf_counter() - t0)
+    report.pop("config")
+    report.pop("versions")
+    return report | {
+        "object": f"clear_{layout}",
+        "grasp_success": bool(report["grasp_success_rate"]),
+        "place_success": report["success"],
+        "failure_reason": None if report["success"] else report["end_reason"],
+        "limits": None,
+        "score": None,
+    }
+
+
+def _median(values: list[float]) -> float | None:
+    return statistics.median(values) if values else None
+
+
+def summarise_clear(reports: list[dict[str, Any]]) -> dict[str, Any]:
+    """Per layout and overall: scenes, objects, cleared, percent cleared, attempts, grasp success
+    rate, knocked off, out of view, end reasons, median pick wall time and its stages."""
+
+    def block(rs: list[dict[str, Any]]) -> dict[str, Any]:
+        objects = sum(r["n_objects"] for r in rs)
+        cleared = sum(r["n_cleared"] for r in rs)
+        picks = [p for r in rs for p in r["picks"]]
+        walls = [sum(p["timings_s"].values()) for p in picks]
+        stages = sorted({k for p in picks for k in p["timings_s"]})
+        ends: dict[str, int] = {}
+        for r in rs:
+            ends[r["end_reason"]] = ends.get(r["end_reason"], 0) + 1
+        return {
+            "scenes": len(rs),
+            "objects": objects,
+            "cleared": cleared,
+            "percent_cleared": 100.0 * cleared / objects if objects else None,
+            "attempts": len(picks),
+            "grasp_success_rate": sum(p["success"] for p in picks) / len(picks) if picks else None,
+            "knocked_off": sum(len(r["knocked_off"]) for r in rs),
+            "out_of_view": sum(len(r["out_of_view"]) for r in rs),
+            "end_reasons": ends,
+            "median_pick_wall_s": _median(walls),
+            "median_pick_stage_s": {k: _median([p["timings_s"].get(k, 0.0) for p in picks]) for k in stages},
+        }
+
+    layouts = sorted({r["layout"] for r in reports})
+    out = {"task": "clear", "overall": block(reports), "layouts": {k: block([r for r in reports if r["layout"] == k]) for k in layouts}}
+    out["overall"] |= {"trials": len(reports), "success_rate": _rate(reports)}
+    return out
+
+
+def _rate(reports: list[dict[str, Any]]) -> float | None:
+    return sum(r["success"] for r in reports) / len(reports) if reports else None
+
+
+def format_clear(summary: dict[str, Any]) -> str:
+    """One row per layout and the overall row."""
+    head = f"{'layout':<12} {'scenes':>6} {'objects':>7} {'cleared':>8} {'attempts':>8} {'grasp':>6} {'off':>4} {'unseen':>6} {'s/pick':>7}"
+    lines = [head, "-" * len(head)]
+    for name, b in [*summary["layouts"].items(), ("overall", summary["overall"])]:
+        pct = "-" if b["percent_cleared"] is None else f"{b['percent_cleared']:.0f}%"
+        gsr = "-" if b["grasp_success_rate"] is None else f"{100 * b['grasp_success_rate']:.0f}%"
+        wall = "-" if b["median_pick_wall_s"] is None else f"{b['median_pick_wall_s']:.2f}"
+        lines.append(
+            f"{name:<12} {b['scenes']:>6} {b['objects']:>7} {pct:>8} {b['attempts']:>8} {gsr:>6} "
+            f"{b['knocked_off']:>4} {b['out_of_view']:>6} {wall:>7}"
+        )
+    stages = summary["overall"]["median_pick_stage_s"]
+    if stages:
+        lines.append("median per pick: " + ", ".join(f"{k} {v:.3f} s" for k, v in stages.items()))
+    return "\n".join(lines)
+
+
+__all__ = ["format_clear", "parse_scene_ref", "run_clear_trial", "scene_ref", "summarise_clear"]

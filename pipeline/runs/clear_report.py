@@ -1,0 +1,99 @@
+"""A clearing run on disk: ``report.json`` and ``picks.png`` (every pick's detection, a contact sheet).
+
+``report.json`` keys: task ("clear"), layout, seed, objects, end_reason, n_objects, n_cleared,
+percent_cleared, attempts, grasp_success_rate, success (every object in the bin), cleared,
+knocked_off, out_of_view, left_in_view, median_pick_wall_s, timings_s (stage totals), picks (one
+per attempt: target, success, failure_reason, objects seen, grasp x, y, stage times), config,
+versions.
+"""
+
+from __future__ import annotations
+
+import statistics
+from pathlib import Path
+from typing import Any
+
+import cv2
+import numpy as np
+
+from .. import atomic
+from ..task.clear import ClearResult
+from . import runlog
+
+SHEET_TILE_PX = 360
+"""Height of one pick's picture on the contact sheet, pixels."""
+
+SHEET_COLUMNS = 4
+"""Pictures per row of the contact sheet."""
+
+
+def build_clear_report(r: ClearResult, log_dir: Path | None, wall_s: float) -> dict[str, Any]:
+    """The clearing run's report as a JSON-ready dict (module notes)."""
+    walls = [sum(p.timings_s.values()) for p in r.picks]
+    return {
+        "task": "clear",
+        "success": bool(r.objects) and len(r.cleared) == len(r.objects),
+        "layout": r.layout,
+        "seed": r.seed,
+        "objects": r.objects,
+        "end_reason": r.end_reason,
+        "n_objects": len(r.objects),
+        "n_cleared": len(r.cleared),
+        "percent_cleared": r.percent_cleared,
+        "attempts": len(r.picks),
+        "grasp_success_rate": r.grasp_success_rate,
+        "cleared": r.cleared,
+        "knocked_off": r.knocked_off,
+        "out_of_view": r.out_of_view,
+        "left_in_view": r.left_in_view,
+        "median_pick_wall_s": statistics.median(walls) if walls else None,
+        "timings_s": dict(r.timings_s) | {"total_wall": wall_s},
+        "picks": [
+            {
+                "index": p.index,
+                "target": p.target,
+                "success": p.success,
+                "failure_reason": p.failure_reason,
+                "n_objects_seen": p.n_objects_seen,
+                "grasp_xy_m": None if p.grasp_xy_m is None else [float(v) for v in p.grasp_xy_m],
+                "timings_s": dict(p.timings_s),
+            }
+            for p in r.picks
+        ],
+        "log_dir": None if log_dir is None else str(log_dir),
+        "config": r.settings.model_dump(mode="json"),
+        "versions": runlog.package_versions(),
+    }
+
+
+def contact_sheet(pictures: list[np.ndarray]) -> np.ndarray | None:
+    """The pictures (BGR) scaled to one height, ``SHEET_COLUMNS`` a row, white-padded."""
+    if not pictures:
+        return None
+    tiles = []
+    for pic in pictures:
+        scale = SHEET_TILE_PX / pic.shape[0]
+        tiles.append(cv2.resize(pic, (round(pic.shape[1] * scale), SHEET_TILE_PX), interpolation=cv2.INTER_AREA))
+    width = max(t.shape[1] for t in tiles)
+    tiles = [cv2.copyMakeBorder(t, 0, 0, 0, width - t.shape[1], cv2.BORDER_CONSTANT, value=(255, 255, 255)) for t in tiles]
+    blank = np.full_like(tiles[0], 255)
+    rows = []
+    for i in range(0, len(tiles), SHEET_COLUMNS):
+        row = tiles[i : i + SHEET_COLUMNS]
+        row += [blank] * (SHEET_COLUMNS - len(row)) if len(tiles) > SHEET_COLUMNS else []
+        rows.append(np.hstack(row))
+    return np.vstack(rows)
+
+
+def write_clear(r: ClearResult, folder: Path, wall_s: float) -> dict[str, Any]:
+    """Write ``picks.png`` and then ``report.json`` (atomically); returns the report."""
+    folder = Path(folder)
+    sheet = contact_sheet([p.picture for p in r.picks if p.picture is not None])
+    if sheet is not None:
+        atomic.write_image(folder / "picks.png", sheet)
+    report = build_clear_report(r, folder, wall_s)
+    runlog.write_report(folder, report)
+    return report
+
+
+__all__ = ["build_clear_report", "contact_sheet", "write_clear"]

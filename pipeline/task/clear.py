@@ -1,0 +1,299 @@
+"""Clear the table: several objects picked one by one into a bin (``pickdemo clear``).
+
+:func:`run_clear` builds one world with N objects (``clear.layout``: scattered, packed or a pile)
+and a walled bin beside the view, then loops:
+
+1. let every object rest, capture, segment the whole scene (:mod:`pipeline.perception.segmentation`);
+2. split the mask into objects and detect a grasp per object on the whole-scene mask, so the
+   paper's step 8 sees the neighbours (:mod:`pipeline.task.clutter`);
+3. choose which object to pick (``clear.pick_rule``, :func:`pick_order`);
+4. locate, plan (released above the bin's walls) and execute;
+5. score the pick: the object ended in the bin.
+
+The loop ends when the view is clear, after ``clear.max_consecutive_failures`` failed picks in a
+row (vgn uses 2), when no object has a grasp, or after ``clear.max_attempts`` picks. A failed pick's
+place is left out of the next detections (``task.retry_exclusion_m``). Objects knocked off the
+table, or left on it out of the camera's view, are counted apart from those left in view.
+
+The simulator's truth is used only to score and to tell the executor which body to watch: the body
+under the grasp (a vertical ray at the grasp point).
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import numpy as np
+from shapely.geometry import Point
+
+from ..detector.overlay import draw_detection
+from ..errors import InputError
+from ..motion.planning import PlanningError
+from ..motion.execution import Executor
+from ..objects.placement import table_polygon, view_polygon
+from ..objects.scene import Bin, add_bin, spawn_scene
+from ..objects.source import resolve
+from ..perception.camera import RGBDFrame, model_camera
+from ..perception.locate import GraspPose, locate
+from ..perception.segmentation import segment
+from ..robot.arm import Robot
+from ..robot.description import load_robot_description
+from ..settings import Settings
+from ..sim.world import NO_BODY, World
+from .clutter import ObjectGrasp, grasps_per_object, split_objects
+from .detection import chosen_box_xy
+from .plan import place_tcp_target, plan_cycle
+
+VIEW_CLEAR = "view clear"
+NO_GRASP = "no object has a grip zone"
+TOO_MANY_FAILURES = "consecutive failed picks"
+MAX_ATTEMPTS = "attempt limit"
+
+RAY_SPAN_M = 0.3
+"""The ray that finds the body under a grasp starts this far above the table and ends at it."""
+
+
+@dataclass(frozen=True)
+class Pick:
+    """One pick attempt of a clearing run.
+
+    Attributes:
+        index: 1 for the first. target: the name of the object under the grasp (None: none found).
+        success: the target ended in the bin. failure_reason: None on success.
+        n_objects_seen: regions the segmentation found before this pick.
+        grasp_xy_m: (2,) the grasp's TCP x, y, world (None: no grasp). picture: the detection's
+            overlay (BGR), for the run folder. timings_s: wall time per stage, s.
+    """
+
+    index: int
+    target: str | None
+    success: bool
+    failure_reason: str | None
+    n_objects_seen: int
+    grasp_xy_m: np.ndarray | None
+    picture: np.ndarray | None
+    timings_s: dict[str, float]
+
+
+@dataclass
+class ClearResult:
+    """A clearing run: the objects, every pick, how it ended and where each object is at the end."""
+
+    settings: Settings
+    seed: int
+    layout: str
+    objects: list[str]
+    picks: list[Pick] = field(default_factory=list)
+    end_reason: str | None = None
+    cleared: list[str] = field(default_factory=list)
+    knocked_off: list[str] = field(default_factory=list)
+    out_of_view: list[str] = field(default_factory=list)
+    left_in_view: list[str] = field(default_factory=list)
+    timings_s: dict[str, float] = field(default_factory=dict)
+
+    @property
+    def percent_cleared(self) -> float:
+        return 100.0 * len(self.cleared) / len(self.objects) if self.objects else 0.0
+
+    @property
+    def grasp_success_rate(self) -> float | None:
+        """Successful picks / attempts (None before any attempt)."""
+        return sum(p.success for p in self.picks) / len(self.picks) if self.picks else None
+
+
+def pick_order(grasps: list[ObjectGrasp], rule: str) -> list[ObjectGrasp]:
+    """The objects' grasps in the order ``rule`` would pick them: ``cheapest`` (the lowest cost of the
+    cell's choice: short lever arm, long contact, clearance), ``highest`` (the tallest top first: a
+    pile from the top) or ``largest`` (the most mask pixels first)."""
+    if rule == "cheapest":
+        return sorted(grasps, key=lambda g: g.cost)
+    if rule == "highest":
+        return sorted(grasps, key=lambda g: (-g.region.top_m, g.cost))
+    if rule == "largest":
+        return sorted(grasps, key=lambda g: (-g.region.area_px, g.cost))
+    raise InputError(f"clear.pick_rule {rule!r}: not cheapest, highest or largest")
+
+
+def _body_under(world: World, xy: np.ndarray, bodies: dict[int, str]) -> int | None:
+    z = world.table_top_z
+    start, end = np.array([[xy[0], xy[1], z + RAY_SPAN_M]]), np.array([[xy[0], xy[1], z - 0.001]])
+    hit = world.ray_hits(start, end)[0]
+    if hit in bodies:
+        return hit
+    # A grasp centred between a thin object's edges can miss it: the nearest body centre, then.
+    best, best_d = None, np.inf
+    for body in bodies:
+        d = float(np.linalg.norm(world.body_pose(body)[:2, 3] - xy))
+        if d < best_d:
+            best, best_d = body, d
+    return best if best != NO_BODY else None
+
+
+def _settle_all(world: World, bodies: list[int], settings: Settings) -> None:
+    """Step until every body rests (``scene.sleep_*``), at most ``clear.settle_max_s``, then let them sleep."""
+    scene = settings.scene
+    still = 0
+    for _ in range(world.steps_for(settings.clear.settle_max_s)):
+        world.step()
+        resting = all(world.slower_than(b, scene.sleep_speed_m_s, scene.sleep_spin_rad_s) for b in bodies)
+        still = still + 1 if resting else 0
+        if still >= scene.sleep_after_steps:
+            break
+    if scene.sleep_at_rest:
+        for b in bodies:
+            world.put_to_sleep(b)
+
+
+def run_clear(
+    settings: Settings,
+    object_refs: list[str],
+    seed: int = 0,
+    layout: str | None = None,
+    on_step: Callable[[World, int], None] | None = None,
+) -> ClearResult:
+    """Clear ``object_refs`` (2-10 objects) off the table into the bin (module notes).
+
+    Raises:
+        InputError: an unknown object, a bad count, or objects that cannot be laid out.
+    """
+    c = settings.clear
+    layout = layout or c.layout
+    if not 2 <= len(object_refs) <= 10:
+        raise InputError(f"clear: {len(object_refs)} objects: give 2 to 10")
+    result = ClearResult(settings=settings, seed=seed, layout=layout, objects=[])
+    t = result.timings_s
+    t0 = time.perf_counter()
+    assets = [resolve(ref, settings.objects) for ref in object_refs]
+    description = load_robot_description(settings.robot.description)
+    world = World(settings.scene, np.random.default_rng(seed))
+    try:
+        robot = Robot(world, description, settings.robot, visuals=on_step is not None)
+        robot.kinematics  # noqa: B018  (built once: a setup cost)
+        the_bin = add_bin(world, c)
+        scene_objects = spawn_scene(world, assets, layout, settings.objects, c)
+        bodies = {o.body_id: getattr(o.asset, "name", str(o.body_id)) for o in scene_objects.objects}
+        result.objects = list(bodies.values())
+        camera = model_camera(settings)
+        t["setup"] = time.perf_counter() - t0
+        failed_xy: list[np.ndarray] = []
+        in_a_row = 0
+        for k in range(1, c.max_attempts + 1):
+            left = [b for b in bodies if not the_bin.contains(world, b)]
+            pick = _pick(k, world, robot, the_bin, bodies, left, camera, settings, np.array(failed_xy).reshape(-1, 2), on_step)
+            if pick is None:
+                result.end_reason = VIEW_CLEAR
+                break
+            result.picks.append(pick)
+            for stage, dt in pick.timings_s.items():
+                t[stage] = t.get(stage, 0.0) + dt
+            if pick.failure_reason == NO_GRASP:
+                result.end_reason = NO_GRASP
+                break
+            if pick.success:
+                in_a_row = 0
+            else:
+                in_a_row += 1
+                if pick.grasp_xy_m is not None:
+                    failed_xy.append(pick.grasp_xy_m)
+                if in_a_row >= c.max_consecutive_failures:
+                    result.end_reason = TOO_MANY_FAILURES
+                    break
+        else:
+            result.end_reason = MAX_ATTEMPTS
+        _where_they_are(world, the_bin, bodies, camera, settings, result)
+        return result
+    finally:
+        world.close()
+
+
+def _pick(
+    index: int,
+    world: World,
+    robot: Robot,
+    the_bin: Bin,
+    bodies: dict[int, str],
+    left: list[int],
+    camera,
+    settings: Settings,
+    avoid_xy: np.ndarray,
+    on_step: Callable[[World, int], None] | None,
+) -> Pick | None:
+    """One pick (module notes); None when the view is clear."""
+    t: dict[str, float] = {}
+
+    def timed(stage: str, t0: float) -> None:
+        t[stage] = t.get(stage, 0.0) + time.perf_counter() - t0
+
+    s = time.perf_counter()
+    _settle_all(world, left, settings)
+    timed("settle", s)
+    s = time.perf_counter()
+    frame: RGBDFrame = world.capture(camera)
+    timed("capture", s)
+    s = time.perf_counter()
+    scene = segment(frame, world.table_top_z, settings.perception)
+    labels, regions = split_objects(scene, settings.clear.min_object_px)
+    timed("perceive", s)
+    if not regions:
+        return None
+    s = time.perf_counter()
+    grasps = grasps_per_object(scene.gray, labels, regions, robot.gripper, frame.camera, settings, avoid_xy)
+    timed("detect", s)
+    if not grasps:
+        return Pick(index, None, False, NO_GRASP, len(regions), None, None, t)
+    best = pick_order(grasps, settings.clear.pick_rule)[0]
+    picture = draw_detection(best.grasp, (f"pick {index}: {len(regions)} objects seen",))
+    s = time.perf_counter()
+    try:
+        pose: GraspPose = locate(
+            best.grasp, frame, scene, robot.gripper, settings.locate, best.detector.work_size, best.opening_m
+        )
+    except InputError as exc:
+        return Pick(index, None, False, f"locate: {exc}", len(regions), None, picture, t)
+    timed("locate", s)
+    target = _body_under(world, pose.T_world_tcp[:2, 3], {b: bodies[b] for b in left})
+    name = bodies.get(target) if target is not None else None
+    box_xy = chosen_box_xy(best.grasp, frame.camera, world.table_top_z)
+    s = time.perf_counter()
+    place_xy = place_tcp_target(pose, best.grasp, frame, the_bin.centre_xy_m)
+    try:
+        segments, _ = plan_cycle(
+            robot, robot.kinematics, pose, place_xy, settings, place_rise_m=the_bin.wall_height_m
+        )
+    except PlanningError as exc:
+        timed("plan", s)
+        return Pick(index, name, False, f"planning: {exc}", len(regions), box_xy, picture, t)
+    timed("plan", s)
+    if target is None:
+        return Pick(index, None, False, "no object under the grasp", len(regions), box_xy, picture, t)
+    s = time.perf_counter()
+    hook = (lambda i: on_step(world, i)) if on_step is not None else None
+    Executor(world, robot, target, world.table_id, settings.motion).run(segments, hook)
+    _settle_all(world, [b for b in bodies if b != target] + [target], settings)
+    timed("execute", s)
+    ok = the_bin.contains(world, target)
+    reason = None if ok else "object not in the bin"
+    return Pick(index, name, ok, reason, len(regions), box_xy, picture, t)
+
+
+def _where_they_are(
+    world: World, the_bin: Bin, bodies: dict[int, str], camera, settings: Settings, result: ClearResult
+) -> None:
+    table = table_polygon(settings.scene)
+    view = view_polygon(camera, world.table_top_z)
+    for body, name in bodies.items():
+        xy = world.body_pose(body)[:2, 3]
+        z = float(world.aabb(body)[1][2])
+        if the_bin.contains(world, body):
+            result.cleared.append(name)
+        elif z < world.table_top_z or not table.contains(Point(*xy)):
+            result.knocked_off.append(name)
+        elif not view.contains(Point(*xy)):
+            result.out_of_view.append(name)
+        else:
+            result.left_in_view.append(name)
+
+
+__all__ = ["ClearResult", "Pick", "pick_order", "run_clear"]
