@@ -288,3 +288,23 @@ faults:
     mass: {mass_scale: 2.0}
     grip_force: {grip_force_scale: 0.5}
     nudge: {nudge_m: 0.005}
+
+clear:
+  # Several objects on the table and a bin beside it (clear the table: pipeline/objects/scene.py).
+  count: 5                     # objects on the table (2-10)
+  layout: scattered            # scattered (apart), packed (touching or nearly) or pile (dropped onto each other)
+  source: catalog              # catalog: distinct registered objects; primitives: generated primitive_<k>
+  catalog_exclude: []          # registered objects never drawn, e.g. [scalpel]
+  primitive_seed_range: [0, 1000]   # primitives: k of primitive_<k> drawn from [low, high), distinct
+  tries_per_object: 2000       # poses drawn for each object before the scene is reported impossible
+  scatter_gap_m: 0.02          # scattered: footprints at least this far apart
+  pack_gap_m: 0.002            # packed: each new footprint at most this far from one already placed, not overlapping
+  pile_radius_m: 0.03          # pile: centroids drawn within this of the pile's centre ...
+  pile_drop_m: 0.02            # ... each released this far above the highest object so far
+  settle_max_s: 2.0            # after each drop and at the end, wait at most this for all objects to rest (scene.sleep_*)
+  bin_centre_xy_m: [0.45, -0.36]    # bin centre on the table, world x, y: outside the camera's view, within reach
+  bin_inner_size_m: [0.22, 0.18]    # inner extent along world x, y
+  bin_wall_height_m: 0.06      # top of the walls above the table top
+  bin_wall_thickness_m: 0.005  # walls and floor
+  bin_reach_max_m: 0.75        # every inner corner at most this far from the robot base (horizontal)
+  bin_rgba: [0.2, 0.35, 0.6, 1.0]   # colour of the bin

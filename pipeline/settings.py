@@ -696,6 +696,64 @@ class FaultSettings(Section):
         return self
 
 
+LAYOUTS = ("scattered", "packed", "pile")
+"""How several objects lie on the table (``clear.layout``), see :mod:`pipeline.objects.scene`."""
+
+ASSET_SOURCES = ("catalog", "primitives")
+"""Where ``--count N`` objects are drawn from (``clear.source``), see :func:`pipeline.objects.scene.draw_assets`."""
+
+MAX_SCENE_OBJECTS = 10
+"""The most objects one scene holds (``clear.count``)."""
+
+
+class ClearSettings(Section):
+    """Several objects on the table and a bin beside it (clear the table, :mod:`pipeline.objects.scene`)."""
+
+    count: int = Field(..., ge=2, le=MAX_SCENE_OBJECTS, description="objects on the table")
+    layout: str = Field(..., pattern=f"^({'|'.join(LAYOUTS)})$", description=f"how they lie: {', '.join(LAYOUTS)}")
+    source: str = Field(
+        ..., pattern=f"^({'|'.join(ASSET_SOURCES)})$", description=f"drawn from: {', '.join(ASSET_SOURCES)}"
+    )
+    catalog_exclude: tuple[str, ...] = Field(..., description="registered objects never drawn")
+    primitive_seed_range: tuple[int, int] = Field(
+        ..., description="primitives: seeds k of primitive_<k> drawn from [low, high)"
+    )
+    tries_per_object: int = Field(..., ge=1, le=1000000, description="poses drawn per object before giving up")
+    scatter_gap_m: float = Field(..., ge=0.0, le=0.5, description="scattered: footprints at least this far apart, m")
+    pack_gap_m: float = Field(..., gt=0.0, le=0.05, description="packed: each footprint within this of another, m")
+    pile_radius_m: float = Field(..., ge=0.0, le=0.5, description="pile: centroids drawn within this of its centre, m")
+    pile_drop_m: float = Field(
+        ..., gt=0.0, le=0.5, description="pile: released this far above the highest object so far, m"
+    )
+    settle_max_s: float = Field(..., gt=0.0, le=60.0, description="longest wait for the objects to rest, s")
+    bin_centre_xy_m: tuple[float, float] = Field(..., description="bin centre, world x, y, m")
+    bin_inner_size_m: tuple[Annotated[float, Field(gt=0.0, le=2.0)], Annotated[float, Field(gt=0.0, le=2.0)]] = Field(
+        ..., description="bin inner extent along world x, y, m"
+    )
+    bin_wall_height_m: float = Field(..., gt=0.0, le=1.0, description="top of the bin's walls above the table, m")
+    bin_wall_thickness_m: float = Field(..., gt=0.0, le=0.1, description="bin wall and floor thickness, m")
+    bin_reach_max_m: float = Field(
+        ..., gt=0.0, description="every inner corner of the bin at most this far from the robot base, m"
+    )
+    bin_rgba: Rgba = Field(..., description="bin colour, each 0-1")
+
+    @model_validator(mode="after")
+    def _check_ranges(self) -> ClearSettings:
+        lo, hi = self.primitive_seed_range
+        if not 0 <= lo < hi:
+            raise ValueError(f"primitive_seed_range = {list(self.primitive_seed_range)}: need 0 <= low < high")
+        if hi - lo < self.count:
+            raise ValueError(
+                f"primitive_seed_range = {list(self.primitive_seed_range)}: holds fewer than count ({self.count}) seeds"
+            )
+        if self.bin_wall_height_m <= self.bin_wall_thickness_m:
+            raise ValueError(
+                f"bin_wall_height_m = {self.bin_wall_height_m:g}: must exceed bin_wall_thickness_m "
+                f"({self.bin_wall_thickness_m:g}), the floor"
+            )
+        return self
+
+
 class Settings(Section):
     """All settings of one run. Sections mirror the pipeline's modules."""
 
@@ -712,6 +770,7 @@ class Settings(Section):
     task: TaskSettings
     video: VideoSettings
     faults: FaultSettings
+    clear: ClearSettings
 
     @model_validator(mode="after")
     def _check_camera_model(self) -> Settings:

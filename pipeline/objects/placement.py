@@ -124,13 +124,15 @@ class Placer:
             return "object not entirely on the table"
         return None
 
+    def draw(self, rng: np.random.Generator) -> TablePose:
+        """One candidate pose, not yet tested: x, y uniform over the view's bounding box, yaw in [0, 2 pi)."""
+        x0, y0, x1, y1 = self.view.bounds
+        return TablePose(float(rng.uniform(x0, x1)), float(rng.uniform(y0, y1)), float(rng.uniform(0.0, 2 * math.pi)))
+
     def sample(self, rng: np.random.Generator) -> TablePose:
         """A random acceptable pose (``InputError`` if none is found in ``placement_tries``)."""
-        x0, y0, x1, y1 = self.view.bounds
         for _ in range(self.objects.placement_tries):
-            pose = TablePose(
-                float(rng.uniform(x0, x1)), float(rng.uniform(y0, y1)), float(rng.uniform(0.0, 2 * math.pi))
-            )
+            pose = self.draw(rng)
             if self.why_not(pose) is None:
                 return pose
         raise InputError(

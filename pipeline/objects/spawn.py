@@ -89,6 +89,27 @@ def _measure(world: World, body_id: int, asset: ObjectAsset) -> tuple[Polygon, f
     return footprint, rest, float(hi[2] - lo[2])
 
 
+def load_parked(world: World, asset: ObjectAsset) -> tuple[int, Polygon, float, float]:
+    """Load ``asset`` parked ``PARK_HEIGHT_M`` above the table centre and measure it: (body id,
+    footprint in the object frame, resting centroid height above the table, vertical extent).
+
+    The body hangs in the air: place it (:func:`lay_on_table`) before the world is stepped.
+    """
+    cx, cy = world.scene.table_center_xy_m
+    park = TablePose(cx, cy, 0.0).T_world_obj(world.table_top_z + PARK_HEIGHT_M)
+    body = world.load_urdf(
+        asset.urdf_path, park, inertia_from_file=True, maximal=world.scene.object_maximal_coordinates
+    )
+    set_centroid_pose(world, body, park)
+    footprint, rest_h, height = _measure(world, body, asset)
+    return body, footprint, rest_h, height
+
+
+def lay_on_table(world: World, body_id: int, pose: TablePose, rest_height_m: float, settings: ObjectsSettings) -> None:
+    """Put a loaded body flat at ``pose``, ``objects.spawn_gap_m`` above its resting height (velocities zeroed)."""
+    set_centroid_pose(world, body_id, pose.T_world_obj(world.table_top_z + rest_height_m + settings.spawn_gap_m))
+
+
 def spawn(world: World, asset: ObjectAsset, settings: ObjectsSettings, pose: TablePose | None = None) -> SpawnedObject:
     """Load ``asset`` and lay it on the table at ``pose``, else at ``objects.pose``, else at a random
     pose drawn from ``world.rng`` inside the camera's view and the robot's reach.
@@ -96,22 +117,15 @@ def spawn(world: World, asset: ObjectAsset, settings: ObjectsSettings, pose: Tab
     The object is left ``objects.spawn_gap_m`` above the table with zero velocity; step the world to
     let it settle. Raises ``InputError`` if PyBullet cannot load the file or no pose fits.
     """
-    table_z = world.table_top_z
-    cx, cy = world.scene.table_center_xy_m
-    park = TablePose(cx, cy, 0.0).T_world_obj(table_z + PARK_HEIGHT_M)
-    body = world.load_urdf(
-        asset.urdf_path, park, inertia_from_file=True, maximal=world.scene.object_maximal_coordinates
-    )
-    set_centroid_pose(world, body, park)
-    footprint, rest_h, height = _measure(world, body, asset)
+    body, footprint, rest_h, height = load_parked(world, asset)
     if pose is None:
-        placer = Placer(footprint, table_z + height, world.camera, world.scene, settings)
+        placer = Placer(footprint, world.table_top_z + height, world.camera, world.scene, settings)
         try:
             pose = placer.choose(world.rng)
         except Exception:
             world.remove_body(body)
             raise
-    set_centroid_pose(world, body, pose.T_world_obj(table_z + rest_h + settings.spawn_gap_m))
+    lay_on_table(world, body, pose, rest_h, settings)
     return SpawnedObject(
         body_id=body, asset=asset, pose=pose, rest_height_m=rest_h, height_m=height, footprint=footprint
     )

@@ -1,0 +1,366 @@
+"""Several objects on the table and a bin beside it: the scene of "clear the table".
+
+Usage::
+
+    refs = draw_assets(settings.clear.count, settings.clear.source, settings, world.rng)
+    assets = [resolve(ref, settings.objects) for ref in refs]
+    bin_ = add_bin(world, settings.clear)                       # static, outside the camera's view
+    scene = spawn_scene(world, assets, "packed", settings.objects, settings.clear)
+    bin_.contains(world, scene.objects[0].body_id)              # False: it lies on the table
+
+Every pose is drawn from ``world.rng`` (same seed, same scene). Each object's footprint, grown by
+``objects.view_margin_m``, is tested like a single object's (:meth:`Placer.why_not
+<pipeline.objects.placement.Placer.why_not>`: inside the camera's view at the object's top, on the
+table, centroid within reach) and must stay off the bin. The layouts:
+
+* ``scattered``: rejection sampling (``clear.tries_per_object`` draws per object, the draws of
+  :meth:`Placer.draw <pipeline.objects.placement.Placer.draw>`), footprints at least
+  ``clear.scatter_gap_m`` apart.
+* ``packed``: the first object as ``scattered``; each next one picks a placed object, a direction
+  and a yaw, starts where it cannot touch that object and slides towards it (bisection on the
+  offset) until it is at most ``clear.pack_gap_m`` from a placed footprint without overlapping any.
+* ``pile``: a centre drawn in the view (its ``clear.pile_radius_m`` disc inside the view at the
+  table), each object's centroid in that disc, random yaw, released ``clear.pile_drop_m`` above the
+  highest object so far (AABB) and the world stepped until everything rests. An object that then
+  lies off the table or out of view still counts: the caller handles it.
+
+Finally the world is stepped until every object rests (``scene.sleep_speed_m_s``,
+``sleep_spin_rad_s`` for ``sleep_after_steps`` steps, at most ``clear.settle_max_s``), as the single
+object does before a capture (``pipeline.task.cycle``). The bin is a static open box (a floor and
+four walls) on the table outside the camera's view and within reach (:func:`add_bin`).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+import shapely
+from shapely import affinity
+from shapely.geometry import Point, Polygon, box
+
+from ..errors import InputError
+from ..frames import make_T
+from ..settings import ASSET_SOURCES, LAYOUTS, ClearSettings, ObjectsSettings, SceneSettings, Settings
+from ..sim.world import World
+from . import catalog, primitives
+from .asset import ObjectAsset
+from .placement import Placer, TablePose, footprint_world, table_polygon, view_polygon
+from .spawn import SpawnedObject, load_parked, set_centroid_pose
+
+#: Packed: the slide stops once the bisection bracket is this share of ``clear.pack_gap_m`` (the
+#: footprint at the bracket's free end is then at most that far from an overlap).
+PACK_BRACKET_SHARE = 0.5
+#: Packed: the slide starts this much farther out than the two footprints' radii add up to, metres.
+PACK_START_EXTRA_M = 0.001
+
+
+@dataclass(frozen=True)
+class SceneObjects:
+    """The objects of one scene.
+
+    Attributes:
+        objects: as spawned, in spawn order (``pose``: where each was put or released).
+        layout: ``scattered``, ``packed`` or ``pile``.
+    """
+
+    objects: tuple[SpawnedObject, ...]
+    layout: str
+
+
+@dataclass(frozen=True)
+class Bin:
+    """A static open box on the table.
+
+    Attributes:
+        body_ids: floor and four walls.
+        centre_xy_m: centre, world x, y, metres.
+        inner_size_m: inner extent along world x, y, metres.
+        wall_height_m: top of the walls above the table top, metres.
+    """
+
+    body_ids: tuple[int, ...]
+    centre_xy_m: tuple[float, float]
+    inner_size_m: tuple[float, float]
+    wall_height_m: float
+
+    def contains(self, world: World, body_id: int) -> bool:
+        """Whether the centre of the body's AABB lies over the inner area (x, y) and below the wall top."""
+        lo, hi = world.aabb(body_id)
+        c = (lo + hi) / 2.0
+        (cx, cy), (sx, sy) = self.centre_xy_m, self.inner_size_m
+        return (
+            abs(c[0] - cx) <= sx / 2.0 and abs(c[1] - cy) <= sy / 2.0 and c[2] <= world.table_top_z + self.wall_height_m
+        )
+
+
+def bin_outline(clear: ClearSettings) -> Polygon:
+    """The bin's outer outline on the table (walls included), world x-y, metres."""
+    (cx, cy), (sx, sy), t = clear.bin_centre_xy_m, clear.bin_inner_size_m, clear.bin_wall_thickness_m
+    return box(cx - sx / 2 - t, cy - sy / 2 - t, cx + sx / 2 + t, cy + sy / 2 + t)
+
+
+def check_bin(world: World, clear: ClearSettings) -> None:
+    """``InputError`` unless the configured bin lies on the table, outside the camera's view (at the
+    table and at its wall top) and with every inner corner within ``clear.bin_reach_max_m``."""
+    outline = bin_outline(clear)
+    where = f"clear.bin_centre_xy_m {list(clear.bin_centre_xy_m)}, bin_inner_size_m {list(clear.bin_inner_size_m)}"
+    if not table_polygon(world.scene).contains(outline):
+        raise InputError(f"{where}: the bin is not entirely on the table")
+    for z in (world.table_top_z, world.table_top_z + clear.bin_wall_height_m):
+        if outline.intersects(view_polygon(world.camera, z)):
+            raise InputError(f"{where}: the bin reaches into the camera's view")
+    (cx, cy), (sx, sy) = clear.bin_centre_xy_m, clear.bin_inner_size_m
+    far = max(math.hypot(cx + i * sx / 2, cy + j * sy / 2) for i in (-1, 1) for j in (-1, 1))
+    if far > clear.bin_reach_max_m:
+        raise InputError(
+            f"{where}: an inner corner is {far:.3f} m from the robot base, beyond clear.bin_reach_max_m "
+            f"({clear.bin_reach_max_m:g} m)"
+        )
+
+
+def add_bin(world: World, clear: ClearSettings) -> Bin:
+    """The bin of ``clear.bin_*``: a floor and four walls, static boxes (``InputError`` if it does
+    not fit, see :func:`check_bin`)."""
+    check_bin(world, clear)
+    (cx, cy), (sx, sy), t = clear.bin_centre_xy_m, clear.bin_inner_size_m, clear.bin_wall_thickness_m
+    z0, h = world.table_top_z, clear.bin_wall_height_m
+    ox, oy = sx / 2 + t, sy / 2 + t  # outer half sizes
+    wall_h = (h - t) / 2  # walls stand on the floor
+    wall_z = z0 + t + wall_h
+    parts = [
+        ((ox, oy, t / 2), (cx, cy, z0 + t / 2)),  # floor
+        ((ox, t / 2, wall_h), (cx, cy - oy + t / 2, wall_z)),
+        ((ox, t / 2, wall_h), (cx, cy + oy - t / 2, wall_z)),
+        ((t / 2, sy / 2, wall_h), (cx - ox + t / 2, cy, wall_z)),
+        ((t / 2, sy / 2, wall_h), (cx + ox - t / 2, cy, wall_z)),
+    ]
+    ids = tuple(world.add_box(half, make_T(t=list(c)), rgba=clear.bin_rgba, mass=0.0) for half, c in parts)
+    return Bin(body_ids=ids, centre_xy_m=(cx, cy), inner_size_m=(sx, sy), wall_height_m=h)
+
+
+def draw_assets(count: int, source: str, settings: Settings, rng: np.random.Generator) -> list[str]:
+    """``count`` object refs for ``--count N --from catalog|primitives``, drawn with ``rng``:
+    distinct registered names (not in ``clear.catalog_exclude``), or distinct ``primitive_<k>`` with
+    k in ``clear.primitive_seed_range``."""
+    if source not in ASSET_SOURCES:
+        raise InputError(f"--from {source!r}: use one of {', '.join(ASSET_SOURCES)}")
+    if count < 1:
+        raise InputError(f"--count {count}: need at least 1 object")
+    clear = settings.clear
+    if source == "catalog":
+        pool = [n for n in catalog.names() if n not in set(clear.catalog_exclude)]
+        if count > len(pool):
+            raise InputError(f"--count {count}: only {len(pool)} registered objects can be drawn")
+        return [pool[i] for i in rng.choice(len(pool), size=count, replace=False)]
+    lo, hi = clear.primitive_seed_range
+    if count > hi - lo:
+        raise InputError(f"--count {count}: clear.primitive_seed_range {[lo, hi]} holds only {hi - lo} seeds")
+    return [f"{primitives.NAME_PREFIX}{lo + int(k)}" for k in rng.choice(hi - lo, size=count, replace=False)]
+
+
+@dataclass
+class _Loaded:
+    """A body loaded and measured, with its placement tests."""
+
+    body_id: int
+    asset: ObjectAsset
+    footprint: Polygon
+    rest_h: float
+    height: float
+    placer: Placer
+
+
+def _load(world: World, asset: ObjectAsset, settings: ObjectsSettings) -> _Loaded:
+    body, footprint, rest_h, height = load_parked(world, asset)
+    try:
+        placer = Placer(footprint, world.table_top_z + height, world.camera, world.scene, settings)
+    except Exception:
+        world.remove_body(body)
+        raise
+    return _Loaded(body, asset, footprint, rest_h, height, placer)
+
+
+def _fits(item: _Loaded, pose: TablePose, forbidden: Polygon) -> bool:
+    """View, table, reach (the single object's tests) and off the bin."""
+    if item.placer.why_not(pose) is not None:
+        return False
+    return not footprint_world(item.placer.footprint, pose).intersects(forbidden)
+
+
+def _radius_m(footprint: Polygon) -> float:
+    """Largest distance of the footprint from its frame's origin (the centroid), metres."""
+    xy = np.asarray(footprint.exterior.coords)
+    return float(np.hypot(xy[:, 0], xy[:, 1]).max())
+
+
+def _scattered(item: _Loaded, placed: list[Polygon], rng, clear: ClearSettings, bin_: Polygon) -> TablePose | None:
+    for _ in range(clear.tries_per_object):
+        pose = item.placer.draw(rng)
+        if not _fits(item, pose, bin_):
+            continue
+        fp = footprint_world(item.footprint, pose)
+        if all(shapely.distance(fp, other) >= clear.scatter_gap_m for other in placed):
+            return pose
+    return None
+
+
+def _packed(
+    item: _Loaded, placed: list[tuple[TablePose, Polygon]], rng, clear: ClearSettings, bin_: Polygon
+) -> TablePose | None:
+    if not placed:
+        return _scattered(item, [], rng, clear, bin_)
+    union = shapely.union_all([fp for _, fp in placed])
+    shapely.prepare(union)
+    r_new = _radius_m(item.footprint)
+    for _ in range(clear.tries_per_object):
+        anchor, anchor_fp = placed[int(rng.integers(len(placed)))]
+        theta = float(rng.uniform(0.0, 2 * math.pi))
+        yaw = float(rng.uniform(0.0, 2 * math.pi))
+        u = (math.cos(theta), math.sin(theta))
+
+        def at(d: float, anchor=anchor, u=u, yaw=yaw) -> TablePose:
+            return TablePose(anchor.x_m + d * u[0], anchor.y_m + d * u[1], yaw)
+
+        def overlaps(d: float) -> bool:
+            return union.intersects(footprint_world(item.footprint, at(d)))
+
+        lo = 0.0
+        hi = _radius_m(affinity.translate(anchor_fp, -anchor.x_m, -anchor.y_m)) + r_new + PACK_START_EXTRA_M
+        if not overlaps(lo) or overlaps(hi):
+            continue
+        while hi - lo > PACK_BRACKET_SHARE * clear.pack_gap_m:
+            mid = (lo + hi) / 2.0
+            if overlaps(mid):
+                lo = mid
+            else:
+                hi = mid
+        pose = at(hi)
+        if (
+            _fits(item, pose, bin_)
+            and shapely.distance(union, footprint_world(item.footprint, pose)) <= clear.pack_gap_m
+        ):
+            return pose
+    return None
+
+
+def _pile_centre(world: World, rng, clear: ClearSettings, settings: ObjectsSettings) -> tuple[float, float] | None:
+    """A point whose ``pile_radius_m`` disc lies inside the view at the table, centre within reach."""
+    view = view_polygon(world.camera, world.table_top_z)
+    x0, y0, x1, y1 = view.bounds
+    for _ in range(clear.tries_per_object):
+        x, y = float(rng.uniform(x0, x1)), float(rng.uniform(y0, y1))
+        if view.contains(Point(x, y).buffer(clear.pile_radius_m)) and (
+            settings.reach_min_m <= math.hypot(x, y) <= settings.reach_max_m
+        ):
+            return x, y
+    return None
+
+
+def _pile_pose(item: _Loaded, centre, rng, clear: ClearSettings, bin_: Polygon) -> TablePose | None:
+    for _ in range(clear.tries_per_object):
+        r = clear.pile_radius_m * math.sqrt(float(rng.uniform()))
+        phi = float(rng.uniform(0.0, 2 * math.pi))
+        yaw = float(rng.uniform(0.0, 2 * math.pi))
+        pose = TablePose(centre[0] + r * math.cos(phi), centre[1] + r * math.sin(phi), yaw)
+        if _fits(item, pose, bin_):
+            return pose
+    return None
+
+
+def settle_all(world: World, body_ids: Sequence[int], scene: SceneSettings, max_s: float) -> int:
+    """Step until every body has been at rest (``scene.sleep_speed_m_s`` / ``sleep_spin_rad_s``) for
+    ``scene.sleep_after_steps`` steps, at most ``max_s``; then they sleep (``scene.sleep_at_rest``)
+    until touched. The steps taken."""
+    still = 0
+    n_max = world.steps_for(max_s)
+    for n in range(1, n_max + 1):
+        world.step()
+        resting = all(world.slower_than(b, scene.sleep_speed_m_s, scene.sleep_spin_rad_s) for b in body_ids)
+        still = still + 1 if resting else 0
+        if still >= scene.sleep_after_steps:
+            if scene.sleep_at_rest:
+                for b in body_ids:
+                    world.put_to_sleep(b)
+            return n
+    return n_max
+
+
+_VERBS = {"scattered": "apart", "packed": "packed together", "pile": "in a pile"}
+
+
+def spawn_scene(
+    world: World, assets: Sequence[ObjectAsset], layout: str, settings: ObjectsSettings, clear: ClearSettings
+) -> SceneObjects:
+    """Load ``assets`` and lay them on the table in ``layout`` (see the module docstring), poses
+    from ``world.rng``; the world is stepped until they rest. ``objects.pose`` is not used.
+
+    Raises:
+        InputError: unknown layout, no assets, an object too large for the view, or no room for all
+            of them (one line; nothing is left in the world).
+    """
+    if layout not in LAYOUTS:
+        raise InputError(f"layout {layout!r}: use one of {', '.join(LAYOUTS)}")
+    if not assets:
+        raise InputError("no objects to place")
+    rng = world.rng
+    forbidden = bin_outline(clear)
+    loaded: list[_Loaded] = []
+    spawned: list[SpawnedObject] = []
+    placed: list[tuple[TablePose, Polygon]] = []
+    try:
+        centre = None
+        if layout == "pile":
+            centre = _pile_centre(world, rng, clear, settings)
+            if centre is None:
+                raise InputError(
+                    f"cannot place {len(assets)} objects in a pile in the view: no centre found in "
+                    f"{clear.tries_per_object} tries whose {clear.pile_radius_m:g} m disc lies in the view and within reach"
+                )
+        for i, asset in enumerate(assets):
+            item = _load(world, asset, settings)
+            loaded.append(item)
+            if layout == "scattered":
+                pose = _scattered(item, [fp for _, fp in placed], rng, clear, forbidden)
+            elif layout == "packed":
+                pose = _packed(item, placed, rng, clear, forbidden)
+            else:
+                pose = _pile_pose(item, centre, rng, clear, forbidden)
+            if pose is None:
+                raise InputError(
+                    f"cannot place {len(assets)} objects {_VERBS[layout]} in the view: object {i + 1} "
+                    f"({asset.name}) found no pose in {clear.tries_per_object} tries"
+                    + (f" at least {clear.scatter_gap_m:g} m from the others" if layout == "scattered" else "")
+                    + ", inside the view, on the table, within reach and off the bin"
+                )
+            if layout == "pile":
+                top = max([world.aabb(s.body_id)[1][2] for s in spawned], default=world.table_top_z)
+                set_centroid_pose(world, item.body_id, pose.T_world_obj(top + clear.pile_drop_m + item.rest_h))
+            else:
+                set_centroid_pose(
+                    world, item.body_id, pose.T_world_obj(world.table_top_z + item.rest_h + settings.spawn_gap_m)
+                )
+            placed.append((pose, footprint_world(item.footprint, pose)))
+            spawned.append(
+                SpawnedObject(
+                    body_id=item.body_id,
+                    asset=asset,
+                    pose=pose,
+                    rest_height_m=item.rest_h,
+                    height_m=item.height,
+                    footprint=item.footprint,
+                )
+            )
+            if layout == "pile":
+                settle_all(world, [s.body_id for s in spawned], world.scene, clear.settle_max_s)
+    except Exception:
+        for item in loaded:
+            world.remove_body(item.body_id)
+        raise
+    settle_all(world, [s.body_id for s in spawned], world.scene, clear.settle_max_s)
+    return SceneObjects(objects=tuple(spawned), layout=layout)
+
+
+__all__ = ["Bin", "SceneObjects", "add_bin", "bin_outline", "check_bin", "draw_assets", "settle_all", "spawn_scene"]
