@@ -308,3 +308,8 @@ clear:
   bin_wall_thickness_m: 0.005  # walls and floor
   bin_reach_max_m: 0.75        # every inner corner at most this far from the robot base (horizontal)
   bin_rgba: [0.2, 0.35, 0.6, 1.0]   # colour of the bin
+  # The clearing loop (pipeline/task/clear.py).
+  pick_rule: cheapest          # next object: cheapest (the cell's grasp cost), highest (top first) or largest
+  min_object_px: 60            # a mask region smaller than this (camera px) is not an object
+  max_attempts: 15             # picks per scene at most (3 per object for 5)
+  max_consecutive_failures: 2  # ... and the loop ends after 2 failed picks in a row (as vgn)

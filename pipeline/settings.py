@@ -736,6 +736,16 @@ class ClearSettings(Section):
         ..., gt=0.0, description="every inner corner of the bin at most this far from the robot base, m"
     )
     bin_rgba: Rgba = Field(..., description="bin colour, each 0-1")
+    pick_rule: str = Field(
+        ..., pattern="^(cheapest|highest|largest)$", description="which object next: cheapest grasp, highest, largest"
+    )
+    min_object_px: int = Field(
+        ..., ge=1, le=100000, description="a mask region smaller than this is no object, camera px"
+    )
+    max_attempts: int = Field(..., ge=1, le=100, description="picks per scene at most")
+    max_consecutive_failures: int = Field(
+        ..., ge=1, le=100, description="the loop ends after this many failed picks in a row"
+    )
 
     @model_validator(mode="after")
     def _check_ranges(self) -> ClearSettings:

@@ -60,10 +60,16 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--scenes", type=int, metavar="N", help="--task clear: scenes (seeds from --first-seed; default 50)")
     p.add_argument("--count", type=int, metavar="N", help="--task clear: objects per scene (default clear.count)")
     p.add_argument(
-        "--from", dest="source", choices=("catalog", "primitives"), default="catalog", help="--task clear: objects drawn from"
+        "--from",
+        dest="source",
+        choices=("catalog", "primitives"),
+        default="catalog",
+        help="--task clear: objects drawn from",
     )
     p.add_argument(
-        "--layout", choices=("scattered", "packed", "pile"), help="--task clear: the scenes' layout (default clear.layout)"
+        "--layout",
+        choices=("scattered", "packed", "pile"),
+        help="--task clear: the scenes' layout (default clear.layout)",
     )
     p.add_argument("--json", action="store_true", help="print the summary as one JSON object on stdout")
 

@@ -21,7 +21,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--objects", metavar="A,B,...", help="the objects: names, paths or groups (2-10 objects)")
     p.add_argument("--count", type=int, metavar="N", help="or N objects drawn from --from (default clear.count)")
     p.add_argument("--from", dest="source", choices=SOURCES, default="catalog", help="where --count draws from")
-    p.add_argument("--layout", choices=LAYOUTS, help="scattered (apart), packed (touching), pile (dropped); default clear.layout")
+    p.add_argument(
+        "--layout", choices=LAYOUTS, help="scattered (apart), packed (touching), pile (dropped); default clear.layout"
+    )
     p.add_argument("--seed", type=int, default=0, help="seed of the scene and the run (default 0)")
     p.add_argument("--out", metavar="DIR", help="parent folder of the run folder (default logs/)")
     p.add_argument("--video", action="store_true", help="also write video.mp4 from a side camera (slower)")
@@ -84,6 +86,8 @@ def run(args: argparse.Namespace) -> int:
         for p in result.picks:
             info(f"  pick {p.index}: {p.target or '-'}: {'in the bin' if p.success else p.failure_reason}")
         if result.knocked_off or result.out_of_view:
-            info(f"  knocked off: {', '.join(result.knocked_off) or '-'}; out of view: {', '.join(result.out_of_view) or '-'}")
+            info(
+                f"  knocked off: {', '.join(result.knocked_off) or '-'}; out of view: {', '.join(result.out_of_view) or '-'}"
+            )
         info(f"  logs: {folder}")
     return EXIT_OK if report["success"] else EXIT_TASK_FAILED

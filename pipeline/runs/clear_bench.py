@@ -90,9 +90,9 @@ def summarise_clear(reports: list[dict[str, Any]]) -> dict[str, Any]:
         }
 
     layouts = sorted({r["layout"] for r in reports})
-    out = {"task": "clear", "overall": block(reports), "layouts": {k: block([r for r in reports if r["layout"] == k]) for k in layouts}}
-    out["overall"] |= {"trials": len(reports), "success_rate": _rate(reports)}
-    return out
+    overall: dict[str, Any] = block(reports) | {"trials": len(reports), "success_rate": _rate(reports)}
+    by_layout = {k: block([r for r in reports if r["layout"] == k]) for k in layouts}
+    return {"task": "clear", "overall": overall, "layouts": by_layout}
 
 
 def _rate(reports: list[dict[str, Any]]) -> float | None:

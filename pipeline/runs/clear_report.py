@@ -75,7 +75,9 @@ def contact_sheet(pictures: list[np.ndarray]) -> np.ndarray | None:
         scale = SHEET_TILE_PX / pic.shape[0]
         tiles.append(cv2.resize(pic, (round(pic.shape[1] * scale), SHEET_TILE_PX), interpolation=cv2.INTER_AREA))
     width = max(t.shape[1] for t in tiles)
-    tiles = [cv2.copyMakeBorder(t, 0, 0, 0, width - t.shape[1], cv2.BORDER_CONSTANT, value=(255, 255, 255)) for t in tiles]
+    tiles = [
+        cv2.copyMakeBorder(t, 0, 0, 0, width - t.shape[1], cv2.BORDER_CONSTANT, value=(255, 255, 255)) for t in tiles
+    ]
     blank = np.full_like(tiles[0], 255)
     rows = []
     for i in range(0, len(tiles), SHEET_COLUMNS):

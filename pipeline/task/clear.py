@@ -8,7 +8,8 @@ and a walled bin beside the view, then loops:
    paper's step 8 sees the neighbours (:mod:`pipeline.task.clutter`);
 3. choose which object to pick (``clear.pick_rule``, :func:`pick_order`);
 4. locate, plan (released above the bin's walls) and execute;
-5. score the pick: the object ended in the bin.
+5. score the pick: the object ended in the bin. The bin is then emptied: a cleared object leaves the
+   simulation, so the next drops do not land on (and the steps do not pay for) a heap of pieces.
 
 The loop ends when the view is clear, after ``clear.max_consecutive_failures`` failed picks in a
 row (vgn uses 2), when no object has a grasp, or after ``clear.max_attempts`` picks. A failed pick's
@@ -30,8 +31,8 @@ from shapely.geometry import Point
 
 from ..detector.overlay import draw_detection
 from ..errors import InputError
-from ..motion.planning import PlanningError
 from ..motion.execution import Executor
+from ..motion.planning import PlanningError
 from ..objects.placement import table_polygon, view_polygon
 from ..objects.scene import Bin, add_bin, spawn_scene
 from ..objects.source import resolve
@@ -180,8 +181,10 @@ def run_clear(
         failed_xy: list[np.ndarray] = []
         in_a_row = 0
         for k in range(1, c.max_attempts + 1):
-            left = [b for b in bodies if not the_bin.contains(world, b)]
-            pick = _pick(k, world, robot, the_bin, bodies, left, camera, settings, np.array(failed_xy).reshape(-1, 2), on_step)
+            left = list(bodies)
+            pick = _pick(
+                k, world, robot, the_bin, bodies, left, camera, settings, np.array(failed_xy).reshape(-1, 2), on_step
+            )
             if pick is None:
                 result.end_reason = VIEW_CLEAR
                 break
@@ -192,6 +195,7 @@ def run_clear(
                 result.end_reason = NO_GRASP
                 break
             if pick.success:
+                result.cleared.append(str(pick.target))
                 in_a_row = 0
             else:
                 in_a_row += 1
@@ -259,9 +263,7 @@ def _pick(
     s = time.perf_counter()
     place_xy = place_tcp_target(pose, best.grasp, frame, the_bin.centre_xy_m)
     try:
-        segments, _ = plan_cycle(
-            robot, robot.kinematics, pose, place_xy, settings, place_rise_m=the_bin.wall_height_m
-        )
+        segments, _ = plan_cycle(robot, robot.kinematics, pose, place_xy, settings, place_rise_m=the_bin.wall_height_m)
     except PlanningError as exc:
         timed("plan", s)
         return Pick(index, name, False, f"planning: {exc}", len(regions), box_xy, picture, t)
@@ -275,6 +277,9 @@ def _pick(
     timed("execute", s)
     ok = the_bin.contains(world, target)
     reason = None if ok else "object not in the bin"
+    if ok:  # the bin is emptied: a cleared object leaves the simulation (no pile of awake pieces in it)
+        world.remove_body(target)
+        del bodies[target]
     return Pick(index, name, ok, reason, len(regions), box_xy, picture, t)
 
 
@@ -286,7 +291,7 @@ def _where_they_are(
     for body, name in bodies.items():
         xy = world.body_pose(body)[:2, 3]
         z = float(world.aabb(body)[1][2])
-        if the_bin.contains(world, body):
+        if the_bin.contains(world, body):  # fell in by itself (knocked in by a pick)
             result.cleared.append(name)
         elif z < world.table_top_z or not table.contains(Point(*xy)):
             result.knocked_off.append(name)

@@ -1,0 +1,80 @@
+"""Several objects in one view: regions, candidates given to the object they squeeze, and a grasp
+per object whose tips stay off the neighbours (the paper's step 8 on the whole-scene mask)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from pipeline.perception.camera import rig_camera
+from pipeline.perception.segmentation import SceneMask
+from pipeline.robot.description import load_robot_description
+from pipeline.robot.gripper import gripper_geometry
+from pipeline.settings import load_settings
+from pipeline.task.clutter import candidate_labels, grasps_per_object, split_objects
+
+SIZE = 480
+
+
+@pytest.fixture(scope="module")
+def cell():
+    settings = load_settings()
+    gripper = gripper_geometry(load_robot_description(settings.robot.description))
+    return settings, gripper, rig_camera(settings.scene.camera)
+
+
+def _scene(mask: np.ndarray) -> SceneMask:
+    return SceneMask(
+        mask=mask.astype(np.uint8),
+        height_m=np.where(mask, np.float32(0.005), np.float32(0.0)),
+        table_z=0.0,
+        table_rgb=None,
+        table_spread=0.0,
+        n_depth_px=int(mask.sum()),
+        n_colour_px=0,
+        colour_used=False,
+    )
+
+
+def _bar_and_block() -> tuple[np.ndarray, np.ndarray]:
+    """A 200 x 12 px bar across the middle, and a 24 px block 10 px beside its middle: a grasp at
+    the bar's centre would bring a jaw down on the block."""
+    bar = np.zeros((SIZE, SIZE), dtype=bool)
+    bar[234:246, 140:340] = True
+    block = np.zeros_like(bar)
+    block[256:280, 228:252] = True
+    return bar, block
+
+
+def test_split_objects_labels_each_region_and_drops_specks():
+    bar, block = _bar_and_block()
+    mask = bar | block
+    mask[10, 10] = True  # a speck
+    labels, regions = split_objects(_scene(mask), min_px=20)
+    assert [r.area_px for r in regions] == [int(bar.sum()), int(block.sum())]
+    assert labels[10, 10] == 0
+    assert set(np.unique(labels[bar])) == {regions[0].label} and set(np.unique(labels[block])) == {regions[1].label}
+    assert np.allclose(regions[0].centroid_uv, [239.5, 239.5])
+
+
+def test_a_grasp_per_object_keeps_its_jaws_off_the_neighbour(cell):
+    settings, gripper, camera = cell
+    bar, block = _bar_and_block()
+    none = np.zeros((0, 2))
+    # The bar alone: the cell's choice grasps it near its centroid, where the block would be.
+    alone_scene = _scene(bar)
+    alone_labels, alone_regions = split_objects(alone_scene, 20)
+    (alone,) = grasps_per_object(alone_scene.gray, alone_labels, alone_regions, gripper, camera, settings, none)
+    # Both: each object gets a grasp, and the bar's is one whose section holds the bar only.
+    scene = _scene(bar | block)
+    labels, regions = split_objects(scene, 20)
+    found = {g.region.label: g for g in grasps_per_object(scene.gray, labels, regions, gripper, camera, settings, none)}
+    bar_label = regions[0].label
+    assert set(found) == {r.label for r in regions}
+    mine = found[bar_label].grasp
+    assert candidate_labels(mine, labels)[mine.winner] == bar_label
+    # The bar-alone grasp, seen in the two-object scene, squeezes the block too (or lands on it) ...
+    g = alone.grasp
+    assert candidate_labels(g, labels)[g.winner] != bar_label
+    # ... and the two-object grasp on the bar moved away from the block along the bar.
+    assert abs(mine.u - 239.5) > abs(g.u - 239.5) + 10
