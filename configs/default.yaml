@@ -296,7 +296,8 @@ clear:
   source: catalog              # catalog: distinct registered objects; primitives: generated primitive_<k>
   catalog_exclude: []          # registered objects never drawn, e.g. [scalpel]
   primitive_seed_range: [0, 1000]   # primitives: k of primitive_<k> drawn from [low, high), distinct
-  tries_per_object: 2000       # poses drawn for each object before the scene is reported impossible
+  tries_per_object: 1000       # poses drawn for each object before its scene counts as stuck ...
+  scene_restarts: 10           # ... scattered, packed: a stuck scene is drawn again from its first object this often, then refused
   scatter_gap_m: 0.02          # scattered: footprints at least this far apart
   pack_gap_m: 0.002            # packed: each new footprint at most this far from one already placed, not overlapping
   pile_radius_m: 0.03          # pile: centroids drawn within this of the pile's centre ...

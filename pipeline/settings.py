@@ -719,6 +719,12 @@ class ClearSettings(Section):
         ..., description="primitives: seeds k of primitive_<k> drawn from [low, high)"
     )
     tries_per_object: int = Field(..., ge=1, le=1000000, description="poses drawn per object before giving up")
+    scene_restarts: int = Field(
+        ...,
+        ge=0,
+        le=1000,
+        description="scattered, packed: a stuck scene is drawn again from its first object this often",
+    )
     scatter_gap_m: float = Field(..., ge=0.0, le=0.5, description="scattered: footprints at least this far apart, m")
     pack_gap_m: float = Field(..., gt=0.0, le=0.05, description="packed: each footprint within this of another, m")
     pile_radius_m: float = Field(..., ge=0.0, le=0.5, description="pile: centroids drawn within this of its centre, m")

@@ -48,7 +48,7 @@ from ..sim.world import World
 from . import catalog, primitives
 from .asset import ObjectAsset
 from .placement import Placer, TablePose, footprint_world, table_polygon, view_polygon
-from .spawn import SpawnedObject, load_parked, set_centroid_pose
+from .spawn import SpawnedObject, lay_on_table, load_parked, set_centroid_pose
 
 #: Packed: the slide stops once the bisection bracket is this share of ``clear.pack_gap_m`` (the
 #: footprint at the bracket's free end is then at most that far from an overlap).
@@ -288,6 +288,80 @@ def settle_all(world: World, body_ids: Sequence[int], scene: SceneSettings, max_
     return n_max
 
 
+def _spawned(item: _Loaded, pose: TablePose) -> SpawnedObject:
+    return SpawnedObject(
+        body_id=item.body_id,
+        asset=item.asset,
+        pose=pose,
+        rest_height_m=item.rest_h,
+        height_m=item.height,
+        footprint=item.footprint,
+    )
+
+
+def _no_room(n: int, layout: str, i: int, name: str, clear: ClearSettings) -> InputError:
+    gap = f" at least {clear.scatter_gap_m:g} m from the others" if layout == "scattered" else ""
+    return InputError(
+        f"cannot place {n} objects {_VERBS[layout]} in the view: object {i + 1} ({name}) found no pose in "
+        f"{clear.tries_per_object} tries{gap}, inside the view, on the table, within reach and off the bin "
+        f"({clear.scene_restarts + 1} scenes drawn)"
+    )
+
+
+def _flat_poses(
+    items: list[_Loaded], layout: str, rng: np.random.Generator, clear: ClearSettings, forbidden: Polygon
+) -> list[TablePose]:
+    """Scattered or packed poses for every item; a scene stuck at one object is drawn again from
+    its first object, at most ``clear.scene_restarts`` times."""
+    failed = (0, items[0].asset.name)
+    for _ in range(clear.scene_restarts + 1):
+        placed: list[tuple[TablePose, Polygon]] = []
+        for i, item in enumerate(items):
+            if layout == "scattered":
+                pose = _scattered(item, [fp for _, fp in placed], rng, clear, forbidden)
+            else:
+                pose = _packed(item, placed, rng, clear, forbidden)
+            if pose is None:
+                failed = (i, item.asset.name)
+                break
+            placed.append((pose, footprint_world(item.footprint, pose)))
+        else:
+            return [pose for pose, _ in placed]
+    raise _no_room(len(items), layout, *failed, clear)
+
+
+def _pile(
+    world: World,
+    assets: Sequence[ObjectAsset],
+    loaded: list[_Loaded],
+    spawned: list[SpawnedObject],
+    settings: ObjectsSettings,
+    clear: ClearSettings,
+    forbidden: Polygon,
+) -> None:
+    """Drop the objects one by one onto the pile, letting everything rest after each drop."""
+    centre = _pile_centre(world, world.rng, clear, settings)
+    if centre is None:
+        raise InputError(
+            f"cannot place {len(assets)} objects in a pile in the view: no centre found in "
+            f"{clear.tries_per_object} tries whose {clear.pile_radius_m:g} m disc lies in the view and within reach"
+        )
+    for i, asset in enumerate(assets):
+        item = _load(world, asset, settings)
+        loaded.append(item)
+        pose = _pile_pose(item, centre, world.rng, clear, forbidden)
+        if pose is None:
+            raise InputError(
+                f"cannot place {len(assets)} objects in a pile in the view: object {i + 1} ({asset.name}) found "
+                f"no pose in {clear.tries_per_object} tries within {clear.pile_radius_m:g} m of the pile's centre, "
+                "inside the view, on the table, within reach and off the bin"
+            )
+        top = max([world.aabb(s.body_id)[1][2] for s in spawned], default=world.table_top_z)
+        set_centroid_pose(world, item.body_id, pose.T_world_obj(top + clear.pile_drop_m + item.rest_h))
+        spawned.append(_spawned(item, pose))
+        settle_all(world, [s.body_id for s in spawned], world.scene, clear.settle_max_s)
+
+
 _VERBS = {"scattered": "apart", "packed": "packed together", "pile": "in a pile"}
 
 
@@ -309,52 +383,15 @@ def spawn_scene(
     forbidden = bin_outline(clear)
     loaded: list[_Loaded] = []
     spawned: list[SpawnedObject] = []
-    placed: list[tuple[TablePose, Polygon]] = []
     try:
-        centre = None
         if layout == "pile":
-            centre = _pile_centre(world, rng, clear, settings)
-            if centre is None:
-                raise InputError(
-                    f"cannot place {len(assets)} objects in a pile in the view: no centre found in "
-                    f"{clear.tries_per_object} tries whose {clear.pile_radius_m:g} m disc lies in the view and within reach"
-                )
-        for i, asset in enumerate(assets):
-            item = _load(world, asset, settings)
-            loaded.append(item)
-            if layout == "scattered":
-                pose = _scattered(item, [fp for _, fp in placed], rng, clear, forbidden)
-            elif layout == "packed":
-                pose = _packed(item, placed, rng, clear, forbidden)
-            else:
-                pose = _pile_pose(item, centre, rng, clear, forbidden)
-            if pose is None:
-                raise InputError(
-                    f"cannot place {len(assets)} objects {_VERBS[layout]} in the view: object {i + 1} "
-                    f"({asset.name}) found no pose in {clear.tries_per_object} tries"
-                    + (f" at least {clear.scatter_gap_m:g} m from the others" if layout == "scattered" else "")
-                    + ", inside the view, on the table, within reach and off the bin"
-                )
-            if layout == "pile":
-                top = max([world.aabb(s.body_id)[1][2] for s in spawned], default=world.table_top_z)
-                set_centroid_pose(world, item.body_id, pose.T_world_obj(top + clear.pile_drop_m + item.rest_h))
-            else:
-                set_centroid_pose(
-                    world, item.body_id, pose.T_world_obj(world.table_top_z + item.rest_h + settings.spawn_gap_m)
-                )
-            placed.append((pose, footprint_world(item.footprint, pose)))
-            spawned.append(
-                SpawnedObject(
-                    body_id=item.body_id,
-                    asset=asset,
-                    pose=pose,
-                    rest_height_m=item.rest_h,
-                    height_m=item.height,
-                    footprint=item.footprint,
-                )
-            )
-            if layout == "pile":
-                settle_all(world, [s.body_id for s in spawned], world.scene, clear.settle_max_s)
+            _pile(world, assets, loaded, spawned, settings, clear, forbidden)
+        else:
+            loaded.extend(_load(world, asset, settings) for asset in assets)  # parked; nothing steps yet
+            poses = _flat_poses(loaded, layout, rng, clear, forbidden)
+            for item, pose in zip(loaded, poses, strict=True):
+                lay_on_table(world, item.body_id, pose, item.rest_h, settings)
+                spawned.append(_spawned(item, pose))
     except Exception:
         for item in loaded:
             world.remove_body(item.body_id)

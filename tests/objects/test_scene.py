@@ -9,11 +9,12 @@ import numpy as np
 import pytest
 import shapely
 
-from pipeline.errors import InputError
+from pipeline.errors import ConfigError, InputError
 from pipeline.frames import make_T
 from pipeline.objects import catalog, centroid_pose, resolve, spawn
 from pipeline.objects.placement import Placer, TablePose, footprint_world, table_polygon, view_polygon
 from pipeline.objects.scene import Bin, add_bin, bin_outline, draw_assets, spawn_scene
+from pipeline.settings import load_settings
 from pipeline.sim.world import World
 
 #: Five catalogue objects of different shapes (the scissors' rings, a long spatula, a small key).
@@ -152,7 +153,7 @@ def test_too_many_objects_is_one_line_of_input_error_and_leaves_nothing(assets, 
     try:
         before = world.bullet.getNumBodies()
         big = ["spatula", "wrench", "scissors_open", "pliers", "screwdriver"] * copies
-        clear = settings.clear.model_copy(update={"tries_per_object": 200, "scatter_gap_m": 0.08})
+        clear = settings.clear.model_copy(update={"tries_per_object": 200, "scene_restarts": 1, "scatter_gap_m": 0.08})
         with pytest.raises(InputError) as exc:
             spawn_scene(world, [assets[n] for n in big], layout, settings.objects, clear)
         msg = str(exc.value)
@@ -249,3 +250,20 @@ def test_a_single_spawn_draws_as_before(assets, settings):
         assert obj.pose == first
     finally:
         world.close()
+
+
+@pytest.mark.parametrize(
+    ("override", "needle"),
+    [
+        ("clear.layout=heap", "clear.layout"),
+        ("clear.count=11", "clear.count"),
+        ("clear.count=1", "clear.count"),
+        ("clear.source=shelf", "clear.source"),
+        ("clear.primitive_seed_range=[5,7]", "primitive_seed_range"),
+        ("clear.bin_wall_height_m=0.004", "bin_wall_height_m"),
+    ],
+)
+def test_bad_clear_settings_are_one_line_config_errors(override, needle):
+    with pytest.raises(ConfigError) as exc:
+        load_settings(overrides=[override])
+    assert needle in str(exc.value) and "\n" not in str(exc.value)
