@@ -16,6 +16,9 @@ row (vgn uses 2), when no object has a grasp, or after ``clear.max_attempts`` pi
 place is left out of the next detections (``task.retry_exclusion_m``). Objects knocked off the
 table, or left on it out of the camera's view, are counted apart from those left in view.
 
+Faults (``settings.faults``) apply as in a single pick: the sensor's on every capture, the camera
+model's once, mass and friction to every object, the nudge to the object about to be picked.
+
 The simulator's truth is used only to score and to tell the executor which body to watch: the body
 under the grasp (a vertical ray at the grasp point).
 """
@@ -34,7 +37,7 @@ from ..errors import InputError
 from ..motion.execution import Executor
 from ..motion.planning import PlanningError
 from ..objects.placement import table_polygon, view_polygon
-from ..objects.scene import Bin, add_bin, spawn_scene
+from ..objects.scene import Bin, add_bin, settle_all, spawn_scene
 from ..objects.source import resolve
 from ..perception.camera import RGBDFrame, model_camera
 from ..perception.locate import GraspPose, locate
@@ -43,6 +46,7 @@ from ..robot.arm import Robot
 from ..robot.description import load_robot_description
 from ..settings import Settings
 from ..sim.world import NO_BODY, World
+from . import faults
 from .clutter import ObjectGrasp, grasps_per_object, split_objects
 from .detection import chosen_box_xy
 from .plan import place_tcp_target, plan_cycle
@@ -133,18 +137,7 @@ def _body_under(world: World, xy: np.ndarray, bodies: dict[int, str]) -> int | N
 
 
 def _settle_all(world: World, bodies: list[int], settings: Settings) -> None:
-    """Step until every body rests (``scene.sleep_*``), at most ``clear.settle_max_s``, then let them sleep."""
-    scene = settings.scene
-    still = 0
-    for _ in range(world.steps_for(settings.clear.settle_max_s)):
-        world.step()
-        resting = all(world.slower_than(b, scene.sleep_speed_m_s, scene.sleep_spin_rad_s) for b in bodies)
-        still = still + 1 if resting else 0
-        if still >= scene.sleep_after_steps:
-            break
-    if scene.sleep_at_rest:
-        for b in bodies:
-            world.put_to_sleep(b)
+    settle_all(world, bodies, settings.scene, settings.clear.settle_max_s)
 
 
 def run_clear(
@@ -176,7 +169,9 @@ def run_clear(
         scene_objects = spawn_scene(world, assets, layout, settings.objects, c)
         bodies = {o.body_id: getattr(o.asset, "name", str(o.body_id)) for o in scene_objects.objects}
         result.objects = list(bodies.values())
-        camera = model_camera(settings)
+        for body in bodies:
+            faults.apply_to_world(world, robot, body, settings.faults)
+        camera = faults.miscalibrated(model_camera(settings), settings.faults, world.rng)
         t["setup"] = time.perf_counter() - t0
         failed_xy: list[np.ndarray] = []
         in_a_row = 0
@@ -234,7 +229,7 @@ def _pick(
     _settle_all(world, left, settings)
     timed("settle", s)
     s = time.perf_counter()
-    frame: RGBDFrame = world.capture(camera)
+    frame: RGBDFrame = faults.corrupt_frame(world.capture(camera), settings.faults, world.rng)
     timed("capture", s)
     s = time.perf_counter()
     scene = segment(frame, world.table_top_z, settings.perception)
@@ -270,6 +265,7 @@ def _pick(
     timed("plan", s)
     if target is None:
         return Pick(index, None, False, "no object under the grasp", len(regions), box_xy, picture, t)
+    faults.nudge(world, target, settings.faults, world.rng)
     s = time.perf_counter()
     hook = (lambda i: on_step(world, i)) if on_step is not None else None
     Executor(world, robot, target, world.table_id, settings.motion).run(segments, hook)

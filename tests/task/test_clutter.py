@@ -78,3 +78,43 @@ def test_a_grasp_per_object_keeps_its_jaws_off_the_neighbour(cell):
     assert candidate_labels(g, labels)[g.winner] != bar_label
     # ... and the two-object grasp on the bar moved away from the block along the bar.
     assert abs(mine.u - 239.5) > abs(g.u - 239.5) + 10
+
+
+# --- the clearing loop -------------------------------------------------------------------------
+
+
+def test_pick_order_rules():
+    from types import SimpleNamespace as NS
+
+    from pipeline.task.clear import pick_order
+
+    a = NS(cost=3.0, region=NS(top_m=0.01, area_px=500))
+    b = NS(cost=1.0, region=NS(top_m=0.002, area_px=900))
+    c = NS(cost=2.0, region=NS(top_m=0.03, area_px=100))
+    assert pick_order([a, b, c], "cheapest") == [b, c, a]
+    assert pick_order([a, b, c], "highest") == [c, a, b]
+    assert pick_order([a, b, c], "largest") == [b, a, c]
+
+
+@pytest.mark.slow
+def test_a_short_clear_of_three_objects_and_its_end_conditions():
+    from pipeline.task.clear import MAX_ATTEMPTS, TOO_MANY_FAILURES, VIEW_CLEAR, run_clear
+
+    settings = load_settings()
+    r = run_clear(settings, ["pliers", "key", "spatula"], seed=3)
+    assert r.end_reason == VIEW_CLEAR
+    assert sorted(r.cleared) == ["key", "pliers", "spatula"] and r.percent_cleared == 100.0
+    assert len(r.picks) >= 3 and r.grasp_success_rate == pytest.approx(3 / len(r.picks))
+    assert not r.knocked_off and not r.out_of_view and not r.left_in_view
+    # One attempt allowed: the loop stops at the limit with objects left in view.
+    once = run_clear(
+        settings.model_copy(update={"clear": settings.clear.model_copy(update={"max_attempts": 1})}),
+        ["pliers", "key"],
+        seed=3,
+    )
+    assert once.end_reason == MAX_ATTEMPTS and len(once.picks) == 1 and len(once.left_in_view) >= 1
+    # A grip too weak to lift anything: two failed picks in a row end the loop.
+    weak = settings.model_copy(update={"faults": settings.faults.model_copy(update={"grip_force_scale": 0.02})})
+    stuck = run_clear(weak, ["pliers", "key"], seed=3)
+    assert stuck.end_reason == TOO_MANY_FAILURES and len(stuck.picks) == weak.clear.max_consecutive_failures
+    assert stuck.cleared == []
