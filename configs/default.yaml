@@ -303,9 +303,9 @@ clear:
   pile_radius_m: 0.03          # pile: centroids drawn within this of the pile's centre ...
   pile_drop_m: 0.02            # ... each released this far above the highest object so far
   settle_max_s: 2.0            # after each drop and at the end, wait at most this for all objects to rest (scene.sleep_*)
-  bin_centre_xy_m: [0.45, -0.36]    # bin centre on the table, world x, y: outside the camera's view, within reach
-  bin_inner_size_m: [0.22, 0.18]    # inner extent along world x, y
-  bin_wall_height_m: 0.06      # top of the walls above the table top
+  bin_centre_xy_m: [0.40, -0.40]    # bin centre on the table, world x, y: outside the camera's view, within reach
+  bin_inner_size_m: [0.30, 0.16]    # inner extent along world x, y (objects go in lengthwise, along x: the spatula is 27 cm)
+  bin_wall_height_m: 0.04      # top of the walls above the table (below the palm of a hand grasping at the view's edge)
   bin_wall_thickness_m: 0.005  # walls and floor
   bin_reach_max_m: 0.75        # every inner corner at most this far from the robot base (horizontal)
   bin_rgba: [0.2, 0.35, 0.6, 1.0]   # colour of the bin

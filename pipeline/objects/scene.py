@@ -86,6 +86,11 @@ class Bin:
     inner_size_m: tuple[float, float]
     wall_height_m: float
 
+    @property
+    def long_axis_yaw_rad(self) -> float:
+        """World yaw of the bin's longer inner side (0: along x)."""
+        return 0.0 if self.inner_size_m[0] >= self.inner_size_m[1] else math.pi / 2
+
     def contains(self, world: World, body_id: int) -> bool:
         """Whether the centre of the body's AABB lies over the inner area (x, y) and below the wall top."""
         lo, hi = world.aabb(body_id)

@@ -40,7 +40,7 @@ from ..objects.placement import table_polygon, view_polygon
 from ..objects.scene import Bin, add_bin, settle_all, spawn_scene
 from ..objects.source import resolve
 from ..perception.camera import RGBDFrame, model_camera
-from ..perception.locate import GraspPose, locate
+from ..perception.locate import GraspPose, fold_yaw, locate
 from ..perception.segmentation import segment
 from ..robot.arm import Robot
 from ..robot.description import load_robot_description
@@ -256,9 +256,14 @@ def _pick(
     name = bodies.get(target) if target is not None else None
     box_xy = chosen_box_xy(best.grasp, frame.camera, world.table_top_z)
     s = time.perf_counter()
-    place_xy = place_tcp_target(pose, best.grasp, frame, the_bin.centre_xy_m)
+    # Into the bin lengthwise: the section (TCP x, along the object at the grasp) turned onto the
+    # bin's longer side, so a long object does not land across the walls.
+    turn = fold_yaw(the_bin.long_axis_yaw_rad - pose.yaw_rad)
+    place_xy = place_tcp_target(pose, best.grasp, frame, the_bin.centre_xy_m, turn_rad=turn)
     try:
-        segments, _ = plan_cycle(robot, robot.kinematics, pose, place_xy, settings, place_rise_m=the_bin.wall_height_m)
+        segments, _ = plan_cycle(
+            robot, robot.kinematics, pose, place_xy, settings, place_rise_m=the_bin.wall_height_m, place_turn_rad=turn
+        )
     except PlanningError as exc:
         timed("plan", s)
         return Pick(index, name, False, f"planning: {exc}", len(regions), box_xy, picture, t)

@@ -11,7 +11,7 @@ import math
 import numpy as np
 
 from ..detector import GraspPx
-from ..frames import make_T
+from ..frames import make_T, rot_z
 from ..motion import planning
 from ..motion.planning import Limits, PlanningError, Segment
 from ..perception.camera import RGBDFrame
@@ -89,11 +89,13 @@ def plan_cycle(
     place_tcp_xy: np.ndarray,
     settings: Settings,
     place_rise_m: float = 0.0,
+    place_turn_rad: float = 0.0,
 ) -> tuple[list[Segment], Limits]:
     """All segments of the cycle, from home back to home, and the joint limits they respect.
 
     The object is released ``motion.release_above_m`` above the height it was grasped at, plus
-    ``place_rise_m`` (a bin's walls: the object is let go above them and drops in).
+    ``place_rise_m`` (a bin's walls: the object is let go above them and drops in), the tool turned
+    by ``place_turn_rad`` about the vertical from its grasp yaw (during the transport).
 
     ``kinematics`` (usually ``robot.kinematics``) solves the endpoints and every straight-line sample.
     """
@@ -108,7 +110,8 @@ def plan_cycle(
     T_pre = _raised(T_grasp, m.pregrasp_height_m)
     T_lift = _raised(T_grasp, m.lift_height_m)
     T_place = make_T(
-        T_grasp[:3, :3], [place_tcp_xy[0], place_tcp_xy[1], T_grasp[2, 3] + m.release_above_m + place_rise_m]
+        rot_z(place_turn_rad) @ T_grasp[:3, :3],
+        [place_tcp_xy[0], place_tcp_xy[1], T_grasp[2, 3] + m.release_above_m + place_rise_m],
     )
     T_preplace = _raised(T_place, m.lift_height_m - m.release_above_m)
     T_retreat = _raised(T_place, m.retreat_height_m)
@@ -149,9 +152,15 @@ def plan_cycle(
 
 
 def place_tcp_target(
-    grasp: GraspPose, grasp_px: GraspPx, frame: RGBDFrame, place_xy: tuple[float, float], flattened: bool = True
+    grasp: GraspPose,
+    grasp_px: GraspPx,
+    frame: RGBDFrame,
+    place_xy: tuple[float, float],
+    flattened: bool = True,
+    turn_rad: float = 0.0,
 ) -> np.ndarray:
-    """TCP (x, y) that puts the *detected* centroid on ``place_xy``: the grasp keeps its in-hand offset.
+    """TCP (x, y) that puts the *detected* centroid on ``place_xy``: the grasp keeps its in-hand
+    offset, turned by ``turn_rad`` about the vertical when the tool turns that much before the place.
 
     ``flattened``: the centroid is a pixel of the flattened mask (at the table plane), else of the
     camera image (taken at the height of the surface under the grasp).
@@ -159,7 +168,8 @@ def place_tcp_target(
     plane_z = float(grasp.surface_world[2] - grasp.object_height_m) if flattened else float(grasp.surface_world[2])
     centroid_world = frame.camera.pixel_to_plane(np.asarray(grasp_px.centroid_uv), plane_z)
     offset = centroid_world[:2] - grasp.T_world_tcp[:2, 3]
-    return np.asarray(place_xy, dtype=float) - offset
+    c, s = math.cos(turn_rad), math.sin(turn_rad)
+    return np.asarray(place_xy, dtype=float) - np.array([c * offset[0] - s * offset[1], s * offset[0] + c * offset[1]])
 
 
 __all__ = ["cartesian_limits", "joint_limits", "place_tcp_target", "plan_cycle"]
