@@ -1,0 +1,48 @@
+"""Clearing benches: the scene reference and the clutter-removal figures of the summary."""
+
+from __future__ import annotations
+
+import pytest
+
+from pipeline.runs.bench import format_summary, summarise
+from pipeline.runs.clear_bench import parse_scene_ref, scene_ref
+
+
+def _scene(layout, cleared, n, picks, knocked=0, unseen=0):
+    return {
+        "task": "clear",
+        "layout": layout,
+        "success": cleared == n,
+        "n_objects": n,
+        "n_cleared": cleared,
+        "knocked_off": ["x"] * knocked,
+        "out_of_view": ["y"] * unseen,
+        "end_reason": "view clear" if cleared == n else "consecutive failed picks",
+        "picks": [{"success": ok, "timings_s": {"detect": 0.1, "execute": 1.0}} for ok in picks],
+    }
+
+
+def test_scene_refs_round_trip_and_pick_refs_are_not_scenes():
+    assert parse_scene_ref(scene_ref("packed", "primitives", 7)) == ("packed", "primitives", 7)
+    assert parse_scene_ref("pliers") is None
+
+
+def test_percent_cleared_and_grasp_success_rate_per_layout_and_overall():
+    reports = [
+        _scene("scattered", 5, 5, [True] * 5),
+        _scene("scattered", 4, 5, [True, True, False, True, True, False, False], unseen=1),
+        _scene("packed", 3, 5, [True, False, True, True, False, False], knocked=1),
+    ]
+    s = summarise(reports)
+    sc, pk, all_ = s["layouts"]["scattered"], s["layouts"]["packed"], s["overall"]
+    assert (sc["objects"], sc["cleared"], sc["attempts"]) == (10, 9, 12)
+    assert sc["percent_cleared"] == pytest.approx(90.0) and sc["grasp_success_rate"] == pytest.approx(9 / 12)
+    assert (pk["knocked_off"], sc["out_of_view"]) == (1, 1)
+    assert all_["percent_cleared"] == pytest.approx(100 * 12 / 15)
+    assert all_["grasp_success_rate"] == pytest.approx(12 / 18)
+    assert all_["median_pick_wall_s"] == pytest.approx(1.1) and all_["median_pick_stage_s"]["execute"] == pytest.approx(
+        1.0
+    )
+    assert all_["success_rate"] == pytest.approx(1 / 3) and all_["trials"] == 3
+    table = format_summary(s)
+    assert "scattered" in table and "90%" in table and "75%" in table
