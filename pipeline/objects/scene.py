@@ -252,8 +252,16 @@ def _packed(
 
 
 def _pile_centre(world: World, rng, clear: ClearSettings, settings: ObjectsSettings) -> tuple[float, float] | None:
-    """A point whose ``pile_radius_m`` disc lies inside the view at the table, centre within reach."""
+    """The view's centre when it is within reach (the most room around a pile of large objects: a
+    drawn centre near the view's edge left no pose for a 20 cm primitive), else a drawn point whose
+    ``pile_radius_m`` disc lies inside the view at the table, centre within reach."""
     view = view_polygon(world.camera, world.table_top_z)
+    c = view.centroid
+    if (
+        view.contains(c.buffer(clear.pile_radius_m))
+        and settings.reach_min_m <= math.hypot(c.x, c.y) <= settings.reach_max_m
+    ):
+        return float(c.x), float(c.y)
     x0, y0, x1, y1 = view.bounds
     for _ in range(clear.tries_per_object):
         x, y = float(rng.uniform(x0, x1)), float(rng.uniform(y0, y1))

@@ -210,7 +210,7 @@ def test_a_bin_in_the_view_or_off_the_table_is_refused(settings):
         with pytest.raises(InputError, match="on the table"):
             add_bin(world, settings.clear.model_copy(update={"bin_centre_xy_m": (0.45, -0.45)}))
         with pytest.raises(InputError, match="robot base"):
-            add_bin(world, settings.clear.model_copy(update={"bin_centre_xy_m": (0.9, -0.4)}))
+            add_bin(world, settings.clear.model_copy(update={"bin_centre_xy_m": (0.75, -0.4)}))
     finally:
         world.close()
 
