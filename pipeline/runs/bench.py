@@ -19,17 +19,13 @@ from __future__ import annotations
 
 import contextlib
 import json
-import multiprocessing as mp
-import pickle
 import re
-import signal
 import statistics
 import time
 import traceback
-from collections import Counter, deque
+from collections import Counter
 from collections.abc import Callable, Generator, Iterable, Sequence
 from dataclasses import dataclass
-from multiprocessing import connection as mp_connection
 from pathlib import Path
 from typing import Any
 
@@ -39,6 +35,7 @@ from ..settings import Settings, validate_settings
 from . import runlog
 from .clear_bench import format_clear, parse_scene_ref, run_clear_trial, summarise_clear
 from .conditions import Condition
+from .workers import run_in_workers, sigint_ignored
 
 
 @dataclass(frozen=True)
@@ -242,7 +239,7 @@ def run_bench(
                     progress(finished, len(trials))
     except KeyboardInterrupt:
         interrupted = True
-    with _sigint_ignored():  # a second Ctrl-C must not lose the summary
+    with sigint_ignored():  # a second Ctrl-C must not lose the summary
         reports = [r for t in trials if (r := load_trial(trial_dir / f"{t.key}.json", t)) is not None]
         summary = summarise(reports) | {
             "out": str(out),
@@ -264,20 +261,6 @@ class BenchInterrupted(KeyboardInterrupt):
     def __init__(self, summary: dict[str, Any]) -> None:
         super().__init__("bench interrupted")
         self.summary = summary
-
-
-@contextlib.contextmanager
-def _sigint_ignored():
-    """Ignore SIGINT inside the block (main thread only; elsewhere a no-op)."""
-    try:
-        previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
-    except ValueError:  # not the main thread
-        yield
-        return
-    try:
-        yield
-    finally:
-        signal.signal(signal.SIGINT, previous)
 
 
 def _remove_temp_files(out: Path) -> None:
@@ -397,119 +380,14 @@ def _execute(data: dict, todo: list[Trial], workers: int, backend: str) -> _Resu
 
 
 def _execute_local(data: dict, todo: list[Trial], workers: int) -> _Results:
-    """Run ``todo`` in ``workers`` forked processes, each holding one trial at a time.
-
-    A worker that dies (SIGKILL, the OOM killer, a crash in C) is replaced and its trial runs once
-    more; a trial that kills its worker twice gets a failed report. On Ctrl-C or when the caller
-    stops iterating, the workers are terminated (SIGTERM, then SIGKILL after a second).
-    """
+    """``todo`` in ``workers`` forked processes (:func:`pipeline.runs.workers.run_in_workers`)."""
     from ..task import cycle  # noqa: F401  (imported once here, shared by the forked workers)
 
-    ctx = mp.get_context("fork")
-    queue = deque(todo)
-    deaths: Counter[str] = Counter()
-    idle: list[_Worker] = []
-    busy: dict[_Worker, Trial] = {}
-    try:
-        while queue or busy:
-            while queue and len(busy) < workers:
-                trial = queue.popleft()
-                worker = idle.pop() if idle else _Worker(ctx, data)
-                try:
-                    worker.conn.send(trial)
-                except OSError:  # it died while idle: a new one takes the trial
-                    worker.stop()
-                    worker = _Worker(ctx, data)
-                    worker.conn.send(trial)
-                busy[worker] = trial
-            ready = set(mp_connection.wait([w.conn for w in busy] + [w.process.sentinel for w in busy]))
-            for worker in [w for w in busy if w.conn in ready or w.process.sentinel in ready]:
-                trial = busy.pop(worker)
-                report = worker.receive()
-                if report is not None:
-                    idle.append(worker)
-                    yield trial, report
-                    continue
-                cause = worker.stop()
-                deaths[trial.key] += 1
-                if deaths[trial.key] >= 2:
-                    yield trial, failure_report(trial, f"worker died twice: {cause}", 0.0)
-                else:
-                    queue.appendleft(trial)
-    finally:
-        with _sigint_ignored():
-            _stop_all(list(busy), idle)
+    yield from run_in_workers(data, todo, workers, run_trial_safely, _dead)
 
 
-def _stop_all(busy: list[_Worker], idle: list[_Worker]) -> None:
-    for w in idle:
-        with contextlib.suppress(OSError):
-            w.conn.send(None)
-    for w in busy:
-        w.process.terminate()
-    deadline = time.monotonic() + 1.0
-    for w in busy + idle:
-        w.process.join(max(0.0, deadline - time.monotonic()))
-    for w in busy + idle:
-        w.stop()
-
-
-class _Worker:
-    """A forked process that runs the trials it is sent, one at a time, and sends back their reports."""
-
-    def __init__(self, ctx: Any, data: dict) -> None:
-        self.conn, child = ctx.Pipe()
-        self.process = ctx.Process(target=_worker_main, args=(child, data), daemon=True)
-        self.process.start()
-        child.close()
-
-    def receive(self) -> dict[str, Any] | None:
-        """The report of the trial it held, or None if the process died."""
-        try:
-            if self.conn.poll():
-                report = self.conn.recv()
-                if isinstance(report, dict):
-                    return report
-        except (EOFError, OSError, pickle.UnpicklingError):
-            pass
-        return None
-
-    def stop(self) -> str:
-        """Make sure the process is gone; returns how it ended ("killed by SIGKILL", "exit code 1")."""
-        if self.process.is_alive():
-            self.process.kill()
-        self.process.join(5.0)
-        self.conn.close()
-        code = self.process.exitcode
-        if code is not None and code < 0:
-            try:
-                return f"killed by {signal.Signals(-code).name}"
-            except ValueError:
-                return f"killed by signal {-code}"
-        return "ended without a report" if code is None else f"exit code {code}"
-
-
-def _worker_main(conn: Any, data: dict) -> None:
-    signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is the main process's business
-    signal.signal(signal.SIGTERM, _exit_on_sigterm)  # unwind, so temporary files are removed
-    while True:
-        try:
-            trial = conn.recv()
-        except (EOFError, OSError):
-            return
-        if trial is None:
-            return
-        report = run_trial_safely(data, trial)
-        try:
-            conn.send(report)
-        except (BrokenPipeError, EOFError):
-            return
-        except Exception as exc:  # an unpicklable report
-            conn.send(failure_report(trial, _error_reason(exc), 0.0))
-
-
-def _exit_on_sigterm(signum: int, frame: Any) -> None:
-    raise SystemExit(128 + signum)
+def _dead(trial: Trial, reason: str) -> dict[str, Any]:
+    return failure_report(trial, reason, 0.0)
 
 
 def with_faults(data: dict, trial: Trial) -> dict:

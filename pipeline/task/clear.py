@@ -45,7 +45,7 @@ from ..perception.segmentation import segment
 from ..robot.arm import Robot
 from ..robot.description import load_robot_description
 from ..settings import Settings
-from ..sim.world import NO_BODY, World
+from ..sim.world import World
 from . import faults
 from .clutter import ObjectGrasp, grasps_per_object, split_objects
 from .detection import chosen_box_xy
@@ -133,7 +133,7 @@ def _body_under(world: World, xy: np.ndarray, bodies: dict[int, str]) -> int | N
         d = float(np.linalg.norm(world.body_pose(body)[:2, 3] - xy))
         if d < best_d:
             best, best_d = body, d
-    return best if best != NO_BODY else None
+    return best
 
 
 def _settle_all(world: World, bodies: list[int], settings: Settings) -> None:

@@ -179,16 +179,16 @@ def test_resume_without_a_readable_config_record_is_refused(settings, tmp_path, 
 
 def test_workers_are_capped_at_the_trials_to_run(settings, tmp_path, fake_runner, monkeypatch, capsys):
     from pipeline.cli import main
-    from pipeline.runs import bench
+    from pipeline.runs import workers
 
     started = []
-    real = bench._Worker.__init__
+    real = workers._Worker.__init__
 
-    def counting(self, ctx, data):
+    def counting(self, *args):
         started.append(1)
-        real(self, ctx, data)
+        real(self, *args)
 
-    monkeypatch.setattr(bench._Worker, "__init__", counting)
+    monkeypatch.setattr(workers._Worker, "__init__", counting)
     out = tmp_path / "bench"
     assert run_bench(settings, trials_for(["a"], 2), out, workers=1000)["workers"] == 2
     assert len(started) == 2

@@ -1,0 +1,158 @@
+"""The bench's worker processes: forked, each holding one trial at a time, so a worker that dies
+(SIGKILL, the OOM killer, a crash in C) is known by the trial it held, replaced, and its trial run
+once more. Used by :mod:`pipeline.runs.bench` (which owns what a trial is and what it reports).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import multiprocessing as mp
+import pickle
+import signal
+import time
+from collections import Counter, deque
+from collections.abc import Callable, Generator
+from multiprocessing import connection as mp_connection
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    from .bench import Trial
+
+
+@contextlib.contextmanager
+def sigint_ignored():
+    """Ignore SIGINT inside the block (main thread only; elsewhere a no-op)."""
+    try:
+        previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    except ValueError:  # not the main thread
+        yield
+        return
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, previous)
+
+
+def run_in_workers(
+    data: dict,
+    todo: list[Trial],
+    workers: int,
+    runner: Callable[[dict, Trial], dict[str, Any]],
+    dead: Callable[[Trial, str], dict[str, Any]],
+) -> Generator[tuple[Trial, dict[str, Any]], None, None]:
+    """Run ``todo`` in ``workers`` forked processes, each holding one trial at a time:
+    ``runner(data, trial)`` in the worker gives the trial's report, ``dead(trial, reason)`` the
+    report of a trial without one (its worker died twice, or its report could not be sent).
+
+    A worker that dies (SIGKILL, the OOM killer, a crash in C) is replaced and its trial runs once
+    more; a trial that kills its worker twice gets a failed report. On Ctrl-C or when the caller
+    stops iterating, the workers are terminated (SIGTERM, then SIGKILL after a second).
+    """
+    ctx = mp.get_context("fork")
+    queue = deque(todo)
+    deaths: Counter[str] = Counter()
+    idle: list[_Worker] = []
+    busy: dict[_Worker, Trial] = {}
+    try:
+        while queue or busy:
+            while queue and len(busy) < workers:
+                trial = queue.popleft()
+                worker = idle.pop() if idle else _Worker(ctx, data, runner, dead)
+                try:
+                    worker.conn.send(trial)
+                except OSError:  # it died while idle: a new one takes the trial
+                    worker.stop()
+                    worker = _Worker(ctx, data, runner, dead)
+                    worker.conn.send(trial)
+                busy[worker] = trial
+            ready = set(mp_connection.wait([w.conn for w in busy] + [w.process.sentinel for w in busy]))
+            for worker in [w for w in busy if w.conn in ready or w.process.sentinel in ready]:
+                trial = busy.pop(worker)
+                report = worker.receive()
+                if report is not None:
+                    idle.append(worker)
+                    yield trial, report
+                    continue
+                cause = worker.stop()
+                deaths[trial.key] += 1
+                if deaths[trial.key] >= 2:
+                    yield trial, dead(trial, f"worker died twice: {cause}")
+                else:
+                    queue.appendleft(trial)
+    finally:
+        with sigint_ignored():
+            _stop_all(list(busy), idle)
+
+
+def _stop_all(busy: list[_Worker], idle: list[_Worker]) -> None:
+    for w in idle:
+        with contextlib.suppress(OSError):
+            w.conn.send(None)
+    for w in busy:
+        w.process.terminate()
+    deadline = time.monotonic() + 1.0
+    for w in busy + idle:
+        w.process.join(max(0.0, deadline - time.monotonic()))
+    for w in busy + idle:
+        w.stop()
+
+
+class _Worker:
+    """A forked process that runs the trials it is sent, one at a time, and sends back their reports."""
+
+    def __init__(self, ctx: Any, data: dict, runner: Callable, dead: Callable) -> None:
+        self.conn, child = ctx.Pipe()
+        self.process = ctx.Process(target=_worker_main, args=(child, data, runner, dead), daemon=True)
+        self.process.start()
+        child.close()
+
+    def receive(self) -> dict[str, Any] | None:
+        """The report of the trial it held, or None if the process died."""
+        try:
+            if self.conn.poll():
+                report = self.conn.recv()
+                if isinstance(report, dict):
+                    return report
+        except (EOFError, OSError, pickle.UnpicklingError):
+            pass
+        return None
+
+    def stop(self) -> str:
+        """Make sure the process is gone; returns how it ended ("killed by SIGKILL", "exit code 1")."""
+        if self.process.is_alive():
+            self.process.kill()
+        self.process.join(5.0)
+        self.conn.close()
+        code = self.process.exitcode
+        if code is not None and code < 0:
+            try:
+                return f"killed by {signal.Signals(-code).name}"
+            except ValueError:
+                return f"killed by signal {-code}"
+        return "ended without a report" if code is None else f"exit code {code}"
+
+
+def _worker_main(conn: Any, data: dict, runner: Callable, dead: Callable) -> None:
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is the main process's business
+    signal.signal(signal.SIGTERM, _exit_on_sigterm)  # unwind, so temporary files are removed
+    while True:
+        try:
+            trial = conn.recv()
+        except (EOFError, OSError):
+            return
+        if trial is None:
+            return
+        report = runner(data, trial)
+        try:
+            conn.send(report)
+        except (BrokenPipeError, EOFError):
+            return
+        except Exception as exc:  # an unpicklable report
+            conn.send(dead(trial, f"error: the report could not be sent: {type(exc).__name__}: {exc}"))
+
+
+def _exit_on_sigterm(signum: int, frame: Any) -> None:
+    raise SystemExit(128 + signum)
+
+
+__all__ = ["run_in_workers", "sigint_ignored"]
