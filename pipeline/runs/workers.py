@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import contextlib
 import multiprocessing as mp
+import os
 import pickle
 import signal
 import time
@@ -152,6 +153,12 @@ def _worker_main(conn: Any, data: dict, runner: Callable, dead: Callable) -> Non
 
 
 def _exit_on_sigterm(signum: int, frame: Any) -> None:
+    """Unwind (``finally`` blocks remove temporary files), silently: a worker stopped mid-trial may
+    be half-way through building a simulator client, whose destructor then complains on stderr, and
+    the bench's stderr is one line."""
+    devnull = os.open(os.devnull, os.O_WRONLY)
+    os.dup2(devnull, 2)
+    os.close(devnull)
     raise SystemExit(128 + signum)
 
 
