@@ -52,6 +52,12 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
         "KEY=LEVEL or KEY=L1/L2/... (a grid), comma-separated; e.g. --faults none,camera_pose,rgb_noise_sigma=4/8",
     )
     p.add_argument(
+        "--grid",
+        metavar="KEY=V1,V2,...",
+        help="run every cycle once per value of one setting, e.g. --grid detector.grade_deg=1,2,5,10,20 "
+        "(the paper's Grade trade-off as pick success); not with --faults",
+    )
+    p.add_argument(
         "--task",
         choices=("pick", "clear"),
         default="pick",
@@ -80,7 +86,7 @@ def run(args: argparse.Namespace) -> int:
     from ..runs import runlog
     from ..runs.bench import BenchInterrupted, format_summary, run_bench, trials_for
     from ..runs.clear_bench import scene_ref
-    from ..runs.conditions import parse_conditions
+    from ..runs.conditions import parse_conditions, parse_grid
 
     if not 0.0 <= args.min_success <= 1.0:
         raise InputError(f"--min-success {args.min_success}: must be between 0 and 1")
@@ -96,7 +102,11 @@ def run(args: argparse.Namespace) -> int:
     settings = settings_from(args)
     objects = cycle_set_from(args, settings)
     out = Path(args.out) if args.out else runlog.LOGS_DIR / f"bench_{runlog.utc_stamp()}"
+    if args.faults is not None and args.grid is not None:
+        raise InputError("--faults and --grid: give one of them")
     conditions = parse_conditions(args.faults, settings.faults) if args.faults is not None else []
+    if args.grid is not None:
+        conditions = parse_grid(args.grid, settings)
     if args.task == "clear":
         scenes = 50 if args.scenes is None else args.scenes
         count = settings.clear.count if args.count is None else args.count

@@ -18,6 +18,7 @@ run) or ``ray`` (``ray.remote`` tasks, if the optional ``ray`` package is instal
 from __future__ import annotations
 
 import contextlib
+import copy
 import json
 import re
 import statistics
@@ -40,13 +41,14 @@ from .workers import run_in_workers, sigint_ignored
 
 @dataclass(frozen=True)
 class Trial:
-    """One cycle to run: an object reference and a seed, under a fault condition (``condition``
-    names it, ``faults`` are its (fault key, value) pairs; none: the configuration as it is)."""
+    """One cycle to run: an object reference and a seed, under a condition (``condition`` names it,
+    ``overrides`` are its (dotted settings key, value) pairs, e.g. a fault level or a grid value;
+    none: the configuration as it is)."""
 
     object_ref: str
     seed: int
     condition: str = ""
-    faults: tuple[tuple[str, float], ...] = ()
+    overrides: tuple[tuple[str, Any], ...] = ()
 
     @property
     def key(self) -> str:
@@ -142,7 +144,8 @@ def _reason_kind(reason: str | None) -> str:
 def format_summary(summary: dict[str, Any]) -> str:
     """A plain-text table: one row per object and the overall row."""
     if summary.get("task") == "clear":
-        return format_clear(summary)
+        text = format_clear(summary)
+        return text + ("\n" + format_throughput(summary["throughput"], "scenes") if "throughput" in summary else "")
     head = f"{'object':<18} {'trials':>6} {'success':>8} {'grasp':>6} {'place':>6} {'limits':>6} {'contacts':>8} {'wall s':>7}  failures"
     lines = [head, "-" * len(head)]
     rows = list(summary["objects"].items()) + [("overall", summary["overall"])]
@@ -157,6 +160,8 @@ def format_summary(summary: dict[str, Any]) -> str:
         )
     if summary.get("conditions"):
         lines += ["", format_conditions(summary["conditions"])]
+    if "throughput" in summary:
+        lines.append(format_throughput(summary["throughput"]))
     return "\n".join(lines)
 
 
@@ -228,6 +233,7 @@ def run_bench(
     workers = max(1, min(workers, len(todo)))
     atomic.write_json(out / "config.json", record)
     interrupted = False
+    ran, t0 = 0, time.perf_counter()
     try:
         if progress:
             progress(finished, len(trials))
@@ -235,6 +241,7 @@ def run_bench(
             for trial, report in results:
                 atomic.write_json(trial_dir / f"{trial.key}.json", report)
                 finished += 1
+                ran += 1
                 if progress:
                     progress(finished, len(trials))
     except KeyboardInterrupt:
@@ -248,10 +255,29 @@ def run_bench(
             "trials_planned": len(trials),
             "interrupted": interrupted,
         }
+        summary["throughput"] = throughput(ran, time.perf_counter() - t0, workers)
         atomic.write_json(out / "summary.json", summary)
     if interrupted:
         raise BenchInterrupted(summary)
     return summary
+
+
+def throughput(trials_run: int, wall_s: float, workers: int) -> dict[str, Any]:
+    """The trials run by this invocation (not those a resume found done), its wall time and the
+    trials per wall-minute."""
+    return {
+        "trials_run": trials_run,
+        "wall_s": wall_s,
+        "workers": workers,
+        "per_minute": 60.0 * trials_run / wall_s if trials_run and wall_s > 0 else None,
+    }
+
+
+def format_throughput(t: dict[str, Any], unit: str = "cycles") -> str:
+    """``throughput: 52.3 cycles per minute (100 in 114.7 s, 2 workers)``."""
+    if not t.get("per_minute"):
+        return f"throughput: no {unit} run"
+    return f"throughput: {t['per_minute']:.1f} {unit} per minute ({t['trials_run']} in {t['wall_s']:.1f} s, {t['workers']} workers)"
 
 
 class BenchInterrupted(KeyboardInterrupt):
@@ -390,19 +416,26 @@ def _dead(trial: Trial, reason: str) -> dict[str, Any]:
     return failure_report(trial, reason, 0.0)
 
 
-def with_faults(data: dict, trial: Trial) -> dict:
-    """The settings data of ``trial``: ``data`` with the trial's fault levels over its ``faults``."""
-    if not trial.faults:
+def with_overrides(data: dict, trial: Trial) -> dict:
+    """The settings data of ``trial``: ``data`` with the trial's (dotted key, value) overrides."""
+    if not trial.overrides:
         return data
-    return data | {"faults": data["faults"] | dict(trial.faults)}
+    out = copy.deepcopy(data)
+    for key, value in trial.overrides:
+        *path, last = key.split(".")
+        node = out
+        for part in path:
+            node = node[part]
+        node[last] = value
+    return out
 
 
 def run_trial_safely(data: dict, trial: Trial) -> dict[str, Any]:
-    """:func:`run_trial` on the trial's settings (:func:`with_faults`), with an exception (InputError
+    """:func:`run_trial` on the trial's settings (:func:`with_overrides`), with an exception (InputError
     included) turned into a failed trial's report."""
     t0 = time.perf_counter()
     try:
-        return run_trial(with_faults(data, trial), trial)
+        return run_trial(with_overrides(data, trial), trial)
     except Exception as exc:
         return failure_report(trial, _error_reason(exc), time.perf_counter() - t0, traceback.format_exc())
 

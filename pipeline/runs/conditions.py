@@ -14,12 +14,14 @@ own ``faults`` section; a condition's name is the preset's or ``KEY=V``.
 
 from __future__ import annotations
 
+import copy
 from dataclasses import dataclass
+from typing import Any
 
 from pydantic import ValidationError
 
-from ..errors import InputError
-from ..settings import FaultSettings
+from ..errors import ConfigError, InputError
+from ..settings import FaultSettings, Settings, parse_yaml, validate_settings
 
 CLEAN = "none"
 ALL = "all"
@@ -27,10 +29,63 @@ ALL = "all"
 
 @dataclass(frozen=True)
 class Condition:
-    """A named set of fault levels: ``overrides`` are (fault key, value) pairs."""
+    """A named set of settings: ``overrides`` are (dotted settings key, value) pairs."""
 
     name: str
-    overrides: tuple[tuple[str, float], ...]
+    overrides: tuple[tuple[str, Any], ...]
+
+
+def _faults(values: dict[str, float]) -> tuple[tuple[str, Any], ...]:
+    return tuple((f"faults.{k}", v) for k, v in values.items())
+
+
+def parse_grid(spec: str, settings: Settings) -> list[Condition]:
+    """``KEY=V1,V2,...`` (``bench --grid``): one condition per value of one setting, each value read
+    as YAML and the settings validated with it.
+
+    Raises:
+        InputError: no ``=``, no value, a repeated value, or a value the settings refuse.
+    """
+    key, sep, values = spec.partition("=")
+    key = key.strip()
+    if not sep or not key or not values.strip():
+        raise InputError(f"--grid {spec!r}: give KEY=V1,V2,... (e.g. detector.grade_deg=1,2,5,10,20)")
+    data = settings.model_dump(mode="json")
+    out: list[Condition] = []
+    for text in (v.strip() for v in values.split(",")):
+        if not text:
+            raise InputError(f"--grid {spec!r}: an empty value between commas")
+        try:
+            trial = validate_settings(_with(data, key, parse_yaml(text)))
+        except (ConfigError, KeyError, TypeError) as exc:
+            raise InputError(f"--grid {key}={text}: {exc}") from None
+        value = _get(trial.model_dump(mode="json"), key)
+        name = f"{key}={text}"
+        if any(c.name == name for c in out):
+            raise InputError(f"--grid: {name} given twice")
+        out.append(Condition(name, ((key, value),)))
+    return out
+
+
+def _with(data: dict, key: str, value: Any) -> dict:
+    out = copy.deepcopy(data)
+    *path, last = key.split(".")
+    node = out
+    for part in path:
+        if not isinstance(node.get(part), dict):
+            raise KeyError(f"no setting {key!r}")
+        node = node[part]
+    if last not in node:
+        raise KeyError(f"no setting {key!r}")
+    node[last] = value
+    return out
+
+
+def _get(data: dict, key: str) -> Any:
+    node: Any = data
+    for part in key.split("."):
+        node = node[part]
+    return node
 
 
 def _number(text: str, where: str) -> float:
@@ -57,7 +112,7 @@ def parse_conditions(spec: str, faults: FaultSettings) -> list[Condition]:
         if item == CLEAN:
             out.append(Condition(CLEAN, ()))
         elif item == ALL:
-            out += [Condition(n, tuple(v.items())) for n, v in faults.presets.items()]
+            out += [Condition(n, _faults(v)) for n, v in faults.presets.items()]
         elif "=" in item:
             key, _, levels = item.partition("=")
             key = key.strip().removeprefix("faults.")
@@ -65,9 +120,9 @@ def parse_conditions(spec: str, faults: FaultSettings) -> list[Condition]:
                 raise InputError(f"--faults {item}: unknown fault {key!r} (faults: {', '.join(keys)})")
             for level in levels.split("/"):
                 value = _number(level.strip(), item)
-                out.append(Condition(f"{key}={value:g}", ((key, value),)))
+                out.append(Condition(f"{key}={value:g}", ((f"faults.{key}", value),)))
         elif item in faults.presets:
-            out.append(Condition(item, tuple(faults.presets[item].items())))
+            out.append(Condition(item, _faults(faults.presets[item])))
         else:
             names = ", ".join([*faults.presets, ALL, CLEAN])
             raise InputError(f"--faults {item}: no such preset (presets: {names}; or KEY=LEVEL)")
@@ -77,7 +132,7 @@ def parse_conditions(spec: str, faults: FaultSettings) -> list[Condition]:
             raise InputError(f"--faults: condition {c.name!r} given twice")
         seen.add(c.name)
         try:
-            FaultSettings.model_validate(faults.model_dump() | dict(c.overrides))
+            FaultSettings.model_validate(faults.model_dump() | {k.removeprefix("faults."): v for k, v in c.overrides})
         except ValidationError as exc:
             err = exc.errors()[0]
             where = ".".join(str(p) for p in err["loc"])
@@ -85,4 +140,4 @@ def parse_conditions(spec: str, faults: FaultSettings) -> list[Condition]:
     return out
 
 
-__all__ = ["ALL", "CLEAN", "Condition", "parse_conditions"]
+__all__ = ["ALL", "CLEAN", "Condition", "parse_conditions", "parse_grid"]

@@ -8,7 +8,7 @@ import pytest
 
 from pipeline.errors import InputError
 from pipeline.runs import bench
-from pipeline.runs.conditions import CLEAN, parse_conditions
+from pipeline.runs.conditions import CLEAN, parse_conditions, parse_grid
 from pipeline.settings import load_settings
 
 
@@ -21,10 +21,10 @@ def test_presets_grids_all_and_none(faults):
     cs = parse_conditions("none,camera_pose,rgb_noise_sigma=4/8", faults)
     assert [c.name for c in cs] == [CLEAN, "camera_pose", "rgb_noise_sigma=4", "rgb_noise_sigma=8"]
     assert cs[0].overrides == ()
-    assert dict(cs[1].overrides) == {"camera_pose_mm": 3.0, "camera_pose_deg": 0.5}
-    assert cs[3].overrides == (("rgb_noise_sigma", 8.0),)
+    assert dict(cs[1].overrides) == {"faults.camera_pose_mm": 3.0, "faults.camera_pose_deg": 0.5}
+    assert cs[3].overrides == (("faults.rgb_noise_sigma", 8.0),)
     assert [c.name for c in parse_conditions("all", faults)] == list(faults.presets)
-    assert parse_conditions("faults.nudge_m=0.005", faults)[0].overrides == (("nudge_m", 0.005),)
+    assert parse_conditions("faults.nudge_m=0.005", faults)[0].overrides == (("faults.nudge_m", 0.005),)
 
 
 @pytest.mark.parametrize(
@@ -84,3 +84,36 @@ def test_a_bench_under_two_conditions_sets_each_trials_faults(tmp_path, monkeypa
     assert stored["condition"] == "nudge"
     again = bench.run_bench(settings, trials, tmp_path / "out", workers=1, resume=True)
     assert again["conditions"] == summary["conditions"]
+
+
+def test_a_grid_over_any_setting_is_validated_value_by_value():
+    settings = load_settings()
+    cs = parse_grid("detector.grade_deg=1,2,5", settings)
+    assert [c.name for c in cs] == ["detector.grade_deg=1", "detector.grade_deg=2", "detector.grade_deg=5"]
+    assert cs[2].overrides == (("detector.grade_deg", 5.0),)
+    assert parse_grid("perception.table_plane=known", settings)[0].overrides == (("perception.table_plane", "known"),)
+    for spec, fragment in [
+        ("detector.grade_deg", "KEY=V1,V2"),
+        ("detector.grade_deg=", "KEY=V1,V2"),
+        ("detector.grade_deg=1,,2", "empty value"),
+        ("detector.grade_deg=0.01", "grade_deg"),
+        ("detector.no_such_key=1", "no setting"),
+        ("detector.grade_deg=1,1", "given twice"),
+    ]:
+        with pytest.raises(InputError, match=fragment):
+            parse_grid(spec, settings)
+
+
+def test_a_grid_trial_runs_with_its_value(tmp_path, monkeypatch):
+    seen = []
+
+    def fake(data, trial):
+        seen.append((trial.condition, data["detector"]["grade_deg"]))
+        raise RuntimeError("stop here")  # recorded as a failed trial; the value is what matters
+
+    monkeypatch.setattr(bench, "run_trial", fake)
+    settings = load_settings()
+    trials = bench.trials_for(["a"], 1, conditions=parse_grid("detector.grade_deg=2,10", settings))
+    report = bench.run_trial_safely(settings.model_dump(mode="json"), trials[1])
+    assert seen == [("detector.grade_deg=10", 10.0)] and report["success"] is False
+    assert settings.detector.grade_deg == 5  # the settings themselves untouched
