@@ -124,6 +124,7 @@ def summarise(reports: list[dict[str, Any]]) -> dict[str, Any]:
             "median_wall_s": {k: _median([r["timings_s"][k] for r in rs if k in r["timings_s"]]) for k in stages},
             "median_place_error_mm": _median([r["score"]["place_error_mm"] for r in ok]),
             "median_grasp_offset_true_mm": _median([r["score"]["grasp_offset_true_mm"] for r in ok]),
+            "median_candidates": _median([float(c) for c in map(_candidates, rs) if c is not None]),
         }
 
     objects = sorted({r["object"] for r in reports})
@@ -132,6 +133,13 @@ def summarise(reports: list[dict[str, Any]]) -> dict[str, Any]:
     if conditions != [""] and conditions:
         out["conditions"] = {c: block([r for r in reports if r.get("condition", "") == c]) for c in conditions}
     return out
+
+
+def _candidates(report: dict[str, Any]) -> int | None:
+    """The paper's n (candidates stored by step 12) of a trial's last detection, if it had one."""
+    pixel = (report.get("grasp") or {}).get("pixel") or {}
+    n = pixel.get("n_candidates")
+    return n if isinstance(n, int) else None
 
 
 def _reason_kind(reason: str | None) -> str:
@@ -166,15 +174,21 @@ def format_summary(summary: dict[str, Any]) -> str:
 
 
 def format_conditions(conditions: dict[str, Any]) -> str:
-    """One row per fault condition: trials, success at the first attempt and after retries, attempts."""
-    head = f"{'condition':<26} {'trials':>6} {'first':>6} {'final':>6} {'attempts':>8}  failures"
+    """One row per condition: trials, success at the first attempt and after retries, attempts, the
+    median detection time and the paper's n (the Grade trade-off of its Fig. 21, as pick success)."""
+    head = (
+        f"{'condition':<26} {'trials':>6} {'first':>6} {'final':>6} {'attempts':>8} {'detect ms':>9} {'n':>6}  failures"
+    )
     lines = [head, "-" * len(head)]
     for name, b in conditions.items():
         pct = lambda x: "-" if x is None else f"{100 * x:.0f}%"  # noqa: E731
         fails = ", ".join(f"{k} x{v}" for k, v in b["failure_reasons"].items()) or "-"
+        detect = b["median_wall_s"].get("detect")
+        n = b.get("median_candidates")
         lines.append(
             f"{name or 'as configured':<26} {b['trials']:>6} {pct(b['first_attempt_success_rate']):>6} "
-            f"{pct(b['success_rate']):>6} {b['attempts']:>8}  {fails}"
+            f"{pct(b['success_rate']):>6} {b['attempts']:>8} {'-' if detect is None else f'{1000 * detect:.0f}':>9} "
+            f"{'-' if n is None else f'{n:g}':>6}  {fails}"
         )
     return "\n".join(lines)
 
