@@ -1,10 +1,11 @@
-"""Headless video of a cycle from a side camera (``pickdemo run --video``): MP4 via OpenCV.
+"""Headless video of a cycle from a side camera (``pickdemo run --video``): H.264 MP4 (imageio-ffmpeg).
 
 Frames are rendered with TinyRenderer every ``round(physics_hz / fps)`` physics steps through
 :meth:`World.render_view <pipeline.sim.world.World.render_view>`, so the video shows simulated time
 at real-time speed. The side camera is a :class:`~pipeline.perception.camera.PinholeCamera` at
 ``video.eye_m`` looking at ``video.target_m`` with world z up in the image (:func:`side_camera`).
-The file is written to a temporary name and renamed when complete.
+The file is H.264 (yuv420p, the moov atom first), which every browser plays (OpenCV's ``mp4v`` is
+MPEG-4 Part 2, which Firefox does not); it is written to a temporary name and renamed when complete.
 """
 
 from __future__ import annotations
@@ -12,7 +13,6 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
-import cv2
 import numpy as np
 
 from ..errors import InputError
@@ -41,6 +41,10 @@ def side_camera(s: VideoSettings) -> PinholeCamera:
     )
 
 
+VIDEO_CODEC = "libx264"
+"""H.264, through the ffmpeg binary imageio-ffmpeg ships."""
+
+
 class VideoRecorder:
     """Collects side-camera frames during execution and writes them as an MP4."""
 
@@ -61,22 +65,33 @@ class VideoRecorder:
         return np.ascontiguousarray(rgb[..., ::-1])
 
     def write(self, path: Path) -> Path:
-        """Encode the frames as MP4 (mp4v) at ``fps``, atomically; returns the path."""
+        """Encode the frames as H.264 MP4 at ``fps``, atomically; returns the path."""
+        import imageio_ffmpeg
+
         path = Path(path)
         tmp = path.with_name(f".{path.stem}.tmp{path.suffix}")
-        writer = cv2.VideoWriter(
-            str(tmp), cv2.VideoWriter.fourcc(*"mp4v"), float(self.s.fps), (self.s.width, self.s.height)
-        )
         try:
-            if not writer.isOpened():
-                raise InputError(f"cannot open a video writer for {path}")
+            writer = imageio_ffmpeg.write_frames(
+                str(tmp),
+                (self.s.width, self.s.height),
+                fps=float(self.s.fps),
+                codec=VIDEO_CODEC,
+                pix_fmt_out="yuv420p",
+                macro_block_size=2,  # yuv420p needs even sides; other sizes are padded, not rescaled
+                output_params=["-movflags", "+faststart"],
+                ffmpeg_log_level="error",
+            )
+            writer.send(None)  # start ffmpeg
             try:
                 for frame in self.frames:
-                    writer.write(frame)
+                    writer.send(np.ascontiguousarray(frame[..., ::-1]))  # BGR -> RGB
             finally:
-                writer.release()
+                writer.close()
             os.replace(tmp, path)
-        except BaseException:  # an error or Ctrl-C while encoding: no half-written temporary file
+        except (OSError, RuntimeError) as exc:
+            tmp.unlink(missing_ok=True)
+            raise InputError(f"cannot write the video {path}: {exc}") from None
+        except BaseException:  # Ctrl-C while encoding: no half-written temporary file
             tmp.unlink(missing_ok=True)
             raise
         return path
