@@ -60,6 +60,9 @@ def run(args: argparse.Namespace) -> int:
         status = "SUCCESS" if result.success else f"FAILED ({result.failure_reason})"
         stages = ", ".join(f"{k} {v:.2f}" for k, v in result.timings_s.items())
         info(f"{result.object_name} seed {args.seed}: {status}; wall {wall:.2f} s ({stages})")
+        if len(result.attempts) > 1:
+            tried = "; ".join(f"{a.index}: {'success' if a.success else a.failure_reason}" for a in result.attempts)
+            info(f"  {len(result.attempts)} attempts ({tried})")
         if result.score is not None:
             s = result.score
             info(
