@@ -52,7 +52,6 @@ def run_clear_trial(settings: Any, ref: str, seed: int) -> dict[str, Any]:
         "object": f"clear_{layout}",
         "grasp_success": bool(report["grasp_success_rate"]),
         "place_success": report["success"],
-        "failure_reason": None if report["success"] else report["end_reason"],
         "limits": None,
         "score": None,
     }

@@ -1,10 +1,11 @@
 """A clearing run on disk: ``report.json`` and ``picks.png`` (every pick's detection, a contact sheet).
 
-``report.json`` keys: task ("clear"), layout, seed, objects, end_reason, n_objects, n_cleared,
-percent_cleared, attempts, grasp_success_rate, success (every object in the bin), cleared,
-knocked_off, out_of_view, left_in_view, median_pick_wall_s, timings_s (stage totals), picks (one
-per attempt: target, success, failure_reason, objects seen, grasp x, y, stage times), config,
-versions.
+``report.json`` keys (DESIGN.md's contract and more): task ("clear"), layout, seed, objects,
+end_reason (why the loop ended), failure_reason (the same, None when every object was cleared),
+n_objects, n_cleared, percent_cleared (0-100), attempts, grasp_success_rate (0-1), success (every
+object in the bin), cleared, knocked_off, out_of_view, left_in_view (names), median_pick_wall_s,
+timings_s (stage totals), picks (one per attempt: object, success, reason, objects seen, grasp
+box centre x, y, stage times), log_dir, config, versions.
 """
 
 from __future__ import annotations
@@ -37,6 +38,7 @@ def build_clear_report(r: ClearResult, log_dir: Path | None, wall_s: float) -> d
         "seed": r.seed,
         "objects": r.objects,
         "end_reason": r.end_reason,
+        "failure_reason": None if bool(r.objects) and len(r.cleared) == len(r.objects) else r.end_reason,
         "n_objects": len(r.objects),
         "n_cleared": len(r.cleared),
         "percent_cleared": r.percent_cleared,
@@ -51,11 +53,13 @@ def build_clear_report(r: ClearResult, log_dir: Path | None, wall_s: float) -> d
         "picks": [
             {
                 "index": p.index,
-                "target": p.target,
+                "object": p.target,
                 "success": p.success,
-                "failure_reason": p.failure_reason,
+                "reason": p.failure_reason,
                 "n_objects_seen": p.n_objects_seen,
-                "grasp_xy_m": None if p.grasp_xy_m is None else [float(v) for v in p.grasp_xy_m],
+                "grasp": None
+                if p.grasp_xy_m is None
+                else {"x_m": float(p.grasp_xy_m[0]), "y_m": float(p.grasp_xy_m[1])},
                 "timings_s": dict(p.timings_s),
             }
             for p in r.picks

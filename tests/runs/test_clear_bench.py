@@ -46,3 +46,31 @@ def test_percent_cleared_and_grasp_success_rate_per_layout_and_overall():
     assert all_["success_rate"] == pytest.approx(1 / 3) and all_["trials"] == 3
     table = format_summary(s)
     assert "scattered" in table and "90%" in table and "75%" in table
+
+
+def test_the_clear_report_has_the_design_contract_keys():
+    import numpy as np
+
+    from pipeline.runs.clear_report import build_clear_report, contact_sheet
+    from pipeline.settings import load_settings
+    from pipeline.task.clear import TOO_MANY_FAILURES, ClearResult, Pick
+
+    picks = [
+        Pick(1, "key", True, None, 2, np.array([0.5, 0.1]), np.zeros((40, 60, 3), np.uint8), {"execute": 1.0}),
+        Pick(2, "pliers", False, "object not in the bin", 1, np.array([0.4, 0.0]), None, {"execute": 1.2}),
+    ]
+    r = ClearResult(
+        load_settings(), 3, "scattered", ["key", "pliers"], picks, TOO_MANY_FAILURES, ["key"], [], [], ["pliers"]
+    )
+    report = build_clear_report(r, None, 5.0)
+    contract = {"objects", "n_objects", "cleared", "attempts", "grasp_success_rate", "percent_cleared", "knocked_off"}
+    assert contract | {"failure_reason", "picks", "log_dir"} <= set(report)
+    assert (report["n_objects"], report["attempts"], report["percent_cleared"]) == (2, 2, 50.0)
+    assert report["grasp_success_rate"] == 0.5 and report["failure_reason"] == TOO_MANY_FAILURES
+    assert {"object", "grasp", "success", "reason", "timings_s"} <= set(report["picks"][1])
+    assert report["picks"][1]["reason"] == "object not in the bin" and report["picks"][0]["grasp"] == {
+        "x_m": 0.5,
+        "y_m": 0.1,
+    }
+    sheet = contact_sheet([p.picture for p in picks if p.picture is not None])
+    assert sheet is not None and sheet.shape[0] == 360
