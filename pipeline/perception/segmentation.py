@@ -36,7 +36,7 @@ import numpy as np
 
 from ..settings import PerceptionSettings
 from .camera import RGBDFrame
-from .table_plane import TablePlane, camera_points, heights, table_plane
+from .table_plane import TablePlane, camera_points, heights, known_plane, table_plane
 
 
 @dataclass(frozen=True)
@@ -90,20 +90,10 @@ class SceneMask:
 
 
 def height_above_table(frame: RGBDFrame, table_z: float) -> np.ndarray:
-    """(H, W) float32 height above ``table_z`` of the surface each pixel sees, metres (NaN where the
-    depth is not finite).
-
-    A pixel's ray in the world is linear in ``(u, v)``: its world z per metre of depth is
-    ``r(u, v) = R[2] @ K^-1 [u, v, 1]``, so the height is ``z_cam + depth * r(u, v) - table_z``
-    without deprojecting every pixel.
-    """
-    cam = frame.camera
-    h, w = frame.depth_m.shape
-    a, b, c = cam.T_world_cam[2, :3] @ np.linalg.inv(cam.K)  # world z of the ray per unit u, v and 1
-    r = (np.float32(a) * np.arange(w, dtype=np.float32))[None, :] + (
-        np.float32(b) * np.arange(h, dtype=np.float32) + np.float32(c)
-    )[:, None]
-    return np.float32(cam.T_world_cam[2, 3] - table_z) + frame.depth_m.astype(np.float32) * r
+    """(H, W) float32 height above the world plane ``z = table_z`` as the camera model sees it,
+    metres (NaN where the depth is not finite): :func:`segment` with ``perception.table_plane:
+    known`` (:mod:`pipeline.perception.table_plane`)."""
+    return heights(camera_points(frame), known_plane(frame.camera, table_z))
 
 
 def denoised(height: np.ndarray, median_px: int) -> np.ndarray:

@@ -18,7 +18,6 @@ run) or ``ray`` (``ray.remote`` tasks, if the optional ``ray`` package is instal
 from __future__ import annotations
 
 import contextlib
-import copy
 import json
 import re
 import statistics
@@ -35,7 +34,7 @@ from ..errors import InputError
 from ..settings import Settings, validate_settings
 from . import runlog
 from .clear_bench import format_clear, parse_scene_ref, run_clear_trial, summarise_clear
-from .conditions import Condition
+from .conditions import Condition, with_values
 from .workers import run_in_workers, sigint_ignored
 
 
@@ -432,16 +431,7 @@ def _dead(trial: Trial, reason: str) -> dict[str, Any]:
 
 def with_overrides(data: dict, trial: Trial) -> dict:
     """The settings data of ``trial``: ``data`` with the trial's (dotted key, value) overrides."""
-    if not trial.overrides:
-        return data
-    out = copy.deepcopy(data)
-    for key, value in trial.overrides:
-        *path, last = key.split(".")
-        node = out
-        for part in path:
-            node = node[part]
-        node[last] = value
-    return out
+    return with_values(data, trial.overrides) if trial.overrides else data
 
 
 def run_trial_safely(data: dict, trial: Trial) -> dict[str, Any]:

@@ -15,6 +15,7 @@ own ``faults`` section; a condition's name is the preset's or ``KEY=V``.
 from __future__ import annotations
 
 import copy
+from collections.abc import Iterable
 from dataclasses import dataclass
 from typing import Any
 
@@ -56,7 +57,7 @@ def parse_grid(spec: str, settings: Settings) -> list[Condition]:
         if not text:
             raise InputError(f"--grid {spec!r}: an empty value between commas")
         try:
-            trial = validate_settings(_with(data, key, parse_yaml(text)))
+            trial = validate_settings(with_values(data, [(key, parse_yaml(text))]))
         except (ConfigError, KeyError, TypeError) as exc:
             raise InputError(f"--grid {key}={text}: {exc}") from None
         value = _get(trial.model_dump(mode="json"), key)
@@ -67,17 +68,20 @@ def parse_grid(spec: str, settings: Settings) -> list[Condition]:
     return out
 
 
-def _with(data: dict, key: str, value: Any) -> dict:
+def with_values(data: dict, pairs: Iterable[tuple[str, Any]]) -> dict:
+    """A deep copy of settings ``data`` with each (dotted key, value) of ``pairs`` set; KeyError
+    for a key that is not a setting."""
     out = copy.deepcopy(data)
-    *path, last = key.split(".")
-    node = out
-    for part in path:
-        if not isinstance(node.get(part), dict):
+    for key, value in pairs:
+        *path, last = key.split(".")
+        node = out
+        for part in path:
+            if not isinstance(node.get(part), dict):
+                raise KeyError(f"no setting {key!r}")
+            node = node[part]
+        if last not in node:
             raise KeyError(f"no setting {key!r}")
-        node = node[part]
-    if last not in node:
-        raise KeyError(f"no setting {key!r}")
-    node[last] = value
+        node[last] = value
     return out
 
 
@@ -140,4 +144,4 @@ def parse_conditions(spec: str, faults: FaultSettings) -> list[Condition]:
     return out
 
 
-__all__ = ["ALL", "CLEAN", "Condition", "parse_conditions", "parse_grid"]
+__all__ = ["ALL", "CLEAN", "Condition", "parse_conditions", "parse_grid", "with_values"]

@@ -12,14 +12,19 @@ import sys
 from contextlib import contextmanager
 
 
-@contextmanager
-def silenced_fds():
-    """Redirect file descriptors 1 and 2 to /dev/null for the duration of the block."""
+def _flush_std() -> None:
+    """Flush Python's own stdout and stderr buffers before their descriptors are moved."""
     for stream in (sys.stdout, sys.stderr):
         try:
             stream.flush()
         except (AttributeError, ValueError):
             pass
+
+
+@contextmanager
+def silenced_fds():
+    """Redirect file descriptors 1 and 2 to /dev/null for the duration of the block."""
+    _flush_std()
     try:
         saved = [os.dup(1), os.dup(2)]
     except OSError:  # no real descriptors (embedded interpreter): nothing to silence
@@ -45,11 +50,7 @@ def stdout_to_stderr():
     simulator runs (PyBullet's URDF warnings, for example) lands on stderr; the command's JSON
     object is printed after the block, on the real stdout.
     """
-    for stream in (sys.stdout, sys.stderr):
-        try:
-            stream.flush()
-        except (AttributeError, ValueError):
-            pass
+    _flush_std()
     try:
         saved = os.dup(1)
         os.dup2(2, 1)

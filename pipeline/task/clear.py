@@ -136,10 +136,6 @@ def _body_under(world: World, xy: np.ndarray, bodies: dict[int, str]) -> int | N
     return best
 
 
-def _settle_all(world: World, bodies: list[int], settings: Settings) -> None:
-    settle_all(world, bodies, settings.scene, settings.clear.settle_max_s)
-
-
 def run_clear(
     settings: Settings,
     object_refs: list[str],
@@ -226,7 +222,7 @@ def _pick(
         t[stage] = t.get(stage, 0.0) + time.perf_counter() - t0
 
     s = time.perf_counter()
-    _settle_all(world, left, settings)
+    settle_all(world, left, settings.scene, settings.clear.settle_max_s)
     timed("settle", s)
     s = time.perf_counter()
     frame: RGBDFrame = faults.corrupt_frame(world.capture(camera), settings.faults, world.rng)
@@ -274,7 +270,7 @@ def _pick(
     s = time.perf_counter()
     hook = (lambda i: on_step(world, i)) if on_step is not None else None
     Executor(world, robot, target, world.table_id, settings.motion).run(segments, hook)
-    _settle_all(world, [b for b in bodies if b != target] + [target], settings)
+    settle_all(world, list(bodies), settings.scene, settings.clear.settle_max_s)
     timed("execute", s)
     ok = the_bin.contains(world, target)
     reason = None if ok else "object not in the bin"

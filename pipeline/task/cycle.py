@@ -20,6 +20,7 @@ from ..errors import InputError
 from ..frames import make_T
 from ..motion.execution import ExecutionLog, Executor
 from ..motion.planning import Limits, PlanningError, Segment
+from ..objects.scene import settle_all
 from ..objects.source import resolve
 from ..objects.spawn import SpawnedObject, centroid_pose, spawn
 from ..perception.camera import RGBDFrame, model_camera
@@ -192,7 +193,7 @@ def _attempt(
     nudged = np.zeros(2)
     try:
         with _timed(t, "setup"):
-            _settle_before_capture(world, obj.body_id, settings)
+            settle_all(world, [obj.body_id], settings.scene, settings.motion.settle_max_s)
             result.true_centroid_world = centroid_pose(world, obj.body_id)[:3, 3].copy()
         with _timed(t, "capture"):
             result.frame = faults.corrupt_frame(world.capture(camera), settings.faults, world.rng)
@@ -288,23 +289,6 @@ def _settle(world: World, body: int, settings: Settings) -> float:
             return speed
         world.step()
     return _object_speed(world, body)
-
-
-def _settle_before_capture(world: World, body: int, settings: Settings) -> int:
-    """Step until the dropped object has been at rest (``scene.sleep_speed_m_s`` /
-    ``sleep_spin_rad_s``) for ``scene.sleep_after_steps`` steps, at most ``motion.settle_max_s``;
-    it then sleeps until the fingers come near (``scene.sleep_at_rest``). The steps taken."""
-    scene = settings.scene
-    still = 0
-    n_max = world.steps_for(settings.motion.settle_max_s)
-    for n in range(1, n_max + 1):
-        world.step()
-        still = still + 1 if world.slower_than(body, scene.sleep_speed_m_s, scene.sleep_spin_rad_s) else 0
-        if still >= scene.sleep_after_steps:
-            if scene.sleep_at_rest:
-                world.put_to_sleep(body)
-            return n
-    return n_max
 
 
 def _mark_place(world: World, settings: Settings) -> int:
