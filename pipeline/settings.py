@@ -19,11 +19,19 @@ from typing import Annotated, Any
 import yaml
 from pydantic import AliasChoices, BaseModel, ConfigDict, Field, ValidationError, model_validator
 
+from . import resources
 from .errors import ConfigError
 
-REPO_ROOT = Path(__file__).resolve().parent.parent
-CONFIG_DIR = REPO_ROOT / "configs"
-DEFAULT_CONFIG = CONFIG_DIR / "default.yaml"
+DEFAULT_CONFIG_PARTS = ("configs", "default.yaml")
+"""The default config inside the shipped data (:mod:`pipeline.resources`)."""
+
+
+def default_config() -> Path:
+    """The shipped ``configs/default.yaml`` (``ConfigError`` if the install lacks its data)."""
+    try:
+        return resources.data_path(*DEFAULT_CONFIG_PARTS)
+    except resources.DataNotFound as exc:
+        raise ConfigError(str(exc)) from None
 
 
 class Section(BaseModel):
@@ -1016,20 +1024,21 @@ def _merge(base: dict[str, Any], user: dict[str, Any]) -> None:
 
 
 def load_settings(
-    path: str | Path | None = None, overrides: list[str] | tuple[str, ...] = (), defaults: str | Path = DEFAULT_CONFIG
+    path: str | Path | None = None, overrides: list[str] | tuple[str, ...] = (), defaults: str | Path | None = None
 ) -> Settings:
     """The defaults (``configs/default.yaml``), a user config ``path`` merged over them key by key,
     then the ``--set`` overrides; validated.
 
     A user config needs only the keys it changes (``detector: {grade_deg: 10}`` is a whole file);
-    ``defaults`` must set every key.
+    ``defaults`` (the shipped ``configs/default.yaml`` unless given) must set every key.
 
     Raises:
         ConfigError: missing or unreadable file, unknown or missing key, value out of range.
     """
-    data = _read_yaml(Path(defaults))
+    defaults = default_config() if defaults is None else Path(defaults)
+    data = _read_yaml(defaults)
     _canonical_keys(data)
-    if path is not None and Path(path).resolve() != Path(defaults).resolve():
+    if path is not None and Path(path).resolve() != defaults.resolve():
         user = _read_yaml(Path(path))
         _canonical_keys(user)
         _merge(data, user)

@@ -12,9 +12,9 @@ import pytest
 
 from pipeline.cli import main
 from pipeline.detector import synthetic as syn
-from pipeline.settings import REPO_ROOT
+from pipeline.resources import data_path
 
-EXAMPLE = str(REPO_ROOT / "objects" / "images" / "scissors.png")
+EXAMPLE = str(data_path("objects", "images", "scissors.png"))
 DETECT_KEYS = {
     "found",
     "u",

@@ -3,7 +3,7 @@
 The graph is built from the ``ast`` of every module under ``pipeline/``: every ``import`` and
 ``from ... import`` counts, at module level or inside a function (lazy), including type-only ones.
 A node is a subpackage (``sim``, ``perception``, ``detector``, ...) or a top-level module
-(``settings``, ``frames``, ``errors``, ``atomic``, ``cli``).
+(``settings``, ``frames``, ``errors``, ``atomic``, ``resources``, ``cli``).
 """
 
 from __future__ import annotations
@@ -18,7 +18,7 @@ import pytest
 import pipeline
 
 ROOT = Path(pipeline.__file__).resolve().parent
-BASE = {"settings", "frames", "errors"}
+BASE = {"settings", "frames", "errors", "resources"}  # resources: where the shipped data lives
 SHARED = BASE | {"atomic"}  # top-level utilities any subpackage may use (atomic: atomic file writes)
 STAGES = ("sim", "perception", "detector", "robot", "motion", "task", "calibration", "runs")
 

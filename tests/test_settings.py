@@ -6,7 +6,7 @@ import pytest
 import yaml
 
 from pipeline.errors import ConfigError
-from pipeline.settings import DEFAULT_CONFIG, load_settings, validate_settings
+from pipeline.settings import default_config, load_settings, validate_settings
 
 
 def test_defaults_are_table_1():
@@ -74,14 +74,14 @@ def test_settings_are_frozen():
 
 def test_default_yaml_is_complete_and_valid():
     # configs/default.yaml is the one source of defaults: it validates on its own, with every key set.
-    data = yaml.safe_load(DEFAULT_CONFIG.read_text())
+    data = yaml.safe_load(default_config().read_text())
     settings = validate_settings(data)
     assert settings == load_settings()
     assert settings.model_dump(exclude_unset=True) == settings.model_dump()
 
 
 def test_a_key_missing_from_the_defaults_is_named_in_one_line(tmp_path):
-    data = yaml.safe_load(DEFAULT_CONFIG.read_text())
+    data = yaml.safe_load(default_config().read_text())
     del data["detector"]["A"]
     del data["scene"]["camera"]["far_m"]
     broken = tmp_path / "defaults.yaml"
@@ -94,7 +94,7 @@ def test_a_key_missing_from_the_defaults_is_named_in_one_line(tmp_path):
     with pytest.raises(ConfigError, match=r"^scene\.camera\.far_m: missing key$"):
         load_settings(defaults=broken)
     with pytest.raises(ConfigError, match=r"^video: missing key$"):
-        validate_settings({k: v for k, v in yaml.safe_load(DEFAULT_CONFIG.read_text()).items() if k != "video"})
+        validate_settings({k: v for k, v in yaml.safe_load(default_config().read_text()).items() if k != "video"})
 
 
 def test_a_partial_user_config_is_merged_over_the_defaults(tmp_path):

@@ -101,7 +101,7 @@ def run(args: argparse.Namespace) -> int:
         check_output_dir(args.out, "--out")
     settings = settings_from(args)
     objects = cycle_set_from(args, settings)
-    out = Path(args.out) if args.out else runlog.LOGS_DIR / f"bench_{runlog.utc_stamp()}"
+    out = Path(args.out) if args.out else runlog.logs_dir() / f"bench_{runlog.utc_stamp()}"
     if args.faults is not None and args.grid is not None:
         raise InputError("--faults and --grid: give one of them")
     conditions = parse_conditions(args.faults, settings.faults) if args.faults is not None else []

@@ -129,7 +129,7 @@ def draw(report: CalibrationReport) -> np.ndarray:
 
 def default_out_dir() -> Path:
     """``logs/calibrate_<UTC time>``."""
-    return runlog.LOGS_DIR / f"calibrate_{runlog.utc_stamp()}"
+    return runlog.logs_dir() / f"calibrate_{runlog.utc_stamp()}"
 
 
 def run(args: argparse.Namespace) -> int:

@@ -1,7 +1,7 @@
 """``pickdemo objects list|build|check|sheet|generate``: the objects, their files and their checks.
 
 * ``list``: registered names with size, mass, holes and whether the cache is current.
-* ``build [NAME ...] [--force]``: generate (or reuse) meshes and URDFs under ``objects/build/``.
+* ``build [NAME ...] [--force]``: generate (or reuse) meshes and URDFs in the object cache (``objects/build/`` in a checkout).
 * ``check [NAME|PATH ...]``: verify objects (all registered ones by default); exit 1 if any fails.
 * ``sheet [--out PNG]``: contact sheet of every object as the camera sees it, with the detector's grasp.
 * ``generate [--count N] [--seed S] [--out PNG]``: build the seeded random primitives
@@ -100,7 +100,7 @@ def _list(args, settings) -> int:
     rows: list[dict[str, Any]] = []
     for name in catalog.names():
         spec = catalog.spec(name)
-        hit = cached(spec, catalog.BUILD_DIR)
+        hit = cached(spec, catalog.build_dir())
         rows.append(
             {
                 "name": name,
@@ -135,7 +135,7 @@ def _build(args, settings) -> int:
     out = []
     for ref in _refs(args):
         if ref in catalog.names():
-            asset, built = build(catalog.spec(ref), catalog.BUILD_DIR, force=args.force)
+            asset, built = build(catalog.spec(ref), catalog.build_dir(), force=args.force)
         else:
             asset, built = resolve(ref, settings.objects), False
         out.append(asset.summary() | {"rebuilt": built})
@@ -250,7 +250,7 @@ def _generate(args, settings) -> int:
         raise InputError(f"--seed {args.seed}: must be a non-negative integer")
     t0 = time.perf_counter()
     rows, assets = [], []
-    root = primitives.PRIMITIVES_DIR
+    root = primitives.primitives_dir()
     for seed in range(args.seed, args.seed + args.count):
         spec = primitives.generate(seed)
         asset, built = primitives.build(spec, root)

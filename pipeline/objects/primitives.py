@@ -36,7 +36,7 @@ import numpy as np
 from ..errors import InputError
 from .asset import ObjectAsset
 from .cache import COLLISION_FILE, HASH_CHARS, VISUAL_FILE, install_build, prune_builds, read_cached
-from .catalog import BUILD_DIR
+from .catalog import build_dir
 from .mesh import mass_properties, obj_text
 from .primitive_shapes import shape
 from .spec import BUILDER_VERSION, DEFAULT_RESTITUTION, DEFAULT_ROLLING_FRICTION, DEFAULT_SPINNING_FRICTION
@@ -84,7 +84,6 @@ ROUND_ROLLING_FRICTION = 0.002
 ROUND_KINDS = ("cylinder", "capsule")
 NAME_PREFIX = "primitive_"
 BUILD_SUBDIR = "primitives"
-PRIMITIVES_DIR = BUILD_DIR / BUILD_SUBDIR
 #: Dimension draws allowed to find a volume whose mass range is not empty (at most about 1 in 6
 #: draws is refused: small standing cylinders).
 DRAWS_MAX = 1000
@@ -347,12 +346,19 @@ def seed_of(name: str) -> int:
 
 
 # --- files -----------------------------------------------------------------------------------------
-def build(spec: PrimitiveSpec, root: Path = PRIMITIVES_DIR, force: bool = False) -> tuple[ObjectAsset, bool]:
-    """Build (or reuse) ``<root>/<name>-<hash12>/`` for ``spec``; returns (asset, built).
+def primitives_dir() -> Path:
+    """``<object cache>/primitives/``, where generated primitives are built."""
+    return build_dir() / BUILD_SUBDIR
+
+
+def build(spec: PrimitiveSpec, root: Path | None = None, force: bool = False) -> tuple[ObjectAsset, bool]:
+    """Build (or reuse) ``<root>/<name>-<hash12>/`` (default root :func:`primitives_dir`) for
+    ``spec``; returns (asset, built).
 
     Raises:
         InputError: the folder cannot be written.
     """
+    root = root or primitives_dir()
     key = spec.content_hash()
     target = root / f"{spec.name}-{key[:HASH_CHARS]}"
     if not force and (hit := read_cached(target, key)) is not None:
@@ -387,6 +393,6 @@ def build(spec: PrimitiveSpec, root: Path = PRIMITIVES_DIR, force: bool = False)
     return asset, True
 
 
-def get(seed: int, root: Path = PRIMITIVES_DIR) -> ObjectAsset:
+def get(seed: int, root: Path | None = None) -> ObjectAsset:
     """The built asset of ``primitive_<seed>``, building it if its cache is missing or stale."""
     return build(generate(seed), root)[0]

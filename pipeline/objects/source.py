@@ -34,10 +34,11 @@ USER_BUILD_DIR = "user"
 
 
 def resolve(
-    ref: str, settings: ObjectsSettings, build_root: Path = catalog.BUILD_DIR, specs_dir: Path = catalog.SPECS_DIR
+    ref: str, settings: ObjectsSettings, build_root: Path | None = None, specs: Path | None = None
 ) -> ObjectAsset:
     """The asset named by ``ref``: a registered name, ``primitive_<N>`` (the primitive of seed N,
-    built on demand under ``<build_root>/primitives/``), a ``.urdf`` path, an ``.obj``/``.stl`` path,
+    built on demand under ``<build_root>/primitives/``; ``build_root`` defaults to the object cache,
+    :func:`pipeline.resources.cache_root`), a ``.urdf`` path, an ``.obj``/``.stl`` path,
     or the path of a spec file (``.yaml``, the format of ``objects/specs/``) not yet registered.
 
     Raises:
@@ -45,6 +46,7 @@ def resolve(
             file, unsupported suffix, broken URDF or mesh.
     """
     ref = str(ref).strip()
+    build_root = build_root or catalog.build_dir()
     if not ref:
         raise InputError("empty object name")
     path = Path(ref).expanduser()
@@ -53,7 +55,7 @@ def resolve(
     if not looks_like_path and ref.startswith(primitives.NAME_PREFIX):
         return primitives.get(primitives.seed_of(ref), build_root / primitives.BUILD_SUBDIR)
     if not looks_like_path:
-        return catalog.get(ref, specs_dir, build_root)
+        return catalog.get(ref, specs, build_root)
     if not path.exists():
         raise InputError(f"object file not found: {path}")
     if suffix in URDF_SUFFIXES:
@@ -91,7 +93,7 @@ def _load_mesh(path: Path, scale: float) -> trimesh.Trimesh:
     return mesh
 
 
-def user_mesh(path: Path, settings: ObjectsSettings, build_root: Path = catalog.BUILD_DIR) -> ObjectAsset:
+def user_mesh(path: Path, settings: ObjectsSettings, build_root: Path | None = None) -> ObjectAsset:
     """Build (or reuse) a URDF around a user OBJ/STL, scaled by ``settings.mesh_scale``, with the
     density, friction, colour and V-HACD limits of ``settings.mesh_*`` (all part of the cache key).
 
@@ -111,7 +113,7 @@ def user_mesh(path: Path, settings: ObjectsSettings, build_root: Path = catalog.
         "vhacd_resolution": settings.mesh_vhacd_resolution,
     }
     key = hashlib.sha256(data + json.dumps(params, sort_keys=True).encode()).hexdigest()
-    root = build_root / USER_BUILD_DIR
+    root = (build_root or catalog.build_dir()) / USER_BUILD_DIR
     target = root / f"{path.stem}-{key[:HASH_CHARS]}"
     if (target / META_FILE).is_file():
         try:

@@ -11,7 +11,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from ..settings import REPO_ROOT, Settings
+from ..settings import Settings
 from ..sim.world import World
 from .asset import ObjectAsset
 from .check import ObjectReport, check_decomposition_exact, check_grip, check_mass, check_meshes
@@ -39,7 +39,7 @@ def robot_hand(settings: Settings) -> Hand:
     from ..robot.description import load_robot_description
     from ..robot.gripper import gripper_geometry
 
-    g = gripper_geometry(load_robot_description(REPO_ROOT / settings.robot.description))
+    g = gripper_geometry(load_robot_description(settings.robot.description))
     return Hand(opening_m=g.max_opening_m, pad_width_m=g.finger_width_m, pad_thickness_m=g.tip_thickness_m)
 
 

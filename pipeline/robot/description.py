@@ -23,7 +23,8 @@ import yourdfpy
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
 from ..errors import ConfigError
-from ..settings import REPO_ROOT, parse_yaml, read_text_file, yaml_problem
+from ..resources import locate
+from ..settings import parse_yaml, read_text_file, yaml_problem
 
 PACKAGE_PREFIX = "package://"
 
@@ -73,10 +74,9 @@ class RobotSpec(BaseModel):
 
 
 def load_spec(path: str | Path) -> RobotSpec:
-    """Read and validate a robot YAML (relative paths are taken from the repository root)."""
-    path = Path(path)
-    if not path.is_absolute():
-        path = REPO_ROOT / path
+    """Read and validate a robot YAML (a relative path names a shipped description, ``robots/panda.yaml``,
+    or else a file relative to the current directory: :func:`pipeline.resources.locate`)."""
+    path = locate(path)
     if not path.is_file():
         raise ConfigError(f"robot description not found: {path}")
     try:
@@ -212,7 +212,7 @@ def load_robot_description(path: str | Path) -> Description:
 
     Kept per process for each (file, modification time): a bench worker parses the robot once, not
     once per cycle. The description is read-only; an edited spec file is read again."""
-    p = Path(path) if Path(path).is_absolute() else REPO_ROOT / path
+    p = locate(path)
     try:
         stat = p.stat()
     except OSError:

@@ -17,9 +17,8 @@ from typing import Any
 import numpy as np
 
 from .. import atomic
-from ..settings import REPO_ROOT
 
-LOGS_DIR = REPO_ROOT / "logs"
+LOGS_SUBDIR = "logs"
 DISTRIBUTION = "pickdemo"
 
 
@@ -29,9 +28,14 @@ def utc_stamp(now: _dt.datetime | None = None) -> str:
     return now.strftime("%Y%m%dT%H%M%SZ")
 
 
+def logs_dir() -> Path:
+    """``logs/`` of the current directory: where runs go unless ``--out`` says otherwise."""
+    return Path.cwd() / LOGS_SUBDIR
+
+
 def run_dir(object_name: str, seed: int, root: Path | None = None) -> Path:
     """A new, unique run folder ``<root>/<UTC time>_<object>_<seed>`` (created)."""
-    base = (root or LOGS_DIR) / f"{utc_stamp()}_{atomic.safe_name(object_name, 'object')}_{seed}"
+    base = (root or logs_dir()) / f"{utc_stamp()}_{atomic.safe_name(object_name, 'object')}_{seed}"
     os.makedirs(base.parent, exist_ok=True)
     path, k = base, 1
     while True:  # mkdir itself decides: two runs starting in the same second get different folders

@@ -42,10 +42,9 @@ def capture_detections(world: World, assets: list[ObjectAsset], settings: Settin
     from ..perception.segmentation import segment
     from ..robot.description import load_robot_description
     from ..robot.gripper import gripper_geometry
-    from ..settings import REPO_ROOT
     from ..task.detection import detect_grasp
 
-    gripper = gripper_geometry(load_robot_description(REPO_ROOT / settings.robot.description))
+    gripper = gripper_geometry(load_robot_description(settings.robot.description))
     xy = world.camera.position_m[:2]
     out = []
     for asset in assets:

@@ -10,11 +10,12 @@ from pipeline.detector import NO_BACKGROUND, detect, load_image
 from pipeline.detector import synthetic as syn
 from pipeline.detector.binarize import BORDER, FIXED, OTSU, BorderModel, binarize, binarize_with
 from pipeline.errors import ConfigError
-from pipeline.settings import BINARIZATIONS, REPO_ROOT, load_settings
+from pipeline.resources import data_path
+from pipeline.settings import BINARIZATIONS, load_settings
 from tests.conftest import with_params
 
 NOISE = 0.02  # gray standard deviation added to the synthetic scenes
-EXAMPLES = [REPO_ROOT / "objects" / "images" / f"{name}.png" for name in ("scissors", "pliers")]
+EXAMPLES = [data_path("objects", "images", f"{name}.png") for name in ("scissors", "pliers")]
 
 
 def scene(object_gray: float, background_gray: float, noise_sd: float = NOISE, seed: int = 0) -> np.ndarray:

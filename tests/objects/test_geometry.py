@@ -190,7 +190,7 @@ def test_building_every_object_is_fast(tmp_path):
 
 
 def test_spec_files_are_plain_yaml_named_after_their_object():
-    for path in catalog.SPECS_DIR.glob("*.yaml"):
+    for path in catalog.specs_dir().glob("*.yaml"):
         data = yaml.safe_load(path.read_text())
         assert data["name"] == path.stem
 

@@ -224,7 +224,7 @@ def _run(capsys, *argv):
 
 
 def test_generate_json_is_one_object_and_the_table_has_a_row_each(tmp_path, capsys, monkeypatch):
-    monkeypatch.setattr(primitives, "PRIMITIVES_DIR", tmp_path)
+    monkeypatch.setenv("PICKDEMO_CACHE_DIR", str(tmp_path))
     code, out, _ = _run(capsys, "generate", "--count", "3", "--seed", "4", "--json")
     data = json.loads(out)
     assert code == 0 and [o["name"] for o in data["objects"]] == ["primitive_4", "primitive_5", "primitive_6"]
@@ -233,7 +233,7 @@ def test_generate_json_is_one_object_and_the_table_has_a_row_each(tmp_path, caps
         "hash": None,
         "rebuilt": None,
     }
-    assert all(o["rebuilt"] for o in data["objects"]) and len(list(tmp_path.iterdir())) == 3
+    assert all(o["rebuilt"] for o in data["objects"]) and len(list((tmp_path / "primitives").iterdir())) == 3
     code, out, _ = _run(capsys, "generate", "--count", "2")
     lines = out.strip().splitlines()
     assert code == 0 and len(lines) == 3 and lines[1].startswith("primitive_0") and "mass g" in lines[0]

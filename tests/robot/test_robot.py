@@ -14,8 +14,9 @@ from pipeline.errors import ConfigError
 from pipeline.frames import make_T, pose_error, rot_z
 from pipeline.perception.camera import model_camera
 from pipeline.perception.locate import R_WORLD_TCP_DOWN
+from pipeline.resources import data_root
 from pipeline.robot.description import load_robot_description, load_spec, resolve_package_uri
-from pipeline.settings import REPO_ROOT, load_settings
+from pipeline.settings import load_settings
 from pipeline.task.detector_box import derive_box_px, detector_settings, work_pixel_size_m
 
 
@@ -28,14 +29,14 @@ def test_description_resolves_from_the_installed_package_not_the_working_directo
         os.chdir(cwd)
     assert "package://" not in desc.urdf_xml
     assert "site-packages" in str(desc.root) and desc.root.is_dir()
-    assert not list(REPO_ROOT.glob("robots/**/*.stl")) and not list(REPO_ROOT.glob("robots/**/*.dae"))
+    assert not list(data_root().glob("robots/**/*.stl")) and not list(data_root().glob("robots/**/*.dae"))
     assert resolve_package_uri("package://example-robot-data/a/b.stl", Path("/x")) == "/x/a/b.stl"
 
 
 def test_a_wrong_name_in_the_spec_is_a_config_error(settings, tmp_path):
     spec = load_spec(settings.robot.description)
     bad = tmp_path / "bad.yaml"
-    bad.write_text((REPO_ROOT / settings.robot.description).read_text().replace(spec.tcp_link, "no_such_link"))
+    bad.write_text((data_root() / settings.robot.description).read_text().replace(spec.tcp_link, "no_such_link"))
     with pytest.raises(ConfigError, match="no_such_link"):
         load_robot_description(bad)
 

@@ -1,0 +1,138 @@
+"""Where the shipped data lives: the default config, the robot descriptions, the object specs and images.
+
+The checkout's top-level ``configs/``, ``robots/`` and ``objects/`` are the one place this data is
+edited. A wheel carries a copy as package data under ``pipeline/_data/`` (``setup.py`` copies it at
+build time with :func:`copy_shipped`), found through :mod:`importlib.resources`; a checkout (an
+editable install, the tests) reads the top-level folders. Code never builds these paths itself: it
+asks :func:`data_path`.
+
+Files a user brings (``--config``, ``--object PATH``, meshes, URDFs) are given by path and read from
+there. Output goes to the current directory's ``logs/`` unless ``--out`` says otherwise
+(:mod:`pipeline.runs.runlog`). Generated object files are a cache (:func:`cache_root`).
+
+This module uses the standard library only: ``setup.py`` loads it by file path at build time.
+"""
+
+from __future__ import annotations
+
+import os
+import shutil
+from importlib import resources
+from pathlib import Path
+
+PACKAGE = "pipeline"
+DATA_SUBDIR = "_data"
+"""Folder of the package data inside an installed ``pipeline`` package."""
+
+SHIPPED: dict[str, tuple[str, ...]] = {
+    "configs": ("*.yaml",),
+    "robots": ("*.yaml",),
+    "objects": ("README.md", "specs/*.yaml", "images/*.png"),
+}
+"""Top-level folder -> the glob patterns (relative to it) of the files that ship; nothing else does
+(``objects/build/``, the cache of generated files, stays behind)."""
+
+MARKER = ("configs", "default.yaml")
+"""A file every data root holds."""
+
+CACHE_ENV = "PICKDEMO_CACHE_DIR"
+"""Environment variable naming the folder for generated object files (overrides :func:`cache_root`)."""
+
+_CHECKOUT = Path(__file__).resolve().parent.parent
+
+
+class DataNotFound(RuntimeError):
+    """Neither package data nor a checkout's data folders were found (a broken install)."""
+
+
+def packaged_root() -> Path | None:
+    """``pipeline/_data`` of the installed package when it holds the data (a wheel), else None."""
+    root = resources.files(PACKAGE).joinpath(DATA_SUBDIR)
+    if not isinstance(root, Path):  # a zipped install: PyBullet and OpenCV need real files
+        return None
+    return root if root.joinpath(*MARKER).is_file() else None
+
+
+def in_checkout() -> bool:
+    """True when the data is read from a source checkout rather than from package data."""
+    return packaged_root() is None and _CHECKOUT.joinpath(*MARKER).is_file()
+
+
+def data_root() -> Path:
+    """The folder holding ``configs/``, ``robots/`` and ``objects/``: package data if the installed
+    package carries it, else the checkout's top level.
+
+    Raises:
+        DataNotFound: neither holds ``configs/default.yaml``.
+    """
+    packaged = packaged_root()
+    if packaged is not None:
+        return packaged
+    if _CHECKOUT.joinpath(*MARKER).is_file():
+        return _CHECKOUT
+    raise DataNotFound(
+        f"pickdemo's data ({'/'.join(MARKER)}) is missing from {resources.files(PACKAGE)}: reinstall the package"
+    )
+
+
+def data_path(*parts: str) -> Path:
+    """A shipped file or folder, e.g. ``data_path("configs", "default.yaml")`` (it may not exist:
+    callers report a missing file in their own terms)."""
+    return data_root().joinpath(*parts)
+
+
+def locate(path: str | Path) -> Path:
+    """A path from a config value: absolute as given; relative, the shipped file of that name if
+    there is one (``robots/panda.yaml``), else the file relative to the current directory (a user's)."""
+    p = Path(path).expanduser()
+    if p.is_absolute():
+        return p
+    shipped = data_path(*p.parts)
+    return shipped if shipped.exists() else Path.cwd() / p
+
+
+def cache_root() -> Path:
+    """Folder for generated object files (meshes, URDFs), cached by content hash.
+
+    ``$PICKDEMO_CACHE_DIR`` if set; in a checkout ``objects/build/`` (git-ignored, beside the specs);
+    for an installed package the user cache (``$XDG_CACHE_HOME/pickdemo``, default
+    ``~/.cache/pickdemo``), since site-packages is not the program's to write.
+    """
+    env = os.environ.get(CACHE_ENV)
+    if env:
+        return Path(env).expanduser()
+    if in_checkout():
+        return _CHECKOUT / "objects" / "build"
+    base = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
+    return Path(base) / "pickdemo"
+
+
+def shipped_files(source_root: Path) -> list[Path]:
+    """The data files under ``source_root`` that ship (relative paths, sorted)."""
+    found: set[Path] = set()
+    for folder, patterns in SHIPPED.items():
+        for pattern in patterns:
+            found.update(p.relative_to(source_root) for p in (source_root / folder).glob(pattern) if p.is_file())
+    return sorted(found)
+
+
+def copy_shipped(source_root: Path, dest: Path) -> list[Path]:
+    """Copy the shipped data files of ``source_root`` (a checkout) into ``dest`` (which becomes a
+    data root); returns the relative paths copied."""
+    files = shipped_files(source_root)
+    for rel in files:
+        target = dest / rel
+        target.parent.mkdir(parents=True, exist_ok=True)
+        shutil.copy2(source_root / rel, target)
+    return files
+
+
+def stage_package(dest: Path) -> Path:
+    """A self-contained copy of the ``pipeline`` package (code plus ``_data``) at ``dest/pipeline``,
+    as a wheel would install it; returns that folder. Used to ship the code to machines that only
+    have the dependencies (a Ray cluster's runtime_env)."""
+    package_dir = Path(str(resources.files(PACKAGE)))
+    target = dest / PACKAGE
+    shutil.copytree(package_dir, target, ignore=shutil.ignore_patterns("__pycache__", "*.pyc", DATA_SUBDIR))
+    copy_shipped(data_root(), target / DATA_SUBDIR)
+    return target
