@@ -1,4 +1,4 @@
-"""Generated files of an object, cached by content hash under ``objects/build/``.
+"""Generated files of an object, cached by content hash in the object cache (:func:`pipeline.resources.cache_root`: ``objects/build/`` in a checkout).
 
 A spec builds into ``<build_root>/<name>-<hash12>/`` (``visual.obj``, ``collision.obj``,
 ``<name>.urdf``, ``meta.json``), where the hash covers the spec and the builder version. A folder
