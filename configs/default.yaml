@@ -314,3 +314,11 @@ clear:
   min_object_px: 60            # a mask region smaller than this (camera px) is not an object
   max_attempts: 15             # picks per scene at most (3 per object for 5)
   max_consecutive_failures: 2  # ... and the loop ends after 2 failed picks in a row (as vgn)
+
+report:
+  # report.html beside a bench's trials.csv and in every run folder (pipeline/runs/html_report.py).
+  # It only shapes the page: a bench --resume does not compare it.
+  thumbnail_px: 160            # side of a bench trial's grasp overlay (trials/<key>.png), px
+  gallery_failures_max: 60     # the gallery shows every failure up to this many ...
+  gallery_successes_max: 24    # ... then a sample of this many successes, spread over the bench
+  video_embed_max_mb: 16       # a video up to this size is embedded in report.html, a larger one linked beside it

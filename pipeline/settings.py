@@ -770,6 +770,15 @@ class ClearSettings(Section):
         return self
 
 
+class ReportSettings(Section):
+    """``report.html`` of benches and runs (:mod:`pipeline.runs.html_report`): picture and gallery sizes."""
+
+    thumbnail_px: int = Field(..., ge=32, le=660, description="side of a bench trial's grasp overlay, px")
+    gallery_failures_max: int = Field(..., ge=0, le=10000, description="failures shown in the gallery at most")
+    gallery_successes_max: int = Field(..., ge=0, le=10000, description="successes sampled into the gallery at most")
+    video_embed_max_mb: float = Field(..., gt=0.0, le=512.0, description="largest video embedded in the page, MB")
+
+
 class Settings(Section):
     """All settings of one run. Sections mirror the pipeline's modules."""
 
@@ -787,6 +796,7 @@ class Settings(Section):
     video: VideoSettings
     faults: FaultSettings
     clear: ClearSettings
+    report: ReportSettings
 
     @model_validator(mode="after")
     def _check_camera_model(self) -> Settings:

@@ -77,6 +77,14 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
         choices=("scattered", "packed", "pile"),
         help="--task clear: the scenes' layout (default clear.layout)",
     )
+    p.add_argument(
+        "--videos",
+        type=int,
+        default=0,
+        metavar="N",
+        help="after the trials, re-run up to N of them (failures first) with the side camera and show the "
+        "videos in report.html (default 0; a re-run costs about 10 s of rendering each)",
+    )
     p.add_argument("--json", action="store_true", help="print the summary as one JSON object on stdout")
 
 
@@ -93,6 +101,8 @@ def run(args: argparse.Namespace) -> int:
     workers = args.workers if args.workers is not None else (os.cpu_count() or 1)
     if workers < 1:
         raise InputError(f"--workers {workers}: must be at least 1")
+    if args.videos < 0:
+        raise InputError(f"--videos {args.videos}: must be 0 or more")
     if args.resume and not args.out:
         raise InputError("--resume needs the --out folder of the bench to continue")
     if args.force and not args.resume:
@@ -129,7 +139,16 @@ def run(args: argparse.Namespace) -> int:
     interrupted = False
     try:
         summary = run_bench(
-            settings, trials, out, workers, args.backend, args.resume, progress, force=args.force, notify=info
+            settings,
+            trials,
+            out,
+            workers,
+            args.backend,
+            args.resume,
+            progress,
+            force=args.force,
+            notify=info,
+            videos=args.videos,
         )
     except BenchInterrupted as stop:
         summary, interrupted = stop.summary, True
@@ -147,6 +166,6 @@ def run(args: argparse.Namespace) -> int:
         )
         return EXIT_INTERRUPTED
     if not args.json:
-        info(f"results: {out}")
+        info(f"results: {out} (open {out / 'report.html'} in a browser; one row per trial in {out / 'trials.csv'})")
     rate = summary["overall"]["success_rate"] or 0.0
     return EXIT_OK if rate >= args.min_success else EXIT_TASK_FAILED

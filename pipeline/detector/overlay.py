@@ -31,9 +31,10 @@ def box_corners_work(c: Candidates, i: int, A: int, B: int, canvas: Canvas) -> n
     return canvas.to_work(rot, float(c.angle_deg[i]))
 
 
-def _px(uv_work: np.ndarray) -> np.ndarray:
-    """Work pixels -> display pixel coordinates, fixed-point with 4 fractional bits."""
-    return np.round(((np.asarray(uv_work) + 0.5) * SCALE - 0.5) * 16).astype(np.int32)
+def _px(uv_work: np.ndarray, scale: float = SCALE) -> np.ndarray:
+    """Work pixels -> display pixel coordinates (``scale`` display px per work px), fixed-point with 4
+    fractional bits."""
+    return np.round(((np.asarray(uv_work) + 0.5) * scale - 0.5) * 16).astype(np.int32)
 
 
 def draw_detection(g: GraspPx, extra_lines: tuple[str, ...] = ()) -> np.ndarray:
@@ -92,3 +93,25 @@ def draw_detection(g: GraspPx, extra_lines: tuple[str, ...] = ()) -> np.ndarray:
     for k, text in enumerate(lines):
         cv2.putText(band, text, (8, 22 * (k + 1)), cv2.FONT_HERSHEY_SIMPLEX, 0.5, TEXT_BGR, 1, cv2.LINE_AA)
     return np.vstack([img, band])
+
+
+def draw_thumbnail(g: GraspPx, side_px: int) -> np.ndarray:
+    """A small BGR uint8 view of the detection, ``side_px`` x ``side_px``: the binarized work image
+    (imHN) with the winning box, its centre and the object's centroid; no candidates, no caption.
+    Cheap enough to draw for every bench trial (well under a millisecond at 160 px)."""
+    assert g.binarized is not None
+    im_hn = g.binarized.im_hn
+    scale = side_px / im_hn.shape[0]
+    img = cv2.cvtColor(
+        cv2.resize((im_hn * 255).astype(np.uint8), (side_px, side_px), interpolation=cv2.INTER_AREA),
+        cv2.COLOR_GRAY2BGR,
+    )
+    if g.centroid_uv_work is not None:
+        cx, cy = _px(np.array(g.centroid_uv_work), scale)
+        cv2.drawMarker(img, (int(cx) >> 4, int(cy) >> 4), CENTROID_BGR, cv2.MARKER_CROSS, 9, 1)
+    if g.found and g.winner is not None:
+        corners = _px(box_corners_work(g.candidates, g.winner, g.A, g.B, Canvas(im_hn.shape[0])), scale)
+        cv2.polylines(img, [corners], True, WINNER_BGR, 2, cv2.LINE_AA, shift=4)
+        cu, cv = _px(np.array([g.u_work, g.v_work]), scale)
+        cv2.circle(img, (int(cu), int(cv)), 3 * 16, WINNER_BGR, -1, cv2.LINE_AA, shift=4)
+    return img

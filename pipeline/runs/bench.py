@@ -19,7 +19,6 @@ from __future__ import annotations
 
 import contextlib
 import json
-import re
 import statistics
 import time
 import traceback
@@ -32,9 +31,10 @@ from typing import Any
 from .. import atomic
 from ..errors import InputError
 from ..settings import Settings, validate_settings
-from . import runlog
+from . import runlog, thumbnails
 from .clear_bench import format_clear, parse_scene_ref, run_clear_trial, summarise_clear
 from .conditions import Condition, with_values
+from .trials_table import reason_kind as _reason_kind
 from .workers import run_in_workers, sigint_ignored
 
 
@@ -72,7 +72,8 @@ def trials_for(
 
 
 def run_trial(settings_data: dict, trial: Trial) -> dict[str, Any]:
-    """Run one cycle in this process and return its compact report (no config, no pictures)."""
+    """Run one cycle in this process and return its compact report (no config; its grasp overlay as
+    base64 PNG under :data:`~pipeline.runs.thumbnails.OVERLAY_KEY`, which the driver pops)."""
     from ..task.cycle import run_cycle
     from .report import build_report
 
@@ -89,7 +90,7 @@ def run_trial(settings_data: dict, trial: Trial) -> dict[str, Any]:
     report.pop("versions")
     report["object_ref"] = trial.object_ref
     report["condition"] = trial.condition
-    return report
+    return thumbnails.attach(report, thumbnails.cycle_thumbnail(result, settings.report.thumbnail_px))
 
 
 def _median(values: list[float]) -> float | None:
@@ -139,13 +140,6 @@ def _candidates(report: dict[str, Any]) -> int | None:
     pixel = (report.get("grasp") or {}).get("pixel") or {}
     n = pixel.get("n_candidates")
     return n if isinstance(n, int) else None
-
-
-def _reason_kind(reason: str | None) -> str:
-    """Group failure reasons that differ only in numbers ("placed 57 mm from the target")."""
-    if reason is None:
-        return "unknown"
-    return re.sub(r"\d+", "#", reason)
 
 
 def format_summary(summary: dict[str, Any]) -> str:
@@ -202,13 +196,17 @@ def run_bench(
     progress: Callable[[int, int], None] | None = None,
     force: bool = False,
     notify: Callable[[str], None] | None = None,
+    videos: int = 0,
 ) -> dict[str, Any]:
-    """Run (or finish, with ``resume``) ``trials``; returns the summary (also in ``out/summary.json``).
+    """Run (or finish, with ``resume``) ``trials``; returns the summary (also in ``out/summary.json``),
+    then writes ``report.html`` and ``trials.csv`` (:mod:`pipeline.runs.html_report`), interrupted or not.
 
     ``workers`` is capped at the number of trials still to run. With ``resume``, the folder's
     ``config.json`` must hold the same configuration (the validated settings) unless ``force``;
     trial files that are unreadable or not a report of their trial are run again. ``notify`` gets
-    one-line messages (differences accepted with ``force``, trial files run again).
+    one-line messages (differences accepted with ``force``, trial files run again). ``videos``: after
+    the trials, re-run up to that many (failures first) with the side camera into ``out/videos``
+    (:mod:`pipeline.runs.bench_videos`).
 
     Raises:
         InputError: results in ``out`` without ``resume``, or a configuration mismatch without ``force``.
@@ -252,24 +250,34 @@ def run_bench(
             progress(finished, len(trials))
         with contextlib.closing(_execute(data, todo, workers, backend)) as results:
             for trial, report in results:
-                atomic.write_json(trial_dir / f"{trial.key}.json", report)
+                write_trial(trial_dir, trial, report)
                 finished += 1
                 ran += 1
                 if progress:
                     progress(finished, len(trials))
+        wall_s = time.perf_counter() - t0
+        if videos > 0:
+            from .bench_videos import record_videos
+
+            done = {t.key: r for t in trials if (r := load_trial(trial_dir / f"{t.key}.json", t)) is not None}
+            record_videos(data, trials, done, out / VIDEO_DIR, videos, notify)
     except KeyboardInterrupt:
         interrupted = True
+        wall_s = time.perf_counter() - t0
     with sigint_ignored():  # a second Ctrl-C must not lose the summary
-        reports = [r for t in trials if (r := load_trial(trial_dir / f"{t.key}.json", t)) is not None]
-        summary = summarise(reports) | {
+        loaded = [(t.key, r) for t in trials if (r := load_trial(trial_dir / f"{t.key}.json", t)) is not None]
+        summary = summarise([r for _, r in loaded]) | {
             "out": str(out),
             "workers": workers,
             "backend": backend,
             "trials_planned": len(trials),
             "interrupted": interrupted,
         }
-        summary["throughput"] = throughput(ran, time.perf_counter() - t0, workers)
+        summary["throughput"] = throughput(ran, wall_s, workers)
         atomic.write_json(out / "summary.json", summary)
+        from .html_report import write_bench_report
+
+        write_bench_report(out, loaded, summary, settings.report, VIDEO_DIR)
     if interrupted:
         raise BenchInterrupted(summary)
     return summary
@@ -304,10 +312,13 @@ class BenchInterrupted(KeyboardInterrupt):
 
 def _remove_temp_files(out: Path) -> None:
     """Temporary files a killed bench left behind (``atomic`` writes ``.<name>.<random><suffix>``)."""
-    for pattern in (".config.json.*", ".summary.json.*"):
+    for pattern in (".config.json.*", ".summary.json.*", ".report.html.*", ".trials.csv.*"):
         for p in out.glob(pattern):
             p.unlink(missing_ok=True)
-    for p in (out / "trials").glob(".*.json"):
+    for pattern in (".*.json", ".*.png"):
+        for p in (out / "trials").glob(pattern):
+            p.unlink(missing_ok=True)
+    for p in (out / VIDEO_DIR).glob(".*"):
         p.unlink(missing_ok=True)
 
 
@@ -317,6 +328,26 @@ def _shortlist(names: list[str], n: int = 5) -> str:
 
 # --- trial files and the recorded configuration ----------------------------------------------------
 
+
+def write_trial(trial_dir: Path, trial: Trial, report: dict[str, Any]) -> None:
+    """Write a finished trial: its picture (popped from ``report``, :mod:`~pipeline.runs.thumbnails`)
+    as ``<key>.png``, then its report as ``<key>.json`` (the file that marks the trial done), both
+    atomically. A trial without a picture leaves no PNG (a stale one from an earlier run is removed)."""
+    png = thumbnails.detach(report)
+    picture = trial_dir / f"{trial.key}.png"
+    if png is not None:
+        atomic.write_bytes(picture, png)
+    else:
+        picture.unlink(missing_ok=True)
+    atomic.write_json(trial_dir / f"{trial.key}.json", report)
+
+
+PRESENTATION_KEYS = ("report.",)
+"""Settings that shape only the report page, not a trial: a resume does not compare them (a folder
+from before the ``report`` section resumes unchanged)."""
+
+VIDEO_DIR = "videos"
+"""Sub-folder of a bench's re-run videos (``bench --videos N``)."""
 
 REPORT_KEYS = frozenset(
     {"success", "grasp_success", "place_success", "failure_reason", "object", "object_ref", "seed"}
@@ -372,7 +403,7 @@ def _check_config(out: Path, data: dict, force: bool, notify: Callable[[str], No
     except (OSError, ValueError):
         problem = f"--resume: {path} is unreadable"
     if recorded is not None:
-        changes = config_changes(recorded, data)
+        changes = [c for c in config_changes(recorded, data) if not c.startswith(PRESENTATION_KEYS)]
         if not changes:
             return None
         problem = f"--resume: {out} was run with another configuration ({_shortlist(changes, 4)})"

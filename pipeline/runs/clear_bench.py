@@ -17,6 +17,8 @@ from typing import Any
 
 import numpy as np
 
+from . import thumbnails
+
 PREFIX = "clear:"
 
 
@@ -34,7 +36,8 @@ def parse_scene_ref(ref: str) -> tuple[str, str, int] | None:
 
 
 def run_clear_trial(settings: Any, ref: str, seed: int) -> dict[str, Any]:
-    """Run one clearing scene in this process; its compact report (runner fields included)."""
+    """Run one clearing scene in this process; its compact report (runner fields included, and its
+    picks' detections as a picture for the driver, :mod:`~pipeline.runs.thumbnails`)."""
     from ..objects.scene import draw_assets
     from ..task.clear import run_clear
     from .clear_report import build_clear_report
@@ -48,13 +51,14 @@ def run_clear_trial(settings: Any, ref: str, seed: int) -> dict[str, Any]:
     report = build_clear_report(result, None, time.perf_counter() - t0)
     report.pop("config")
     report.pop("versions")
-    return report | {
+    report |= {
         "object": f"clear_{layout}",
         "grasp_success": bool(report["grasp_success_rate"]),
         "place_success": report["success"],
         "limits": None,
         "score": None,
     }
+    return thumbnails.attach(report, thumbnails.clear_thumbnail(result, settings.report.thumbnail_px))
 
 
 def _median(values: list[float]) -> float | None:

@@ -164,7 +164,13 @@ def test_run_bench_writes_one_file_per_trial_and_the_summary(settings, tmp_path,
     assert json.loads((out / "summary.json").read_text()) == summary
     config = json.loads((out / "config.json").read_text())
     assert config["config"] == settings.model_dump(mode="json") and "python" in config["versions"]
-    assert sorted(p.name for p in out.iterdir()) == ["config.json", "summary.json", "trials"]  # no temp files
+    assert sorted(p.name for p in out.iterdir()) == [  # no temp files
+        "config.json",
+        "report.html",
+        "summary.json",
+        "trials",
+        "trials.csv",
+    ]
 
 
 def test_resume_runs_only_the_missing_trials(settings, tmp_path, fake_runner):
@@ -217,7 +223,13 @@ def test_an_interrupted_bench_keeps_finished_trials_and_resumes(settings, tmp_pa
     partial = json.loads((out / "summary.json").read_text())
     assert partial == stop.value.summary and partial["interrupted"] is True
     assert partial["overall"]["trials"] == 2 and partial["trials_planned"] == 4
-    assert sorted(p.name for p in out.iterdir()) == ["config.json", "summary.json", "trials"]  # no temp files
+    assert sorted(p.name for p in out.iterdir()) == [  # no temp files
+        "config.json",
+        "report.html",
+        "summary.json",
+        "trials",
+        "trials.csv",
+    ]
     fake_runner.clear()
     summary = run_bench(settings, trials, out, workers=1, resume=True)
     assert fake_runner.calls == [Trial("a", 2), Trial("a", 3)] and summary["overall"]["trials"] == 4

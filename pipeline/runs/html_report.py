@@ -1,0 +1,191 @@
+"""A bench at a glance: ``report.html`` and ``trials.csv`` beside ``summary.json``.
+
+:func:`write_bench_report` writes both (atomically) from the trial files a bench folder holds, at
+the end of every bench (finished, interrupted, resumed, ``--task clear``) and from ``pickdemo report
+DIR``. The page (:func:`bench_page`), self-contained (:mod:`pipeline.runs.html_page`), has:
+
+* success overall, per object and per condition (``--grid`` value or ``--faults`` condition), final
+  and first-attempt, each with its 95 % Wilson interval (:mod:`pipeline.runs.rates`);
+* the Grade trade-off (median detection time, median n, pick success against Grade) when the grid is
+  over ``detector.grade_deg``;
+* failure reasons, counted by kind, with the trials that had them;
+* the wall-time distribution of every stage (box plots);
+* a gallery of the trials' grasp overlays (``trials/<key>.png``), failures first: every failure up
+  to ``report.gallery_failures_max``, then ``report.gallery_successes_max`` successes spread over the
+  bench, saying how many of how many are shown;
+* the re-run videos (``videos/<key>.mp4``, ``bench --videos N``), embedded up to
+  ``report.video_embed_max_mb``, else linked beside the page;
+* every trial in one table (:mod:`pipeline.runs.trials_table`), failures marked.
+
+A clearing bench (``--task clear``) gets the same page over scenes: scenes cleared, objects cleared
+and pick success per layout, end reasons, per-pick stage times, the scenes' pick pictures.
+"""
+
+from __future__ import annotations
+
+import datetime as _dt
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+from .. import atomic
+from ..settings import ReportSettings
+from . import html_page as h
+from . import report_plots
+from .bench_videos import BenchVideo, load_videos
+from .rates import Rate, rate
+from .report_sections import (
+    Item,
+    failures_section,
+    final_rate,
+    first_rate,
+    gallery_section,
+    grade_section,
+    grid_key,
+    group,
+    rate_cell,
+    rate_section,
+    stages_section,
+    trials_section,
+    videos_section,
+)
+from .trials_table import is_clear, stage_columns, trial_rows, write_csv
+
+GRADE_KEY = "detector.grade_deg"
+"""The grid key whose conditions get the Grade trade-off plot."""
+HTML_NAME, CSV_NAME = "report.html", "trials.csv"
+
+
+# --- the pages ---------------------------------------------------------------------------------------
+
+
+def _header(items: Sequence[Item], summary: dict[str, Any], out: Path, what: str) -> str:
+    planned = summary.get("trials_planned")
+    facts = [f"{len(items)} {what}" + (f" of {planned} planned" if planned else "")]
+    if summary.get("interrupted"):
+        facts.append("INTERRUPTED: partial results (pickdemo bench --resume --out ... runs the rest)")
+    t = summary.get("throughput") or {}
+    if t.get("per_minute"):
+        facts.append(
+            f"{t['per_minute']:.1f} {what} per minute ({t['trials_run']} run in {t['wall_s']:.1f} s, {t['workers']} workers)"
+        )
+    stamp = _dt.datetime.now(_dt.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
+    facts.append(f"folder {out}; page written {stamp}")
+    return "".join(h.note(f) for f in facts)
+
+
+def _pick_overall(items: Sequence[Item]) -> str:
+    n = len(items)
+    rows = [
+        ["picked and placed (final)", rate_cell(final_rate(items))],
+        ["at the first attempt", rate_cell(first_rate(items))],
+        ["grasped (final)", rate_cell(rate(sum(bool(r.get("grasp_success")) for _, r in items), n))],
+        ["attempts", str(sum(len(r.get("attempts") or [None]) for _, r in items))],
+        ["limits exceeded", str(sum(1 for _, r in items if (r.get("limits") or {}).get("respected") is False))],
+        [
+            "unwanted contacts in successes",
+            str(sum(len((r.get("score") or {}).get("unwanted_contacts") or []) for _, r in items if r.get("success"))),
+        ],
+    ]
+    return h.section(
+        "Overall", h.table(["", "value"], [[h.esc(a), b] for a, b in rows], text_columns=(0,)), anchor="overall"
+    )
+
+
+def _pick_sections(items: Sequence[Item]) -> list[str]:
+    parts = [_pick_overall(items)]
+    parts.append(
+        rate_section(
+            "Success per object", dict(sorted(group(items, lambda r: str(r.get("object"))).items())), False, "objects"
+        )
+    )
+    conditions = group(items, lambda r: str(r.get("condition", "")))
+    if list(conditions) != [""]:
+        key = grid_key(list(conditions))
+        title = f"Success per grid value ({key})" if key else "Success per fault condition"
+        parts.append(rate_section(title, conditions, True, "conditions"))
+        if key == GRADE_KEY:
+            parts.append(grade_section(conditions))
+    parts.append(failures_section(items, "trials"))
+    names = [c.removesuffix("_ms") for c in stage_columns(r for _, r in items)]
+    stages = {k: [float(r["timings_s"][k]) for _, r in items if k in (r.get("timings_s") or {})] for k in names}
+    parts.append(stages_section(stages, "trial"))
+    return parts
+
+
+def _clear_block(items: Sequence[Item]) -> tuple[Rate, Rate, Rate]:
+    scenes = final_rate(items)
+    objects = rate(
+        sum(int(r.get("n_cleared") or 0) for _, r in items), sum(int(r.get("n_objects") or 0) for _, r in items)
+    )
+    picks = [p for _, r in items for p in r.get("picks") or []]
+    return scenes, objects, rate(sum(bool(p.get("success")) for p in picks), len(picks))
+
+
+def _clear_sections(items: Sequence[Item]) -> list[str]:
+    groups = group(items, lambda r: str(r.get("layout") or r.get("object") or "?"))
+    if any(r.get("condition") for _, r in items):
+        groups = group(
+            items, lambda r: f"{r.get('layout') or r.get('object')} / {r.get('condition') or 'as configured'}"
+        )
+    rows, labels, picks_rates, cleared_rates = [], [], [], []
+    for name, v in [*groups.items(), ("overall", list(items))]:
+        scenes, objects, picks = _clear_block(v)
+        rows.append([h.esc(name), str(len(v)), rate_cell(scenes), rate_cell(objects), rate_cell(picks)])
+        if name != "overall":
+            labels.append(name)
+            picks_rates.append(picks)
+            cleared_rates.append(objects)
+    table = h.table(
+        ["layout", "scenes", "cleared whole (95 % CI)", "objects cleared (95 % CI)", "picks succeeded (95 % CI)"],
+        rows,
+        text_columns=(0,),
+    )
+    chart = report_plots.rate_chart(labels, picks_rates, None, "Pick success per layout")
+    parts = [
+        h.section(
+            "Clearing per layout",
+            h.note("Objects and picks of one scene are not independent trials: read their intervals as rough."),
+            table,
+            h.figure(chart, "Pick success per layout"),
+            anchor="overall",
+        ),
+        failures_section(items, "scenes"),
+    ]
+    every_pick = [p for _, r in items for p in r.get("picks") or []]
+    names = list(dict.fromkeys(k for p in every_pick for k in p.get("timings_s") or {}))
+    stage_s = {k: [float(p["timings_s"][k]) for p in every_pick if k in (p.get("timings_s") or {})] for k in names}
+    stage_s["pick total"] = [sum((p.get("timings_s") or {}).values()) for p in every_pick]
+    parts.append(stages_section(stage_s, "pick"))
+    return parts
+
+
+def bench_page(
+    items: Sequence[Item], summary: dict[str, Any], out: Path, s: ReportSettings, videos: Sequence[BenchVideo]
+) -> str:
+    """The bench's report.html (module notes); ``items`` in bench order, pictures in ``out/trials``."""
+    clear = bool(items) and all(is_clear(r) for _, r in items)
+    what = "scenes" if clear else "trials"
+    body = [_header(items, summary, out, what)]
+    if items:
+        body += _clear_sections(items) if clear else _pick_sections(items)
+        body.append(gallery_section(items, out / "trials", s, what))
+        body.append(videos_section(videos, out, s.video_embed_max_mb))
+        body.append(trials_section(items, clear))
+    else:
+        body.append(h.note("No trial has finished yet."))
+    return h.document(f"pickdemo bench: {out.name}", "\n".join(p for p in body if p))
+
+
+def write_bench_report(
+    out: Path, items: Sequence[Item], summary: dict[str, Any], s: ReportSettings, video_dir: str
+) -> tuple[Path, Path]:
+    """Write ``trials.csv`` and ``report.html`` into ``out`` (atomically); returns their paths."""
+    out = Path(out)
+    columns, rows = trial_rows(items)
+    csv_path = write_csv(out / CSV_NAME, columns, rows)
+    page = bench_page(items, summary, out, s, load_videos(out / video_dir))
+    return atomic.write_text(out / HTML_NAME, page), csv_path
+
+
+__all__ = ["bench_page", "write_bench_report"]

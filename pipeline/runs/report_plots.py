@@ -1,0 +1,142 @@
+"""The plots of report.html, drawn with matplotlib (Agg) and returned as SVG bytes.
+
+Text stays text in the SVG (``svg.fonttype: none``: the browser draws it in a local sans-serif font,
+nothing is fetched), and the SVG's ids are salted by a fixed string so the same data gives the same
+bytes. Each function takes plain numbers and returns one figure's SVG.
+"""
+
+from __future__ import annotations
+
+import io
+from collections.abc import Sequence
+
+from .rates import CONFIDENCE, Rate
+
+FIGURE_WIDTH_IN = 9.0
+"""Width of every plot, inches (at 72 px per inch in the page: 648 px)."""
+ROW_HEIGHT_IN = 0.28
+"""Height per group of a rate chart and per stage of the stage-time chart, inches."""
+MIN_HEIGHT_IN = 1.8
+"""Smallest plot height, inches (margins, axis labels)."""
+MAX_GROUPS_PLOTTED = 40
+"""A rate chart shows at most this many groups (the lowest rates); the table beside it lists all."""
+FINAL_COLOR = "#1f5fa8"
+FIRST_COLOR = "#d9822b"
+SVG_SALT = "pickdemo-report"
+
+
+def _pyplot():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def _svg(fig) -> bytes:
+    plt = _pyplot()
+    buf = io.BytesIO()
+    with plt.rc_context({"svg.fonttype": "none", "svg.hashsalt": SVG_SALT}):
+        fig.savefig(buf, format="svg", bbox_inches="tight", metadata={"Date": None})
+    plt.close(fig)
+    return buf.getvalue()
+
+
+def _errors(rates: Sequence[Rate]) -> tuple[list[float], list[list[float]]]:
+    """Percentages and their asymmetric error bars (below, above)."""
+    values = [100.0 * (r.value or 0.0) for r in rates]
+    low = [v - 100.0 * r.low for v, r in zip(values, rates, strict=True)]
+    high = [100.0 * r.high - v for v, r in zip(values, rates, strict=True)]
+    return values, [low, high]
+
+
+def rate_chart(labels: Sequence[str], final: Sequence[Rate], first: Sequence[Rate] | None, title: str) -> bytes:
+    """Success per group (one row each, top to bottom in the given order): final success as filled
+    dots and first-attempt success (if given) as hollow ones, each with its Wilson interval. More than
+    :data:`MAX_GROUPS_PLOTTED` groups: the lowest final rates only (the title says so)."""
+    plt = _pyplot()
+    idx = list(range(len(labels)))
+    if len(idx) > MAX_GROUPS_PLOTTED:
+        idx = sorted(sorted(idx, key=lambda i: (final[i].value or 0.0, i))[:MAX_GROUPS_PLOTTED])
+        title += f" (the {MAX_GROUPS_PLOTTED} lowest of {len(labels)})"
+    height = max(MIN_HEIGHT_IN, ROW_HEIGHT_IN * len(idx) * (2 if first else 1) + 1.2)
+    fig, ax = plt.subplots(figsize=(FIGURE_WIDTH_IN, height))
+    ys = list(range(len(idx)))[::-1]
+    offset = 0.18 if first else 0.0
+    v, err = _errors([final[i] for i in idx])
+    ax.errorbar(v, [y - offset for y in ys], xerr=err, fmt="o", color=FINAL_COLOR, capsize=3, label="final")
+    if first:
+        v1, err1 = _errors([first[i] for i in idx])
+        ax.errorbar(
+            v1,
+            [y + offset for y in ys],
+            xerr=err1,
+            fmt="o",
+            mfc="white",
+            color=FIRST_COLOR,
+            capsize=3,
+            label="first attempt",
+        )
+    ax.set_yticks(ys, [f"{labels[i] or 'as configured'}  ({final[i].k}/{final[i].n})" for i in idx], fontsize=8)
+    ax.set_xlim(-2, 102)
+    ax.set_ylim(-0.7, len(idx) - 0.3)
+    ax.set_xlabel(f"success, % (bars: {100 * CONFIDENCE:.0f} % Wilson interval)")
+    ax.grid(axis="x", color="0.9")
+    ax.set_title(title, fontsize=10, loc="left")
+    ax.legend(fontsize=8, loc="lower left")
+    return _svg(fig)
+
+
+def stage_chart(stage_ms: dict[str, list[float]], title: str) -> bytes:
+    """Box plots of the wall time per stage (ms, log scale), one row per stage in the given order;
+    whiskers at 1.5 IQR, outliers as dots, the median written beside each box."""
+    plt = _pyplot()
+    names = [k for k, v in stage_ms.items() if v]
+    fig, ax = plt.subplots(figsize=(FIGURE_WIDTH_IN, max(MIN_HEIGHT_IN, ROW_HEIGHT_IN * 1.6 * len(names) + 1.0)))
+    data = [[max(x, 1e-3) for x in stage_ms[k]] for k in names][::-1]
+    ax.boxplot(data, orientation="horizontal", widths=0.6, flierprops={"markersize": 3, "alpha": 0.5})
+    ax.set_yticks(range(1, len(names) + 1), names[::-1], fontsize=8)
+    ax.set_xscale("log")
+    ax.set_xlabel("wall time, ms (log scale)")
+    ax.grid(axis="x", color="0.9", which="both")
+    for y, values in enumerate(data, start=1):
+        median = sorted(values)[len(values) // 2]
+        ax.annotate(f"{median:.0f}" if median >= 10 else f"{median:.2g}", (median, y + 0.33), fontsize=7, ha="center")
+    ax.set_title(title, fontsize=10, loc="left")
+    return _svg(fig)
+
+
+def grade_chart(
+    grades: Sequence[float], detect_ms: Sequence[float | None], n: Sequence[float | None], success: Sequence[Rate]
+) -> bytes:
+    """The paper's Fig. 21 with pick success added: median detection time, median n (candidates of
+    step 12) and pick success (Wilson interval) against Grade, one panel each, Grade on a log axis."""
+    plt = _pyplot()
+    fig, axes = plt.subplots(1, 3, figsize=(FIGURE_WIDTH_IN * 1.2, 3.0))
+    order = sorted(range(len(grades)), key=lambda i: grades[i])
+    g = [grades[i] for i in order]
+
+    def panel(ax, values, label):
+        pts = [(x, y) for x, y in zip(g, values, strict=True) if y is not None]
+        ax.plot([p[0] for p in pts], [p[1] for p in pts], "o-", color=FINAL_COLOR)
+        ax.set_ylabel(label)
+
+    panel(axes[0], [detect_ms[i] for i in order], "median detection, ms")
+    panel(axes[1], [n[i] for i in order], "median n (candidates)")
+    v, err = _errors([success[i] for i in order])
+    axes[2].errorbar(g, v, yerr=err, fmt="o-", color=FINAL_COLOR, capsize=3)
+    axes[2].set_ylabel("picked and placed, %")
+    axes[2].set_ylim(-2, 102)
+    for ax in axes:
+        ax.set_xscale("log")
+        ax.set_xticks(g, [f"{x:g}" for x in g])
+        ax.minorticks_off()
+        ax.set_xlabel("Grade, deg")
+        ax.grid(color="0.9")
+    fig.suptitle("Grade trade-off: detection time, candidates and pick success", fontsize=10, x=0.01, ha="left")
+    fig.tight_layout()
+    return _svg(fig)
+
+
+__all__ = ["grade_chart", "rate_chart", "stage_chart"]

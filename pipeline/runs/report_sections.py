@@ -1,0 +1,336 @@
+"""The sections of a bench's report.html (:mod:`pipeline.runs.html_report` puts them together).
+
+Each function takes the trials as (key, report) pairs in bench order and returns one ``<section>``
+of HTML (:mod:`pipeline.runs.html_page`), its plots from :mod:`pipeline.runs.report_plots` and its
+rates with 95 % Wilson intervals (:mod:`pipeline.runs.rates`). Reports are read with ``.get``: a
+trial that raised or whose worker died has no score, grasp or attempts, and still gets its row.
+"""
+
+from __future__ import annotations
+
+import statistics
+from collections.abc import Callable, Sequence
+from pathlib import Path
+from typing import Any
+
+from ..settings import ReportSettings
+from . import html_page as h
+from . import report_plots
+from .bench_videos import BenchVideo
+from .rates import Rate, rate
+from .trials_table import reason_kind, trial_rows
+
+MB = 1024 * 1024
+TABLE_STAGES = ("capture", "perceive", "detect", "plan", "execute", "total_wall")
+"""Stage times shown in the page's trial table (``trials.csv`` has every stage)."""
+
+Item = tuple[str, dict[str, Any]]
+"""(trial key, trial report)."""
+
+
+# --- groups and rates --------------------------------------------------------------------------------
+
+
+def group(items: Sequence[Item], key: Callable[[dict[str, Any]], str]) -> dict[str, list[Item]]:
+    out: dict[str, list[Item]] = {}
+    for item in items:
+        out.setdefault(key(item[1]), []).append(item)
+    return out
+
+
+def final_rate(items: Sequence[Item]) -> Rate:
+    return rate(sum(bool(r.get("success")) for _, r in items), len(items))
+
+
+def first_rate(items: Sequence[Item]) -> Rate:
+    return rate(sum(bool(r.get("first_attempt_success", r.get("success"))) for _, r in items), len(items))
+
+
+def _median(values: Sequence[float]) -> float | None:
+    return statistics.median(values) if values else None
+
+
+def fmt(value: float | None, digits: int = 0) -> str:
+    return "-" if value is None else f"{value:.{digits}f}"
+
+
+def grid_key(conditions: Sequence[str]) -> str | None:
+    """The settings key of a ``--grid`` bench (every condition ``KEY=V`` with one dotted KEY), else None."""
+    keys = {c.partition("=")[0] for c in conditions}
+    if len(keys) == 1 and all("=" in c for c in conditions):
+        key = keys.pop()
+        return key if "." in key else None
+    return None
+
+
+def _detect_ms(items: Sequence[Item]) -> float | None:
+    v = [1000.0 * r["timings_s"]["detect"] for _, r in items if "detect" in (r.get("timings_s") or {})]
+    return _median(v)
+
+
+def _candidates(items: Sequence[Item]) -> float | None:
+    v = [((r.get("grasp") or {}).get("pixel") or {}).get("n_candidates") for _, r in items]
+    return _median([float(x) for x in v if isinstance(x, int)])
+
+
+# --- sections ----------------------------------------------------------------------------------------
+
+
+def rate_cell(r: Rate) -> str:
+    return h.esc(r.text())
+
+
+def rate_section(title: str, groups: dict[str, list[Item]], extra: bool, anchor: str) -> str:
+    """A chart and a table of final and first-attempt success per group (with the detection time and
+    n when ``extra``)."""
+    labels = list(groups)
+    final = [final_rate(v) for v in groups.values()]
+    first = [first_rate(v) for v in groups.values()]
+    header = ["", "trials", "final success (95 % CI)", "first attempt (95 % CI)", "attempts"]
+    header += ["median detect ms", "median n"] if extra else []
+    header += ["failures"]
+    rows = []
+    for name, f, a, items in zip(labels, final, first, groups.values(), strict=True):
+        fails = _reason_counts(items)
+        row = [h.esc(name or "as configured"), str(f.n), rate_cell(f), rate_cell(a)]
+        row += [str(sum(len(r.get("attempts") or [None]) for _, r in items))]
+        row += [fmt(_detect_ms(items)), fmt(_candidates(items))] if extra else []
+        row += [h.esc(", ".join(f"{k} x{v}" for k, v in fails.items()) or "-")]
+        rows.append(row)
+    chart = report_plots.rate_chart(labels, final, first, title)
+    return h.section(
+        title, h.figure(chart, title), h.table(header, rows, text_columns=(0, len(header) - 1)), anchor=anchor
+    )
+
+
+def _reason_counts(items: Sequence[Item]) -> dict[str, int]:
+    out: dict[str, int] = {}
+    for _, r in items:
+        if not r.get("success"):
+            kind = reason_kind(r.get("failure_reason"))
+            out[kind] = out.get(kind, 0) + 1
+    return dict(sorted(out.items(), key=lambda kv: (-kv[1], kv[0])))
+
+
+def trial_link(key: str) -> str:
+    return f'<a href="#t-{h.esc(key)}">{h.esc(key)}</a>'
+
+
+def failures_section(items: Sequence[Item], what: str) -> str:
+    failed = [(k, r) for k, r in items if not r.get("success")]
+    if not failed:
+        return h.section("Failure reasons", h.note(f"No failed {what}."), anchor="failures")
+    groups = group(failed, lambda r: reason_kind(r.get("failure_reason")))
+    rows = [
+        [h.esc(kind), str(len(v)), ", ".join(trial_link(k) for k, _ in v)]
+        for kind, v in sorted(groups.items(), key=lambda kv: (-len(kv[1]), kv[0]))
+    ]
+    return h.section(
+        "Failure reasons",
+        h.note(f"{len(failed)} of {len(items)} {what} failed; numbers in a reason are shown as #."),
+        h.table(["reason", "count", what], rows, text_columns=(0, 2)),
+        anchor="failures",
+    )
+
+
+def stages_section(stage_s: dict[str, list[float]], what: str) -> str:
+    stage_ms = {k: [1000.0 * x for x in v] for k, v in stage_s.items() if v}
+    if not stage_ms:
+        return ""
+    rows = []
+    for k, v in stage_ms.items():
+        q = statistics.quantiles(v, n=10, method="inclusive") if len(v) > 1 else [v[0]] * 9
+        rows.append([h.esc(k), str(len(v)), fmt(q[0], 1), fmt(statistics.median(v), 1), fmt(q[-1], 1), fmt(max(v), 1)])
+    title = f"Stage times per {what}"
+    return h.section(
+        title,
+        h.figure(report_plots.stage_chart(stage_ms, title), title),
+        h.table(["stage", "n", "p10 ms", "median ms", "p90 ms", "max ms"], rows, text_columns=(0,)),
+        anchor="stages",
+    )
+
+
+def grade_section(groups: dict[str, list[Item]]) -> str:
+    grades, detect, n, success = [], [], [], []
+    for name, items in groups.items():
+        try:
+            grades.append(float(name.partition("=")[2]))
+        except ValueError:
+            return ""
+        detect.append(_detect_ms(items))
+        n.append(_candidates(items))
+        success.append(final_rate(items))
+    rows = [
+        [f"{g:g} deg", fmt(d), fmt(c), rate_cell(s)]
+        for g, d, c, s in sorted(zip(grades, detect, n, success, strict=True))
+    ]
+    return h.section(
+        "Grade trade-off",
+        h.note(
+            "The paper's Fig. 21 (detection time and candidates n against the rotation step Grade) with pick success added."
+        ),
+        h.figure(report_plots.grade_chart(grades, detect, n, success), "Grade trade-off"),
+        h.table(["Grade", "median detect ms", "median n", "picked and placed (95 % CI)"], rows),
+        anchor="grade",
+    )
+
+
+def gallery_selection(items: Sequence[Item], failures_max: int, successes_max: int) -> tuple[list[Item], int, int]:
+    """The gallery's trials: every failure (in bench order) up to ``failures_max``, then up to
+    ``successes_max`` successes spread evenly over the bench; also the numbers of failures and
+    successes there are."""
+    failed = [i for i in items if not i[1].get("success")]
+    ok = [i for i in items if i[1].get("success")]
+    if successes_max and len(ok) > successes_max:
+        step = len(ok) / successes_max
+        sample = [ok[int(k * step)] for k in range(successes_max)]
+    else:
+        sample = ok[:successes_max]
+    return failed[:failures_max] + sample, len(failed), len(ok)
+
+
+def gallery_section(items: Sequence[Item], pictures: Path, s: ReportSettings, what: str) -> str:
+    chosen, n_failed, n_ok = gallery_selection(items, s.gallery_failures_max, s.gallery_successes_max)
+    if not chosen:
+        return ""
+    shown_failed = sum(not r.get("success") for _, r in chosen)
+    tiles = []
+    for key, r in chosen:
+        try:
+            pic = h.image((pictures / f"{key}.png").read_bytes(), f"grasp overlay of {key}")
+        except OSError:
+            pic = '<div class="note">no picture</div>'
+        outcome = "success" if r.get("success") else f"FAILED: {r.get('failure_reason')}"
+        cls = "tile" if r.get("success") else "tile fail"
+        tiles.append(
+            f'<div class="{cls}"><a href="#t-{h.esc(key)}">{pic}<div>{h.esc(key)}</div><div>{h.esc(outcome)}</div></a></div>'
+        )
+    counts = (
+        f"Showing {shown_failed} of {n_failed} failed and {len(chosen) - shown_failed} of {n_ok} successful {what} "
+        f"({len(chosen)} of {len(items)}); failures first, red."
+    )
+    legend = " Each picture is the detection view (binarized work image): red box the grasp, green cross the centroid; a retried cycle shows every attempt."
+    return h.section(
+        "Grasp overlays",
+        h.note(counts + (legend if what == "trials" else " Each picture shows every pick's detection on the scene.")),
+        f'<div class="gallery">{"".join(tiles)}</div>',
+        anchor="gallery",
+    )
+
+
+def videos_section(videos: Sequence[BenchVideo], out: Path, max_mb: float) -> str:
+    if not videos:
+        return ""
+    parts = []
+    for v in videos:
+        try:
+            size = v.path.stat().st_size
+        except OSError:
+            continue
+        src: bytes | str = v.path.read_bytes() if size <= max_mb * MB else v.path.relative_to(out).as_posix()
+        again = ""
+        if v.success is not None:
+            same = v.recorded_success is None or v.success == v.recorded_success
+            again = "success" if v.success else f"FAILED: {v.failure_reason}"
+            again = f"re-run: {again}" + ("" if same else " (the bench's run differed)")
+        where = "embedded" if isinstance(src, bytes) else f"file {src}"
+        parts.append(
+            f"<figure>{h.video(src, v.key)}<figcaption>{trial_link(v.key)}: {h.esc(again)} "
+            f"({size / MB:.1f} MB, {h.esc(where)})</figcaption></figure>"
+        )
+    return h.section(
+        "Videos",
+        h.note(
+            "Trials re-run with the side camera after the bench (failures first); a cycle is deterministic given its seed."
+        ),
+        f'<div class="pictures">{"".join(parts)}</div>',
+        anchor="videos",
+    )
+
+
+def trials_section(items: Sequence[Item], clear: bool) -> str:
+    columns, rows = trial_rows(items)
+    stages = [f"{s}_ms" for s in TABLE_STAGES if f"{s}_ms" in columns]
+    if clear:
+        fields = [
+            "key",
+            "layout",
+            "seed",
+            "condition",
+            "success",
+            "n_cleared",
+            "n_objects",
+            "attempts",
+            "successful_picks",
+            "failure_reason",
+        ]
+        head = [
+            "scene",
+            "layout",
+            "seed",
+            "condition",
+            "cleared all",
+            "cleared",
+            "objects",
+            "picks",
+            "picks ok",
+            "end reason",
+        ]
+    else:
+        fields = [
+            "key",
+            "object",
+            "seed",
+            "condition",
+            "success",
+            "first_attempt_success",
+            "failure_reason",
+            "attempts",
+            "n_candidates",
+            "place_error_mm",
+        ]
+        head = [
+            "trial",
+            "object",
+            "seed",
+            "condition",
+            "success",
+            "first attempt",
+            "failure reason",
+            "attempts",
+            "n",
+            "place error mm",
+        ]
+    if not any(r.get("condition") for r in rows):
+        i = fields.index("condition")
+        del fields[i], head[i]
+    head += [s.removesuffix("_ms").replace("total_wall", "total") + " ms" for s in stages]
+    cells = []
+    for row in rows:
+        line = []
+        for f in fields:
+            v = row.get(f)
+            if f in ("success", "first_attempt_success"):
+                line.append(h.mark(bool(v)))
+            elif isinstance(v, float):
+                line.append(fmt(v, 1))
+            else:
+                line.append(h.esc(v if v is not None else "-"))
+        line += [fmt(row.get(s)) for s in stages]
+        cells.append(line)
+    reason = fields.index("failure_reason")
+    return h.section(
+        "Every trial" if not clear else "Every scene",
+        h.note(f"{len(rows)} rows; failures in red. trials.csv beside this page has every column and stage."),
+        '<div class="scroll">'
+        + h.table(
+            head,
+            cells,
+            row_classes=["" if r["success"] else "fail" for r in rows],
+            text_columns=(0, 1, reason),
+            row_ids=[f"t-{r['key']}" for r in rows],
+            table_id="trials",
+        )
+        + "</div>",
+        anchor="all-trials",
+    )
