@@ -94,6 +94,8 @@ def files(tmp_path_factory) -> dict[str, str]:
     (d / "huge.urdf").write_text(NO_INERTIAL_URDF.format(s=3.0))
     (d / "garbage.stl").write_bytes(b"\x00\x01 not a mesh at all")
     (d / "cube.stl").write_text(ASCII_STL_CUBE)
+    (d / "bad_run").mkdir()
+    (d / "bad_run" / "report.json").write_text("[1, 2]\n")
     return {k.replace(".", "_"): str(d / k) for k in [p.name for p in d.iterdir()]} | {"tmp": str(d)}
 
 
@@ -283,6 +285,19 @@ CASES: list[tuple[list[str], int, str]] = [
     (["run", "--set", "faults.exposure_fraction=1.5"], 2, "faults.exposure_fraction"),
     (["run", "--set", "task.max_attempts=0"], 2, "task.max_attempts"),
     (["run", "--set", "perception.table_plane=guess"], 2, "perception.table_plane"),
+    (["bench", "--videos", "-1"], 2, "--videos -1"),
+    (["bench", "--videos", "two"], 2, "invalid int value"),
+    (["bench", "--set", "report.thumbnail_px=8"], 2, "report.thumbnail_px"),
+    # --- report ---
+    (["report"], 2, "required"),
+    (["report", ""], 2, "empty path"),
+    (["report", "/nonexistent/bench"], 2, "no such folder"),
+    (["report", "{file_txt}"], 2, "is a file"),
+    (["report", "{folder}"], 2, "neither a bench folder"),
+    (["report", "{bad_run}"], 2, "not a run report"),
+    (["report", "{folder}", "--set", "report.gallery_failures_max=-1"], 2, "report.gallery_failures_max"),
+    (["report", "{folder}", "--set", "report.video_embed_max_mb=0"], 2, "report.video_embed_max_mb"),
+    (["report", "{folder}", "--bogus"], 2, "unrecognized arguments"),
     # --- bench-cycle ---
     (["bench-cycle", "--out", "{tmp}/x.txt"], 2, "--out"),
     (["bench-cycle", "--out", "{folder}"], 2, "is a folder"),

@@ -1,4 +1,5 @@
-"""A clearing run on disk: ``report.json`` and ``picks.png`` (every pick's detection, a contact sheet).
+"""A clearing run on disk: ``report.json``, ``picks.png`` (every pick's detection, a contact sheet) and
+``report.html``.
 
 ``report.json`` keys (DESIGN.md's contract and more): task ("clear"), layout, seed, objects,
 end_reason (why the loop ended), failure_reason (the same, None when every object was cleared),
@@ -20,6 +21,7 @@ import numpy as np
 from .. import atomic
 from ..task.clear import ClearResult
 from . import runlog
+from .run_page import write_run_page
 
 SHEET_TILE_PX = 360
 """Height of one pick's picture on the contact sheet, pixels."""
@@ -92,13 +94,15 @@ def contact_sheet(pictures: list[np.ndarray]) -> np.ndarray | None:
 
 
 def write_clear(r: ClearResult, folder: Path, wall_s: float) -> dict[str, Any]:
-    """Write ``picks.png`` and then ``report.json`` (atomically); returns the report."""
+    """Write ``picks.png``, then ``report.json`` and ``report.html`` (:mod:`pipeline.runs.run_page`),
+    atomically; returns the report."""
     folder = Path(folder)
     sheet = contact_sheet([p.picture for p in r.picks if p.picture is not None])
     if sheet is not None:
         atomic.write_image(folder / "picks.png", sheet)
     report = build_clear_report(r, folder, wall_s)
     runlog.write_report(folder, report)
+    write_run_page(folder, report, r.settings.report.video_embed_max_mb)
     return report
 
 

@@ -4,7 +4,7 @@
 seed, grasp (pixel and world), timings per stage, limits (max reached vs allowed), log_dir, plus
 the score, the resolved config and package versions), ``camera.png``, ``binary.png``, ``grasp.png``
 (the paper's Fig. 11 view with world coordinates), ``attempt_<k>.png`` (each attempt's view, when a
-failed grasp was retried) and ``trajectory.png``. The report's ``attempts`` lists every attempt
+failed grasp was retried), ``trajectory.png`` and ``report.html`` (all of it on one page). The report's ``attempts`` lists every attempt
 (grasp, outcome, stage times) and ``first_attempt_success`` says whether the first alone succeeded.
 """
 
@@ -19,6 +19,7 @@ import numpy as np
 from .. import atomic
 from ..task.cycle import Attempt, CycleResult
 from . import runlog
+from .run_page import write_run_page
 
 
 def _grasp_json(r: CycleResult) -> dict[str, Any] | None:
@@ -136,7 +137,8 @@ def trajectory_picture(r: CycleResult):
 
 
 def write_run(r: CycleResult, folder: Path, wall_s: float) -> dict[str, Any]:
-    """Write the pictures, then ``report.json`` (last, atomically); returns the report."""
+    """Write the pictures, then ``report.json`` (atomically), then ``report.html`` (the folder at a
+    glance, :mod:`pipeline.runs.run_page`; a ``video.mp4`` must already be there); returns the report."""
     import matplotlib.pyplot as plt
 
     folder = Path(folder)
@@ -158,6 +160,7 @@ def write_run(r: CycleResult, folder: Path, wall_s: float) -> dict[str, Any]:
         plt.close(fig)
     report = build_report(r, folder, wall_s)
     runlog.write_report(folder, report)
+    write_run_page(folder, report, r.settings.report.video_embed_max_mb)
     return report
 
 

@@ -1,0 +1,38 @@
+"""``pickdemo report DIR``: build report.html (and a bench's trials.csv) again from a folder on disk."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from ..atomic import check_output_dir
+from ..errors import EXIT_OK, InputError
+from .common import add_config_arguments, info, print_json, settings_from
+
+NAME = "report"
+HELP = "(re)build report.html and trials.csv of a bench folder, or report.html of a run folder"
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("folder", metavar="DIR", help="a bench's --out folder, or a run folder of pickdemo run / clear")
+    add_config_arguments(p)
+    p.add_argument("--json", action="store_true", help="print what was written as one JSON object on stdout")
+
+
+def run(args: argparse.Namespace) -> int:
+    from ..runs.rebuild import rebuild
+
+    if not str(args.folder).strip():
+        raise InputError("DIR: empty path")
+    folder = Path(args.folder).expanduser()
+    if not folder.exists():
+        raise InputError(f"{folder}: no such folder")
+    check_output_dir(folder, "DIR")
+    settings = settings_from(args)
+    done = rebuild(folder, settings.report, info)
+    if args.json:
+        print_json(done)
+    else:
+        extra = f" and {done['trials_csv']} ({done['trials']} trials)" if done["kind"] == "bench" else ""
+        info(f"wrote {done['report_html']}{extra}")
+    return EXIT_OK
