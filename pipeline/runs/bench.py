@@ -34,6 +34,7 @@ from ..settings import Settings, validate_settings
 from . import runlog, thumbnails
 from .clear_bench import format_clear, parse_scene_ref, run_clear_trial, summarise_clear
 from .conditions import Condition, with_values
+from .trials_table import is_clear
 from .trials_table import reason_kind as _reason_kind
 from .workers import run_in_workers, sigint_ignored
 
@@ -100,7 +101,7 @@ def _median(values: list[float]) -> float | None:
 def summarise(reports: list[dict[str, Any]]) -> dict[str, Any]:
     """Success rates, failure reasons, limits and contacts, and median wall times per stage
     (clearing scenes: :func:`~pipeline.runs.clear_bench.summarise_clear`)."""
-    if reports and all(r.get("task") == "clear" for r in reports):
+    if reports and all(is_clear(r) for r in reports):  # scenes, and scenes that raised
         return summarise_clear(reports)
 
     def block(rs: list[dict[str, Any]]) -> dict[str, Any]:

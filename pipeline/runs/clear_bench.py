@@ -67,17 +67,20 @@ def _median(values: list[float]) -> float | None:
 
 def summarise_clear(reports: list[dict[str, Any]]) -> dict[str, Any]:
     """Per layout and overall: scenes, objects, cleared, percent cleared, attempts, grasp success
-    rate, knocked off, out of view, end reasons, median pick wall time and its stages."""
+    rate, knocked off, out of view, end reasons, median pick wall time and its stages. A scene that
+    raised (its report from :func:`~pipeline.runs.bench.failure_report`) counts as a scene with no
+    object cleared and no pick, ended by its error."""
 
     def block(rs: list[dict[str, Any]]) -> dict[str, Any]:
-        objects = sum(r["n_objects"] for r in rs)
-        cleared = sum(r["n_cleared"] for r in rs)
-        picks = [p for r in rs for p in r["picks"]]
+        objects = sum(r.get("n_objects", 0) for r in rs)
+        cleared = sum(r.get("n_cleared", 0) for r in rs)
+        picks = [p for r in rs for p in r.get("picks", [])]
         walls = [sum(p["timings_s"].values()) for p in picks]
         stages = sorted({k for p in picks for k in p["timings_s"]})
         ends: dict[str, int] = {}
         for r in rs:
-            ends[r["end_reason"]] = ends.get(r["end_reason"], 0) + 1
+            end = r["end_reason"] if "end_reason" in r else str(r.get("failure_reason"))
+            ends[end] = ends.get(end, 0) + 1
         return {
             "scenes": len(rs),
             "objects": objects,
@@ -85,17 +88,23 @@ def summarise_clear(reports: list[dict[str, Any]]) -> dict[str, Any]:
             "percent_cleared": 100.0 * cleared / objects if objects else None,
             "attempts": len(picks),
             "grasp_success_rate": sum(p["success"] for p in picks) / len(picks) if picks else None,
-            "knocked_off": sum(len(r["knocked_off"]) for r in rs),
-            "out_of_view": sum(len(r["out_of_view"]) for r in rs),
+            "knocked_off": sum(len(r.get("knocked_off", [])) for r in rs),
+            "out_of_view": sum(len(r.get("out_of_view", [])) for r in rs),
             "end_reasons": ends,
             "median_pick_wall_s": _median(walls),
             "median_pick_stage_s": {k: _median([p["timings_s"].get(k, 0.0) for p in picks]) for k in stages},
         }
 
-    layouts = sorted({r["layout"] for r in reports})
+    layouts = sorted({_layout(r) for r in reports})
     overall: dict[str, Any] = block(reports) | {"trials": len(reports), "success_rate": _rate(reports)}
-    by_layout = {k: block([r for r in reports if r["layout"] == k]) for k in layouts}
+    by_layout = {k: block([r for r in reports if _layout(r) == k]) for k in layouts}
     return {"task": "clear", "overall": overall, "layouts": by_layout}
+
+
+def _layout(report: dict[str, Any]) -> str:
+    """The scene's layout (from its reference for a scene that raised: its report has no layout)."""
+    spec = parse_scene_ref(str(report.get("object_ref", "")))
+    return report.get("layout") or (spec[0] if spec else "?")
 
 
 def _rate(reports: list[dict[str, Any]]) -> float | None:

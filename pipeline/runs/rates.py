@@ -37,7 +37,9 @@ def wilson(k: int, n: int, confidence: float = CONFIDENCE) -> tuple[float, float
     centre = p + z * z / (2 * n)
     half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n))
     scale = 1 + z * z / n
-    return max(0.0, (centre - half) / scale), min(1.0, (centre + half) / scale)
+    low = 0.0 if k == 0 else max(0.0, (centre - half) / scale)  # exactly 0 and 1 at the ends, not 1 - 1e-16
+    high = 1.0 if k == n else min(1.0, (centre + half) / scale)
+    return low, high
 
 
 @dataclass(frozen=True)

@@ -74,3 +74,14 @@ def test_the_clear_report_has_the_design_contract_keys():
     }
     sheet = contact_sheet([p.picture for p in picks if p.picture is not None])
     assert sheet is not None and sheet.shape[0] == 360
+
+
+def test_a_scene_that_raised_counts_as_a_failed_scene_of_its_layout():
+    """A clearing bench whose scene raised (no objects, no picks) still has a clearing summary."""
+    from pipeline.runs.bench import Trial, failure_report
+
+    failed = failure_report(Trial(scene_ref("pile", "catalog", 5), 3), "error: InputError: no room", 0.1)
+    s = summarise([_scene("pile", 5, 5, [True] * 5), failed])
+    assert s["task"] == "clear" and s["overall"]["trials"] == 2 and s["overall"]["success_rate"] == 0.5
+    assert s["layouts"]["pile"]["end_reasons"] == {"view clear": 1, "error: InputError: no room": 1}
+    assert s["overall"]["objects"] == 5 and s["overall"]["attempts"] == 5
