@@ -4,7 +4,7 @@ Bench workers record no video (rendering costs more than a cycle). After the tri
 :func:`record_videos` re-runs up to ``N`` of them in the driver with a
 :class:`~pipeline.sim.video.VideoRecorder` on every physics step, failures first (in bench order),
 then successes, and writes ``videos/<key>.mp4`` (H.264) with ``videos/<key>.json``: what the re-run
-gave beside what the bench recorded. A cycle is deterministic given its seed and settings, so the
+gave (success, failure reason, place error) beside what the bench recorded. A cycle is deterministic given its seed and settings, so the
 re-run shows the recorded outcome (rendering does not touch the simulation). Trials that raised or
 killed their worker are not re-run; videos already in the folder count towards ``N`` (a resume
 records only the missing ones).
@@ -91,7 +91,8 @@ def _rerun(data: dict, trial: Trial, on_step: Callable) -> dict[str, Any]:
         success = bool(result.objects) and len(result.cleared) == len(result.objects)
         return {"success": success, "failure_reason": None if success else result.end_reason}
     cycle = run_cycle(settings, trial.object_ref, trial.seed, on_step=on_step)
-    return {"success": cycle.success, "failure_reason": cycle.failure_reason}
+    error = None if cycle.score is None else cycle.score.place_error_mm
+    return {"success": cycle.success, "failure_reason": cycle.failure_reason, "place_error_mm": error}
 
 
 def record_videos(
@@ -132,6 +133,7 @@ def record_videos(
                 "key": trial.key,
                 "recorded_success": bool(recorded.get("success")),
                 "recorded_failure_reason": recorded.get("failure_reason"),
+                "recorded_place_error_mm": (recorded.get("score") or {}).get("place_error_mm"),
                 "frames": len(recorder.frames),
             },
         )
