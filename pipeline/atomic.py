@@ -2,7 +2,8 @@
 
 Atomic writes: a crash never leaves a half-written report, result or image. Each writer writes to a
 temporary file in the destination folder and renames it over the target (``os.replace`` is atomic
-on POSIX), so readers see either the old file or the new one. :func:`safe_name` is the one rule
+on POSIX), so readers see either the old file or the new one; a Ctrl-C at any point removes the
+temporary file (a Ctrl-C while it is created is deferred until the writer knows its name). :func:`safe_name` is the one rule
 that turns an object name or path into part of a file or folder name (run folders, bench results,
 imported meshes).
 """
@@ -12,6 +13,7 @@ from __future__ import annotations
 import json
 import os
 import re
+import signal
 import tempfile
 from collections.abc import Callable
 from pathlib import Path
@@ -83,18 +85,48 @@ def check_output_dir(path: str | Path | None, option: str) -> Path:
     return p
 
 
+def _hold_sigint() -> tuple[Any, list[int]] | None:
+    """Defer Ctrl-C: SIGINT only noted until :func:`_release_sigint` (main thread; elsewhere None,
+    as Python raises KeyboardInterrupt only in the main thread)."""
+    pending: list[int] = []
+    try:
+        previous = signal.signal(signal.SIGINT, lambda signum, frame: pending.append(signum))
+    except ValueError:  # not the main thread
+        return None
+    return previous, pending
+
+
+def _release_sigint(held: tuple[Any, list[int]] | None) -> None:
+    """Restore the SIGINT handler :func:`_hold_sigint` replaced, and act on a Ctrl-C that came meanwhile
+    as that handler would (the default raises KeyboardInterrupt; an ignoring one does nothing)."""
+    if held is None:
+        return
+    previous, pending = held
+    signal.signal(signal.SIGINT, signal.SIG_DFL if previous is None else previous)
+    if pending:
+        pending.clear()  # acted on once: a second release (the cleanup after it raised) does nothing
+        if callable(previous):
+            previous(signal.SIGINT, None)
+        elif previous in (signal.SIG_DFL, None):
+            raise KeyboardInterrupt
+
+
 def _atomic(path: Path, write: Callable[[Path], object]) -> Path:
     path = Path(path)
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
         raise InputError(f"cannot create folder {path.parent}: {exc.strerror}") from None
-    try:
-        fd, tmp_name = tempfile.mkstemp(prefix=f".{path.name}.", suffix=path.suffix or ".tmp", dir=path.parent)
-    except OSError as exc:
-        raise InputError(f"cannot write {path}: {exc.strerror}") from None
-    tmp = Path(tmp_name)
+    tmp: Path | None = None
+    held = _hold_sigint()  # a Ctrl-C between creating the temporary file and knowing its name would leave it
     try:  # from here on, an exception or Ctrl-C removes the temporary file
+        try:
+            fd, tmp_name = tempfile.mkstemp(prefix=f".{path.name}.", suffix=path.suffix or ".tmp", dir=path.parent)
+        except OSError as exc:
+            raise InputError(f"cannot write {path}: {exc.strerror}") from None
+        tmp = Path(tmp_name)
+        _release_sigint(held)
+        held = None
         os.close(fd)
         os.chmod(tmp, 0o666 & ~_UMASK)  # mkstemp makes 0600; give the file the usual permissions
         write(tmp)
@@ -103,7 +135,9 @@ def _atomic(path: Path, write: Callable[[Path], object]) -> Path:
         except OSError as exc:  # e.g. the target is a folder
             raise InputError(f"cannot write {path}: {exc.strerror}") from None
     except BaseException:
-        tmp.unlink(missing_ok=True)
+        _release_sigint(held)
+        if tmp is not None:
+            tmp.unlink(missing_ok=True)
         raise
     return path
 

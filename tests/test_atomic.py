@@ -194,3 +194,25 @@ def test_figure_failure_halfway_leaves_the_old_file(old_file):
     with pytest.raises(RuntimeError, match="renderer failed"):
         atomic.write_figure(target, Broken())
     assert_untouched(target)
+
+
+def test_ctrl_c_right_after_the_temporary_file_is_created_leaves_nothing(tmp_path, monkeypatch):
+    """A SIGINT that arrives while mkstemp creates the temporary file (before its name is known to
+    the writer) is raised once the writer owns the file, which it then removes."""
+    import os
+    import signal
+    import tempfile
+
+    from pipeline import atomic
+
+    real = tempfile.mkstemp
+
+    def interrupted_mkstemp(*args, **kwargs):
+        out = real(*args, **kwargs)
+        os.kill(os.getpid(), signal.SIGINT)  # delivered here without the hold
+        return out
+
+    monkeypatch.setattr(tempfile, "mkstemp", interrupted_mkstemp)
+    with pytest.raises(KeyboardInterrupt):
+        atomic.write_text(tmp_path / "report.json", "{}")
+    assert list(tmp_path.iterdir()) == []

@@ -19,7 +19,7 @@ p.note { color: #555; font-size: 0.9em; margin-top: 0.2em; }
 table { border-collapse: collapse; font-size: 0.85em; margin: 0.5em 0; }
 th, td { border: 1px solid #ddd; padding: 2px 6px; text-align: right; white-space: nowrap; }
 th { background: #f0f0f0; position: sticky; top: 0; }
-td.text, th.text { text-align: left; white-space: normal; }
+td.text, th.text { text-align: left; white-space: normal; min-width: 9em; }
 tr.fail td { background: #fde8e8; } tr.fail td.mark { color: #b00020; font-weight: bold; }
 td.mark { color: #1b7f3b; text-align: center; }
 .scroll { max-height: 36em; overflow: auto; border: 1px solid #ddd; display: inline-block; max-width: 100%; }

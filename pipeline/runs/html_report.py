@@ -43,6 +43,7 @@ from .report_sections import (
     grade_section,
     grid_key,
     group,
+    natural_key,
     rate_cell,
     rate_section,
     stages_section,
@@ -96,7 +97,10 @@ def _pick_sections(items: Sequence[Item]) -> list[str]:
     parts = [_pick_overall(items)]
     parts.append(
         rate_section(
-            "Success per object", dict(sorted(group(items, lambda r: str(r.get("object"))).items())), False, "objects"
+            "Success per object",
+            dict(sorted(group(items, lambda r: str(r.get("object"))).items(), key=lambda kv: natural_key(kv[0]))),
+            False,
+            "objects",
         )
     )
     conditions = group(items, lambda r: str(r.get("condition", "")))

@@ -8,6 +8,7 @@ trial that raised or whose worker died has no score, grasp or attempts, and stil
 
 from __future__ import annotations
 
+import re
 import statistics
 from collections.abc import Callable, Sequence
 from pathlib import Path
@@ -52,6 +53,11 @@ def _median(values: Sequence[float]) -> float | None:
 
 def fmt(value: float | None, digits: int = 0) -> str:
     return "-" if value is None else f"{value:.{digits}f}"
+
+
+def natural_key(name: str) -> list[tuple[int, int | str]]:
+    """Sort key that orders embedded numbers by value: primitive_2 before primitive_10."""
+    return [(0, int(part)) if part.isdigit() else (1, part) for part in re.split(r"(\d+)", name) if part]
 
 
 def grid_key(conditions: Sequence[str]) -> str | None:

@@ -144,7 +144,8 @@ def test_table_rows():
 
 
 def trial_files(out):
-    return sorted(p.name for p in (out / "trials").iterdir())
+    """The trial reports (not their pictures, ``<key>.png``)."""
+    return sorted(p.name for p in (out / "trials").iterdir() if p.suffix != ".png")
 
 
 def test_run_bench_writes_one_file_per_trial_and_the_summary(settings, tmp_path, fake_runner):

@@ -20,7 +20,8 @@ from pipeline.runs.bench import Trial, run_bench, trials_for
 
 
 def trial_files(out):
-    return sorted(p.name for p in (out / "trials").iterdir())
+    """The trial reports (not their pictures, ``<key>.png``)."""
+    return sorted(p.name for p in (out / "trials").iterdir() if p.suffix != ".png")
 
 
 def per_trial(out):
@@ -249,7 +250,7 @@ def test_a_killed_worker_and_ctrl_c_lose_no_finished_trial_and_resume_gives_the_
         elapsed = time.monotonic() - t0
     finally:
         proc.kill()
-    assert proc.returncode == 130 and elapsed < 2.0, (proc.returncode, elapsed, stderr)
+    assert proc.returncode == 130 and elapsed < 2.0, (proc.returncode, elapsed, stderr)  # report.html included
     assert kept <= set(trial_files(out))  # no finished trial lost
     partial = json.loads(stdout)  # exactly one JSON object
     assert partial["interrupted"] is True and partial["overall"]["trials"] == len(trial_files(out)) < 6
@@ -257,6 +258,9 @@ def test_a_killed_worker_and_ctrl_c_lose_no_finished_trial_and_resume_gives_the_
     assert [line for line in stderr.splitlines() if "interrupted" in line] == [stderr.strip().splitlines()[-1]]
     assert sorted(p.name for p in out.rglob(".*")) == []  # no temporary files
     assert _children(proc.pid) == []
+    page = (out / "report.html").read_text()  # the partial results at a glance
+    assert "INTERRUPTED" in page and page.count('id="t-') == len(trial_files(out))
+    assert len((out / "trials.csv").read_text().splitlines()) == 1 + len(trial_files(out))
 
     finished = set(trial_files(out))
     resumed = subprocess.run(
@@ -266,4 +270,7 @@ def test_a_killed_worker_and_ctrl_c_lose_no_finished_trial_and_resume_gives_the_
     summary = json.loads(resumed.stdout)
     assert summary["interrupted"] is False and summary["workers"] == min(2, 6 - len(finished))
     assert per_trial(out) == per_trial(ref)  # the killed worker's trial ran again, with the same result
+    page = (out / "report.html").read_text()
+    assert "INTERRUPTED" not in page and page.count('id="t-') == 6
+    assert sorted(p.name for p in (out / "trials").glob("*.png")) == [f"pliers_{s}.png" for s in range(40, 46)]
     assert counts(summary) == counts(reference)
