@@ -10,6 +10,8 @@ from __future__ import annotations
 import io
 from collections.abc import Sequence
 
+from matplotlib.ticker import FuncFormatter
+
 from .rates import CONFIDENCE, Rate
 
 FIGURE_WIDTH_IN = 9.0
@@ -98,8 +100,10 @@ def stage_chart(stage_ms: dict[str, list[float]], title: str) -> bytes:
     ax.boxplot(data, orientation="horizontal", widths=0.6, flierprops={"markersize": 3, "alpha": 0.5})
     ax.set_yticks(range(1, len(names) + 1), names[::-1], fontsize=8)
     ax.set_xscale("log")
+    ax.minorticks_off()  # the minor ticks of a log axis, and its mathtext labels, cost most of the drawing
+    ax.xaxis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g}"))
     ax.set_xlabel("wall time, ms (log scale)")
-    ax.grid(axis="x", color="0.9", which="both")
+    ax.grid(axis="x", color="0.9")
     for y, values in enumerate(data, start=1):
         median = sorted(values)[len(values) // 2]
         ax.annotate(f"{median:.0f}" if median >= 10 else f"{median:.2g}", (median, y + 0.33), fontsize=7, ha="center")
