@@ -95,23 +95,50 @@ def draw_detection(g: GraspPx, extra_lines: tuple[str, ...] = ()) -> np.ndarray:
     return np.vstack([img, band])
 
 
+THUMBNAIL_MARGIN_PX = 6
+"""Work pixels kept around the object and the grasp box in a thumbnail."""
+
+
+def _thumbnail_window(g: GraspPx, n: int) -> tuple[int, int, int]:
+    """(u0, v0, side): the square of work pixels a thumbnail shows: the object's pixels, the winning
+    box and the centroid, with :data:`THUMBNAIL_MARGIN_PX` around them, inside the n x n image."""
+    assert g.binarized is not None
+    v, u = np.nonzero(g.binarized.im_hn < 0.5)  # imHN: the object is 0 (black)
+    pts = [np.column_stack([u, v]).astype(float)] if len(u) else []
+    if g.found and g.winner is not None:
+        pts.append(box_corners_work(g.candidates, g.winner, g.A, g.B, Canvas(n)))
+    if g.centroid_uv_work is not None:
+        pts.append(np.array([g.centroid_uv_work], dtype=float))
+    if not pts:
+        return 0, 0, n
+    allp = np.vstack(pts)
+    lo, hi = allp.min(axis=0) - THUMBNAIL_MARGIN_PX, allp.max(axis=0) + THUMBNAIL_MARGIN_PX
+    side = int(min(n, np.ceil(max(hi - lo))))
+    centre = (lo + hi) / 2
+    u0, v0 = (int(np.clip(round(c - side / 2), 0, n - side)) for c in centre)
+    return u0, v0, side
+
+
 def draw_thumbnail(g: GraspPx, side_px: int) -> np.ndarray:
     """A small BGR uint8 view of the detection, ``side_px`` x ``side_px``: the binarized work image
-    (imHN) with the winning box, its centre and the object's centroid; no candidates, no caption.
-    Cheap enough to draw for every bench trial (well under a millisecond at 160 px)."""
+    (imHN) around the object (the square holding it, its winning box and centroid, plus a margin)
+    with the winning box, its centre and the object's centroid; no candidates, no caption. Cheap
+    enough to draw for every bench trial (about a millisecond at 160 px)."""
     assert g.binarized is not None
     im_hn = g.binarized.im_hn
-    scale = side_px / im_hn.shape[0]
-    img = cv2.cvtColor(
-        cv2.resize((im_hn * 255).astype(np.uint8), (side_px, side_px), interpolation=cv2.INTER_AREA),
-        cv2.COLOR_GRAY2BGR,
-    )
+    n = im_hn.shape[0]
+    u0, v0, side = _thumbnail_window(g, n)
+    scale = side_px / side
+    window = (im_hn[v0 : v0 + side, u0 : u0 + side] * 255).astype(np.uint8)
+    shrink = cv2.INTER_AREA if side >= side_px else cv2.INTER_NEAREST
+    img = cv2.cvtColor(cv2.resize(window, (side_px, side_px), interpolation=shrink), cv2.COLOR_GRAY2BGR)
+    offset = np.array([u0, v0], dtype=float)
     if g.centroid_uv_work is not None:
-        cx, cy = _px(np.array(g.centroid_uv_work), scale)
-        cv2.drawMarker(img, (int(cx) >> 4, int(cy) >> 4), CENTROID_BGR, cv2.MARKER_CROSS, 9, 1)
+        cx, cy = _px(np.array(g.centroid_uv_work) - offset, scale)
+        cv2.drawMarker(img, (int(cx) >> 4, int(cy) >> 4), CENTROID_BGR, cv2.MARKER_CROSS, 11, 2)
     if g.found and g.winner is not None:
-        corners = _px(box_corners_work(g.candidates, g.winner, g.A, g.B, Canvas(im_hn.shape[0])), scale)
+        corners = _px(box_corners_work(g.candidates, g.winner, g.A, g.B, Canvas(n)) - offset, scale)
         cv2.polylines(img, [corners], True, WINNER_BGR, 2, cv2.LINE_AA, shift=4)
-        cu, cv = _px(np.array([g.u_work, g.v_work]), scale)
+        cu, cv = _px(np.array([g.u_work, g.v_work]) - offset, scale)
         cv2.circle(img, (int(cu), int(cv)), 3 * 16, WINNER_BGR, -1, cv2.LINE_AA, shift=4)
     return img

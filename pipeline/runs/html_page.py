@@ -20,12 +20,13 @@ table { border-collapse: collapse; font-size: 0.85em; margin: 0.5em 0; }
 th, td { border: 1px solid #ddd; padding: 2px 6px; text-align: right; white-space: nowrap; }
 th { background: #f0f0f0; position: sticky; top: 0; }
 td.text, th.text { text-align: left; white-space: normal; min-width: 9em; }
-tr.fail td { background: #fde8e8; } tr.fail td.mark { color: #b00020; font-weight: bold; }
-td.mark { color: #1b7f3b; text-align: center; }
+tr.fail td { background: #fde8e8; }
+td.mark { color: #1b7f3b; text-align: center; } td.mark.bad { color: #b00020; font-weight: bold; }
 .scroll { max-height: 36em; overflow: auto; border: 1px solid #ddd; display: inline-block; max-width: 100%; }
 .figure { margin: 0.5em 0; } .figure img { max-width: 100%; height: auto; }
 .gallery { display: flex; flex-wrap: wrap; gap: 6px; }
-.tile { border: 3px solid #1b7f3b; padding: 2px; font-size: 0.75em; max-width: 340px; }
+.tile { border: 3px solid #1b7f3b; padding: 2px; font-size: 0.75em; width: min-content; min-width: 110px; }
+.tile div { overflow-wrap: anywhere; }
 .tile.fail { border-color: #b00020; } .tile img { display: block; height: 110px; width: auto; }
 .tile a { color: inherit; text-decoration: none; }
 .pictures { display: flex; flex-wrap: wrap; gap: 12px; align-items: flex-start; }
@@ -81,7 +82,7 @@ def table(
     for row, c, rid in zip(rows, classes, ids, strict=True):
         attrs = (f' class="{c}"' if c else "") + (f' id="{esc(rid)}"' if rid else "")
         cells = "".join(
-            _cell(cell, "mark" if cell in (OK_MARK, FAIL_MARK) else "text" if i in text else "")
+            _cell(cell, "mark" if cell == OK_MARK else "mark bad" if cell == FAIL_MARK else "text" if i in text else "")
             for i, cell in enumerate(row)
         )
         body.append(f"<tr{attrs}>{cells}</tr>")

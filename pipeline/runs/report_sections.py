@@ -324,7 +324,7 @@ def trials_section(items: Sequence[Item], clear: bool) -> str:
                 line.append(h.esc(v if v is not None else "-"))
         line += [fmt(row.get(s)) for s in stages]
         cells.append(line)
-    reason = fields.index("failure_reason")
+    text = [i for i, f in enumerate(fields) if f in ("key", "object", "layout", "condition", "failure_reason")]
     return h.section(
         "Every trial" if not clear else "Every scene",
         h.note(f"{len(rows)} rows; failures in red. trials.csv beside this page has every column and stage."),
@@ -333,7 +333,7 @@ def trials_section(items: Sequence[Item], clear: bool) -> str:
             head,
             cells,
             row_classes=["" if r["success"] else "fail" for r in rows],
-            text_columns=(0, 1, reason),
+            text_columns=text,
             row_ids=[f"t-{r['key']}" for r in rows],
             table_id="trials",
         )
