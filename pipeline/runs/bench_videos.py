@@ -105,8 +105,8 @@ def record_videos(
 ) -> list[Path]:
     """Film up to ``n`` trials (:func:`video_choice`) into ``folder``; returns the videos written.
     ``data`` is the bench's settings (JSON data), ``reports`` the trial reports by key. A re-run that
-    raises is reported through ``notify`` and skipped."""
-    from ..errors import PipelineError
+    raises (anything: the trials are saved, the summary and report are still to be written) is
+    reported through ``notify`` and skipped."""
     from ..settings import validate_settings
     from ..sim.video import VideoRecorder
 
@@ -117,7 +117,7 @@ def record_videos(
         recorder = VideoRecorder(settings.video, settings.scene.physics_hz)
         try:
             outcome = _rerun(data, trial, recorder)
-        except (PipelineError, RuntimeError, ValueError) as exc:
+        except Exception as exc:  # a video is extra: the bench's results are already saved, its summary follows
             if notify:
                 notify(f"--videos: re-running {trial.key} failed ({type(exc).__name__}: {exc}); no video")
             continue

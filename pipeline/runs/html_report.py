@@ -132,14 +132,13 @@ def _clear_sections(items: Sequence[Item]) -> list[str]:
         groups = group(
             items, lambda r: f"{r.get('layout') or r.get('object')} / {r.get('condition') or 'as configured'}"
         )
-    rows, labels, picks_rates, cleared_rates = [], [], [], []
+    rows, labels, picks_rates = [], [], []
     for name, v in [*groups.items(), ("overall", list(items))]:
         scenes, objects, picks = _clear_block(v)
         rows.append([h.esc(name), str(len(v)), rate_cell(scenes), rate_cell(objects), rate_cell(picks)])
         if name != "overall":
             labels.append(name)
             picks_rates.append(picks)
-            cleared_rates.append(objects)
     table = h.table(
         ["layout", "scenes", "cleared whole (95 % CI)", "objects cleared (95 % CI)", "picks succeeded (95 % CI)"],
         rows,

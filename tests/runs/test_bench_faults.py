@@ -274,3 +274,15 @@ def test_a_killed_worker_and_ctrl_c_lose_no_finished_trial_and_resume_gives_the_
     assert "INTERRUPTED" not in page and page.count('id="t-') == 6
     assert sorted(p.name for p in (out / "trials").glob("*.png")) == [f"pliers_{s}.png" for s in range(40, 46)]
     assert counts(summary) == counts(reference)
+
+
+def test_resume_does_not_compare_the_report_settings(settings, tmp_path, fake_runner):
+    """``report.*`` only shapes report.html: a resume with other caps goes on without --force."""
+    out = tmp_path / "bench"
+    run_bench(settings, trials_for(["a"], 2), out, workers=1)
+    other = settings.model_copy(update={"report": settings.report.model_copy(update={"gallery_successes_max": 1})})
+    assert other.report.gallery_successes_max == 1
+    summary = run_bench(other, trials_for(["a"], 3), out, workers=1, resume=True)
+    assert summary["overall"]["trials"] == 3
+    page = (out / "report.html").read_text()
+    assert "and 1 of 2 successful trials" in page  # the new cap (seeds 0 and 2 succeed)

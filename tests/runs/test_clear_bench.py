@@ -85,3 +85,21 @@ def test_a_scene_that_raised_counts_as_a_failed_scene_of_its_layout():
     assert s["task"] == "clear" and s["overall"]["trials"] == 2 and s["overall"]["success_rate"] == 0.5
     assert s["layouts"]["pile"]["end_reasons"] == {"view clear": 1, "error: InputError: no room": 1}
     assert s["overall"]["objects"] == 5 and s["overall"]["attempts"] == 5
+
+
+@pytest.mark.slow
+def test_a_real_clearing_bench_ends_with_its_report_and_csv(tmp_path):
+    """bench --task clear: one scene of two objects; its picture, report.html and trials.csv."""
+    import csv
+
+    from pipeline.cli import main
+
+    out = tmp_path / "clear"
+    argv = ["bench", "--task", "clear", "--scenes", "1", "--count", "2", "--workers", "1", "--out", str(out), "--json"]
+    assert main(argv) in (0, 1)
+    (png,) = (out / "trials").glob("*.png")
+    assert png.read_bytes().startswith(b"\x89PNG") and png.with_suffix(".json").is_file()
+    (row,) = list(csv.DictReader((out / "trials.csv").open()))
+    assert row["layout"] == "scattered" and row["n_objects"] == "2" and int(row["attempts"]) >= 1
+    page = (out / "report.html").read_text()
+    assert "Clearing per layout" in page and "Every scene" in page and page.count('id="t-') == 1
