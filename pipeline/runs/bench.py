@@ -244,6 +244,9 @@ def run_bench(
         notify(f"running {len(rerun)} unreadable or mismatched trial file(s) again: {_shortlist(rerun)}")
     workers = max(1, min(workers, len(todo)))
     atomic.write_json(out / "config.json", record)
+    from . import report_plots
+
+    report_plots.load()  # before the trials: the page after a Ctrl-C should not wait for matplotlib's import
     interrupted = False
     ran, t0 = 0, time.perf_counter()
     try:

@@ -22,6 +22,12 @@ MIN_HEIGHT_IN = 1.8
 """Smallest plot height, inches (margins, axis labels)."""
 MAX_GROUPS_PLOTTED = 40
 """A rate chart shows at most this many groups (the lowest rates); the table beside it lists all."""
+LABEL_CHAR_IN = 0.07
+"""Width of one character of an 8 pt axis label, inches (the left margin grows with the longest label)."""
+LABEL_PAD_IN, BOTTOM_IN, TOP_IN, RIGHT_IN = 0.35, 0.6, 0.35, 0.2
+"""Margins around the axes, inches: beside the labels, below (tick labels and axis label), above (title), right."""
+GRADE_PANEL_GAP = 0.35
+"""Space between the Grade chart's panels, as a fraction of a panel's width."""
 FINAL_COLOR = "#1f5fa8"
 FIRST_COLOR = "#d9822b"
 SVG_SALT = "pickdemo-report"
@@ -36,11 +42,27 @@ def _pyplot():
     return plt
 
 
+def load() -> None:
+    """Import pyplot (Agg), its SVG backend and its font now: a bench calls this before its trials,
+    so that writing the page after a Ctrl-C does not wait for them (about 0.4 s; the forked workers
+    share the loaded modules)."""
+    plt = _pyplot()
+    fig = plt.figure(figsize=(1, 1))
+    fig.text(0.5, 0.5, "0")
+    _svg(fig)
+
+
+def _margins(fig, left_in: float, bottom_in: float = BOTTOM_IN, top_in: float = TOP_IN) -> None:
+    """Fixed margins in inches (instead of a tight bounding box, which draws the figure twice)."""
+    w, h = fig.get_size_inches()
+    fig.subplots_adjust(left=min(0.6, left_in / w), right=1 - RIGHT_IN / w, bottom=bottom_in / h, top=1 - top_in / h)
+
+
 def _svg(fig) -> bytes:
     plt = _pyplot()
     buf = io.BytesIO()
     with plt.rc_context({"svg.fonttype": "none", "svg.hashsalt": SVG_SALT}):
-        fig.savefig(buf, format="svg", bbox_inches="tight", metadata={"Date": None})
+        fig.savefig(buf, format="svg", metadata={"Date": None})
     plt.close(fig)
     return buf.getvalue()
 
@@ -87,6 +109,8 @@ def rate_chart(labels: Sequence[str], final: Sequence[Rate], first: Sequence[Rat
     ax.grid(axis="x", color="0.9")
     ax.set_title(title, fontsize=10, loc="left")
     ax.legend(fontsize=8, loc="lower left")
+    ticks = [t.get_text() for t in ax.get_yticklabels()]
+    _margins(fig, LABEL_PAD_IN + LABEL_CHAR_IN * max((len(t) for t in ticks), default=0))
     return _svg(fig)
 
 
@@ -108,6 +132,7 @@ def stage_chart(stage_ms: dict[str, list[float]], title: str) -> bytes:
         median = sorted(values)[len(values) // 2]
         ax.annotate(f"{median:.0f}" if median >= 10 else f"{median:.2g}", (median, y + 0.33), fontsize=7, ha="center")
     ax.set_title(title, fontsize=10, loc="left")
+    _margins(fig, LABEL_PAD_IN + LABEL_CHAR_IN * max((len(n) for n in names), default=0))
     return _svg(fig)
 
 
@@ -139,7 +164,8 @@ def grade_chart(
         ax.set_xlabel("Grade, deg")
         ax.grid(color="0.9")
     fig.suptitle("Grade trade-off: detection time, candidates and pick success", fontsize=10, x=0.01, ha="left")
-    fig.tight_layout()
+    _margins(fig, 0.6, top_in=0.45)
+    fig.subplots_adjust(wspace=GRADE_PANEL_GAP)
     return _svg(fig)
 
 
