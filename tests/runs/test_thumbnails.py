@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import json
 import pickle
+from pathlib import Path
 
 import cv2
 import numpy as np
@@ -13,6 +14,8 @@ from pipeline.runs import thumbnails
 from pipeline.runs.bench import Trial, load_trial, write_trial
 
 from .report_data import pick
+
+PLIERS = Path(__file__).resolve().parents[2] / "objects" / "images" / "pliers.png"
 
 
 def test_attach_and_detach_round_trip_through_pickle_and_json():
@@ -50,9 +53,8 @@ def test_a_trial_without_picture_removes_a_stale_one_and_loads(tmp_path):
 
 def test_thumbnail_of_a_detection(settings):
     from pipeline.detector import detect, load_image
-    from pipeline.settings import REPO_ROOT
 
-    g = detect(load_image(REPO_ROOT / "objects" / "images" / "pliers.png"), settings.detector)
+    g = detect(load_image(PLIERS), settings.detector)
     assert g.found
     side = settings.report.thumbnail_px
     thumb = thumbnails.cycle_thumbnail(_Result([_Attempt(g), _Attempt(g)]), side)
