@@ -74,3 +74,32 @@ def test_the_clear_report_has_the_design_contract_keys():
     }
     sheet = contact_sheet([p.picture for p in picks if p.picture is not None])
     assert sheet is not None and sheet.shape[0] == 360
+
+
+def test_a_scene_that_raised_counts_as_a_failed_scene_of_its_layout():
+    """A clearing bench whose scene raised (no objects, no picks) still has a clearing summary."""
+    from pipeline.runs.bench import Trial, failure_report
+
+    failed = failure_report(Trial(scene_ref("pile", "catalog", 5), 3), "error: InputError: no room", 0.1)
+    s = summarise([_scene("pile", 5, 5, [True] * 5), failed])
+    assert s["task"] == "clear" and s["overall"]["trials"] == 2 and s["overall"]["success_rate"] == 0.5
+    assert s["layouts"]["pile"]["end_reasons"] == {"view clear": 1, "error: InputError: no room": 1}
+    assert s["overall"]["objects"] == 5 and s["overall"]["attempts"] == 5
+
+
+@pytest.mark.slow
+def test_a_real_clearing_bench_ends_with_its_report_and_csv(tmp_path):
+    """bench --task clear: one scene of two objects; its picture, report.html and trials.csv."""
+    import csv
+
+    from pipeline.cli import main
+
+    out = tmp_path / "clear"
+    argv = ["bench", "--task", "clear", "--scenes", "1", "--count", "2", "--workers", "1", "--out", str(out), "--json"]
+    assert main(argv) in (0, 1)
+    (png,) = (out / "trials").glob("*.png")
+    assert png.read_bytes().startswith(b"\x89PNG") and png.with_suffix(".json").is_file()
+    (row,) = list(csv.DictReader((out / "trials.csv").open()))
+    assert row["layout"] == "scattered" and row["n_objects"] == "2" and int(row["attempts"]) >= 1
+    page = (out / "report.html").read_text()
+    assert "Clearing per layout" in page and "Every scene" in page and page.count('id="t-') == 1
