@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import os
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from ..atomic import check_output_dir
 from ..errors import EXIT_OK, EXIT_TASK_FAILED, InputError
@@ -12,6 +13,9 @@ from .common import add_config_arguments, add_cycle_set_arguments, cycle_set_fro
 
 NAME = "bench"
 HELP = "run many seeded pick cycles (objects x trials) in parallel and summarise them"
+if TYPE_CHECKING:
+    from ..runs.ray_backend import RayOptions
+
 EXIT_INTERRUPTED = 130  # Ctrl-C, as cli.main returns it
 
 
@@ -25,7 +29,20 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
         metavar="K",
         help="worker processes (default: CPU count; never more than the trials still to run)",
     )
-    p.add_argument("--backend", choices=("local", "ray"), default="local")
+    p.add_argument(
+        "--backend",
+        choices=("local", "ray"),
+        default="local",
+        help="local: forked worker processes (the default); ray: Ray tasks, on a local Ray with --workers CPUs "
+        "or on the cluster of --address / RAY_ADDRESS (needs pip install 'pickdemo[ray]')",
+    )
+    p.add_argument(
+        "--address",
+        metavar="auto|HOST:PORT",
+        help="--backend ray: join this running Ray cluster (auto: the one `ray start` started here; default "
+        "RAY_ADDRESS, else a local Ray is started); the code and object files are shipped, at most --workers "
+        "(default 2 per cluster CPU) trials in flight",
+    )
     p.add_argument("--out", metavar="DIR", help="results folder (default logs/bench_<UTC time>)")
     p.add_argument(
         "--resume",
@@ -97,6 +114,7 @@ def run(args: argparse.Namespace) -> int:
         raise InputError("--resume needs the --out folder of the bench to continue")
     if args.force and not args.resume:
         raise InputError("--force only applies with --resume")
+    ray_options = _ray_options(args)
     if args.out is not None:
         check_output_dir(args.out, "--out")
     settings = settings_from(args)
@@ -129,7 +147,16 @@ def run(args: argparse.Namespace) -> int:
     interrupted = False
     try:
         summary = run_bench(
-            settings, trials, out, workers, args.backend, args.resume, progress, force=args.force, notify=info
+            settings,
+            trials,
+            out,
+            workers,
+            args.backend,
+            args.resume,
+            progress,
+            force=args.force,
+            notify=info,
+            ray_options=ray_options,
         )
     except BenchInterrupted as stop:
         summary, interrupted = stop.summary, True
@@ -150,3 +177,21 @@ def run(args: argparse.Namespace) -> int:
         info(f"results: {out}")
     rate = summary["overall"]["success_rate"] or 0.0
     return EXIT_OK if rate >= args.min_success else EXIT_TASK_FAILED
+
+
+def _ray_options(args: argparse.Namespace) -> RayOptions | None:
+    """``--backend ray``: Ray is installed and the cluster to join (``--address``, else RAY_ADDRESS)
+    answers; None for the local backend (where ``--address`` is a usage error)."""
+    from ..runs.ray_backend import RayOptions, check_reachable, cluster_address, require_ray
+
+    if args.backend != "ray":
+        if args.address is not None:
+            raise InputError("--address needs --backend ray")
+        return None
+    require_ray()
+    if args.address is not None and not args.address.strip():
+        raise InputError("--address: give auto or HOST:PORT")
+    address, source = cluster_address(args.address)
+    if address is not None:
+        check_reachable(address, source)
+    return RayOptions(address=address, in_flight=args.workers)

@@ -51,10 +51,10 @@ def resolve(
         raise InputError("empty object name")
     path = Path(ref).expanduser()
     suffix = path.suffix.lower()
-    looks_like_path = suffix in URDF_SUFFIXES + MESH_SUFFIXES + SPEC_SUFFIXES or "/" in ref or path.exists()
-    if not looks_like_path and ref.startswith(primitives.NAME_PREFIX):
+    is_path = looks_like_path(ref)
+    if not is_path and ref.startswith(primitives.NAME_PREFIX):
         return primitives.get(primitives.seed_of(ref), build_root / primitives.BUILD_SUBDIR)
-    if not looks_like_path:
+    if not is_path:
         return catalog.get(ref, specs, build_root)
     if not path.exists():
         raise InputError(f"object file not found: {path}")
@@ -68,6 +68,14 @@ def resolve(
     raise InputError(
         f"object {path}: unsupported file type {path.suffix or '(none)'!r} (use .urdf, .obj, .stl or .yaml)"
     )
+
+
+def looks_like_path(ref: str) -> bool:
+    """True when ``ref`` names a user's file (an object suffix, a ``/``, or an existing path) rather
+    than a registered name or a primitive: what :func:`resolve` reads from disk."""
+    ref = str(ref).strip()
+    path = Path(ref).expanduser()
+    return path.suffix.lower() in URDF_SUFFIXES + MESH_SUFFIXES + SPEC_SUFFIXES or "/" in ref or path.exists()
 
 
 def user_urdf(path: Path) -> ObjectAsset:

@@ -141,14 +141,23 @@ def validate_urdf(path: Path) -> ET.Element:
     if not links:
         raise InputError(f"URDF {path}: no <link>")
     for mesh in root.iter("mesh"):
-        filename = mesh.get("filename")
-        if not filename:
+        if not mesh.get("filename"):
             raise InputError(f"URDF {path}: a <mesh> has no filename")
-        if filename.startswith("package://"):
+    for element, target in local_files(root, path):
+        if element.tag == "mesh" and not target.is_file():
+            raise InputError(f"URDF {path}: mesh file not found: {element.get('filename')}")
+    return root
+
+
+def local_files(root: ET.Element, path: Path) -> list[tuple[ET.Element, Path]]:
+    """The ``<mesh>`` and ``<texture>`` elements of the URDF read from ``path`` that name a local
+    file, with that file's path: ``file://`` dropped, a relative name taken from the URDF's folder.
+    ``package://`` names are left out (PyBullet resolves them from its search path)."""
+    out = []
+    for element in [*root.iter("mesh"), *root.iter("texture")]:
+        filename = element.get("filename")
+        if not filename or filename.startswith("package://"):
             continue
         target = Path(filename.removeprefix("file://"))
-        if not target.is_absolute():
-            target = path.parent / target
-        if not target.is_file():
-            raise InputError(f"URDF {path}: mesh file not found: {filename}")
-    return root
+        out.append((element, target if target.is_absolute() else path.parent / target))
+    return out

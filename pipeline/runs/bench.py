@@ -12,7 +12,8 @@ with ``failure_reason`` ``"error: <Type>: <message>"``; a worker that dies (SIGK
 replaced and its trial run once more, then recorded as ``"worker died twice: killed by SIGKILL"``.
 
 Backends: ``local`` (forked worker processes, one trial each at a time, at most one per trial to
-run) or ``ray`` (``ray.remote`` tasks, if the optional ``ray`` package is installed).
+run) or ``ray`` (Ray tasks on a local Ray or a cluster, with the code and the user's object files
+shipped; the optional ``ray`` extra, :mod:`pipeline.runs.ray_backend`).
 """
 
 from __future__ import annotations
@@ -27,15 +28,19 @@ from collections import Counter
 from collections.abc import Callable, Generator, Iterable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from .. import atomic
 from ..errors import InputError
 from ..settings import Settings, validate_settings
 from . import runlog
 from .clear_bench import format_clear, parse_scene_ref, run_clear_trial, summarise_clear
+from .clock import RunClock
 from .conditions import Condition, with_values
 from .workers import run_in_workers, sigint_ignored
+
+if TYPE_CHECKING:
+    from .ray_backend import RayOptions
 
 
 @dataclass(frozen=True)
@@ -202,13 +207,15 @@ def run_bench(
     progress: Callable[[int, int], None] | None = None,
     force: bool = False,
     notify: Callable[[str], None] | None = None,
+    ray_options: RayOptions | None = None,
 ) -> dict[str, Any]:
     """Run (or finish, with ``resume``) ``trials``; returns the summary (also in ``out/summary.json``).
 
     ``workers`` is capped at the number of trials still to run. With ``resume``, the folder's
     ``config.json`` must hold the same configuration (the validated settings) unless ``force``;
     trial files that are unreadable or not a report of their trial are run again. ``notify`` gets
-    one-line messages (differences accepted with ``force``, trial files run again).
+    one-line messages (differences accepted with ``force``, trial files run again). ``ray_options``:
+    the cluster and the tasks in flight of the ``ray`` backend.
 
     Raises:
         InputError: results in ``out`` without ``resume``, or a configuration mismatch without ``force``.
@@ -246,11 +253,11 @@ def run_bench(
     workers = max(1, min(workers, len(todo)))
     atomic.write_json(out / "config.json", record)
     interrupted = False
-    ran, t0 = 0, time.perf_counter()
+    ran, clock = 0, RunClock(workers)
     try:
         if progress:
             progress(finished, len(trials))
-        with contextlib.closing(_execute(data, todo, workers, backend)) as results:
+        with contextlib.closing(_execute(data, todo, workers, backend, clock, ray_options)) as results:
             for trial, report in results:
                 atomic.write_json(trial_dir / f"{trial.key}.json", report)
                 finished += 1
@@ -263,12 +270,12 @@ def run_bench(
         reports = [r for t in trials if (r := load_trial(trial_dir / f"{t.key}.json", t)) is not None]
         summary = summarise(reports) | {
             "out": str(out),
-            "workers": workers,
+            "workers": clock.workers,
             "backend": backend,
             "trials_planned": len(trials),
             "interrupted": interrupted,
         }
-        summary["throughput"] = throughput(ran, time.perf_counter() - t0, workers)
+        summary["throughput"] = throughput(ran, clock.elapsed(), clock.workers)
         atomic.write_json(out / "summary.json", summary)
     if interrupted:
         raise BenchInterrupted(summary)
@@ -409,11 +416,15 @@ def _flatten(d: dict, prefix: str = "") -> dict[str, Any]:
 # --- running trials: worker processes, one trial each at a time ------------------------------------
 
 
-def _execute(data: dict, todo: list[Trial], workers: int, backend: str) -> _Results:
+def _execute(
+    data: dict, todo: list[Trial], workers: int, backend: str, clock: RunClock, ray_options: RayOptions | None
+) -> _Results:
     if not todo:
         return
     if backend == "ray":
-        yield from _execute_ray(data, todo, workers)
+        from .ray_backend import execute
+
+        yield from execute(data, todo, workers, run_trial_safely, _dead, clock, ray_options)
         return
     yield from _execute_local(data, todo, workers)
 
@@ -474,23 +485,3 @@ def failure_report(trial: Trial, reason: str, wall_s: float, trace: str | None =
     if trace is not None:
         report["traceback"] = trace
     return report
-
-
-def _execute_ray(data: dict, todo: list[Trial], workers: int):
-    try:
-        import ray
-    except ImportError:
-        raise InputError("--backend ray needs the optional 'ray' package (pip install ray)") from None
-    if not ray.is_initialized():
-        ray.init(num_cpus=workers, include_dashboard=False, log_to_driver=False)
-    remote = ray.remote(run_trial_safely)
-    pending = {remote.remote(data, t): t for t in todo}
-    while pending:
-        ready, _ = ray.wait(list(pending), num_returns=1)
-        for ref in ready:
-            trial = pending.pop(ref)
-            try:
-                report = ray.get(ref)
-            except Exception as exc:  # the worker died (ray raises instead of returning)
-                report = failure_report(trial, _error_reason(exc), 0.0)
-            yield trial, report

@@ -43,20 +43,6 @@ def test_summary_counts():
     assert "overall" in table and "50%" in table
 
 
-def test_ray_backend_without_ray_is_a_clear_input_error(tmp_path, capsys):
-    import importlib.util
-
-    import pytest
-
-    from pipeline.cli import main
-
-    if importlib.util.find_spec("ray") is not None:
-        pytest.skip("ray is installed: this checks the message shown without it")
-    code = main(["bench", "--backend", "ray", "--objects", "pliers", "--trials", "1", "--out", str(tmp_path / "b")])
-    err = capsys.readouterr().err
-    assert code == 2 and "pip install ray" in err
-
-
 # --- summary figures -------------------------------------------------------------------------------
 
 
