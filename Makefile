@@ -6,7 +6,7 @@ VENV   ?= .venv
 BIN     = $(VENV)/bin
 STAMP   = $(VENV)/.installed-stamp
 
-.PHONY: demo test lint bench bench-cycle bench-detector install clean
+.PHONY: demo test lint bench bench-cycle bench-detector bench-scaling install clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -36,6 +36,10 @@ bench-cycle: $(STAMP)
 
 bench: $(STAMP)
 	$(BIN)/pickdemo bench --trials 20
+
+# 1 vs 2 local workers and a 1- vs 2-node Ray cluster on loopback, the same 40 trials (ray is in .[dev]).
+bench-scaling: $(STAMP)
+	$(BIN)/python -m pipeline.runs.scaling --objects paper --trials 8 --first-seed 4000
 
 clean:
 	rm -rf $(VENV) .pytest_cache

@@ -7,13 +7,14 @@
 and left running. Ray is an optional extra (``pip install 'pickdemo[ray]'``).
 
 **What travels.** The cluster's nodes need Python and pickdemo's dependencies (with ray), not this
-code: every task's runtime_env ships a staged copy of the driver's ``pipeline`` package (code and
+code: the job's runtime_env ships a staged copy of the driver's ``pipeline`` package (code and
 data, :func:`pipeline.resources.stage_package`) as a ``py_modules`` entry, so the workers import
-exactly the driver's code, and a second package with the user's object files
-(:mod:`pipeline.runs.shipping`). On the worker a trial whose object is a file runs on the shipped
-copy; its report names the object reference as given, as the local backend's does. The settings
-travel in the task arguments (the driver loaded the configs); the BLAS thread variables of
-:data:`pipeline.THREAD_ENV_VARS` travel with their driver values. Each task takes one CPU.
+exactly the driver's code, and the user's object files (:mod:`pipeline.runs.shipping`) as its
+``working_dir``. On the worker a trial whose object is a file runs on the shipped copy; its report
+names the object reference as given, as the local backend's does. The settings travel in the task
+arguments (the driver loaded the configs); the BLAS thread variables of
+:data:`pipeline.THREAD_ENV_VARS` travel with their driver values. Each task takes one CPU. (A Ray
+this process connected to before the bench keeps its own job's runtime_env: nothing is shipped.)
 
 **Flow.** At most ``in_flight`` tasks are out at once (``--workers`` when given, else
 :data:`IN_FLIGHT_PER_CPU` x the cluster's CPUs); a finished task's result is yielded as soon as

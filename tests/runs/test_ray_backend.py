@@ -27,6 +27,7 @@ from pipeline.errors import InputError
 from pipeline.runs import ray_backend
 from pipeline.runs.bench import BenchInterrupted, Trial, run_bench, trials_for
 from pipeline.runs.ray_backend import RayOptions, check_reachable, stream
+from pipeline.runs.scaling import comparable, loopback_cluster
 from pipeline.runs.shipping import PACKAGE, stage_user_files
 
 REPO = Path(__file__).resolve().parents[2]
@@ -186,42 +187,19 @@ def test_without_ray_the_ray_backend_says_how_to_install_it(tmp_path, monkeypatc
 @pytest.fixture(scope="module")
 def cluster():
     """A head node and a worker node, one CPU each, on 127.0.0.1, without a dashboard."""
-    from ray.cluster_utils import Cluster
-
-    c = Cluster(
-        initialize_head=True,
-        head_node_args={"num_cpus": 1, "include_dashboard": False},
-        enable_token_auth=False,
-    )
-    try:
-        c.add_node(num_cpus=1)
-        c.wait_for_nodes()
+    with loopback_cluster(2) as c:
         yield c
-    finally:
-        c.shutdown()
 
 
 def _reports(out: Path) -> dict[str, dict]:
     return {p.name: json.loads(p.read_text()) for p in sorted((out / "trials").glob("*.json"))}
 
 
-TIMINGS = {"time_s", "timings_s", "planning_time_s"}
-
-
-def _untimed(value):
-    """``value`` without its wall times (they differ between any two runs)."""
-    if isinstance(value, dict):
-        return {k: _untimed(v) for k, v in value.items() if k not in TIMINGS}
-    if isinstance(value, list):
-        return [_untimed(v) for v in value]
-    return value
-
-
 def _same_trials(a: Path, b: Path) -> None:
     ra, rb = _reports(a), _reports(b)
     assert list(ra) == list(rb) and ra
     for name in ra:
-        assert _untimed({k: ra[name].get(k) for k in COMPARED}) == _untimed({k: rb[name].get(k) for k in COMPARED})
+        assert comparable({k: ra[name].get(k) for k in COMPARED}) == comparable({k: rb[name].get(k) for k in COMPARED})
 
 
 pytestmark = pytest.mark.xdist_group("ray")

@@ -1,0 +1,198 @@
+"""How a bench scales: one local worker vs two, a one-node Ray cluster vs two nodes, the same trials.
+
+``python -m pipeline.runs.scaling [--objects paper] [--trials 8] [--first-seed 4000] [--out DIR]``
+(``make bench-scaling``) runs the same seeded trials four times with :func:`~pipeline.runs.bench.run_bench`:
+the local backend with 1 and with 2 workers, then the Ray backend joining a one-node cluster (one
+CPU) and a two-node cluster (one CPU per node), each started here on 127.0.0.1
+(:func:`loopback_cluster`) and stopped afterwards. It prints each run's throughput, the two ratios
+against their targets (:data:`LOCAL_TARGET`, :data:`RAY_TARGET`), and how many trials of each run
+equal the one-worker run's trial by trial (:func:`comparable`: every field but wall times), and the
+machine's own ceiling before and after (:func:`cpu_ceiling`: two CPU-bound processes against one,
+2.0 on two free cores; other work on the machine or cores that share a physical core give less).
+Exit 0 when both ratios reach their targets and every trial is equal, else 1.
+
+How throughput is measured: the bench's own figure, cycles per minute from its clock
+(:class:`~pipeline.runs.clock.RunClock`). The local backend counts from the start of the bench
+(its workers fork from the warm parent); the Ray backend from its first trial submitted, after it
+joined the cluster, shipped the code and warmed one worker per CPU. Cluster start-up, the join and
+the warm-up are printed beside it (``set-up s``). Before the Ray runs, one unmeasured trial per
+object (seed ``first_seed - 1``) fills the Ray workers' object cache, as the checkout's cache
+already is for the local runs.
+"""
+
+from __future__ import annotations
+
+import argparse
+import contextlib
+import inspect
+import json
+import os
+import sys
+import time
+from collections.abc import Iterator
+from pathlib import Path
+from typing import Any
+
+from ..settings import load_settings
+from . import runlog
+from .bench import Trial, run_bench, trials_for
+from .ray_backend import RayOptions
+
+LOOPBACK_ENV = "RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER"
+"""Set to ``0`` before Ray is imported, every node of a cluster started here binds 127.0.0.1."""
+
+LOCAL_TARGET = 1.9
+"""Two local workers against one: the throughput ratio to reach."""
+
+RAY_TARGET = 1.8
+"""A two-node Ray cluster (one CPU each) against a one-node one: the throughput ratio to reach."""
+
+TIMING_KEYS = frozenset({"time_s", "timings_s", "planning_time_s", "traceback"})
+"""Report fields that differ between any two runs of the same trial (wall times; a traceback's paths)."""
+
+
+def comparable(report: Any) -> Any:
+    """``report`` without its wall times, for comparing the same trial run twice."""
+    if isinstance(report, dict):
+        return {k: comparable(v) for k, v in report.items() if k not in TIMING_KEYS}
+    if isinstance(report, list):
+        return [comparable(v) for v in report]
+    return report
+
+
+@contextlib.contextmanager
+def loopback_cluster(nodes: int, cpus_per_node: int = 1) -> Iterator[Any]:
+    """A Ray cluster of ``nodes`` nodes on 127.0.0.1 (a head and ``nodes - 1`` more), each with
+    ``cpus_per_node`` CPUs and no dashboard; yields ``ray.cluster_utils.Cluster`` (its ``address``
+    is what ``--address`` takes) and shuts it down afterwards. This process is not connected to it."""
+    os.environ[LOOPBACK_ENV] = "0"
+    from ray.cluster_utils import Cluster
+
+    extra = {"enable_token_auth": False} if "enable_token_auth" in inspect.signature(Cluster).parameters else {}
+    cluster = Cluster(
+        initialize_head=True, head_node_args={"num_cpus": cpus_per_node, "include_dashboard": False}, **extra
+    )
+    try:
+        for _ in range(nodes - 1):
+            cluster.add_node(num_cpus=cpus_per_node)
+        cluster.wait_for_nodes()
+        yield cluster
+    finally:
+        cluster.shutdown()
+
+
+CEILING_LOOP = 20_000_000
+"""Iterations of the pure-Python loop that :func:`cpu_ceiling` times (about a second on one core)."""
+
+
+def _spin(n: int) -> float:
+    """Wall seconds for ``n`` iterations of a pure-Python loop."""
+    t0 = time.perf_counter()
+    x = 0
+    for i in range(n):
+        x += i
+    return time.perf_counter() - t0
+
+
+def _spin_into(n: int, queue: Any) -> None:
+    queue.put(_spin(n))
+
+
+def cpu_ceiling(n: int = CEILING_LOOP) -> float:
+    """What two CPU-bound processes get done here against one: ``2 x t(one alone) / t(two at once)``
+    (2.0 on two free cores; less when the cores are shared with other work or with each other)."""
+    import multiprocessing as mp
+
+    ctx = mp.get_context("fork")
+    alone = _spin(n)
+    queue = ctx.Queue()
+    procs = [ctx.Process(target=_spin_into, args=(n, queue)) for _ in range(2)]
+    t0 = time.perf_counter()
+    for proc in procs:
+        proc.start()
+    for proc in procs:
+        proc.join()
+    both = time.perf_counter() - t0
+    return 2.0 * alone / both
+
+
+def _trial_reports(out: Path) -> dict[str, Any]:
+    return {
+        p.name: comparable(json.loads(p.read_text(encoding="utf-8"))) for p in sorted((out / "trials").glob("*.json"))
+    }
+
+
+def _equal_trials(reference: Path, other: Path) -> int:
+    a, b = _trial_reports(reference), _trial_reports(other)
+    return sum(1 for name, report in a.items() if b.get(name) == report)
+
+
+def main(argv: list[str] | None = None) -> int:
+    p = argparse.ArgumentParser(prog="python -m pipeline.runs.scaling", description=__doc__.split("\n\n")[0])
+    p.add_argument("--objects", default="paper", help="comma-separated object names, or paper (the default)")
+    p.add_argument("--trials", type=int, default=8, help="seeds per object (default 8: 40 trials of the paper's five)")
+    p.add_argument("--first-seed", type=int, default=4000, help="first seed (default 4000)")
+    p.add_argument("--out", type=Path, help="folder for the four benches (default logs/scaling_<UTC time>)")
+    args = p.parse_args(argv)
+    from ..objects.catalog import PAPER_OBJECTS
+
+    settings = load_settings()
+    names = [o.strip() for o in args.objects.split(",") if o.strip()]
+    objects = [o for n in names for o in (PAPER_OBJECTS if n == "paper" else [n])]
+    trials = trials_for(objects, args.trials, args.first_seed)
+    out = args.out or runlog.logs_dir() / f"scaling_{runlog.utc_stamp()}"
+    rows: list[tuple[str, str, dict[str, Any], float]] = []
+
+    def bench(label: str, name: str, workers: int, options: RayOptions | None = None, setup_s: float = 0.0) -> None:
+        print(f"scaling: {label} ...", file=sys.stderr, flush=True)
+        t0 = time.perf_counter()
+        backend = "local" if options is None else "ray"
+        summary = run_bench(settings, trials, out / name, workers, backend, ray_options=options)
+        wall = time.perf_counter() - t0
+        rows.append((label, name, summary["throughput"], setup_s + wall - summary["throughput"]["wall_s"]))
+
+    ceiling_before = cpu_ceiling()
+    bench("local, 1 worker", "local_1", 1)
+    bench("local, 2 workers", "local_2", 2)
+    for nodes in (1, 2):
+        t0 = time.perf_counter()
+        with loopback_cluster(nodes) as cluster:
+            started = time.perf_counter() - t0
+            if nodes == 1:  # unmeasured: the Ray workers' object cache
+                prime = [Trial(o, args.first_seed - 1) for o in dict.fromkeys(t.object_ref for t in trials)]
+                run_bench(settings, prime, out / "prime", 1, "ray", ray_options=RayOptions(cluster.address))
+            label = f"ray, {nodes} node{'s' if nodes > 1 else ''} x 1 CPU"
+            bench(label, f"ray_{nodes}", nodes, RayOptions(cluster.address), started)
+    ceiling_after = cpu_ceiling()
+    print(_table(rows, out, len(trials)))
+    per = {name: t["per_minute"] or 0.0 for _, name, t, _ in rows}
+    local_ratio = per["local_2"] / per["local_1"] if per["local_1"] else 0.0
+    ray_ratio = per["ray_2"] / per["ray_1"] if per["ray_1"] else 0.0
+    equal = {name: _equal_trials(out / "local_1", out / name) for _, name, _, _ in rows[1:]}
+    print(
+        f"local 2 / 1 workers: {local_ratio:.2f}x (target {LOCAL_TARGET}x)    "
+        f"ray 2 / 1 nodes: {ray_ratio:.2f}x (target {RAY_TARGET}x)"
+    )
+    print(
+        f"this machine's ceiling (2 CPU-bound processes against 1): {ceiling_before:.2f}x before, "
+        f"{ceiling_after:.2f}x after"
+    )
+    print("equal to local, 1 worker, trial by trial: " + ", ".join(f"{n} {k}/{len(trials)}" for n, k in equal.items()))
+    print(f"benches: {out}")
+    ok = local_ratio >= LOCAL_TARGET and ray_ratio >= RAY_TARGET and all(k == len(trials) for k in equal.values())
+    return 0 if ok else 1
+
+
+def _table(rows: list[tuple[str, str, dict[str, Any], float]], out: Path, n: int) -> str:
+    head = f"{'run':<24} {'trials':>6} {'wall s':>7} {'cycles/min':>11} {'set-up s':>9}"
+    lines = [f"{n} trials each; cycles per minute from the first trial submitted (set-up not counted)", head]
+    lines.append("-" * len(head))
+    for label, _, t, setup in rows:
+        lines.append(
+            f"{label:<24} {t['trials_run']:>6} {t['wall_s']:>7.1f} {t['per_minute'] or 0:>11.1f} {setup:>9.1f}"
+        )
+    return "\n".join(lines)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
