@@ -15,6 +15,7 @@ os.environ["RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER"] = "0"  # before ray is imported:
 
 import json
 import shutil
+import signal
 import socket
 import subprocess
 import sys
@@ -382,3 +383,34 @@ def test_ctrl_c_cancels_the_tasks_out_and_keeps_the_finished_trials(cluster, tmp
     assert sorted(p.name for p in (out / "trials").iterdir()) == ["a_0.json"]
     time.sleep(6.0)  # long enough for a task still running to finish
     assert sorted(p.name for p in log.iterdir()) == ["done_a_0"]
+
+
+@pytest.mark.slow
+def test_ctrl_c_on_the_command_line_stops_promptly_and_leaves_the_cluster_running(cluster, tmp_path):
+    out = tmp_path / "bench"
+    args = ["bench", "--backend", "ray", "--address", cluster.address, "--objects", "paper", "--trials", "8"]
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "pipeline", *args, "--json", "--out", str(out)],
+        cwd=REPO,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    try:
+        end = time.monotonic() + 120
+        while len(list((out / "trials").glob("*.json"))) < 2:
+            assert proc.poll() is None and time.monotonic() < end, "the bench ended or stalled before Ctrl-C"
+            time.sleep(0.05)
+        t0 = time.monotonic()
+        proc.send_signal(signal.SIGINT)
+        stdout, stderr = proc.communicate(timeout=30)
+        elapsed = time.monotonic() - t0
+    finally:
+        proc.kill()
+    assert proc.returncode == 130 and elapsed < 5.0, (proc.returncode, elapsed, stderr)
+    partial = json.loads(stdout)  # exactly one JSON object
+    finished = sorted(p.name for p in (out / "trials").glob("*.json"))
+    assert partial["interrupted"] is True and partial["overall"]["trials"] == len(finished) < 40
+    assert "interrupted" in stderr.strip().splitlines()[-1] and "Traceback" not in stderr
+    assert sorted(p.name for p in out.rglob(".*")) == []  # no temporary files
+    assert check_reachable(cluster.address) == cluster.address
