@@ -414,3 +414,32 @@ def test_ctrl_c_on_the_command_line_stops_promptly_and_leaves_the_cluster_runnin
     assert "interrupted" in stderr.strip().splitlines()[-1] and "Traceback" not in stderr
     assert sorted(p.name for p in out.rglob(".*")) == []  # no temporary files
     assert check_reachable(cluster.address) == cluster.address
+
+
+@pytest.mark.slow
+def test_without_an_address_a_local_ray_is_started_for_the_bench_and_stopped(tmp_path, settings, monkeypatch):
+    import ray
+
+    from pipeline.runs import bench
+
+    def runner(data, trial):
+        return {
+            "success": trial.seed == 0,
+            "grasp_success": True,
+            "place_success": trial.seed == 0,
+            "failure_reason": None if trial.seed == 0 else "object not placed",
+            "object": trial.object_ref,
+            "object_ref": trial.object_ref,
+            "seed": trial.seed,
+            "condition": trial.condition,
+            "timings_s": {"total_wall": 0.1},
+            "limits": {"respected": True},
+            "score": {"unwanted_contacts": [], "place_error_mm": 1.0, "grasp_offset_true_mm": 1.0},
+        }
+
+    monkeypatch.setattr(bench, "run_trial_safely", runner)
+    monkeypatch.setenv("RAY_ADDRESS", "127.0.0.1:1")  # ignored: no --address means a Ray of its own
+    summary = run_bench(settings, trials_for(["a"], 3), tmp_path / "b", workers=1, backend="ray")
+    assert summary["backend"] == "ray" and summary["workers"] == 1 and summary["overall"]["success"] == 1
+    assert sorted(_reports(tmp_path / "b")) == ["a_0.json", "a_1.json", "a_2.json"]
+    assert not ray.is_initialized()
