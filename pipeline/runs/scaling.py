@@ -7,8 +7,9 @@ CPU) and a two-node cluster (one CPU per node), each started here on 127.0.0.1
 (:func:`loopback_cluster`) and stopped afterwards. It prints each run's throughput, the two ratios
 against their targets (:data:`LOCAL_TARGET`, :data:`RAY_TARGET`), and how many trials of each run
 equal the one-worker run's trial by trial (:func:`comparable`: every field but wall times), and the
-machine's own ceiling before and after (:func:`cpu_ceiling`: two CPU-bound processes against one,
-2.0 on two free cores; other work on the machine or cores that share a physical core give less).
+machine's own ceiling just before each run and after the last (:func:`cpu_ceiling`: two CPU-bound
+processes against one, 2.0 on two free cores; other work on the machine, or cores that share a
+physical core, give less: then no bench can reach its target either).
 Exit 0 when both ratios reach their targets and every trial is equal, else 1.
 
 How throughput is measured: the bench's own figure, cycles per minute from its clock
@@ -141,17 +142,17 @@ def main(argv: list[str] | None = None) -> int:
     objects = [o for n in names for o in (PAPER_OBJECTS if n == "paper" else [n])]
     trials = trials_for(objects, args.trials, args.first_seed)
     out = args.out or runlog.logs_dir() / f"scaling_{runlog.utc_stamp()}"
-    rows: list[tuple[str, str, dict[str, Any], float]] = []
+    rows: list[tuple[str, str, dict[str, Any], float, float]] = []
 
     def bench(label: str, name: str, workers: int, options: RayOptions | None = None, setup_s: float = 0.0) -> None:
-        print(f"scaling: {label} ...", file=sys.stderr, flush=True)
+        ceiling = cpu_ceiling()  # just before: was the machine free?
+        print(f"scaling: {label} (machine ceiling {ceiling:.2f}x) ...", file=sys.stderr, flush=True)
         t0 = time.perf_counter()
         backend = "local" if options is None else "ray"
         summary = run_bench(settings, trials, out / name, workers, backend, ray_options=options)
         wall = time.perf_counter() - t0
-        rows.append((label, name, summary["throughput"], setup_s + wall - summary["throughput"]["wall_s"]))
+        rows.append((label, name, summary["throughput"], setup_s + wall - summary["throughput"]["wall_s"], ceiling))
 
-    ceiling_before = cpu_ceiling()
     bench("local, 1 worker", "local_1", 1)
     bench("local, 2 workers", "local_2", 2)
     for nodes in (1, 2):
@@ -165,31 +166,33 @@ def main(argv: list[str] | None = None) -> int:
             bench(label, f"ray_{nodes}", nodes, RayOptions(cluster.address), started)
     ceiling_after = cpu_ceiling()
     print(_table(rows, out, len(trials)))
-    per = {name: t["per_minute"] or 0.0 for _, name, t, _ in rows}
+    per = {name: t["per_minute"] or 0.0 for _, name, t, _, _ in rows}
     local_ratio = per["local_2"] / per["local_1"] if per["local_1"] else 0.0
     ray_ratio = per["ray_2"] / per["ray_1"] if per["ray_1"] else 0.0
-    equal = {name: _equal_trials(out / "local_1", out / name) for _, name, _, _ in rows[1:]}
+    equal = {name: _equal_trials(out / "local_1", out / name) for _, name, _, _, _ in rows[1:]}
     print(
         f"local 2 / 1 workers: {local_ratio:.2f}x (target {LOCAL_TARGET}x)    "
         f"ray 2 / 1 nodes: {ray_ratio:.2f}x (target {RAY_TARGET}x)"
     )
-    print(
-        f"this machine's ceiling (2 CPU-bound processes against 1): {ceiling_before:.2f}x before, "
-        f"{ceiling_after:.2f}x after"
-    )
+    print(f"this machine's ceiling after the last run: {ceiling_after:.2f}x")
     print("equal to local, 1 worker, trial by trial: " + ", ".join(f"{n} {k}/{len(trials)}" for n, k in equal.items()))
     print(f"benches: {out}")
     ok = local_ratio >= LOCAL_TARGET and ray_ratio >= RAY_TARGET and all(k == len(trials) for k in equal.values())
     return 0 if ok else 1
 
 
-def _table(rows: list[tuple[str, str, dict[str, Any], float]], out: Path, n: int) -> str:
-    head = f"{'run':<24} {'trials':>6} {'wall s':>7} {'cycles/min':>11} {'set-up s':>9}"
-    lines = [f"{n} trials each; cycles per minute from the first trial submitted (set-up not counted)", head]
-    lines.append("-" * len(head))
-    for label, _, t, setup in rows:
+def _table(rows: list[tuple[str, str, dict[str, Any], float, float]], out: Path, n: int) -> str:
+    head = f"{'run':<24} {'trials':>6} {'wall s':>7} {'cycles/min':>11} {'set-up s':>9} {'ceiling':>8}"
+    lines = [
+        f"{n} trials each; cycles per minute from the first trial submitted (set-up not counted); "
+        "ceiling: 2 CPU-bound processes against 1 on this machine just before the run (2.00x: two free cores)",
+        head,
+        "-" * len(head),
+    ]
+    for label, _, t, setup, ceiling in rows:
         lines.append(
-            f"{label:<24} {t['trials_run']:>6} {t['wall_s']:>7.1f} {t['per_minute'] or 0:>11.1f} {setup:>9.1f}"
+            f"{label:<24} {t['trials_run']:>6} {t['wall_s']:>7.1f} {t['per_minute'] or 0:>11.1f} {setup:>9.1f} "
+            f"{ceiling:>7.2f}x"
         )
     return "\n".join(lines)
 
