@@ -240,6 +240,7 @@ def execute(
                 raise InputError("the Ray cluster has no CPUs to run trials on")
             in_flight = options.in_flight or IN_FLIGHT_PER_CPU * cpus
             task = ray.remote(num_cpus=1, max_retries=MAX_RETRIES)(run_shipped)
+            data_ref, shipped_ref = ray.put(data), ray.put(shipped)  # sent once, not with every task
             warm_workers(ray, min(cpus, in_flight, len(todo)))
             clock.restart(min(cpus, in_flight))
 
@@ -255,7 +256,7 @@ def execute(
             yield from stream(
                 todo,
                 in_flight,
-                lambda trial: task.remote(runner, data, trial, shipped),
+                lambda trial: task.remote(runner, data_ref, trial, shipped_ref),
                 lambda refs: ray.wait(refs, num_returns=1, timeout=WAIT_POLL_S)[0],
                 collect,
                 lambda refs: _cancel(ray, refs),

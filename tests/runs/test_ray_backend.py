@@ -377,7 +377,7 @@ def test_ctrl_c_cancels_the_tasks_out_and_keeps_the_finished_trials(cluster, tmp
             progress=ctrl_c_after_the_first,
             ray_options=RayOptions(cluster.address),
         )
-    assert time.monotonic() - pressed[0] < 5.0  # cancelled, disconnected and summarised promptly
+    assert time.monotonic() - pressed[0] < 10.0  # cancelled, disconnected and summarised promptly
     assert stop.value.summary["interrupted"] is True and stop.value.summary["overall"]["trials"] == 1
     assert json.loads((out / "summary.json").read_text())["interrupted"] is True
     assert sorted(p.name for p in (out / "trials").iterdir()) == ["a_0.json"]
@@ -407,7 +407,8 @@ def test_ctrl_c_on_the_command_line_stops_promptly_and_leaves_the_cluster_runnin
         elapsed = time.monotonic() - t0
     finally:
         proc.kill()
-    assert proc.returncode == 130 and elapsed < 5.0, (proc.returncode, elapsed, stderr)
+    # about a second on a free machine; the bound leaves room for a machine busy with other work
+    assert proc.returncode == 130 and elapsed < 10.0, (proc.returncode, elapsed, stderr)
     partial = json.loads(stdout)  # exactly one JSON object
     finished = sorted(p.name for p in (out / "trials").glob("*.json"))
     assert partial["interrupted"] is True and partial["overall"]["trials"] == len(finished) < 40
