@@ -9,7 +9,8 @@ against their targets (:data:`LOCAL_TARGET`, :data:`RAY_TARGET`), and how many t
 equal the one-worker run's trial by trial (:func:`comparable`: every field but wall times), and the
 machine's own ceiling just before each run and after the last (:func:`cpu_ceiling`: two CPU-bound
 processes against one, 2.0 on two free cores; other work on the machine, or cores that share a
-physical core, give less: then no bench can reach its target either).
+physical core, give less: then no bench can reach its target either). Each run first waits, up
+to ``--wait`` seconds, for the machine to be free (:data:`FREE_CEILING`).
 Exit 0 when both ratios reach their targets and every trial is equal, else 1.
 
 How throughput is measured: the bench's own figure, cycles per minute from its clock
@@ -82,6 +83,12 @@ def loopback_cluster(nodes: int, cpus_per_node: int = 1) -> Iterator[Any]:
         cluster.shutdown()
 
 
+FREE_CEILING = 1.8
+"""A ceiling (:func:`cpu_ceiling`) at least this high counts as a free machine: a run waits for one."""
+
+FREE_POLL_S = 5.0
+"""Seconds between ceiling checks while a run waits for the machine to be free."""
+
 CEILING_LOOP = 20_000_000
 """Iterations of the pure-Python loop that :func:`cpu_ceiling` times (about a second on one core)."""
 
@@ -117,6 +124,18 @@ def cpu_ceiling(n: int = CEILING_LOOP) -> float:
     return 2.0 * alone / both
 
 
+def _wait_until_free(wait_s: float) -> float:
+    """Measure the ceiling until it reaches :data:`FREE_CEILING` or ``wait_s`` seconds have passed;
+    returns the last figure (the run goes ahead either way, its row shows the figure)."""
+    end = time.monotonic() + wait_s
+    ceiling = cpu_ceiling()
+    while ceiling < FREE_CEILING and time.monotonic() < end:
+        print(f"scaling: the machine is busy (ceiling {ceiling:.2f}x): waiting", file=sys.stderr, flush=True)
+        time.sleep(FREE_POLL_S)
+        ceiling = cpu_ceiling()
+    return ceiling
+
+
 def _trial_reports(out: Path) -> dict[str, Any]:
     return {
         p.name: comparable(json.loads(p.read_text(encoding="utf-8"))) for p in sorted((out / "trials").glob("*.json"))
@@ -134,6 +153,13 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--trials", type=int, default=8, help="seeds per object (default 8: 40 trials of the paper's five)")
     p.add_argument("--first-seed", type=int, default=4000, help="first seed (default 4000)")
     p.add_argument("--out", type=Path, help="folder for the four benches (default logs/scaling_<UTC time>)")
+    p.add_argument(
+        "--wait",
+        type=float,
+        default=300.0,
+        metavar="S",
+        help=f"before each run, wait up to S seconds for the machine to be free (ceiling >= {FREE_CEILING}x; default 300)",
+    )
     args = p.parse_args(argv)
     from ..objects.catalog import PAPER_OBJECTS
 
@@ -145,7 +171,7 @@ def main(argv: list[str] | None = None) -> int:
     rows: list[tuple[str, str, dict[str, Any], float, float]] = []
 
     def bench(label: str, name: str, workers: int, options: RayOptions | None = None, setup_s: float = 0.0) -> None:
-        ceiling = cpu_ceiling()  # just before: was the machine free?
+        ceiling = _wait_until_free(args.wait)  # just before: is the machine free?
         print(f"scaling: {label} (machine ceiling {ceiling:.2f}x) ...", file=sys.stderr, flush=True)
         t0 = time.perf_counter()
         backend = "local" if options is None else "ray"
