@@ -7,10 +7,13 @@ CPU) and a two-node cluster (one CPU per node), each started here on 127.0.0.1
 (:func:`loopback_cluster`) and stopped afterwards. It prints each run's throughput, the two ratios
 against their targets (:data:`LOCAL_TARGET`, :data:`RAY_TARGET`), and how many trials of each run
 equal the one-worker run's trial by trial (:func:`comparable`: every field but wall times), and the
-machine's own ceiling just before each run and after the last (:func:`cpu_ceiling`: two CPU-bound
-processes against one, 2.0 on two free cores; other work on the machine, or cores that share a
-physical core, give less: then no bench can reach its target either). Each run first waits, up
-to ``--wait`` seconds, for the machine to be free (:data:`FREE_CEILING`).
+machine's own ceiling just before each run (:func:`cpu_ceiling`: two CPU-bound processes against
+one, 2.0 on two free cores; other work on the machine, or cores that share a physical core, give
+less: then no bench can reach its target either) and the share of the CPUs that other processes
+(not this one or its descendants: Ray's nodes and workers are) took during it. Each run first waits,
+up to ``--wait`` seconds, for the machine to be free (:data:`FREE_CEILING`), and a run during which
+other processes took more than :data:`FOREIGN_SHARE` is run again, up to ``--tries`` tries; the
+table shows the figures and tries of the run it reports (every try's bench stays in ``--out``).
 Exit 0 when both ratios reach their targets and every trial is equal, else 1.
 
 How throughput is measured: the bench's own figure, cycles per minute from its clock
@@ -32,6 +35,7 @@ import os
 import sys
 import time
 from collections.abc import Iterator
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -124,6 +128,47 @@ def cpu_ceiling(n: int = CEILING_LOOP) -> float:
     return 2.0 * alone / both
 
 
+FOREIGN_SHARE = 0.05
+"""A try during which other processes (not this one or its descendants) took more than this share
+of the machine's CPU time is run again (up to ``--tries``)."""
+
+
+def _machine_busy_s() -> float:
+    """CPU seconds all processes on this machine have used since boot (``/proc/stat``: user, nice,
+    system, irq, softirq, steal)."""
+    with open("/proc/stat", encoding="ascii") as f:
+        fields = [int(x) for x in f.readline().split()[1:]]
+    return (sum(fields[:8]) - fields[3] - fields[4]) / os.sysconf("SC_CLK_TCK")
+
+
+def _own_busy_s() -> float:
+    """CPU seconds used by this process and its descendants, alive or reaped (Ray's node processes
+    are its children and reap their workers; its bench workers it reaps itself)."""
+    tick = os.sysconf("SC_CLK_TCK")
+    parents: dict[int, int] = {}
+    times: dict[int, float] = {}
+    for entry in os.listdir("/proc"):
+        if not entry.isdigit():
+            continue
+        try:
+            with open(f"/proc/{entry}/stat", encoding="ascii", errors="replace") as f:
+                fields = f.read().rsplit(")", 1)[1].split()
+        except OSError:
+            continue
+        parents[int(entry)] = int(fields[1])
+        times[int(entry)] = sum(int(x) for x in fields[11:15]) / tick  # utime stime cutime cstime
+    me = os.getpid()
+
+    def mine(pid: int) -> bool:
+        while pid > 1:
+            if pid == me:
+                return True
+            pid = parents.get(pid, 0)
+        return False
+
+    return sum(t for pid, t in times.items() if mine(pid))
+
+
 def _wait_until_free(wait_s: float) -> float:
     """Measure the ceiling until it reaches :data:`FREE_CEILING` or ``wait_s`` seconds have passed;
     returns the last figure (the run goes ahead either way, its row shows the figure)."""
@@ -147,18 +192,41 @@ def _equal_trials(reference: Path, other: Path) -> int:
     return sum(1 for name, report in a.items() if b.get(name) == report)
 
 
+@dataclass(frozen=True)
+class Run:
+    """One configuration's measured bench: its throughput (``run_bench``'s), the set-up it did not
+    count (cluster start, join, shipping, warm-up; seconds), the machine's ceiling just before it,
+    the share of the machine's CPU time other processes took during it, and the tries it took."""
+
+    label: str
+    folder: Path
+    throughput: dict[str, Any]
+    setup_s: float
+    ceiling_before: float
+    foreign: float
+    tries: int
+
+
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(prog="python -m pipeline.runs.scaling", description=__doc__.split("\n\n")[0])
     p.add_argument("--objects", default="paper", help="comma-separated object names, or paper (the default)")
     p.add_argument("--trials", type=int, default=8, help="seeds per object (default 8: 40 trials of the paper's five)")
     p.add_argument("--first-seed", type=int, default=4000, help="first seed (default 4000)")
-    p.add_argument("--out", type=Path, help="folder for the four benches (default logs/scaling_<UTC time>)")
+    p.add_argument("--out", type=Path, help="folder for the benches (default logs/scaling_<UTC time>)")
     p.add_argument(
         "--wait",
         type=float,
         default=300.0,
         metavar="S",
-        help=f"before each run, wait up to S seconds for the machine to be free (ceiling >= {FREE_CEILING}x; default 300)",
+        help=f"before each try, wait up to S seconds for the machine to be free (ceiling >= {FREE_CEILING}x; default 300)",
+    )
+    p.add_argument(
+        "--tries",
+        type=int,
+        default=3,
+        metavar="N",
+        help=f"run a configuration again (up to N tries in all) when other processes took more than "
+        f"{100 * FOREIGN_SHARE:.0f}%% of the CPUs during it (default 3)",
     )
     args = p.parse_args(argv)
     from ..objects.catalog import PAPER_OBJECTS
@@ -168,16 +236,24 @@ def main(argv: list[str] | None = None) -> int:
     objects = [o for n in names for o in (PAPER_OBJECTS if n == "paper" else [n])]
     trials = trials_for(objects, args.trials, args.first_seed)
     out = args.out or runlog.logs_dir() / f"scaling_{runlog.utc_stamp()}"
-    rows: list[tuple[str, str, dict[str, Any], float, float]] = []
+    runs: dict[str, Run] = {}
 
     def bench(label: str, name: str, workers: int, options: RayOptions | None = None, setup_s: float = 0.0) -> None:
-        ceiling = _wait_until_free(args.wait)  # just before: is the machine free?
-        print(f"scaling: {label} (machine ceiling {ceiling:.2f}x) ...", file=sys.stderr, flush=True)
-        t0 = time.perf_counter()
-        backend = "local" if options is None else "ray"
-        summary = run_bench(settings, trials, out / name, workers, backend, ray_options=options)
-        wall = time.perf_counter() - t0
-        rows.append((label, name, summary["throughput"], setup_s + wall - summary["throughput"]["wall_s"], ceiling))
+        for k in range(1, max(1, args.tries) + 1):
+            before = _wait_until_free(args.wait)
+            print(f"scaling: {label}, try {k} (ceiling {before:.2f}x) ...", file=sys.stderr, flush=True)
+            folder = out / (name if k == 1 else f"{name}_try{k}")
+            t0, busy0, own0 = time.perf_counter(), _machine_busy_s(), _own_busy_s()
+            summary = run_bench(settings, trials, folder, workers, "ray" if options else "local", ray_options=options)
+            wall = time.perf_counter() - t0
+            foreign = max(0.0, (_machine_busy_s() - busy0) - (_own_busy_s() - own0)) / ((os.cpu_count() or 1) * wall)
+            t = summary["throughput"]
+            runs[name] = Run(label, folder, t, setup_s + wall - t["wall_s"], before, foreign, k)
+            if foreign <= FOREIGN_SHARE:
+                return
+            print(
+                f"scaling: other processes took {100 * foreign:.0f}% of the CPUs meanwhile", file=sys.stderr, flush=True
+            )
 
     bench("local, 1 worker", "local_1", 1)
     bench("local, 2 workers", "local_2", 2)
@@ -190,35 +266,35 @@ def main(argv: list[str] | None = None) -> int:
                 run_bench(settings, prime, out / "prime", 1, "ray", ray_options=RayOptions(cluster.address))
             label = f"ray, {nodes} node{'s' if nodes > 1 else ''} x 1 CPU"
             bench(label, f"ray_{nodes}", nodes, RayOptions(cluster.address), started)
-    ceiling_after = cpu_ceiling()
-    print(_table(rows, out, len(trials)))
-    per = {name: t["per_minute"] or 0.0 for _, name, t, _, _ in rows}
+    print(_table(list(runs.values()), len(trials)))
+    per = {name: r.throughput["per_minute"] or 0.0 for name, r in runs.items()}
     local_ratio = per["local_2"] / per["local_1"] if per["local_1"] else 0.0
     ray_ratio = per["ray_2"] / per["ray_1"] if per["ray_1"] else 0.0
-    equal = {name: _equal_trials(out / "local_1", out / name) for _, name, _, _, _ in rows[1:]}
+    equal = {name: _equal_trials(runs["local_1"].folder, r.folder) for name, r in runs.items() if name != "local_1"}
     print(
         f"local 2 / 1 workers: {local_ratio:.2f}x (target {LOCAL_TARGET}x)    "
         f"ray 2 / 1 nodes: {ray_ratio:.2f}x (target {RAY_TARGET}x)"
     )
-    print(f"this machine's ceiling after the last run: {ceiling_after:.2f}x")
     print("equal to local, 1 worker, trial by trial: " + ", ".join(f"{n} {k}/{len(trials)}" for n, k in equal.items()))
     print(f"benches: {out}")
     ok = local_ratio >= LOCAL_TARGET and ray_ratio >= RAY_TARGET and all(k == len(trials) for k in equal.values())
     return 0 if ok else 1
 
 
-def _table(rows: list[tuple[str, str, dict[str, Any], float, float]], out: Path, n: int) -> str:
-    head = f"{'run':<24} {'trials':>6} {'wall s':>7} {'cycles/min':>11} {'set-up s':>9} {'ceiling':>8}"
+def _table(runs: list[Run], n: int) -> str:
+    head = f"{'run':<24} {'trials':>6} {'wall s':>7} {'cycles/min':>11} {'set-up s':>9} {'ceiling':>8} {'others':>7} {'tries':>5}"
     lines = [
-        f"{n} trials each; cycles per minute from the first trial submitted (set-up not counted); "
-        "ceiling: 2 CPU-bound processes against 1 on this machine just before the run (2.00x: two free cores)",
+        f"{n} trials each; cycles per minute from the first trial submitted (set-up not counted); ceiling: "
+        "2 CPU-bound processes against 1 just before the run (2.00x: two free cores); others: the share of "
+        "the CPUs other processes on the machine took during it",
         head,
         "-" * len(head),
     ]
-    for label, _, t, setup, ceiling in rows:
+    for r in runs:
+        t = r.throughput
         lines.append(
-            f"{label:<24} {t['trials_run']:>6} {t['wall_s']:>7.1f} {t['per_minute'] or 0:>11.1f} {setup:>9.1f} "
-            f"{ceiling:>7.2f}x"
+            f"{r.label:<24} {t['trials_run']:>6} {t['wall_s']:>7.1f} {t['per_minute'] or 0:>11.1f} {r.setup_s:>9.1f} "
+            f"{r.ceiling_before:>7.2f}x {100 * r.foreign:>6.0f}% {r.tries:>5}"
         )
     return "\n".join(lines)
 
