@@ -33,6 +33,7 @@ import inspect
 import json
 import os
 import sys
+import threading
 import time
 from collections.abc import Iterator
 from dataclasses import dataclass
@@ -141,12 +142,15 @@ def _machine_busy_s() -> float:
     return (sum(fields[:8]) - fields[3] - fields[4]) / os.sysconf("SC_CLK_TCK")
 
 
-def _own_busy_s() -> float:
-    """CPU seconds used by this process and its descendants, alive or reaped (Ray's node processes
-    are its children and reap their workers; its bench workers it reaps itself)."""
+OWN_SAMPLE_S = 0.5
+"""Seconds between the samples of :class:`OwnCpu` (a process that ends loses at most its last one)."""
+
+
+def _process_table() -> dict[int, tuple[int, float, float]]:
+    """pid -> (parent pid, CPU seconds it has used itself: user + system, and those of its children
+    it has reaped)."""
     tick = os.sysconf("SC_CLK_TCK")
-    parents: dict[int, int] = {}
-    times: dict[int, float] = {}
+    table: dict[int, tuple[int, float, float]] = {}
     for entry in os.listdir("/proc"):
         if not entry.isdigit():
             continue
@@ -155,18 +159,75 @@ def _own_busy_s() -> float:
                 fields = f.read().rsplit(")", 1)[1].split()
         except OSError:
             continue
-        parents[int(entry)] = int(fields[1])
-        times[int(entry)] = sum(int(x) for x in fields[11:15]) / tick  # utime stime cutime cstime
-    me = os.getpid()
+        own, reaped = int(fields[11]) + int(fields[12]), int(fields[13]) + int(fields[14])
+        table[int(entry)] = (int(fields[1]), own / tick, reaped / tick)
+    return table
 
-    def mine(pid: int) -> bool:
-        while pid > 1:
-            if pid == me:
-                return True
-            pid = parents.get(pid, 0)
-        return False
 
-    return sum(t for pid, t in times.items() if mine(pid))
+class OwnCpu:
+    """CPU seconds this process and its descendants use while it runs (a ``with`` block): sampled
+    every :data:`OWN_SAMPLE_S` from ``/proc``, each process's own time, so Ray's nodes and workers
+    count even after a worker ends (Ray's nodes reap their workers without adding their time to
+    their own); this process's children that ended (the bench's workers) count in full, from what
+    it reaped."""
+
+    def __init__(self) -> None:
+        self._first: dict[int, float] = {}
+        self._last: dict[int, float] = {}
+        self._parent: dict[int, int] = {}
+        self._reaped = [0.0, 0.0]
+        self._alive: set[int] = set()
+        self._stop = threading.Event()
+        self._thread = threading.Thread(target=self._run, daemon=True)
+
+    def __enter__(self) -> OwnCpu:
+        self._sample(first=True)
+        self._thread.start()
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self._stop.set()
+        self._thread.join()
+        self._sample()
+
+    def _run(self) -> None:
+        while not self._stop.wait(OWN_SAMPLE_S):
+            self._sample()
+
+    def _sample(self, first: bool = False) -> None:
+        table = _process_table()
+        me = os.getpid()
+        self._reaped[0 if first else 1] = table[me][2] if me in table else 0.0
+        self._alive = set(table)
+
+        def mine(pid: int) -> bool:
+            for _ in range(64):
+                if pid == me:
+                    return True
+                if pid <= 1 or pid not in table:
+                    return False
+                pid = table[pid][0]
+            return False
+
+        for pid, (parent, used, _) in table.items():
+            if mine(pid):
+                if first:
+                    self._first[pid] = used
+                self._first.setdefault(pid, 0.0)
+                self._last[pid] = used
+                self._parent[pid] = parent
+
+    @property
+    def seconds(self) -> float:
+        """CPU seconds used between entering and leaving the block."""
+        me = os.getpid()
+        # a child of this process that is gone was reaped by it: its whole time is in ``reaped``
+        sampled = sum(
+            self._last[pid] - self._first[pid]
+            for pid in self._last
+            if pid in self._alive or self._parent.get(pid) != me
+        )
+        return sampled + self._reaped[1] - self._reaped[0]
 
 
 def _wait_until_free(wait_s: float) -> float:
@@ -243,10 +304,13 @@ def main(argv: list[str] | None = None) -> int:
             before = _wait_until_free(args.wait)
             print(f"scaling: {label}, try {k} (ceiling {before:.2f}x) ...", file=sys.stderr, flush=True)
             folder = out / (name if k == 1 else f"{name}_try{k}")
-            t0, busy0, own0 = time.perf_counter(), _machine_busy_s(), _own_busy_s()
-            summary = run_bench(settings, trials, folder, workers, "ray" if options else "local", ray_options=options)
+            t0, busy0 = time.perf_counter(), _machine_busy_s()
+            with OwnCpu() as own:
+                summary = run_bench(
+                    settings, trials, folder, workers, "ray" if options else "local", ray_options=options
+                )
             wall = time.perf_counter() - t0
-            foreign = max(0.0, (_machine_busy_s() - busy0) - (_own_busy_s() - own0)) / ((os.cpu_count() or 1) * wall)
+            foreign = max(0.0, _machine_busy_s() - busy0 - own.seconds) / ((os.cpu_count() or 1) * wall)
             t = summary["throughput"]
             runs[name] = Run(label, folder, t, setup_s + wall - t["wall_s"], before, foreign, k)
             if foreign <= FOREIGN_SHARE:
