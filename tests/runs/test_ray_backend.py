@@ -138,6 +138,21 @@ def test_a_file_that_cannot_be_read_is_a_clear_input_error(tmp_path):
         stage_user_files([str(unreadable)], tmp_path / "stage")
 
 
+# --- the scaling measurement's CPU accounting ------------------------------------------------------
+
+
+def test_own_cpu_counts_this_process_and_a_child_that_ended():
+    from pipeline.runs.scaling import OwnCpu
+
+    spin = "import time\nt = time.process_time()\nwhile time.process_time() - t < 0.6: pass\n"
+    with OwnCpu() as own:
+        subprocess.run([sys.executable, "-c", spin], check=True)  # gone before the block ends
+        t = time.process_time()
+        while time.process_time() - t < 0.3:
+            pass
+    assert 0.85 < own.seconds < 1.6, own.seconds
+
+
 # --- the address ---------------------------------------------------------------------------------
 
 
