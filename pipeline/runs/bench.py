@@ -12,7 +12,8 @@ with ``failure_reason`` ``"error: <Type>: <message>"``; a worker that dies (SIGK
 replaced and its trial run once more, then recorded as ``"worker died twice: killed by SIGKILL"``.
 
 Backends: ``local`` (forked worker processes, one trial each at a time, at most one per trial to
-run) or ``ray`` (``ray.remote`` tasks, if the optional ``ray`` package is installed).
+run) or ``ray`` (Ray tasks on a local Ray or a cluster, with the code and the user's object files
+shipped; the optional ``ray`` extra, :mod:`pipeline.runs.ray_backend`).
 """
 
 from __future__ import annotations
@@ -26,17 +27,21 @@ from collections import Counter
 from collections.abc import Callable, Generator, Iterable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from .. import atomic
 from ..errors import InputError
 from ..settings import Settings, validate_settings
 from . import runlog, thumbnails
 from .clear_bench import format_clear, parse_scene_ref, run_clear_trial, summarise_clear
+from .clock import RunClock
 from .conditions import Condition, with_values
 from .trials_table import is_clear
 from .trials_table import reason_kind as _reason_kind
 from .workers import run_in_workers, sigint_ignored
+
+if TYPE_CHECKING:
+    from .ray_backend import RayOptions
 
 
 @dataclass(frozen=True)
@@ -198,6 +203,7 @@ def run_bench(
     force: bool = False,
     notify: Callable[[str], None] | None = None,
     videos: int = 0,
+    ray_options: RayOptions | None = None,
 ) -> dict[str, Any]:
     """Run (or finish, with ``resume``) ``trials``; returns the summary (also in ``out/summary.json``),
     then writes ``report.html`` and ``trials.csv`` (:mod:`pipeline.runs.html_report`), interrupted or not.
@@ -207,7 +213,8 @@ def run_bench(
     trial files that are unreadable or not a report of their trial are run again. ``notify`` gets
     one-line messages (differences accepted with ``force``, trial files run again). ``videos``: after
     the trials, re-run up to that many (failures first) with the side camera into ``out/videos``
-    (:mod:`pipeline.runs.bench_videos`).
+    (:mod:`pipeline.runs.bench_videos`); the throughput does not count them. ``ray_options``: the
+    cluster and the tasks in flight of the ``ray`` backend.
 
     Raises:
         InputError: results in ``out`` without ``resume``, or a configuration mismatch without ``force``.
@@ -248,18 +255,18 @@ def run_bench(
 
     report_plots.load()  # before the trials: the page after a Ctrl-C should not wait for matplotlib's import
     interrupted = False
-    ran, t0 = 0, time.perf_counter()
+    ran, clock = 0, RunClock(workers)
     try:
         if progress:
             progress(finished, len(trials))
-        with contextlib.closing(_execute(data, todo, workers, backend)) as results:
+        with contextlib.closing(_execute(data, todo, workers, backend, clock, ray_options)) as results:
             for trial, report in results:
                 write_trial(trial_dir, trial, report)
                 finished += 1
                 ran += 1
                 if progress:
                     progress(finished, len(trials))
-        wall_s = time.perf_counter() - t0
+        wall_s = clock.elapsed()
         if videos > 0:
             from .bench_videos import record_videos
 
@@ -267,17 +274,17 @@ def run_bench(
             record_videos(data, trials, done, out / VIDEO_DIR, videos, notify)
     except KeyboardInterrupt:
         interrupted = True
-        wall_s = time.perf_counter() - t0
+        wall_s = clock.elapsed()
     with sigint_ignored():  # a second Ctrl-C must not lose the summary
         loaded = [(t.key, r) for t in trials if (r := load_trial(trial_dir / f"{t.key}.json", t)) is not None]
         summary = summarise([r for _, r in loaded]) | {
             "out": str(out),
-            "workers": workers,
+            "workers": clock.workers,
             "backend": backend,
             "trials_planned": len(trials),
             "interrupted": interrupted,
         }
-        summary["throughput"] = throughput(ran, wall_s, workers)
+        summary["throughput"] = throughput(ran, wall_s, clock.workers)
         atomic.write_json(out / "summary.json", summary)
         from .html_report import write_bench_report
 
@@ -444,11 +451,15 @@ def _flatten(d: dict, prefix: str = "") -> dict[str, Any]:
 # --- running trials: worker processes, one trial each at a time ------------------------------------
 
 
-def _execute(data: dict, todo: list[Trial], workers: int, backend: str) -> _Results:
+def _execute(
+    data: dict, todo: list[Trial], workers: int, backend: str, clock: RunClock, ray_options: RayOptions | None
+) -> _Results:
     if not todo:
         return
     if backend == "ray":
-        yield from _execute_ray(data, todo, workers)
+        from .ray_backend import execute
+
+        yield from execute(data, todo, workers, run_trial_safely, _dead, clock, ray_options)
         return
     yield from _execute_local(data, todo, workers)
 
@@ -509,23 +520,3 @@ def failure_report(trial: Trial, reason: str, wall_s: float, trace: str | None =
     if trace is not None:
         report["traceback"] = trace
     return report
-
-
-def _execute_ray(data: dict, todo: list[Trial], workers: int):
-    try:
-        import ray
-    except ImportError:
-        raise InputError("--backend ray needs the optional 'ray' package (pip install ray)") from None
-    if not ray.is_initialized():
-        ray.init(num_cpus=workers, include_dashboard=False, log_to_driver=False)
-    remote = ray.remote(run_trial_safely)
-    pending = {remote.remote(data, t): t for t in todo}
-    while pending:
-        ready, _ = ray.wait(list(pending), num_returns=1)
-        for ref in ready:
-            trial = pending.pop(ref)
-            try:
-                report = ray.get(ref)
-            except Exception as exc:  # the worker died (ray raises instead of returning)
-                report = failure_report(trial, _error_reason(exc), 0.0)
-            yield trial, report
