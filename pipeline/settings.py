@@ -779,7 +779,7 @@ class ClearSettings(Section):
 
 
 class ReportSettings(Section):
-    """``report.html`` of benches and runs (:mod:`pipeline.runs.html_report`): picture and gallery sizes."""
+    """``report.html`` of benches and runs (:mod:`pipeline.runs.pages.bench_page`): picture and gallery sizes."""
 
     thumbnail_px: int = Field(..., ge=32, le=660, description="side of a bench trial's grasp overlay, px")
     gallery_failures_max: int = Field(..., ge=0, le=10000, description="failures shown in the gallery at most")

@@ -20,7 +20,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..runs.rebuild import rebuild
+    from ..runs.pages.rebuild import rebuild
 
     if not str(args.folder).strip():
         raise InputError("DIR: empty path")

@@ -32,10 +32,11 @@ from typing import TYPE_CHECKING, Any
 from .. import atomic
 from ..errors import InputError
 from ..settings import Settings, validate_settings
-from . import runlog, thumbnails
+from . import runlog
 from .clear_bench import format_clear, parse_scene_ref, run_clear_trial, summarise_clear
 from .clock import RunClock
 from .conditions import Condition, with_values
+from .pages import thumbnails
 from .trials_table import is_clear
 from .trials_table import reason_kind as _reason_kind
 from .workers import run_in_workers, sigint_ignored
@@ -79,7 +80,7 @@ def trials_for(
 
 def run_trial(settings_data: dict, trial: Trial) -> dict[str, Any]:
     """Run one cycle in this process and return its compact report (no config; its grasp overlay as
-    base64 PNG under :data:`~pipeline.runs.thumbnails.OVERLAY_KEY`, which the driver pops)."""
+    base64 PNG under :data:`~pipeline.runs.pages.thumbnails.OVERLAY_KEY`, which the driver pops)."""
     from ..task.cycle import run_cycle
     from .report import build_report
 
@@ -206,7 +207,7 @@ def run_bench(
     ray_options: RayOptions | None = None,
 ) -> dict[str, Any]:
     """Run (or finish, with ``resume``) ``trials``; returns the summary (also in ``out/summary.json``),
-    then writes ``report.html`` and ``trials.csv`` (:mod:`pipeline.runs.html_report`), interrupted or not.
+    then writes ``report.html`` and ``trials.csv`` (:mod:`pipeline.runs.pages.bench_page`), interrupted or not.
 
     ``workers`` is capped at the number of trials still to run. With ``resume``, the folder's
     ``config.json`` must hold the same configuration (the validated settings) unless ``force``;
@@ -251,7 +252,7 @@ def run_bench(
         notify(f"running {len(rerun)} unreadable or mismatched trial file(s) again: {_shortlist(rerun)}")
     workers = max(1, min(workers, len(todo)))
     atomic.write_json(out / "config.json", record)
-    from . import report_plots
+    from .pages import plots as report_plots
 
     report_plots.load()  # before the trials: the page after a Ctrl-C should not wait for matplotlib's import
     interrupted = False
@@ -286,7 +287,7 @@ def run_bench(
         }
         summary["throughput"] = throughput(ran, wall_s, clock.workers)
         atomic.write_json(out / "summary.json", summary)
-        from .html_report import write_bench_report
+        from .pages.bench_page import write_bench_report
 
         write_bench_report(out, loaded, summary, settings.report, VIDEO_DIR)
     if interrupted:
@@ -341,7 +342,7 @@ def _shortlist(names: list[str], n: int = 5) -> str:
 
 
 def write_trial(trial_dir: Path, trial: Trial, report: dict[str, Any]) -> None:
-    """Write a finished trial: its picture (popped from ``report``, :mod:`~pipeline.runs.thumbnails`)
+    """Write a finished trial: its picture (popped from ``report``, :mod:`~pipeline.runs.pages.thumbnails`)
     as ``<key>.png``, then its report as ``<key>.json`` (the file that marks the trial done), both
     atomically. A trial without a picture leaves no PNG (a stale one from an earlier run is removed)."""
     png = thumbnails.detach(report)

@@ -17,7 +17,7 @@ from typing import Any
 
 import numpy as np
 
-from . import thumbnails
+from .pages import thumbnails
 
 PREFIX = "clear:"
 
@@ -37,7 +37,7 @@ def parse_scene_ref(ref: str) -> tuple[str, str, int] | None:
 
 def run_clear_trial(settings: Any, ref: str, seed: int) -> dict[str, Any]:
     """Run one clearing scene in this process; its compact report (runner fields included, and its
-    picks' detections as a picture for the driver, :mod:`~pipeline.runs.thumbnails`)."""
+    picks' detections as a picture for the driver, :mod:`~pipeline.runs.pages.thumbnails`)."""
     from ..objects.scene import draw_assets
     from ..task.clear import run_clear
     from .clear_report import build_clear_report

@@ -21,7 +21,7 @@ import numpy as np
 from .. import atomic
 from ..task.clear import ClearResult
 from . import runlog
-from .run_page import write_run_page
+from .pages.run_page import write_run_page
 
 SHEET_TILE_PX = 360
 """Height of one pick's picture on the contact sheet, pixels."""
@@ -94,7 +94,7 @@ def contact_sheet(pictures: list[np.ndarray]) -> np.ndarray | None:
 
 
 def write_clear(r: ClearResult, folder: Path, wall_s: float) -> dict[str, Any]:
-    """Write ``picks.png``, then ``report.json`` and ``report.html`` (:mod:`pipeline.runs.run_page`),
+    """Write ``picks.png``, then ``report.json`` and ``report.html`` (:mod:`pipeline.runs.pages.run_page`),
     atomically; returns the report."""
     folder = Path(folder)
     sheet = contact_sheet([p.picture for p in r.picks if p.picture is not None])

@@ -19,7 +19,7 @@ import numpy as np
 from .. import atomic
 from ..task.cycle import Attempt, CycleResult
 from . import runlog
-from .run_page import write_run_page
+from .pages.run_page import write_run_page
 
 
 def _grasp_json(r: CycleResult) -> dict[str, Any] | None:
@@ -138,7 +138,7 @@ def trajectory_picture(r: CycleResult):
 
 def write_run(r: CycleResult, folder: Path, wall_s: float) -> dict[str, Any]:
     """Write the pictures, then ``report.json`` (atomically), then ``report.html`` (the folder at a
-    glance, :mod:`pipeline.runs.run_page`; a ``video.mp4`` must already be there); returns the report."""
+    glance, :mod:`pipeline.runs.pages.run_page`; a ``video.mp4`` must already be there); returns the report."""
     import matplotlib.pyplot as plt
 
     folder = Path(folder)

@@ -5,17 +5,17 @@ from __future__ import annotations
 
 import json
 import pickle
-from pathlib import Path
 
 import cv2
 import numpy as np
 
-from pipeline.runs import thumbnails
+from pipeline.resources import data_path
 from pipeline.runs.bench import Trial, load_trial, write_trial
+from pipeline.runs.pages import thumbnails
 
-from .report_data import pick
+from ..report_data import pick
 
-PLIERS = Path(__file__).resolve().parents[2] / "objects" / "images" / "pliers.png"
+PLIERS = data_path("objects", "images", "pliers.png")
 
 
 def test_attach_and_detach_round_trip_through_pickle_and_json():

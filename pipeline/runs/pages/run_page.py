@@ -6,7 +6,7 @@ world, the score, the limits, the wall time per stage; for a clearing run the ob
 every pick), each attempt of a retried cycle, the pictures (``camera.png``, ``binary.png``,
 ``grasp.png``, ``attempt_<k>.png``, ``trajectory.png``; ``picks.png`` of a clearing run) and
 ``video.mp4`` when ``--video`` was given (embedded up to ``report.video_embed_max_mb``, else linked).
-Self-contained like the bench's page (:mod:`pipeline.runs.html_page`).
+Self-contained like the bench's page (:mod:`pipeline.runs.pages.html`).
 """
 
 from __future__ import annotations
@@ -15,8 +15,8 @@ import re
 from pathlib import Path
 from typing import Any
 
-from .. import atomic
-from . import html_page as h
+from ... import atomic
+from . import html as h
 
 PAGE_NAME = "report.html"
 VIDEO_NAME = "video.mp4"

@@ -12,10 +12,10 @@ import pytest
 from pipeline.errors import InputError
 from pipeline.runs.bench import summarise
 from pipeline.runs.bench_videos import BenchVideo
-from pipeline.runs.html_report import bench_page, write_bench_report
-from pipeline.runs.report_sections import gallery_selection, grid_key
+from pipeline.runs.pages.bench_page import bench_page, write_bench_report
+from pipeline.runs.pages.sections import gallery_selection, grid_key
 
-from .report_data import clear, errored, key, pick
+from ..report_data import clear, errored, key, pick
 
 
 def _items(reports):

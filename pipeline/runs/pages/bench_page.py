@@ -2,10 +2,10 @@
 
 :func:`write_bench_report` writes both (atomically) from the trial files a bench folder holds, at
 the end of every bench (finished, interrupted, resumed, ``--task clear``) and from ``pickdemo report
-DIR``. The page (:func:`bench_page`), self-contained (:mod:`pipeline.runs.html_page`), has:
+DIR``. The page (:func:`bench_page`), self-contained (:mod:`pipeline.runs.pages.html`), has:
 
 * success overall, per object and per condition (``--grid`` value or ``--faults`` condition), final
-  and first-attempt, each with its 95 % Wilson interval (:mod:`pipeline.runs.rates`);
+  and first-attempt, each with its 95 % Wilson interval (:mod:`pipeline.runs.pages.rates`);
 * the Grade trade-off (median detection time, median n, pick success against Grade) when the grid is
   over ``detector.grade_deg``;
 * failure reasons, counted by kind, with the trials that had them;
@@ -28,13 +28,14 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-from .. import atomic
-from ..settings import ReportSettings
-from . import html_page as h
-from . import report_plots
-from .bench_videos import BenchVideo, load_videos
+from ... import atomic
+from ...settings import ReportSettings
+from ..bench_videos import BenchVideo, load_videos
+from ..trials_table import is_clear, stage_columns, trial_rows, write_csv
+from . import html as h
+from . import plots as report_plots
 from .rates import Rate, rate
-from .report_sections import (
+from .sections import (
     Item,
     failures_section,
     final_rate,
@@ -50,7 +51,6 @@ from .report_sections import (
     trials_section,
     videos_section,
 )
-from .trials_table import is_clear, stage_columns, trial_rows, write_csv
 
 GRADE_KEY = "detector.grade_deg"
 """The grid key whose conditions get the Grade trade-off plot."""

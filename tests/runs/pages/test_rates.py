@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from pipeline.runs.rates import rate, wilson
+from pipeline.runs.pages.rates import rate, wilson
 
 
 @pytest.mark.parametrize(

@@ -16,7 +16,7 @@ from typing import Any
 import cv2
 import numpy as np
 
-from ..detector.overlay import draw_thumbnail
+from ...detector.overlay import draw_thumbnail
 
 OVERLAY_KEY = "_overlay_png_base64"
 """Report key of the worker's picture (base64 PNG text), popped by the driver before writing the trial file."""

@@ -1,8 +1,8 @@
-"""The sections of a bench's report.html (:mod:`pipeline.runs.html_report` puts them together).
+"""The sections of a bench's report.html (:mod:`pipeline.runs.pages.bench_page` puts them together).
 
 Each function takes the trials as (key, report) pairs in bench order and returns one ``<section>``
-of HTML (:mod:`pipeline.runs.html_page`), its plots from :mod:`pipeline.runs.report_plots` and its
-rates with 95 % Wilson intervals (:mod:`pipeline.runs.rates`). Reports are read with ``.get``: a
+of HTML (:mod:`pipeline.runs.pages.html`), its plots from :mod:`pipeline.runs.pages.plots` and its
+rates with 95 % Wilson intervals (:mod:`pipeline.runs.pages.rates`). Reports are read with ``.get``: a
 trial that raised or whose worker died has no score, grasp or attempts, and still gets its row.
 """
 
@@ -14,12 +14,12 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
-from ..settings import ReportSettings
-from . import html_page as h
-from . import report_plots
-from .bench_videos import BenchVideo
+from ...settings import ReportSettings
+from ..bench_videos import BenchVideo
+from ..trials_table import reason_kind, trial_rows
+from . import html as h
+from . import plots as report_plots
 from .rates import Rate, rate
-from .trials_table import reason_kind, trial_rows
 
 MB = 1024 * 1024
 TABLE_STAGES = ("capture", "perceive", "detect", "plan", "execute", "total_wall")

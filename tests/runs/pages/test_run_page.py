@@ -8,9 +8,9 @@ import re
 import cv2
 import numpy as np
 
-from pipeline.runs.run_page import run_page, write_run_page
+from pipeline.runs.pages.run_page import run_page, write_run_page
 
-from .report_data import clear, pick
+from ..report_data import clear, pick
 
 
 def _folder(tmp_path, names):

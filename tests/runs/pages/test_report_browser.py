@@ -27,7 +27,7 @@ CHROMIUM_ARGS = [
     "--disable-quic",
 ]
 H264 = 'video/mp4; codecs="avc1.42E01E"'
-REPO = Path(__file__).resolve().parents[2]
+REPO = Path(__file__).resolve().parents[3]
 BENCH_OBJECTS, BENCH_SEEDS = ("pliers", "scalpel"), 2
 
 pytestmark = pytest.mark.slow

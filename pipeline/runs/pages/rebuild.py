@@ -1,12 +1,12 @@
 """report.html (and a bench's trials.csv) built again from a folder on disk: ``pickdemo report DIR``.
 
-A **bench folder** (it has ``trials/``) gets :func:`~pipeline.runs.html_report.write_bench_report`
+A **bench folder** (it has ``trials/``) gets :func:`~pipeline.runs.pages.bench_page.write_bench_report`
 over every trial file that is a complete report of its trial (the same test as ``--resume``,
 :func:`~pipeline.runs.bench.load_trial`, with the trial named by the file's own object, seed and
 condition); ``summary.json``, if readable, gives the trials planned, whether the bench was
 interrupted and its throughput. Trials are ordered as a bench runs them: by seed, then condition
 (in ``summary.json``'s order when it has them), then object. A **run folder** (it has ``report.json``:
-``pickdemo run`` or ``clear``) gets its page again (:mod:`pipeline.runs.run_page`). Nothing else
+``pickdemo run`` or ``clear``) gets its page again (:mod:`pipeline.runs.pages.run_page`). Nothing else
 in the folder is touched.
 """
 
@@ -17,8 +17,8 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
-from ..errors import InputError
-from ..settings import ReportSettings
+from ...errors import InputError
+from ...settings import ReportSettings
 
 
 def _json(path: Path) -> Any:
@@ -31,8 +31,8 @@ def _json(path: Path) -> Any:
 def rebuild_bench(out: Path, s: ReportSettings, notify: Callable[[str], None] | None = None) -> dict[str, Any]:
     """Write ``out/report.html`` and ``out/trials.csv`` from ``out/trials/*.json``; returns what was
     written (paths, trials, files skipped)."""
-    from .bench import VIDEO_DIR, Trial, load_trial, summarise
-    from .html_report import write_bench_report
+    from ..bench import VIDEO_DIR, Trial, load_trial, summarise
+    from .bench_page import write_bench_report
 
     previous = _json(out / "summary.json")
     previous = previous if isinstance(previous, dict) else {}

@@ -27,7 +27,7 @@ def test_report_rebuilds_a_bench_folder(settings, tmp_path, fake_runner, capsys)
 
 
 def test_report_rebuilds_a_run_folder(tmp_path, capsys):
-    from .report_data import pick
+    from ..report_data import pick
 
     (tmp_path / "report.json").write_text(json.dumps(pick("pliers", 3)))
     assert main(["report", str(tmp_path)]) == 0
