@@ -6,7 +6,7 @@ VENV   ?= .venv
 BIN     = $(VENV)/bin
 STAMP   = $(VENV)/.installed-stamp
 
-.PHONY: demo test lint bench bench-cycle bench-detector bench-scaling install clean
+.PHONY: demo test lint chromium bench bench-cycle bench-detector bench-scaling install clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -19,8 +19,12 @@ install: $(STAMP)
 demo: $(STAMP)
 	$(BIN)/pickdemo run
 
-test: lint
+test: lint chromium
 	$(BIN)/python -m pytest -n 2 --dist loadgroup -q
+
+# The report's browser test drives Debian's Chromium (Playwright cannot download its own browser here).
+chromium:
+	@command -v chromium >/dev/null || { apt-get update -qq && apt-get install -y -qq chromium >/dev/null; }
 
 lint: $(STAMP)
 	$(BIN)/ruff check pipeline tests

@@ -2,8 +2,8 @@
 a real bench's page and a run's page from disk and checks what a person would see: no console or
 page errors, one table row per trial, every picture decoded, the H.264 video playable.
 
-Playwright's own browser download is not reachable here, so the system Chromium is launched; CI
-(.ci/run) installs it when it is missing. Without it these tests fail, they do not skip.
+Playwright's own browser download is not reachable here, so the system Chromium is launched; ``make
+test`` (what .ci/run runs) installs it when it is missing. Without it these tests fail, they do not skip.
 """
 
 from __future__ import annotations
@@ -44,7 +44,9 @@ def _pickdemo(*args: str) -> subprocess.CompletedProcess:
 @pytest.fixture(scope="module")
 def browser():
     if not CHROMIUM.is_file():
-        pytest.fail(f"{CHROMIUM} is missing: install Debian's chromium (.ci/run installs it: apt-get install chromium)")
+        pytest.fail(
+            f"{CHROMIUM} is missing: install Debian's chromium (make test installs it: apt-get install chromium)"
+        )
     try:
         from playwright.sync_api import sync_playwright
     except ImportError:
@@ -151,8 +153,9 @@ def test_run_report_in_chromium(browser, run_dir):
     assert errors == []
 
 
-def test_chromium_is_the_one_ci_installs():
-    """.ci/run installs Debian's chromium before the suite when it is missing."""
-    script = (REPO / ".ci" / "run").read_text()
-    assert "chromium" in script and "apt-get install" in script
+def test_chromium_is_the_one_make_test_installs():
+    """``make test`` (which .ci/run calls) installs Debian's chromium before the suite when it is missing."""
+    done = subprocess.run(["make", "-n", "test"], cwd=REPO, capture_output=True, text=True, timeout=60)
+    assert done.returncode == 0, done.stderr
+    assert "apt-get install -y -qq chromium" in done.stdout
     assert shutil.which("chromium") is not None or CHROMIUM.is_file()
