@@ -43,7 +43,7 @@ bench: $(STAMP)
 
 # 1 vs 2 local workers and a 1- vs 2-node Ray cluster on loopback, the same 40 trials (ray is in .[dev]).
 bench-scaling: $(STAMP)
-	$(BIN)/python -m pipeline.runs.scaling --objects paper --trials 8 --first-seed 4000
+	$(BIN)/python -m pipeline.runs.scaling --objects paper --trials 16 --first-seed 4000
 
 clean:
 	rm -rf $(VENV) .pytest_cache
