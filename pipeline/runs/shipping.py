@@ -3,7 +3,7 @@ cluster's nodes, :mod:`pipeline.runs.ray_backend`).
 
 A trial's object reference that names a file (``--objects part.stl``, ``my_tool.urdf``, a spec
 ``.yaml``; see :func:`pipeline.objects.source.looks_like_path`) is copied with the files it needs
-into a Python package folder, :data:`PACKAGE` (shipped as a Ray ``py_modules`` entry): a mesh or a
+into a Python package folder, :data:`PACKAGE` (shipped as the Ray job's ``working_dir``): a mesh or a
 spec alone; an OBJ with its ``mtllib`` files and their texture maps; a URDF with the local meshes
 and textures it names (and theirs). Each reference gets its own folder ``f<k>/``, in which its
 files keep their layout relative to their common folder, so a URDF's relative mesh names still

@@ -10,6 +10,7 @@ from __future__ import annotations
 import base64
 import html
 from collections.abc import Iterable, Sequence
+from pathlib import Path
 
 STYLE = """
 body { font-family: system-ui, -apple-system, "Segoe UI", Roboto, sans-serif; margin: 1.5em auto; max-width: 1200px;
@@ -51,6 +52,16 @@ def image(png: bytes, alt: str, mime: str = "image/png", title: str | None = Non
     """An ``<img>`` holding the picture itself."""
     extra = f' title="{esc(title)}"' if title else ""
     return f'<img src="{data_uri(mime, png)}" alt="{esc(alt)}"{extra}>'
+
+
+MB = 1024 * 1024
+
+
+def video_source(path: Path, max_mb: float, link: str) -> tuple[bytes | str, float]:
+    """What :func:`video` shows of the file at ``path``: its bytes, when at most ``max_mb`` MB, else
+    ``link`` (a path relative to the page); and its size in MB."""
+    size = path.stat().st_size
+    return (path.read_bytes() if size <= max_mb * MB else link), size / MB
 
 
 def video(src: bytes | str, label: str) -> str:

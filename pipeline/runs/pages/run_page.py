@@ -20,7 +20,6 @@ from . import html as h
 
 PAGE_NAME = "report.html"
 VIDEO_NAME = "video.mp4"
-MB = 1024 * 1024
 PICTURES = (
     ("camera.png", "what the camera saw"),
     ("binary.png", "the binarized work image (the paper's imHN)"),
@@ -182,12 +181,11 @@ def run_page(folder: Path, report: dict[str, Any], video_embed_max_mb: float) ->
         body.append(h.section("Pictures", f'<div class="pictures">{"".join(pictures)}</div>', anchor="pictures"))
     video = folder / VIDEO_NAME
     if video.is_file():
-        size = video.stat().st_size
-        src: bytes | str = video.read_bytes() if size <= video_embed_max_mb * MB else VIDEO_NAME
+        src, size_mb = h.video_source(video, video_embed_max_mb, VIDEO_NAME)
         body.append(
             h.section(
                 "Video",
-                f"<figure>{h.video(src, VIDEO_NAME)}<figcaption>{VIDEO_NAME}: the side camera ({size / MB:.1f} MB)</figcaption></figure>",
+                f"<figure>{h.video(src, VIDEO_NAME)}<figcaption>{VIDEO_NAME}: the side camera ({size_mb:.1f} MB)</figcaption></figure>",
                 anchor="video",
             )
         )

@@ -21,7 +21,6 @@ from . import html as h
 from . import plots as report_plots
 from .rates import Rate, rate
 
-MB = 1024 * 1024
 TABLE_STAGES = ("capture", "perceive", "detect", "plan", "execute", "total_wall")
 """Stage times shown in the page's trial table (``trials.csv`` has every stage)."""
 
@@ -230,10 +229,9 @@ def videos_section(videos: Sequence[BenchVideo], out: Path, max_mb: float) -> st
     parts = []
     for v in videos:
         try:
-            size = v.path.stat().st_size
+            src, size_mb = h.video_source(v.path, max_mb, v.path.relative_to(out).as_posix())
         except OSError:
             continue
-        src: bytes | str = v.path.read_bytes() if size <= max_mb * MB else v.path.relative_to(out).as_posix()
         again = ""
         if v.success is not None:
             same = v.recorded_success is None or v.success == v.recorded_success
@@ -242,7 +240,7 @@ def videos_section(videos: Sequence[BenchVideo], out: Path, max_mb: float) -> st
         where = "embedded" if isinstance(src, bytes) else f"file {src}"
         parts.append(
             f"<figure>{h.video(src, v.key)}<figcaption>{trial_link(v.key)}: {h.esc(again)} "
-            f"({size / MB:.1f} MB, {h.esc(where)})</figcaption></figure>"
+            f"({size_mb:.1f} MB, {h.esc(where)})</figcaption></figure>"
         )
     return h.section(
         "Videos",
