@@ -14,6 +14,10 @@ from .conftest import fake_report
 _report = fake_report
 
 
+BENCH_FOLDER = ["config.json", "report.html", "summary.json", "trials", "trials.csv"]
+"""What a finished or interrupted bench folder holds (sorted)."""
+
+
 def test_trials_interleave_objects():
     t = trials_for(["a", "b"], 2, first_seed=5)
     assert t == [Trial("a", 5), Trial("b", 5), Trial("a", 6), Trial("b", 6)]
@@ -151,13 +155,7 @@ def test_run_bench_writes_one_file_per_trial_and_the_summary(settings, tmp_path,
     assert json.loads((out / "summary.json").read_text()) == summary
     config = json.loads((out / "config.json").read_text())
     assert config["config"] == settings.model_dump(mode="json") and "python" in config["versions"]
-    assert sorted(p.name for p in out.iterdir()) == [  # no temp files
-        "config.json",
-        "report.html",
-        "summary.json",
-        "trials",
-        "trials.csv",
-    ]
+    assert sorted(p.name for p in out.iterdir()) == BENCH_FOLDER  # no temp files
 
 
 def test_resume_runs_only_the_missing_trials(settings, tmp_path, fake_runner):
@@ -210,13 +208,7 @@ def test_an_interrupted_bench_keeps_finished_trials_and_resumes(settings, tmp_pa
     partial = json.loads((out / "summary.json").read_text())
     assert partial == stop.value.summary and partial["interrupted"] is True
     assert partial["overall"]["trials"] == 2 and partial["trials_planned"] == 4
-    assert sorted(p.name for p in out.iterdir()) == [  # no temp files
-        "config.json",
-        "report.html",
-        "summary.json",
-        "trials",
-        "trials.csv",
-    ]
+    assert sorted(p.name for p in out.iterdir()) == BENCH_FOLDER  # no temp files
     fake_runner.clear()
     summary = run_bench(settings, trials, out, workers=1, resume=True)
     assert fake_runner.calls == [Trial("a", 2), Trial("a", 3)] and summary["overall"]["trials"] == 4

@@ -32,6 +32,16 @@ from pipeline.runs.scaling import comparable, loopback_cluster
 from pipeline.runs.shipping import PACKAGE, stage_user_files
 
 REPO = Path(__file__).resolve().parents[2]
+# The fields the summary reads, for fake runners (a plain dict: a runner pickled by value for the
+# cluster's workers carries it along; a module-level helper function would be pickled by reference).
+FAKE_REPORT = {
+    "success": True,
+    "grasp_success": True,
+    "place_success": True,
+    "failure_reason": None,
+    "limits": {"respected": True},
+    "score": {"unwanted_contacts": [], "place_error_mm": 1.0, "grasp_offset_true_mm": 1.0},
+}
 COMPARED = ("success", "failure_reason", "attempts", "grasp", "object", "object_ref", "seed", "condition")
 """Trial report fields that must be equal between backends (not timings)."""
 
@@ -312,18 +322,12 @@ def test_a_trial_that_raises_or_kills_its_worker_is_recorded_and_one_task_at_a_t
             _os.kill(_os.getpid(), _signal.SIGKILL)
         _time.sleep(0.3)
         (log / f"span_{trial.key}").write_text(f"{t0} {_time.time()}")
-        return {
-            "success": True,
-            "grasp_success": True,
-            "place_success": True,
-            "failure_reason": None,
+        return FAKE_REPORT | {
             "object": trial.object_ref,
             "object_ref": trial.object_ref,
             "seed": trial.seed,
             "condition": trial.condition,
             "timings_s": {"total_wall": 0.3},
-            "limits": {"respected": True},
-            "score": {"unwanted_contacts": [], "place_error_mm": 1.0, "grasp_offset_true_mm": 1.0},
         }
 
     monkeypatch.setattr(bench, "run_trial_safely", runner)
@@ -359,18 +363,12 @@ def test_ctrl_c_cancels_the_tasks_out_and_keeps_the_finished_trials(cluster, tmp
 
         _time.sleep(0.2 if trial.seed == 0 else 5.0)
         (log / f"done_{trial.key}").touch()
-        return {
-            "success": True,
-            "grasp_success": True,
-            "place_success": True,
-            "failure_reason": None,
+        return FAKE_REPORT | {
             "object": trial.object_ref,
             "object_ref": trial.object_ref,
             "seed": trial.seed,
             "condition": trial.condition,
             "timings_s": {"total_wall": 0.2},
-            "limits": {"respected": True},
-            "score": {"unwanted_contacts": [], "place_error_mm": 1.0, "grasp_offset_true_mm": 1.0},
         }
 
     pressed = []
@@ -439,9 +437,8 @@ def test_without_an_address_a_local_ray_is_started_for_the_bench_and_stopped(tmp
     from pipeline.runs import bench
 
     def runner(data, trial):
-        return {
+        return FAKE_REPORT | {
             "success": trial.seed == 0,
-            "grasp_success": True,
             "place_success": trial.seed == 0,
             "failure_reason": None if trial.seed == 0 else "object not placed",
             "object": trial.object_ref,
@@ -449,8 +446,6 @@ def test_without_an_address_a_local_ray_is_started_for_the_bench_and_stopped(tmp
             "seed": trial.seed,
             "condition": trial.condition,
             "timings_s": {"total_wall": 0.1},
-            "limits": {"respected": True},
-            "score": {"unwanted_contacts": [], "place_error_mm": 1.0, "grasp_offset_true_mm": 1.0},
         }
 
     monkeypatch.setattr(bench, "run_trial_safely", runner)
