@@ -77,8 +77,12 @@ motion:
   grip_settle_steps: 3         # ... over the last 3 physics steps
   hold_s: 1.0                  # hold after lifting, then the grasp check
   release_max_s: 0.25          # the release ends once the pads are open (below), or after this
+  release_clearance_m: 0.003   # ... open to the gap they held the object with plus 3 mm each side: no drag on the retreat
   open_tolerance_m: 0.001      # open: the pad gap within 1 mm of the commanded opening
-  release_above_m: 0.004       # the place descent stops this far above the grasp height
+  place_approach_m: 0.01       # the place line ends 1 cm above where the held object should touch down ...
+  place_overtravel_m: 0.02     # ... then a guarded line goes on down, at most 2 cm below it, ...
+  set_down_speed_m_s: 0.05     # ... at 5 cm/s ...
+  contact_load_fraction: 0.5   # ... until the fingers' vertical load drops by half the held weight: it is set down, stop
   path_ik_max_error_m: 1.0e-4    # a path sample whose IK misses by more is out of reach ...
   path_ik_max_error_deg: 0.0573  # ... or by more than this (1e-3 rad)
   path_knot_spacing_m: 0.01      # straight lines: IK every 1 cm (and every 5 deg of yaw), a cubic spline between ...
@@ -88,12 +92,12 @@ motion:
   path_max_refinements: 4        # ... else the knot spacing is halved, at most this often
 
 task:
-  place_xy_m: [0.45, -0.33]    # where the object's centroid should end up (a marked spot)
+  place_pose: {x_m: 0.45, y_m: -0.33, yaw_deg: 0.0}   # the object's footprint centroid goes to x, y (a marked spot), its grasped section along yaw_deg (null: as grasped)
   place_marker_size_m: 0.06    # side of the marked square on the table
   place_marker_rgba: [0.2, 0.6, 1.0, 1.0]   # its colour (visual only, it does not collide)
   place_marker_thickness_m: 0.0005          # its thickness
   lift_min_m: 0.05             # grasp success: lowest point >= 5 cm above the table after the hold
-  place_tolerance_m: 0.03      # place success: at rest within 3 cm of the target
+  place_tolerance_m: 0.01      # place success: at rest, footprint centroid within 1 cm of the target
   rest_speed_m_s: 0.01         # an object slower than this is at rest
   rest_wait_s: 1.0             # longest wait for the placed object to come to rest
   max_attempts: 3              # a grasp that fails (not lifted, slipped) is retried: re-capture, re-detect, up to 3 attempts
@@ -306,6 +310,7 @@ clear:
   bin_centre_xy_m: [0.40, -0.40]    # bin centre on the table, world x, y: outside the camera's view, within reach
   bin_inner_size_m: [0.30, 0.16]    # inner extent along world x, y (objects go in lengthwise, along x: the spatula is 27 cm)
   bin_wall_height_m: 0.04      # top of the walls above the table (below the palm of a hand grasping at the view's edge)
+  bin_inside_depth_m: 0.01     # in the bin: footprint centre over the inner area, lowest point 1 cm below the wall top, at rest
   bin_wall_thickness_m: 0.005  # walls and floor
   bin_reach_max_m: 0.75        # every inner corner at most this far from the robot base (horizontal)
   bin_rgba: [0.2, 0.35, 0.6, 1.0]   # colour of the bin

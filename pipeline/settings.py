@@ -594,7 +594,22 @@ class MotionSettings(Section):
     open_tolerance_m: float = Field(
         ..., gt=0.0, le=0.01, description="... open: the pad gap this close to its target, m"
     )
-    release_above_m: float = Field(..., ge=0.0, le=0.1, description="placing stops this far above the grasp height")
+    place_approach_m: float = Field(
+        ..., gt=0.0, le=0.1, description="the place line stops this far above the expected touch-down, m ..."
+    )
+    place_overtravel_m: float = Field(
+        ..., gt=0.0, le=0.1, description="... then a guarded line goes on at most this far below it, m ..."
+    )
+    set_down_speed_m_s: float = Field(..., gt=0.0, le=0.5, description="... at this speed, m/s ...")
+    contact_load_fraction: float = Field(
+        ...,
+        gt=0.0,
+        lt=1.0,
+        description="... until the fingers' vertical load drops by this share of the held weight (touch-down)",
+    )
+    release_clearance_m: float = Field(
+        ..., gt=0.0, le=0.04, description="the release opens to the held gap plus this on each side, m"
+    )
     path_ik_max_error_m: float = Field(
         ..., gt=0.0, le=0.01, description="a path sample farther than this is out of reach, m"
     )
@@ -614,15 +629,30 @@ class MotionSettings(Section):
     )
 
 
+class PlacePose(Section):
+    """Where a placed object should end up: its footprint's centroid at world x, y (metres), the
+    grasped section's direction at ``yaw_deg`` (world, CCW from +x; None: as it was grasped)."""
+
+    x_m: float
+    y_m: float
+    yaw_deg: float | None = Field(..., ge=-360.0, le=360.0)
+
+    @property
+    def xy_m(self) -> tuple[float, float]:
+        return (self.x_m, self.y_m)
+
+
 class TaskSettings(Section):
     """Where the object goes and what counts as success (the cycle's score)."""
 
-    place_xy_m: tuple[float, float] = Field(..., description="target of the object's centroid, world x, y")
+    place_pose: PlacePose = Field(..., description="target of the object's footprint centroid and section yaw")
     place_marker_size_m: float = Field(..., gt=0.0, le=0.5, description="side of the marked spot drawn on the table")
     place_marker_rgba: Rgba = Field(..., description="colour of the marked spot, each 0-1")
     place_marker_thickness_m: float = Field(..., gt=0.0, le=0.01, description="thickness of the marked spot, m")
     lift_min_m: float = Field(..., gt=0.0, description="grasp success: lowest object point this far above the table")
-    place_tolerance_m: float = Field(..., gt=0.0, description="place success: centroid this close to the target")
+    place_tolerance_m: float = Field(
+        ..., gt=0.0, description="place success: footprint centroid this close to the target"
+    )
     rest_speed_m_s: float = Field(..., gt=0.0, description="an object slower than this is at rest")
     rest_wait_s: float = Field(..., ge=0.0, le=10.0, description="longest wait for the object to come to rest, s")
     max_attempts: int = Field(..., ge=1, le=20, description="grasp attempts per cycle (a failed grasp is retried)")
@@ -745,6 +775,9 @@ class ClearSettings(Section):
         ..., description="bin inner extent along world x, y, m"
     )
     bin_wall_height_m: float = Field(..., gt=0.0, le=1.0, description="top of the bin's walls above the table, m")
+    bin_inside_depth_m: float = Field(
+        ..., ge=0.0, le=1.0, description="in the bin: the lowest point at least this far below the wall top, m"
+    )
     bin_wall_thickness_m: float = Field(..., gt=0.0, le=0.1, description="bin wall and floor thickness, m")
     bin_reach_max_m: float = Field(
         ..., gt=0.0, description="every inner corner of the bin at most this far from the robot base, m"

@@ -61,8 +61,8 @@ def cell(settings, robot_description):
 
 DT_S = 1.0 / 240.0
 DOF = 7
-PHASES = ("approach", "descend", "close", "lift", "hold", "transport", "place", "release", "retreat", "home")
-CARTESIAN = {"descend", "lift", "place", "retreat"}
+PHASES = ("approach", "descend", "close", "lift", "hold", "transport", "set_down", "release", "retreat", "home")
+CARTESIAN = {"descend", "lift", "set_down", "retreat"}
 TABLE_Z = 0.0
 #: Place target of :func:`synthetic_task`. x = 0 keeps distances along x exact in floating point,
 #: so a threshold can be tested exactly at its value.
@@ -81,7 +81,7 @@ TCP_END = {
     "lift": np.array([*GRASP_TCP[:2], LIFT_TCP_Z]),
     "hold": np.array([*GRASP_TCP[:2], LIFT_TCP_Z]),
     "transport": np.array([*PLACE_XY, LIFT_TCP_Z]),
-    "place": PLACE_TCP,
+    "set_down": PLACE_TCP,
     "release": PLACE_TCP,
     "retreat": PLACE_TCP + [0, 0, 0.1],
     "home": np.array([0.3, 0.0, 0.49]),
@@ -96,17 +96,19 @@ OBJ_POS = {
     "lift": TCP_END["lift"] - [0, 0, OBJ_BELOW_TCP],
     "hold": TCP_END["hold"] - [0, 0, OBJ_BELOW_TCP],
     "transport": TCP_END["transport"] - [0, 0, OBJ_BELOW_TCP],
-    "place": PLACE_TCP - [0, 0, OBJ_BELOW_TCP],
+    "set_down": PLACE_TCP - [0, 0, OBJ_BELOW_TCP],
     "release": _RESTING_AT_PLACE,
     "retreat": _RESTING_AT_PLACE,
     "home": _RESTING_AT_PLACE,
 }
-HELD = {"close", "lift", "hold", "transport", "place"}
+HELD = {"close", "lift", "hold", "transport", "set_down"}
 
 
 def synthetic_task(task: TaskSettings) -> TaskSettings:
     """``task`` (the configured thresholds) with the place target moved to :data:`PLACE_XY`."""
-    return TaskSettings.model_validate(task.model_dump() | {"place_xy_m": PLACE_XY})
+    return TaskSettings.model_validate(
+        task.model_dump() | {"place_pose": {"x_m": PLACE_XY[0], "y_m": PLACE_XY[1], "yaw_deg": 0.0}}
+    )
 
 
 def execution_log(
@@ -161,6 +163,8 @@ def execution_log(
         tcp_pos_end=np.array([tcp[p] for p in PHASES]),
         obj_min_z_end=np.array([min_z[p] for p in PHASES]),
         unwanted=tuple(unwanted),
+        segments=tuple(cycle_segments()),
+        touchdown_index=phases[PHASES.index("set_down")].end - 1,
     )
 
 

@@ -6,12 +6,19 @@ with the configured force). Each step records what was commanded and what happen
 positions, TCP, object pose, finger forces and contacts, and any unwanted contact — a robot link
 other than the finger pads touching the table or the object. Time is the step count times the
 physics step; wall-clock time is only measured, never used.
+
+A guarded line (``until="contact"``) ends when what the fingers hold touches down: the vertical
+load on the fingers (:meth:`~pipeline.robot.arm.Robot.finger_support_n`) falls below the load they
+carried at the end of the last hold by ``motion.contact_load_fraction`` of the held object's weight
+(the load less the fingers' own, tared at the start of the run). The rest of the motion is then
+planned from where the arm is (:data:`Tail`): a stop, the release and the retreat start there.
 """
 
 from __future__ import annotations
 
+import math
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -20,6 +27,28 @@ from ..robot.arm import Robot
 from ..settings import MotionSettings
 from ..sim.world import World
 from .planning import Segment
+
+
+@dataclass(frozen=True)
+class StopState:
+    """Where the head of a run ended (the last commanded sample, and what was measured then).
+
+    Attributes:
+        q, qd, qdd: (dof,) commanded joint positions rad, velocities rad/s, accelerations rad/s^2.
+        opening_m: measured pad gap, m.
+        q_touchdown: (dof,) commanded joint positions when a guarded line sensed contact (None:
+            it ran to its end without).
+    """
+
+    q: np.ndarray
+    qd: np.ndarray
+    qdd: np.ndarray
+    opening_m: float
+    q_touchdown: np.ndarray | None
+
+
+Tail = Callable[[StopState], list[Segment]]
+"""The segments to run after the head of a run, planned from where it stopped."""
 
 
 @dataclass(frozen=True)
@@ -55,8 +84,13 @@ class ExecutionLog:
         pads_on_object: (N, 2) whether each finger pad touches the object.
         phases: the executed segments, in order.
         tcp_pos_end: (P, 3) measured TCP position at the end of each phase, world, m.
+        tcp_yaw_end: (P,) the TCP's yaw then (its x axis from world x, CCW about z), rad (None: not logged).
         obj_min_z_end: (P,) lowest point of the object's bounding box at the end of each phase, m.
         unwanted: the first unwanted contact of each (phase, link, other) triple.
+        segments: the segments as executed (one that ended early cut there, the tail's included).
+        touchdown_index: log row where a guarded line sensed contact (None: none sensed).
+        held_load_n: the object's weight as the fingers carried it at the end of the last hold
+            while gripping, N (None: no such hold).
         wall_s: wall time spent executing, s.
     """
 
@@ -75,6 +109,10 @@ class ExecutionLog:
     tcp_pos_end: np.ndarray
     obj_min_z_end: np.ndarray
     unwanted: tuple[UnwantedContact, ...] = field(default=())
+    tcp_yaw_end: np.ndarray | None = None
+    segments: tuple[Segment, ...] = field(default=())
+    touchdown_index: int | None = None
+    held_load_n: float | None = None
     wall_s: float = 0.0
 
     def phase(self, name: str) -> Phase:
@@ -87,6 +125,16 @@ class ExecutionLog:
     def last_index(self, name: str) -> int:
         """Log row of the last step of phase ``name``."""
         return self.phase(name).end - 1
+
+    def in_tcp_frame(self, name: str) -> np.ndarray:
+        """(3,) the object's centroid relative to the TCP at the end of phase ``name``, in the TCP's
+        yaw frame (world axes turned by the TCP's yaw, when logged), m."""
+        k = [p.name for p in self.phases].index(name)
+        rel = self.obj_pos[self.phases[k].end - 1] - self.tcp_pos_end[k]
+        if self.tcp_yaw_end is None:
+            return rel
+        c, s = math.cos(self.tcp_yaw_end[k]), math.sin(self.tcp_yaw_end[k])
+        return np.array([c * rel[0] + s * rel[1], -s * rel[0] + c * rel[1], rel[2]])
 
     def at_end(self, name: str) -> tuple[np.ndarray, float]:
         """(TCP position (3,) m, lowest object point z m) at the end of phase ``name``."""
@@ -116,6 +164,9 @@ class Executor:
         self.grip_stall_m = motion.grip_stall_m
         self.grip_settle_steps = motion.grip_settle_steps
         self.open_tolerance_m = motion.open_tolerance_m
+        self.contact_load_fraction = motion.contact_load_fraction
+        self._tare_n = 0.0  # the empty fingers' vertical load, measured when a run starts
+        self._support_n: float | None = None  # the fingers' load at the end of the last hold while gripping
         self._mode: str | None = None  # the solver mode last set (None: not yet)
         self._free_margin, self._table_z = world.scene.solver_free_margin_m, world.table_top_z
         scene = world.scene
@@ -202,10 +253,19 @@ class Executor:
         """Whether a hold with ``seg.until`` is over, from its (steps, 2) finger positions and efforts."""
         if seg.until == "gripped":
             return self._gripped(finger_q, effort)
+        if seg.until == "contact":
+            return self._touched_down()
         assert seg.gripper_opening_m is not None  # "opened": the pads at the commanded gap
         gap = float(self.robot.gripper.opening_from(finger_q[-1]))
         target = min(seg.gripper_opening_m, self.robot.gripper.max_opening_m)
         return abs(gap - target) <= self.open_tolerance_m
+
+    def _touched_down(self) -> bool:
+        """Whether the fingers' vertical load has dropped by ``motion.contact_load_fraction`` of the
+        held object's weight (module notes; without a held load, of the fingers' own weight)."""
+        support = self.robot.finger_support_n()
+        held = self._support_n if self._support_n is not None else self._tare_n
+        return support < held - self.contact_load_fraction * max(held - self._tare_n, self._tare_n)
 
     def _gripped(self, finger_q: np.ndarray, effort: np.ndarray) -> bool:
         """Whether the fingers, logged over this segment so far as (steps, 2) positions and motor
@@ -216,38 +276,49 @@ class Executor:
         gap = self.robot.gripper.opening_from(finger_q[-k - 1 :])
         return bool(np.ptp(gap) < self.grip_stall_m)
 
-    def run(self, segments: list[Segment], on_step: Callable[[int], None] | None = None) -> ExecutionLog:
-        """Execute ``segments`` back to back; ``on_step(i)`` is called after step i (e.g. video)."""
+    def run(
+        self, segments: list[Segment], on_step: Callable[[int], None] | None = None, tail: Tail | None = None
+    ) -> ExecutionLog:
+        """Execute ``segments`` back to back, then the segments ``tail`` plans from where they
+        stopped (:class:`StopState`); ``on_step(i)`` is called after step i (e.g. video)."""
         t0 = time.perf_counter()
         world, robot, obj_body = self.world, self.robot, self.object_body
-        n = sum(len(s.t_s) for s in segments)
-        dof = robot.n_arm
-        rows = {k: np.empty((n, dof)) for k in ("q_cmd", "qd_cmd", "qdd_cmd", "q_meas")}
-        q_meas = rows["q_meas"]
-        obj, quat = np.empty((n, 3)), np.empty((n, 4))
-        finger_q, effort = np.empty((n, 2)), np.empty((n, 2))
-        pads = np.zeros((n, 2), dtype=bool)
+        self._tare_n, self._support_n = robot.finger_support_n(), None
+        rows = _Rows(sum(len(s.t_s) for s in segments), robot.n_arm)
+        executed: list[Segment] = []
         phases, unwanted, seen = [], [], set()
-        tcp_end, min_z_end = [], []
+        tcp_end, tcp_yaw, min_z_end = [], [], []
         i = 0
-        for seg in segments:
+        touchdown: int | None = None
+
+        def stopped() -> StopState:
+            last = max(i - 1, 0)
+            return StopState(
+                rows.q_cmd[last].copy(),
+                rows.qd_cmd[last].copy(),
+                rows.qdd_cmd[last].copy(),
+                robot.opening_m(),
+                None if touchdown is None else rows.q_cmd[touchdown].copy(),
+            )
+
+        for seg in _then(segments, tail, stopped):
             self._gripper(seg)
-            start = i
-            m = len(seg.t_s)
-            for name in ("q", "qd", "qdd"):  # the commands, logged as given
-                rows[f"{name}_cmd"][start : start + m] = getattr(seg, name)[:m]
+            start, m = i, len(seg.t_s)
+            rows.ensure(start + m)
+            rows.q_cmd[start : start + m], rows.qd_cmd[start : start + m] = seg.q, seg.qd
+            rows.qdd_cmd[start : start + m] = seg.qdd  # the commands, logged as given
             touching: set[tuple[int, int]] = robot.touching()
             for k in range(m):
                 robot.hold_arm(seg.q[k], seg.qd[k])
                 self._solver(self._mode_for(seg, touching))
                 world.step()
-                q_meas[i], finger_q[i], effort[i] = robot.step_states()
-                obj[i], quat[i] = world.position_quat(obj_body)
+                rows.q_meas[i], rows.finger_q[i], rows.effort[i] = robot.step_states()
+                rows.obj[i], rows.quat[i] = world.position_quat(obj_body)
                 touching = robot.touching()
                 self._watch_rest(any(other == obj_body for _, other in touching))
                 for link, other in touching:
                     if other == obj_body and link in self.pads:
-                        pads[i, self.pads.index(link)] = True
+                        rows.pads[i, self.pads.index(link)] = True
                     elif other in (obj_body, self.table_body) and link not in self.pads:
                         what = "object" if other == obj_body else "table"
                         key = (seg.name, link, what)
@@ -264,28 +335,92 @@ class Executor:
                 if on_step is not None:
                     on_step(i)
                 i += 1
-                if seg.until is not None and self._ended(seg, finger_q[start:i], effort[start:i]):
+                if seg.until is not None and self._ended(seg, rows.finger_q[start:i], rows.effort[start:i]):
+                    if seg.until == "contact":
+                        touchdown = i - 1
                     break
+            if seg.kind == "joint" and seg.gripper_opening_m is None and seg.until is None:
+                self._support_n = robot.finger_support_n()  # a hold while gripping ends at rest: the held load
+            executed.append(seg if i - start == m else _cut(seg, i - start))
             phases.append(Phase(seg.name, seg.kind, start, i))
-            tcp_end.append(robot.tcp_pose()[:3, 3])
+            T_tcp = robot.tcp_pose()
+            tcp_end.append(T_tcp[:3, 3])
+            tcp_yaw.append(math.atan2(T_tcp[1, 0], T_tcp[0, 0]))
             min_z_end.append(world.aabb(obj_body)[0][2])
         dt = world.time_step_s
-        n = i  # a hold that ended once gripped leaves rows unused
-        finger_q, effort, obj, quat, pads = finger_q[:n], effort[:n], obj[:n], quat[:n], pads[:n]
-        rows = {k: v[:n] for k, v in rows.items()}
-        opening = robot.gripper.opening_from(finger_q)
+        r = rows.first(i)  # a segment that ended early leaves rows unused
         return ExecutionLog(
             dt_s=dt,
-            t_s=np.arange(1, n + 1) * dt,
-            obj_pos=obj,
-            obj_quat=quat,
-            opening_m=opening,
-            finger_force_n=-effort,
-            pads_on_object=pads,
+            t_s=np.arange(1, i + 1) * dt,
+            q_cmd=r.q_cmd,
+            qd_cmd=r.qd_cmd,
+            qdd_cmd=r.qdd_cmd,
+            q_meas=r.q_meas,
+            obj_pos=r.obj,
+            obj_quat=r.quat,
+            opening_m=robot.gripper.opening_from(r.finger_q),
+            finger_force_n=-r.effort,
+            pads_on_object=r.pads,
             phases=tuple(phases),
             tcp_pos_end=np.array(tcp_end),
+            tcp_yaw_end=np.array(tcp_yaw),
             obj_min_z_end=np.array(min_z_end),
             unwanted=tuple(unwanted),
+            segments=tuple(executed),
+            touchdown_index=touchdown,
+            held_load_n=None if self._support_n is None else self._support_n - self._tare_n,
             wall_s=time.perf_counter() - t0,
-            **rows,
         )
+
+
+def _then(segments: list[Segment], tail: Tail | None, stopped: Callable[[], StopState]) -> Iterator[Segment]:
+    """``segments``, then (once they are done) what ``tail`` plans from ``stopped()``."""
+    yield from segments
+    if tail is not None:
+        yield from tail(stopped())
+
+
+class _Rows:
+    """The log's per-step arrays (see :class:`ExecutionLog`), allocated for ``n`` steps and grown
+    when a tail needs more."""
+
+    q_cmd: np.ndarray
+    qd_cmd: np.ndarray
+    qdd_cmd: np.ndarray
+    q_meas: np.ndarray
+    obj: np.ndarray
+    quat: np.ndarray
+    finger_q: np.ndarray
+    effort: np.ndarray
+    pads: np.ndarray
+    _WIDTHS = {"q_cmd": 0, "qd_cmd": 0, "qdd_cmd": 0, "q_meas": 0, "obj": 3, "quat": 4, "finger_q": 2, "effort": 2}
+
+    def __init__(self, n: int, dof: int):
+        self.dof = dof
+        for name, width in self._WIDTHS.items():
+            setattr(self, name, np.empty((n, width or dof)))
+        self.pads = np.zeros((n, 2), dtype=bool)
+
+    def ensure(self, n: int) -> None:
+        """At least ``n`` rows (grown by doubling)."""
+        have = len(self.pads)
+        if n <= have:
+            return
+        grow = max(n, 2 * have) - have
+        for name, width in self._WIDTHS.items():
+            setattr(self, name, np.concatenate([getattr(self, name), np.empty((grow, width or self.dof))]))
+        self.pads = np.concatenate([self.pads, np.zeros((grow, 2), dtype=bool)])
+
+    def first(self, n: int) -> _Rows:
+        """Views of the first ``n`` rows."""
+        out = _Rows(0, self.dof)
+        for name in (*self._WIDTHS, "pads"):
+            setattr(out, name, getattr(self, name)[:n])
+        return out
+
+
+def _cut(seg: Segment, n: int) -> Segment:
+    """The first ``n`` samples of ``seg`` (a segment that ended early)."""
+    return Segment(
+        seg.name, seg.kind, seg.t_s[:n], seg.q[:n], seg.qd[:n], seg.qdd[:n], seg.gripper_opening_m, seg.until
+    )

@@ -25,7 +25,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
-from ruckig import InputParameter, Result, Ruckig, Synchronization, Trajectory
+from ruckig import ControlInterface, InputParameter, Result, Ruckig, Synchronization, Trajectory
 from scipy.interpolate import CubicSpline
 
 from ..errors import PipelineError
@@ -44,8 +44,10 @@ class PlanningError(PipelineError):
 LIMIT_KINDS = ("velocity", "acceleration", "jerk")
 """What :class:`Limits` bound, in this order (the keys of :func:`peak_values`)."""
 
-UNTIL = (None, "gripped", "opened")
-"""How a hold may end early (:attr:`Segment.until`)."""
+UNTIL = (None, "gripped", "opened", "contact")
+"""How a segment may end early (:attr:`Segment.until`)."""
+HOLD_UNTIL = UNTIL[:3]
+"""How a hold (:func:`hold`) may end early; "contact" ends a guarded line."""
 
 LIMIT_SLACK = 1e-6
 """Relative slack of a limit check: ruckig's profiles touch their limits up to rounding."""
@@ -81,10 +83,11 @@ class Segment:
         q, qd, qdd: (N, dof) joint positions rad, velocities rad/s, accelerations rad/s^2.
         gripper_opening_m: finger opening to hold during the segment, m; None: grip (close with
             the configured force and keep squeezing).
-        until: a hold that ends early (:class:`~pipeline.motion.execution.Executor`), its
+        until: a segment that ends early (:class:`~pipeline.motion.execution.Executor`), its
             duration then the longest wait: "gripped" once the fingers have stopped on the object
-            with their full force, "opened" once the pads are at ``gripper_opening_m``; None runs
-            the whole segment.
+            with their full force, "opened" once the pads are at ``gripper_opening_m`` (holds),
+            "contact" once what the fingers hold touches down (a guarded move, which then ends
+            moving: :func:`brake` stops it); None runs the whole segment.
     """
 
     name: str
@@ -125,6 +128,32 @@ def _ruckig(start: np.ndarray, goal: np.ndarray, limits: Limits, sync: Synchroni
     return traj
 
 
+def brake(
+    name: str, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray, limits: Limits, dt_s: float, gripper_opening_m
+) -> Segment:
+    """Stop from a moving state (q, qd, qdd: (dof,) rad, rad/s, rad/s^2) within ``limits``, every
+    joint on one phase-synchronised profile (ruckig's velocity interface, target velocity 0): the
+    joints slow down together, so a straight line stays straight while it stops. The samples start
+    one control period after the given state (that one was commanded already)."""
+    dof = len(q)
+    inp = InputParameter(dof)
+    inp.control_interface = ControlInterface.Velocity
+    inp.current_position, inp.current_velocity, inp.current_acceleration = (list(map(float, v)) for v in (q, qd, qdd))
+    inp.target_velocity = inp.target_acceleration = [0.0] * dof
+    inp.max_velocity = list(map(float, limits.velocity))
+    inp.max_acceleration = list(map(float, limits.acceleration))
+    inp.max_jerk = list(map(float, limits.jerk))
+    inp.synchronization = Synchronization.Phase
+    traj = Trajectory(dof)
+    if Ruckig(dof).calculate(inp, traj) not in (Result.Working, Result.Finished):
+        inp.synchronization = Synchronization.Time  # not on one profile: still within the limits
+        if Ruckig(dof).calculate(inp, traj) not in (Result.Working, Result.Finished):
+            raise PlanningError("ruckig could not plan the stop")
+    t = dt_s * np.arange(1, max(1, math.ceil(traj.duration / dt_s - 1e-9)) + 1)
+    pos, vel, acc = _sample(traj, np.minimum(t, traj.duration))
+    return Segment(name, "joint", t, pos, vel, acc, gripper_opening_m)
+
+
 def _sample_times(duration_s: float, dt_s: float) -> np.ndarray:
     n = max(1, math.ceil(duration_s / dt_s - 1e-9))
     return np.minimum(np.arange(n + 1) * dt_s, duration_s)
@@ -155,8 +184,8 @@ def hold(
     until: str | None = None,
 ) -> Segment:
     """Stand still at ``q`` for ``duration_s`` (with ``until``: at most that long, see :class:`Segment`)."""
-    if until not in UNTIL:
-        raise ValueError(f"until={until!r}: expected one of {UNTIL}")
+    if until not in HOLD_UNTIL:
+        raise ValueError(f"until={until!r}: expected one of {HOLD_UNTIL}")
     t = _sample_times(duration_s, dt_s)
     qs = np.repeat(np.asarray(q, dtype=float)[None], len(t), axis=0)
     return Segment(name, "joint", t, qs, np.zeros_like(qs), np.zeros_like(qs), gripper_opening_m, until)
@@ -266,6 +295,7 @@ def cartesian_line(
     *,
     replan_scale: float,
     max_replans: int,
+    until: str | None = None,
 ) -> Segment:
     """A straight TCP line from ``T_start`` to ``T_goal`` (tool pointing down, yaw may change).
 
@@ -278,6 +308,7 @@ def cartesian_line(
         replan_scale: when a joint would exceed ``joint_limits``, the line is planned again with
             ``cart_limits.scaled(replan_scale)`` (``motion.replan_speed_scale``) ...
         max_replans: ... at most this often (``motion.max_replans``), then PlanningError.
+        until: "contact" for a guarded line (:class:`Segment`), else None.
     """
     start, goal = pose_xyzyaw(T_start), pose_xyzyaw(T_goal)
     goal[3] = start[3] + math.remainder(goal[3] - start[3], 2 * math.pi)
@@ -292,7 +323,7 @@ def cartesian_line(
         qdd = np.asarray(np.gradient(qd, dt_s, axis=0))
         qd[0] = qd[-1] = 0.0
         qdd[0] = qdd[-1] = 0.0
-        seg = Segment(name, "cartesian", t, q, qd, qdd, gripper_opening_m)
+        seg = Segment(name, "cartesian", t, q, qd, qdd, gripper_opening_m, until)
         if within_limits(seg, joint_limits, dt_s):
             return seg
         limits = limits.scaled(replan_scale)

@@ -79,26 +79,33 @@ class Bin:
         centre_xy_m: centre, world x, y, metres.
         inner_size_m: inner extent along world x, y, metres.
         wall_height_m: top of the walls above the table top, metres.
+        floor_z_m: world z of the floor's top, metres.
+        inside_depth_m: an object in the bin has its lowest point at least this far below the wall top, m.
     """
 
     body_ids: tuple[int, ...]
     centre_xy_m: tuple[float, float]
     inner_size_m: tuple[float, float]
     wall_height_m: float
+    floor_z_m: float
+    inside_depth_m: float
 
     @property
     def long_axis_yaw_rad(self) -> float:
         """World yaw of the bin's longer inner side (0: along x)."""
         return 0.0 if self.inner_size_m[0] >= self.inner_size_m[1] else math.pi / 2
 
-    def contains(self, world: World, body_id: int) -> bool:
-        """Whether the centre of the body's AABB lies over the inner area (x, y) and below the wall top."""
+    def contains(self, world: World, body_id: int, rest_speed_m_s: float) -> bool:
+        """Whether the body rests inside: its footprint's centre (the x-y centre of its box) over
+        the inner area, its lowest point :attr:`inside_depth_m` below the wall top (so a standing
+        bottle taller than the walls counts, one balanced on a wall does not), and slower than
+        ``rest_speed_m_s``."""
         lo, hi = world.aabb(body_id)
         c = (lo + hi) / 2.0
         (cx, cy), (sx, sy) = self.centre_xy_m, self.inner_size_m
-        return (
-            abs(c[0] - cx) <= sx / 2.0 and abs(c[1] - cy) <= sy / 2.0 and c[2] <= world.table_top_z + self.wall_height_m
-        )
+        over = abs(c[0] - cx) <= sx / 2.0 and abs(c[1] - cy) <= sy / 2.0
+        low = lo[2] <= world.table_top_z + self.wall_height_m - self.inside_depth_m
+        return over and low and world.slower_than(body_id, rest_speed_m_s, math.inf)
 
 
 def bin_outline(clear: ClearSettings) -> Polygon:
@@ -143,7 +150,14 @@ def add_bin(world: World, clear: ClearSettings) -> Bin:
         ((t / 2, sy / 2, wall_h), (cx + ox - t / 2, cy, wall_z)),
     ]
     ids = tuple(world.add_box(half, make_T(t=list(c)), rgba=clear.bin_rgba, mass=0.0) for half, c in parts)
-    return Bin(body_ids=ids, centre_xy_m=(cx, cy), inner_size_m=(sx, sy), wall_height_m=h)
+    return Bin(
+        body_ids=ids,
+        centre_xy_m=(cx, cy),
+        inner_size_m=(sx, sy),
+        wall_height_m=h,
+        floor_z_m=z0 + t,
+        inside_depth_m=clear.bin_inside_depth_m,
+    )
 
 
 def draw_assets(count: int, source: str, settings: Settings, rng: np.random.Generator) -> list[str]:

@@ -77,6 +77,17 @@ class SceneMask:
         """Heights (N,) metres at mask pixels ``uv`` (N, 2) (nearest pixel; 0 off the image)."""
         return self._sample(self.height_m, uv).astype(float)
 
+    def footprint_centroid_xy(self, camera, region: np.ndarray | None = None) -> np.ndarray:
+        """(2,) world x, y of the centroid of the footprint ``region`` ((H, W) bool, default the
+        whole mask): its pixels taken to the table plane and averaged, metres. The mask is the
+        vertical projection onto the table, so this is the object's footprint centroid whatever
+        its height. ValueError when the region is empty."""
+        v, u = np.nonzero(self.mask > 0 if region is None else region)
+        if len(u) == 0:
+            raise ValueError("empty footprint")
+        xy = camera.pixel_to_plane(np.column_stack([u, v]).astype(float), self.table_z)[:, :2]
+        return xy.mean(axis=0)
+
     @staticmethod
     def _sample(image: np.ndarray, uv: np.ndarray) -> np.ndarray:
         uv = np.atleast_2d(np.asarray(uv, dtype=float))

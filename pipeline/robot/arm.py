@@ -8,7 +8,12 @@ moves stepped to convergence, finger opening, and a force-controlled grip whose 
 Reads after a step come back as small frozen records (:class:`JointStates`, :class:`Contact`) of
 plain floats and ints, cheap enough for the executor's every-step log.
 
-Both fingers are always commanded: PyBullet ignores ``<mimic>``.
+Both fingers are always commanded: PyBullet ignores ``<mimic>``. Where the URDF makes one finger
+mimic the other (the Panda hand: one motor drives both), :class:`Robot` adds that coupling as a gear
+constraint: the fingers then move as one, as on the hardware. Without it two force-limited fingers
+squeezing from both sides let a held object slide along the closing axis under any side load (the
+transport's swing carried objects 10-20 mm off centre). Each finger joint also carries a force
+sensor, read as the vertical load the fingers carry (:meth:`Robot.finger_support_n`).
 """
 
 from __future__ import annotations
@@ -25,6 +30,9 @@ from ..sim.world import T_from_pose, World
 from .description import Description
 from .gripper import GripperGeometry, gripper_geometry
 from .kinematics import Kinematics
+
+FINGER_GEAR_MAX_FORCE_N = 1000.0
+"""Largest force the finger coupling (:meth:`Robot._couple_fingers`) applies: far above the grip force."""
 
 
 @dataclass(frozen=True, slots=True)
@@ -120,6 +128,9 @@ class Robot:
         ]
         self.grip_force_n = self.spec.grip_force_n  # what :meth:`grip` pushes with (a fault may scale it)
         self._apply_contact_settings()
+        self.fingers_coupled = self._couple_fingers()
+        for j in self.fingers:
+            b.enableJointForceTorqueSensor(self.body, j, True)
         self.reset(self.spec.home_rad, opening_m=self.gripper.max_opening_m)
 
     def _load(self) -> int:
@@ -146,6 +157,30 @@ class Robot:
                 rollingFriction=s.finger_rolling_friction,
                 spinningFriction=s.finger_spinning_friction,
             )
+
+    def _couple_fingers(self) -> bool:
+        """A gear constraint for the URDF's ``<mimic>`` of one finger joint on the other (multiplier
+        m: velocities in the ratio m, so positions too from the equal reset); True when added."""
+        first, second = self.spec.finger_joints
+        joints = self.description.urdf.joint_map
+        for follower, leader in ((second, first), (first, second)):
+            mimic = joints[follower].mimic
+            if mimic is not None and mimic.joint == leader:
+                b = self.world.bullet
+                ids = self.index.joints
+                c = b.createConstraint(
+                    self.body,
+                    ids[leader],
+                    self.body,
+                    ids[follower],
+                    jointType=b.JOINT_GEAR,
+                    jointAxis=[0, 0, 1],
+                    parentFramePosition=[0, 0, 0],
+                    childFramePosition=[0, 0, 0],
+                )
+                b.changeConstraint(c, gearRatio=-float(mimic.multiplier or 1.0), maxForce=FINGER_GEAR_MAX_FORCE_N)
+                return True
+        return False
 
     @functools.cached_property
     def kinematics(self) -> Kinematics:
@@ -194,6 +229,17 @@ class Robot:
     def contacts(self) -> tuple[Contact, ...]:
         """Every contact point of the robot after the last step (several per touching pair)."""
         return tuple(Contact(c[3], c[2], c[4]) for c in self._get_contacts(bodyA=self.body))
+
+    def finger_support_n(self) -> float:
+        """Upward force (world z) the hand exerts on both fingers together after the last step, N:
+        their own weight plus the load of what they hold (each finger joint's force sensor, turned
+        from its link frame into the world)."""
+        b, total = self.world.bullet, 0.0
+        for j, state in zip(self.fingers, self._get_joint_states(self.body, self._finger_list), strict=True):
+            quat = b.getLinkState(self.body, j)[5]
+            R = np.asarray(b.getMatrixFromQuaternion(quat)).reshape(3, 3)
+            total += float(R[2] @ np.asarray(state[2][:3]))
+        return total
 
     def q(self) -> np.ndarray:
         """(n_arm,) arm joint positions, radians."""

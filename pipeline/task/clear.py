@@ -7,7 +7,7 @@ and a walled bin beside the view, then loops:
 2. split the mask into objects and detect a grasp per object on the whole-scene mask, so the
    paper's step 8 sees the neighbours (:mod:`pipeline.task.clutter`);
 3. choose which object to pick (``clear.pick_rule``, :func:`pick_order`);
-4. locate, plan (released above the bin's walls) and execute;
+4. locate, plan (set down on the bin's floor, lengthwise) and execute;
 5. score the pick: the object ended in the bin. The bin is then emptied: a cleared object leaves the
    simulation, so the next drops do not land on (and the steps do not pay for) a heap of pieces.
 
@@ -255,10 +255,11 @@ def _pick(
     # Into the bin lengthwise: the section (TCP x, along the object at the grasp) turned onto the
     # bin's longer side, so a long object does not land across the walls.
     turn = fold_yaw(the_bin.long_axis_yaw_rad - pose.yaw_rad)
-    place_xy = place_tcp_target(pose, best.grasp, frame, the_bin.centre_xy_m, turn_rad=turn)
+    centroid_xy = scene.footprint_centroid_xy(frame.camera, labels == best.region.label)
+    place_xy = place_tcp_target(pose, centroid_xy, the_bin.centre_xy_m, turn_rad=turn)
     try:
-        segments, _ = plan_cycle(
-            robot, robot.kinematics, pose, place_xy, settings, place_rise_m=the_bin.wall_height_m, place_turn_rad=turn
+        plan = plan_cycle(
+            robot, robot.kinematics, pose, place_xy, settings, place_surface_z=the_bin.floor_z_m, place_turn_rad=turn
         )
     except PlanningError as exc:
         timed("plan", s)
@@ -269,10 +270,14 @@ def _pick(
     faults.nudge(world, target, settings.faults, world.rng)
     s = time.perf_counter()
     hook = (lambda i: on_step(world, i)) if on_step is not None else None
-    Executor(world, robot, target, world.table_id, settings.motion).run(segments, hook)
+    try:
+        Executor(world, robot, target, world.table_id, settings.motion).run(plan.segments, hook, tail=plan.tail)
+    except PlanningError as exc:  # the tail (stop, release, retreat) is planned on the way
+        timed("execute", s)
+        return Pick(index, name, False, f"planning: {exc}", len(regions), box_xy, picture, t)
     settle_all(world, list(bodies), settings.scene, settings.clear.settle_max_s)
     timed("execute", s)
-    ok = the_bin.contains(world, target)
+    ok = the_bin.contains(world, target, settings.task.rest_speed_m_s)
     reason = None if ok else "object not in the bin"
     if ok:  # the bin is emptied: a cleared object leaves the simulation (no pile of awake pieces in it)
         world.remove_body(target)
@@ -288,7 +293,7 @@ def _where_they_are(
     for body, name in bodies.items():
         xy = world.body_pose(body)[:2, 3]
         z = float(world.aabb(body)[1][2])
-        if the_bin.contains(world, body):  # fell in by itself (knocked in by a pick)
+        if the_bin.contains(world, body, settings.task.rest_speed_m_s):  # fell in by itself (knocked in by a pick)
             result.cleared.append(name)
         elif z < world.table_top_z or not table.contains(Point(*xy)):
             result.knocked_off.append(name)

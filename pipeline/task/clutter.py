@@ -75,6 +75,18 @@ def split_objects(scene: SceneMask, min_px: int) -> tuple[np.ndarray, list[Objec
     return labels.astype(np.int32), regions
 
 
+def object_region(scene: SceneMask, uv: np.ndarray, min_px: int) -> np.ndarray:
+    """(H, W) bool: the mask region (of at least ``min_px`` pixels) under mask pixel ``uv``, else
+    the largest region, else the whole mask (a single object's footprint, specks left out)."""
+    labels, regions = split_objects(scene, min_px)
+    if not regions:
+        return scene.mask > 0
+    h, w = labels.shape
+    u, v = (int(round(float(c))) for c in uv)
+    label = labels[v, u] if 0 <= u < w and 0 <= v < h else 0
+    return labels == (label or regions[0].label)
+
+
 def candidate_labels(grasp: GraspPx, labels: np.ndarray) -> np.ndarray:
     """(n,) the region label each candidate's section lies on (0: none, or more than one)."""
     c, params, b = grasp.candidates, grasp.params, grasp.binarized
@@ -148,4 +160,4 @@ def grasps_per_object(
     return [g for g in out if g is not None]
 
 
-__all__ = ["ObjectGrasp", "ObjectRegion", "candidate_labels", "grasps_per_object", "split_objects"]
+__all__ = ["ObjectGrasp", "ObjectRegion", "candidate_labels", "grasps_per_object", "object_region", "split_objects"]

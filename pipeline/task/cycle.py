@@ -8,6 +8,7 @@ alone or in a batch (``pickdemo bench`` calls the same function in worker proces
 
 from __future__ import annotations
 
+import math
 import time
 from collections.abc import Callable
 from contextlib import contextmanager
@@ -24,16 +25,17 @@ from ..objects.scene import settle_all
 from ..objects.source import resolve
 from ..objects.spawn import SpawnedObject, centroid_pose, spawn
 from ..perception.camera import RGBDFrame, model_camera
-from ..perception.locate import GraspPose, locate
+from ..perception.locate import GraspPose, fold_yaw, locate
 from ..perception.segmentation import SceneMask, segment
 from ..robot.arm import Robot
 from ..robot.description import load_robot_description
 from ..settings import DetectorSettings, Settings
 from ..sim.world import World
 from . import faults
+from .clutter import object_region
 from .detection import chosen_box_xy, detect_grasp
 from .plan import place_tcp_target, plan_cycle
-from .scoring import Score, score_cycle
+from .scoring import Score, placed_pose, score_cycle
 
 NOTHING_IN_VIEW = "perception: no object in view"
 """Failure reason of an attempt whose segmentation found nothing (e.g. the object slid away)."""
@@ -229,27 +231,36 @@ def _attempt(
             except InputError as exc:  # the image led there: a failed task, not the user's input
                 result.failure_reason = f"locate: {exc}"
                 return _record(index, result, t, nudged)
-            result.place_tcp_xy = place_tcp_target(
-                result.grasp, result.grasp_px, result.frame, settings.task.place_xy_m, flattened
+            place = settings.task.place_pose
+            turn = 0.0 if place.yaw_deg is None else fold_yaw(math.radians(place.yaw_deg) - result.grasp.yaw_rad)
+            centroid_xy = result.scene.footprint_centroid_xy(
+                result.frame.camera, object_region(result.scene, result.grasp.uv, settings.clear.min_object_px)
             )
+            result.place_tcp_xy = place_tcp_target(result.grasp, centroid_xy, place.xy_m, turn)
         try:
             with _timed(t, "plan"):
-                result.segments, result.allowed = plan_cycle(
-                    robot, robot.kinematics, result.grasp, result.place_tcp_xy, settings
+                plan = plan_cycle(
+                    robot, robot.kinematics, result.grasp, result.place_tcp_xy, settings, place_turn_rad=turn
                 )
+                result.segments, result.allowed = plan.segments, plan.allowed
         except PlanningError as exc:
             result.failure_reason = f"planning: {exc}"
             return _record(index, result, t, nudged)
         nudged = faults.nudge(world, obj.body_id, settings.faults, world.rng)
+        T_world_obj_before = centroid_pose(world, obj.body_id)
         with _timed(t, "execute"):
             hook = (lambda i: on_step(world, i)) if on_step is not None else None
             executor = Executor(world, robot, obj.body_id, world.table_id, settings.motion)
-            result.log = executor.run(result.segments, hook)
+            try:
+                result.log = executor.run(plan.segments, hook, tail=plan.tail)
+            except PlanningError as exc:  # the tail (stop, release, retreat) is planned on the way
+                result.failure_reason = f"planning: {exc}"
+                return _record(index, result, t, nudged)
+            result.segments = list(result.log.segments)
             speed = _settle(world, obj.body_id, settings)
         with _timed(t, "score"):
             result.score = score_cycle(
                 result.log,
-                result.segments,
                 result.allowed,
                 result.joint_names,
                 settings.task,
@@ -257,6 +268,7 @@ def _attempt(
                 result.grasp.T_world_tcp,
                 result.true_centroid_world[:2],
                 speed,
+                placed=placed_pose(T_world_obj_before, centroid_pose(world, obj.body_id), obj.footprint, turn),
             )
         result.failure_reason = result.score.failure_reason
         return _record(index, result, t, nudged)
@@ -295,7 +307,7 @@ def _mark_place(world: World, settings: Settings) -> int:
     """A thin, non-colliding coloured square on the table at the place target."""
     task = settings.task
     half, half_z = task.place_marker_size_m / 2.0, task.place_marker_thickness_m / 2.0
-    x, y = task.place_xy_m
+    x, y = task.place_pose.xy_m
     T = make_T(t=[x, y, world.table_top_z + half_z])
     return world.add_box([half, half, half_z], T, rgba=task.place_marker_rgba, collide=False)
 

@@ -7,14 +7,14 @@ on the marked spot (:func:`place_tcp_target`).
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import numpy as np
 
-from ..detector import GraspPx
 from ..frames import make_T, rot_z
 from ..motion import planning
+from ..motion.execution import StopState, Tail
 from ..motion.planning import Limits, PlanningError, Segment
-from ..perception.camera import RGBDFrame
 from ..perception.locate import GraspPose
 from ..robot.arm import Robot
 from ..robot.kinematics import Kinematics
@@ -82,20 +82,36 @@ def _raised(T: np.ndarray, dz: float) -> np.ndarray:
     return out
 
 
+@dataclass(frozen=True)
+class CyclePlan:
+    """The cycle's motion: ``segments`` from home to the guarded set-down, then ``tail``, planned
+    by the executor from where the set-down stopped (:class:`~pipeline.motion.execution.StopState`):
+    a stop, the release, the retreat and the way home; ``allowed``: the joint limits all respect."""
+
+    segments: list[Segment]
+    tail: Tail
+    allowed: Limits
+
+
 def plan_cycle(
     robot: Robot,
     kinematics: Kinematics,
     grasp: GraspPose,
     place_tcp_xy: np.ndarray,
     settings: Settings,
-    place_rise_m: float = 0.0,
+    place_surface_z: float | None = None,
     place_turn_rad: float = 0.0,
-) -> tuple[list[Segment], Limits]:
-    """All segments of the cycle, from home back to home, and the joint limits they respect.
+) -> CyclePlan:
+    """The cycle from home back to home (:class:`CyclePlan`), within the joint limits.
 
-    The object is released ``motion.release_above_m`` above the height it was grasped at, plus
-    ``place_rise_m`` (a bin's walls: the object is let go above them and drops in), the tool turned
-    by ``place_turn_rad`` about the vertical from its grasp yaw (during the transport).
+    The place: the object is carried to ``motion.lift_height_m`` above where it should touch down,
+    the tool turned by ``place_turn_rad`` about the vertical from its grasp yaw (during the
+    transport), lowered to ``motion.place_approach_m`` above that, then set down on a guarded line
+    at ``motion.set_down_speed_m_s`` until the fingers feel the touch-down (at most
+    ``motion.place_overtravel_m`` lower). It touches down when the TCP is as high above
+    ``place_surface_z`` (default: the table top; a bin's floor) as it was above the table at the
+    grasp, where the object stood on the table. Then the fingers open by ``motion.release_clearance_m``
+    on each side of the gap they held it with, and the tool rises straight.
 
     ``kinematics`` (usually ``robot.kinematics``) solves the endpoints and every straight-line sample.
     """
@@ -107,30 +123,30 @@ def plan_cycle(
     home = robot.spec.home_rad
     open_m = grasp.opening_m
     T_grasp = grasp.T_world_tcp
+    table_z = float(grasp.surface_world[2] - grasp.object_height_m)
+    rise = 0.0 if place_surface_z is None else float(place_surface_z) - table_z
     T_pre = _raised(T_grasp, m.pregrasp_height_m)
     T_lift = _raised(T_grasp, m.lift_height_m)
-    T_place = make_T(
-        rot_z(place_turn_rad) @ T_grasp[:3, :3],
-        [place_tcp_xy[0], place_tcp_xy[1], T_grasp[2, 3] + m.release_above_m + place_rise_m],
-    )
-    T_preplace = _raised(T_place, m.lift_height_m - m.release_above_m)
-    T_retreat = _raised(T_place, m.retreat_height_m)
+    T_touch = make_T(rot_z(place_turn_rad) @ T_grasp[:3, :3], [place_tcp_xy[0], place_tcp_xy[1], T_grasp[2, 3] + rise])
+    T_preplace = _raised(T_touch, m.lift_height_m)
+    T_approach = _raised(T_touch, m.place_approach_m)
     q_pre = _endpoint(kinematics, T_pre, home, "the pre-grasp pose", settings)
     q_preplace = _endpoint(kinematics, T_preplace, q_pre, "the place target", settings)
 
-    def line(name, T0, T1, q0, gripper):
+    def line(name, T0, T1, q0, gripper, limits=cart, until=None):
         return planning.cartesian_line(
             name,
             T0,
             T1,
             q0,
             path,
-            cart,
+            limits,
             allowed,
             dt,
             gripper,
             replan_scale=m.replan_speed_scale,
             max_replans=m.max_replans,
+            until=until,
         )
 
     segs = [planning.joint_move("approach", home, q_pre, allowed, dt, open_m)]
@@ -141,35 +157,41 @@ def plan_cycle(
     q_lift = segs[-1].q[-1]
     segs.append(planning.hold("hold", q_lift, m.hold_s, dt, None))
     segs.append(planning.joint_move("transport", q_lift, q_preplace, allowed, dt, None))
-    segs.append(line("place", T_preplace, T_place, q_preplace, None))
-    q_place = segs[-1].q[-1]
-    # Released wide open: an object that shifted in the hand must not stay on a pad during the retreat.
-    release_m = robot.gripper.max_opening_m
-    segs.append(planning.hold("release", q_place, m.release_max_s, dt, release_m, until="opened"))
-    segs.append(line("retreat", T_place, T_retreat, q_place, release_m))
-    segs.append(planning.joint_move("home", segs[-1].q[-1], home, allowed, dt, release_m))
-    return segs, allowed
+    segs.append(line("place", T_preplace, T_approach, q_preplace, None))
+    slow = Limits(np.array([m.set_down_speed_m_s] * 3 + [float(cart.velocity[3])]), cart.acceleration, cart.jerk)
+    T_bottom = _raised(T_touch, -m.place_overtravel_m)
+    segs.append(line("set_down", T_approach, T_bottom, segs[-1].q[-1], None, slow, until="contact"))
+
+    def tail(stop: StopState) -> list[Segment]:
+        out = []
+        q_stop = stop.q
+        if np.any(stop.qd != 0.0) or np.any(stop.qdd != 0.0):
+            out.append(planning.brake("stop", stop.q, stop.qd, stop.qdd, allowed, dt, None))
+            q_stop = out[-1].q[-1]
+        if stop.q_touchdown is not None:  # back up to where it touched down: resting, not pressed down
+            T_touched = kinematics.fk(stop.q_touchdown)
+            out.append(line("unload", kinematics.fk(q_stop), T_touched, q_stop, None, slow))
+            q_stop = out[-1].q[-1]
+        release_m = min(stop.opening_m + 2.0 * m.release_clearance_m, robot.gripper.max_opening_m)
+        out.append(planning.hold("release", q_stop, m.release_max_s, dt, release_m, until="opened"))
+        T_stop = kinematics.fk(q_stop)
+        out.append(line("retreat", T_stop, _raised(T_stop, m.retreat_height_m), q_stop, release_m))
+        out.append(planning.joint_move("home", out[-1].q[-1], home, allowed, dt, release_m))
+        return out
+
+    return CyclePlan(segs, tail, allowed)
 
 
 def place_tcp_target(
-    grasp: GraspPose,
-    grasp_px: GraspPx,
-    frame: RGBDFrame,
-    place_xy: tuple[float, float],
-    flattened: bool = True,
-    turn_rad: float = 0.0,
+    grasp: GraspPose, centroid_xy: np.ndarray, place_xy: tuple[float, float], turn_rad: float = 0.0
 ) -> np.ndarray:
-    """TCP (x, y) that puts the *detected* centroid on ``place_xy``: the grasp keeps its in-hand
-    offset, turned by ``turn_rad`` about the vertical when the tool turns that much before the place.
-
-    ``flattened``: the centroid is a pixel of the flattened mask (at the table plane), else of the
-    camera image (taken at the height of the surface under the grasp).
-    """
-    plane_z = float(grasp.surface_world[2] - grasp.object_height_m) if flattened else float(grasp.surface_world[2])
-    centroid_world = frame.camera.pixel_to_plane(np.asarray(grasp_px.centroid_uv), plane_z)
-    offset = centroid_world[:2] - grasp.T_world_tcp[:2, 3]
+    """TCP (x, y) that puts the object's footprint centroid, seen at ``centroid_xy`` (world, m)
+    when it was grasped, on ``place_xy``: the coupled fingers keep the object where they closed on
+    it, so its offset from the TCP is the one seen, turned by ``turn_rad`` about the vertical when
+    the tool turns that much before the place."""
+    offset = np.asarray(centroid_xy, dtype=float)[:2] - grasp.T_world_tcp[:2, 3]
     c, s = math.cos(turn_rad), math.sin(turn_rad)
     return np.asarray(place_xy, dtype=float) - np.array([c * offset[0] - s * offset[1], s * offset[0] + c * offset[1]])
 
 
-__all__ = ["cartesian_limits", "joint_limits", "place_tcp_target", "plan_cycle"]
+__all__ = ["CyclePlan", "cartesian_limits", "joint_limits", "place_tcp_target", "plan_cycle"]

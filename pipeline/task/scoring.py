@@ -2,20 +2,58 @@
 
 Grasp success: after the lift and the hold, the object's lowest point is at least
 ``task.lift_min_m`` above the table and both finger pads touch it. Place success: at the end, the
-object is at rest within ``task.place_tolerance_m`` (horizontally) of the place target. Distances
-are reported in millimetres, angles in degrees (report edge); the detector's distance in its
-work-frame pixels, as in the paper.
+object is at rest with its footprint centroid within ``task.place_tolerance_m`` (horizontally) of
+``task.place_pose``. The place's yaw error is the object's turn about the vertical from the capture
+to the end, less the turn the tool was commanded (:func:`placed_pose`): what the place did to the
+object, whatever the detector's angle step. Distances are reported in millimetres, angles in
+degrees (report edge); the detector's distance in its work-frame pixels, as in the paper.
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import asdict, dataclass
 
 import numpy as np
+from shapely.geometry import Polygon
 
 from ..motion.execution import ExecutionLog
 from ..motion.planning import LIMIT_KINDS, Limits, Segment, peak_values
+from ..perception.locate import fold_yaw
 from ..settings import TaskSettings
+
+PLACE_PHASE = "set_down"
+"""The phase that ends with the object set down (slip is measured from the hold to its end)."""
+
+
+@dataclass(frozen=True)
+class PlacedPose:
+    """Where the placed object ended up (simulator truth).
+
+    Attributes:
+        footprint_xy_m: (2,) its footprint centroid at the end, world, m.
+        yaw_error_rad: its turn about the vertical since the capture less the commanded turn, rad,
+            folded into (-pi/2, pi/2].
+    """
+
+    footprint_xy_m: np.ndarray
+    yaw_error_rad: float
+
+
+def _yaw(T: np.ndarray) -> float:
+    return math.atan2(T[1, 0], T[0, 0])
+
+
+def placed_pose(
+    T_world_obj_before: np.ndarray, T_world_obj_after: np.ndarray, footprint: Polygon, turn_rad: float
+) -> PlacedPose:
+    """The :class:`PlacedPose` of an object that was at ``T_world_obj_before`` (4, 4) when grasped
+    and is at ``T_world_obj_after`` now, ``footprint`` its outline in its own frame (metres), the
+    tool commanded to turn ``turn_rad`` about the vertical between the two."""
+    c = footprint.centroid
+    xy = (T_world_obj_after @ np.array([c.x, c.y, 0.0, 1.0]))[:2]
+    turned = _yaw(T_world_obj_after) - _yaw(T_world_obj_before)
+    return PlacedPose(xy, fold_yaw(turned - turn_rad))
 
 
 @dataclass(frozen=True)
@@ -29,6 +67,8 @@ class Score:
     lift_height_mm: float
     pads_on_object_after_hold: bool
     place_error_mm: float
+    yaw_error_deg: float
+    touched_down: bool
     at_rest: bool
     slip_mm: float | None  # None when nothing was grasped (JSON null, not NaN)
     grasp_offset_true_mm: float
@@ -61,7 +101,6 @@ def joint_limit_report(segments: list[Segment], allowed: Limits, dt_s: float, jo
 
 def score_cycle(
     log: ExecutionLog,
-    segments: list[Segment],
     allowed: Limits,
     joint_names: list[str],
     task: TaskSettings,
@@ -69,30 +108,31 @@ def score_cycle(
     T_world_tcp_grasp: np.ndarray,
     true_centroid_xy: np.ndarray,
     final_speed_m_s: float,
+    placed: PlacedPose,
     failure_reason: str | None = None,
 ) -> Score:
     """Score an executed cycle.
 
     Args:
-        log: what happened. segments: what was planned (commanded limits are checked on these).
+        log: what happened (the commanded limits are checked on its executed segments).
         allowed: the joint limits the plan had to respect.
         task: success thresholds and the place target.
         table_z: table top, world z, m.
         T_world_tcp_grasp: (4, 4) the grasp pose that was planned.
         true_centroid_xy: (2,) the object's true centroid at the capture, world, m.
         final_speed_m_s: the object's speed at the end, m/s.
+        placed: where the object ended up (:func:`placed_pose`).
     """
+    segments = list(log.segments)
     i_hold = log.last_index("hold")
     tcp_hold, min_z_hold = log.at_end("hold")
     lift = float(min_z_hold - table_z)
     pads = bool(log.pads_on_object[i_hold].all())
     grasp_ok = lift >= task.lift_min_m and pads
-    place_err = float(np.linalg.norm(log.obj_pos[-1, :2] - np.asarray(task.place_xy_m)))
+    place_err = float(np.linalg.norm(placed.footprint_xy_m - np.asarray(task.place_pose.xy_m)))
     at_rest = final_speed_m_s <= task.rest_speed_m_s
     place_ok = grasp_ok and at_rest and place_err <= task.place_tolerance_m
-    i_place = log.last_index("place")
-    rel_hold = log.obj_pos[i_hold] - tcp_hold
-    rel_place = log.obj_pos[i_place] - log.at_end("place")[0]
+    rel_hold, rel_place = log.in_tcp_frame("hold"), log.in_tcp_frame(PLACE_PHASE)
     tcp_desc = log.at_end("descend")[0]
     limits = joint_limit_report(segments, allowed, log.dt_s, joint_names)
     reason = failure_reason
@@ -108,6 +148,8 @@ def score_cycle(
         lift_height_mm=lift * 1000,
         pads_on_object_after_hold=pads,
         place_error_mm=place_err * 1000,
+        yaw_error_deg=math.degrees(placed.yaw_error_rad),
+        touched_down=log.touchdown_index is not None,
         at_rest=at_rest,
         slip_mm=float(np.linalg.norm(rel_place - rel_hold)) * 1000 if grasp_ok else None,
         grasp_offset_true_mm=float(np.linalg.norm(T_world_tcp_grasp[:2, 3] - true_centroid_xy)) * 1000,

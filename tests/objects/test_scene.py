@@ -191,8 +191,9 @@ def test_the_bin_is_out_of_view_in_reach_and_holds_a_dropped_box(assets, setting
         inside = world.add_box([half] * 3, _T(cx, cy, z), mass=0.1)
         on_table = world.add_box([half] * 3, _T(0.5, 0.0, world.table_top_z + half + 0.001), mass=0.1)
         world.step(world.steps_for(1.0))
-        assert bin_.contains(world, inside)
-        assert not bin_.contains(world, on_table)
+        rest = settings.task.rest_speed_m_s
+        assert bin_.contains(world, inside, rest)
+        assert not bin_.contains(world, on_table, rest)
         assert world.aabb(inside)[0][2] > world.table_top_z  # on the floor, not through it
     finally:
         world.close()
@@ -267,3 +268,57 @@ def test_bad_clear_settings_are_one_line_config_errors(override, needle):
     with pytest.raises(ConfigError) as exc:
         load_settings(overrides=[override])
     assert needle in str(exc.value) and "\n" not in str(exc.value)
+
+
+def _cylinder_urdf(path, radius_m: float, length_m: float, mass_kg: float, neck=None) -> str:
+    """A plain URDF cylinder along its z (no rolling friction), with an optional neck ``(radius,
+    length)`` on top: a can or a bottle as a user would write it."""
+    neck_xml = ""
+    if neck is not None:
+        r, h = neck
+        neck_xml = (
+            f'<collision><origin xyz="0 0 {length_m / 2 + h / 2}"/>'
+            f'<geometry><cylinder radius="{r}" length="{h}"/></geometry></collision>'
+        )
+    i = mass_kg * (3 * radius_m**2 + length_m**2) / 12
+    path.write_text(
+        f"""<robot name="{path.stem}"><link name="base">
+<inertial><mass value="{mass_kg}"/><inertia ixx="{i}" iyy="{i}" izz="{mass_kg * radius_m**2 / 2}" ixy="0" ixz="0" iyz="0"/></inertial>
+<collision><geometry><cylinder radius="{radius_m}" length="{length_m}"/></geometry></collision>{neck_xml}
+</link></robot>"""
+    )
+    return str(path)
+
+
+def test_the_bin_check_counts_what_rests_inside_however_tall(settings, tmp_path):
+    """A standing can taller than the walls and a lying bottle are in the bin; a plank bridging the
+    walls (its centre over the inner area, its lowest point on the wall tops), a box on the table
+    and a box still falling into the bin are not."""
+    c, rest = settings.clear, settings.task.rest_speed_m_s
+    world = _world(settings, 0)
+    try:
+        bin_ = add_bin(world, c)
+        (cx, cy), (sx, sy) = bin_.centre_xy_m, bin_.inner_size_m
+        floor = bin_.floor_z_m
+        can_path = _cylinder_urdf(tmp_path / "can.urdf", 0.033, 0.083, 0.35)
+        can = world.load_urdf(can_path, make_T(t=[cx - 0.08, cy, floor + 0.0415 + 0.001]), inertia_from_file=True)
+        bottle_path = _cylinder_urdf(tmp_path / "bottle.urdf", 0.03, 0.16, 0.5, neck=(0.012, 0.05))
+        lying = make_T(np.array([[0.0, 0.0, 1.0], [0.0, 1.0, 0.0], [-1.0, 0.0, 0.0]]), [cx + 0.03, cy, floor + 0.031])
+        bottle = world.load_urdf(bottle_path, lying, inertia_from_file=True)
+        wall_top = world.table_top_z + c.bin_wall_height_m
+        plank = world.add_box([0.02, sy / 2 + 0.03, 0.004], make_T(t=[cx + 0.11, cy, wall_top + 0.0045]), mass=0.05)
+        on_table = world.add_box([0.02] * 3, make_T(t=[0.5, 0.0, world.table_top_z + 0.021]), mass=0.1)
+        world.step(world.steps_for(1.5))
+        assert world.aabb(can)[1][2] - world.table_top_z > c.bin_wall_height_m  # taller than the walls
+        assert bin_.contains(world, can, rest)
+        assert bin_.contains(world, bottle, rest)
+        assert world.aabb(plank)[0][2] > wall_top - 0.005  # it rests on the walls ...
+        assert not bin_.contains(world, plank, rest)  # ... so it is not in the bin
+        assert not bin_.contains(world, on_table, rest)
+        falling = world.add_box([0.02] * 3, make_T(t=[cx, cy, wall_top - 0.022]), mass=0.1)
+        world.step(8)  # over the inner area and below the wall top, but still falling
+        assert not bin_.contains(world, falling, rest)
+        world.step(world.steps_for(1.0))
+        assert bin_.contains(world, falling, rest)
+    finally:
+        world.close()

@@ -15,7 +15,7 @@ from pipeline.frames import make_T
 from pipeline.runs import runlog
 from pipeline.runs.report import build_report
 from pipeline.task.cycle import CycleResult
-from pipeline.task.scoring import score_cycle
+from pipeline.task.scoring import PlacedPose, score_cycle
 from tests.conftest import (
     DOF,
     GRASP_TCP,
@@ -123,9 +123,9 @@ def synthetic_result(settings, log=None) -> CycleResult:
     """A scored CycleResult from a synthetic log (no detection pictures, no grasp pose)."""
     task = synthetic_task(settings.task)
     segments, allowed, joints = cycle_segments(), limits(), [f"j{k}" for k in range(DOF)]
+    log = log if log is not None else execution_log()
     score = score_cycle(
-        log if log is not None else execution_log(),
-        segments,
+        log,
         allowed,
         joints,
         task,
@@ -133,6 +133,7 @@ def synthetic_result(settings, log=None) -> CycleResult:
         make_T(t=GRASP_TCP),
         GRASP_TCP[:2],
         0.0,
+        PlacedPose(log.obj_pos[-1, :2], 0.0),
     )
     settings = settings.model_copy(update={"task": task})
     return CycleResult(
@@ -170,7 +171,9 @@ def test_write_report_is_valid_json_with_the_report_keys(settings, tmp_path):
     assert data["planning_time_s"] == 0.125
     assert data["limits"]["respected"] is True and "velocity_max_ratio" in data["limits"]
     assert "limits" not in data["score"] and data["score"]["success"] is True
-    assert data["config"]["task"]["place_xy_m"] == list(PLACE_XY)  # the resolved config of this run
+    assert [data["config"]["task"]["place_pose"][k] for k in ("x_m", "y_m")] == list(
+        PLACE_XY
+    )  # the resolved config of this run
     assert data["versions"]["python"]
     # Written again (a re-run into the same folder): replaced, nothing else left.
     runlog.write_report(folder, report | {"seed": 5})

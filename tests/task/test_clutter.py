@@ -114,7 +114,7 @@ def test_a_short_clear_of_three_objects_and_its_end_conditions():
     )
     assert once.end_reason == MAX_ATTEMPTS and len(once.picks) == 1 and len(once.left_in_view) >= 1
     # A grip too weak to lift anything: two failed picks in a row end the loop.
-    weak = settings.model_copy(update={"faults": settings.faults.model_copy(update={"grip_force_scale": 0.02})})
+    weak = settings.model_copy(update={"faults": settings.faults.model_copy(update={"grip_force_scale": 0.001})})
     stuck = run_clear(weak, ["pliers", "key"], seed=3)
     assert stuck.end_reason == TOO_MANY_FAILURES and len(stuck.picks) == weak.clear.max_consecutive_failures
     assert stuck.cleared == []

@@ -63,7 +63,7 @@ def test_same_seed_gives_the_same_report():
 
 def test_place_target_out_of_reach_fails_clearly(tmp_path, capsys):
     code = main(
-        ["run", "--object", "scissors_closed", "--set", "task.place_xy_m=[2.5, 0.0]", "--out", str(tmp_path), "--json"]
+        ["run", "--object", "scissors_closed", "--set", "task.place_pose.x_m=2.5", "--out", str(tmp_path), "--json"]
     )
     report = json.loads(capsys.readouterr().out)
     assert code == 1

@@ -3,12 +3,14 @@ both sides, the limit report, slip, grasp offsets and contacts (no physics)."""
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pytest
 
 from pipeline.frames import make_T
 from pipeline.motion.execution import UnwantedContact
-from pipeline.task.scoring import joint_limit_report, score_cycle
+from pipeline.task.scoring import PlacedPose, joint_limit_report, score_cycle
 from tests.conftest import (
     DOF,
     DT_S,
@@ -39,9 +41,11 @@ def task(settings):
 def score(
     task, log=None, segments=None, allowed=None, speed=0.0, table_z=TABLE_Z, true_xy=TRUE_XY, failure_reason=None
 ):
+    log = log if log is not None else execution_log()
+    if segments is not None:
+        log = dataclasses.replace(log, segments=tuple(segments))
     return score_cycle(
-        log if log is not None else execution_log(),
-        segments if segments is not None else cycle_segments(),
+        log,
         allowed if allowed is not None else limits(),
         JOINTS,
         task,
@@ -49,6 +53,7 @@ def score(
         make_T(t=GRASP_TCP),
         np.asarray(true_xy),
         speed,
+        PlacedPose(log.obj_pos[-1, :2], 0.0),  # the footprint centroid: the centroid's vertical projection
         failure_reason,
     )
 
@@ -208,11 +213,11 @@ def test_a_given_failure_reason_wins_but_not_over_success(task):
 
 def test_slip_is_the_change_of_the_object_tcp_offset_from_hold_to_place(task):
     slip = np.array([0.003, 0.0, -0.004])  # 5 mm
-    log = execution_log(obj_pos={"place": PLACE_TCP - [0, 0, OBJ_BELOW_TCP] + slip})
+    log = execution_log(obj_pos={"set_down": PLACE_TCP - [0, 0, OBJ_BELOW_TCP] + slip})
     assert score(task, log).slip_mm == pytest.approx(5.0)
     # The TCP moving with the object is no slip; the TCP moving alone is.
     both = execution_log(
-        obj_pos={"place": PLACE_TCP - [0, 0, OBJ_BELOW_TCP] + slip}, tcp_end={"place": PLACE_TCP + slip}
+        obj_pos={"set_down": PLACE_TCP - [0, 0, OBJ_BELOW_TCP] + slip}, tcp_end={"set_down": PLACE_TCP + slip}
     )
     assert score(task, both).slip_mm == pytest.approx(0.0, abs=1e-9)
     tcp_only = execution_log(tcp_end={"hold": TCP_END["hold"] + [0.0, 0.006, 0.008]})
@@ -221,11 +226,11 @@ def test_slip_is_the_change_of_the_object_tcp_offset_from_hold_to_place(task):
 
 def test_slip_uses_the_last_rows_of_hold_and_place(task):
     log = execution_log()
-    hold, place = log.phase("hold"), log.phase("place")
+    hold, place = log.phase("hold"), log.phase("set_down")
     log.obj_pos[hold.start : hold.end - 1] += [0.05, 0, 0]  # earlier rows do not count
     log.obj_pos[place.start : place.end - 1] += [0.05, 0, 0]
     assert score(task, log).slip_mm == pytest.approx(0.0, abs=1e-9)
-    log.obj_pos[log.last_index("place")] += [0.0, 0.002, 0]
+    log.obj_pos[log.last_index("set_down")] += [0.0, 0.002, 0]
     assert score(task, log).slip_mm == pytest.approx(2.0)
 
 
