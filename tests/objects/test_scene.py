@@ -298,7 +298,7 @@ def test_the_bin_check_counts_what_rests_inside_however_tall(settings, tmp_path)
     world = _world(settings, 0)
     try:
         bin_ = add_bin(world, c)
-        (cx, cy), (sx, sy) = bin_.centre_xy_m, bin_.inner_size_m
+        (cx, cy), sy = bin_.centre_xy_m, bin_.inner_size_m[1]
         floor = bin_.floor_z_m
         can_path = _cylinder_urdf(tmp_path / "can.urdf", 0.033, 0.083, 0.35)
         can = world.load_urdf(can_path, make_T(t=[cx - 0.08, cy, floor + 0.0415 + 0.001]), inertia_from_file=True)
