@@ -190,16 +190,17 @@ class _Loaded:
     rest_h: float
     height: float
     placer: Placer
+    centroid: tuple[float, float]
 
 
 def _load(world: World, asset: ObjectAsset, settings: ObjectsSettings) -> _Loaded:
-    body, footprint, rest_h, height = load_parked(world, asset)
+    body, footprint, rest_h, height, centroid = load_parked(world, asset)
     try:
         placer = Placer(footprint, world.table_top_z + height, world.camera, world.scene, settings)
     except Exception:
         world.remove_body(body)
         raise
-    return _Loaded(body, asset, footprint, rest_h, height, placer)
+    return _Loaded(body, asset, footprint, rest_h, height, placer, centroid)
 
 
 def _fits(item: _Loaded, pose: TablePose, forbidden: Polygon) -> bool:
@@ -323,6 +324,7 @@ def _spawned(item: _Loaded, pose: TablePose) -> SpawnedObject:
         rest_height_m=item.rest_h,
         height_m=item.height,
         footprint=item.footprint,
+        footprint_centroid_m=item.centroid,
     )
 
 

@@ -28,6 +28,10 @@ from .placement import Placer, TablePose
 
 #: Height above the table where an object of unknown size is parked to be measured, metres.
 PARK_HEIGHT_M = 1.0
+#: Grid spacing of the vertical rays that find a body's footprint (:func:`footprint_centroid_xy`), m.
+FOOTPRINT_RAY_SPACING_M = 0.001
+#: Rays cast per batch (PyBullet's batch limit is 16384).
+RAY_BATCH = 8192
 
 
 @dataclass(frozen=True)
@@ -40,7 +44,10 @@ class SpawnedObject:
         pose: where it was put (centroid x, y and yaw, world frame).
         rest_height_m: height of the centroid above the table top when resting, metres.
         height_m: the object's extent along world z, metres.
-        footprint: its outline seen from above, object frame, metres.
+        footprint: its outline seen from above, object frame, metres (of a file without a
+            profile: its padded box, conservative).
+        footprint_centroid_m: the centroid of its true footprint, object frame, metres (the
+            profile's, else measured by vertical rays: :func:`footprint_centroid_xy`).
     """
 
     body_id: int
@@ -49,6 +56,7 @@ class SpawnedObject:
     rest_height_m: float
     height_m: float
     footprint: Polygon
+    footprint_centroid_m: tuple[float, float]
 
 
 def centroid_pose(world: World, body_id: int) -> np.ndarray:
@@ -66,16 +74,48 @@ def centroid_pose(world: World, body_id: int) -> np.ndarray:
     return make_T(T_world_link[:3, :3], T_world_inertial[:3, 3])
 
 
+def footprint_centroid_xy(world: World, body_id: int, spacing_m: float = FOOTPRINT_RAY_SPACING_M) -> np.ndarray:
+    """(2,) world x, y of the centroid of a body's footprint as it lies now: vertical rays on a
+    ``spacing_m`` grid over its box, the centroid of those that hit it first (any shape, whatever
+    its file says; the box centre if no ray hits). Collision shapes are padded by their margin, so
+    for an object with a profile the profile's centroid is the truer one."""
+    lo, hi = world.aabb(body_id)
+    xs = np.arange(lo[0] + spacing_m / 2, hi[0], spacing_m)
+    ys = np.arange(lo[1] + spacing_m / 2, hi[1], spacing_m)
+    gx, gy = (a.ravel() for a in np.meshgrid(xs, ys))
+    if len(gx) == 0:
+        return (lo[:2] + hi[:2]) / 2.0
+    top, bottom = np.full(len(gx), hi[2] + spacing_m), np.full(len(gx), lo[2] - spacing_m)
+    starts, ends = np.column_stack([gx, gy, top]), np.column_stack([gx, gy, bottom])
+    hit = np.concatenate(
+        [
+            np.asarray(world.ray_hits(starts[k : k + RAY_BATCH], ends[k : k + RAY_BATCH])) == body_id
+            for k in range(0, len(gx), RAY_BATCH)
+        ]
+    )
+    if not hit.any():
+        return (lo[:2] + hi[:2]) / 2.0
+    return np.array([gx[hit].mean(), gy[hit].mean()])
+
+
+def footprint_centroid_world(world: World, obj: SpawnedObject) -> np.ndarray:
+    """(2,) world x, y of ``obj``'s footprint centroid where it lies now (simulator truth, for scoring)."""
+    cx, cy = obj.footprint_centroid_m
+    return (centroid_pose(world, obj.body_id) @ np.array([cx, cy, 0.0, 1.0]))[:2]
+
+
 def set_centroid_pose(world: World, body_id: int, T_world_obj: np.ndarray) -> None:
     """Teleport a body so that :func:`centroid_pose` becomes ``T_world_obj`` (velocities zeroed)."""
     R_link_inertial = world.dynamics_info(body_id).T_link_inertial[:3, :3]
     world.set_body_pose(body_id, make_T(T_world_obj[:3, :3] @ R_link_inertial, T_world_obj[:3, 3]))
 
 
-def _measure(world: World, body_id: int, asset: ObjectAsset) -> tuple[Polygon, float, float]:
-    """Footprint (object frame), resting centroid height and vertical extent of a loaded body."""
+def _measure(world: World, body_id: int, asset: ObjectAsset) -> tuple[Polygon, float, float, tuple[float, float]]:
+    """Footprint (object frame), resting centroid height, vertical extent and footprint centroid
+    (object frame, m) of a loaded body, parked level at yaw 0 (object axes = world axes)."""
     if asset.profile is not None and asset.thickness_m is not None:
-        return asset.profile, asset.thickness_m / 2.0, asset.thickness_m
+        c = asset.profile.centroid
+        return asset.profile, asset.thickness_m / 2.0, asset.thickness_m, (float(c.x), float(c.y))
     # The AABB is padded (collision margin and more): good for a conservative footprint only.
     lo, hi = world.aabb(body_id)
     centre = centroid_pose(world, body_id)[:3, 3]
@@ -86,12 +126,14 @@ def _measure(world: World, body_id: int, asset: ObjectAsset) -> tuple[Polygon, f
         rest = float(centre[2] - world.table_top_z - gaps.min())
     else:
         rest = float(centre[2] - lo[2])
-    return footprint, rest, float(hi[2] - lo[2])
+    cx, cy = footprint_centroid_xy(world, body_id) - centre[:2]
+    return footprint, rest, float(hi[2] - lo[2]), (float(cx), float(cy))
 
 
-def load_parked(world: World, asset: ObjectAsset) -> tuple[int, Polygon, float, float]:
+def load_parked(world: World, asset: ObjectAsset) -> tuple[int, Polygon, float, float, tuple[float, float]]:
     """Load ``asset`` parked ``PARK_HEIGHT_M`` above the table centre and measure it: (body id,
-    footprint in the object frame, resting centroid height above the table, vertical extent).
+    footprint in the object frame, resting centroid height above the table, vertical extent,
+    footprint centroid in the object frame).
 
     The body hangs in the air: place it (:func:`lay_on_table`) before the world is stepped.
     """
@@ -101,8 +143,8 @@ def load_parked(world: World, asset: ObjectAsset) -> tuple[int, Polygon, float, 
         asset.urdf_path, park, inertia_from_file=True, maximal=world.scene.object_maximal_coordinates
     )
     set_centroid_pose(world, body, park)
-    footprint, rest_h, height = _measure(world, body, asset)
-    return body, footprint, rest_h, height
+    footprint, rest_h, height, centroid = _measure(world, body, asset)
+    return body, footprint, rest_h, height, centroid
 
 
 def lay_on_table(world: World, body_id: int, pose: TablePose, rest_height_m: float, settings: ObjectsSettings) -> None:
@@ -117,7 +159,7 @@ def spawn(world: World, asset: ObjectAsset, settings: ObjectsSettings, pose: Tab
     The object is left ``objects.spawn_gap_m`` above the table with zero velocity; step the world to
     let it settle. Raises ``InputError`` if PyBullet cannot load the file or no pose fits.
     """
-    body, footprint, rest_h, height = load_parked(world, asset)
+    body, footprint, rest_h, height, centroid = load_parked(world, asset)
     if pose is None:
         placer = Placer(footprint, world.table_top_z + height, world.camera, world.scene, settings)
         try:
@@ -127,5 +169,11 @@ def spawn(world: World, asset: ObjectAsset, settings: ObjectsSettings, pose: Tab
             raise
     lay_on_table(world, body, pose, rest_h, settings)
     return SpawnedObject(
-        body_id=body, asset=asset, pose=pose, rest_height_m=rest_h, height_m=height, footprint=footprint
+        body_id=body,
+        asset=asset,
+        pose=pose,
+        rest_height_m=rest_h,
+        height_m=height,
+        footprint=footprint,
+        footprint_centroid_m=centroid,
     )

@@ -23,7 +23,7 @@ from ..motion.execution import ExecutionLog, Executor
 from ..motion.planning import Limits, PlanningError, Segment
 from ..objects.scene import settle_all
 from ..objects.source import resolve
-from ..objects.spawn import SpawnedObject, centroid_pose, spawn
+from ..objects.spawn import SpawnedObject, centroid_pose, footprint_centroid_world, spawn
 from ..perception.camera import RGBDFrame, model_camera
 from ..perception.locate import GraspPose, fold_yaw, locate
 from ..perception.segmentation import SceneMask, segment
@@ -268,7 +268,12 @@ def _attempt(
                 result.grasp.T_world_tcp,
                 result.true_centroid_world[:2],
                 speed,
-                placed=placed_pose(T_world_obj_before, centroid_pose(world, obj.body_id), obj.footprint, turn),
+                placed=placed_pose(
+                    T_world_obj_before,
+                    centroid_pose(world, obj.body_id),
+                    footprint_centroid_world(world, obj),
+                    turn,
+                ),
             )
         result.failure_reason = result.score.failure_reason
         return _record(index, result, t, nudged)

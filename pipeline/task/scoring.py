@@ -15,7 +15,6 @@ import math
 from dataclasses import asdict, dataclass
 
 import numpy as np
-from shapely.geometry import Polygon
 
 from ..motion.execution import ExecutionLog
 from ..motion.planning import LIMIT_KINDS, Limits, Segment, peak_values
@@ -45,15 +44,13 @@ def _yaw(T: np.ndarray) -> float:
 
 
 def placed_pose(
-    T_world_obj_before: np.ndarray, T_world_obj_after: np.ndarray, footprint: Polygon, turn_rad: float
+    T_world_obj_before: np.ndarray, T_world_obj_after: np.ndarray, footprint_xy_m: np.ndarray, turn_rad: float
 ) -> PlacedPose:
-    """The :class:`PlacedPose` of an object that was at ``T_world_obj_before`` (4, 4) when grasped
-    and is at ``T_world_obj_after`` now, ``footprint`` its outline in its own frame (metres), the
-    tool commanded to turn ``turn_rad`` about the vertical between the two."""
-    c = footprint.centroid
-    xy = (T_world_obj_after @ np.array([c.x, c.y, 0.0, 1.0]))[:2]
+    """The :class:`PlacedPose` of an object that was at ``T_world_obj_before`` (4, 4) when grasped,
+    is at ``T_world_obj_after`` now with its footprint centroid at ``footprint_xy_m`` (2,) (world,
+    m), the tool commanded to turn ``turn_rad`` about the vertical between the two."""
     turned = _yaw(T_world_obj_after) - _yaw(T_world_obj_before)
-    return PlacedPose(xy, fold_yaw(turned - turn_rad))
+    return PlacedPose(np.asarray(footprint_xy_m, dtype=float), fold_yaw(turned - turn_rad))
 
 
 @dataclass(frozen=True)
