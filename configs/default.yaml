@@ -77,6 +77,7 @@ motion:
   grip_settle_steps: 3         # ... over the last 3 physics steps
   hold_s: 1.0                  # hold after lifting, then the grasp check
   release_max_s: 0.25          # the release ends once the pads are open (below), or after this
+  release_speed_m_s: 0.01      # ... each finger at most 1 cm/s (a round object let go quickly is pushed and rolls) ...
   release_clearance_m: 0.003   # ... open to the gap they held the object with plus 3 mm each side: no drag on the retreat
   open_tolerance_m: 0.001      # open: the pad gap within 1 mm of the commanded opening
   place_approach_m: 0.01       # the place line ends 1 cm above where the held object should touch down ...

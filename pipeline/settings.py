@@ -607,6 +607,9 @@ class MotionSettings(Section):
         lt=1.0,
         description="... until the fingers' vertical load drops by this share of the held weight (touch-down)",
     )
+    release_speed_m_s: float = Field(
+        ..., gt=0.0, le=1.0, description="each finger opens at most this fast at the release, m/s"
+    )
     release_clearance_m: float = Field(
         ..., gt=0.0, le=0.04, description="the release opens to the held gap plus this on each side, m"
     )

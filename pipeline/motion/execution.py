@@ -16,6 +16,7 @@ planned from where the arm is (:data:`Tail`): a stop, the release and the retrea
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
 from collections.abc import Callable, Iterator
@@ -180,7 +181,7 @@ class Executor:
         if seg.gripper_opening_m is None:
             self.robot.grip()
         else:
-            self.robot.set_opening(seg.gripper_opening_m)
+            self.robot.set_opening(seg.gripper_opening_m, seg.gripper_speed_m_s)
 
     def _clear(self) -> bool:
         """Whether the hand and fingers are more than ``scene.solver_free_margin_m`` from the table
@@ -421,6 +422,4 @@ class _Rows:
 
 def _cut(seg: Segment, n: int) -> Segment:
     """The first ``n`` samples of ``seg`` (a segment that ended early)."""
-    return Segment(
-        seg.name, seg.kind, seg.t_s[:n], seg.q[:n], seg.qd[:n], seg.qdd[:n], seg.gripper_opening_m, seg.until
-    )
+    return dataclasses.replace(seg, t_s=seg.t_s[:n], q=seg.q[:n], qd=seg.qd[:n], qdd=seg.qdd[:n])

@@ -88,6 +88,8 @@ class Segment:
             with their full force, "opened" once the pads are at ``gripper_opening_m`` (holds),
             "contact" once what the fingers hold touches down (a guarded move, which then ends
             moving: :func:`brake` stops it); None runs the whole segment.
+        gripper_speed_m_s: fastest each finger moves to ``gripper_opening_m``, m/s (None: as fast
+            as the finger motors go).
     """
 
     name: str
@@ -98,6 +100,7 @@ class Segment:
     qdd: np.ndarray
     gripper_opening_m: float | None
     until: str | None = None
+    gripper_speed_m_s: float | None = None
 
     @property
     def duration_s(self) -> float:
@@ -182,13 +185,16 @@ def hold(
     dt_s: float,
     gripper_opening_m: float | None,
     until: str | None = None,
+    gripper_speed_m_s: float | None = None,
 ) -> Segment:
     """Stand still at ``q`` for ``duration_s`` (with ``until``: at most that long, see :class:`Segment`)."""
     if until not in HOLD_UNTIL:
         raise ValueError(f"until={until!r}: expected one of {HOLD_UNTIL}")
     t = _sample_times(duration_s, dt_s)
     qs = np.repeat(np.asarray(q, dtype=float)[None], len(t), axis=0)
-    return Segment(name, "joint", t, qs, np.zeros_like(qs), np.zeros_like(qs), gripper_opening_m, until)
+    return Segment(
+        name, "joint", t, qs, np.zeros_like(qs), np.zeros_like(qs), gripper_opening_m, until, gripper_speed_m_s
+    )
 
 
 def pose_xyzyaw(T_world_tcp: np.ndarray) -> np.ndarray:

@@ -33,6 +33,9 @@ from .kinematics import Kinematics
 
 FINGER_GEAR_MAX_FORCE_N = 1000.0
 """Largest force the finger coupling (:meth:`Robot._couple_fingers`) applies: far above the grip force."""
+FINGER_GEAR_ERP = 1.0
+"""Share of the fingers' position mismatch the coupling corrects each step (without it the solver's
+early stop lets a grip drift a few millimetres apart)."""
 
 
 @dataclass(frozen=True, slots=True)
@@ -174,11 +177,13 @@ class Robot:
                     self.body,
                     ids[follower],
                     jointType=b.JOINT_GEAR,
-                    jointAxis=[0, 0, 1],
+                    jointAxis=[0, 1, 0],
                     parentFramePosition=[0, 0, 0],
                     childFramePosition=[0, 0, 0],
                 )
-                b.changeConstraint(c, gearRatio=-float(mimic.multiplier or 1.0), maxForce=FINGER_GEAR_MAX_FORCE_N)
+                b.changeConstraint(
+                    c, gearRatio=-float(mimic.multiplier or 1.0), maxForce=FINGER_GEAR_MAX_FORCE_N, erp=FINGER_GEAR_ERP
+                )
                 return True
         return False
 
@@ -309,17 +314,24 @@ class Robot:
                     return n
         return self.settings.settle_steps
 
-    def set_opening(self, opening_m: float) -> None:
-        """Position-control both fingers to a pad gap of ``opening_m`` (clipped to the travel)."""
+    def set_opening(self, opening_m: float, speed_m_s: float | None = None) -> None:
+        """Position-control both fingers to a pad gap of ``opening_m`` (clipped to the travel),
+        each at most ``speed_m_s`` fast (None: as fast as the motors go)."""
         b = self.world.bullet
         targets = self.gripper.finger_positions(opening_m)
-        b.setJointMotorControlArray(
-            self.body,
-            list(self.fingers),
-            b.POSITION_CONTROL,
-            targetPositions=list(targets),
-            forces=[self.spec.grip_force_n] * 2,
-        )
+        if speed_m_s is None:
+            b.setJointMotorControlArray(
+                self.body,
+                list(self.fingers),
+                b.POSITION_CONTROL,
+                targetPositions=list(targets),
+                forces=[self.spec.grip_force_n] * 2,
+            )
+            return
+        for j, q in zip(self.fingers, targets, strict=True):
+            b.setJointMotorControl2(
+                self.body, j, b.POSITION_CONTROL, targetPosition=q, force=self.spec.grip_force_n, maxVelocity=speed_m_s
+            )
 
     def grip(self, force_n: float | None = None) -> None:
         """Close both fingers at ``finger_speed_m_s`` with at most ``force_n`` each (velocity control).

@@ -173,7 +173,11 @@ def plan_cycle(
             out.append(line("unload", kinematics.fk(q_stop), T_touched, q_stop, None, slow))
             q_stop = out[-1].q[-1]
         release_m = min(stop.opening_m + 2.0 * m.release_clearance_m, robot.gripper.max_opening_m)
-        out.append(planning.hold("release", q_stop, m.release_max_s, dt, release_m, until="opened"))
+        out.append(
+            planning.hold(
+                "release", q_stop, m.release_max_s, dt, release_m, until="opened", gripper_speed_m_s=m.release_speed_m_s
+            )
+        )
         T_stop = kinematics.fk(q_stop)
         out.append(line("retreat", T_stop, _raised(T_stop, m.retreat_height_m), q_stop, release_m))
         out.append(planning.joint_move("home", out[-1].q[-1], home, allowed, dt, release_m))
