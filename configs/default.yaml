@@ -77,7 +77,7 @@ motion:
   grip_settle_steps: 3         # ... over the last 3 physics steps
   hold_s: 1.0                  # hold after lifting, then the grasp check
   release_max_s: 0.25          # the release ends once the pads are open (below), or after this
-  release_speed_m_s: 0.01      # ... each finger at most 1 cm/s (a round object let go quickly is pushed and rolls) ...
+  release_speed_m_s: 0.05      # ... each finger at most 5 cm/s (3 mm in 60 ms: no kick to a round object) ...
   release_clearance_m: 0.003   # ... open to the gap they held the object with plus 3 mm each side: no drag on the retreat
   open_tolerance_m: 0.001      # open: the pad gap within 1 mm of the commanded opening
   place_approach_m: 0.01       # the place line ends 1 cm above where the held object should touch down ...
@@ -140,6 +140,12 @@ scene:
   table_texture_scale_m: 0.04   # one period of the print on the table: checker square, ring spacing, speckle size
   table_texture_seed: 0         # the print's own seed (phase, grain, speckle); the run's --seed is not used
   table_lateral_friction: 0.8
+  # A round object lying on a hard table still stops rolling; Bullet's doesn't when both sides have 0
+  # (a faceted <cylinder> rocking on the table even gains speed: a rod nudged at 1 cm/s rolled 12 cm
+  # in 2 s, at 25 cm/s). Bullet's resistance at a contact is table_rolling x the object's lateral
+  # friction + the object's rolling x table_lateral, so a user's file with no rolling friction stops too.
+  table_rolling_friction: 0.001    # m (1 mm: a laminate or mat top); nudged at 5 cm/s, that rod rolls 3.5 mm
+  table_spinning_friction: 0.001   # m
   light_direction: [0.0, 0.0, 1.0]   # towards the light, world frame; any non-zero vector
   light_ambient: 0.6            # TinyRenderer: ambient + diffuse = 1 keeps the lit table pure white
   light_diffuse: 0.4

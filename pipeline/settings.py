@@ -220,6 +220,10 @@ class SceneSettings(Section):
     )
     table_texture_seed: int = Field(..., ge=0, description="seed of the print (its own generator, not the run's)")
     table_lateral_friction: float = Field(..., ge=0.0)
+    table_rolling_friction: float = Field(
+        ..., ge=0.0, le=0.1, description="the table's rolling resistance, m (Bullet: times the object's friction)"
+    )
+    table_spinning_friction: float = Field(..., ge=0.0, le=0.1, description="... and its spinning resistance, m")
     light_direction: Vec3 = Field(..., description="towards the light, world frame, any non-zero vector")
     light_ambient: float = Field(..., ge=0.0, le=1.0, description="TinyRenderer ambient coefficient")
     light_diffuse: float = Field(..., ge=0.0, le=1.0, description="TinyRenderer diffuse coefficient")

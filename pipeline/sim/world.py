@@ -214,7 +214,13 @@ class World:
             body = self.add_box(half, make_T(t=centre), rgba=s.table_rgba, mass=0.0)
         else:
             body = self._add_printed_table(half, make_T(t=centre))
-        self.bullet.changeDynamics(body, -1, lateralFriction=s.table_lateral_friction)
+        self.bullet.changeDynamics(
+            body,
+            -1,
+            lateralFriction=s.table_lateral_friction,
+            rollingFriction=s.table_rolling_friction,
+            spinningFriction=s.table_spinning_friction,
+        )
         return body
 
     def _add_printed_table(self, half_extents_m: np.ndarray, T_world_table: np.ndarray) -> int:

@@ -11,6 +11,7 @@ from pipeline.frames import make_T, rot_z
 from pipeline.motion.planning import (
     Limits,
     PathSolver,
+    brake,
     PlanningError,
     cartesian_line,
     hold,
@@ -45,6 +46,29 @@ def test_joint_move_is_rest_to_rest_and_within_limits():
     # Time synchronisation: every joint is still moving until the end.
     moving = np.abs(seg.qd[len(seg.t_s) // 2]) > 0
     assert moving.all()
+
+
+def test_brake_stops_a_moving_state_within_the_limits_on_its_own_line():
+    """A guarded move that touched down at speed: the stop starts from that state (one control
+    period on), ends at rest, respects the limits across its first sample too, and every joint
+    keeps to the direction it was moving in (one phase-synchronised profile: a line stays a line)."""
+    q0 = np.array([0.1, -0.4, 0.0, -2.0, 0.0, 1.6, 0.8])
+    qd0 = np.array([0.02, -0.04, 0.01, 0.05, 0.0, -0.03, 0.01])
+    lim = PANDA.scaled(0.5)
+    seg = brake("stop", q0, qd0, np.zeros(7), lim, DT, None)
+    assert seg.t_s[0] == pytest.approx(DT)
+    np.testing.assert_allclose(seg.qd[-1], 0.0, atol=1e-9)
+    np.testing.assert_allclose(seg.qdd[-1], 0.0, atol=1e-9)
+    with_start = np.vstack([q0, seg.q])
+    step = np.diff(with_start, axis=0)
+    assert (step @ qd0 >= -1e-15).all()  # never backwards
+    travel = seg.q[-1] - q0
+    np.testing.assert_allclose(travel / np.linalg.norm(travel), qd0 / np.linalg.norm(qd0), atol=1e-6)
+    assert np.linalg.norm(travel) < 0.01  # a stop, not a move
+    assert within_limits(seg, lim, DT)
+    # From rest it is one sample standing still.
+    still = brake("stop", q0, np.zeros(7), np.zeros(7), lim, DT, None)
+    np.testing.assert_allclose(still.q, q0[None], atol=1e-12)
 
 
 def test_hold_stands_still():

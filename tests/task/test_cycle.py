@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import copy
 import json
+import math
 
 import pytest
 
@@ -30,7 +31,7 @@ def test_paper_object_is_picked_and_placed(name, tmp_path):
     assert len(wins) >= 2, [r.failure_reason for r in results]
     for r in wins:
         s = r.score
-        assert s.lift_height_mm >= 50 and s.place_error_mm <= 30
+        assert s.lift_height_mm >= 50 and s.place_error_mm <= 10 and s.touched_down
         assert s.limits_respected and s.limits["velocity_max_ratio"] <= 1.0 + 1e-6
         assert s.unwanted_contacts == []
     for r in results:
@@ -39,6 +40,35 @@ def test_paper_object_is_picked_and_placed(name, tmp_path):
     assert REPORT_KEYS <= set(report)
     assert {p.name for p in tmp_path.iterdir()} >= RUN_FILES
     assert json.loads((tmp_path / "report.json").read_text())["success"] is True
+
+
+def test_the_place_sets_the_object_down_at_the_pose_asked(settings):
+    """The place turns the section to the asked yaw, sets the object down until the fingers feel
+    it (the guarded line cut short, then a stop, a back-up and a slow release planned from there),
+    and the score's errors are the simulator's truth: the pliers' footprint centroid is its centre
+    of mass, so its last logged position must give the reported place error."""
+    place = {"x_m": 0.42, "y_m": -0.30, "yaw_deg": 30.0}
+    s = settings.model_copy(
+        update={"task": settings.task.model_copy(update={"place_pose": type(settings.task.place_pose)(**place)})}
+    )
+    r = run_cycle(s, "pliers", seed=21)
+    assert r.success, r.failure_reason
+    score, log = r.score, r.log
+    assert score.touched_down and log.touchdown_index is not None
+    names = [seg.name for seg in log.segments]
+    assert names[-6:] == ["set_down", "stop", "unload", "release", "retreat", "home"]
+    set_down = log.phase("set_down")
+    assert set_down.start <= log.touchdown_index < set_down.end
+    assert len(log.segments[names.index("set_down")].t_s) == set_down.end - set_down.start
+    truth = math.hypot(log.obj_pos[-1, 0] - place["x_m"], log.obj_pos[-1, 1] - place["y_m"]) * 1000
+    assert score.place_error_mm == pytest.approx(truth, abs=0.5)
+    assert score.place_error_mm < 5.0 and abs(score.yaw_error_deg) < 2.0
+    # The section now points along 30 deg: the object turned by the commanded turn (yaw error) and
+    # the tool's yaw at the set-down is the asked one (mod 180, the jaws being alike).
+    k = [p.name for p in log.phases].index("set_down")
+    tool = math.degrees(log.tcp_yaw_end[k])
+    assert math.remainder(tool - place["yaw_deg"], 180.0) == pytest.approx(0.0, abs=0.5)
+    assert score.limits_respected  # the stop and the re-planned tail too
 
 
 def _comparable(report: dict) -> dict:
