@@ -744,7 +744,7 @@ class FaultSettings(Section):
 LAYOUTS = ("scattered", "packed", "pile")
 """How several objects lie on the table (``clear.layout``), see :mod:`pipeline.objects.scene`."""
 
-ASSET_SOURCES = ("catalog", "primitives")
+ASSET_SOURCES = ("catalog", "primitives", "household")
 """Where ``--count N`` objects are drawn from (``clear.source``), see :func:`pipeline.objects.scene.draw_assets`."""
 
 MAX_SCENE_OBJECTS = 10
@@ -761,7 +761,7 @@ class ClearSettings(Section):
     )
     catalog_exclude: tuple[str, ...] = Field(..., description="registered objects never drawn")
     primitive_seed_range: tuple[int, int] = Field(
-        ..., description="primitives: seeds k of primitive_<k> drawn from [low, high)"
+        ..., description="primitives, household: seeds k of primitive_<k> drawn from [low, high)"
     )
     tries_per_object: int = Field(..., ge=1, le=1000000, description="poses drawn per object before giving up")
     scene_restarts: int = Field(

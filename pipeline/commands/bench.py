@@ -9,6 +9,7 @@ from typing import TYPE_CHECKING
 
 from ..atomic import check_output_dir
 from ..errors import EXIT_OK, EXIT_TASK_FAILED, InputError
+from ..settings import ASSET_SOURCES, LAYOUTS
 from .common import add_config_arguments, add_cycle_set_arguments, cycle_set_from, info, print_json, settings_from
 
 NAME = "bench"
@@ -85,13 +86,13 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--from",
         dest="source",
-        choices=("catalog", "primitives"),
+        choices=ASSET_SOURCES,
         default="catalog",
         help="--task clear: objects drawn from",
     )
     p.add_argument(
         "--layout",
-        choices=("scattered", "packed", "pile"),
+        choices=LAYOUTS,
         help="--task clear: the scenes' layout (default clear.layout)",
     )
     p.add_argument(

@@ -8,12 +8,12 @@ from pathlib import Path
 
 from ..atomic import check_output_dir
 from ..errors import EXIT_OK, EXIT_TASK_FAILED, InputError
+from ..settings import ASSET_SOURCES as SOURCES
+from ..settings import LAYOUTS
 from .common import add_config_arguments, expand_objects, info, print_json, settings_from
 
 NAME = "clear"
 HELP = "clear the table: several objects picked one by one into a bin, scored per scene"
-LAYOUTS = ("scattered", "packed", "pile")
-SOURCES = ("catalog", "primitives")
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:

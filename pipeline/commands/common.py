@@ -34,7 +34,8 @@ def add_cycle_set_arguments(p: argparse.ArgumentParser) -> None:
         "--objects",
         default=None,
         help="comma-separated objects, paths or groups: paper (the paper's five, the default), "
-        "catalog (every registered object), primitives:N or primitives:FIRST-LAST (generated)",
+        "catalog (every registered object), primitives:N or primitives:FIRST-LAST (generated), "
+        "household:FIRST-LAST (the generated bottles, cans, cartons and tubs among them)",
     )
     p.add_argument("--trials", type=int, default=20, metavar="N", help="seeds per object (default 20)")
     p.add_argument("--first-seed", type=int, default=0, metavar="S", help="first seed (default 0)")
@@ -62,9 +63,11 @@ def expand_objects(text: str) -> list[str]:
     """``--objects`` -> object references: names and paths as given, groups expanded in place.
 
     Groups: ``paper`` (the paper's five), ``catalog`` (every registered spec), ``primitives:N``
-    (generated primitives 0..N-1) and ``primitives:FIRST-LAST`` (inclusive).
+    (generated primitives 0..N-1) and ``primitives:FIRST-LAST`` (inclusive); ``household:...`` the
+    same seeds, only those of the kitchen counter's families (bottles, cans, cartons, tubs).
     """
     from ..objects.catalog import PAPER_OBJECTS, names
+    from ..objects.primitives import household_seeds
 
     out: list[str] = []
     for item in (o.strip() for o in text.split(",")):
@@ -74,15 +77,16 @@ def expand_objects(text: str) -> list[str]:
             out.extend(PAPER_OBJECTS)
         elif item == "catalog":
             out.extend(names())
-        elif item.startswith("primitives:"):
-            spec = item.split(":", 1)[1]
+        elif item.startswith(("primitives:", "household:")):
+            group, spec = item.split(":", 1)
             try:
                 first, last = (int(x) for x in spec.split("-", 1)) if "-" in spec else (0, int(spec) - 1)
             except ValueError:
-                raise InputError(f"--objects {item}: expected primitives:N or primitives:FIRST-LAST") from None
+                raise InputError(f"--objects {item}: expected {group}:N or {group}:FIRST-LAST") from None
             if first < 0 or last < first:
                 raise InputError(f"--objects {item}: need 0 <= FIRST <= LAST (or N >= 1)")
-            out.extend(f"primitive_{k}" for k in range(first, last + 1))
+            seeds = household_seeds(first, last + 1) if group == "household" else range(first, last + 1)
+            out.extend(f"primitive_{k}" for k in seeds)
         else:
             out.append(item)
     return list(dict.fromkeys(out))

@@ -50,11 +50,14 @@ class Shape:
         visual: watertight visual mesh (also gives the inertia).
         collision: a URDF primitive, or convex pieces whose margin-padded union is the shape.
         profile: footprint seen from above, centred on the COM.
+        rest_height_m: the COM's height above the table as it rests (None: half its height, the
+            shapes symmetric about their mid-height plane).
     """
 
     visual: trimesh.Trimesh
     collision: Geometry | tuple[trimesh.Trimesh, ...]
     profile: Polygon
+    rest_height_m: float | None = None
 
 
 def ring_hull(radius_m: float, z_m: np.ndarray, scale: np.ndarray, sides: int) -> trimesh.Trimesh:
@@ -136,6 +139,16 @@ def _plate(spec: PrimitiveSpec) -> Shape:
     return Shape(meshes.visual, meshes.pieces, polygon)
 
 
+def _revolved(spec: PrimitiveSpec) -> Shape:
+    """A bottle or tub (:mod:`.household`): its centre of mass is not at mid-height."""
+    from .household import revolved_shape
+
+    geo = revolved_shape(spec.kind, dict(spec.dimensions_m), spec.pose == "lying")
+    return Shape(geo.visual, geo.pieces, geo.profile, geo.rest_height_m)
+
+
 def shape(spec: PrimitiveSpec) -> Shape:
     """The visual mesh, collision and footprint of ``spec`` (object frame, metres)."""
-    return {"box": _box, "cylinder": _round, "capsule": _round}.get(spec.kind, _plate)(spec)
+    builders = {"box": _box, "carton": _box, "cylinder": _round, "can": _round, "capsule": _round}
+    builders |= {"bottle": _revolved, "tub": _revolved}
+    return builders.get(spec.kind, _plate)(spec)

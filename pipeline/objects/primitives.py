@@ -6,9 +6,11 @@ same seed gives the same spec and the same content hash. Its name is ``primitive
 :func:`build` writes it under ``objects/build/primitives/<name>-<hash12>/`` with the conventions
 of :mod:`.cache` (hash of the spec and the builder versions, atomic install, ``meta.json``).
 
-Kinds, one in seven each: a box lying on its largest face, a box standing on its smallest face, a
-cylinder lying (axis horizontal) or standing (axis vertical), a capsule lying, an L plate and a T
-plate (extruded polygons). Ranges, colours and their shares are the constants below.
+Kinds, one in thirteen each: a box lying on its largest face, a box standing on its smallest face,
+a cylinder lying (axis horizontal) or standing (axis vertical), a capsule lying, an L plate and a T
+plate (extruded polygons); and the kitchen counter's (:mod:`.household`): a bottle standing or
+lying, a can standing or lying, a carton and a tub. Ranges, colours and their shares are the
+constants below and in :mod:`.household`.
 
 Object frame ``obj``: origin at the centre of mass, z up as the object rests, x along its long
 axis (a lying cylinder's or capsule's axis), so :func:`~.spawn.spawn` (z up, random yaw) lays it as
@@ -37,6 +39,17 @@ from ..errors import InputError
 from .asset import ObjectAsset
 from .cache import COLLISION_FILE, HASH_CHARS, VISUAL_FILE, install_build, prune_builds, read_cached
 from .catalog import build_dir
+from .household import (
+    HOUSEHOLD_KINDS,
+    REVOLVED_KINDS,
+    bottle_dims,
+    can_dims,
+    carton_dims,
+    frustum_volume_m3,
+    household_mass_range_kg,
+    profile_rz,
+    tub_dims,
+)
 from .mesh import mass_properties, obj_text
 from .primitive_shapes import shape
 from .spec import BUILDER_VERSION, DEFAULT_RESTITUTION, DEFAULT_ROLLING_FRICTION, DEFAULT_SPINNING_FRICTION
@@ -77,18 +90,18 @@ MUTED_S_RANGE, MUTED_V_RANGE = (0.1, 0.4), (0.3, 0.7)
 # --- building ------------------------------------------------------------------------------------
 #: Bump when a change here or in primitive_shapes changes the generated files (the hash also
 #: covers spec.BUILDER_VERSION).
-PRIMITIVE_BUILDER_VERSION = "2"
+PRIMITIVE_BUILDER_VERSION = "3"
 #: Rolling friction of a lying cylinder or capsule: real round parts stop rolling; with Bullet's 0
 #: a nudged one rolls off the table.
 ROUND_ROLLING_FRICTION = 0.002
-ROUND_KINDS = ("cylinder", "capsule")
+ROUND_KINDS = ("cylinder", "capsule", "bottle", "can")
 NAME_PREFIX = "primitive_"
 BUILD_SUBDIR = "primitives"
 #: Dimension draws allowed to find a volume whose mass range is not empty (at most about 1 in 6
 #: draws is refused: small standing cylinders).
 DRAWS_MAX = 1000
 
-Kind = Literal["box", "cylinder", "capsule", "l_plate", "t_plate"]
+Kind = Literal["box", "cylinder", "capsule", "l_plate", "t_plate", "bottle", "can", "carton", "tub"]
 Pose = Literal["lying", "standing"]
 CHOICES: tuple[tuple[Kind, Pose], ...] = (
     ("box", "lying"),
@@ -98,6 +111,12 @@ CHOICES: tuple[tuple[Kind, Pose], ...] = (
     ("capsule", "lying"),
     ("l_plate", "lying"),
     ("t_plate", "lying"),
+    ("bottle", "standing"),
+    ("bottle", "lying"),
+    ("can", "standing"),
+    ("can", "lying"),
+    ("carton", "standing"),
+    ("tub", "standing"),
 )
 _NAME_RE = re.compile(rf"{NAME_PREFIX}(\d+)")
 
@@ -185,11 +204,11 @@ class PrimitiveSpec:
 
 def _extents(kind: Kind, pose: Pose, d: dict[str, float]) -> tuple[float, float, float]:
     """(section, length, height) of a primitive, metres."""
-    if kind == "box":
+    if kind in ("box", "carton"):
         sx, sy = sorted((d["size_x_m"], d["size_y_m"]))
         return sx, sy, d["size_z_m"]
-    if kind in ("cylinder", "capsule"):
-        dia, axial = d["diameter_m"], d["length_m"]
+    if kind in ("cylinder", "capsule", "bottle", "can", "tub"):
+        dia, axial = d.get("diameter_m", d.get("rim_diameter_m", 0.0)), d["length_m"]
         return (dia, dia, axial) if pose == "standing" else (dia, axial, dia)
     widths = (d["arm1_width_m"], d["arm2_width_m"])
     return min(widths), max(d["arm1_length_m"], d["arm2_length_m"]), d["thickness_m"]
@@ -197,9 +216,11 @@ def _extents(kind: Kind, pose: Pose, d: dict[str, float]) -> tuple[float, float,
 
 def _volume(kind: Kind, d: dict[str, float]) -> float:
     """Volume of the ideal shape, m^3 (a plate: both arms, their overlap counted once)."""
-    if kind == "box":
+    if kind in ("box", "carton"):
         return d["size_x_m"] * d["size_y_m"] * d["size_z_m"]
-    if kind in ("cylinder", "capsule"):
+    if kind in REVOLVED_KINDS:
+        return frustum_volume_m3(profile_rz(kind, d))
+    if kind in ("cylinder", "capsule", "can"):
         r = d["diameter_m"] / 2
         straight = d["length_m"] - (2 * r if kind == "capsule" else 0.0)
         return math.pi * r * r * straight + (4 / 3 * math.pi * r**3 if kind == "capsule" else 0.0)
@@ -207,9 +228,11 @@ def _volume(kind: Kind, d: dict[str, float]) -> float:
     return d["thickness_m"] * area
 
 
-def mass_range_kg(volume_m3: float) -> tuple[float, float]:
+def mass_range_kg(volume_m3: float, kind: Kind = "box") -> tuple[float, float]:
     """(low, high) masses allowed for ``volume_m3``, kg: MASS_RANGE_KG within DENSITY_RANGE_KG_M3 x
-    volume (empty when low > high)."""
+    volume, a household kind's own ranges for it (empty when low > high)."""
+    if kind in HOUSEHOLD_KINDS:
+        return household_mass_range_kg(volume_m3)
     return (
         max(MASS_RANGE_KG[0], DENSITY_RANGE_KG_M3[0] * volume_m3),
         min(MASS_RANGE_KG[1], DENSITY_RANGE_KG_M3[1] * volume_m3),
@@ -265,6 +288,12 @@ _SAMPLERS: dict[tuple[Kind, Pose], Callable[[np.random.Generator], dict[str, flo
     ("capsule", "lying"): _round_lying,
     ("l_plate", "lying"): lambda rng: _plate(rng, 1),
     ("t_plate", "lying"): lambda rng: _plate(rng, 2),
+    ("bottle", "standing"): bottle_dims,
+    ("bottle", "lying"): bottle_dims,
+    ("can", "standing"): can_dims,
+    ("can", "lying"): can_dims,
+    ("carton", "standing"): carton_dims,
+    ("tub", "standing"): tub_dims,
 }
 
 
@@ -272,15 +301,15 @@ def _dimensions(kind: Kind, pose: Pose, rng: np.random.Generator) -> dict[str, f
     """Sizes whose volume admits a mass in range (drawn again, from ``rng``, until one does)."""
     for _ in range(DRAWS_MAX):
         dims = _SAMPLERS[(kind, pose)](rng)
-        lo, hi = mass_range_kg(_volume(kind, dims))
+        lo, hi = mass_range_kg(_volume(kind, dims), kind)
         if lo <= hi:
             return dims
     raise RuntimeError(f"no {pose} {kind} in {DRAWS_MAX} draws fits the mass range")  # pragma: no cover
 
 
-def _mass(volume_m3: float, rng: np.random.Generator) -> float:
+def _mass(volume_m3: float, kind: Kind, rng: np.random.Generator) -> float:
     """Mass, kg, log-uniform within :func:`mass_range_kg`."""
-    lo, hi = mass_range_kg(volume_m3)
+    lo, hi = mass_range_kg(volume_m3, kind)
     return float(np.clip(math.exp(_u(rng, math.log(lo), math.log(hi))), lo, hi))
 
 
@@ -317,7 +346,7 @@ def generate(seed: int) -> PrimitiveSpec:
     rng = np.random.default_rng(seed)
     kind, pose = CHOICES[int(rng.integers(len(CHOICES)))]
     dims = _dimensions(kind, pose, rng)
-    mass = _mass(_volume(kind, dims), rng)
+    mass = _mass(_volume(kind, dims), kind, rng)
     friction = _u(rng, *FRICTION_RANGE)
     return PrimitiveSpec(
         seed=seed,
@@ -335,6 +364,12 @@ def primitive_names(count: int, first_seed: int = 0) -> list[str]:
     if count < 0 or first_seed < 0:
         raise ValueError(f"count {count} and first_seed {first_seed}: must be non-negative")
     return [f"{NAME_PREFIX}{s}" for s in range(first_seed, first_seed + count)]
+
+
+def household_seeds(first: int, stop: int) -> list[int]:
+    """The seeds in ``[first, stop)`` whose primitive is of a kitchen counter's family (bottle,
+    can, carton, tub: :mod:`.household`), in order."""
+    return [k for k in range(first, stop) if generate(k).kind in HOUSEHOLD_KINDS]
 
 
 def seed_of(name: str) -> int:
@@ -372,7 +407,7 @@ def build(spec: PrimitiveSpec, root: Path | None = None, force: bool = False) ->
         urdf_path=target / f"{spec.name}.urdf",
         mass_kg=spec.mass_kg,
         inertia_kg_m2=props.inertia_kg_m2,
-        rest_height_m=spec.height_m / 2,
+        rest_height_m=geo.rest_height_m if geo.rest_height_m is not None else spec.height_m / 2,
         radius_m=float(np.hypot(*np.asarray(geo.profile.exterior.coords).T).max()),
         thickness_m=spec.height_m,
         profile=geo.profile,

@@ -161,9 +161,10 @@ def add_bin(world: World, clear: ClearSettings) -> Bin:
 
 
 def draw_assets(count: int, source: str, settings: Settings, rng: np.random.Generator) -> list[str]:
-    """``count`` object refs for ``--count N --from catalog|primitives``, drawn with ``rng``:
-    distinct registered names (not in ``clear.catalog_exclude``), or distinct ``primitive_<k>`` with
-    k in ``clear.primitive_seed_range``."""
+    """``count`` object refs for ``--count N --from catalog|primitives|household``, drawn with
+    ``rng``: distinct registered names (not in ``clear.catalog_exclude``), or distinct
+    ``primitive_<k>`` with k in ``clear.primitive_seed_range`` (household: only those of the kitchen
+    counter's families, :mod:`.household`)."""
     if source not in ASSET_SOURCES:
         raise InputError(f"--from {source!r}: use one of {', '.join(ASSET_SOURCES)}")
     if count < 1:
@@ -175,9 +176,12 @@ def draw_assets(count: int, source: str, settings: Settings, rng: np.random.Gene
             raise InputError(f"--count {count}: only {len(pool)} registered objects can be drawn")
         return [pool[i] for i in rng.choice(len(pool), size=count, replace=False)]
     lo, hi = clear.primitive_seed_range
-    if count > hi - lo:
-        raise InputError(f"--count {count}: clear.primitive_seed_range {[lo, hi]} holds only {hi - lo} seeds")
-    return [f"{primitives.NAME_PREFIX}{lo + int(k)}" for k in rng.choice(hi - lo, size=count, replace=False)]
+    seeds = primitives.household_seeds(lo, hi) if source == "household" else list(range(lo, hi))
+    if count > len(seeds):
+        raise InputError(
+            f"--count {count}: clear.primitive_seed_range {[lo, hi]} holds only {len(seeds)} {source} seeds"
+        )
+    return [f"{primitives.NAME_PREFIX}{seeds[int(k)]}" for k in rng.choice(len(seeds), size=count, replace=False)]
 
 
 @dataclass

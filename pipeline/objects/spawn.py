@@ -115,7 +115,8 @@ def _measure(world: World, body_id: int, asset: ObjectAsset) -> tuple[Polygon, f
     (object frame, m) of a loaded body, parked level at yaw 0 (object axes = world axes)."""
     if asset.profile is not None and asset.thickness_m is not None:
         c = asset.profile.centroid
-        return asset.profile, asset.thickness_m / 2.0, asset.thickness_m, (float(c.x), float(c.y))
+        rest = asset.rest_height_m if asset.rest_height_m is not None else asset.thickness_m / 2.0
+        return asset.profile, rest, asset.thickness_m, (float(c.x), float(c.y))
     # The AABB is padded (collision margin and more): good for a conservative footprint only.
     lo, hi = world.aabb(body_id)
     centre = centroid_pose(world, body_id)[:3, 3]
