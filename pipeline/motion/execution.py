@@ -309,17 +309,25 @@ class Executor:
             rows.q_cmd[start : start + m], rows.qd_cmd[start : start + m] = seg.q, seg.qd
             rows.qdd_cmd[start : start + m] = seg.qdd  # the commands, logged as given
             touching: set[tuple[int, int]] = robot.touching()
+            q_meas, finger_q, effort, obj, quat, pads = (
+                rows.q_meas,
+                rows.finger_q,
+                rows.effort,
+                rows.obj,
+                rows.quat,
+                rows.pads,
+            )  # the arrays of this segment's rows, bound once for the per-step loop
             for k in range(m):
                 robot.hold_arm(seg.q[k], seg.qd[k])
                 self._solver(self._mode_for(seg, touching))
                 world.step()
-                rows.q_meas[i], rows.finger_q[i], rows.effort[i] = robot.step_states()
-                rows.obj[i], rows.quat[i] = world.position_quat(obj_body)
+                q_meas[i], finger_q[i], effort[i] = robot.step_states()
+                obj[i], quat[i] = world.position_quat(obj_body)
                 touching = robot.touching()
                 self._watch_rest(any(other == obj_body for _, other in touching))
                 for link, other in touching:
                     if other == obj_body and link in self.pads:
-                        rows.pads[i, self.pads.index(link)] = True
+                        pads[i, self.pads.index(link)] = True
                     elif other in (obj_body, self.table_body) and link not in self.pads:
                         what = "object" if other == obj_body else "table"
                         key = (seg.name, link, what)
@@ -336,7 +344,7 @@ class Executor:
                 if on_step is not None:
                     on_step(i)
                 i += 1
-                if seg.until is not None and self._ended(seg, rows.finger_q[start:i], rows.effort[start:i]):
+                if seg.until is not None and self._ended(seg, finger_q[start:i], effort[start:i]):
                     if seg.until == "contact":
                         touchdown = i - 1
                     break

@@ -34,8 +34,8 @@ from .kinematics import Kinematics
 FINGER_GEAR_MAX_FORCE_N = 1000.0
 """Largest force the finger coupling (:meth:`Robot._couple_fingers`) applies: far above the grip force."""
 FINGER_GEAR_ERP = 1.0
-"""Share of the fingers' position mismatch the coupling corrects each step (without it the solver's
-early stop lets a grip drift a few millimetres apart)."""
+"""Share of the fingers' position mismatch the coupling corrects each step: all of it (with none,
+the solver's early stop let a grip drift 2-5 mm apart; 0.2 still 1-2 mm)."""
 
 
 @dataclass(frozen=True, slots=True)

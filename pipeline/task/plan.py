@@ -170,7 +170,7 @@ def plan_cycle(
             q_stop = out[-1].q[-1]
         if stop.q_touchdown is not None:  # back up to where it touched down: resting, not pressed down
             T_touched = kinematics.fk(stop.q_touchdown)
-            out.append(line("unload", kinematics.fk(q_stop), T_touched, q_stop, None, slow))
+            out.append(line("unload", kinematics.fk(q_stop), T_touched, q_stop, None))
             q_stop = out[-1].q[-1]
         release_m = min(stop.opening_m + 2.0 * m.release_clearance_m, robot.gripper.max_opening_m)
         out.append(
