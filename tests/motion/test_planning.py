@@ -11,8 +11,8 @@ from pipeline.frames import make_T, rot_z
 from pipeline.motion.planning import (
     Limits,
     PathSolver,
-    brake,
     PlanningError,
+    brake,
     cartesian_line,
     hold,
     joint_move,
