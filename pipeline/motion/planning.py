@@ -25,7 +25,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
-from ruckig import ControlInterface, InputParameter, Result, Ruckig, Synchronization, Trajectory
+from ruckig import InputParameter, Result, Ruckig, Synchronization, Trajectory
 from scipy.interpolate import CubicSpline
 
 from ..errors import PipelineError
@@ -87,7 +87,7 @@ class Segment:
             duration then the longest wait: "gripped" once the fingers have stopped on the object
             with their full force, "opened" once the pads are at ``gripper_opening_m`` (holds),
             "contact" once what the fingers hold touches down (a guarded move, which then ends
-            moving: :func:`brake` stops it); None runs the whole segment.
+            moving: :func:`joint_move_from` stops it); None runs the whole segment.
         gripper_speed_m_s: fastest each finger moves to ``gripper_opening_m``, m/s (None: as fast
             as the finger motors go).
     """
@@ -113,12 +113,20 @@ class Segment:
         return j
 
 
-def _ruckig(start: np.ndarray, goal: np.ndarray, limits: Limits, sync: Synchronization) -> Trajectory:
+def _ruckig(
+    start: np.ndarray,
+    goal: np.ndarray,
+    limits: Limits,
+    sync: Synchronization,
+    velocity: np.ndarray | None = None,
+    acceleration: np.ndarray | None = None,
+) -> Trajectory:
     dof = len(start)
     inp = InputParameter(dof)
     inp.current_position = list(map(float, start))
     inp.target_position = list(map(float, goal))
-    inp.current_velocity = inp.current_acceleration = [0.0] * dof
+    inp.current_velocity = [0.0] * dof if velocity is None else list(map(float, velocity))
+    inp.current_acceleration = [0.0] * dof if acceleration is None else list(map(float, acceleration))
     inp.target_velocity = inp.target_acceleration = [0.0] * dof
     inp.max_velocity = list(map(float, limits.velocity))
     inp.max_acceleration = list(map(float, limits.acceleration))
@@ -131,27 +139,21 @@ def _ruckig(start: np.ndarray, goal: np.ndarray, limits: Limits, sync: Synchroni
     return traj
 
 
-def brake(
-    name: str, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray, limits: Limits, dt_s: float, gripper_opening_m
+def joint_move_from(
+    name: str,
+    q: np.ndarray,
+    qd: np.ndarray,
+    qdd: np.ndarray,
+    q_goal: np.ndarray,
+    limits: Limits,
+    dt_s: float,
+    gripper_opening_m: float | None,
 ) -> Segment:
-    """Stop from a moving state (q, qd, qdd: (dof,) rad, rad/s, rad/s^2) within ``limits``, every
-    joint on one phase-synchronised profile (ruckig's velocity interface, target velocity 0): the
-    joints slow down together, so a straight line stays straight while it stops. The samples start
-    one control period after the given state (that one was commanded already)."""
-    dof = len(q)
-    inp = InputParameter(dof)
-    inp.control_interface = ControlInterface.Velocity
-    inp.current_position, inp.current_velocity, inp.current_acceleration = (list(map(float, v)) for v in (q, qd, qdd))
-    inp.target_velocity = inp.target_acceleration = [0.0] * dof
-    inp.max_velocity = list(map(float, limits.velocity))
-    inp.max_acceleration = list(map(float, limits.acceleration))
-    inp.max_jerk = list(map(float, limits.jerk))
-    inp.synchronization = Synchronization.Phase
-    traj = Trajectory(dof)
-    if Ruckig(dof).calculate(inp, traj) not in (Result.Working, Result.Finished):
-        inp.synchronization = Synchronization.Time  # not on one profile: still within the limits
-        if Ruckig(dof).calculate(inp, traj) not in (Result.Working, Result.Finished):
-            raise PlanningError("ruckig could not plan the stop")
+    """Time-synchronised, jerk-limited joint motion from a *moving* state (q, qd, qdd: (dof,) rad,
+    rad/s, rad/s^2) to rest at ``q_goal``: a guarded move that touched down at speed stops and comes
+    back to where it touched, in one profile. The samples start one control period after the given
+    state (that one was commanded already)."""
+    traj = _ruckig(np.asarray(q), np.asarray(q_goal), limits, Synchronization.Time, np.asarray(qd), np.asarray(qdd))
     t = dt_s * np.arange(1, max(1, math.ceil(traj.duration / dt_s - 1e-9)) + 1)
     pos, vel, acc = _sample(traj, np.minimum(t, traj.duration))
     return Segment(name, "joint", t, pos, vel, acc, gripper_opening_m)

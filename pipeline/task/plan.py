@@ -165,12 +165,8 @@ def plan_cycle(
     def tail(stop: StopState) -> list[Segment]:
         out = []
         q_stop = stop.q
-        if np.any(stop.qd != 0.0) or np.any(stop.qdd != 0.0):
-            out.append(planning.brake("stop", stop.q, stop.qd, stop.qdd, allowed, dt, None))
-            q_stop = out[-1].q[-1]
-        if stop.q_touchdown is not None:  # back up to where it touched down: resting, not pressed down
-            T_touched = kinematics.fk(stop.q_touchdown)
-            out.append(line("unload", kinematics.fk(q_stop), T_touched, q_stop, None))
+        if stop.q_touchdown is not None:  # stop and come back to where it touched: resting, not pressed down
+            out.append(planning.joint_move_from("stop", stop.q, stop.qd, stop.qdd, stop.q_touchdown, allowed, dt, None))
             q_stop = out[-1].q[-1]
         release_m = min(stop.opening_m + 2.0 * m.release_clearance_m, robot.gripper.max_opening_m)
         out.append(

@@ -12,10 +12,11 @@ from pipeline.motion.planning import (
     Limits,
     PathSolver,
     PlanningError,
-    brake,
+    Segment,
     cartesian_line,
     hold,
     joint_move,
+    joint_move_from,
     peak_values,
     pose_xyzyaw,
     within_limits,
@@ -48,27 +49,32 @@ def test_joint_move_is_rest_to_rest_and_within_limits():
     assert moving.all()
 
 
-def test_brake_stops_a_moving_state_within_the_limits_on_its_own_line():
+def test_a_move_from_a_moving_state_stops_and_comes_back_within_the_limits():
     """A guarded move that touched down at speed: the stop starts from that state (one control
-    period on), ends at rest, respects the limits across its first sample too, and every joint
-    keeps to the direction it was moving in (one phase-synchronised profile: a line stays a line)."""
+    period on), goes on a little the way it was moving, comes back to where it touched and rests
+    there, within the limits across its first sample too."""
     q0 = np.array([0.1, -0.4, 0.0, -2.0, 0.0, 1.6, 0.8])
     qd0 = np.array([0.02, -0.04, 0.01, 0.05, 0.0, -0.03, 0.01])
     lim = PANDA.scaled(0.5)
-    seg = brake("stop", q0, qd0, np.zeros(7), lim, DT, None)
+    seg = joint_move_from("stop", q0, qd0, np.zeros(7), q0, lim, DT, None)
     assert seg.t_s[0] == pytest.approx(DT)
+    np.testing.assert_allclose(seg.q[-1], q0, atol=1e-9)
     np.testing.assert_allclose(seg.qd[-1], 0.0, atol=1e-9)
     np.testing.assert_allclose(seg.qdd[-1], 0.0, atol=1e-9)
-    with_start = np.vstack([q0, seg.q])
-    step = np.diff(with_start, axis=0)
-    assert (step @ qd0 >= -1e-15).all()  # never backwards
-    travel = seg.q[-1] - q0
-    np.testing.assert_allclose(travel / np.linalg.norm(travel), qd0 / np.linalg.norm(qd0), atol=1e-6)
-    assert np.linalg.norm(travel) < 0.01  # a stop, not a move
-    assert within_limits(seg, lim, DT)
-    # From rest it is one sample standing still.
-    still = brake("stop", q0, np.zeros(7), np.zeros(7), lim, DT, None)
-    np.testing.assert_allclose(still.q, q0[None], atol=1e-12)
+    beyond = (seg.q - q0) @ qd0
+    assert beyond.max() > 0.0  # it cannot stop on the spot: it overshoots ...
+    assert np.abs(seg.q - q0).max() < 0.005  # ... by a little
+    with_start = Segment(
+        "stop",
+        "joint",
+        np.r_[0.0, seg.t_s],
+        np.vstack([q0, seg.q]),
+        np.vstack([qd0, seg.qd]),
+        np.vstack([np.zeros(7), seg.qdd]),
+        None,
+    )
+    assert within_limits(with_start, lim, DT)  # no jump from the state it started in
+    assert seg.duration_s < 0.2
 
 
 def test_hold_stands_still():

@@ -44,7 +44,8 @@ def test_paper_object_is_picked_and_placed(name, tmp_path):
 
 def test_the_place_sets_the_object_down_at_the_pose_asked(settings):
     """The place turns the section to the asked yaw, sets the object down until the fingers feel
-    it (the guarded line cut short, then a stop, a back-up and a slow release planned from there),
+    it (the guarded line cut short, then a stop back at the touch-down and a slow release planned
+    from there),
     and the score's errors are the simulator's truth: the pliers' footprint centroid is its centre
     of mass, so its last logged position must give the reported place error."""
     place = {"x_m": 0.42, "y_m": -0.30, "yaw_deg": 30.0}
@@ -56,7 +57,7 @@ def test_the_place_sets_the_object_down_at_the_pose_asked(settings):
     score, log = r.score, r.log
     assert score.touched_down and log.touchdown_index is not None
     names = [seg.name for seg in log.segments]
-    assert names[-6:] == ["set_down", "stop", "unload", "release", "retreat", "home"]
+    assert names[-5:] == ["set_down", "stop", "release", "retreat", "home"]
     set_down = log.phase("set_down")
     assert set_down.start <= log.touchdown_index < set_down.end
     assert len(log.segments[names.index("set_down")].t_s) == set_down.end - set_down.start
