@@ -69,6 +69,7 @@ motion:
   max_replans: 8               # ... at most this often, then it is infeasible
   pregrasp_height_m: 0.06      # TCP starts its straight descent this far above the grasp
   lift_height_m: 0.10          # lowest object point ends >= 5 cm up (task.lift_min_m)
+  obstacle_clearance_m: 0.03   # among other objects: the pre-grasp's pad ends and the lifted object's bottom 3 cm above the tallest
   retreat_height_m: 0.06       # straight retreat after the release
   settle_max_s: 0.25           # the dropped object rests (scene.sleep_*) before the capture, waiting at most this
   close_max_s: 0.6             # the close ends once gripped (below), or after this (50 -> 3 mm takes about 0.4 s) ...
@@ -322,6 +323,7 @@ clear:
   bin_reach_max_m: 0.75        # every inner corner at most this far from the robot base (horizontal)
   bin_rgba: [0.2, 0.35, 0.6, 1.0]   # colour of the bin
   # The clearing loop (pipeline/task/clear.py).
+  hand_clearance_m: 0.01       # the first object in pick order whose grasp keeps the hand 1 cm clear of its neighbours' tops goes next
   pick_rule: cheapest          # next object: cheapest (the cell's grasp cost), highest (top first) or largest
   min_object_px: 60            # a mask region smaller than this (camera px) is not an object
   max_attempts: 15             # picks per scene at most (3 per object for 5)

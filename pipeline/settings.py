@@ -581,6 +581,9 @@ class MotionSettings(Section):
     max_replans: int = Field(..., ge=0, le=100, description="slower re-plans before a straight line is infeasible")
     pregrasp_height_m: float = Field(..., gt=0.0, le=0.5, description="TCP height above the grasp to descend from")
     lift_height_m: float = Field(..., gt=0.0, le=0.5, description="straight lift after closing")
+    obstacle_clearance_m: float = Field(
+        ..., ge=0.0, le=0.5, description="pads and a lifted object pass this far above other objects, m"
+    )
     retreat_height_m: float = Field(..., gt=0.0, le=0.5, description="straight retreat after releasing")
     settle_max_s: float = Field(
         ..., gt=0.0, le=5.0, description="longest wait for the dropped object to come to rest before the capture, s"
@@ -790,6 +793,9 @@ class ClearSettings(Section):
         ..., gt=0.0, description="every inner corner of the bin at most this far from the robot base, m"
     )
     bin_rgba: Rgba = Field(..., description="bin colour, each 0-1")
+    hand_clearance_m: float = Field(
+        ..., ge=0.0, le=0.2, description="a grasp whose hand comes this close to a neighbour is picked later"
+    )
     pick_rule: str = Field(
         ..., pattern="^(cheapest|highest|largest)$", description="which object next: cheapest grasp, highest, largest"
     )

@@ -9,7 +9,6 @@ the TCP's z (the rubber tip of the Panda's finger).
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -32,6 +31,8 @@ class GripperGeometry:
         finger_travel_m: (2,) upper limit of each finger joint, metres.
         finger_reach_m: from the hand's lowest collision point to the pad ends, along TCP z: the
             deepest an object's top can reach between the fingers before it touches the hand.
+        hand_half_size_m: (2,) half extent of the hand's collision geometry along TCP x and y
+            (its footprint seen along the approach axis).
     """
 
     max_opening_m: float
@@ -41,6 +42,7 @@ class GripperGeometry:
     pad_below_tcp_m: float
     finger_travel_m: tuple[float, float]
     finger_reach_m: float
+    hand_half_size_m: tuple[float, float] = (0.0, 0.0)
 
     def finger_positions(self, opening_m: float) -> tuple[float, float]:
         """Finger joint targets (m) that give a pad gap of ``opening_m`` (clipped to the travel)."""
@@ -76,14 +78,14 @@ def _pad_box(desc: Description, finger_joint: str) -> tuple[np.ndarray, np.ndarr
     return best
 
 
-def _hand_bottom_tcp_z(desc: Description) -> float:
-    """TCP-frame z of the hand link's collision geometry nearest the fingertips (largest z), metres."""
+def _hand_points_tcp(desc: Description) -> np.ndarray:
+    """(N, 3) points of the hand link's collision geometry (mesh vertices, box corners), TCP frame, m."""
     import trimesh
 
     spec = desc.spec
     urdf = desc.urdf
     T_tcp_hand = invert_T(urdf.get_transform(spec.tcp_link, spec.hand_link))
-    best = -math.inf
+    out = []
     for c in urdf.link_map[spec.hand_link].collisions:
         g = c.geometry
         origin = np.eye(4) if c.origin is None else np.asarray(c.origin)
@@ -97,10 +99,10 @@ def _hand_bottom_tcp_z(desc: Description) -> float:
             pts = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)]) * size / 2.0
         else:
             continue
-        best = max(best, float(transform_points(T_tcp_hand @ origin, pts)[:, 2].max()))
-    if not math.isfinite(best):
+        out.append(transform_points(T_tcp_hand @ origin, pts))
+    if not out:
         raise ConfigError(f"robot {spec.name}: hand link {spec.hand_link!r} has no collision mesh or box")
-    return best
+    return np.vstack(out)
 
 
 def gripper_geometry(desc: Description) -> GripperGeometry:
@@ -124,6 +126,7 @@ def gripper_geometry(desc: Description) -> GripperGeometry:
         raise ConfigError(f"robot {spec.name}: finger pads do not leave a gap at full opening")
     desc.urdf.update_cfg({j: 0.0 for j in desc.urdf.actuated_joint_names})
     pad_below = float(max(c0[:, 2].max(), c1[:, 2].max()))
+    hand = _hand_points_tcp(desc)
     return GripperGeometry(
         max_opening_m=opening,
         finger_width_m=float(s0[0]),
@@ -131,5 +134,6 @@ def gripper_geometry(desc: Description) -> GripperGeometry:
         pad_length_m=float(s0[2]),
         pad_below_tcp_m=pad_below,
         finger_travel_m=(float(travel[0]), float(travel[1])),
-        finger_reach_m=pad_below - _hand_bottom_tcp_z(desc),
+        finger_reach_m=pad_below - float(hand[:, 2].max()),
+        hand_half_size_m=(float(np.abs(hand[:, 0]).max()), float(np.abs(hand[:, 1]).max())),
     )

@@ -6,7 +6,8 @@ and a walled bin beside the view, then loops:
 1. let every object rest, capture, segment the whole scene (:mod:`pipeline.perception.segmentation`);
 2. split the mask into objects and detect a grasp per object on the whole-scene mask, so the
    paper's step 8 sees the neighbours (:mod:`pipeline.task.clutter`);
-3. choose which object to pick (``clear.pick_rule``, :func:`pick_order`);
+3. choose which object to pick (``clear.pick_rule``, :func:`pick_order`): the first whose grasp
+   leaves the hand clear of its neighbours (:func:`~pipeline.task.clutter.hand_clear`);
 4. locate, plan (set down on the bin's floor, lengthwise) and execute;
 5. score the pick: the object ended in the bin. The bin is then emptied: a cleared object leaves the
    simulation, so the next drops do not land on (and the steps do not pay for) a heap of pieces.
@@ -47,7 +48,7 @@ from ..robot.description import load_robot_description
 from ..settings import Settings
 from ..sim.world import World
 from . import faults
-from .clutter import ObjectGrasp, grasps_per_object, split_objects
+from .clutter import ObjectGrasp, grasps_per_object, hand_clear, split_objects
 from .detection import chosen_box_xy
 from .plan import place_tcp_target, plan_cycle
 
@@ -238,16 +239,26 @@ def _pick(
     timed("detect", s)
     if not grasps:
         return Pick(index, None, False, NO_GRASP, len(regions), None, None, t)
-    best = pick_order(grasps, settings.clear.pick_rule)[0]
-    picture = draw_detection(best.grasp, (f"pick {index}: {len(regions)} objects seen",))
     s = time.perf_counter()
-    try:
-        pose: GraspPose = locate(
-            best.grasp, frame, scene, robot.gripper, settings.locate, best.detector.work_size, best.opening_m
-        )
-    except InputError as exc:
-        return Pick(index, None, False, f"locate: {exc}", len(regions), None, picture, t)
+    # The first object in pick order whose grasp leaves the hand clear of its neighbours.
+    located: list[tuple[ObjectGrasp, GraspPose]] = []
+    failed_locate: str | None = None
+    for g in pick_order(grasps, settings.clear.pick_rule):
+        try:
+            p = locate(g.grasp, frame, scene, robot.gripper, settings.locate, g.detector.work_size, g.opening_m)
+        except InputError as exc:
+            failed_locate = failed_locate or f"locate: {exc}"
+            continue
+        located.append((g, p))
+        if hand_clear(scene, labels, g.region.label, frame.camera, p, robot.gripper, settings.clear.hand_clearance_m):
+            break
+    else:
+        located = located[:1]  # none leaves the hand clear: the first in pick order
     timed("locate", s)
+    if not located:
+        return Pick(index, None, False, str(failed_locate), len(regions), None, None, t)
+    best, pose = located[-1]
+    picture = draw_detection(best.grasp, (f"pick {index}: {len(regions)} objects seen",))
     target = _body_under(world, pose.T_world_tcp[:2, 3], {b: bodies[b] for b in left})
     name = bodies.get(target) if target is not None else None
     box_xy = chosen_box_xy(best.grasp, frame.camera, world.table_top_z)
@@ -258,8 +269,16 @@ def _pick(
     centroid_xy = scene.footprint_centroid_xy(frame.camera, labels == best.region.label)
     place_xy = place_tcp_target(pose, centroid_xy, the_bin.centre_xy_m, turn_rad=turn)
     try:
+        others = [r.top_m for r in regions if r.label != best.region.label]
         plan = plan_cycle(
-            robot, robot.kinematics, pose, place_xy, settings, place_surface_z=the_bin.floor_z_m, place_turn_rad=turn
+            robot,
+            robot.kinematics,
+            pose,
+            place_xy,
+            settings,
+            place_surface_z=the_bin.floor_z_m,
+            place_turn_rad=turn,
+            obstacle_top_m=max(others, default=0.0),
         )
     except PlanningError as exc:
         timed("plan", s)

@@ -16,12 +16,14 @@ section then decides where), which is what a single top-down camera can tell.
 from __future__ import annotations
 
 import dataclasses
+import math
 from dataclasses import dataclass
 
 import cv2
 import numpy as np
 
 from ..detector import GraspPx
+from ..perception.locate import GraspPose
 from ..perception.segmentation import SceneMask
 from ..robot.gripper import GripperGeometry
 from ..settings import DetectorSettings, Settings
@@ -85,6 +87,35 @@ def object_region(scene: SceneMask, uv: np.ndarray, min_px: int) -> np.ndarray:
     u, v = (int(round(float(c))) for c in uv)
     label = labels[v, u] if 0 <= u < w and 0 <= v < h else 0
     return labels == (label or regions[0].label)
+
+
+def hand_clear(
+    scene: SceneMask,
+    labels: np.ndarray,
+    own_label: int,
+    camera,
+    pose: GraspPose,
+    gripper: GripperGeometry,
+    clearance_m: float,
+) -> bool:
+    """Whether the hand, at the grasp ``pose``, stays ``clearance_m`` clear of every other object:
+    over the hand's footprint (its half sizes along TCP x and y, grown by the clearance) no pixel of
+    another region (``labels`` != 0, ``own_label``) rises to within ``clearance_m`` of the hand's
+    bottom (the pad ends plus the finger reach). The fingers' own room is the detector's step 8; a
+    tall neighbour beside the jaws is this test's (a hand that meets it is pushed off the grasp)."""
+    hx, hy = (h + clearance_m for h in gripper.hand_half_size_m)
+    step = max(camera.metres_per_pixel(float(camera.T_world_cam[2, 3] - scene.table_z)), 1e-4)
+    a, b = np.meshgrid(np.arange(-hx, hx + 1e-12, step), np.arange(-hy, hy + 1e-12, step))
+    yaw = pose.yaw_rad
+    section, closing = np.array([math.cos(yaw), math.sin(yaw)]), np.array([-math.sin(yaw), math.cos(yaw)])
+    xy = pose.T_world_tcp[:2, 3] + a.reshape(-1, 1) * section + b.reshape(-1, 1) * closing
+    uv = np.rint(camera.project(np.column_stack([xy, np.full(len(xy), scene.table_z)]))).astype(np.intp)
+    h, w = labels.shape
+    inside = (uv[:, 0] >= 0) & (uv[:, 0] < w) & (uv[:, 1] >= 0) & (uv[:, 1] < h)
+    u, v = uv[inside, 0], uv[inside, 1]
+    other = (labels[v, u] != 0) & (labels[v, u] != own_label)
+    hand_bottom = pose.pad_end_height_m + gripper.finger_reach_m
+    return not bool((scene.height_m[v, u][other] > hand_bottom - clearance_m).any())
 
 
 def candidate_labels(grasp: GraspPx, labels: np.ndarray) -> np.ndarray:
@@ -160,4 +191,12 @@ def grasps_per_object(
     return [g for g in out if g is not None]
 
 
-__all__ = ["ObjectGrasp", "ObjectRegion", "candidate_labels", "grasps_per_object", "object_region", "split_objects"]
+__all__ = [
+    "ObjectGrasp",
+    "ObjectRegion",
+    "candidate_labels",
+    "grasps_per_object",
+    "hand_clear",
+    "object_region",
+    "split_objects",
+]

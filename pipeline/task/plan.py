@@ -101,6 +101,7 @@ def plan_cycle(
     settings: Settings,
     place_surface_z: float | None = None,
     place_turn_rad: float = 0.0,
+    obstacle_top_m: float = 0.0,
 ) -> CyclePlan:
     """The cycle from home back to home (:class:`CyclePlan`), within the joint limits.
 
@@ -112,6 +113,10 @@ def plan_cycle(
     ``place_surface_z`` (default: the table top; a bin's floor) as it was above the table at the
     grasp, where the object stood on the table. Then the fingers open by ``motion.release_clearance_m``
     on each side of the gap they held it with, and the tool rises straight.
+
+    Other objects up to ``obstacle_top_m`` above the table (the tallest neighbour in the view; 0:
+    none): the pre-grasp is high enough that the pad ends pass ``motion.obstacle_clearance_m``
+    above them, and the lift raises the object's bottom that far above them before the transport.
 
     ``kinematics`` (usually ``robot.kinematics``) solves the endpoints and every straight-line sample.
     """
@@ -125,10 +130,13 @@ def plan_cycle(
     T_grasp = grasp.T_world_tcp
     table_z = float(grasp.surface_world[2] - grasp.object_height_m)
     rise = 0.0 if place_surface_z is None else float(place_surface_z) - table_z
-    T_pre = _raised(T_grasp, m.pregrasp_height_m)
-    T_lift = _raised(T_grasp, m.lift_height_m)
+    above = obstacle_top_m + m.obstacle_clearance_m if obstacle_top_m > 0.0 else 0.0
+    pads_above_grasp = table_z + above + robot.gripper.pad_below_tcp_m - T_grasp[2, 3]
+    T_pre = _raised(T_grasp, max(m.pregrasp_height_m, pads_above_grasp))
+    lift_m = max(m.lift_height_m, above)
+    T_lift = _raised(T_grasp, lift_m)
     T_touch = make_T(rot_z(place_turn_rad) @ T_grasp[:3, :3], [place_tcp_xy[0], place_tcp_xy[1], T_grasp[2, 3] + rise])
-    T_preplace = _raised(T_touch, m.lift_height_m)
+    T_preplace = _raised(T_touch, lift_m)
     T_approach = _raised(T_touch, m.place_approach_m)
     q_pre = _endpoint(kinematics, T_pre, home, "the pre-grasp pose", settings)
     q_preplace = _endpoint(kinematics, T_preplace, q_pre, "the place target", settings)
