@@ -3,6 +3,8 @@ per object whose tips stay off the neighbours (the paper's step 8 on the whole-s
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pytest
 
@@ -118,3 +120,59 @@ def test_a_short_clear_of_three_objects_and_its_end_conditions():
     stuck = run_clear(weak, ["pliers", "key"], seed=3)
     assert stuck.end_reason == TOO_MANY_FAILURES and len(stuck.picks) == weak.clear.max_consecutive_failures
     assert stuck.cleared == []
+
+
+def test_the_hand_must_clear_a_tall_neighbour_but_not_a_flat_one(cell):
+    """The hand's footprint (about 6 x 21 cm on the Panda) around a grasp: a neighbour 6 cm from
+    the TCP along the closing axis, rising above the hand's bottom, blocks it; the same neighbour
+    flat on the table, or the object's own region, does not."""
+    from pipeline.frames import make_T
+    from pipeline.perception.locate import R_WORLD_TCP_DOWN, GraspPose
+    from pipeline.task.clutter import hand_clear
+
+    settings, gripper, camera = cell
+    centre = np.array([0.5, 0.0])
+    pose = GraspPose(
+        T_world_tcp=make_T(R_WORLD_TCP_DOWN, [centre[0], centre[1], 0.06]),
+        opening_m=0.05,
+        yaw_rad=0.0,
+        surface_world=np.array([centre[0], centre[1], 0.1]),
+        uv=np.zeros(2),
+        object_height_m=0.1,
+        pad_end_height_m=0.05,
+    )
+    labels = np.zeros((SIZE, SIZE), np.int32)
+    height = np.zeros((SIZE, SIZE), np.float32)
+    own = camera.project(np.array([[centre[0], centre[1], 0.0]]))[0].astype(int)
+    labels[own[1] - 5 : own[1] + 5, own[0] - 5 : own[0] + 5] = 1
+    height[labels == 1] = 0.1
+    side = camera.project(np.array([[centre[0], centre[1] + 0.06, 0.0]]))[0].astype(int)  # along the closing axis
+    labels[side[1] - 5 : side[1] + 5, side[0] - 5 : side[0] + 5] = 2
+    clearance = settings.clear.hand_clearance_m
+    hand_bottom = pose.pad_end_height_m + gripper.finger_reach_m
+
+    def scene_with(neighbour_height: float) -> SceneMask:
+        h = height.copy()
+        h[labels == 2] = neighbour_height
+        return dataclasses.replace(_scene(labels > 0), height_m=h)
+
+    assert hand_clear(scene_with(0.01), labels, 1, camera, pose, gripper, clearance)
+    assert not hand_clear(scene_with(hand_bottom + 0.01), labels, 1, camera, pose, gripper, clearance)
+    assert hand_clear(scene_with(hand_bottom - clearance - 0.005), labels, 1, camera, pose, gripper, clearance)
+    # Turned a quarter (the closing axis along world x), the hand's narrow side faces the neighbour.
+    turned = dataclasses.replace(pose, yaw_rad=np.pi / 2)
+    assert hand_clear(scene_with(hand_bottom + 0.01), labels, 1, camera, turned, gripper, clearance)
+
+
+@pytest.mark.slow
+def test_a_short_clear_of_three_tall_objects():
+    """A standing 158 mm can, a 147 mm bottle and a 137 mm carton (generated household objects,
+    all taller than the bin's 4 cm walls) are cleared into the bin, each scored in it."""
+    from pipeline.task.clear import VIEW_CLEAR, run_clear
+
+    settings = load_settings()
+    tall = ["primitive_4", "primitive_31", "primitive_26"]
+    r = run_clear(settings, tall, seed=5)
+    assert r.end_reason == VIEW_CLEAR, [(p.target, p.failure_reason) for p in r.picks]
+    assert sorted(r.cleared) == sorted(tall) and r.percent_cleared == 100.0
+    assert not r.knocked_off and not r.out_of_view and not r.left_in_view
