@@ -29,6 +29,14 @@ objects:
   mesh_scale: 1.0              # metres per unit of a user OBJ/STL (0.001 for a mesh in millimetres)
   mesh_density_kg_m3: 1000     # a user mesh becomes a uniform solid of this density
   mesh_lateral_friction: 0.8   # lateral friction of a user mesh
+  # A round object lying on a table stops rolling; in Bullet, with no rolling friction on either
+  # side, a user's <cylinder> (a faceted hull) rocking on the table even gains speed (a rod nudged
+  # at 1 cm/s rolled 12 cm in 2 s). A user URDF with round collision shapes (cylinder, sphere,
+  # capsule) and none of its own gets this one when loaded (the file is left as it is). Not given
+  # to the table: on the table's side it keeps a resting plate's contacts busy for all 150 solver
+  # iterations every step.
+  round_rolling_friction: 0.001    # m; nudged at 5 cm/s, that rod then rolls 3.5 mm and stops
+  round_spinning_friction: 0.001   # m
   mesh_rgba: [0.3, 0.3, 0.35, 1.0]   # colour of a user mesh, each in [0, 1]
   mesh_vhacd_max_hulls: 32     # a non-convex user mesh is split by V-HACD into at most this many convex hulls ...
   mesh_vhacd_resolution: 100000   # ... at this voxel resolution
@@ -141,12 +149,6 @@ scene:
   table_texture_scale_m: 0.04   # one period of the print on the table: checker square, ring spacing, speckle size
   table_texture_seed: 0         # the print's own seed (phase, grain, speckle); the run's --seed is not used
   table_lateral_friction: 0.8
-  # A round object lying on a hard table still stops rolling; Bullet's doesn't when both sides have 0
-  # (a faceted <cylinder> rocking on the table even gains speed: a rod nudged at 1 cm/s rolled 12 cm
-  # in 2 s, at 25 cm/s). Bullet's resistance at a contact is table_rolling x the object's lateral
-  # friction + the object's rolling x table_lateral, so a user's file with no rolling friction stops too.
-  table_rolling_friction: 0.001    # m (1 mm: a laminate or mat top); nudged at 5 cm/s, that rod rolls 3.5 mm
-  table_spinning_friction: 0.001   # m
   light_direction: [0.0, 0.0, 1.0]   # towards the light, world frame; any non-zero vector
   light_ambient: 0.6            # TinyRenderer: ambient + diffuse = 1 keeps the lit table pure white
   light_diffuse: 0.4

@@ -27,7 +27,7 @@ DATA_SUBDIR = "_data"
 SHIPPED: dict[str, tuple[str, ...]] = {
     "configs": ("*.yaml",),
     "robots": ("*.yaml",),
-    "objects": ("README.md", "specs/*.yaml", "images/*.png"),
+    "objects": ("README.md", "specs/*.yaml", "images/*.png", "examples/*.urdf"),
 }
 """Top-level folder -> the glob patterns (relative to it) of the files that ship; nothing else does
 (``objects/build/``, the cache of generated files, stays behind)."""

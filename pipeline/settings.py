@@ -220,10 +220,6 @@ class SceneSettings(Section):
     )
     table_texture_seed: int = Field(..., ge=0, description="seed of the print (its own generator, not the run's)")
     table_lateral_friction: float = Field(..., ge=0.0)
-    table_rolling_friction: float = Field(
-        ..., ge=0.0, le=0.1, description="the table's rolling resistance, m (Bullet: times the object's friction)"
-    )
-    table_spinning_friction: float = Field(..., ge=0.0, le=0.1, description="... and its spinning resistance, m")
     light_direction: Vec3 = Field(..., description="towards the light, world frame, any non-zero vector")
     light_ambient: float = Field(..., ge=0.0, le=1.0, description="TinyRenderer ambient coefficient")
     light_diffuse: float = Field(..., ge=0.0, le=1.0, description="TinyRenderer diffuse coefficient")
@@ -504,6 +500,10 @@ class ObjectsSettings(Section):
     mesh_scale: float = Field(..., gt=0.0, le=1000.0, description="metres per unit of a user OBJ/STL")
     mesh_density_kg_m3: float = Field(..., gt=0.0, le=25000.0, description="density given to a user mesh")
     mesh_lateral_friction: float = Field(..., ge=0.0, description="lateral friction given to a user mesh")
+    round_rolling_friction: float = Field(
+        ..., ge=0.0, le=0.1, description="a user's round URDF with no rolling friction of its own rolls against this, m"
+    )
+    round_spinning_friction: float = Field(..., ge=0.0, le=0.1, description="... and spins against this, m")
     mesh_rgba: Rgba = Field(..., description="colour given to a user mesh, each 0-1")
     mesh_vhacd_max_hulls: int = Field(
         ..., ge=1, le=1024, description="V-HACD: most convex hulls of a non-convex user mesh"

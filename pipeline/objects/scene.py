@@ -198,7 +198,7 @@ class _Loaded:
 
 
 def _load(world: World, asset: ObjectAsset, settings: ObjectsSettings) -> _Loaded:
-    body, footprint, rest_h, height, centroid = load_parked(world, asset)
+    body, footprint, rest_h, height, centroid = load_parked(world, asset, settings)
     try:
         placer = Placer(footprint, world.table_top_z + height, world.camera, world.scene, settings)
     except Exception:

@@ -25,13 +25,16 @@ from ..settings import ObjectsSettings
 from ..sim.world import World
 from .asset import ObjectAsset
 from .placement import Placer, TablePose
+from .urdf import rolls_freely
 
 #: Height above the table where an object of unknown size is parked to be measured, metres.
 PARK_HEIGHT_M = 1.0
 #: Grid spacing of the vertical rays that find a body's footprint (:func:`footprint_centroid_xy`), m.
 FOOTPRINT_RAY_SPACING_M = 0.001
-#: Rays cast per batch (PyBullet's batch limit is 16384).
+#: Rays cast per batch (PyBullet's batch limit is 16384) ...
 RAY_BATCH = 8192
+#: ... and at most this many over a body (a larger one gets a coarser grid).
+FOOTPRINT_RAYS_MAX = 40000
 
 
 @dataclass(frozen=True)
@@ -76,10 +79,11 @@ def centroid_pose(world: World, body_id: int) -> np.ndarray:
 
 def footprint_centroid_xy(world: World, body_id: int, spacing_m: float = FOOTPRINT_RAY_SPACING_M) -> np.ndarray:
     """(2,) world x, y of the centroid of a body's footprint as it lies now: vertical rays on a
-    ``spacing_m`` grid over its box, the centroid of those that hit it first (any shape, whatever
+    ``spacing_m`` grid over its box (coarser past :data:`FOOTPRINT_RAYS_MAX` rays), the centroid of those that hit it first (any shape, whatever
     its file says; the box centre if no ray hits). Collision shapes are padded by their margin, so
     for an object with a profile the profile's centroid is the truer one."""
     lo, hi = world.aabb(body_id)
+    spacing_m = max(spacing_m, float(np.sqrt((hi[0] - lo[0]) * (hi[1] - lo[1]) / FOOTPRINT_RAYS_MAX)))
     xs = np.arange(lo[0] + spacing_m / 2, hi[0], spacing_m)
     ys = np.arange(lo[1] + spacing_m / 2, hi[1], spacing_m)
     gx, gy = (a.ravel() for a in np.meshgrid(xs, ys))
@@ -131,12 +135,16 @@ def _measure(world: World, body_id: int, asset: ObjectAsset) -> tuple[Polygon, f
     return footprint, rest, float(hi[2] - lo[2]), (float(cx), float(cy))
 
 
-def load_parked(world: World, asset: ObjectAsset) -> tuple[int, Polygon, float, float, tuple[float, float]]:
+def load_parked(
+    world: World, asset: ObjectAsset, settings: ObjectsSettings
+) -> tuple[int, Polygon, float, float, tuple[float, float]]:
     """Load ``asset`` parked ``PARK_HEIGHT_M`` above the table centre and measure it: (body id,
     footprint in the object frame, resting centroid height above the table, vertical extent,
     footprint centroid in the object frame).
 
-    The body hangs in the air: place it (:func:`lay_on_table`) before the world is stepped.
+    A user's URDF that would roll for ever in Bullet (:func:`~.urdf.rolls_freely`) rolls and spins
+    against ``objects.round_rolling_friction`` / ``round_spinning_friction`` (the file is left as
+    it is). The body hangs in the air: place it (:func:`lay_on_table`) before the world is stepped.
     """
     cx, cy = world.scene.table_center_xy_m
     park = TablePose(cx, cy, 0.0).T_world_obj(world.table_top_z + PARK_HEIGHT_M)
@@ -144,6 +152,8 @@ def load_parked(world: World, asset: ObjectAsset) -> tuple[int, Polygon, float, 
         asset.urdf_path, park, inertia_from_file=True, maximal=world.scene.object_maximal_coordinates
     )
     set_centroid_pose(world, body, park)
+    if asset.source == "urdf" and rolls_freely(asset.urdf_path):
+        world.set_rolling_resistance(body, settings.round_rolling_friction, settings.round_spinning_friction)
     footprint, rest_h, height, centroid = _measure(world, body, asset)
     return body, footprint, rest_h, height, centroid
 
@@ -160,7 +170,7 @@ def spawn(world: World, asset: ObjectAsset, settings: ObjectsSettings, pose: Tab
     The object is left ``objects.spawn_gap_m`` above the table with zero velocity; step the world to
     let it settle. Raises ``InputError`` if PyBullet cannot load the file or no pose fits.
     """
-    body, footprint, rest_h, height, centroid = load_parked(world, asset)
+    body, footprint, rest_h, height, centroid = load_parked(world, asset, settings)
     if pose is None:
         placer = Placer(footprint, world.table_top_z + height, world.camera, world.scene, settings)
         try:

@@ -161,3 +161,22 @@ def local_files(root: ET.Element, path: Path) -> list[tuple[ET.Element, Path]]:
         target = Path(filename.removeprefix("file://"))
         out.append((element, target if target.is_absolute() else path.parent / target))
     return out
+
+
+ROUND_GEOMETRIES = ("cylinder", "sphere", "capsule")
+"""URDF collision primitives that can roll."""
+
+
+def rolls_freely(path: Path) -> bool:
+    """Whether a URDF has round collision shapes (:data:`ROUND_GEOMETRIES`) and gives no rolling
+    friction of its own (PyBullet's ``<contact><rolling_friction>``): a body that, in Bullet, never
+    stops rolling. False for a file that cannot be read (its loading reports that)."""
+    try:
+        root = ET.parse(path).getroot()
+    except (ET.ParseError, OSError):
+        return False
+    round_shape = any(
+        g.tag in ROUND_GEOMETRIES for c in root.iter("collision") for geo in c.iter("geometry") for g in geo
+    )
+    rolling = [float(e.get("value", "0") or 0) for e in root.iter("rolling_friction")]
+    return round_shape and not any(v > 0 for v in rolling)

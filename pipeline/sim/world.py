@@ -214,13 +214,7 @@ class World:
             body = self.add_box(half, make_T(t=centre), rgba=s.table_rgba, mass=0.0)
         else:
             body = self._add_printed_table(half, make_T(t=centre))
-        self.bullet.changeDynamics(
-            body,
-            -1,
-            lateralFriction=s.table_lateral_friction,
-            rollingFriction=s.table_rolling_friction,
-            spinningFriction=s.table_spinning_friction,
-        )
+        self.bullet.changeDynamics(body, -1, lateralFriction=s.table_lateral_friction)
         return body
 
     def _add_printed_table(self, half_extents_m: np.ndarray, T_world_table: np.ndarray) -> int:
@@ -421,6 +415,12 @@ class World:
             localInertiaDiagonal=[float(v) * mass_scale for v in info[2]],
             lateralFriction=float(info[1]) * friction_scale,
         )
+
+    def set_rolling_resistance(self, body_id: int, rolling_m: float, spinning_m: float) -> None:
+        """Rolling and spinning friction (m) of every link of a body."""
+        b = self.bullet
+        for link in range(-1, b.getNumJoints(int(body_id))):
+            b.changeDynamics(int(body_id), link, rollingFriction=float(rolling_m), spinningFriction=float(spinning_m))
 
     def closest_distances(self, body_a: int, body_b: int, max_distance_m: float) -> np.ndarray:
         """Signed distances (metres, < 0 in penetration) of the closest point pairs of two bodies that

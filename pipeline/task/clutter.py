@@ -77,16 +77,12 @@ def split_objects(scene: SceneMask, min_px: int) -> tuple[np.ndarray, list[Objec
     return labels.astype(np.int32), regions
 
 
-def object_region(scene: SceneMask, uv: np.ndarray, min_px: int) -> np.ndarray:
-    """(H, W) bool: the mask region (of at least ``min_px`` pixels) under mask pixel ``uv``, else
-    the largest region, else the whole mask (a single object's footprint, specks left out)."""
+def object_footprint(scene: SceneMask, min_px: int) -> np.ndarray:
+    """(H, W) bool: the footprint of the one object in view: every mask region of at least
+    ``min_px`` pixels (a step in an object's height can split its mask; specks are left out), else
+    the whole mask."""
     labels, regions = split_objects(scene, min_px)
-    if not regions:
-        return scene.mask > 0
-    h, w = labels.shape
-    u, v = (int(round(float(c))) for c in uv)
-    label = labels[v, u] if 0 <= u < w and 0 <= v < h else 0
-    return labels == (label or regions[0].label)
+    return labels > 0 if regions else scene.mask > 0
 
 
 def hand_clear(
@@ -197,6 +193,6 @@ __all__ = [
     "candidate_labels",
     "grasps_per_object",
     "hand_clear",
-    "object_region",
+    "object_footprint",
     "split_objects",
 ]

@@ -32,7 +32,7 @@ from ..robot.description import load_robot_description
 from ..settings import DetectorSettings, Settings
 from ..sim.world import World
 from . import faults
-from .clutter import object_region
+from .clutter import object_footprint
 from .detection import chosen_box_xy, detect_grasp
 from .plan import place_tcp_target, plan_cycle
 from .scoring import Score, placed_pose, score_cycle
@@ -234,7 +234,7 @@ def _attempt(
             place = settings.task.place_pose
             turn = 0.0 if place.yaw_deg is None else fold_yaw(math.radians(place.yaw_deg) - result.grasp.yaw_rad)
             centroid_xy = result.scene.footprint_centroid_xy(
-                result.frame.camera, object_region(result.scene, result.grasp.uv, settings.clear.min_object_px)
+                result.frame.camera, object_footprint(result.scene, settings.clear.min_object_px)
             )
             result.place_tcp_xy = place_tcp_target(result.grasp, centroid_xy, place.xy_m, turn)
         try:

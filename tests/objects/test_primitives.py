@@ -27,6 +27,11 @@ SECTION_MM, LENGTH_MM, HEIGHT_MM = (8, 60), (30, 180), (3, 60)
 MASS_G, DENSITY_KG_M3, FRICTION = (20, 800), (150, 8000), (0.6, 1.0)
 PLATE_THICKNESS_MM, ARM_WIDTH_MM, ARM_LENGTH_MM = (3, 20), (8, 40), (30, 120)
 STANDING_ASPECT_MAX = 1.5
+#: Household families (issue 19's brief): up to 160 mm tall and 800 g at a container's density,
+#: every section within the Panda's 80 mm opening.
+HOUSEHOLD = ("bottle", "can", "carton", "tub")
+HH_SECTION_MM, HH_HEIGHT_MM, HH_MASS_G, HH_DENSITY_KG_M3 = (35, 70), (40, 160), (20, 800), (150, 1100)
+REVOLVED = ("bottle", "tub")
 REST_TOL_M = DRIFT_MAX_M = 0.002
 SETTLE_S = 0.5
 EPS = 1e-12
@@ -68,8 +73,32 @@ def test_every_kind_and_pose_occurs(specs):
     assert {(s.kind, s.pose) for s in specs} == set(CHOICES)
 
 
+def test_the_household_seeds_respect_their_ranges(specs):
+    household = [s for s in specs if s.kind in HOUSEHOLD]
+    assert len(household) >= 60  # six families of thirteen
+    for s in household:
+        d = dict(s.dimensions_m)
+        assert _within(s.section_m, HH_SECTION_MM, MM) and _within(s.length_m, (35, 160), MM), s
+        assert _within(
+            s.height_m if s.pose == "standing" else s.section_m,
+            HH_HEIGHT_MM if s.pose == "standing" else HH_SECTION_MM,
+            MM,
+        ), s
+        assert _within(s.mass_kg, HH_MASS_G, 1e-3) and _within(s.density_kg_m3, HH_DENSITY_KG_M3), s
+        if s.kind == "bottle":
+            assert (
+                d["neck_diameter_m"] < d["diameter_m"] and d["neck_length_m"] + d["shoulder_length_m"] < d["length_m"]
+            )
+        if s.kind == "tub":
+            assert d["bottom_diameter_m"] < d["rim_diameter_m"]
+        if s.kind == "carton":
+            assert d["size_z_m"] > max(d["size_x_m"], d["size_y_m"])  # standing, taller than wide
+
+
 def test_all_200_seeds_respect_the_ranges(specs):
     for s in specs:
+        if s.kind in HOUSEHOLD:
+            continue  # their own ranges, above
         d = dict(s.dimensions_m)
         assert _within(s.section_m, SECTION_MM, MM), s
         assert _within(s.height_m, HEIGHT_MM, MM), s
@@ -120,11 +149,18 @@ def test_built_assets_carry_frame_sizes_and_mass(built):
     for (kind, _pose), a in built.items():
         s = generate(int(a.name.removeprefix("primitive_")))
         assert a.source == "primitive" and a.name == s.name and a.urdf_path.is_file()
-        assert a.thickness_m == pytest.approx(s.height_m) and a.rest_height_m == pytest.approx(s.height_m / 2)
+        assert a.thickness_m == pytest.approx(s.height_m)
+        if kind in REVOLVED and _pose == "standing":  # the centre of mass is not at mid-height
+            assert 0.3 * s.height_m < a.rest_height_m < 0.7 * s.height_m
+        else:
+            assert a.rest_height_m == pytest.approx(s.height_m / 2)
         assert a.mass_kg == pytest.approx(s.mass_kg)
         assert np.all(np.linalg.eigvalsh(a.inertia_kg_m2) > 0)
         c = a.profile.centroid
-        assert abs(c.x) < 1e-9 and abs(c.y) < 1e-9  # profile centred on the COM
+        if kind in REVOLVED and _pose == "lying":  # the neck's side: the footprint centroid is off the COM
+            assert abs(c.y) < 1e-9 and 0.0 < abs(c.x) < s.length_m / 4
+        else:
+            assert abs(c.x) < 1e-9 and abs(c.y) < 1e-9  # profile centred on the COM
         minx, miny, maxx, maxy = a.profile.bounds
         assert max(maxx - minx, maxy - miny) == pytest.approx(s.length_m, rel=1e-6)
         if kind not in ("l_plate", "t_plate"):  # a plate's section is an arm's width
