@@ -372,7 +372,8 @@ def _pile(
     clear: ClearSettings,
     forbidden: Polygon,
 ) -> None:
-    """Drop the objects one by one onto the pile, letting everything rest after each drop."""
+    """Drop the objects one by one onto the pile, letting everything rest after each drop (a drop
+    that leaves an object outside the view is undone and drawn again)."""
     centre = _pile_centre(world, world.rng, clear, settings)
     if centre is None:
         raise InputError(
@@ -389,10 +390,24 @@ def _pile(
                 f"no pose in {clear.tries_per_object} tries within {clear.pile_radius_m:g} m of the pile's centre, "
                 "inside the view, on the table, within reach and off the bin"
             )
-        top = max([world.aabb(s.body_id)[1][2] for s in spawned], default=world.table_top_z)
-        set_centroid_pose(world, item.body_id, pose.T_world_obj(top + clear.pile_drop_m + item.rest_h))
         spawned.append(_spawned(item, pose))
-        settle_all(world, [s.body_id for s in spawned], world.scene, clear.settle_max_s)
+        view = view_polygon(world.camera, world.table_top_z)
+        before = world.save_state()
+        try:
+            # A drop that sends an object out of the view (a tall bottle toppling off the pile) is
+            # undone and drawn again, at most clear.scene_restarts times; the last one stays.
+            for attempt in range(clear.scene_restarts + 1):
+                if attempt:
+                    world.restore_state(before)
+                    pose = _pile_pose(item, centre, world.rng, clear, forbidden) or pose
+                    spawned[-1] = _spawned(item, pose)
+                top = max([world.aabb(s.body_id)[1][2] for s in spawned[:-1]], default=world.table_top_z)
+                set_centroid_pose(world, item.body_id, pose.T_world_obj(top + clear.pile_drop_m + item.rest_h))
+                settle_all(world, [s.body_id for s in spawned], world.scene, clear.settle_max_s)
+                if all(view.contains(Point(*world.body_pose(s.body_id)[:2, 3])) for s in spawned):
+                    break
+        finally:
+            world.remove_state(before)
 
 
 _VERBS = {"scattered": "apart", "packed": "packed together", "pile": "in a pile"}

@@ -416,6 +416,18 @@ class World:
             lateralFriction=float(info[1]) * friction_scale,
         )
 
+    def save_state(self) -> int:
+        """Save the whole simulation state in memory; returns its id (:meth:`restore_state`)."""
+        return int(self.bullet.saveState())
+
+    def restore_state(self, state_id: int) -> None:
+        """Put the simulation back as it was at :meth:`save_state` (the same bodies must exist)."""
+        self.bullet.restoreState(stateId=int(state_id))
+
+    def remove_state(self, state_id: int) -> None:
+        """Free a saved state."""
+        self.bullet.removeState(int(state_id))
+
     def set_rolling_resistance(self, body_id: int, rolling_m: float, spinning_m: float) -> None:
         """Rolling and spinning friction (m) of every link of a body."""
         b = self.bullet
