@@ -37,15 +37,15 @@ class StopState:
     Attributes:
         q, qd, qdd: (dof,) commanded joint positions rad, velocities rad/s, accelerations rad/s^2.
         opening_m: measured pad gap, m.
-        q_touchdown: (dof,) commanded joint positions when a guarded line sensed contact (None:
-            it ran to its end without).
+        touched_down: a guarded line ended on sensing contact (its last commanded sample, ``q``, is
+            where it touched), rather than running to its end.
     """
 
     q: np.ndarray
     qd: np.ndarray
     qdd: np.ndarray
     opening_m: float
-    q_touchdown: np.ndarray | None
+    touched_down: bool
 
 
 Tail = Callable[[StopState], list[Segment]]
@@ -299,7 +299,7 @@ class Executor:
                 rows.qd_cmd[last].copy(),
                 rows.qdd_cmd[last].copy(),
                 robot.opening_m(),
-                None if touchdown is None else rows.q_cmd[touchdown].copy(),
+                touchdown is not None,
             )
 
         for seg in _then(segments, tail, stopped):

@@ -1,7 +1,8 @@
 """The cycle's motion plan: from home to the pre-grasp, down to the grasp, close, lift, hold,
-transport, place, release, retreat and home (:func:`plan_cycle`), within the robot's joint limits
-and the straight lines' Cartesian limits; and the TCP place target that puts the detected centroid
-on the marked spot (:func:`place_tcp_target`).
+transport, place and the guarded set-down, then (planned where the set-down stopped) the stop,
+release, retreat and home (:func:`plan_cycle`), within the robot's joint limits and the straight
+lines' Cartesian limits; and the TCP place target that puts the object's footprint centroid on the
+place pose (:func:`place_tcp_target`).
 """
 
 from __future__ import annotations
@@ -173,8 +174,8 @@ def plan_cycle(
     def tail(stop: StopState) -> list[Segment]:
         out = []
         q_stop = stop.q
-        if stop.q_touchdown is not None:  # stop and come back to where it touched: resting, not pressed down
-            out.append(planning.joint_move_from("stop", stop.q, stop.qd, stop.qdd, stop.q_touchdown, allowed, dt, None))
+        if stop.touched_down:  # stop and come back to where it touched: resting, not pressed down
+            out.append(planning.joint_move_from("stop", stop.q, stop.qd, stop.qdd, stop.q, allowed, dt, None))
             q_stop = out[-1].q[-1]
         release_m = min(stop.opening_m + 2.0 * m.release_clearance_m, robot.gripper.max_opening_m)
         out.append(
