@@ -10,7 +10,7 @@ physics step; wall-clock time is only measured, never used.
 A guarded line (``until="contact"``) ends when what the fingers hold touches down: the vertical
 load on the fingers (:meth:`~pipeline.robot.arm.Robot.finger_support_n`) falls below the load they
 carried at the end of the last hold by ``motion.contact_load_fraction`` of the held object's weight
-(the load less the fingers' own, tared at the start of the run). The rest of the motion is then
+(the load less the fingers' own weight). The rest of the motion is then
 planned from where the arm is (:data:`Tail`): a stop, the release and the retreat start there.
 """
 
@@ -166,7 +166,7 @@ class Executor:
         self.grip_settle_steps = motion.grip_settle_steps
         self.open_tolerance_m = motion.open_tolerance_m
         self.contact_load_fraction = motion.contact_load_fraction
-        self._tare_n = 0.0  # the empty fingers' vertical load, measured when a run starts
+        self._tare_n = robot.finger_weight_n  # the empty fingers' vertical load
         self._support_n: float | None = None  # the fingers' load at the end of the last hold while gripping
         self._mode: str | None = None  # the solver mode last set (None: not yet)
         self._free_margin, self._table_z = world.scene.solver_free_margin_m, world.table_top_z
@@ -284,7 +284,10 @@ class Executor:
         stopped (:class:`StopState`); ``on_step(i)`` is called after step i (e.g. video)."""
         t0 = time.perf_counter()
         world, robot, obj_body = self.world, self.robot, self.object_body
-        self._tare_n, self._support_n = robot.finger_support_n(), None
+        self._support_n = None
+        # The fingers coupled and their load sensed from the start to the end of the release (a
+        # coupling made only at the close let the fingers drift at the release and drag the object).
+        robot.set_gripping(True)
         rows = _Rows(sum(len(s.t_s) for s in segments), robot.n_arm)
         executed: list[Segment] = []
         phases, unwanted, seen = [], [], set()
@@ -350,6 +353,8 @@ class Executor:
                     break
             if seg.kind == "joint" and seg.gripper_opening_m is None and seg.until is None:
                 self._support_n = robot.finger_support_n()  # a hold while gripping ends at rest: the held load
+            if seg.until == "opened":
+                robot.set_gripping(False)  # let go: the retreat and the way home need neither
             executed.append(seg if i - start == m else _cut(seg, i - start))
             phases.append(Phase(seg.name, seg.kind, start, i))
             T_tcp = robot.tcp_pose()

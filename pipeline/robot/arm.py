@@ -32,7 +32,7 @@ from .gripper import GripperGeometry, gripper_geometry
 from .kinematics import Kinematics
 
 FINGER_GEAR_MAX_FORCE_N = 1000.0
-"""Largest force the finger coupling (:meth:`Robot._couple_fingers`) applies: far above the grip force."""
+"""Largest force the finger coupling (:meth:`Robot.set_gripping`) applies: far above the grip force."""
 FINGER_GEAR_ERP = 1.0
 """Share of the fingers' position mismatch the coupling corrects each step: all of it (with none,
 the solver's early stop let a grip drift 2-5 mm apart; 0.2 still 1-2 mm)."""
@@ -131,9 +131,11 @@ class Robot:
         ]
         self.grip_force_n = self.spec.grip_force_n  # what :meth:`grip` pushes with (a fault may scale it)
         self._apply_contact_settings()
-        self.fingers_coupled = self._couple_fingers()
-        for j in self.fingers:
-            b.enableJointForceTorqueSensor(self.body, j, True)
+        self._mimic_joints = self._mimic()
+        self.fingers_coupled = self._mimic_joints is not None  # coupled while gripping (set_gripping)
+        self._gripping, self._gear = False, None
+        # What finger_support_n reads with nothing held, the fingers hanging below the hand.
+        self.finger_weight_n = world.scene.gravity_mps2 * sum(b.getDynamicsInfo(self.body, j)[0] for j in self.fingers)
         self.reset(self.spec.home_rad, opening_m=self.gripper.max_opening_m)
 
     def _load(self) -> int:
@@ -161,31 +163,48 @@ class Robot:
                 spinningFriction=s.finger_spinning_friction,
             )
 
-    def _couple_fingers(self) -> bool:
-        """A gear constraint for the URDF's ``<mimic>`` of one finger joint on the other (multiplier
-        m: velocities in the ratio m, so positions too from the equal reset); True when added."""
+    def _mimic(self) -> tuple[str, str, float] | None:
+        """(leader, follower, multiplier) when the URDF makes one finger joint ``<mimic>`` the other."""
         first, second = self.spec.finger_joints
         joints = self.description.urdf.joint_map
         for follower, leader in ((second, first), (first, second)):
             mimic = joints[follower].mimic
             if mimic is not None and mimic.joint == leader:
-                b = self.world.bullet
-                ids = self.index.joints
-                c = b.createConstraint(
-                    self.body,
-                    ids[leader],
-                    self.body,
-                    ids[follower],
-                    jointType=b.JOINT_GEAR,
-                    jointAxis=[0, 1, 0],
-                    parentFramePosition=[0, 0, 0],
-                    childFramePosition=[0, 0, 0],
-                )
-                b.changeConstraint(
-                    c, gearRatio=-float(mimic.multiplier or 1.0), maxForce=FINGER_GEAR_MAX_FORCE_N, erp=FINGER_GEAR_ERP
-                )
-                return True
-        return False
+                return leader, follower, float(mimic.multiplier or 1.0)
+        return None
+
+    def set_gripping(self, on: bool) -> None:
+        """While a grasp is under way (``on``, from the approach to the release): the fingers'
+        ``<mimic>`` coupling as a gear constraint (velocities in the mimic's ratio, so positions too
+        from the equal positions it starts at) and the force sensors of :meth:`finger_support_n`.
+        Off for the retreat and the way home, where neither is needed and each costs about 5 % of a
+        physics step."""
+        if on == self._gripping:
+            return
+        self._gripping = on
+        b = self.world.bullet
+        for j in self.fingers:
+            b.enableJointForceTorqueSensor(self.body, j, on)
+        if self._mimic_joints is None:
+            return
+        if not on:
+            if self._gear is not None:
+                b.removeConstraint(self._gear)
+                self._gear = None
+            return
+        leader, follower, multiplier = self._mimic_joints
+        ids = self.index.joints
+        self._gear = b.createConstraint(
+            self.body,
+            ids[leader],
+            self.body,
+            ids[follower],
+            jointType=b.JOINT_GEAR,
+            jointAxis=[0, 1, 0],
+            parentFramePosition=[0, 0, 0],
+            childFramePosition=[0, 0, 0],
+        )
+        b.changeConstraint(self._gear, gearRatio=-multiplier, maxForce=FINGER_GEAR_MAX_FORCE_N, erp=FINGER_GEAR_ERP)
 
     @functools.cached_property
     def kinematics(self) -> Kinematics:
@@ -238,7 +257,7 @@ class Robot:
     def finger_support_n(self) -> float:
         """Upward force (world z) the hand exerts on both fingers together after the last step, N:
         their own weight plus the load of what they hold (each finger joint's force sensor, turned
-        from its link frame into the world)."""
+        from its link frame into the world; on while gripping, :meth:`set_gripping`)."""
         b, total = self.world.bullet, 0.0
         for j, state in zip(self.fingers, self._get_joint_states(self.body, self._finger_list), strict=True):
             quat = b.getLinkState(self.body, j)[5]
