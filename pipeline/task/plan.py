@@ -7,6 +7,7 @@ place pose (:func:`place_tcp_target`).
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 
@@ -184,8 +185,12 @@ def plan_cycle(
             )
         )
         T_stop = kinematics.fk(q_stop)
-        out.append(line("retreat", T_stop, _raised(T_stop, m.retreat_height_m), q_stop, release_m))
-        out.append(planning.joint_move("home", out[-1].q[-1], home, allowed, dt, release_m))
+        # Rising, the fingers go on opening to the full width, no faster: an object that turned or
+        # wedged in the hand is let go instead of carried off.
+        wide = robot.gripper.max_opening_m
+        retreat = line("retreat", T_stop, _raised(T_stop, m.retreat_height_m), q_stop, wide)
+        out.append(dataclasses.replace(retreat, gripper_speed_m_s=m.release_speed_m_s))
+        out.append(planning.joint_move("home", out[-1].q[-1], home, allowed, dt, wide))
         return out
 
     return CyclePlan(segs, tail, allowed)
