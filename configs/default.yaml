@@ -78,6 +78,7 @@ motion:
   pregrasp_height_m: 0.06      # TCP starts its straight descent this far above the grasp
   lift_height_m: 0.10          # lowest object point ends >= 5 cm up (task.lift_min_m)
   obstacle_clearance_m: 0.03   # among other objects: the pre-grasp's pad ends and the lifted object's bottom 3 cm above the tallest
+  approach_drop_m: 0.1         # ... and the pre-grasp is reached straight down from 10 cm above it (the hand turns up there)
   retreat_height_m: 0.06       # straight retreat after the release
   settle_max_s: 0.25           # the dropped object rests (scene.sleep_*) before the capture, waiting at most this
   close_max_s: 0.6             # the close ends once gripped (below), or after this (50 -> 3 mm takes about 0.4 s) ...

@@ -581,6 +581,9 @@ class MotionSettings(Section):
     max_replans: int = Field(..., ge=0, le=100, description="slower re-plans before a straight line is infeasible")
     pregrasp_height_m: float = Field(..., gt=0.0, le=0.5, description="TCP height above the grasp to descend from")
     lift_height_m: float = Field(..., gt=0.0, le=0.5, description="straight lift after closing")
+    approach_drop_m: float = Field(
+        ..., ge=0.0, le=0.5, description="among other objects the pre-grasp is reached straight down from this high, m"
+    )
     obstacle_clearance_m: float = Field(
         ..., ge=0.0, le=0.5, description="pads and a lifted object pass this far above other objects, m"
     )

@@ -90,11 +90,11 @@ MUTED_S_RANGE, MUTED_V_RANGE = (0.1, 0.4), (0.3, 0.7)
 # --- building ------------------------------------------------------------------------------------
 #: Bump when a change here or in primitive_shapes changes the generated files (the hash also
 #: covers spec.BUILDER_VERSION).
-PRIMITIVE_BUILDER_VERSION = "3"
+PRIMITIVE_BUILDER_VERSION = "4"
 #: Rolling friction of a lying cylinder or capsule: real round parts stop rolling; with Bullet's 0
 #: a nudged one rolls off the table.
 ROUND_ROLLING_FRICTION = 0.002
-ROUND_KINDS = ("cylinder", "capsule", "bottle", "can")
+ROUND_KINDS = ("cylinder", "capsule", "bottle", "can", "tub")
 NAME_PREFIX = "primitive_"
 BUILD_SUBDIR = "primitives"
 #: Dimension draws allowed to find a volume whose mass range is not empty (at most about 1 in 6
@@ -414,7 +414,8 @@ def build(spec: PrimitiveSpec, root: Path | None = None, force: bool = False) ->
         n_collision_pieces=max(len(pieces), 1),
         content_hash=key,
     )
-    rolling = ROUND_ROLLING_FRICTION if spec.kind in ROUND_KINDS and spec.pose == "lying" else DEFAULT_ROLLING_FRICTION
+    # Round kinds roll when lying, and a standing can or bottle knocked over lies: all of them get it.
+    rolling = ROUND_ROLLING_FRICTION if spec.kind in ROUND_KINDS else DEFAULT_ROLLING_FRICTION
     contact = Contact(spec.lateral_friction, rolling, DEFAULT_SPINNING_FRICTION, DEFAULT_RESTITUTION)
     collision = geo.collision if isinstance(geo.collision, Geometry) else mesh_geometry(COLLISION_FILE)
     files = {VISUAL_FILE: obj_text((geo.visual,), (spec.name,))}

@@ -250,7 +250,7 @@ def _pick(
             failed_locate = failed_locate or f"locate: {exc}"
             continue
         located.append((g, p))
-        if hand_clear(scene, labels, g.region.label, frame.camera, p, robot.gripper, settings.clear.hand_clearance_m):
+        if hand_clear(scene, frame.camera, p, robot.gripper, settings.clear.hand_clearance_m):
             break
     else:
         located = located[:1]  # none leaves the hand clear: the first in pick order
@@ -269,7 +269,8 @@ def _pick(
     centroid_xy = scene.footprint_centroid_xy(frame.camera, labels == best.region.label)
     place_xy = place_tcp_target(pose, centroid_xy, the_bin.centre_xy_m, turn_rad=turn)
     try:
-        others = [r.top_m for r in regions if r.label != best.region.label]
+        # Touching objects form one region, so the tallest point in view, the object's own included.
+        tallest = max(r.top_m for r in regions)
         plan = plan_cycle(
             robot,
             robot.kinematics,
@@ -278,7 +279,7 @@ def _pick(
             settings,
             place_surface_z=the_bin.floor_z_m,
             place_turn_rad=turn,
-            obstacle_top_m=max(others, default=0.0),
+            obstacle_top_m=tallest,
         )
     except PlanningError as exc:
         timed("plan", s)

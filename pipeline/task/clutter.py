@@ -85,33 +85,28 @@ def object_footprint(scene: SceneMask, min_px: int) -> np.ndarray:
     return labels > 0 if regions else scene.mask > 0
 
 
-def hand_clear(
-    scene: SceneMask,
-    labels: np.ndarray,
-    own_label: int,
-    camera,
-    pose: GraspPose,
-    gripper: GripperGeometry,
-    clearance_m: float,
-) -> bool:
-    """Whether the hand, at the grasp ``pose``, stays ``clearance_m`` clear of every other object:
-    over the hand's footprint (its half sizes along TCP x and y, grown by the clearance) no pixel of
-    another region (``labels`` != 0, ``own_label``) rises to within ``clearance_m`` of the hand's
-    bottom (the pad ends plus the finger reach). The fingers' own room is the detector's step 8; a
-    tall neighbour beside the jaws is this test's (a hand that meets it is pushed off the grasp)."""
+def hand_clear(scene: SceneMask, camera, pose: GraspPose, gripper: GripperGeometry, clearance_m: float) -> bool:
+    """Whether the hand, at the grasp ``pose``, stays ``clearance_m`` clear of everything in view:
+    over the hand's footprint (its half sizes along TCP x and y, grown by the clearance), outside
+    the jaws' own footprint (the opening x the finger width, whose top :func:`~pipeline.perception.locate.locate`
+    already kept below the hand), no mask pixel rises to within ``clearance_m`` of the hand's bottom
+    (the pad ends plus the finger reach). Touching objects form one mask region, so this looks at
+    heights, not at which object a pixel belongs to: a neighbour beside the jaws taller than the
+    hand's bottom, or a taller part of the object itself, would push the hand off its grasp."""
     hx, hy = (h + clearance_m for h in gripper.hand_half_size_m)
     step = max(camera.metres_per_pixel(float(camera.T_world_cam[2, 3] - scene.table_z)), 1e-4)
-    a, b = np.meshgrid(np.arange(-hx, hx + 1e-12, step), np.arange(-hy, hy + 1e-12, step))
+    a, b = (g.ravel() for g in np.meshgrid(np.arange(-hx, hx + 1e-12, step), np.arange(-hy, hy + 1e-12, step)))
+    jaws = (np.abs(a) <= gripper.finger_width_m / 2.0) & (np.abs(b) <= pose.opening_m / 2.0)
+    a, b = a[~jaws], b[~jaws]
     yaw = pose.yaw_rad
     section, closing = np.array([math.cos(yaw), math.sin(yaw)]), np.array([-math.sin(yaw), math.cos(yaw)])
-    xy = pose.T_world_tcp[:2, 3] + a.reshape(-1, 1) * section + b.reshape(-1, 1) * closing
+    xy = pose.T_world_tcp[:2, 3] + a[:, None] * section + b[:, None] * closing
     uv = np.rint(camera.project(np.column_stack([xy, np.full(len(xy), scene.table_z)]))).astype(np.intp)
-    h, w = labels.shape
+    h, w = scene.mask.shape
     inside = (uv[:, 0] >= 0) & (uv[:, 0] < w) & (uv[:, 1] >= 0) & (uv[:, 1] < h)
-    u, v = uv[inside, 0], uv[inside, 1]
-    other = (labels[v, u] != 0) & (labels[v, u] != own_label)
+    heights = scene.height_m[uv[inside, 1], uv[inside, 0]]
     hand_bottom = pose.pad_end_height_m + gripper.finger_reach_m
-    return not bool((scene.height_m[v, u][other] > hand_bottom - clearance_m).any())
+    return not bool((heights > hand_bottom - clearance_m).any())
 
 
 def candidate_labels(grasp: GraspPx, labels: np.ndarray) -> np.ndarray:

@@ -118,7 +118,9 @@ def plan_cycle(
 
     Other objects up to ``obstacle_top_m`` above the table (the tallest neighbour in the view; 0:
     none): the pre-grasp is high enough that the pad ends pass ``motion.obstacle_clearance_m``
-    above them, and the lift raises the object's bottom that far above them before the transport.
+    above them, reached straight down from ``motion.approach_drop_m`` higher (the joint move's
+    turn of the hand, 21 cm long on the Panda, happens there, not among the objects), and the lift
+    raises the object's bottom that far above them before the transport.
 
     ``kinematics`` (usually ``robot.kinematics``) solves the endpoints and every straight-line sample.
     """
@@ -159,7 +161,14 @@ def plan_cycle(
             until=until,
         )
 
-    segs = [planning.joint_move("approach", home, q_pre, allowed, dt, open_m)]
+    if obstacle_top_m > 0.0:  # among others: turn high above them, then come straight down
+        T_above = _raised(T_pre, m.approach_drop_m)
+        q_above = _endpoint(kinematics, T_above, q_pre, "the pose above the pre-grasp", settings)
+        segs = [planning.joint_move("approach", home, q_above, allowed, dt, open_m)]
+        segs.append(line("drop", T_above, T_pre, q_above, open_m))
+        q_pre = segs[-1].q[-1]
+    else:
+        segs = [planning.joint_move("approach", home, q_pre, allowed, dt, open_m)]
     segs.append(line("descend", T_pre, T_grasp, q_pre, open_m))
     q_grasp = segs[-1].q[-1]
     segs.append(planning.hold("close", q_grasp, m.close_max_s, dt, None, until="gripped"))

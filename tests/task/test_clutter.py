@@ -124,8 +124,8 @@ def test_a_short_clear_of_three_objects_and_its_end_conditions():
 
 def test_the_hand_must_clear_a_tall_neighbour_but_not_a_flat_one(cell):
     """The hand's footprint (about 6 x 21 cm on the Panda) around a grasp: a neighbour 6 cm from
-    the TCP along the closing axis, rising above the hand's bottom, blocks it; the same neighbour
-    flat on the table, or the object's own region, does not."""
+    the TCP along the closing axis, rising above the hand's bottom, blocks it, touching or not; the
+    same neighbour flat on the table, or the object's own top between the jaws, does not."""
     from pipeline.frames import make_T
     from pipeline.perception.locate import R_WORLD_TCP_DOWN, GraspPose
     from pipeline.task.clutter import hand_clear
@@ -148,20 +148,24 @@ def test_the_hand_must_clear_a_tall_neighbour_but_not_a_flat_one(cell):
     height[labels == 1] = 0.1
     side = camera.project(np.array([[centre[0], centre[1] + 0.06, 0.0]]))[0].astype(int)  # along the closing axis
     labels[side[1] - 5 : side[1] + 5, side[0] - 5 : side[0] + 5] = 2
+    neighbour = labels == 2
     clearance = settings.clear.hand_clearance_m
     hand_bottom = pose.pad_end_height_m + gripper.finger_reach_m
 
     def scene_with(neighbour_height: float) -> SceneMask:
         h = height.copy()
-        h[labels == 2] = neighbour_height
+        h[neighbour] = neighbour_height
         return dataclasses.replace(_scene(labels > 0), height_m=h)
 
-    assert hand_clear(scene_with(0.01), labels, 1, camera, pose, gripper, clearance)
-    assert not hand_clear(scene_with(hand_bottom + 0.01), labels, 1, camera, pose, gripper, clearance)
-    assert hand_clear(scene_with(hand_bottom - clearance - 0.005), labels, 1, camera, pose, gripper, clearance)
+    assert hand_clear(scene_with(0.01), camera, pose, gripper, clearance)
+    assert not hand_clear(scene_with(hand_bottom + 0.01), camera, pose, gripper, clearance)
+    assert hand_clear(scene_with(hand_bottom - clearance - 0.005), camera, pose, gripper, clearance)
+    # Touching (one mask region): the same answer, from the heights alone.
+    labels[labels == 2] = 1
+    assert not hand_clear(scene_with(hand_bottom + 0.01), camera, pose, gripper, clearance)
     # Turned a quarter (the closing axis along world x), the hand's narrow side faces the neighbour.
     turned = dataclasses.replace(pose, yaw_rad=np.pi / 2)
-    assert hand_clear(scene_with(hand_bottom + 0.01), labels, 1, camera, turned, gripper, clearance)
+    assert hand_clear(scene_with(hand_bottom + 0.01), camera, turned, gripper, clearance)
 
 
 @pytest.mark.slow
