@@ -140,7 +140,7 @@ def plan_cycle(
     lift_m = max(m.lift_height_m, above)
     T_lift = _raised(T_grasp, lift_m)
     T_touch = make_T(rot_z(place_turn_rad) @ T_grasp[:3, :3], [place_tcp_xy[0], place_tcp_xy[1], T_grasp[2, 3] + rise])
-    T_preplace = _raised(T_touch, lift_m)
+    T_preplace = _raised(T_touch, m.lift_height_m)  # nothing else stands at the place
     T_approach = _raised(T_touch, m.place_approach_m)
     q_pre = _endpoint(kinematics, T_pre, home, "the pre-grasp pose", settings)
     q_preplace = _endpoint(kinematics, T_preplace, q_pre, "the place target", settings)
@@ -172,7 +172,11 @@ def plan_cycle(
     segs.append(line("descend", T_pre, T_grasp, q_pre, open_m))
     q_grasp = segs[-1].q[-1]
     segs.append(planning.hold("close", q_grasp, m.close_max_s, dt, None, until="gripped"))
-    segs.append(line("lift", T_grasp, T_lift, q_grasp, None))
+    try:
+        segs.append(line("lift", T_grasp, T_lift, q_grasp, None))
+    except PlanningError:  # clear of everything in view is out of reach: as high as the pre-grasp
+        lift_m = max(m.lift_height_m, float(T_pre[2, 3] - T_grasp[2, 3]))
+        segs.append(line("lift", T_grasp, _raised(T_grasp, lift_m), q_grasp, None))
     q_lift = segs[-1].q[-1]
     segs.append(planning.hold("hold", q_lift, m.hold_s, dt, None))
     segs.append(planning.joint_move("transport", q_lift, q_preplace, allowed, dt, None))
