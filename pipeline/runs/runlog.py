@@ -112,18 +112,43 @@ def plot_trajectory(
         for k, (_name, t0, t1) in enumerate(phases):
             if k % 2 == 0:
                 ax.axvspan(t0, t1, color="0.92", lw=0)
-    for name, t0, t1 in phases:
+    for k, (name, t0, t1) in enumerate(_label_groups(phases)):
         axes[0].text(
             (t0 + t1) / 2,
-            1.0,
+            1.01 + 0.07 * (k % 2),  # staggered: short phases side by side stay readable
             name,
             transform=axes[0].get_xaxis_transform(),
             ha="center",
             va="bottom",
             fontsize=7,
-            rotation=30,
         )
     axes[0].legend(ncol=7, fontsize=7, loc="lower left")
     axes[-1].set_xlabel("time (s, simulated)")
     fig.tight_layout()
     return fig
+
+
+SHORT_PHASE_SHARE = 0.05
+"""A phase shorter than this share of the trajectory shares its label with its short neighbours."""
+
+
+def _label_groups(phases: list[tuple[str, float, float]]) -> list[tuple[str, float, float]]:
+    """(label, start s, end s) for the trajectory plot: consecutive short phases (the set-down, the
+    stop and the release last a few hundredths of a second) as one "a + b + c" label, so their names
+    do not print over each other."""
+    if not phases:
+        return []
+    short = (phases[-1][2] - phases[0][1]) * SHORT_PHASE_SHARE
+    out: list[tuple[str, float, float]] = []
+    run: list[tuple[str, float, float]] = []
+    for p in phases:
+        if p[2] - p[1] < short:
+            run.append(p)
+            continue
+        if run:
+            out.append((" + ".join(r[0] for r in run), run[0][1], run[-1][2]))
+            run = []
+        out.append(p)
+    if run:
+        out.append((" + ".join(r[0] for r in run), run[0][1], run[-1][2]))
+    return out
