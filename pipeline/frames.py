@@ -86,6 +86,12 @@ def rot_z(angle_rad: float) -> np.ndarray:
     return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
 
 
+def yaw_of(T: np.ndarray) -> float:
+    """Yaw (rad) of a pose or rotation (4 x 4 or 3 x 3): the angle of its x axis from world x, CCW
+    about world z, seen from above; the inverse of :func:`rot_z` for a turn about z alone."""
+    return math.atan2(float(T[1, 0]), float(T[0, 0]))
+
+
 def image_direction(angle_deg: float) -> np.ndarray:
     """Unit pixel-space vector ``(du, dv)`` of a direction at ``angle_deg`` (CCW as displayed)."""
     a = math.radians(angle_deg)

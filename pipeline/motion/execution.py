@@ -24,6 +24,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..frames import yaw_of
 from ..robot.arm import Robot
 from ..settings import MotionSettings
 from ..sim.world import World
@@ -359,7 +360,7 @@ class Executor:
             phases.append(Phase(seg.name, seg.kind, start, i))
             T_tcp = robot.tcp_pose()
             tcp_end.append(T_tcp[:3, 3])
-            tcp_yaw.append(math.atan2(T_tcp[1, 0], T_tcp[0, 0]))
+            tcp_yaw.append(yaw_of(T_tcp))
             min_z_end.append(world.aabb(obj_body)[0][2])
         dt = world.time_step_s
         r = rows.first(i)  # a segment that ended early leaves rows unused

@@ -29,7 +29,7 @@ from ruckig import InputParameter, Result, Ruckig, Synchronization, Trajectory
 from scipy.interpolate import CubicSpline
 
 from ..errors import PipelineError
-from ..frames import make_T, rot_z
+from ..frames import make_T, rot_z, yaw_of
 
 IKSolver = Callable[[np.ndarray, np.ndarray], np.ndarray]
 """``ik(T_world_tcp, q_seed) -> q`` (rad); raises :class:`PlanningError` when unreachable."""
@@ -201,8 +201,7 @@ def hold(
 
 def pose_xyzyaw(T_world_tcp: np.ndarray) -> np.ndarray:
     """(x, y, z, yaw) of a TCP pose whose tool axis points straight down (yaw about world z)."""
-    R = T_world_tcp[:3, :3]
-    return np.array([*T_world_tcp[:3, 3], math.atan2(R[1, 0], R[0, 0])])
+    return np.array([*T_world_tcp[:3, 3], yaw_of(T_world_tcp)])
 
 
 def _pose(xyzyaw: np.ndarray, R_down: np.ndarray) -> np.ndarray:

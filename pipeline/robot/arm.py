@@ -132,7 +132,6 @@ class Robot:
         self.grip_force_n = self.spec.grip_force_n  # what :meth:`grip` pushes with (a fault may scale it)
         self._apply_contact_settings()
         self._mimic_joints = self._mimic()
-        self.fingers_coupled = self._mimic_joints is not None  # coupled while gripping (set_gripping)
         self._gripping, self._gear = False, None
         # What finger_support_n reads with nothing held, the fingers hanging below the hand.
         self.finger_weight_n = world.scene.gravity_mps2 * sum(b.getDynamicsInfo(self.body, j)[0] for j in self.fingers)

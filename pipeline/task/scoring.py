@@ -16,6 +16,7 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
+from ..frames import yaw_of
 from ..motion.execution import ExecutionLog
 from ..motion.planning import LIMIT_KINDS, Limits, Segment, peak_values
 from ..perception.locate import fold_yaw
@@ -39,17 +40,13 @@ class PlacedPose:
     yaw_error_rad: float
 
 
-def _yaw(T: np.ndarray) -> float:
-    return math.atan2(T[1, 0], T[0, 0])
-
-
 def placed_pose(
     T_world_obj_before: np.ndarray, T_world_obj_after: np.ndarray, footprint_xy_m: np.ndarray, turn_rad: float
 ) -> PlacedPose:
     """The :class:`PlacedPose` of an object that was at ``T_world_obj_before`` (4, 4) when grasped,
     is at ``T_world_obj_after`` now with its footprint centroid at ``footprint_xy_m`` (2,) (world,
     m), the tool commanded to turn ``turn_rad`` about the vertical between the two."""
-    turned = _yaw(T_world_obj_after) - _yaw(T_world_obj_before)
+    turned = yaw_of(T_world_obj_after) - yaw_of(T_world_obj_before)
     return PlacedPose(np.asarray(footprint_xy_m, dtype=float), fold_yaw(turned - turn_rad))
 
 
