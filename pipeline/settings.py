@@ -20,6 +20,7 @@ import yaml
 from pydantic import AliasChoices, BaseModel, ConfigDict, Field, ValidationError, model_validator
 
 from . import resources
+from .devices import COLOUR_STREAMS
 from .errors import ConfigError
 
 DEFAULT_CONFIG_PARTS = ("configs", "default.yaml")
@@ -167,8 +168,8 @@ class CameraRigSettings(Section):
     roll, pitch, yaw about fixed x, y, z (URDF order).
     """
 
-    width: int = Field(..., ge=16, le=4096, description="image width, px")
-    height: int = Field(..., ge=16, le=4096, description="image height, px")
+    width: int = Field(..., ge=16, le=4096, description="image width, px (under d415/d435: only the aspect)")
+    height: int = Field(..., ge=16, le=4096, description="image height, px (under d415/d435: only the aspect)")
     fov_deg: float = Field(..., gt=1.0, lt=170.0, description="vertical field of view, deg")
     near_m: float = Field(..., gt=0.0, description="near clipping plane, m")
     far_m: float = Field(..., gt=0.0, description="far clipping plane, m")
@@ -186,6 +187,14 @@ class CameraRigSettings(Section):
     def _check_planes(self) -> CameraRigSettings:
         if self.far_m <= self.near_m:
             raise ValueError(f"far_m = {self.far_m:g}: must be greater than near_m ({self.near_m:g})")
+        stream = COLOUR_STREAMS.get(self.sensor)
+        if stream is not None:
+            widest = stream.max_fov_deg(self.width / self.height)
+            if self.fov_deg > widest + 1e-9:
+                raise ValueError(
+                    f"fov_deg = {self.fov_deg:g}: wider than the {self.sensor} colour stream's region of interest "
+                    f"can be at this aspect (at most {widest:.1f} deg)"
+                )
         return self
 
 

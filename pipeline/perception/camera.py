@@ -18,6 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..devices import COLOUR_STREAMS
 from ..frames import invert_T, make_T, transform_points
 from ..settings import CameraRigSettings, Settings
 
@@ -183,12 +184,26 @@ class PinholeCamera:
 
 
 def rig_camera(rig: CameraRigSettings) -> PinholeCamera:
-    """The mounted camera (``scene.camera``): the simulator's ground truth."""
+    """The mounted camera (``scene.camera``): the simulator's ground truth.
+
+    Under a device preset with a colour stream (:data:`pipeline.devices.COLOUR_STREAMS`) the image
+    is the stream's centred region of interest spanning ``fov_deg``, at the stream's focal length,
+    so ``width`` x ``height`` give only its aspect; otherwise a ``width`` x ``height`` image with
+    vertical field of view ``fov_deg``.
+    """
     R = rpy_matrix(np.radians(np.asarray(rig.rpy_deg, dtype=float)))
+    stream = COLOUR_STREAMS.get(rig.sensor)
+    if stream is None:
+        width, height = rig.width, rig.height
+        K = intrinsics_from_fov(width, height, rig.fov_deg)
+    else:
+        width, height = stream.region_px(rig.fov_deg, rig.width / rig.height)
+        f = stream.focal_px
+        K = np.array([[f, 0.0, (width - 1) / 2.0], [0.0, f, (height - 1) / 2.0], [0.0, 0.0, 1.0]])
     return PinholeCamera(
-        width=rig.width,
-        height=rig.height,
-        K=intrinsics_from_fov(rig.width, rig.height, rig.fov_deg),
+        width=width,
+        height=height,
+        K=K,
         T_world_cam=make_T(R, np.asarray(rig.position_m, dtype=float)),
         near_m=rig.near_m,
         far_m=rig.far_m,

@@ -35,10 +35,8 @@ from dataclasses import dataclass
 import numpy as np
 
 __all__ = [
-    "COLOUR_STREAMS",
     "OCCLUSION_TOLERANCE_PX",
     "PRESETS",
-    "ColourStream",
     "StereoModel",
     "StereoResult",
     "sensor_model",
@@ -136,23 +134,6 @@ class StereoModel:
         return z * z * self.subpixel_sigma_px / self.focal_baseline_px_m
 
 
-@dataclass(frozen=True)
-class ColourStream:
-    """A camera's colour stream, the view the simulator renders.
-
-    Attributes:
-        width_px: image width, pixels.
-        height_px: image height, pixels.
-        hfov_deg: horizontal field of view, degrees.
-        vfov_deg: vertical field of view, degrees.
-    """
-
-    width_px: int
-    height_px: int
-    hfov_deg: float
-    vfov_deg: float
-
-
 PRESETS: dict[str, StereoModel] = {
     # D415 (Intel RealSense D400 series datasheet): baseline 55 mm; depth FOV 65 x 40 deg at up to
     # 1280 x 720, so focal_px = 640 / tan(32.5 deg) = 1004.6; minimum depth at the maximum
@@ -181,14 +162,6 @@ PRESETS: dict[str, StereoModel] = {
     ),
 }
 """Stereo models of the Intel RealSense D415 and D435 at their native 1280 x 720 depth resolution."""
-
-COLOUR_STREAMS: dict[str, ColourStream] = {
-    # Both datasheets list the same RGB module (OmniVision OV2740): 1920 x 1080 full, 1280 x 720
-    # used here, field of view 69 x 42 deg.
-    "d415": ColourStream(width_px=1280, height_px=720, hfov_deg=69.0, vfov_deg=42.0),
-    "d435": ColourStream(width_px=1280, height_px=720, hfov_deg=69.0, vfov_deg=42.0),
-}
-"""Colour stream of each preset, for the caller to build its rendered camera from."""
 
 
 @dataclass(frozen=True)

@@ -9,10 +9,10 @@ import math
 import numpy as np
 import pytest
 
+from pipeline.devices import COLOUR_STREAMS
 from pipeline.perception.fusion import fuse, fused_depth
 from pipeline.settings import load_settings
 from pipeline.sim.stereo import (
-    COLOUR_STREAMS,
     OCCLUSION_TOLERANCE_PX,
     PRESETS,
     StereoModel,
