@@ -236,6 +236,7 @@ perception:
   min_height_m: 0.0015          # a surface this far above the table is object (thinnest object part 2.5 mm) ...
   noise_k: 4.0                  # ... or 4 x the table's height noise measured after the median (a noisy sensor), if more
   noise_k_low: 2.0              # ... and pixels above 2 x that noise that touch the object join it (thin blades in the noise)
+  edge_passes: 2                # noisy depth: an edge pixel whose own height is nearer the table than the object's leaves it, 2 rings deep
   # The scene is still before a pick: fuse several frames (per-pixel median of the valid depths,
   # mean colour). null: 1 frame with an exact depth (ideal sensor, no depth fault), else noisy_frames.
   frames: null

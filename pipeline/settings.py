@@ -395,6 +395,9 @@ class PerceptionSettings(Section):
     noise_k_low: float = Field(
         ..., ge=0.0, le=100.0, description="pixels above this many noise sigmas that touch the object join it"
     )
+    edge_passes: int = Field(
+        ..., ge=0, le=10, description="noisy depth: object edge pixels re-judged by their own fused height, passes"
+    )
     frames: int | None = Field(
         ..., ge=1, le=64, description="frames fused per capture (null: 1 with an exact depth, else noisy_frames)"
     )

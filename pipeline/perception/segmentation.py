@@ -24,6 +24,12 @@ stand in there: a grey tool on a white table has the colour of the table's shado
 A pixel without depth (occluded from the second imager, out of range) is filled as table before the
 median and then left to colour.
 
+**Sharp edges.** Next to a depth step the 5 x 5 median's window holds both sides, and under noise
+its order statistic leans to the higher one, so the mask grows by a pixel or two (and hysteresis
+adds to it). Under a noisy depth the object's edge is therefore re-judged, ``edge_passes`` rings
+deep: an edge pixel leaves the object when its own (fused, unfiltered) height is nearer the table
+than the object's height just inside it (:func:`sharpened`). An exact depth skips this.
+
 **Colour where depth cannot tell.** The table's colour model is the median colour of the pixels
 that depth calls table, with a robust spread (the median absolute deviation). A table pixel joins
 the mask when its colour is farther from the model than ``max(colour_min_distance,
@@ -187,6 +193,28 @@ def _hysteresis(height: np.ndarray, high_m: float, low_m: float) -> np.ndarray:
     return keep[labels]
 
 
+def sharpened(obj: np.ndarray, raw_m: np.ndarray, height_m: np.ndarray, passes: int) -> np.ndarray:
+    """``obj`` (H, W) bool with edge pixels handed back to the table, ``passes`` rings deep.
+
+    An edge pixel (an object pixel with a non-object 8-neighbour) leaves when its own height
+    ``raw_m`` (H, W, metres, unfiltered; NaN: no depth, kept) is below half the object's height just
+    inside it: the largest filtered height ``height_m`` among its interior 8-neighbours. Edge pixels
+    with no interior neighbour (parts one or two pixels wide) stay.
+    """
+    out = obj.copy()
+    ring = np.ones((3, 3), np.uint8)
+    for _ in range(passes):
+        inner = cv2.erode(out.astype(np.uint8), ring, borderType=cv2.BORDER_REPLICATE).astype(bool)
+        edge = out & ~inner
+        inside_m = cv2.dilate(np.where(inner, height_m, np.float32(0.0)).astype(np.float32), ring)
+        with np.errstate(invalid="ignore"):
+            drop = edge & (inside_m > 0.0) & (raw_m < 0.5 * inside_m)
+        if not drop.any():
+            break
+        out &= ~drop
+    return out
+
+
 def _on_plane_where(points: np.ndarray, where: np.ndarray, K: np.ndarray, plane: TablePlane) -> np.ndarray:
     """``points`` (H, W, 3) with the pixels ``where`` replaced by where their rays meet ``plane``."""
     v, u = np.nonzero(where)
@@ -276,11 +304,14 @@ def segment(frame: RGBDFrame, table_z: float, p: PerceptionSettings) -> SceneMas
     points = camera_points(frame)
     plane = table_plane(frame, points, table_z, p)
     unknown = ~np.isfinite(frame.depth_m)  # no depth (a stereo camera's occlusions, out of range)
-    height = denoised(heights(points, plane), p.depth_median_px)
+    raw = heights(points, plane)
+    height = denoised(raw, p.depth_median_px)
     noise = table_noise_m(height, p.fit_stride_px)
     threshold = max(p.min_height_m, p.noise_k * noise)
     finite = np.isfinite(height)
     obj = _hysteresis(height, threshold, max(p.min_height_m, p.noise_k_low * noise))
+    if threshold > p.min_height_m:  # a noisy depth (an exact one keeps its edges)
+        obj = sharpened(obj, raw, height, p.edge_passes)
     table = finite & ~obj & ~unknown
     colour, table_rgb, spread = _colour_pixels(frame.rgb, table, p, unknown & ~obj)
     if colour.any():  # a flat part lies on the table: its points are already at the table plane
@@ -305,4 +336,4 @@ def segment(frame: RGBDFrame, table_z: float, p: PerceptionSettings) -> SceneMas
     )
 
 
-__all__ = ["SceneMask", "denoised", "segment", "height_above_table", "table_noise_m", "without_specks"]
+__all__ = ["SceneMask", "denoised", "segment", "sharpened", "height_above_table", "table_noise_m", "without_specks"]

@@ -150,3 +150,46 @@ def test_jaws_never_open_beyond_the_approach_opening_nor_shift_past_it(cell):
         world.remove_body(block)
     assert pose.opening_m == pytest.approx(0.05)
     assert np.allclose(pose.position_m[:2], [0.5, 0.0], atol=1e-3)
+
+
+def _grasp_height_under_noise(cell, sigma_m: float, spikes: int, seed: int) -> tuple[float, float]:
+    """(estimated, true) height of a 30 mm box between the jaws, from 5 fused frames of depth noise
+    ``sigma_m`` with ``spikes`` single pixels thrown 50 mm up (flying pixels)."""
+    import dataclasses
+
+    from pipeline.perception.fusion import fuse
+    from pipeline.perception.locate import height_between_jaws
+
+    settings, world, _ = cell
+    height, centre = 0.03, np.array([0.5, 0.0])
+    box = world.add_box((0.02, 0.03, height / 2), make_T(rot_z(0.2), [*centre, height / 2]), rgba=(0.7, 0.7, 0.7, 1))
+    try:
+        frame = world.capture()
+    finally:
+        world.remove_body(box)
+    rng = np.random.default_rng(seed)
+    frames = []
+    for _ in range(settings.perception.noisy_frames):
+        depth = frame.depth_m + rng.normal(0.0, sigma_m, frame.depth_m.shape)
+        vs, us = rng.integers(0, depth.shape[0], spikes), rng.integers(0, depth.shape[1], spikes)
+        depth[vs, us] -= 0.05
+        frames.append(dataclasses.replace(frame, depth_m=depth))
+    scene = segment(fuse(frames).frame, world.table_top_z, settings.perception)
+    estimate = height_between_jaws(scene, world.camera, centre, 0.2, 0.06, 0.02, settings.locate.height_sample_m)
+    return estimate, height
+
+
+@pytest.mark.parametrize("sigma_m", [0.002, 0.005, 0.008])
+def test_the_grasp_height_from_noisy_fused_depth_is_close_and_never_low(cell, sigma_m):
+    # The highest point of the 5 x 5 median of the fused height map: noise lifts it a little
+    # (about 0.35 sigma), it does not sink below the top, where the hand would meet the object.
+    for seed in range(3):
+        estimate, truth = _grasp_height_under_noise(cell, sigma_m, spikes=0, seed=seed)
+        assert truth - 0.0005 <= estimate <= truth + 0.5 * sigma_m
+
+
+def test_flying_pixels_do_not_raise_the_grasp_height(cell):
+    # 200 single pixels per frame thrown 50 mm above the surface: the median of the frames and the
+    # 5 x 5 median drop them.
+    estimate, truth = _grasp_height_under_noise(cell, 0.002, spikes=200, seed=7)
+    assert estimate <= truth + 0.002

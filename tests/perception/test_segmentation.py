@@ -177,3 +177,46 @@ def test_pixels_without_depth_are_left_to_colour():
         assert _iou(scene.mask.astype(bool), truth) > 0.9  # its colour still tells
     finally:
         world.close()
+
+
+def test_depth_edges_stay_sharp_under_noise():
+    # The 5 x 5 median that removes the noise is edge-preserving: the footprint of a 20 mm box from
+    # five fused frames at sigma 5 mm keeps its outline to about a pixel (a mean filter of that size
+    # would spread each edge over 2 px either side).
+    from pipeline.perception.fusion import fuse
+
+    world, settings = _world()
+    try:
+        half, centre, yaw = (0.03, 0.02), (0.5, 0.0), 0.4
+        world.add_box([*half, 0.01], make_T(rot_z(yaw), [*centre, 0.01]), rgba=(1, 1, 1, 1))
+        frame = world.capture()
+        truth = _footprint_px(world, centre, half, yaw)
+        rng = np.random.default_rng(3)
+        fused = fuse([_noisy(frame, 0.005, rng) for _ in range(settings.perception.noisy_frames)]).frame
+        mask = segment(fused, world.table_top_z, settings.perception).mask.astype(bool)
+        perimeter_px = 2 * (2 * half[0] + 2 * half[1]) / world.camera.metres_per_pixel(0.84)
+        wrong_px = int((mask ^ truth).sum())
+        assert wrong_px < 1.0 * perimeter_px
+    finally:
+        world.close()
+
+
+def test_edges_are_re_judged_only_under_a_noisy_depth():
+    world, _ = _world()
+    try:
+        world.add_box([0.03, 0.02, 0.01], make_T(rot_z(0.4), [0.5, 0.0, 0.01]), rgba=(1, 1, 1, 1))
+        frame = world.capture()
+        masks = [
+            segment(frame, world.table_top_z, load_settings(overrides=[f"perception.edge_passes={n}"]).perception).mask
+            for n in (0, 2)
+        ]
+        assert np.array_equal(masks[0], masks[1])  # an exact depth: untouched
+        rng = np.random.default_rng(4)
+        noisy = _noisy(frame, 0.005, rng)
+        grown, kept = (
+            segment(noisy, world.table_top_z, load_settings(overrides=[f"perception.edge_passes={n}"]).perception).mask
+            for n in (0, 2)
+        )
+        assert kept.sum() < grown.sum()
+    finally:
+        world.close()
