@@ -30,12 +30,14 @@ import numpy as np
 from ..errors import ConfigError
 from ..frames import invert_T, make_T, pose_error, rot_z, transform_points
 from ..perception.camera import PinholeCamera, model_camera
+from ..perception.fusion import fuse
 from ..perception.locate import R_WORLD_TCP_DOWN
 from ..robot.arm import Robot
 from ..robot.description import load_robot_description
 from ..settings import CalibrationSettings, Settings
 from ..sim.world import World
 from ..task.detector_box import work_pixel_size_m
+from ..task.sensing import capture_frames
 from .targets import Board, add_board, add_marker, place_board
 
 
@@ -303,6 +305,23 @@ def touch(robot: Robot, target_world: np.ndarray, clearance_m: float, hover_m: f
 # --- the whole check ---------------------------------------------------------------------------------
 
 
+MARKER_DEPTH_WINDOW = 0.5
+"""Share of a marker's side, centred on its found pixel, whose valid depths' median is its depth."""
+
+
+def marker_depth_m(depth_m: np.ndarray, uv: np.ndarray, side_px: float) -> float:
+    """Depth of a marker found at pixel ``uv``: the median of the valid depths (metres, (H, W), NaN
+    invalid) over the central :data:`MARKER_DEPTH_WINDOW` of its ``side_px`` square (a flat print:
+    one value when the depth is exact; a stereo camera's noise averaged over its pixels); NaN when
+    none is valid."""
+    h, w = depth_m.shape
+    u, v = (int(round(float(c))) for c in uv)
+    r = max(0, int(MARKER_DEPTH_WINDOW * side_px / 2.0))
+    patch = depth_m[max(0, v - r) : min(h, v + r + 1), max(0, u - r) : min(w, u + r + 1)]
+    valid = patch[np.isfinite(patch)]
+    return float(np.median(valid)) if valid.size else math.nan
+
+
 def run_check(settings: Settings, gui: bool = False) -> CalibrationReport:
     """Run the three measurements in a fresh world (seeded by ``calibration.seed``) and judge them."""
     c = settings.calibration
@@ -334,7 +353,8 @@ def run_check(settings: Settings, gui: bool = False) -> CalibrationReport:
         markers_true = marker_points(c, truth, table_z)
         for p in markers_true:
             add_marker(world, p, c.marker_size_m, c.marker_height_m)
-        frame = world.capture(model)
+        frames = capture_frames(world, model, settings)  # a noisy sensor: the cell's fused frames
+        frame = fuse(frames).frame if len(frames) > 1 else frames[0]
         side_px = c.marker_size_m / model.metres_per_pixel(float(model.position_m[2] - table_z))
         area = c.min_marker_area_fraction * side_px**2
         found_uv = find_markers(frame.gray, model.project(markers_true), area, c.marker_gray_max, c.marker_blob_pad_px)
@@ -343,7 +363,7 @@ def run_check(settings: Settings, gui: bool = False) -> CalibrationReport:
             if uv is None:
                 markers.append(MarkerResult(p_true, None, None, None))
                 continue
-            depth = float(frame.depth_m[int(round(uv[1])), int(round(uv[0]))])
+            depth = marker_depth_m(frame.depth_m, uv, side_px)
             p_dep = model.deproject(uv, depth)
             markers.append(MarkerResult(p_true, uv, p_dep, touch(robot, p_dep, c.touch_clearance_m, c.touch_hover_m)))
         usable = [v for v in views if v.corners_px is not None]

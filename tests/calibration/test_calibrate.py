@@ -9,7 +9,7 @@ import sys
 import numpy as np
 import pytest
 
-from pipeline.calibration.check import intrinsics_rel_error, label_corners
+from pipeline.calibration.check import intrinsics_rel_error, label_corners, marker_depth_m
 from pipeline.calibration.targets import Board
 from pipeline.cli import main
 from pipeline.frames import make_T, pose_error, rot_z, transform_points
@@ -37,8 +37,10 @@ def run_cli(*args: str) -> subprocess.CompletedProcess:
 
 
 @pytest.mark.slow
-def test_calibration_passes_on_the_default_config(tmp_path):
-    proc = run_cli("--json", "--out", str(tmp_path))
+@pytest.mark.parametrize("sensor", ["ideal", "d435"])
+def test_calibration_passes_on_the_default_config(tmp_path, sensor):
+    # Under the D435 the markers' depth is the median over their middle of the fused frames.
+    proc = run_cli("--json", "--out", str(tmp_path), "--set", f"scene.camera.sensor={sensor}")
     assert proc.returncode == 0, proc.stderr
     out = json.loads(proc.stdout)  # exactly one JSON object on stdout
     assert REQUIRED_KEYS <= set(out)
@@ -93,3 +95,14 @@ def test_error_measures():
     assert intrinsics_rel_error(K2, K) == pytest.approx(0.01)
     dt, dr = pose_error(make_T(rot_z(np.radians(0.5)), [0.01, 0, 0]), np.eye(4))
     assert dt == pytest.approx(0.01) and dr == pytest.approx(np.radians(0.5))
+
+
+def test_a_markers_depth_is_the_median_of_its_valid_middle():
+    rng = np.random.default_rng(0)
+    depth = np.full((60, 60), 0.84) + rng.normal(0.0, 0.002, (60, 60))
+    depth[28:32, 28:32] = np.nan  # holes are skipped
+    depth[25, 25] = 0.5  # a flying pixel does not move it
+    assert abs(marker_depth_m(depth, np.array([30.0, 30.0]), side_px=13.0) - 0.84) < 0.0006
+    assert np.isnan(marker_depth_m(np.full((20, 20), np.nan), np.array([10.0, 10.0]), side_px=13.0))
+    exact = np.full((20, 20), 0.8398)
+    assert marker_depth_m(exact, np.array([10.2, 9.7]), side_px=13.0) == 0.8398
