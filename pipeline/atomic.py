@@ -142,6 +142,18 @@ def _atomic(path: Path, write: Callable[[Path], object]) -> Path:
     return path
 
 
+def remove_temporaries(folder: str | Path) -> list[Path]:
+    """Remove the temporary files of atomic writes that never finished in ``folder`` (``.<name>.*``,
+    left by a process killed mid-write: never a complete file). Returns those removed."""
+    removed = []
+    for p in Path(folder).glob(".*"):
+        target = p.name[1:].rsplit(".", 2)[0] if p.name.count(".") >= 3 else ""
+        if p.is_file() and target:
+            p.unlink(missing_ok=True)
+            removed.append(p)
+    return removed
+
+
 def write_bytes(path: str | Path, data: bytes) -> Path:
     """Atomically write ``data`` to ``path``."""
     return _atomic(Path(path), lambda tmp: tmp.write_bytes(data))

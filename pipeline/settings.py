@@ -11,6 +11,7 @@ names the key and the allowed range.
 
 from __future__ import annotations
 
+import copy
 import math
 import reprlib
 from pathlib import Path
@@ -1163,13 +1164,52 @@ def load_settings(
     defaults = default_config() if defaults is None else Path(defaults)
     data = _read_yaml(defaults)
     _canonical_keys(data)
+    user: dict[str, Any] = {}
     if path is not None and Path(path).resolve() != defaults.resolve():
         user = _read_yaml(Path(path))
         _canonical_keys(user)
-        _merge(data, user)
+    merged = copy.deepcopy(data)
+    _merge(merged, user)
+    for item in overrides:
+        _apply_override(merged, item)
+    cell = _robot_cell(merged)
+    if not cell:
+        return validate_settings(merged)
+    # The robot's own cell (its table, camera, place spot) sits between the defaults and the user's.
+    _merge(data, cell)
+    _merge(data, user)
     for item in overrides:
         _apply_override(data, item)
     return validate_settings(data)
+
+
+def _robot_cell(data: dict[str, Any]) -> dict[str, Any]:
+    """The ``cell`` overrides of the robot spec that ``data`` names (``robot.description``), as a
+    nested mapping (dotted keys split); empty when there are none or the spec cannot be read (the
+    robot's loader, :mod:`pipeline.robot.spec`, reports a bad spec when the robot is built)."""
+    robot = data.get("robot")
+    description = robot.get("description") if isinstance(robot, dict) else None
+    if not isinstance(description, str):
+        return {}
+    path = resources.locate(description)
+    try:
+        spec = parse_yaml(read_text_file(path, "robot description")) if path.is_file() else None
+    except (ConfigError, yaml.YAMLError):
+        return {}
+    cell = spec.get("cell") if isinstance(spec, dict) else None
+    if not isinstance(cell, dict):
+        return {}
+    nested: dict[str, Any] = {}
+    for key, value in cell.items():
+        *parts, last = str(key).split(".")
+        node = nested
+        for part in parts:
+            child = node.setdefault(part, {})
+            if not isinstance(child, dict):
+                raise ConfigError(f"robot description {path.name}: cell.{key}: {part} is not a section")
+            node = child
+        node[last] = copy.deepcopy(value)
+    return nested
 
 
 def validate_settings(data: dict[str, Any]) -> Settings:

@@ -216,3 +216,14 @@ def test_ctrl_c_right_after_the_temporary_file_is_created_leaves_nothing(tmp_pat
     with pytest.raises(KeyboardInterrupt):
         atomic.write_text(tmp_path / "report.json", "{}")
     assert list(tmp_path.iterdir()) == []
+
+
+def test_the_temporaries_of_cut_off_writes_are_removed_and_nothing_else(tmp_path):
+    from pipeline.atomic import remove_temporaries
+
+    (tmp_path / "a_1.json").write_text("{}")
+    (tmp_path / ".a_2.json.k3j_x9.json").write_text("{")  # a write cut off by a kill
+    (tmp_path / ".gitignore").write_text("*")
+    removed = remove_temporaries(tmp_path)
+    assert [p.name for p in removed] == [".a_2.json.k3j_x9.json"]
+    assert sorted(p.name for p in tmp_path.iterdir()) == [".gitignore", "a_1.json"]

@@ -33,9 +33,8 @@ from ..perception.camera import PinholeCamera, model_camera
 from ..perception.fusion import fuse
 from ..perception.locate import R_WORLD_TCP_DOWN
 from ..robot.arm import Robot
-from ..robot.description import load_robot_description
 from ..settings import CalibrationSettings, Settings
-from ..sim.world import World
+from ..task.cell import open_cell
 from ..task.detector_box import work_pixel_size_m
 from ..task.sensing import capture_frames
 from .targets import Board, add_board, add_marker, place_board
@@ -333,11 +332,11 @@ def run_check(settings: Settings, gui: bool = False) -> CalibrationReport:
         update={"camera": settings.scene.camera.model_copy(update={"supersample": c.supersample})}
     )
     with (
-        World(scene, np.random.default_rng(c.seed), gui=gui) as world,
+        open_cell(settings, np.random.default_rng(c.seed), gui=gui, visuals=True, scene=scene) as cell,
         tempfile.TemporaryDirectory(prefix="pickdemo_calibrate_") as tmp,
     ):
+        world, robot = cell.world, cell.robot
         truth = world.camera
-        robot = Robot(world, load_robot_description(settings.robot.description), settings.robot)
         board = add_board(
             world, c.board_squares, c.board_square_m, c.board_thickness_m, c.board_texture_px_per_square, Path(tmp)
         )

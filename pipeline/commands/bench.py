@@ -10,7 +10,15 @@ from typing import TYPE_CHECKING
 from ..atomic import check_output_dir
 from ..errors import EXIT_OK, EXIT_TASK_FAILED, InputError
 from ..settings import ASSET_SOURCES, LAYOUTS
-from .common import add_config_arguments, add_cycle_set_arguments, cycle_set_from, info, print_json, settings_from
+from .common import (
+    add_config_arguments,
+    add_cycle_set_arguments,
+    add_robot_argument,
+    cycle_set_from,
+    info,
+    print_json,
+    settings_from,
+)
 
 NAME = "bench"
 HELP = "run many seeded pick cycles (objects x trials) in parallel and summarise them"
@@ -22,6 +30,7 @@ EXIT_INTERRUPTED = 130  # Ctrl-C, as cli.main returns it
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     add_config_arguments(p)
+    add_robot_argument(p)
     add_cycle_set_arguments(p)
     p.add_argument(
         "--workers",

@@ -20,7 +20,7 @@ from ..calibration.check import CalibrationReport, run_check
 from ..errors import EXIT_OK, EXIT_TASK_FAILED
 from ..frames import transform_points
 from ..runs import runlog
-from .common import add_config_arguments, info, print_json, require_display, settings_from
+from .common import add_config_arguments, add_robot_argument, info, print_json, require_display, settings_from
 
 NAME = "calibrate"
 HELP = "check camera intrinsics, extrinsics, deprojection and TCP touch accuracy against the simulator"
@@ -47,6 +47,7 @@ TEXT_SCALE = 0.45
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     add_config_arguments(p)
+    add_robot_argument(p)
     p.add_argument(
         "--out", metavar="DIR", help="folder for report.json and calibration.png (default logs/calibrate_<UTC time>/)"
     )

@@ -28,6 +28,16 @@ def add_config_arguments(p: argparse.ArgumentParser) -> None:
     )
 
 
+def add_robot_argument(p: argparse.ArgumentParser) -> None:
+    """``--robot NAME|PATH``: a shipped robot (``robots/NAME.yaml``) or a robot YAML of one's own."""
+    p.add_argument(
+        "--robot",
+        metavar="NAME|PATH",
+        default=None,
+        help="the robot: a shipped one (panda, the default; ur5, xarm7) or a robot YAML (docs/robots.md)",
+    )
+
+
 def add_cycle_set_arguments(p: argparse.ArgumentParser) -> None:
     """``--objects``, ``--trials`` and ``--first-seed``: which cycles a bench runs (see :func:`cycle_set_from`)."""
     p.add_argument(
@@ -105,6 +115,10 @@ def add_binarize_argument(p: argparse.ArgumentParser) -> None:
 def settings_from(args: argparse.Namespace) -> Settings:
     """Settings from ``--config``, ``--set`` and ``--binarize`` where given (ConfigError on bad input)."""
     overrides = list(args.overrides)
+    if getattr(args, "robot", None) is not None:
+        from ..robot.spec import robot_path
+
+        overrides.insert(0, f"robot.description={robot_path(args.robot)}")
     if getattr(args, "binarize", None) is not None:
         overrides.append(f"detector.binarization={args.binarize}")
     return load_settings(args.config, overrides)

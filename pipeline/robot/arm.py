@@ -167,6 +167,10 @@ class Robot:
         for a, c in self.description.disabled_collision_pairs():
             if a in links and c in links:
                 b.setCollisionFilterPair(self.body, self.body, links[a], links[c], 0)
+        # The base is mounted on the table: its mesh may dip a few millimetres into the top (the
+        # UR5's by 3 mm), which is no contact the cycle made.
+        for link in self._mounted_links():
+            b.setCollisionFilterPair(self.body, self.world.table_id, link, -1, 0)
         for j in self.fingers:
             b.changeDynamics(
                 self.body,
@@ -175,6 +179,17 @@ class Robot:
                 rollingFriction=s.finger_rolling_friction,
                 spinningFriction=s.finger_spinning_friction,
             )
+
+    def _mounted_links(self) -> list[int]:
+        """PyBullet indices of the links fixed rigidly to the base (the base itself is -1)."""
+        b, out = self.world.bullet, [-1]
+        fixed = {-1}
+        for j in range(b.getNumJoints(self.body)):
+            info = b.getJointInfo(self.body, j)
+            if info[2] == b.JOINT_FIXED and info[16] in fixed:
+                fixed.add(j)
+                out.append(j)
+        return out
 
     def _mimic(self) -> tuple[str, str, float] | None:
         """(leader, follower, multiplier) when the URDF makes one finger joint ``<mimic>`` the other."""
@@ -292,6 +307,11 @@ class Robot:
         lo = (min(l0[0], l1[0], l2[0]), min(l0[1], l1[1], l2[1]), min(l0[2], l1[2], l2[2]))
         hi = (max(h0[0], h1[0], h2[0]), max(h0[1], h1[1], h2[1]), max(h0[2], h1[2], h2[2]))
         return lo, hi
+
+    def link_aabbs(self) -> dict[str, tuple[tuple[float, float, float], tuple[float, float, float]]]:
+        """Each link's collision box, (lower, upper) corners, world frame, m, by link name."""
+        get, body = self._get_aabb, self.body
+        return {name: tuple(map(tuple, get(body, index))) for name, index in self.index.links.items()}  # type: ignore[misc]
 
     def touching(self) -> set[tuple[int, int]]:
         """Distinct (robot link, other body) pairs in contact after the last step (cheaper than

@@ -1,104 +1,55 @@
-"""Robot descriptions: ``robots/<name>.yaml`` plus the URDF it names, loaded through yourdfpy.
+"""Robot descriptions: a robot spec (:mod:`pipeline.robot.spec`) made into one URDF, loaded through yourdfpy.
 
-The YAML (:class:`RobotSpec`) names the links and joints the pipeline uses, the home pose, the
-joint limits and the finger contact settings. The URDF comes from an installed pip distribution
-(``example-robot-data`` for the Panda): ``package://`` paths are resolved from that distribution,
-never from the working directory, and no mesh is copied into this repository.
+The arm's URDF comes from an installed pip distribution (``example-robot-data``) or a file:
+``package://`` paths are resolved from that distribution (or the spec's ``package_dir``), never
+from the working directory, and no mesh is copied into this repository. A generated gripper
+(:mod:`pipeline.robot.parallel_gripper`) is added to the arm's URDF on its flange link.
 
-:func:`load_description` parses and validates the URDF with yourdfpy, checks that every name in the
-spec exists, and returns a :class:`Description` holding the yourdfpy model (for forward kinematics
-and geometry) and the URDF text with absolute mesh paths (for PyBullet).
+:func:`load_description` composes and validates the URDF with yourdfpy, checks that every name in
+the spec exists, and returns a :class:`Description` holding the yourdfpy model (for forward
+kinematics and geometry) and the URDF text with absolute mesh paths (for PyBullet and Pinocchio).
 """
 
 from __future__ import annotations
 
 import functools
 import importlib.metadata
+import io
 from dataclasses import dataclass
 from pathlib import Path
 
-import numpy as np
-import yaml
 import yourdfpy
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
 from ..errors import ConfigError
 from ..resources import locate
-from ..settings import parse_yaml, read_text_file, yaml_problem
+from . import parallel_gripper
+from .spec import ParallelGripperSpec, RobotSpec, load_spec
 
 PACKAGE_PREFIX = "package://"
 
 
-class RobotSpec(BaseModel):
-    """The contents of ``robots/<name>.yaml`` (angles in degrees at this edge, SI otherwise)."""
-
-    model_config = ConfigDict(extra="forbid", frozen=True)
-
-    name: str
-    distribution: str = Field(description="pip distribution holding the URDF and meshes")
-    share_dir: str = Field(description="folder inside the distribution that package://<name>/ maps to")
-    urdf: str = Field(description="URDF path relative to share_dir")
-    srdf: str | None = Field(
-        None, description="SRDF path relative to share_dir: link pairs never checked for self-collision"
-    )
-    base_link: str
-    hand_link: str
-    tcp_link: str
-    arm_joints: tuple[str, ...]
-    finger_joints: tuple[str, ...]
-    home_deg: tuple[float, ...]
-    max_velocity_rad_s: tuple[float, ...]
-    max_acceleration_rad_s2: tuple[float, ...]
-    max_jerk_rad_s3: tuple[float, ...]
-    max_arm_force_scale: float = Field(gt=0.0, le=1.0)
-    finger_lateral_friction: float = Field(ge=0.0)
-    finger_rolling_friction: float = Field(ge=0.0)
-    finger_spinning_friction: float = Field(ge=0.0)
-    finger_speed_m_s: float = Field(gt=0.0)
-    grip_force_n: float = Field(gt=0.0)
-
-    @model_validator(mode="after")
-    def _check_lengths(self) -> RobotSpec:
-        n = len(self.arm_joints)
-        for key in ("home_deg", "max_velocity_rad_s", "max_acceleration_rad_s2", "max_jerk_rad_s3"):
-            if len(getattr(self, key)) != n:
-                raise ValueError(f"{key}: needs {n} values, one per arm joint")
-        if len(self.finger_joints) != 2:
-            raise ValueError("finger_joints: needs the two finger joints")
-        return self
-
-    @property
-    def home_rad(self) -> np.ndarray:
-        """(n_arm,) home pose, radians."""
-        return np.radians(np.asarray(self.home_deg, dtype=float))
-
-
-def load_spec(path: str | Path) -> RobotSpec:
-    """Read and validate a robot YAML (a relative path names a shipped description, ``robots/panda.yaml``,
-    or else a file relative to the current directory: :func:`pipeline.resources.locate`)."""
-    path = locate(path)
-    if not path.is_file():
-        raise ConfigError(f"robot description not found: {path}")
-    try:
-        return RobotSpec.model_validate(parse_yaml(read_text_file(path, "robot description")) or {})
-    except ValidationError as err:
-        first = err.errors()[0]
-        loc = ".".join(str(p) for p in first["loc"])
-        raise ConfigError(f"{path.name}: {loc}: {first['msg'].removeprefix('Value error, ')}") from None
-    except yaml.YAMLError as exc:
-        raise ConfigError(f"robot description {path} {yaml_problem(exc)}") from None
-
-
 def share_root(spec: RobotSpec) -> Path:
-    """The installed folder ``package://`` URIs resolve into (``.../share/<package>``)."""
+    """The folder ``package://`` URIs resolve into: ``.../share/<package>`` of the arm's pip
+    distribution, or for a file URDF ``arm.package_dir`` (default: the URDF's folder's parent)."""
+    arm = spec.arm
+    if arm.distribution is None or arm.share_dir is None:
+        root = Path(arm.package_dir) if arm.package_dir else Path(arm.urdf).parent.parent
+        if not root.is_dir():
+            raise ConfigError(f"robot {spec.name}: package folder not found: {root}")
+        return root
     try:
-        dist = importlib.metadata.distribution(spec.distribution)
+        dist = importlib.metadata.distribution(arm.distribution)
     except importlib.metadata.PackageNotFoundError:
-        raise ConfigError(f"robot {spec.name}: pip distribution {spec.distribution!r} is not installed") from None
-    root = Path(str(dist.locate_file(spec.share_dir)))
+        raise ConfigError(f"robot {spec.name}: pip distribution {arm.distribution!r} is not installed") from None
+    root = Path(str(dist.locate_file(arm.share_dir)))
     if not root.is_dir():
-        raise ConfigError(f"robot {spec.name}: {spec.share_dir} not found in {spec.distribution}")
+        raise ConfigError(f"robot {spec.name}: {arm.share_dir} not found in {arm.distribution}")
     return root
+
+
+def arm_file(spec: RobotSpec, root: Path, relative: str) -> Path:
+    """A file the arm names (``urdf``, ``srdf``): inside ``root`` for a distribution, else as given."""
+    return root / relative if spec.arm.distribution is not None else Path(relative)
 
 
 def resolve_package_uri(uri: str, root: Path) -> str:
@@ -129,7 +80,7 @@ class Description:
         """Link pairs the SRDF excludes from self-collision checks (adjacent or never in contact)."""
         if self.spec.srdf is None:
             return []
-        path = self.root / self.spec.srdf
+        path = arm_file(self.spec, self.root, self.spec.srdf)
         if not path.is_file():
             raise ConfigError(f"robot {self.spec.name}: SRDF not found: {path}")
         import xml.etree.ElementTree as ET
@@ -152,28 +103,35 @@ class Description:
 
 
 def load_description(spec: RobotSpec) -> Description:
-    """Load, resolve and validate the URDF a spec names.
+    """Load, compose and validate the robot a spec names: the arm's URDF, with a generated gripper
+    (``gripper: kind: parallel``) added on its flange link by the mount.
 
     Raises:
         ConfigError: the distribution or a file is missing, the URDF is invalid, or a name in the
             spec is not in the URDF, or a velocity limit exceeds the URDF's.
     """
     root = share_root(spec)
-    path = root / spec.urdf
+    path = arm_file(spec, root, spec.arm.urdf)
     if not path.is_file():
         raise ConfigError(f"robot {spec.name}: URDF not found: {path}")
+    xml = _composed_xml(spec, path)
+
+    def resolve(fname: str) -> str:
+        out = resolve_package_uri(fname, root)
+        return out if Path(out).is_absolute() else str(path.parent / out)
+
     try:
         urdf = yourdfpy.URDF.load(
-            str(path),
+            io.BytesIO(xml),
             build_scene_graph=True,
             load_meshes=False,
             build_collision_scene_graph=False,
-            filename_handler=lambda fname: resolve_package_uri(fname, root),
+            filename_handler=resolve,
         )
     except Exception as exc:  # yourdfpy raises lxml and ValueError alike
         raise ConfigError(f"robot {spec.name}: cannot parse {path.name}: {exc}") from None
     for geometry in _mesh_geometries(urdf):
-        geometry.filename = resolve_package_uri(geometry.filename, root)
+        geometry.filename = resolve(geometry.filename)
     if not urdf.validate():
         raise ConfigError(f"robot {spec.name}: URDF invalid: {'; '.join(urdf.errors)}")
     missing = [m.filename for m in _mesh_geometries(urdf) if not Path(m.filename).is_file()]
@@ -181,6 +139,36 @@ def load_description(spec: RobotSpec) -> Description:
         raise ConfigError(f"robot {spec.name}: mesh not found: {missing[0]}")
     _check_names(spec, urdf)
     return Description(spec=spec, urdf=urdf, urdf_xml=_xml_text(urdf), root=root)
+
+
+def _composed_xml(spec: RobotSpec, path: Path) -> bytes:
+    """The arm's URDF text with the generated gripper (if any) mounted on its flange link, and a
+    negligible mass on every link without one (a frame such as ``world`` or ``link_eef``)."""
+    from lxml import etree
+
+    try:
+        tree = etree.parse(str(path), parser=etree.XMLParser(remove_blank_text=True))
+    except (etree.XMLSyntaxError, OSError) as exc:
+        raise ConfigError(f"robot {spec.name}: cannot parse {path.name}: {exc}") from None
+    robot = tree.getroot()
+    for link in robot.iter("link"):
+        if link.find("inertial") is None:  # PyBullet would make it 1 kg (a frame: tool0, link_eef)
+            for element in parallel_gripper.frame_inertial():
+                link.append(element)
+    gripper = spec.gripper
+    if isinstance(gripper, ParallelGripperSpec):
+        flange = spec.arm.flange_link
+        names = {link.get("name") for link in robot.iter("link")}
+        if flange not in names:
+            raise ConfigError(f"robot {spec.name}: arm.flange_link {flange!r} not in the URDF")
+        clash = names & {parallel_gripper.BASE_LINK, parallel_gripper.TCP_LINK}
+        if clash:
+            raise ConfigError(f"robot {spec.name}: the arm's URDF already has a link {sorted(clash)[0]!r}")
+        assert flange is not None
+        rpy = parallel_gripper.rpy_rad(spec.mount.rpy_deg)
+        for element in parallel_gripper.gripper_links(gripper, flange, spec.mount.xyz_m, rpy):
+            robot.append(element)
+    return etree.tostring(robot, xml_declaration=True, encoding="utf-8")
 
 
 def _mesh_geometries(urdf: yourdfpy.URDF):
@@ -228,6 +216,7 @@ def _cached_description(path: str, mtime_ns: int, size: int) -> Description:
 __all__ = [
     "RobotSpec",
     "Description",
+    "arm_file",
     "load_spec",
     "load_description",
     "load_robot_description",

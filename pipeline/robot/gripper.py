@@ -105,6 +105,27 @@ def _hand_points_tcp(desc: Description) -> np.ndarray:
     return np.vstack(out)
 
 
+TCP_CENTRE_TOLERANCE_M = 0.002
+"""How far off the middle between the open pads, along the closing axis, a TCP may lie."""
+
+
+def _check_tcp(robot: str, tcp_link: str, hi: np.ndarray, lo: np.ndarray, pad_below: float, pad_length: float) -> None:
+    """ConfigError unless the TCP lies between the open pads: midway along the closing axis, across
+    the pads' width, and along their length (the pads' (8, 3) corners ``hi``, ``lo`` in the TCP frame)."""
+    mid_y = (hi[:, 1].min() + lo[:, 1].max()) / 2.0
+    x_lo, x_hi = max(hi[:, 0].min(), lo[:, 0].min()), min(hi[:, 0].max(), lo[:, 0].max())
+    where = None
+    if not 0.0 <= pad_below <= pad_length:
+        ahead = pad_below - pad_length if pad_below > pad_length else -pad_below
+        where = f"{1e3 * ahead:.0f} mm {'behind' if pad_below > pad_length else 'past'} the pads along the approach"
+    elif abs(mid_y) > TCP_CENTRE_TOLERANCE_M:
+        where = f"{1e3 * abs(mid_y):.1f} mm off the middle between the pads"
+    elif not x_lo <= 0.0 <= x_hi:
+        where = "beside the pads, across their width"
+    if where is not None:
+        raise ConfigError(f"robot {robot}: the TCP ({tcp_link}) is off the fingers: {where}")
+
+
 def gripper_geometry(desc: Description) -> GripperGeometry:
     """Measure the gripper from the URDF (yourdfpy collision geometry).
 
@@ -123,9 +144,13 @@ def gripper_geometry(desc: Description) -> GripperGeometry:
     hi, lo = (c0, c1) if c0[:, 1].mean() > c1[:, 1].mean() else (c1, c0)
     opening = float(hi[:, 1].min() - lo[:, 1].max())
     if opening <= 0.0:
-        raise ConfigError(f"robot {spec.name}: finger pads do not leave a gap at full opening")
+        raise ConfigError(
+            f"robot {spec.name}: the gripper cannot open: its pads leave no gap with the finger joints at their "
+            f"upper limits ({', '.join(f'{t:g}' for t in travel)} m)"
+        )
     desc.urdf.update_cfg({j: 0.0 for j in desc.urdf.actuated_joint_names})
     pad_below = float(max(c0[:, 2].max(), c1[:, 2].max()))
+    _check_tcp(spec.name, spec.tcp_link, hi, lo, pad_below, float(s0[2]))
     hand = _hand_points_tcp(desc)
     return GripperGeometry(
         max_opening_m=opening,

@@ -277,6 +277,7 @@ def run_bench(
         interrupted = True
         wall_s = clock.elapsed()
     with sigint_ignored():  # a second Ctrl-C must not lose the summary
+        atomic.remove_temporaries(trial_dir)  # a write cut off mid-way (its process killed)
         loaded = [(t.key, r) for t in trials if (r := load_trial(trial_dir / f"{t.key}.json", t)) is not None]
         summary = summarise([r for _, r in loaded]) | {
             "out": str(out),

@@ -23,6 +23,7 @@ from .. import atomic
 from ..task.clear import ClearResult
 from . import runlog
 from .pages.run_page import write_run_page
+from .report import robot_json
 
 SHEET_TILE_PX = 360
 """Height of one pick's picture on the contact sheet, pixels."""
@@ -39,6 +40,7 @@ def build_clear_report(r: ClearResult, log_dir: Path | None, wall_s: float) -> d
         "success": bool(r.objects) and len(r.cleared) == len(r.objects),
         "layout": r.layout,
         "seed": r.seed,
+        "robot": robot_json(r.settings),
         "objects": r.objects,
         "end_reason": r.end_reason,
         "failure_reason": None if bool(r.objects) and len(r.cleared) == len(r.objects) else r.end_reason,

@@ -56,6 +56,9 @@ def parse_grid(spec: str, settings: Settings) -> list[Condition]:
     for text in (v.strip() for v in values.split(",")):
         if not text:
             raise InputError(f"--grid {spec!r}: an empty value between commas")
+        if key == ROBOT_KEY:
+            out.append(_robot_condition(data, text, out))
+            continue
         try:
             trial = validate_settings(with_values(data, [(key, parse_yaml(text))]))
         except (ConfigError, KeyError, TypeError) as exc:
@@ -66,6 +69,27 @@ def parse_grid(spec: str, settings: Settings) -> list[Condition]:
             raise InputError(f"--grid: {name} given twice")
         out.append(Condition(name, ((key, value),)))
     return out
+
+
+ROBOT_KEY = "robot"
+"""``--grid robot=panda,ur5,...``: one condition per robot (a shipped name or a spec path)."""
+
+
+def _robot_condition(data: dict, text: str, before: list[Condition]) -> Condition:
+    """The condition of one robot of ``--grid robot=...``: its spec file and its cell's overrides
+    (in a grid the robot's cell is set over the configuration, ``--set`` included)."""
+    from ..robot.spec import load_spec, robot_path
+
+    try:
+        path = robot_path(text)
+        pairs: list[tuple[str, Any]] = [("robot.description", path), *load_spec(path).cell.items()]
+        validate_settings(with_values(data, pairs))
+    except (ConfigError, KeyError, TypeError) as exc:
+        raise InputError(f"--grid robot={text}: {exc}") from None
+    name = f"{ROBOT_KEY}={text}"
+    if any(c.name == name for c in before):
+        raise InputError(f"--grid: {name} given twice")
+    return Condition(name, tuple(pairs))
 
 
 def with_values(data: dict, pairs: Iterable[tuple[str, Any]]) -> dict:

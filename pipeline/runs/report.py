@@ -19,6 +19,7 @@ from typing import Any
 import numpy as np
 
 from .. import atomic
+from ..settings import Settings
 from ..task.cycle import Attempt, CycleResult
 from . import runlog
 from .pages.run_page import write_run_page
@@ -78,6 +79,19 @@ def _perception_json(r: CycleResult) -> dict[str, Any] | None:
     }
 
 
+def robot_json(settings: Settings) -> dict[str, Any]:
+    """Which robot ran: its name, spec file, gripper kind and arm joints (``report.json``)."""
+    from ..robot.spec import load_spec
+
+    spec = load_spec(settings.robot.description)
+    return {
+        "name": spec.name,
+        "spec": settings.robot.description,
+        "gripper": spec.gripper.kind,
+        "arm_joints": list(spec.arm_joints),
+    }
+
+
 def build_report(r: CycleResult, log_dir: Path | None, wall_s: float) -> dict[str, Any]:
     """The run report as a JSON-ready dict."""
     score = r.score.to_json() if r.score is not None else None
@@ -93,6 +107,7 @@ def build_report(r: CycleResult, log_dir: Path | None, wall_s: float) -> dict[st
         "faults": list(r.settings.faults.active_names()),
         "object": r.object_name,
         "seed": r.seed,
+        "robot": robot_json(r.settings),
         "grasp": _grasp_json(r),
         "perception": _perception_json(r),
         "place_target_xy_m": list(r.settings.task.place_pose.xy_m),

@@ -45,10 +45,10 @@ from ..perception.fusion import fuse
 from ..perception.locate import GraspPose, fold_yaw, locate
 from ..perception.segmentation import segment
 from ..robot.arm import Robot
-from ..robot.description import load_robot_description
 from ..settings import Settings
 from ..sim.world import World
 from . import faults
+from .cell import open_cell
 from .clutter import ObjectGrasp, grasps_per_object, hand_clear, split_objects, touching_split
 from .detection import chosen_box_xy
 from .plan import CyclePlan, place_tcp_target, plan_cycle
@@ -170,11 +170,9 @@ def run_clear(
     t = result.timings_s
     t0 = time.perf_counter()
     assets = [resolve(ref, settings.objects) for ref in object_refs]
-    description = load_robot_description(settings.robot.description)
-    world = World(settings.scene, np.random.default_rng(seed))
+    cell = open_cell(settings, np.random.default_rng(seed), visuals=on_step is not None)
+    world, robot = cell.world, cell.robot
     try:
-        robot = Robot(world, description, settings.robot, visuals=on_step is not None)
-        robot.kinematics  # noqa: B018  (built once: a setup cost)
         the_bin = add_bin(world, c)
         scene_objects = spawn_scene(world, assets, layout, settings.objects, c)
         bodies = {o.body_id: getattr(o.asset, "name", str(o.body_id)) for o in scene_objects.objects}

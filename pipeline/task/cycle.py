@@ -29,10 +29,10 @@ from ..perception.fusion import Fused, fuse
 from ..perception.locate import GraspPose, fold_yaw, locate
 from ..perception.segmentation import SceneMask, segment
 from ..robot.arm import Robot
-from ..robot.description import load_robot_description
 from ..settings import DetectorSettings, LocateSettings, Settings
 from ..sim.world import World
 from . import faults
+from .cell import open_cell
 from .clutter import hand_clear, object_footprint
 from .detection import chosen_box_xy, detect_grasp
 from .plan import place_tcp_target, plan_cycle
@@ -188,12 +188,10 @@ def run_cycle(
     with _timed(t, "setup"):
         asset = resolve(ref, settings.objects)
         result.object_name = getattr(asset, "name", ref)
-        description = load_robot_description(settings.robot.description)
-    world = World(settings.scene, rng, gui=gui)
+        cell = open_cell(settings, rng, gui=gui, visuals=on_step is not None)
+    world, robot = cell.world, cell.robot
     try:
         with _timed(t, "setup"):
-            robot = Robot(world, description, settings.robot, visuals=gui or on_step is not None)
-            robot.kinematics  # noqa: B018  (Pinocchio's model, built once here: a setup cost, not a plan cost)
             result.joint_names = list(robot.spec.arm_joints)
             obj: SpawnedObject = spawn(world, asset, settings.objects)
             faults.apply_to_world(world, robot, obj.body_id, settings.faults)

@@ -117,3 +117,46 @@ def test_unreachable_target_reports_its_error(panda):
     assert dp > 0.5
     assert np.all(q >= kin.lower) and np.all(q <= kin.upper)
     assert kin.reach(T, desc.spec.home_rad, ROBOT) is None
+
+
+@pytest.fixture(scope="module", params=["panda", "ur5", "xarm7"])
+def arm(request):
+    desc = load_robot_description(f"robots/{request.param}.yaml")
+    return desc, Kinematics(desc, ROBOT)
+
+
+def test_every_arm_fk_matches_yourdfpy(arm):
+    desc, kin = arm
+    for q in np.random.default_rng(12).uniform(kin.lower, kin.upper, size=(200, kin.n)):
+        dp, dr = pose_error(kin.fk(q), _yourdfpy_fk(desc, q))
+        assert dp <= 1e-9 and dr <= 1e-9
+
+
+def test_every_arm_ik_round_trips_over_its_workspace(arm):
+    # Random configurations -> their TCP pose -> IK, warm-started near them and cold from home.
+    desc, kin = arm
+    assert tuple(kin.model.names[1:]) == desc.spec.arm_joints
+    rng = np.random.default_rng(6)
+    cold_misses = 0
+    for q_true in rng.uniform(kin.lower, kin.upper, size=(30, kin.n)):
+        T = kin.fk(q_true)
+        near = np.clip(q_true + rng.uniform(-0.05, 0.05, kin.n), kin.lower, kin.upper)
+        q, dp, dr = kin.ik(T, near, TOL_M, TOL_RAD, ITERS)
+        assert dp <= TOL_M and dr <= TOL_RAD
+        q, dp, dr = kin.ik(T, kin.home, TOL_M, TOL_RAD, ITERS, RESTARTS)
+        cold_misses += not (dp <= TOL_M and dr <= TOL_RAD)
+        assert np.all(q >= kin.lower) and np.all(q <= kin.upper)
+    assert cold_misses <= 1
+
+
+def test_every_arm_reaches_the_view_top_down_from_home(arm):
+    # The cell's work: top-down TCP poses over the camera's view at grasp heights, IK from home.
+    from pipeline.frames import make_T, rot_z
+    from pipeline.perception.locate import R_WORLD_TCP_DOWN
+
+    desc, kin = arm
+    for x in (0.32, 0.5, 0.68):
+        for y in (-0.18, 0.0, 0.18):
+            for yaw in (-1.2, 0.0, 1.2):
+                T = make_T(rot_z(yaw) @ R_WORLD_TCP_DOWN, [x, y, 0.02])
+                assert kin.reach(T, desc.spec.home_rad, ROBOT) is not None, (x, y, yaw)

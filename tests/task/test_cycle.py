@@ -92,15 +92,16 @@ def test_same_seed_gives_the_same_report():
     assert _comparable(c) != _comparable(a)  # the seed does matter
 
 
-def test_place_target_out_of_reach_fails_clearly(tmp_path, capsys):
+def test_place_target_out_of_reach_is_refused_before_the_cycle(tmp_path, capsys):
+    # A place spot the robot cannot reach is a bad configuration (the workspace check), not a
+    # failed pick: exit 2 with one line, and no run folder.
     code = main(
         ["run", "--object", "scissors_closed", "--set", "task.place_pose.x_m=2.5", "--out", str(tmp_path), "--json"]
     )
-    report = json.loads(capsys.readouterr().out)
-    assert code == 1
-    assert report["success"] is False and "out of reach" in report["failure_reason"]
-    run_dirs = list(tmp_path.iterdir())
-    assert len(run_dirs) == 1 and (run_dirs[0] / "report.json").is_file()
+    err = capsys.readouterr().err.strip().splitlines()
+    assert code == 2
+    assert len(err) == 1 and "cannot reach the place spot" in err[0]
+    assert list(tmp_path.iterdir()) == []
 
 
 def test_run_command_defaults_and_exit_code(tmp_path, capsys):
@@ -164,3 +165,16 @@ def test_the_paper_object_on_a_green_table_under_dim_light_is_picked():
     settings = load_settings(overrides=["scene.table_rgba=[0.2, 0.55, 0.25, 1.0]", "scene.light_ambient=0.3"])
     r = run_cycle(settings, "pliers", seed=3)
     assert r.success, r.failure_reason
+
+
+@pytest.mark.parametrize("robot", ["ur5", "xarm7"])
+def test_each_arm_picks_and_places_end_to_end(robot, tmp_path):
+    # One short cycle per shipped arm (the Panda's are above): the same cell, the arm's own gripper,
+    # and the report names the robot.
+    settings = load_settings(overrides=[f"robot.description=robots/{robot}.yaml"])
+    r = run_cycle(settings, "pliers", seed=4)
+    assert r.success, r.failure_reason
+    s = r.score
+    assert s.place_error_mm <= 10 and s.limits_respected and s.unwanted_contacts == []
+    report = write_run(r, tmp_path, wall_s=1.0)
+    assert report["robot"]["name"] == robot

@@ -168,7 +168,9 @@ def run_page(folder: Path, report: dict[str, Any], video_embed_max_mb: float) ->
     clear = report.get("task") == "clear"
     ok = bool(report.get("success"))
     outcome = "SUCCESS" if ok else f"FAILED: {report.get('failure_reason')}"
-    body = [f'<p class="{"ok" if ok else "bad"}">{h.esc(outcome)}</p>', h.note(f"folder {folder}")]
+    robot = (report.get("robot") or {}).get("name")
+    where = f"robot {robot}, folder {folder}" if robot else f"folder {folder}"
+    body = [f'<p class="{"ok" if ok else "bad"}">{h.esc(outcome)}</p>', h.note(where)]
     body.append(h.section("Key figures", _clear_figures(report) if clear else _pick_figures(report), anchor="figures"))
     body.append(_picks(report) if clear else _attempts(report))
     body.append(h.section("Wall time per stage", _timings(report), anchor="timings"))

@@ -1,0 +1,115 @@
+"""Does the robot fit the cell? The checks a robot spec must pass before a cycle runs.
+
+A robot is data (:mod:`pipeline.robot.spec`), so a user's new arm can be wrong in ways no code
+names. :func:`check_workspace` tells which, in one line (``ConfigError``, exit 2):
+
+- **home in view**: at its home pose a link of the arm or the gripper stands in the camera's view
+  (its collision box, from PyBullet, against the view's outline at the link's lowest height above
+  the table: conservative), so the capture at home would see the robot;
+- **an unreachable view**: no top-down TCP pose (yaws :data:`VIEW_YAWS_DEG`) at grasp height
+  over the view's corners and centre (each :data:`VIEW_INSET` of the view in from its edge);
+- **an unreachable place**: the place spot (``task.place_pose``) at its height, top-down.
+
+A gripper that cannot open and a TCP off the fingers are refused when the gripper is measured
+(:func:`pipeline.robot.gripper.gripper_geometry`); the bin's reach is checked where it is built
+(:func:`pipeline.objects.scene.check_bin`).
+
+The result is kept per process for each robot description and the settings it depends on: a
+bench worker checks its robot once.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+
+from shapely.geometry import box
+
+from ..errors import ConfigError
+from ..frames import make_T, rot_z
+from ..objects.placement import view_polygon
+from ..perception.camera import rig_camera
+from ..perception.locate import R_WORLD_TCP_DOWN
+from ..robot.arm import Robot
+from ..settings import Settings
+
+VIEW_INSET = 0.1
+"""Share of the view's width and height kept clear at each edge when choosing the corners to reach."""
+VIEW_YAWS_DEG = (-80.0, 0.0, 80.0)
+"""Yaws of the top-down TCP poses tried at each view point (a grasp may come at any yaw)."""
+REACH_HEIGHT_M = 0.02
+"""Height of the TCP above the table at the view points: about a grasp's."""
+PLACE_HEIGHT_M = 0.05
+"""Height of the TCP above the table at the place spot: about a place's."""
+
+_passed: set[tuple[int, str]] = set()
+
+
+def _key(robot: Robot, settings: Settings) -> tuple[int, str]:
+    relevant = {
+        "camera": settings.scene.camera.model_dump(mode="json"),
+        "table": settings.scene.table_height_m,
+        "place": settings.task.place_pose.model_dump(mode="json") if settings.task.place_pose else None,
+        "ik": settings.robot.model_dump(mode="json"),
+    }
+    return id(robot.description), json.dumps(relevant, sort_keys=True)
+
+
+def check_workspace(robot: Robot, settings: Settings) -> None:
+    """Refuse a robot that does not fit the cell (module notes), with one line naming the problem.
+
+    ``robot`` is at its home pose (as :class:`~pipeline.robot.arm.Robot` loads it).
+
+    Raises:
+        ConfigError: home in view, an unreachable view or place spot.
+    """
+    key = _key(robot, settings)
+    if key in _passed:
+        return
+    name = robot.spec.name
+    camera = rig_camera(settings.scene.camera)
+    table_z = settings.scene.table_height_m
+    _check_home_out_of_view(robot, camera, table_z, name)
+    kin = robot.kinematics
+    home = robot.spec.home_rad
+    view = view_polygon(camera, table_z)
+    (x0, y0, x1, y1) = view.bounds
+    dx, dy = (x1 - x0) * VIEW_INSET, (y1 - y0) * VIEW_INSET
+    points = [(x0 + dx, y0 + dy), (x0 + dx, y1 - dy), (x1 - dx, y0 + dy), (x1 - dx, y1 - dy), view.centroid.coords[0]]
+    for x, y in points:
+        for yaw in VIEW_YAWS_DEG:
+            T = make_T(rot_z(math.radians(yaw)) @ R_WORLD_TCP_DOWN, [x, y, table_z + REACH_HEIGHT_M])
+            if kin.reach(T, home, settings.robot) is None:
+                raise ConfigError(
+                    f"robot {name}: cannot reach the camera's view top-down at ({x:.2f}, {y:.2f}) m, yaw {yaw:g} deg "
+                    f"(move the camera or the robot's cell nearer its base)"
+                )
+    place = settings.task.place_pose
+    if place is not None:
+        yaw = math.radians(place.yaw_deg or 0.0)
+        T = make_T(rot_z(yaw) @ R_WORLD_TCP_DOWN, [place.x_m, place.y_m, table_z + PLACE_HEIGHT_M])
+        if kin.reach(T, home, settings.robot) is None:
+            raise ConfigError(
+                f"robot {name}: cannot reach the place spot task.place_pose ({place.x_m:g}, {place.y_m:g}) m top-down"
+            )
+    _passed.add(key)
+
+
+def _check_home_out_of_view(robot: Robot, camera, table_z: float, name: str) -> None:
+    for link, (lo, hi) in robot.link_aabbs().items():
+        if hi[2] <= table_z:
+            continue
+        footprint = box(lo[0], lo[1], hi[0], hi[1])
+        if footprint.intersects(view_polygon(camera, max(lo[2], table_z))):
+            raise ConfigError(
+                f"robot {name}: at home (arm.home_deg) its link {link!r} stands in the camera's view; "
+                f"choose a home pose that keeps the arm clear of it"
+            )
+
+
+def reset_checks() -> None:
+    """Forget the robots that passed (tests)."""
+    _passed.clear()
+
+
+__all__ = ["check_workspace", "reset_checks"]
