@@ -7,7 +7,7 @@ from pathlib import Path
 from typing import Any
 
 from ..errors import EXIT_OK, InputError
-from .common import add_config_arguments, add_cycle_set_arguments, info, print_json
+from .common import add_config_arguments, add_cycle_set_arguments, add_robot_argument, info, print_json
 
 NAME = "bench-cycle"
 HELP = "cost of pick cycles on one core: stage medians, physics steps, cost per step, cycles per core-minute"
@@ -15,6 +15,7 @@ HELP = "cost of pick cycles on one core: stage medians, physics steps, cost per 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     add_config_arguments(p)
+    add_robot_argument(p)
     add_cycle_set_arguments(p)
     p.add_argument(
         "--compare",
@@ -46,6 +47,11 @@ def run(args: argparse.Namespace) -> int:
 
     if args.out is not None:
         atomic.check_output_file(args.out, "--out", atomic.JSON_SUFFIXES)
+    if args.robot is not None:  # every side (and its worker) runs this robot
+        from ..robot.spec import robot_path
+
+        args.overrides.insert(0, f"robot.description={robot_path(args.robot)}")
+        args.robot = None
     settings = settings_from(args)  # bad --config / --set: exit 2 here, before any worker starts
     objects = cycle_set_from(args, settings)
     jobs = [(t.object_ref, t.seed) for t in trials_for(objects, args.trials, args.first_seed)]

@@ -26,6 +26,8 @@ from . import parallel_gripper
 from .spec import ParallelGripperSpec, RobotSpec, load_spec
 
 PACKAGE_PREFIX = "package://"
+WRIST_JOINTS = 2
+"""Moving joints above the flange whose links a generated gripper is never checked against."""
 
 
 def share_root(spec: RobotSpec) -> Path:
@@ -77,9 +79,13 @@ class Description:
     root: Path
 
     def disabled_collision_pairs(self) -> list[tuple[str, str]]:
-        """Link pairs the SRDF excludes from self-collision checks (adjacent or never in contact)."""
+        """Link pairs never checked for self-collision: the SRDF's (adjacent or never in contact) and,
+        for a generated gripper, each of its links with the wrist it is mounted on (the links up
+        to :data:`WRIST_JOINTS` moving joints above the flange: the body box sits where the arm's
+        last links turn) and its two fingers with each other."""
+        pairs = self._wrist_gripper_pairs()
         if self.spec.srdf is None:
-            return []
+            return pairs
         path = arm_file(self.spec, self.root, self.spec.srdf)
         if not path.is_file():
             raise ConfigError(f"robot {self.spec.name}: SRDF not found: {path}")
@@ -90,11 +96,25 @@ class Description:
         except ET.ParseError:
             raise ConfigError(f"robot {self.spec.name}: cannot parse {path.name}") from None
         # A pair missing a link name names no link (the robot skips unknown links anyway).
-        return [
+        return pairs + [
             (a, b)
             for e in tree.getroot().iter("disable_collisions")
             if (a := e.get("link1")) is not None and (b := e.get("link2")) is not None
         ]
+
+    def _wrist_gripper_pairs(self) -> list[tuple[str, str]]:
+        flange = self.spec.arm.flange_link
+        if not isinstance(self.spec.gripper, ParallelGripperSpec) or flange is None:
+            return []
+        parent_joint = {j.child: j for j in self.urdf.robot.joints}
+        wrist, link, moving = [flange], flange, 0
+        while link in parent_joint and moving < WRIST_JOINTS:
+            joint = parent_joint[link]
+            moving += joint.type != "fixed"
+            link = joint.parent
+            wrist.append(link)
+        gripper = [parallel_gripper.BASE_LINK, *parallel_gripper.FINGER_LINKS]
+        return [(g, w) for g in gripper for w in wrist] + [parallel_gripper.FINGER_LINKS]  # the pads meet when shut
 
     def joint_limits(self, name: str) -> tuple[float, float]:
         """(lower, upper) of a joint from the URDF, radians or metres."""
@@ -151,14 +171,14 @@ def _composed_xml(spec: RobotSpec, path: Path) -> bytes:
     except (etree.XMLSyntaxError, OSError) as exc:
         raise ConfigError(f"robot {spec.name}: cannot parse {path.name}: {exc}") from None
     robot = tree.getroot()
-    for link in robot.iter("link"):
+    for link in robot.findall("link"):
         if link.find("inertial") is None:  # PyBullet would make it 1 kg (a frame: tool0, link_eef)
             for element in parallel_gripper.frame_inertial():
                 link.append(element)
     gripper = spec.gripper
     if isinstance(gripper, ParallelGripperSpec):
         flange = spec.arm.flange_link
-        names = {link.get("name") for link in robot.iter("link")}
+        names = {link.get("name") for link in robot.findall("link")}
         if flange not in names:
             raise ConfigError(f"robot {spec.name}: arm.flange_link {flange!r} not in the URDF")
         clash = names & {parallel_gripper.BASE_LINK, parallel_gripper.TCP_LINK}

@@ -33,6 +33,8 @@ TCP_LINK = "gripper_tcp"
 """Between the pads' centres, z along the approach, fingers closing along y."""
 FINGER_JOINTS = ("gripper_finger_joint_1", "gripper_finger_joint_2")
 """The two prismatic finger joints: the first on the +y side, the second (its ``<mimic>``) on -y."""
+FINGER_LINKS = ("gripper_finger_1", "gripper_finger_2")
+"""The finger links the joints move, in the same order."""
 MOUNT_JOINT = "gripper_mount"
 """The fixed joint from the arm's flange link to :data:`BASE_LINK`."""
 
@@ -117,7 +119,7 @@ def gripper_links(
     length, width, thick, pad = g.finger_length_m, g.finger_width_m, g.finger_thickness_m, g.pad_length_m
     behind = length - pad
     for i, side in enumerate((1.0, -1.0)):
-        name = FINGER_JOINTS[i].replace("_joint", "")
+        name = FINGER_LINKS[i]
         finger = etree.Element("link", name=name)
         _inertial(finger, g.finger_mass_kg, (0.0, side * thick / 2.0, length / 2.0), (width, thick, length))
         _box(finger, (width, thick, pad), (0.0, side * thick / 2.0, length - pad / 2.0), FINGER_RGBA, name="pad")

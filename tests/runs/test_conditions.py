@@ -117,3 +117,28 @@ def test_a_grid_trial_runs_with_its_value(tmp_path, monkeypatch):
     report = bench.run_trial_safely(settings.model_dump(mode="json"), trials[1])
     assert seen == [("detector.grade_deg=10", 10.0)] and report["success"] is False
     assert settings.detector.grade_deg == 5  # the settings themselves untouched
+
+
+def test_a_grid_over_robots_names_each_spec_and_refuses_an_unknown_one():
+    settings = load_settings()
+    conditions = parse_grid("robot=panda,ur5,xarm7", settings)
+    assert [c.name for c in conditions] == ["robot=panda", "robot=ur5", "robot=xarm7"]
+    assert [dict(c.overrides)["robot.description"] for c in conditions] == [
+        "robots/panda.yaml",
+        "robots/ur5.yaml",
+        "robots/xarm7.yaml",
+    ]
+    with pytest.raises(InputError, match="unknown robot 'ur9'"):
+        parse_grid("robot=panda,ur9", settings)
+    with pytest.raises(InputError, match="given twice"):
+        parse_grid("robot=ur5,ur5", settings)
+
+
+def test_the_bench_page_names_the_robots():
+    from pathlib import Path
+
+    from pipeline.runs.pages import bench_page
+
+    items = [("a_0", {"robot": {"name": "ur5"}}), ("a_1", {"robot": {"name": "panda"}}), ("a_2", {})]
+    assert "robots: panda, ur5" in bench_page._header(items, {}, Path("/tmp/x"), "trials")
+    assert "robot: ur5" in bench_page._header(items[:1], {}, Path("/tmp/x"), "trials")

@@ -64,6 +64,9 @@ HTML_NAME, CSV_NAME = "report.html", "trials.csv"
 def _header(items: Sequence[Item], summary: dict[str, Any], out: Path, what: str) -> str:
     planned = summary.get("trials_planned")
     facts = [f"{len(items)} {what}" + (f" of {planned} planned" if planned else "")]
+    robots = sorted({name for _, r in items if (name := (r.get("robot") or {}).get("name"))})
+    if robots:
+        facts.append(f"{'robots' if len(robots) > 1 else 'robot'}: {', '.join(robots)}")
     if summary.get("interrupted"):
         facts.append("INTERRUPTED: partial results (pickdemo bench --resume --out ... runs the rest)")
     t = summary.get("throughput") or {}
