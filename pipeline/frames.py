@@ -80,6 +80,16 @@ def pose_error(T_a: np.ndarray, T_b: np.ndarray) -> tuple[float, float]:
     return float(np.linalg.norm(T_a[:3, 3] - T_b[:3, 3])), math.atan2(sin, cos)
 
 
+def rpy_matrix(rpy_rad: np.ndarray) -> np.ndarray:
+    """3 x 3 rotation from roll, pitch, yaw about fixed x, y, z (URDF order): ``Rz @ Ry @ Rx``."""
+    r, p, y = (float(a) for a in rpy_rad)
+    cr, sr, cp, sp, cy, sy = math.cos(r), math.sin(r), math.cos(p), math.sin(p), math.cos(y), math.sin(y)
+    Rx = np.array([[1, 0, 0], [0, cr, -sr], [0, sr, cr]])
+    Ry = np.array([[cp, 0, sp], [0, 1, 0], [-sp, 0, cp]])
+    Rz = np.array([[cy, -sy, 0], [sy, cy, 0], [0, 0, 1]])
+    return Rz @ Ry @ Rx
+
+
 def rot_z(angle_rad: float) -> np.ndarray:
     """3 x 3 rotation about +z by ``angle_rad`` (right-handed)."""
     c, s = math.cos(angle_rad), math.sin(angle_rad)

@@ -175,7 +175,7 @@ class Executor:
         self.sleep_speed_m_s, self.sleep_spin_rad_s = scene.sleep_speed_m_s, scene.sleep_spin_rad_s
         self.sleep_after_steps = scene.sleep_after_steps if scene.sleep_at_rest else 0
         self._still_steps = 0  # steps the object has been at rest and untouched
-        self.pads = tuple(robot.fingers)  # a PyBullet joint index is its child link's index
+        self.pads = robot.pad_links  # the links whose contact with the object is a grip
         self._link_names = {i: name for name, i in robot.index.links.items()}
 
     def _gripper(self, seg: Segment) -> None:
@@ -287,7 +287,7 @@ class Executor:
         world, robot, obj_body = self.world, self.robot, self.object_body
         self._support_n = None
         robot.set_coupled(False)  # each finger stops where it meets the object; coupled once it is held
-        rows = _Rows(sum(len(s.t_s) for s in segments), robot.n_arm)
+        rows = _Rows(sum(len(s.t_s) for s in segments), robot.n_arm, len(robot.fingers))
         executed: list[Segment] = []
         phases, unwanted, seen = [], [], set()
         tcp_end, tcp_yaw, min_z_end = [], [], []
@@ -414,13 +414,17 @@ class _Rows:
     finger_q: np.ndarray
     effort: np.ndarray
     pads: np.ndarray
-    _WIDTHS = {"q_cmd": 0, "qd_cmd": 0, "qdd_cmd": 0, "q_meas": 0, "obj": 3, "quat": 4, "finger_q": 2, "effort": 2}
+    _WIDTHS = {"q_cmd": 0, "qd_cmd": 0, "qdd_cmd": 0, "q_meas": 0, "obj": 3, "quat": 4, "finger_q": -1, "effort": -1}
+    """Columns of each array: 0 the arm's joints, -1 the gripper's (2 fingers or 1 jaw)."""
 
-    def __init__(self, n: int, dof: int):
-        self.dof = dof
+    def __init__(self, n: int, dof: int, fingers: int = 2):
+        self.dof, self.fingers = dof, fingers
         for name, width in self._WIDTHS.items():
-            setattr(self, name, np.empty((n, width or dof)))
+            setattr(self, name, np.empty((n, self._width(width))))
         self.pads = np.zeros((n, 2), dtype=bool)
+
+    def _width(self, width: int) -> int:
+        return self.dof if width == 0 else self.fingers if width < 0 else width
 
     def ensure(self, n: int) -> None:
         """At least ``n`` rows (grown by doubling)."""
@@ -429,12 +433,12 @@ class _Rows:
             return
         grow = max(n, 2 * have) - have
         for name, width in self._WIDTHS.items():
-            setattr(self, name, np.concatenate([getattr(self, name), np.empty((grow, width or self.dof))]))
+            setattr(self, name, np.concatenate([getattr(self, name), np.empty((grow, self._width(width)))]))
         self.pads = np.concatenate([self.pads, np.zeros((grow, 2), dtype=bool)])
 
     def first(self, n: int) -> _Rows:
         """Views of the first ``n`` rows."""
-        out = _Rows(0, self.dof)
+        out = _Rows(0, self.dof, self.fingers)
         for name in (*self._WIDTHS, "pads"):
             setattr(out, name, getattr(self, name)[:n])
         return out

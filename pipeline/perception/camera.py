@@ -19,7 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..devices import COLOUR_STREAMS
-from ..frames import invert_T, make_T, transform_points
+from ..frames import invert_T, make_T, rpy_matrix, transform_points
 from ..settings import CameraRigSettings, Settings
 
 T_GL_CV = np.diag([1.0, -1.0, -1.0, 1.0])
@@ -33,16 +33,6 @@ exact matrix the image lies about half a pixel off its projection (+u, -v); rend
 principal point moved by this shift cancels it (``tests/perception/test_camera.py`` pins the
 residual below 0.05 px).
 """
-
-
-def rpy_matrix(rpy_rad: np.ndarray) -> np.ndarray:
-    """3 x 3 rotation from roll, pitch, yaw about fixed x, y, z (URDF order): ``Rz @ Ry @ Rx``."""
-    r, p, y = (float(a) for a in rpy_rad)
-    cr, sr, cp, sp, cy, sy = math.cos(r), math.sin(r), math.cos(p), math.sin(p), math.cos(y), math.sin(y)
-    Rx = np.array([[1, 0, 0], [0, cr, -sr], [0, sr, cr]])
-    Ry = np.array([[cp, 0, sp], [0, 1, 0], [-sp, 0, cp]])
-    Rz = np.array([[cy, -sy, 0], [sy, cy, 0], [0, 0, 1]])
-    return Rz @ Ry @ Rx
 
 
 def intrinsics_from_fov(width: int, height: int, fov_deg: float) -> np.ndarray:

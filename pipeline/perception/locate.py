@@ -21,6 +21,7 @@ above the pad ends) at least ``hand_clearance_m`` above the top, and the pad end
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 from typing import Protocol
@@ -57,6 +58,7 @@ class Jaws(Protocol):
     def pad_below_tcp_m(self) -> float: ...
     @property
     def finger_reach_m(self) -> float: ...
+    def gap_centre_offset_m(self, opening_m: float) -> float: ...
 
 
 @dataclass(frozen=True)
@@ -95,6 +97,18 @@ class GraspPose:
     def section_axis(self) -> np.ndarray:
         """(3,) unit vector along the section between the jaws (TCP x), world frame."""
         return self.T_world_tcp[:3, 0].copy()
+
+
+def flipped(grasp: GraspPose, gripper: Jaws) -> GraspPose:
+    """The same grasp with the hand turned half a turn about the vertical: the jaws swap sides,
+    the middle of the gap stays where it was (a jaw gripper's TCP moves to the other side of it),
+    ``yaw_rad`` half a turn on (unfolded). For an arm whose last joint cannot turn the hand to one
+    of the two."""
+    T = grasp.T_world_tcp
+    offset = gripper.gap_centre_offset_m(grasp.opening_m)
+    R = T[:3, :3] @ np.diag([-1.0, -1.0, 1.0])  # half a turn about TCP z
+    p = T[:3, 3] + 2.0 * offset * T[:3, 1]
+    return dataclasses.replace(grasp, T_world_tcp=make_T(R, p), yaw_rad=grasp.yaw_rad + math.pi)
 
 
 def fold_yaw(yaw_rad: float) -> float:
@@ -220,14 +234,17 @@ def locate_uv(
     yaw = fold_yaw(math.atan2(tip[1] - seen[1], tip[0] - seen[0]))
     foot = np.array([seen[0], seen[1], table_z])
     opening = gripper.max_opening_m if opening_m is None else min(float(opening_m), gripper.max_opening_m)
+    closing = np.array([-math.sin(yaw), math.cos(yaw)])
     if p.preshape_clearance_m is not None:
         shift, opening = preshaped_jaws(
             scene, cam, foot[:2], yaw, opening, gripper.finger_width_m, p.height_sample_m, p.preshape_clearance_m
         )
-        foot[:2] += shift * np.array([-math.sin(yaw), math.cos(yaw)])
+        foot[:2] += shift * closing
     height = height_between_jaws(scene, cam, foot[:2], yaw, opening, gripper.finger_width_m, p.height_sample_m)
     pad_end = pad_end_height_m(height, gripper, p)
-    T = make_T(rot_z(yaw) @ R_WORLD_TCP_DOWN, [foot[0], foot[1], table_z + pad_end + gripper.pad_below_tcp_m])
+    R = rot_z(yaw) @ R_WORLD_TCP_DOWN
+    tcp_xy = foot[:2] - gripper.gap_centre_offset_m(opening) * R[:2, 1]  # a jaw: the gap's middle moves as it opens
+    T = make_T(R, [tcp_xy[0], tcp_xy[1], table_z + pad_end + gripper.pad_below_tcp_m])
     surface = np.array([foot[0], foot[1], table_z + height])
     return GraspPose(
         T_world_tcp=T,

@@ -148,7 +148,8 @@ class Robot:
             self._leader = list(self.spec.finger_joints).index(leader)
             self._per_pad = 1.0 / (1.0 + abs(multiplier))
         # What finger_support_n reads with nothing held, the fingers hanging below the hand.
-        self.finger_weight_n = world.scene.gravity_mps2 * sum(b.getDynamicsInfo(self.body, j)[0] for j in self.fingers)
+        self._load_joints = self._load_sensing_joints()
+        self.finger_weight_n = world.scene.gravity_mps2 * self._mass_below(self._load_joints)
         self.reset(self.spec.home_rad, opening_m=self.gripper.max_opening_m)
 
     def _load(self) -> int:
@@ -191,8 +192,31 @@ class Robot:
                 out.append(j)
         return out
 
+    def _load_sensing_joints(self) -> tuple[int, ...]:
+        """The joints whose force sensors weigh what the gripper holds: the two fingers, or for a jaw
+        (whose fixed pad is on the hand) the hand's own joint to the arm."""
+        if not self.gripper.is_jaw:
+            return self.fingers
+        return (self.index.links[self.spec.hand_link],)  # a PyBullet joint index is its child link's
+
+    def _mass_below(self, joints: tuple[int, ...]) -> float:
+        """Mass of the links the ``joints`` carry (their child links and everything beyond), kg."""
+        b, body = self.world.bullet, self.body
+        parent = {j: b.getJointInfo(body, j)[16] for j in range(b.getNumJoints(body))}
+        carried = set(joints)
+        changed = True
+        while changed:
+            changed = False
+            for j, p in parent.items():
+                if p in carried and j not in carried:
+                    carried.add(j)
+                    changed = True
+        return float(sum(b.getDynamicsInfo(body, j)[0] for j in carried))
+
     def _mimic(self) -> tuple[str, str, float] | None:
         """(leader, follower, multiplier) when the URDF makes one finger joint ``<mimic>`` the other."""
+        if len(self.spec.finger_joints) != 2:
+            return None
         first, second = self.spec.finger_joints
         joints = self.description.urdf.joint_map
         for follower, leader in ((second, first), (first, second)):
@@ -249,8 +273,16 @@ class Robot:
         if on == self._sensing:
             return
         self._sensing = on
-        for j in self.fingers:
+        for j in self._load_joints:
             self.world.bullet.enableJointForceTorqueSensor(self.body, j, on)
+
+    @property
+    def pad_links(self) -> tuple[int, ...]:
+        """PyBullet indices of the links that carry the pads: the two fingers, or a jaw's hand (its
+        fixed pad, beside its body boxes) and jaw."""
+        if self.gripper.is_jaw:
+            return (self.index.links[self.spec.hand_link], *self.fingers)
+        return self.fingers
 
     @functools.cached_property
     def kinematics(self) -> Kinematics:
@@ -277,7 +309,8 @@ class Robot:
 
     def _pad_efforts(self, effort: tuple[float, ...]) -> tuple[float, ...]:
         if not self._leader_alone:
-            return tuple(effort)
+            lever = self.gripper.effort_per_n  # a jaw's torque -> the force at its pad
+            return tuple(e / lever for e in effort)
         share = effort[self._leader] * self._per_pad
         return (share, share)
 
@@ -286,7 +319,7 @@ class Robot:
         the leader's motor pushes for both and the follower's is off (module notes)."""
         self._leader_alone = self._coupled and self._gear is not None
         if not self._leader_alone:
-            return [force_n, force_n]
+            return [force_n * self.gripper.effort_per_n] * len(self.fingers)
         out = [0.0, 0.0]
         out[self._leader] = force_n / self._per_pad
         return out
@@ -297,15 +330,15 @@ class Robot:
         states = self._get_joint_states(self.body, self._arm_list + self._finger_list)
         q = tuple(s[0] for s in states)
         n = self.n_arm
-        return q[:n], q[n:], self._pad_efforts((states[n][3], states[n + 1][3]))
+        return q[:n], q[n:], self._pad_efforts(tuple(s[3] for s in states[n:]))
 
     def gripper_aabb(self) -> tuple[tuple[float, float, float], tuple[float, float, float]]:
         """(lower, upper) corners of the box around the hand and both fingers, world frame, m
         (PyBullet's padded link boxes: conservative)."""
         get, body = self._get_aabb, self.body
-        (l0, h0), (l1, h1), (l2, h2) = (get(body, link) for link in self._gripper_links)
-        lo = (min(l0[0], l1[0], l2[0]), min(l0[1], l1[1], l2[1]), min(l0[2], l1[2], l2[2]))
-        hi = (max(h0[0], h1[0], h2[0]), max(h0[1], h1[1], h2[1]), max(h0[2], h1[2], h2[2]))
+        boxes = [get(body, link) for link in self._gripper_links]
+        lo = tuple(min(b[0][k] for b in boxes) for k in range(3))
+        hi = tuple(max(b[1][k] for b in boxes) for k in range(3))
         return lo, hi
 
     def link_aabbs(self) -> dict[str, tuple[tuple[float, float, float], tuple[float, float, float]]]:
@@ -327,7 +360,7 @@ class Robot:
         their own weight plus the load of what they hold (each finger joint's force sensor, turned
         from its link frame into the world; the sensors on, :meth:`set_load_sensing`)."""
         b, total = self.world.bullet, 0.0
-        for j, state in zip(self.fingers, self._get_joint_states(self.body, self._finger_list), strict=True):
+        for j, state in zip(self._load_joints, self._get_joint_states(self.body, list(self._load_joints)), strict=True):
             quat = b.getLinkState(self.body, j)[5]
             R = np.asarray(b.getMatrixFromQuaternion(quat)).reshape(3, 3)
             total += float(R[2] @ np.asarray(state[2][:3]))
@@ -351,7 +384,7 @@ class Robot:
         return T_from_pose(state[4], state[5])
 
     def finger_forces_n(self) -> np.ndarray:
-        """(2,) force each finger motor applied in the last step, newtons (>= 0 when squeezing)."""
+        """(n_fingers,) force each finger motor applied at its pad in the last step, newtons (>= 0 when squeezing)."""
         return -np.array(self.finger_states().effort)
 
     # --- commands ---------------------------------------------------------------------------------
@@ -412,8 +445,11 @@ class Robot:
                 self.body, list(self.fingers), b.POSITION_CONTROL, targetPositions=list(targets), forces=forces
             )
             return
+        joint_speed = speed_m_s / self.gripper.effort_per_n  # a jaw: the pad's speed over its lever
         for j, q, f in zip(self.fingers, targets, forces, strict=True):
-            b.setJointMotorControl2(self.body, j, b.POSITION_CONTROL, targetPosition=q, force=f, maxVelocity=speed_m_s)
+            b.setJointMotorControl2(
+                self.body, j, b.POSITION_CONTROL, targetPosition=q, force=f, maxVelocity=joint_speed
+            )
 
     def grip(self, force_n: float | None = None) -> None:
         """Close both fingers at ``finger_speed_m_s`` with at most ``force_n`` each (velocity control).
@@ -430,6 +466,6 @@ class Robot:
             self.body,
             list(self.fingers),
             b.VELOCITY_CONTROL,
-            targetVelocities=[-self.spec.finger_speed_m_s] * 2,
-            forces=[force] * 2,
+            targetVelocities=[-self.spec.finger_speed_m_s / self.gripper.effort_per_n] * len(self.fingers),
+            forces=[force * self.gripper.effort_per_n] * len(self.fingers),
         )

@@ -15,7 +15,9 @@ import numpy as np
 
 from ..errors import ConfigError
 from ..frames import invert_T, transform_points
-from .description import Description
+from .description import Description, jaw_model
+from .jaw_gripper import PAD_NAME
+from .spec import JawGripperSpec
 
 
 @dataclass(frozen=True)
@@ -33,6 +35,9 @@ class GripperGeometry:
             deepest an object's top can reach between the fingers before it touches the hand.
         hand_half_size_m: (2,) half extent of the hand's collision geometry along TCP x and y
             (its footprint seen along the approach axis).
+        jaw_table: a jaw gripper's (angles rad, gaps m), gaps ascending; None: two fingers.
+        effort_per_n: joint effort per newton at a pad (a jaw: its lever, m; fingers: 1).
+        tcp_opening_m: a jaw's gap whose middle is the TCP (fingers: unused).
     """
 
     max_opening_m: float
@@ -40,19 +45,46 @@ class GripperGeometry:
     tip_thickness_m: float
     pad_length_m: float
     pad_below_tcp_m: float
-    finger_travel_m: tuple[float, float]
+    finger_travel_m: tuple[float, ...]
     finger_reach_m: float
     hand_half_size_m: tuple[float, float] = (0.0, 0.0)
+    jaw_table: tuple[tuple[float, ...], tuple[float, ...]] | None = None
+    effort_per_n: float = 1.0
+    tcp_opening_m: float = 0.0
 
-    def finger_positions(self, opening_m: float) -> tuple[float, float]:
-        """Finger joint targets (m) that give a pad gap of ``opening_m`` (clipped to the travel)."""
+    @property
+    def n_joints(self) -> int:
+        """The gripper's moving joints: 2 fingers, or 1 jaw."""
+        return 1 if self.jaw_table is not None else 2
+
+    @property
+    def is_jaw(self) -> bool:
+        """One moving jaw against a fixed one (:mod:`pipeline.robot.jaw_gripper`)."""
+        return self.jaw_table is not None
+
+    def finger_positions(self, opening_m: float) -> tuple[float, ...]:
+        """Finger joint targets (m; a jaw: rad) that give a pad gap of ``opening_m`` (clipped to the travel)."""
+        if self.jaw_table is not None:
+            angles, gaps = self.jaw_table
+            return (float(np.interp(float(opening_m), gaps, angles)),)
         slack = (self.max_opening_m - float(opening_m)) / 2.0
-        return tuple(float(np.clip(t - slack, 0.0, t)) for t in self.finger_travel_m)  # type: ignore[return-value]
+        return tuple(float(np.clip(t - slack, 0.0, t)) for t in self.finger_travel_m)
 
     def opening_from(self, finger_q: np.ndarray) -> np.ndarray:
-        """Pad gap (m) from finger joint positions ``(..., 2)`` m: the inverse of :meth:`finger_positions`."""
-        slack = np.asarray(self.finger_travel_m) - np.asarray(finger_q, dtype=float)
+        """Pad gap (m) from finger joint positions ``(..., n_joints)``: the inverse of :meth:`finger_positions`."""
+        q = np.asarray(finger_q, dtype=float)
+        if self.jaw_table is not None:
+            angles, gaps = self.jaw_table
+            order = np.argsort(angles)
+            return np.interp(q[..., 0], np.asarray(angles)[order], np.asarray(gaps)[order])
+        slack = np.asarray(self.finger_travel_m) - q
         return self.max_opening_m - slack.sum(axis=-1)
+
+    def gap_centre_offset_m(self, opening_m: float) -> float:
+        """Where the middle of a gap of ``opening_m`` lies along TCP y: a jaw's fixed pad stays put,
+        so the middle moves by half the change from the opening the TCP was set at; a parallel
+        gripper's stays at the TCP. Metres."""
+        return (float(opening_m) - self.tcp_opening_m) / 2.0 if self.is_jaw else 0.0
 
 
 def _pad_box(desc: Description, finger_joint: str) -> tuple[np.ndarray, np.ndarray]:
@@ -88,6 +120,8 @@ def _hand_points_tcp(desc: Description) -> np.ndarray:
     out = []
     for c in urdf.link_map[spec.hand_link].collisions:
         g = c.geometry
+        if c.name == PAD_NAME:  # a jaw gripper's fixed pad: a finger, not the hand
+            continue
         origin = np.eye(4) if c.origin is None else np.asarray(c.origin)
         if g is not None and g.mesh is not None:
             mesh = trimesh.load(g.mesh.filename, force="mesh")
@@ -133,6 +167,8 @@ def gripper_geometry(desc: Description) -> GripperGeometry:
         ConfigError: a finger without a collision box, or pads that do not face each other.
     """
     spec = desc.spec
+    if isinstance(spec.gripper, JawGripperSpec):
+        return _jaw_geometry(desc, spec.gripper)
     travel = tuple(desc.joint_limits(j)[1] for j in spec.finger_joints)
     urdf = desc.urdf
     # Both fingers at their upper limit (a <mimic> finger follows its leader inside yourdfpy).
@@ -161,4 +197,41 @@ def gripper_geometry(desc: Description) -> GripperGeometry:
         finger_travel_m=(float(travel[0]), float(travel[1])),
         finger_reach_m=pad_below - float(hand[:, 2].max()),
         hand_half_size_m=(float(np.abs(hand[:, 0]).max()), float(np.abs(hand[:, 1]).max())),
+    )
+
+
+def _jaw_geometry(desc: Description, g: JawGripperSpec) -> GripperGeometry:
+    """A jaw gripper's geometry from its pads (:class:`~pipeline.robot.jaw_gripper.JawModel`)."""
+    spec = desc.spec
+    joint = desc.urdf.joint_map[g.jaw_joint]
+    model = jaw_model(spec, np.asarray(joint.origin), np.asarray(joint.axis), joint.limit.lower, joint.limit.upper)
+    try:
+        angles, gaps = model.table()
+    except ValueError as exc:
+        raise ConfigError(f"robot {spec.name}: the gripper cannot open: {exc}") from None
+    if gaps[-1] < g.approach_opening_m:
+        raise ConfigError(
+            f"robot {spec.name}: gripper.approach_opening_m {g.approach_opening_m:g} m is more than the jaw opens "
+            f"with its pads near parallel ({gaps[-1]:.3f} m)"
+        )
+    T_tcp_hand = invert_T(model.T_hand_tcp(g.approach_opening_m))
+    pad = np.asarray(g.fixed_pad.size_m, dtype=float)
+    signs = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)], dtype=float)
+    fixed = transform_points(T_tcp_hand @ model.T_hand_fixed, signs * pad / 2.0)
+    moving = transform_points(T_tcp_hand @ model.T_hand_moving(angles[-1]), signs * np.asarray(g.moving_pad.size_m) / 2)
+    pad_below = float(fixed[:, 2].max())
+    hand = _hand_points_tcp(desc)
+    pts = np.vstack([hand, fixed, moving])
+    return GripperGeometry(
+        max_opening_m=float(gaps[-1]),
+        finger_width_m=float(pad[0]),
+        tip_thickness_m=float(pad[1]),
+        pad_length_m=float(pad[2]),
+        pad_below_tcp_m=pad_below,
+        finger_travel_m=(float(angles[-1]),),
+        finger_reach_m=pad_below - float(hand[:, 2].max()),
+        hand_half_size_m=(float(np.abs(pts[:, 0]).max()), float(np.abs(pts[:, 1]).max())),
+        jaw_table=(angles, gaps),
+        effort_per_n=model.lever_m(),
+        tcp_opening_m=g.approach_opening_m,
     )

@@ -127,8 +127,35 @@ class ParallelGripperSpec(_GripperCommon):
         return self
 
 
-GripperSpec = Annotated[UrdfGripperSpec | ParallelGripperSpec, Field(discriminator="kind")]
-GRIPPER_KINDS = ("urdf", "parallel")
+class BoxSpec(_Spec):
+    """A box in a link's frame: its centre (m), roll-pitch-yaw (deg, URDF order) and size (m)."""
+
+    xyz_m: Vec3
+    rpy_deg: Vec3 = (0.0, 0.0, 0.0)
+    size_m: Vec3
+
+    @model_validator(mode="after")
+    def _check(self) -> BoxSpec:
+        if min(self.size_m) <= 0.0:
+            raise ValueError(f"size_m {list(self.size_m)}: every side must be positive")
+        return self
+
+
+class JawGripperSpec(_GripperCommon):
+    """One moving jaw on a revolute joint against a fixed one, both in the arm's URDF
+    (:mod:`pipeline.robot.jaw_gripper`). Pads: +y towards the other pad, +z towards the tip."""
+
+    kind: Literal["jaw"]
+    hand_link: str = Field(description="the hand, which carries the fixed jaw")
+    jaw_joint: str = Field(description="the moving jaw's revolute joint")
+    fixed_pad: BoxSpec = Field(description="the fixed jaw's pad, in the hand link's frame")
+    moving_pad: BoxSpec = Field(description="the moving jaw's pad, in the jaw link's frame")
+    body: tuple[BoxSpec, ...] = Field((), description="the hand's collision boxes besides the pad (hand frame)")
+    approach_opening_m: float = Field(gt=0.002, le=0.3, description="the gap a grasp opens to; the TCP is its middle")
+
+
+GripperSpec = Annotated[UrdfGripperSpec | ParallelGripperSpec | JawGripperSpec, Field(discriminator="kind")]
+GRIPPER_KINDS = ("urdf", "parallel", "jaw")
 """``gripper.kind`` values."""
 
 
@@ -153,7 +180,7 @@ class RobotSpec(_Spec):
 
     @model_validator(mode="after")
     def _check(self) -> RobotSpec:
-        if self.gripper.kind != "urdf" and self.arm.flange_link is None:
+        if self.gripper.kind == "parallel" and self.arm.flange_link is None:
             raise ValueError("arm.flange_link: a generated gripper needs the link it is mounted on")
         return self
 
@@ -199,7 +226,7 @@ class RobotSpec(_Spec):
     @property
     def hand_link(self) -> str:
         g = self.gripper
-        return g.hand_link if isinstance(g, UrdfGripperSpec) else parallel_gripper.BASE_LINK
+        return g.hand_link if isinstance(g, UrdfGripperSpec | JawGripperSpec) else parallel_gripper.BASE_LINK
 
     @property
     def tcp_link(self) -> str:
@@ -207,8 +234,11 @@ class RobotSpec(_Spec):
         return g.tcp_link if isinstance(g, UrdfGripperSpec) else parallel_gripper.TCP_LINK
 
     @property
-    def finger_joints(self) -> tuple[str, str]:
+    def finger_joints(self) -> tuple[str, ...]:
+        """The gripper's moving joints: two fingers, or (``kind: jaw``) the one jaw."""
         g = self.gripper
+        if isinstance(g, JawGripperSpec):
+            return (g.jaw_joint,)
         return g.finger_joints if isinstance(g, UrdfGripperSpec) else parallel_gripper.FINGER_JOINTS
 
     @property
@@ -289,7 +319,9 @@ def load_spec(path: str | Path) -> RobotSpec:
 
 __all__ = [
     "ArmSpec",
+    "BoxSpec",
     "GripperSpec",
+    "JawGripperSpec",
     "MountSpec",
     "ParallelGripperSpec",
     "RobotSpec",

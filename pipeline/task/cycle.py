@@ -26,7 +26,7 @@ from ..objects.source import resolve
 from ..objects.spawn import SpawnedObject, centroid_pose, footprint_centroid_world, spawn
 from ..perception.camera import RGBDFrame, model_camera
 from ..perception.fusion import Fused, fuse
-from ..perception.locate import GraspPose, fold_yaw, locate
+from ..perception.locate import GraspPose, flipped, fold_yaw, locate
 from ..perception.segmentation import SceneMask, segment
 from ..robot.arm import Robot
 from ..settings import DetectorSettings, LocateSettings, Settings
@@ -276,20 +276,27 @@ def _attempt(
                 _a_grasp_the_hand_clears(result, robot, settings, avoid_xy, locate_settings, flattened)
         with _timed(t, "locate"):
             place = settings.task.place_pose
-            turn = 0.0 if place.yaw_deg is None else fold_yaw(math.radians(place.yaw_deg) - result.grasp.yaw_rad)
             centroid_xy = result.scene.footprint_centroid_xy(
                 result.frame.camera, object_footprint(result.scene, settings.clear.min_object_px)
             )
-            result.place_tcp_xy = place_tcp_target(result.grasp, centroid_xy, place.xy_m, turn)
-        try:
-            with _timed(t, "plan"):
-                plan = plan_cycle(
-                    robot, robot.kinematics, result.grasp, result.place_tcp_xy, settings, place_turn_rad=turn
-                )
-                result.segments, result.allowed = plan.segments, plan.allowed
-        except PlanningError as exc:
-            result.failure_reason = f"planning: {exc}"
+        planned, tried = None, []
+        for grasp in (result.grasp, flipped(result.grasp, robot.gripper)):  # the hand either way round
+            turn = 0.0 if place.yaw_deg is None else fold_yaw(math.radians(place.yaw_deg) - grasp.yaw_rad)
+            place_xy = place_tcp_target(grasp, centroid_xy, place.xy_m, turn)
+            try:
+                with _timed(t, "plan"):
+                    planned = plan_cycle(robot, robot.kinematics, grasp, place_xy, settings, place_turn_rad=turn)
+            except PlanningError as exc:
+                tried.append((grasp, place_xy, exc))
+                continue
+            result.grasp, result.place_tcp_xy = grasp, place_xy
+            break
+        if planned is None:  # reported as the grasp first tried
+            result.grasp, result.place_tcp_xy, error = tried[0]
+            result.failure_reason = f"planning: {error}"
             return _record(index, result, t, nudged)
+        plan = planned
+        result.segments, result.allowed = plan.segments, plan.allowed
         nudged = faults.nudge(world, obj.body_id, settings.faults, world.rng)
         T_world_obj_before = centroid_pose(world, obj.body_id)
         with _timed(t, "execute"):

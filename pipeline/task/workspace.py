@@ -7,7 +7,8 @@ names. :func:`check_workspace` tells which, in one line (``ConfigError``, exit 2
   (its collision box, from PyBullet, against the view's outline at the link's lowest height above
   the table: conservative), so the capture at home would see the robot;
 - **an unreachable view**: no top-down TCP pose (yaws :data:`VIEW_YAWS_DEG`) at grasp height
-  over the view's corners and centre (each :data:`VIEW_INSET` of the view in from its edge);
+  over the view's corners and centre (each :data:`VIEW_INSET` of the view in from its edge, and
+  taken in to ``objects.reach_min_m`` .. ``reach_max_m`` from the base, where objects may rest);
 - **an unreachable place**: the place spot (``task.place_pose``) at its height, top-down.
 
 A gripper that cannot open and a TCP off the fingers are refused when the gripper is measured
@@ -50,6 +51,7 @@ def _key(robot: Robot, settings: Settings) -> tuple[int, str]:
         "camera": settings.scene.camera.model_dump(mode="json"),
         "table": settings.scene.table_height_m,
         "place": settings.task.place_pose.model_dump(mode="json") if settings.task.place_pose else None,
+        "reach": [settings.objects.reach_min_m, settings.objects.reach_max_m],
         "ik": settings.robot.model_dump(mode="json"),
     }
     return id(robot.description), json.dumps(relevant, sort_keys=True)
@@ -75,11 +77,20 @@ def check_workspace(robot: Robot, settings: Settings) -> None:
     view = view_polygon(camera, table_z)
     (x0, y0, x1, y1) = view.bounds
     dx, dy = (x1 - x0) * VIEW_INSET, (y1 - y0) * VIEW_INSET
-    points = [(x0 + dx, y0 + dy), (x0 + dx, y1 - dy), (x1 - dx, y0 + dy), (x1 - dx, y1 - dy), view.centroid.coords[0]]
+    corners = [(x0 + dx, y0 + dy), (x0 + dx, y1 - dy), (x1 - dx, y0 + dy), (x1 - dx, y1 - dy), view.centroid.coords[0]]
+    # Objects rest with their centroids within objects.reach_min_m .. reach_max_m of the base: a
+    # point of the view beyond that is taken in to it (a small arm sees more than it reaches).
+    lo, hi = settings.objects.reach_min_m, settings.objects.reach_max_m
+    points = []
+    for x, y in corners:
+        r = math.hypot(x, y)
+        k = 1.0 if r == 0.0 else min(max(r, lo), hi) / r
+        points.append((x * k, y * k))
     for x, y in points:
         for yaw in VIEW_YAWS_DEG:
             T = make_T(rot_z(math.radians(yaw)) @ R_WORLD_TCP_DOWN, [x, y, table_z + REACH_HEIGHT_M])
-            if kin.reach(T, home, settings.robot) is None:
+            T_turned = make_T(rot_z(math.radians(yaw) + math.pi) @ R_WORLD_TCP_DOWN, T[:3, 3])  # the jaws swapped
+            if kin.reach(T, home, settings.robot) is None and kin.reach(T_turned, home, settings.robot) is None:
                 raise ConfigError(
                     f"robot {name}: cannot reach the camera's view top-down at ({x:.2f}, {y:.2f}) m, yaw {yaw:g} deg "
                     f"(move the camera or the robot's cell nearer its base)"
