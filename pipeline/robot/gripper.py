@@ -218,8 +218,12 @@ def _jaw_geometry(desc: Description, g: JawGripperSpec) -> GripperGeometry:
     pad = np.asarray(g.fixed_pad.size_m, dtype=float)
     signs = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)], dtype=float)
     fixed = transform_points(T_tcp_hand @ model.T_hand_fixed, signs * pad / 2.0)
-    moving = transform_points(T_tcp_hand @ model.T_hand_moving(angles[-1]), signs * np.asarray(g.moving_pad.size_m) / 2)
-    pad_below = float(fixed[:, 2].max())
+    moving_corners = signs * np.asarray(g.moving_pad.size_m) / 2
+    moving = transform_points(T_tcp_hand @ model.T_hand_moving(angles[-1]), moving_corners)
+    # The moving pad swings on an arc as it closes: its lowest point over the whole usable range
+    # sets how high the pads go above the table (else it digs in and stalls the close).
+    swept = max(float(transform_points(T_tcp_hand @ model.T_hand_moving(a), moving_corners)[:, 2].max()) for a in angles)
+    pad_below = max(float(fixed[:, 2].max()), swept)
     hand = _hand_points_tcp(desc)
     pts = np.vstack([hand, fixed, moving])
     return GripperGeometry(

@@ -1,6 +1,7 @@
 # WORK IN PROGRESS (issue 21): not a shipped robot (`--robot so101` does not find it; use the path).
-# It picks 9 of the paper's five x 4 seeds from 30000 (45 %); the target is 90 %. docs/robots.md,
-# "The SO-101", says where it stands.
+# On the seeds it was tuned on (the paper's five x 4 from 30000) it picks 16 of 20: the pliers and
+# the three scissors every time, the scalpel never. The target is 90 % on fresh seeds.
+# docs/robots.md, "The SO-101", says where it stands.
 #
 # The LeRobot SO-101 arm (example-robot-data's URDF) with its own jaw: one moving jaw on a revolute
 # joint against a fixed one (gripper: kind: jaw). A small arm: its cell (the camera, the place spot)
