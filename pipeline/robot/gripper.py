@@ -222,7 +222,9 @@ def _jaw_geometry(desc: Description, g: JawGripperSpec) -> GripperGeometry:
     moving = transform_points(T_tcp_hand @ model.T_hand_moving(angles[-1]), moving_corners)
     # The moving pad swings on an arc as it closes: its lowest point over the whole usable range
     # sets how high the pads go above the table (else it digs in and stalls the close).
-    swept = max(float(transform_points(T_tcp_hand @ model.T_hand_moving(a), moving_corners)[:, 2].max()) for a in angles)
+    swept = max(
+        float(transform_points(T_tcp_hand @ model.T_hand_moving(a), moving_corners)[:, 2].max()) for a in angles
+    )
     pad_below = max(float(fixed[:, 2].max()), swept)
     hand = _hand_points_tcp(desc)
     pts = np.vstack([hand, fixed, moving])

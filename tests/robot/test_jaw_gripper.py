@@ -59,7 +59,14 @@ def test_the_geometry_maps_openings_to_the_one_jaw_joint(so101):
     # The fixed pad stays put: the middle of a narrower gap lies nearer it (TCP -y).
     assert g.gap_centre_offset_m(0.02) == pytest.approx((0.02 - 0.04) / 2)
     assert g.gap_centre_offset_m(g.tcp_opening_m) == 0.0
-    assert g.pad_below_tcp_m == pytest.approx(0.02)  # the 40 mm pads, the TCP at their middle
+    # The 40 mm pads, the TCP at their middle, and the moving pad's arc: its lowest point over the range.
+    centre = np.array([0.0, 0.0, 0.0, 1.0])  # the moving pad's centre, each angle of the range
+    lowest = max(
+        float((np.linalg.inv(model.T_hand_tcp(g.tcp_opening_m)) @ model.T_hand_moving(a) @ centre)[2])
+        for a in g.jaw_table[0]
+    )
+    assert g.pad_below_tcp_m >= 0.02 and g.pad_below_tcp_m >= lowest
+    assert g.pad_below_tcp_m == pytest.approx(0.02, abs=0.002)
     assert g.effort_per_n == pytest.approx(model.lever_m())
 
 
