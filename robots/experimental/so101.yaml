@@ -1,6 +1,6 @@
 # WORK IN PROGRESS (issue 21): not a shipped robot (`--robot so101` does not find it; use the path).
-# On the seeds it was tuned on (the paper's five x 4 from 30000) it picks 16 of 20: the pliers and
-# the three scissors every time, the scalpel never. The target is 90 % on fresh seeds.
+# The paper's five x 20 from seed 14000: 75 of 100 (the pliers and the three scissors 90-100 %, the
+# scalpel's thin handle never). The target is 90 %. calibrate passes (touch max 0.05 mm).
 # docs/robots.md, "The SO-101", says where it stands.
 #
 # The LeRobot SO-101 arm (example-robot-data's URDF) with its own jaw: one moving jaw on a revolute
@@ -35,7 +35,7 @@ gripper:
   force_n: 10.0
   speed_m_s: 0.05
 cell:
-  scene.camera.position_m: [0.25, 0.0, 0.6]     # 0.32 m of table seen, from 9 cm in front of the base
+  scene.camera.position_m: [0.21, 0.0, 0.5]     # 0.27 m of table seen, from 8 cm in front of the base
   objects.reach_min_m: 0.15                    # objects' centroids where the arm reaches them top-down
   objects.reach_max_m: 0.25
   task.place_pose: {x_m: 0.08, y_m: -0.2, yaw_deg: null}   # beside the view, set down as grasped
@@ -45,3 +45,6 @@ cell:
   motion.pregrasp_height_m: 0.04               # it reaches top-down only up to about 9 cm above the table
   motion.lift_height_m: 0.05
   task.lift_min_m: 0.03
+  calibration.board_square_m: 0.016            # calibrate: a checkerboard and touched markers sized to the view and the reach
+  calibration.max_offset_m: 0.03
+  calibration.marker_fov_fraction: 0.4

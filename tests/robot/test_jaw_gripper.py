@@ -112,6 +112,6 @@ def test_the_so101_fits_its_own_cell():
 
     reset_checks()
     settings = load_settings(overrides=[f"robot.description={SO101}"])
-    assert settings.scene.camera.position_m[2] == pytest.approx(0.6)  # its cell, from the spec
+    assert settings.scene.camera.position_m[2] == pytest.approx(0.5)  # its cell, from the spec
     with open_cell(settings, np.random.default_rng(0)):
         pass
