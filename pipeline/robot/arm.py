@@ -37,43 +37,13 @@ from ..sim.world import T_from_pose, World
 from .description import Description
 from .gripper import GripperGeometry, gripper_geometry
 from .kinematics import Kinematics
+from .readings import Contact, JointStates
 
 FINGER_GEAR_MAX_FORCE_N = 1000.0
 """Largest force the finger coupling (:meth:`Robot.set_coupled`) applies: far above the grip force."""
 FINGER_GEAR_ERP = 1.0
 """Share of the fingers' position mismatch the coupling corrects each step: all of it (with none,
 the solver's early stop let a grip drift 2-5 mm apart; 0.2 still 1-2 mm)."""
-
-
-@dataclass(frozen=True, slots=True)
-class JointStates:
-    """Measured state of some joints after the last physics step, one entry per joint, in order.
-
-    Attributes:
-        q: positions (rad for revolute joints, m for the fingers).
-        qd: velocities (rad/s or m/s).
-        effort: torque or force the motor applied in the last step (N m or N), PyBullet's sign: a
-            finger squeezing an object reports a negative force.
-    """
-
-    q: tuple[float, ...]
-    qd: tuple[float, ...]
-    effort: tuple[float, ...]
-
-
-@dataclass(frozen=True, slots=True)
-class Contact:
-    """A contact point of the robot with a body (itself included) after the last physics step.
-
-    Attributes:
-        link: the robot's link index (-1 the base; a joint's index is its child link's).
-        other_body: the body touched (a PyBullet body id, e.g. ``world.table_id``).
-        other_link: the link of ``other_body`` touched (-1 its base).
-    """
-
-    link: int
-    other_body: int
-    other_link: int
 
 
 @dataclass(frozen=True)
