@@ -564,6 +564,9 @@ class ObjectsSettings(Section):
     pose: ObjectPose | None = Field(..., description="fixed pose; null: random inside view and reach")
     reach_min_m: float = Field(..., ge=0.0, description="nearest object centre to the robot base, horizontal, m")
     reach_max_m: float = Field(..., gt=0.0, description="farthest object centre from the robot base, horizontal, m")
+    primitive_scale: float = Field(
+        ..., ge=0.2, le=3.0, description="generated primitives' lengths times this (mass: its cube); 1: as drawn"
+    )
     view_margin_m: float = Field(..., ge=0.0, description="gap kept between the object and the image border, m")
     placement_tries: int = Field(..., ge=1, description="rejection-sampling attempts before giving up")
     spawn_gap_m: float = Field(..., ge=0.0, le=0.05, description="gap left under an object put on the table, m")

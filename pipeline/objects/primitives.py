@@ -96,6 +96,8 @@ PRIMITIVE_BUILDER_VERSION = "4"
 ROUND_ROLLING_FRICTION = 0.002
 ROUND_KINDS = ("cylinder", "capsule", "bottle", "can", "tub")
 NAME_PREFIX = "primitive_"
+SCALE_MARK = "_x"
+"""Separates a scaled primitive's seed from its scale in its name (``primitive_14000_x0.5``)."""
 BUILD_SUBDIR = "primitives"
 #: Dimension draws allowed to find a volume whose mass range is not empty (at most about 1 in 6
 #: draws is refused: small standing cylinders).
@@ -136,6 +138,8 @@ class PrimitiveSpec:
         mass_kg: mass, kg.
         lateral_friction: PyBullet lateral friction (dimensionless).
         rgba: visual colour, each in [0, 1].
+        scale: the lengths' factor over the drawn object (``objects.primitive_scale``); its name
+            then ends in ``_x<scale>``.
     """
 
     seed: int
@@ -145,10 +149,11 @@ class PrimitiveSpec:
     mass_kg: float
     lateral_friction: float
     rgba: tuple[float, float, float, float]
+    scale: float = 1.0
 
     @property
     def name(self) -> str:
-        return f"{NAME_PREFIX}{self.seed}"
+        return f"{NAME_PREFIX}{self.seed}" + ("" if self.scale == 1.0 else f"{SCALE_MARK}{self.scale:g}")
 
     def dim(self, key: str) -> float:
         """One of :attr:`dimensions_m`, metres (``KeyError`` if this kind has no such size)."""
@@ -180,7 +185,10 @@ class PrimitiveSpec:
 
     def content_hash(self) -> str:
         """Hex SHA-256 of the spec and the builder versions: the cache key."""
-        payload = {"builder": BUILDER_VERSION, "primitives": PRIMITIVE_BUILDER_VERSION, "spec": asdict(self)}
+        spec = asdict(self)
+        if self.scale == 1.0:  # as drawn: the key it always had
+            del spec["scale"]
+        payload = {"builder": BUILDER_VERSION, "primitives": PRIMITIVE_BUILDER_VERSION, "spec": spec}
         return hashlib.sha256(json.dumps(payload, sort_keys=True).encode()).hexdigest()
 
     def to_json(self) -> dict:
@@ -338,8 +346,9 @@ def colour_class(rgba: tuple[float, ...]) -> str:
     return "saturated" if colorsys.rgb_to_hsv(r, g, b)[1] >= SATURATED_S_RANGE[0] else "muted"
 
 
-def generate(seed: int) -> PrimitiveSpec:
-    """The primitive of ``seed`` (a non-negative integer; 0 is a seed like any other)."""
+def generate(seed: int, scale: float = 1.0) -> PrimitiveSpec:
+    """The primitive of ``seed`` (a non-negative integer; 0 is a seed like any other), its lengths
+    times ``scale`` and its mass times the cube (the same density; the same draws from the seed)."""
     seed = operator.index(seed)
     if seed < 0:
         raise ValueError(f"seed {seed}: must be a non-negative integer")
@@ -352,10 +361,11 @@ def generate(seed: int) -> PrimitiveSpec:
         seed=seed,
         kind=kind,
         pose=pose,
-        dimensions_m=tuple(dims.items()),
-        mass_kg=mass,
+        dimensions_m=tuple((k, v * scale) for k, v in dims.items()),
+        mass_kg=mass * scale**3,
         lateral_friction=friction,
         rgba=_colour(rng),
+        scale=float(scale),
     )
 
 
@@ -429,6 +439,6 @@ def build(spec: PrimitiveSpec, root: Path | None = None, force: bool = False) ->
     return asset, True
 
 
-def get(seed: int, root: Path | None = None) -> ObjectAsset:
-    """The built asset of ``primitive_<seed>``, building it if its cache is missing or stale."""
-    return build(generate(seed), root)[0]
+def get(seed: int, root: Path | None = None, scale: float = 1.0) -> ObjectAsset:
+    """The built asset of ``primitive_<seed>`` (scaled by ``scale``), building it if its cache is missing or stale."""
+    return build(generate(seed, scale), root)[0]

@@ -53,7 +53,7 @@ def resolve(
     suffix = path.suffix.lower()
     is_path = looks_like_path(ref)
     if not is_path and ref.startswith(primitives.NAME_PREFIX):
-        return primitives.get(primitives.seed_of(ref), build_root / primitives.BUILD_SUBDIR)
+        return primitives.get(primitives.seed_of(ref), build_root / primitives.BUILD_SUBDIR, settings.primitive_scale)
     if not is_path:
         return catalog.get(ref, specs, build_root)
     if not path.exists():

@@ -1,6 +1,7 @@
 # WORK IN PROGRESS (issue 21): not a shipped robot (`--robot so101` does not find it; use the path).
 # The paper's five x 20 from seed 14000: 75 of 100 (the pliers and the three scissors 90-100 %, the
-# scalpel's thin handle never). The target is 90 %. calibrate passes (touch max 0.05 mm).
+# scalpel's thin handle never); 100 primitives at half size from 14000: 81 of 100. The target is
+# 90 % each. calibrate passes (touch max 0.05 mm).
 # docs/robots.md, "The SO-101", says where it stands.
 #
 # The LeRobot SO-101 arm (example-robot-data's URDF) with its own jaw: one moving jaw on a revolute
@@ -48,3 +49,4 @@ cell:
   calibration.board_square_m: 0.016            # calibrate: a checkerboard and touched markers sized to the view and the reach
   calibration.max_offset_m: 0.03
   calibration.marker_fov_fraction: 0.4
+  objects.primitive_scale: 0.5                 # generated primitives at half size: sections of 4-30 mm for its 4 cm jaw

@@ -280,3 +280,16 @@ def test_generate_bad_input_exits_2_with_one_line(capsys, argv):
     code, out, err = _run(capsys, "generate", *argv)
     lines = [ln for ln in err.splitlines() if ln.startswith("pickdemo objects: error:")]
     assert code == 2 and out == "" and len(lines) == 1 and "Traceback" not in err
+
+
+def test_a_scaled_primitive_is_the_same_draw_at_another_size_under_its_own_name():
+    from pipeline.objects.primitives import generate
+
+    full, half = generate(123), generate(123, 0.5)
+    assert half.name == "primitive_123_x0.5" and full.name == "primitive_123"
+    assert (half.kind, half.pose, half.rgba) == (full.kind, full.pose, full.rgba)
+    for (key, a), (_, b) in zip(full.dimensions_m, half.dimensions_m, strict=True):
+        assert b == pytest.approx(a / 2), key
+    assert half.mass_kg == pytest.approx(full.mass_kg / 8)  # the same density
+    assert half.content_hash() != full.content_hash()
+    assert generate(123, 1.0).content_hash() == full.content_hash()  # as drawn: the key it always had
