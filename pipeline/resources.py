@@ -81,6 +81,15 @@ def data_path(*parts: str) -> Path:
     return data_root().joinpath(*parts)
 
 
+ROBOTS_DIR = "robots"
+"""Folder of the shipped robot specs (``--robot NAME`` reads ``robots/NAME.yaml``)."""
+
+
+def shipped_robots() -> list[str]:
+    """Names of the shipped robot specs (``robots/*.yaml``), sorted."""
+    return sorted(p.stem for p in data_path(ROBOTS_DIR).glob("*.yaml"))
+
+
 def locate(path: str | Path) -> Path:
     """A path from a config value: absolute as given; relative, the shipped file of that name if
     there is one (``robots/panda.yaml``), else the file relative to the current directory (a user's)."""

@@ -12,6 +12,7 @@ from typing import Any
 
 from ..atomic import json_default
 from ..errors import InputError
+from ..resources import shipped_robots
 from ..settings import BINARIZATIONS, Settings, load_settings
 
 
@@ -34,7 +35,8 @@ def add_robot_argument(p: argparse.ArgumentParser) -> None:
         "--robot",
         metavar="NAME|PATH",
         default=None,
-        help="the robot: a shipped one (panda, the default; ur5, xarm7) or a robot YAML (docs/robots.md)",
+        help=f"the robot: a shipped one ({', '.join(shipped_robots())}) or a robot YAML (docs/robots.md); "
+        "default: the config's robot.description",
     )
 
 

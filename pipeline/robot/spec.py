@@ -30,7 +30,7 @@ import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
 from ..errors import ConfigError
-from ..resources import data_path, locate
+from ..resources import ROBOTS_DIR, locate, shipped_robots
 from ..settings import parse_yaml, read_text_file, yaml_problem
 from . import parallel_gripper
 
@@ -260,15 +260,6 @@ class RobotSpec(_Spec):
     @property
     def grip_force_n(self) -> float:
         return self.gripper.force_n
-
-
-ROBOTS_DIR = "robots"
-"""Folder of the shipped robot specs (``--robot NAME`` reads ``robots/NAME.yaml``)."""
-
-
-def shipped_robots() -> list[str]:
-    """Names of the shipped robot specs, sorted."""
-    return sorted(p.stem for p in data_path(ROBOTS_DIR).glob("*.yaml"))
 
 
 def robot_path(name_or_path: str) -> str:
