@@ -51,10 +51,11 @@ class ColourStream:
         Raises:
             ValueError: when the region would not fit in the stream.
         """
-        if fov_deg > self.max_fov_deg(aspect) + 1e-9:
+        widest = self.max_fov_deg(aspect)
+        if fov_deg > widest + 1e-9:
             raise ValueError(
-                f"fov_deg = {fov_deg:g}: wider than the {self.width_px} x {self.height_px} colour stream allows "
-                f"at aspect {aspect:g} (at most {self.max_fov_deg(aspect):.1f} deg)"
+                f"fov_deg = {fov_deg:g}: wider than the {self.width_px} x {self.height_px} colour stream's region "
+                f"of interest can be at this aspect (at most {widest:.1f} deg)"
             )
         height = round(2.0 * self.focal_px * math.tan(math.radians(fov_deg) / 2.0))
         width = round(height * aspect)

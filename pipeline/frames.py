@@ -90,6 +90,14 @@ def rpy_matrix(rpy_rad: np.ndarray) -> np.ndarray:
     return Rz @ Ry @ Rx
 
 
+def rpy_of(R: np.ndarray) -> tuple[float, float, float]:
+    """Roll, pitch, yaw (rad) of a rotation: the inverse of :func:`rpy_matrix` (gimbal lock: all in yaw)."""
+    p = math.asin(float(np.clip(-R[2, 0], -1.0, 1.0)))
+    if abs(math.cos(p)) < 1e-9:
+        return 0.0, p, math.atan2(-R[0, 1], R[1, 1])
+    return math.atan2(R[2, 1], R[2, 2]), p, math.atan2(R[1, 0], R[0, 0])
+
+
 def rot_z(angle_rad: float) -> np.ndarray:
     """3 x 3 rotation about +z by ``angle_rad`` (right-handed)."""
     c, s = math.cos(angle_rad), math.sin(angle_rad)

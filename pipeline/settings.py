@@ -179,8 +179,8 @@ class CameraRigSettings(Section):
     rpy_deg: Vec3 = Field(..., description="roll, pitch, yaw of the OpenCV camera frame in the world, deg")
     sensor: str = Field(
         ...,
-        pattern="^(ideal|stereo|d415|d435)$",
-        description="depth sensor: ideal, stereo (the stereo keys), d415, d435",
+        pattern=f"^({'|'.join(SENSORS)})$",
+        description=f"depth sensor: {', '.join(SENSORS)} (stereo: the stereo keys)",
     )
     stereo: StereoSettings
 
@@ -189,13 +189,8 @@ class CameraRigSettings(Section):
         if self.far_m <= self.near_m:
             raise ValueError(f"far_m = {self.far_m:g}: must be greater than near_m ({self.near_m:g})")
         stream = COLOUR_STREAMS.get(self.sensor)
-        if stream is not None:
-            widest = stream.max_fov_deg(self.width / self.height)
-            if self.fov_deg > widest + 1e-9:
-                raise ValueError(
-                    f"fov_deg = {self.fov_deg:g}: wider than the {self.sensor} colour stream's region of interest "
-                    f"can be at this aspect (at most {widest:.1f} deg)"
-                )
+        if stream is not None:  # the region of interest must fit in the preset's colour stream
+            stream.region_px(self.fov_deg, self.width / self.height)
         return self
 
 

@@ -15,19 +15,16 @@ from __future__ import annotations
 import functools
 import importlib.metadata
 import io
-import math
 from dataclasses import dataclass
 from pathlib import Path
 
-import numpy as np
 import yourdfpy
 
 from ..errors import ConfigError
-from ..frames import make_T, rpy_matrix
 from ..resources import locate
-from . import parallel_gripper
-from .jaw_gripper import PAD_NAME, JawModel
-from .spec import BoxSpec, JawGripperSpec, ParallelGripperSpec, RobotSpec, load_spec
+from . import jaw_gripper, parallel_gripper
+from .spec import JawGripperSpec, ParallelGripperSpec, RobotSpec, load_spec
+from .urdf_elements import frame_inertial
 
 PACKAGE_PREFIX = "package://"
 WRIST_JOINTS = 2
@@ -177,11 +174,10 @@ def _composed_xml(spec: RobotSpec, path: Path) -> bytes:
     robot = tree.getroot()
     for link in robot.findall("link"):
         if link.find("inertial") is None:  # PyBullet would make it 1 kg (a frame: tool0, link_eef)
-            for element in parallel_gripper.frame_inertial():
-                link.append(element)
+            link.extend(frame_inertial())
     gripper = spec.gripper
     if isinstance(gripper, JawGripperSpec):
-        _add_jaw(spec, gripper, robot)
+        jaw_gripper.add_jaw(spec.name, gripper, robot)
     if isinstance(gripper, ParallelGripperSpec):
         flange = spec.arm.flange_link
         names = {link.get("name") for link in robot.findall("link")}
@@ -195,86 +191,6 @@ def _composed_xml(spec: RobotSpec, path: Path) -> bytes:
         for element in parallel_gripper.gripper_links(gripper, flange, spec.mount.xyz_m, rpy):
             robot.append(element)
     return etree.tostring(robot, xml_declaration=True, encoding="utf-8")
-
-
-def box_T(box: BoxSpec) -> np.ndarray:
-    """(4, 4) a box spec's frame in its link."""
-    return make_T(rpy_matrix(np.radians(np.asarray(box.rpy_deg, dtype=float))), np.asarray(box.xyz_m, dtype=float))
-
-
-def _origin_T(element) -> np.ndarray:
-    origin = element.find("origin")
-    if origin is None:
-        return np.eye(4)
-    xyz = [float(v) for v in origin.get("xyz", "0 0 0").split()]
-    rpy = [float(v) for v in origin.get("rpy", "0 0 0").split()]
-    return make_T(rpy_matrix(np.asarray(rpy)), np.asarray(xyz))
-
-
-def jaw_model(spec: RobotSpec, joint_origin: np.ndarray, axis: np.ndarray, lower: float, upper: float) -> JawModel:
-    """The jaw's geometry (:class:`~pipeline.robot.jaw_gripper.JawModel`) from its spec and joint."""
-    g = spec.gripper
-    assert isinstance(g, JawGripperSpec)
-    return JawModel(
-        T_hand_fixed=box_T(g.fixed_pad),
-        fixed_size=np.asarray(g.fixed_pad.size_m, dtype=float),
-        T_hand_joint=joint_origin,
-        axis=np.asarray(axis, dtype=float),
-        T_jaw_moving=box_T(g.moving_pad),
-        moving_size=np.asarray(g.moving_pad.size_m, dtype=float),
-        lower=lower,
-        upper=upper,
-    )
-
-
-def _add_jaw(spec: RobotSpec, g: JawGripperSpec, robot) -> None:
-    """The jaw's pads and the hand's body boxes in place of their collision meshes, and the TCP link."""
-    from lxml import etree
-
-    links = {link.get("name"): link for link in robot.findall("link")}
-    joint = next((j for j in robot.findall("joint") if j.get("name") == g.jaw_joint), None)
-    if joint is None or joint.get("type") != "revolute":
-        raise ConfigError(f"robot {spec.name}: gripper.jaw_joint {g.jaw_joint!r} is no revolute joint of the URDF")
-    parent, child = joint.find("parent").get("link"), joint.find("child").get("link")
-    if parent != g.hand_link or g.hand_link not in links:
-        raise ConfigError(f"robot {spec.name}: gripper.jaw_joint {g.jaw_joint!r} does not hang from {g.hand_link!r}")
-    if parallel_gripper.TCP_LINK in links:
-        raise ConfigError(f"robot {spec.name}: the arm's URDF already has a link {parallel_gripper.TCP_LINK!r}")
-    for name in (parent, child):
-        for collision in links[name].findall("collision"):
-            links[name].remove(collision)
-    for link, box, name in [(parent, g.fixed_pad, PAD_NAME), (child, g.moving_pad, PAD_NAME)] + [
-        (parent, b, "body") for b in g.body
-    ]:
-        collision = etree.SubElement(links[link], "collision", name=name)
-        T = box_T(box)
-        etree.SubElement(
-            collision,
-            "origin",
-            xyz=" ".join(f"{v:.9g}" for v in T[:3, 3]),
-            rpy=" ".join(f"{math.radians(a):.9g}" for a in box.rpy_deg),
-        )
-        etree.SubElement(etree.SubElement(collision, "geometry"), "box", size=" ".join(f"{v:.9g}" for v in box.size_m))
-    limit = joint.find("limit")
-    axis_el = joint.find("axis")
-    axis = [float(v) for v in (axis_el.get("xyz") if axis_el is not None else "1 0 0").split()]
-    model = jaw_model(spec, _origin_T(joint), np.asarray(axis), float(limit.get("lower")), float(limit.get("upper")))
-    T_tcp = model.T_hand_tcp(g.approach_opening_m)
-    tcp = etree.SubElement(robot, "link", name=parallel_gripper.TCP_LINK)
-    tcp.extend(parallel_gripper.frame_inertial())
-    fixed = etree.SubElement(robot, "joint", name=f"{parallel_gripper.TCP_LINK}_joint", type="fixed")
-    r, p, y = _rpy_of(T_tcp[:3, :3])
-    etree.SubElement(fixed, "origin", xyz=" ".join(f"{v:.9g}" for v in T_tcp[:3, 3]), rpy=f"{r:.9g} {p:.9g} {y:.9g}")
-    etree.SubElement(fixed, "parent", link=g.hand_link)
-    etree.SubElement(fixed, "child", link=parallel_gripper.TCP_LINK)
-
-
-def _rpy_of(R: np.ndarray) -> tuple[float, float, float]:
-    """URDF roll-pitch-yaw (rad) of a rotation ``R = Rz(y) Ry(p) Rx(r)``."""
-    p = math.asin(float(np.clip(-R[2, 0], -1.0, 1.0)))
-    if abs(math.cos(p)) < 1e-9:  # gimbal lock: put it all in yaw
-        return 0.0, p, math.atan2(-R[0, 1], R[1, 1])
-    return math.atan2(R[2, 1], R[2, 2]), p, math.atan2(R[1, 0], R[0, 0])
 
 
 def _mesh_geometries(urdf: yourdfpy.URDF):

@@ -15,8 +15,8 @@ import numpy as np
 
 from ..errors import ConfigError
 from ..frames import invert_T, transform_points
-from .description import Description, jaw_model
-from .jaw_gripper import PAD_NAME
+from .description import Description
+from .jaw_gripper import PAD_NAME, jaw_model
 from .spec import JawGripperSpec
 
 
@@ -160,12 +160,30 @@ def _check_tcp(robot: str, tcp_link: str, hi: np.ndarray, lo: np.ndarray, pad_be
         raise ConfigError(f"robot {robot}: the TCP ({tcp_link}) is off the fingers: {where}")
 
 
+_MEASURED: dict[int, tuple[Description, GripperGeometry]] = {}
+"""Geometry of each description measured in this process (a description is read-only and kept per
+process; a jaw's table takes about 50 ms, and every cycle builds a Robot)."""
+MEASURED_MAX = 8
+"""Descriptions whose geometry is kept at most."""
+
+
 def gripper_geometry(desc: Description) -> GripperGeometry:
-    """Measure the gripper from the URDF (yourdfpy collision geometry).
+    """Measure the gripper from the URDF (yourdfpy collision geometry), once per description.
 
     Raises:
         ConfigError: a finger without a collision box, or pads that do not face each other.
     """
+    hit = _MEASURED.get(id(desc))
+    if hit is not None and hit[0] is desc:
+        return hit[1]
+    geometry = _measure(desc)
+    if len(_MEASURED) >= MEASURED_MAX:
+        _MEASURED.clear()
+    _MEASURED[id(desc)] = (desc, geometry)
+    return geometry
+
+
+def _measure(desc: Description) -> GripperGeometry:
     spec = desc.spec
     if isinstance(spec.gripper, JawGripperSpec):
         return _jaw_geometry(desc, spec.gripper)
@@ -204,7 +222,7 @@ def _jaw_geometry(desc: Description, g: JawGripperSpec) -> GripperGeometry:
     """A jaw gripper's geometry from its pads (:class:`~pipeline.robot.jaw_gripper.JawModel`)."""
     spec = desc.spec
     joint = desc.urdf.joint_map[g.jaw_joint]
-    model = jaw_model(spec, np.asarray(joint.origin), np.asarray(joint.axis), joint.limit.lower, joint.limit.upper)
+    model = jaw_model(g, np.asarray(joint.origin), np.asarray(joint.axis), joint.limit.lower, joint.limit.upper)
     try:
         angles, gaps = model.table()
     except ValueError as exc:

@@ -23,11 +23,18 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
+from lxml import etree
 
-from ..frames import make_T, transform_points
+from ..errors import ConfigError
+from ..frames import make_T, rpy_matrix, rpy_of, transform_points
 from .parallel_gripper import TCP_LINK
+from .urdf_elements import box, frame_inertial, origin
+
+if TYPE_CHECKING:
+    from .spec import BoxSpec, JawGripperSpec
 
 MAX_PAD_TILT_RAD = 0.5
 """Largest angle between the pads' inner faces at which the jaw still counts as open for a grasp."""
@@ -126,4 +133,69 @@ class JawModel:
         return float(np.linalg.norm(centre - (centre @ k) * k))
 
 
-__all__ = ["JawModel", "MAX_PAD_TILT_RAD", "PAD_NAME", "TCP_LINK", "axis_rotation"]
+def box_T(box: BoxSpec) -> np.ndarray:
+    """(4, 4) a box spec's frame in its link."""
+    return make_T(rpy_matrix(np.radians(np.asarray(box.rpy_deg, dtype=float))), np.asarray(box.xyz_m, dtype=float))
+
+
+def jaw_model(g: JawGripperSpec, joint_origin: np.ndarray, axis: np.ndarray, lower: float, upper: float) -> JawModel:
+    """The jaw's geometry from its spec and its joint (origin (4, 4) in the hand, axis (3,), limits rad)."""
+    return JawModel(
+        T_hand_fixed=box_T(g.fixed_pad),
+        fixed_size=np.asarray(g.fixed_pad.size_m, dtype=float),
+        T_hand_joint=np.asarray(joint_origin, dtype=float),
+        axis=np.asarray(axis, dtype=float),
+        T_jaw_moving=box_T(g.moving_pad),
+        moving_size=np.asarray(g.moving_pad.size_m, dtype=float),
+        lower=lower,
+        upper=upper,
+    )
+
+
+def _origin_T(element: etree._Element) -> np.ndarray:
+    """(4, 4) of a URDF element's ``<origin>`` (identity without one)."""
+    found = element.find("origin")
+    if found is None:
+        return np.eye(4)
+    xyz = [float(v) for v in found.get("xyz", "0 0 0").split()]
+    rpy = [float(v) for v in found.get("rpy", "0 0 0").split()]
+    return make_T(rpy_matrix(np.asarray(rpy)), np.asarray(xyz))
+
+
+def add_jaw(robot_name: str, g: JawGripperSpec, robot: etree._Element) -> None:
+    """Into a URDF's ``<robot>``: the pads and the hand's body boxes in place of the hand's and the
+    jaw's collision meshes, and the TCP link at the middle of the approach gap (module notes).
+
+    Raises:
+        ConfigError: the jaw joint is not a revolute joint hanging from ``hand_link``, or the URDF
+            already has a link of the TCP's name.
+    """
+    links = {link.get("name"): link for link in robot.findall("link")}
+    joint = next((j for j in robot.findall("joint") if j.get("name") == g.jaw_joint), None)
+    if joint is None or joint.get("type") != "revolute":
+        raise ConfigError(f"robot {robot_name}: gripper.jaw_joint {g.jaw_joint!r} is no revolute joint of the URDF")
+    parent, child = joint.find("parent").get("link"), joint.find("child").get("link")
+    if parent != g.hand_link or g.hand_link not in links:
+        raise ConfigError(f"robot {robot_name}: gripper.jaw_joint {g.jaw_joint!r} does not hang from {g.hand_link!r}")
+    if TCP_LINK in links:
+        raise ConfigError(f"robot {robot_name}: the arm's URDF already has a link {TCP_LINK!r}")
+    for name in (parent, child):
+        for collision in links[name].findall("collision"):
+            links[name].remove(collision)
+    boxes = [(parent, g.fixed_pad, PAD_NAME), (child, g.moving_pad, PAD_NAME)] + [(parent, b, "body") for b in g.body]
+    for link, spec_box, name in boxes:
+        rpy = tuple(math.radians(a) for a in spec_box.rpy_deg)
+        box(links[link], spec_box.size_m, spec_box.xyz_m, name=name, rpy=rpy)
+    limit, axis_el = joint.find("limit"), joint.find("axis")
+    axis = [float(v) for v in (axis_el.get("xyz") if axis_el is not None else "1 0 0").split()]
+    model = jaw_model(g, _origin_T(joint), np.asarray(axis), float(limit.get("lower")), float(limit.get("upper")))
+    T_tcp = model.T_hand_tcp(g.approach_opening_m)
+    tcp = etree.SubElement(robot, "link", name=TCP_LINK)
+    tcp.extend(frame_inertial())
+    fixed = etree.SubElement(robot, "joint", name=f"{TCP_LINK}_joint", type="fixed")
+    origin(fixed, T_tcp[:3, 3], rpy_of(T_tcp[:3, :3]))
+    etree.SubElement(fixed, "parent", link=g.hand_link)
+    etree.SubElement(fixed, "child", link=TCP_LINK)
+
+
+__all__ = ["JawModel", "MAX_PAD_TILT_RAD", "PAD_NAME", "TCP_LINK", "add_jaw", "axis_rotation", "box_T", "jaw_model"]

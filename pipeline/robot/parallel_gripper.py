@@ -24,6 +24,8 @@ from typing import TYPE_CHECKING
 
 from lxml import etree
 
+from .urdf_elements import box, frame_inertial, inertial, num, origin
+
 if TYPE_CHECKING:
     from .spec import ParallelGripperSpec
 
@@ -43,52 +45,8 @@ PAD_PROUD_M = 0.002
 FINGER_EFFORT_SCALE = 5.0
 """A finger joint's URDF effort limit as a multiple of the grip force (the motors are limited to the
 grip force when they close; the URDF limit only bounds what an opening may use)."""
-FRAME_MASS_KG = 1e-4
-"""Mass of a link that is only a frame (PyBullet gives a link without ``<inertial>`` 1 kg), kg."""
-FRAME_BOX_M = (0.01, 0.01, 0.01)
-"""Box whose inertia such a frame link takes, m."""
 BODY_RGBA = (0.25, 0.25, 0.28, 1.0)
 FINGER_RGBA = (0.6, 0.6, 0.62, 1.0)
-
-
-def _f(*values: float) -> str:
-    return " ".join(f"{v:.9g}" for v in values)
-
-
-def _box_inertia(mass: float, size: tuple[float, float, float]) -> tuple[float, float, float]:
-    x, y, z = size
-    return mass * (y * y + z * z) / 12.0, mass * (x * x + z * z) / 12.0, mass * (x * x + y * y) / 12.0
-
-
-def _origin(parent: etree._Element, xyz: tuple[float, float, float], rpy: tuple[float, float, float] = (0, 0, 0)):
-    etree.SubElement(parent, "origin", xyz=_f(*xyz), rpy=_f(*rpy))
-
-
-def _box(link: etree._Element, size, centre, rgba=None, name: str | None = None) -> None:
-    """A collision box (and, with ``rgba``, the same box as its visual) centred at ``centre``."""
-    for tag in ("visual", "collision") if rgba is not None else ("collision",):
-        element = etree.SubElement(link, tag, **({"name": name} if name and tag == "collision" else {}))
-        _origin(element, centre)
-        geometry = etree.SubElement(element, "geometry")
-        etree.SubElement(geometry, "box", size=_f(*size))
-        if tag == "visual":
-            material = etree.SubElement(element, "material", name=f"pickdemo_{'_'.join(f'{c:.2f}' for c in rgba)}")
-            etree.SubElement(material, "color", rgba=_f(*rgba))
-
-
-def _inertial(link: etree._Element, mass: float, centre, size) -> None:
-    inertial = etree.SubElement(link, "inertial")
-    _origin(inertial, centre)
-    etree.SubElement(inertial, "mass", value=_f(mass))
-    ixx, iyy, izz = _box_inertia(mass, size)
-    etree.SubElement(inertial, "inertia", ixx=_f(ixx), ixy="0", ixz="0", iyy=_f(iyy), iyz="0", izz=_f(izz))
-
-
-def frame_inertial() -> list[etree._Element]:
-    """An ``<inertial>`` of :data:`FRAME_MASS_KG` for a link that is only a frame."""
-    holder = etree.Element("link")
-    _inertial(holder, FRAME_MASS_KG, (0.0, 0.0, 0.0), FRAME_BOX_M)
-    return list(holder)
 
 
 def gripper_links(
@@ -107,11 +65,11 @@ def gripper_links(
     out: list[etree._Element] = []
     bx, by, bz = g.body_size_m
     body = etree.Element("link", name=BASE_LINK)
-    _inertial(body, g.body_mass_kg, (0.0, 0.0, bz / 2.0), g.body_size_m)
-    _box(body, g.body_size_m, (0.0, 0.0, bz / 2.0), BODY_RGBA)
+    inertial(body, g.body_mass_kg, (0.0, 0.0, bz / 2.0), g.body_size_m)
+    box(body, g.body_size_m, (0.0, 0.0, bz / 2.0), BODY_RGBA)
     out.append(body)
     mount = etree.Element("joint", name=MOUNT_JOINT, type="fixed")
-    _origin(mount, mount_xyz_m, mount_rpy_rad)
+    origin(mount, mount_xyz_m, mount_rpy_rad)
     etree.SubElement(mount, "parent", link=flange_link)
     etree.SubElement(mount, "child", link=BASE_LINK)
     out.append(mount)
@@ -121,11 +79,11 @@ def gripper_links(
     for i, side in enumerate((1.0, -1.0)):
         name = FINGER_LINKS[i]
         finger = etree.Element("link", name=name)
-        _inertial(finger, g.finger_mass_kg, (0.0, side * thick / 2.0, length / 2.0), (width, thick, length))
-        _box(finger, (width, thick, pad), (0.0, side * thick / 2.0, length - pad / 2.0), FINGER_RGBA, name="pad")
+        inertial(finger, g.finger_mass_kg, (0.0, side * thick / 2.0, length / 2.0), (width, thick, length))
+        box(finger, (width, thick, pad), (0.0, side * thick / 2.0, length - pad / 2.0), FINGER_RGBA, name="pad")
         if behind > 1e-6:
             set_back = thick - PAD_PROUD_M
-            _box(
+            box(
                 finger,
                 (width, set_back, behind),
                 (0.0, side * (PAD_PROUD_M + set_back / 2.0), behind / 2.0),
@@ -133,17 +91,17 @@ def gripper_links(
             )
         out.append(finger)
         joint = etree.Element("joint", name=FINGER_JOINTS[i], type="prismatic")
-        _origin(joint, (0.0, 0.0, bz))
+        origin(joint, (0.0, 0.0, bz))
         etree.SubElement(joint, "parent", link=BASE_LINK)
         etree.SubElement(joint, "child", link=name)
-        etree.SubElement(joint, "axis", xyz=_f(0.0, side, 0.0))
+        etree.SubElement(joint, "axis", xyz=num(0.0, side, 0.0))
         etree.SubElement(
             joint,
             "limit",
             lower="0",
-            upper=_f(g.stroke_m / 2.0),
-            effort=_f(FINGER_EFFORT_SCALE * g.force_n),
-            velocity=_f(g.speed_m_s),
+            upper=num(g.stroke_m / 2.0),
+            effort=num(FINGER_EFFORT_SCALE * g.force_n),
+            velocity=num(g.speed_m_s),
         )
         if i == 1:
             etree.SubElement(joint, "mimic", joint=FINGER_JOINTS[0], multiplier="1", offset="0")
@@ -153,7 +111,7 @@ def gripper_links(
     tcp.extend(frame_inertial())  # without one PyBullet makes it 1 kg
     out.append(tcp)
     tcp_joint = etree.Element("joint", name=f"{TCP_LINK}_joint", type="fixed")
-    _origin(tcp_joint, (0.0, 0.0, bz + length - pad / 2.0))
+    origin(tcp_joint, (0.0, 0.0, bz + length - pad / 2.0))
     etree.SubElement(tcp_joint, "parent", link=BASE_LINK)
     etree.SubElement(tcp_joint, "child", link=TCP_LINK)
     out.append(tcp_joint)
@@ -169,7 +127,6 @@ def rpy_rad(rpy_deg: tuple[float, float, float]) -> tuple[float, float, float]:
 __all__ = [
     "BASE_LINK",
     "FINGER_JOINTS",
-    "frame_inertial",
     "MOUNT_JOINT",
     "PAD_PROUD_M",
     "TCP_LINK",

@@ -9,9 +9,9 @@ import pytest
 
 from pipeline.perception.locate import GraspPose, flipped
 from pipeline.robot.arm import Robot
-from pipeline.robot.description import jaw_model, load_robot_description
+from pipeline.robot.description import load_robot_description
 from pipeline.robot.gripper import gripper_geometry
-from pipeline.robot.jaw_gripper import MAX_PAD_TILT_RAD, PAD_NAME
+from pipeline.robot.jaw_gripper import MAX_PAD_TILT_RAD, PAD_NAME, jaw_model
 from pipeline.settings import load_settings
 from pipeline.sim.world import World
 
@@ -22,7 +22,9 @@ SO101 = "robots/experimental/so101.yaml"
 def so101():
     desc = load_robot_description(SO101)
     joint = desc.urdf.joint_map["gripper"]
-    model = jaw_model(desc.spec, np.asarray(joint.origin), np.asarray(joint.axis), joint.limit.lower, joint.limit.upper)
+    model = jaw_model(
+        desc.spec.gripper, np.asarray(joint.origin), np.asarray(joint.axis), joint.limit.lower, joint.limit.upper
+    )
     return desc, model
 
 
