@@ -44,6 +44,7 @@ objects:
   reach_min_m: 0.30            # object centre at least this far from the robot base (horizontal)
   reach_max_m: 0.75            # ... and at most this far
   primitive_scale: 1.0         # generated primitives (primitive_<N>) scaled: lengths x this, mass x its cube (a small arm's jaw)
+  primitive_height_max_m: null # ... and any still taller than this scaled down to it (a small arm's reach); null: no cap
   view_margin_m: 0.01          # the whole object stays this far inside the camera's view
   placement_tries: 2000        # random poses drawn before no fitting pose is reported
   spawn_gap_m: 0.0005          # an object is put this far above the table, then drops onto it

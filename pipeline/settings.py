@@ -562,6 +562,11 @@ class ObjectsSettings(Section):
     primitive_scale: float = Field(
         ..., ge=0.2, le=3.0, description="generated primitives' lengths times this (mass: its cube); 1: as drawn"
     )
+    primitive_height_max_m: float | None = Field(
+        ...,
+        gt=0.0,
+        description="generated primitives taller than this (after primitive_scale) scaled down to it; null: no cap",
+    )
     view_margin_m: float = Field(..., ge=0.0, description="gap kept between the object and the image border, m")
     placement_tries: int = Field(..., ge=1, description="rejection-sampling attempts before giving up")
     spawn_gap_m: float = Field(..., ge=0.0, le=0.05, description="gap left under an object put on the table, m")

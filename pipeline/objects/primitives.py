@@ -97,6 +97,10 @@ ROUND_ROLLING_FRICTION = 0.002
 ROUND_KINDS = ("cylinder", "capsule", "bottle", "can", "tub")
 NAME_PREFIX = "primitive_"
 SCALE_MARK = "_x"
+SCALE_STEP = 0.01
+"""A scale fitted under a height cap (:func:`fitted_scale`) is a multiple of this (names stay short)."""
+SCALE_MIN = 0.2
+"""The smallest fitted scale (``objects.primitive_scale``'s own lower bound)."""
 """Separates a scaled primitive's seed from its scale in its name (``primitive_14000_x0.5``)."""
 BUILD_SUBDIR = "primitives"
 #: Dimension draws allowed to find a volume whose mass range is not empty (at most about 1 in 6
@@ -437,6 +441,19 @@ def build(spec: PrimitiveSpec, root: Path | None = None, force: bool = False) ->
     install_build(asset, target, files, replace=force)
     prune_builds(spec.name, root, keep=target)
     return asset, True
+
+
+def fitted_scale(seed: int, scale: float, height_max_m: float | None) -> float:
+    """``scale``, or less where the primitive of ``seed`` would stand taller than ``height_max_m``
+    (None: no cap): then the largest multiple of :data:`SCALE_STEP` that keeps it within, at least
+    :data:`SCALE_MIN`. A small arm's cell sets the cap to what it can lift top-down."""
+    if height_max_m is None:
+        return float(scale)
+    height = generate(seed).height_m
+    if height * scale <= height_max_m:
+        return float(scale)
+    fitted = math.floor(height_max_m / height / SCALE_STEP + 1e-9) * SCALE_STEP  # 1e-9: 0.37 / 0.01 is 36.999...
+    return round(max(SCALE_MIN, fitted), 6)
 
 
 def get(seed: int, root: Path | None = None, scale: float = 1.0) -> ObjectAsset:

@@ -53,7 +53,9 @@ def resolve(
     suffix = path.suffix.lower()
     is_path = looks_like_path(ref)
     if not is_path and ref.startswith(primitives.NAME_PREFIX):
-        return primitives.get(primitives.seed_of(ref), build_root / primitives.BUILD_SUBDIR, settings.primitive_scale)
+        seed = primitives.seed_of(ref)
+        scale = primitives.fitted_scale(seed, settings.primitive_scale, settings.primitive_height_max_m)
+        return primitives.get(seed, build_root / primitives.BUILD_SUBDIR, scale)
     if not is_path:
         return catalog.get(ref, specs, build_root)
     if not path.exists():

@@ -58,6 +58,7 @@ class Jaws(Protocol):
     def pad_below_tcp_m(self) -> float: ...
     @property
     def finger_reach_m(self) -> float: ...
+    def pad_below_at(self, opening_m: float) -> float: ...
     def gap_centre_offset_m(self, opening_m: float) -> float: ...
 
 
@@ -244,7 +245,7 @@ def locate_uv(
     pad_end = pad_end_height_m(height, gripper, p)
     R = rot_z(yaw) @ R_WORLD_TCP_DOWN
     tcp_xy = foot[:2] - gripper.gap_centre_offset_m(opening) * R[:2, 1]  # a jaw: the gap's middle moves as it opens
-    T = make_T(R, [tcp_xy[0], tcp_xy[1], table_z + pad_end + gripper.pad_below_tcp_m])
+    T = make_T(R, [tcp_xy[0], tcp_xy[1], table_z + pad_end + gripper.pad_below_at(opening)])
     surface = np.array([foot[0], foot[1], table_z + height])
     return GraspPose(
         T_world_tcp=T,

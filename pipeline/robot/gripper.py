@@ -38,6 +38,7 @@ class GripperGeometry:
         jaw_table: a jaw gripper's (angles rad, gaps m), gaps ascending; None: two fingers.
         effort_per_n: joint effort per newton at a pad (a jaw: its lever, m; fingers: 1).
         tcp_opening_m: a jaw's gap whose middle is the TCP (fingers: unused).
+        jaw_pad_below_m: a jaw's pad depth per gap of ``jaw_table`` (see :meth:`pad_below_at`).
     """
 
     max_opening_m: float
@@ -51,6 +52,7 @@ class GripperGeometry:
     jaw_table: tuple[tuple[float, ...], tuple[float, ...]] | None = None
     effort_per_n: float = 1.0
     tcp_opening_m: float = 0.0
+    jaw_pad_below_m: tuple[float, ...] | None = None
 
     @property
     def n_joints(self) -> int:
@@ -79,6 +81,15 @@ class GripperGeometry:
             return np.interp(q[..., 0], np.asarray(angles)[order], np.asarray(gaps)[order])
         slack = np.asarray(self.finger_travel_m) - q
         return self.max_opening_m - slack.sum(axis=-1)
+
+    def pad_below_at(self, opening_m: float) -> float:
+        """How far past the TCP (along TCP z) the pads reach when they descend opened to
+        ``opening_m`` and then close, m. Two fingers: :attr:`pad_below_tcp_m`. A jaw: the moving
+        pad's lowest point over the gaps it passes through from ``opening_m`` shut (its arc), and
+        the fixed pad's end; at most :attr:`pad_below_tcp_m` (the whole range)."""
+        if self.jaw_table is None or self.jaw_pad_below_m is None:
+            return self.pad_below_tcp_m
+        return float(np.interp(float(opening_m), self.jaw_table[1], self.jaw_pad_below_m))
 
     def gap_centre_offset_m(self, opening_m: float) -> float:
         """Where the middle of a gap of ``opening_m`` lies along TCP y: a jaw's fixed pad stays put,
@@ -240,10 +251,9 @@ def _jaw_geometry(desc: Description, g: JawGripperSpec) -> GripperGeometry:
     moving = transform_points(T_tcp_hand @ model.T_hand_moving(angles[-1]), moving_corners)
     # The moving pad swings on an arc as it closes: its lowest point over the whole usable range
     # sets how high the pads go above the table (else it digs in and stalls the close).
-    swept = max(
-        float(transform_points(T_tcp_hand @ model.T_hand_moving(a), moving_corners)[:, 2].max()) for a in angles
-    )
-    pad_below = max(float(fixed[:, 2].max()), swept)
+    lowest = [float(transform_points(T_tcp_hand @ model.T_hand_moving(a), moving_corners)[:, 2].max()) for a in angles]
+    depth = np.maximum.accumulate(np.maximum(np.asarray(lowest), float(fixed[:, 2].max())))  # gaps ascending
+    pad_below = float(depth[-1])
     hand = _hand_points_tcp(desc)
     pts = np.vstack([hand, fixed, moving])
     return GripperGeometry(
@@ -258,4 +268,5 @@ def _jaw_geometry(desc: Description, g: JawGripperSpec) -> GripperGeometry:
         jaw_table=(angles, gaps),
         effort_per_n=model.lever_m(),
         tcp_opening_m=g.approach_opening_m,
+        jaw_pad_below_m=tuple(float(d) for d in depth),
     )

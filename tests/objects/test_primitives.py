@@ -293,3 +293,18 @@ def test_a_scaled_primitive_is_the_same_draw_at_another_size_under_its_own_name(
     assert half.mass_kg == pytest.approx(full.mass_kg / 8)  # the same density
     assert half.content_hash() != full.content_hash()
     assert generate(123, 1.0).content_hash() == full.content_hash()  # as drawn: the key it always had
+
+
+def test_a_height_cap_scales_down_only_the_primitives_taller_than_it():
+    from pipeline.objects.primitives import SCALE_MIN, fitted_scale, generate
+
+    heights = {seed: generate(seed).height_m for seed in range(40)}
+    tall = max(heights, key=heights.get)
+    low = min(heights, key=heights.get)
+    assert fitted_scale(tall, 0.5, None) == 0.5  # no cap: the scale as given
+    assert fitted_scale(low, 0.5, 0.05) == 0.5  # short enough already
+    cap = heights[tall] * 0.37  # 15.8 cm tall: a 5.8 cm cap
+    s = fitted_scale(tall, 0.5, cap)
+    assert s == pytest.approx(0.37) and heights[tall] * s <= cap + 1e-12  # the largest 0.01 step under it
+    assert generate(tall, s).name == f"primitive_{tall}_x0.37"
+    assert fitted_scale(tall, 0.5, 1e-4) == SCALE_MIN  # never below the scale's own floor

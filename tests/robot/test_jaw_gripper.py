@@ -1,6 +1,5 @@
 """The jaw gripper (gripper: kind: jaw): the angle <-> gap table, the composed URDF, the geometry the
-cell reads, the robot driving one jaw, and a grasp turned half a turn. On the SO-101 spec under
-robots/experimental/ (work in progress: it does not yet pick at the issue's rate)."""
+cell reads, the robot driving one jaw, and a grasp turned half a turn. On the SO-101's spec."""
 
 from __future__ import annotations
 
@@ -15,7 +14,7 @@ from pipeline.robot.jaw_gripper import MAX_PAD_TILT_RAD, PAD_NAME, jaw_model
 from pipeline.settings import load_settings
 from pipeline.sim.world import World
 
-SO101 = "robots/experimental/so101.yaml"
+SO101 = "robots/so101.yaml"
 
 
 @pytest.fixture(scope="module")
@@ -32,10 +31,11 @@ def test_the_gap_grows_with_the_jaw_angle_and_the_pads_are_parallel_where_measur
     _, model = so101
     angles, gaps = model.table()
     assert np.all(np.diff(gaps) > 0) and np.all(np.diff(angles) > 0)  # this jaw opens with its angle
-    assert model.tilt_rad(0.1) < 1e-3  # the pads were measured parallel at 0.1 rad
+    assert model.tilt_rad(0.0) < 1e-3  # the ridges were measured parallel at jaw angle 0
     assert model.tilt_rad(angles[-1]) <= MAX_PAD_TILT_RAD + 1e-9
-    assert model.gap_m(0.1) == pytest.approx(0.026, abs=0.001)  # 2 mm fixed face to -24 mm moving face
-    assert 0.04 < model.lever_m() < 0.07  # the pad's middle about 55 mm from the pivot
+    assert model.gap_m(0.0) == pytest.approx(0.0158, abs=0.0005)  # the ridges' faces, -18 mm and -2.2 mm
+    assert gaps[0] == pytest.approx(0.0017, abs=0.0005)  # shut at the joint's lower limit
+    assert 0.05 < model.lever_m() < 0.075  # the pad's middle about 63 mm from the pivot
 
 
 def test_the_composed_urdf_has_boxes_for_the_jaws_and_a_tcp_between_them(so101):
@@ -59,7 +59,7 @@ def test_the_geometry_maps_openings_to_the_one_jaw_joint(so101):
         assert model.gap_m(angle) == pytest.approx(opening, abs=2e-4)
         assert float(g.opening_from(np.array([angle]))) == pytest.approx(opening, abs=2e-4)
     # The fixed pad stays put: the middle of a narrower gap lies nearer it (TCP -y).
-    assert g.gap_centre_offset_m(0.02) == pytest.approx((0.02 - 0.04) / 2)
+    assert g.gap_centre_offset_m(0.02) == pytest.approx((0.02 - g.tcp_opening_m) / 2)
     assert g.gap_centre_offset_m(g.tcp_opening_m) == 0.0
     # The 40 mm pads, the TCP at their middle, and the moving pad's arc: its lowest point over the range.
     centre = np.array([0.0, 0.0, 0.0, 1.0])  # the moving pad's centre, each angle of the range
@@ -70,6 +70,21 @@ def test_the_geometry_maps_openings_to_the_one_jaw_joint(so101):
     assert g.pad_below_tcp_m >= 0.02 and g.pad_below_tcp_m >= lowest
     assert g.pad_below_tcp_m == pytest.approx(0.02, abs=0.002)
     assert g.effort_per_n == pytest.approx(model.lever_m())
+
+
+def test_a_jaw_descending_nearly_shut_reaches_deeper(so101):
+    """The moving pad's tip rises as the jaw closes, so the pads' depth depends on the opening the
+    jaws descend with: the fixed pad's end when nearly shut, the whole range's lowest point wide open."""
+    desc, model = so101
+    g = gripper_geometry(desc)
+    depths = [g.pad_below_at(o) for o in np.linspace(0.0, g.max_opening_m, 30)]
+    assert np.all(np.diff(depths) >= -1e-12)  # deeper for a wider opening: the arc it closes through
+    assert depths[-1] == pytest.approx(g.pad_below_tcp_m)
+    assert g.pad_below_at(0.005) == pytest.approx(0.02, abs=1e-6)  # the fixed pad's end, 20 mm past the TCP
+    assert g.pad_below_at(0.02) > g.pad_below_at(0.01) + 0.001  # the moving tip 1 mm lower 10 mm further open
+    # Two fingers move alike: one depth at any opening.
+    panda = gripper_geometry(load_robot_description("robots/panda.yaml"))
+    assert panda.pad_below_at(0.01) == panda.pad_below_at(0.08) == panda.pad_below_tcp_m
 
 
 def test_the_robot_drives_the_jaw_to_a_gap_and_closes_it():

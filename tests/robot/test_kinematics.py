@@ -160,3 +160,29 @@ def test_every_arm_reaches_the_view_top_down_from_home(arm):
             for yaw in (-1.2, 0.0, 1.2):
                 T = make_T(rot_z(yaw) @ R_WORLD_TCP_DOWN, [x, y, 0.02])
                 assert kin.reach(T, desc.spec.home_rad, ROBOT) is not None, (x, y, yaw)
+
+
+def test_the_so101_ik_round_trips_and_reaches_its_view_top_down():
+    # Five joints: every FK pose is reachable; top-down only where its joints allow, over the
+    # annulus its cell puts objects in (either way round: its jaws differ, the cycle turns a grasp).
+    from pipeline.frames import make_T, rot_z
+    from pipeline.perception.locate import R_WORLD_TCP_DOWN
+
+    settings = load_settings(overrides=["robot.description=robots/so101.yaml"])
+    robot = settings.robot
+    desc = load_robot_description(robot.description)
+    kin = Kinematics(desc, robot)
+    assert kin.n == 5
+    tol_rad = math.radians(robot.ik_tolerance_deg)
+    rng = np.random.default_rng(6)
+    for q_true in rng.uniform(kin.lower, kin.upper, size=(30, kin.n)):
+        near = np.clip(q_true + rng.uniform(-0.05, 0.05, kin.n), kin.lower, kin.upper)
+        q, dp, dr = kin.ik(kin.fk(q_true), near, robot.ik_tolerance_m, tol_rad, robot.ik_max_iterations)
+        assert dp <= robot.ik_tolerance_m and dr <= tol_rad
+    objects = settings.objects
+    for r in (objects.reach_min_m, (objects.reach_min_m + objects.reach_max_m) / 2, objects.reach_max_m):
+        for azimuth in (-0.4, 0.0, 0.4):
+            for yaw in (-1.2, 0.0, 1.2):
+                xyz = [r * math.cos(azimuth), r * math.sin(azimuth), 0.02]
+                turns = [make_T(rot_z(yaw + turn) @ R_WORLD_TCP_DOWN, xyz) for turn in (0.0, math.pi)]
+                assert any(kin.reach(T, desc.spec.home_rad, robot) is not None for T in turns), (r, azimuth, yaw)

@@ -19,7 +19,8 @@ from pipeline.robot.spec import load_spec, robot_path, shipped_robots
 from pipeline.settings import load_settings
 from pipeline.task.detector_box import derive_box_px, work_pixel_size_m
 
-ARMS = ("panda", "ur5", "xarm7")
+ARMS = ("panda", "ur5", "xarm7")  # two-finger grippers
+SHIPPED = (*ARMS, "so101")  # and the SO-101's jaw
 
 
 def _spec_data(name: str) -> dict:
@@ -33,7 +34,7 @@ def _write(tmp_path: Path, data: dict) -> Path:
 
 
 def test_the_shipped_robots_are_the_four_arms_and_names_resolve() -> None:
-    assert set(ARMS) <= set(shipped_robots())
+    assert set(SHIPPED) <= set(shipped_robots())
     assert robot_path("ur5") == "robots/ur5.yaml"
     assert robot_path("my/arm.yaml") == "my/arm.yaml"
     with pytest.raises(ConfigError, match="unknown robot 'ur9'"):
@@ -65,7 +66,7 @@ def test_the_generated_gripper_measures_as_its_numbers() -> None:
     assert g.finger_positions(0.05) == pytest.approx((0.025, 0.025))
 
 
-@pytest.mark.parametrize("name", ARMS)
+@pytest.mark.parametrize("name", SHIPPED)
 def test_the_detector_box_follows_each_gripper(name: str) -> None:
     settings = load_settings(overrides=[f"robot.description=robots/{name}.yaml"])
     g = gripper_geometry(load_robot_description(settings.robot.description))
@@ -76,6 +77,8 @@ def test_the_detector_box_follows_each_gripper(name: str) -> None:
     assert B == round(g.finger_width_m / m)
     if name == "panda":
         assert (A, B) == (54, 9)  # 80 mm + 2 x 15.2 mm over 2.05 mm work pixels; 17.5 mm fingers
+    elif name == "so101":
+        assert (A, B) == (44, 8)  # its cell's 1.22 mm work pixels: a 37.3 mm jaw + 2 x 8 mm pads; 10 mm pads
     else:
         assert (A, B) == (49, 11)  # 85 mm + 2 x 8 mm; 22 mm fingers
 

@@ -167,10 +167,10 @@ def test_the_paper_object_on_a_green_table_under_dim_light_is_picked():
     assert r.success, r.failure_reason
 
 
-@pytest.mark.parametrize("robot", ["ur5", "xarm7"])
+@pytest.mark.parametrize("robot", ["ur5", "xarm7", "so101"])
 def test_each_arm_picks_and_places_end_to_end(robot, tmp_path):
-    # One short cycle per shipped arm (the Panda's are above): the same cell, the arm's own gripper,
-    # and the report names the robot.
+    # One short cycle per shipped arm (the Panda's are above): the cell (the SO-101's own, from its
+    # spec), the arm's own gripper, and the report names the robot.
     settings = load_settings(overrides=[f"robot.description=robots/{robot}.yaml"])
     r = run_cycle(settings, "pliers", seed=4)
     assert r.success, r.failure_reason
