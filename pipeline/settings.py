@@ -714,6 +714,14 @@ class TaskSettings(Section):
     """Where the object goes and what counts as success (the cycle's score)."""
 
     place_pose: PlacePose = Field(..., description="target of the object's footprint centroid and section yaw")
+    detector: str = Field(
+        ...,
+        min_length=1,
+        description="the grasp detector: paper, pca, antipodal, module:callable or path/to/file.py:callable",
+    )
+    detector_timeout_s: float = Field(
+        ..., gt=0.0, le=600.0, description="a seam detector taking longer than this fails its attempt, s"
+    )
     place_marker_size_m: float = Field(..., gt=0.0, le=0.5, description="side of the marked spot drawn on the table")
     place_marker_rgba: Rgba = Field(..., description="colour of the marked spot, each 0-1")
     place_marker_thickness_m: float = Field(..., gt=0.0, le=0.01, description="thickness of the marked spot, m")

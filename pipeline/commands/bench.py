@@ -13,6 +13,7 @@ from ..settings import ASSET_SOURCES, LAYOUTS
 from .common import (
     add_config_arguments,
     add_cycle_set_arguments,
+    add_detector_argument,
     add_robot_argument,
     cycle_set_from,
     info,
@@ -31,6 +32,7 @@ EXIT_INTERRUPTED = 130  # Ctrl-C, as cli.main returns it
 def add_arguments(p: argparse.ArgumentParser) -> None:
     add_config_arguments(p)
     add_robot_argument(p)
+    add_detector_argument(p)
     add_cycle_set_arguments(p)
     p.add_argument(
         "--workers",

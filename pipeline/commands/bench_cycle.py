@@ -7,7 +7,14 @@ from pathlib import Path
 from typing import Any
 
 from ..errors import EXIT_OK, InputError
-from .common import add_config_arguments, add_cycle_set_arguments, add_robot_argument, info, print_json
+from .common import (
+    add_config_arguments,
+    add_cycle_set_arguments,
+    add_detector_argument,
+    add_robot_argument,
+    info,
+    print_json,
+)
 
 NAME = "bench-cycle"
 HELP = "cost of pick cycles on one core: stage medians, physics steps, cost per step, cycles per core-minute"
@@ -16,6 +23,7 @@ HELP = "cost of pick cycles on one core: stage medians, physics steps, cost per 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     add_config_arguments(p)
     add_robot_argument(p)
+    add_detector_argument(p)
     add_cycle_set_arguments(p)
     p.add_argument(
         "--compare",

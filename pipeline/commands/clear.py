@@ -10,7 +10,15 @@ from ..atomic import check_output_dir
 from ..errors import EXIT_OK, EXIT_TASK_FAILED, InputError
 from ..settings import ASSET_SOURCES as SOURCES
 from ..settings import LAYOUTS
-from .common import add_config_arguments, add_robot_argument, expand_objects, info, print_json, settings_from
+from .common import (
+    add_config_arguments,
+    add_detector_argument,
+    add_robot_argument,
+    expand_objects,
+    info,
+    print_json,
+    settings_from,
+)
 
 NAME = "clear"
 HELP = "clear the table: several objects picked one by one into a bin, scored per scene"
@@ -19,6 +27,7 @@ HELP = "clear the table: several objects picked one by one into a bin, scored pe
 def add_arguments(p: argparse.ArgumentParser) -> None:
     add_config_arguments(p)
     add_robot_argument(p)
+    add_detector_argument(p)
     p.add_argument("--objects", metavar="A,B,...", help="the objects: names, paths or groups (2-10 objects)")
     p.add_argument("--count", type=int, metavar="N", help="or N objects drawn from --from (default clear.count)")
     p.add_argument("--from", dest="source", choices=SOURCES, default="catalog", help="where --count draws from")

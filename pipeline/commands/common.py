@@ -40,6 +40,17 @@ def add_robot_argument(p: argparse.ArgumentParser) -> None:
     )
 
 
+def add_detector_argument(p: argparse.ArgumentParser) -> None:
+    """``--detector NAME|module:callable|path/to/file.py:callable``: the grasp detector (``task.detector``)."""
+    p.add_argument(
+        "--detector",
+        metavar="NAME|MODULE:FN|FILE.py:FN",
+        default=None,
+        help="the grasp detector: paper (default), pca, antipodal, an importable module:callable or "
+        "path/to/file.py:callable taking (rgb, depth_m, mask) (docs/detectors.md); the same as --set task.detector=...",
+    )
+
+
 def add_cycle_set_arguments(p: argparse.ArgumentParser) -> None:
     """``--objects``, ``--trials`` and ``--first-seed``: which cycles a bench runs (see :func:`cycle_set_from`)."""
     p.add_argument(
@@ -123,7 +134,13 @@ def settings_from(args: argparse.Namespace) -> Settings:
         overrides.insert(0, f"robot.description={robot_path(args.robot)}")
     if getattr(args, "binarize", None) is not None:
         overrides.append(f"detector.binarization={args.binarize}")
-    return load_settings(args.config, overrides)
+    if getattr(args, "detector", None) is not None:
+        overrides.append(f"task.detector={args.detector}")
+    settings = load_settings(args.config, overrides)
+    from ..detector.seam import load_detector
+
+    load_detector(settings.task.detector)  # a detector that cannot be loaded: exit 2 before any work
+    return settings
 
 
 def require_display() -> None:

@@ -7,7 +7,15 @@ import time
 
 from .. import atomic
 from ..errors import EXIT_OK, EXIT_TASK_FAILED, InputError
-from .common import add_config_arguments, add_robot_argument, info, print_json, require_display, settings_from
+from .common import (
+    add_config_arguments,
+    add_detector_argument,
+    add_robot_argument,
+    info,
+    print_json,
+    require_display,
+    settings_from,
+)
 
 NAME = "run"
 HELP = "run one pick-and-place cycle (capture, detect, locate, plan, execute, score) and log it"
@@ -16,6 +24,7 @@ HELP = "run one pick-and-place cycle (capture, detect, locate, plan, execute, sc
 def add_arguments(p: argparse.ArgumentParser) -> None:
     add_config_arguments(p)
     add_robot_argument(p)
+    add_detector_argument(p)
     p.add_argument(
         "--object", metavar="NAME|PATH", help="registered object, or a .urdf/.obj/.stl (default objects.name)"
     )

@@ -89,10 +89,15 @@ def draw_detection(g: GraspPx, extra_lines: tuple[str, ...] = ()) -> np.ndarray:
         + (f"  {rule.describe()}" if rule is not None else ""),
         *extra_lines,
     ]
-    band = np.full((22 * len(lines) + 10, img.shape[1], 3), 255, dtype=np.uint8)
+    return np.vstack([img, caption_band(lines, img.shape[1])])
+
+
+def caption_band(lines: list[str] | tuple[str, ...], width_px: int) -> np.ndarray:
+    """A white (n, ``width_px``, 3) BGR band with one caption line per entry of ``lines``."""
+    band = np.full((22 * len(lines) + 10, width_px, 3), 255, dtype=np.uint8)
     for k, text in enumerate(lines):
         cv2.putText(band, text, (8, 22 * (k + 1)), cv2.FONT_HERSHEY_SIMPLEX, 0.5, TEXT_BGR, 1, cv2.LINE_AA)
-    return np.vstack([img, band])
+    return band
 
 
 THUMBNAIL_MARGIN_PX = 6

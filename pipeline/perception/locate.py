@@ -119,14 +119,17 @@ def fold_yaw(yaw_rad: float) -> float:
 
 
 def surface_depth_m(depth_m: np.ndarray, uv: np.ndarray, half_window_px: int) -> float:
-    """Smallest depth (nearest surface) within ``half_window_px`` of pixel ``uv``, metres."""
+    """Smallest valid depth (nearest surface) within ``half_window_px`` of pixel ``uv``, metres
+    (InputError when the pixel is outside the image or no depth there is valid)."""
     h, w = depth_m.shape
     u, v = (int(round(float(c))) for c in uv)
     if not (0 <= u < w and 0 <= v < h):
         raise InputError(f"grasp pixel ({uv[0]:.1f}, {uv[1]:.1f}) lies outside the {w} x {h} image")
     r = half_window_px
     patch = depth_m[max(0, v - r) : v + r + 1, max(0, u - r) : u + r + 1]
-    return float(patch.min())
+    if not np.isfinite(patch).any():
+        raise InputError(f"no valid depth within {r} px of the grasp pixel ({uv[0]:.1f}, {uv[1]:.1f})")
+    return float(np.nanmin(patch))
 
 
 def pad_end_height_m(object_height_m: float, gripper: Jaws, p: LocateSettings) -> float:

@@ -73,6 +73,8 @@ class SceneMask:
         height_threshold_m: the height above which a pixel was object: ``perception.min_height_m``
             or ``noise_k`` x ``table_noise_m``, whichever is more, metres.
         invalid_px: camera pixels without a depth (colour decides them).
+        seen: (H, W) bool, the camera pixels called object (before flattening; what a seam
+            detector is given as its mask), or None.
     """
 
     mask: np.ndarray
@@ -86,6 +88,7 @@ class SceneMask:
     table_noise_m: float = 0.0
     height_threshold_m: float = 0.0
     invalid_px: int = 0
+    seen: np.ndarray | None = None
 
     @property
     def gray(self) -> np.ndarray:
@@ -333,6 +336,7 @@ def segment(frame: RGBDFrame, table_z: float, p: PerceptionSettings) -> SceneMas
         table_noise_m=noise,
         height_threshold_m=threshold,
         invalid_px=int(unknown.sum()),
+        seen=without_specks((obj | colour).astype(np.uint8), p.min_blob_px) > 0,
     )
 
 

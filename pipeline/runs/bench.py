@@ -176,9 +176,7 @@ def format_summary(summary: dict[str, Any]) -> str:
 def format_conditions(conditions: dict[str, Any]) -> str:
     """One row per condition: trials, success at the first attempt and after retries, attempts, the
     median detection time and the paper's n (the Grade trade-off of its Fig. 21, as pick success)."""
-    head = (
-        f"{'condition':<26} {'trials':>6} {'first':>6} {'final':>6} {'attempts':>8} {'detect ms':>9} {'n':>6}  failures"
-    )
+    head = f"{'condition':<26} {'trials':>6} {'first':>6} {'final':>6} {'grasp':>6} {'attempts':>8} {'detect ms':>9} {'n':>6}  failures"
     lines = [head, "-" * len(head)]
     for name, b in conditions.items():
         pct = lambda x: "-" if x is None else f"{100 * x:.0f}%"  # noqa: E731
@@ -187,7 +185,7 @@ def format_conditions(conditions: dict[str, Any]) -> str:
         n = b.get("median_candidates")
         lines.append(
             f"{name or 'as configured':<26} {b['trials']:>6} {pct(b['first_attempt_success_rate']):>6} "
-            f"{pct(b['success_rate']):>6} {b['attempts']:>8} {'-' if detect is None else f'{1000 * detect:.0f}':>9} "
+            f"{pct(b['success_rate']):>6} {pct(b['grasp_success_rate']):>6} {b['attempts']:>8} {'-' if detect is None else f'{1000 * detect:.0f}':>9} "
             f"{'-' if n is None else f'{n:g}':>6}  {fails}"
         )
     return "\n".join(lines)

@@ -64,6 +64,10 @@ def parse_grid(spec: str, settings: Settings) -> list[Condition]:
         except (ConfigError, KeyError, TypeError) as exc:
             raise InputError(f"--grid {key}={text}: {exc}") from None
         value = _get(trial.model_dump(mode="json"), key)
+        if key == DETECTOR_KEY:
+            from ..detector.seam import load_detector
+
+            load_detector(value)  # a detector that cannot be loaded: exit 2 before any trial
         name = f"{key}={text}"
         if any(c.name == name for c in out):
             raise InputError(f"--grid: {name} given twice")
@@ -71,6 +75,8 @@ def parse_grid(spec: str, settings: Settings) -> list[Condition]:
     return out
 
 
+DETECTOR_KEY = "task.detector"
+"""``--grid task.detector=paper,pca,...``: each detector is loaded once at the start (a bad one exits 2)."""
 ROBOT_KEY = "robot"
 """``--grid robot=panda,ur5,...``: one condition per robot (a shipped name or a spec path)."""
 

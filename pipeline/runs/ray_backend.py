@@ -47,7 +47,14 @@ from .. import THREAD_ENV_VARS
 from ..errors import InputError
 from ..resources import stage_package
 from .clock import RunClock
-from .shipping import shipped_path, stage_user_files
+from .shipping import (
+    DETECTOR_KEY,
+    detector_specs,
+    shipped_detector,
+    shipped_path,
+    stage_detector_files,
+    stage_user_files,
+)
 
 if TYPE_CHECKING:
     from .bench import Trial
@@ -182,15 +189,53 @@ def run_shipped(runner: Runner, data: dict, trial: Trial, shipped: dict[str, str
     """Run ``trial`` on this worker: on the shipped copy of its object file, if it names one
     (``shipped``: reference -> path in :mod:`~pipeline.runs.shipping`'s package), with the report
     naming the reference as given."""
+    shipped_data, shipped_trial = _with_shipped_detectors(data, trial, shipped)
+    back = _detector_names(data, trial, shipped_data, shipped_trial)
     relative = shipped.get(trial.object_ref)
     if relative is None:
-        return runner(data, trial)
+        return _renamed(runner(shipped_data, shipped_trial), back)
     local = str(shipped_path(relative))
-    report = runner(data, replace(trial, object_ref=local))
+    report = _renamed(runner(shipped_data, replace(shipped_trial, object_ref=local)), back)
     report["object_ref"] = trial.object_ref
     if isinstance(report.get("failure_reason"), str):
         report["failure_reason"] = report["failure_reason"].replace(local, trial.object_ref)
     return report
+
+
+def _with_shipped_detectors(data: dict, trial: Trial, shipped: dict[str, str]) -> tuple[dict, Trial]:
+    """``data`` and ``trial`` with each detector file spec pointing at its shipped copy."""
+    task = data.get("task", {})
+    if "detector" in task:
+        local = shipped_detector(str(task["detector"]), shipped)
+        if local != task["detector"]:
+            data = {**data, "task": {**task, "detector": local}}
+    pairs = tuple(
+        (key, shipped_detector(str(value), shipped) if key == DETECTOR_KEY else value) for key, value in trial.overrides
+    )
+    return data, replace(trial, overrides=pairs) if pairs != trial.overrides else trial
+
+
+def _detector_names(data: dict, trial: Trial, shipped_data: dict, shipped_trial: Trial) -> dict[str, str]:
+    """Each shipped detector spec -> the spec as the driver gave it."""
+    out = {}
+    if shipped_data.get("task", {}).get("detector") != data.get("task", {}).get("detector"):
+        out[str(shipped_data["task"]["detector"])] = str(data["task"]["detector"])
+    for (_, given), (_, local) in zip(trial.overrides, shipped_trial.overrides, strict=True):
+        if given != local:
+            out[str(local)] = str(given)
+    return out
+
+
+def _renamed(value: Any, names: dict[str, str]) -> Any:
+    """``value`` (a report) with each string in ``names`` replaced by its value (a report names the
+    detector as the driver gave it, not its shipped copy)."""
+    if not names:
+        return value
+    if isinstance(value, dict):
+        return {k: _renamed(v, names) for k, v in value.items()}
+    if isinstance(value, list):
+        return [_renamed(v, names) for v in value]
+    return names.get(value, value) if isinstance(value, str) else value
 
 
 def warm() -> str:
@@ -230,7 +275,7 @@ def execute(
 
     options = options or RayOptions()
     with tempfile.TemporaryDirectory(prefix="pickdemo-ray-") as tmp:
-        env, shipped = runtime_env(todo, Path(tmp))
+        env, shipped = runtime_env(todo, Path(tmp), data)
         started = _connect(ray, options.address, workers, env)
         if not started:  # a Ray the caller connected: its job's runtime_env is what the workers have
             shipped = {}
@@ -266,7 +311,7 @@ def execute(
                 ray.shutdown()
 
 
-def runtime_env(todo: Sequence[Trial], dest: Path) -> tuple[dict[str, Any], dict[str, str]]:
+def runtime_env(todo: Sequence[Trial], dest: Path, data: dict | None = None) -> tuple[dict[str, Any], dict[str, str]]:
     """The job's runtime_env and the shipped user files (reference -> path in their package).
 
     The staged ``pipeline`` package is a ``py_modules`` entry; the user files' package is the
@@ -275,7 +320,8 @@ def runtime_env(todo: Sequence[Trial], dest: Path) -> tuple[dict[str, Any], dict
     ``pipeline`` would shadow the shipped one). The thread variables keep their driver values.
     """
     package = stage_package(dest / "code")
-    _, shipped = stage_user_files([t.object_ref for t in todo], dest / "files")
+    files, shipped = stage_user_files([t.object_ref for t in todo], dest / "files")
+    shipped |= stage_detector_files(detector_specs(data or {}, [t.overrides for t in todo]), files)
     env_vars = {v: os.environ[v] for v in THREAD_ENV_VARS if v in os.environ}
     return {"py_modules": [str(package)], "working_dir": str(dest / "files"), "env_vars": env_vars}, shipped
 

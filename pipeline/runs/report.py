@@ -27,9 +27,14 @@ from .pages.run_page import write_run_page
 
 def _grasp_json(r: CycleResult) -> dict[str, Any] | None:
     g = r.grasp_px
-    if g is None:
+    if g is None and r.seam is None:
         return None
-    out: dict[str, Any] = {"pixel": g.to_json(params=r.detector.model_dump() if r.detector else None)}
+    if r.seam is not None:
+        pixel = r.seam.to_json()
+    else:
+        assert g is not None
+        pixel = g.to_json(params=r.detector.model_dump() if r.detector else None)
+    out: dict[str, Any] = {"pixel": pixel}
     if r.grasp is not None:
         T = r.grasp.T_world_tcp
         out["world"] = {
@@ -49,12 +54,20 @@ def _grasp_json(r: CycleResult) -> dict[str, Any] | None:
 
 def _attempt_json(a: Attempt) -> dict[str, Any]:
     g = a.grasp_px
+    seam = a.seam.grasp if a.seam is not None else None
+    pixel = (
+        {"u": seam.u, "v": seam.v, "angle_deg": seam.angle_deg, "score": seam.score}
+        if seam is not None
+        else None
+        if g is None or not g.found
+        else {"u": g.u, "v": g.v, "angle_deg": g.angle_deg}
+    )
     out: dict[str, Any] = {
         "index": a.index,
         "success": a.success,
         "grasp_success": bool(a.score and a.score.grasp_success),
         "failure_reason": a.failure_reason,
-        "pixel": None if g is None or not g.found else {"u": g.u, "v": g.v, "angle_deg": g.angle_deg},
+        "pixel": pixel,
         "world": None,
         "nudge_xy_m": [float(v) for v in a.nudge_xy_m],
         "timings_s": dict(a.timings_s),
@@ -130,7 +143,7 @@ def grasp_picture(r: CycleResult | Attempt) -> np.ndarray | None:
     last attempt, or of one attempt)."""
     from ..detector.overlay import draw_detection
 
-    if r.grasp_px is None:
+    if r.grasp_px is None and (r.seam is None or r.frame is None):
         return None
     extra: tuple[str, ...] = ()
     if isinstance(r, Attempt):
@@ -148,7 +161,29 @@ def grasp_picture(r: CycleResult | Attempt) -> np.ndarray | None:
             )
     elif r.failure_reason:
         extra += (f"FAILED: {r.failure_reason}",)
+    if r.grasp_px is None:
+        return _seam_picture(r, extra)
     return draw_detection(r.grasp_px, extra)
+
+
+def _seam_picture(r: CycleResult | Attempt, extra: tuple[str, ...]) -> np.ndarray:
+    """A seam detector's grasps on the camera image (:func:`~pipeline.detector.seam_overlay.draw_seam`)."""
+    from ..detector.seam_overlay import draw_seam
+
+    assert r.seam is not None and r.frame is not None
+    cam, seam = r.frame.camera, r.seam
+    height = r.grasp.object_height_m if r.grasp is not None else 0.0
+    table_z = r.scene.table_z if r.scene is not None else 0.0
+    px_per_m = 1.0 / cam.metres_per_pixel(float(cam.T_world_cam[2, 3]) - table_z - height)
+    g = seam.grasp
+    head = f"detector {seam.name}: {len(seam.grasps)} grasps in {seam.time_s * 1000:.1f} ms; " + (
+        f"executed #{seam.chosen} (u={g.u:.1f} v={g.v:.1f} angle={g.angle_deg:.1f} deg score={g.score:.3g})"
+        if g is not None
+        else str(seam.failure)
+    )
+    return draw_seam(
+        r.frame.rgb, seam.grasps, seam.chosen, px_per_m, seam.pad_width_m, seam.pad_thickness_m, (head, *extra)
+    )
 
 
 def trajectory_picture(r: CycleResult):

@@ -1,4 +1,4 @@
-"""The user's object files, staged to travel with a bench to machines that do not have them (a Ray
+"""The user's object and detector files, staged to travel with a bench to machines that do not have them (a Ray
 cluster's nodes, :mod:`pipeline.runs.ray_backend`).
 
 A trial's object reference that names a file (``--objects part.stl``, ``my_tool.urdf``, a spec
@@ -10,7 +10,9 @@ files keep their layout relative to their common folder, so a URDF's relative me
 hold; a URDF that names a mesh by absolute path is rewritten to name the copy. File names are
 kept, so the object's name (the file's stem) and its trial key are the same on every machine.
 
-On the worker, :func:`shipped_path` gives where a reference's copy arrived.
+A detector given as ``path/to/file.py:callable`` (``task.detector``) travels the same way, its one
+file under ``d<k>/``. On the worker, :func:`shipped_path` gives where a reference's copy arrived and
+:func:`shipped_detector` the detector spec to load there.
 """
 
 from __future__ import annotations
@@ -20,6 +22,7 @@ import shutil
 import xml.etree.ElementTree as ET
 from collections.abc import Iterable
 from pathlib import Path
+from typing import Any
 
 from ..errors import InputError
 from ..objects.source import URDF_SUFFIXES, looks_like_path
@@ -122,6 +125,55 @@ def _point_absolute_names_at_copies(copy: Path, original: Path, base: Path, fold
         tree.write(copy, encoding="utf-8", xml_declaration=True)
 
 
+DETECTOR_KEY = "task.detector"
+"""The setting that names a detector (``--detector``, ``--grid task.detector=...``)."""
+DETECTOR_MARK = "detector:"
+"""Prefix of a detector spec's entry in the shipped mapping (object references have none)."""
+
+
+def detector_specs(data: dict, overrides: Iterable[tuple[tuple[str, Any], ...]]) -> list[str]:
+    """The detector specs a bench uses: its settings' (``data``, the settings as a mapping) and its
+    trials' overrides' (each once, in order)."""
+    specs = [str(data.get("task", {}).get("detector", ""))]
+    specs += [str(value) for pairs in overrides for key, value in pairs if key == DETECTOR_KEY]
+    return list(dict.fromkeys(s for s in specs if s))
+
+
+def stage_detector_files(specs: Iterable[str], package: Path) -> dict[str, str]:
+    """Copy the file of each ``path/to/file.py:callable`` spec into ``package/d<k>/`` (a detector is
+    one file: what it imports must be installed on the workers); returns ``DETECTOR_MARK + spec`` ->
+    the shipped spec, its path relative to the package (:func:`shipped_detector` resolves it).
+
+    Raises:
+        InputError: a detector file cannot be read.
+    """
+    from ..detector.seam import detector_file
+
+    out: dict[str, str] = {}
+    for k, spec in enumerate(specs):
+        path = detector_file(spec)
+        if path is None:
+            continue
+        folder = package / f"d{k}"
+        try:
+            folder.mkdir(parents=True)
+            shutil.copy2(path.resolve(), folder / path.name)
+        except OSError as exc:
+            raise InputError(f"cannot ship detector file {path}: {exc.strerror or exc}") from None
+        out[DETECTOR_MARK + spec] = f"d{k}/{path.name}:{spec.rpartition(':')[2]}"
+    return out
+
+
+def shipped_detector(spec: str, shipped: dict[str, str]) -> str:
+    """The spec to load on this machine for the driver's detector ``spec``: its shipped copy's, if
+    it was shipped, else ``spec`` itself."""
+    relative = shipped.get(DETECTOR_MARK + spec)
+    if relative is None:
+        return spec
+    path, _, attr = relative.rpartition(":")
+    return f"{shipped_path(path)}:{attr}"
+
+
 def shipped_path(relative: str) -> Path:
     """Where the file staged as ``relative`` (a value of :func:`stage_user_files`'s mapping) is on
     this machine: inside the :data:`PACKAGE` that arrived with the task."""
@@ -131,4 +183,13 @@ def shipped_path(relative: str) -> Path:
     return Path(str(package.__file__)).parent / relative
 
 
-__all__ = ["PACKAGE", "file_refs", "needed_files", "shipped_path", "stage_user_files"]
+__all__ = [
+    "PACKAGE",
+    "detector_specs",
+    "file_refs",
+    "needed_files",
+    "shipped_detector",
+    "shipped_path",
+    "stage_detector_files",
+    "stage_user_files",
+]

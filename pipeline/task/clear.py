@@ -33,7 +33,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from shapely.geometry import Point
 
-from ..detector.overlay import draw_detection
+from ..detector.seam import Detect, load_detector
 from ..errors import InputError
 from ..motion.execution import Executor
 from ..motion.planning import PlanningError
@@ -42,20 +42,19 @@ from ..objects.scene import Bin, add_bin, settle_all, spawn_scene
 from ..objects.source import resolve
 from ..perception.camera import RGBDFrame, model_camera
 from ..perception.fusion import fuse
-from ..perception.locate import GraspPose, fold_yaw, locate
+from ..perception.locate import GraspPose, fold_yaw
 from ..perception.segmentation import segment
 from ..robot.arm import Robot
 from ..settings import Settings
 from ..sim.world import World
 from . import faults
 from .cell import open_cell
-from .clutter import ObjectGrasp, grasps_per_object, hand_clear, split_objects, touching_split
-from .detection import chosen_box_xy
+from .clutter import split_objects, touching_split
+from .pick_candidates import NO_GRASP, Candidate, paper_candidates, pick_order, seam_candidates
 from .plan import CyclePlan, place_tcp_target, plan_cycle
 from .sensing import capture_frames
 
 VIEW_CLEAR = "view clear"
-NO_GRASP = "no object has a grip zone"
 TOO_MANY_FAILURES = "consecutive failed picks"
 MAX_ATTEMPTS = "attempt limit"
 
@@ -119,19 +118,6 @@ class ClearResult:
         return sum(p.success for p in tried) / len(tried) if tried else None
 
 
-def pick_order(grasps: list[ObjectGrasp], rule: str) -> list[ObjectGrasp]:
-    """The objects' grasps in the order ``rule`` would pick them: ``cheapest`` (the lowest cost of the
-    cell's choice: short lever arm, long contact, clearance), ``highest`` (the tallest top first: a
-    pile from the top) or ``largest`` (the most mask pixels first)."""
-    if rule == "cheapest":
-        return sorted(grasps, key=lambda g: g.cost)
-    if rule == "highest":
-        return sorted(grasps, key=lambda g: (-g.region.top_m, g.cost))
-    if rule == "largest":
-        return sorted(grasps, key=lambda g: (-g.region.area_px, g.cost))
-    raise InputError(f"clear.pick_rule {rule!r}: not cheapest, highest or largest")
-
-
 def _body_under(world: World, pose: GraspPose, bodies: dict[int, str]) -> int | None:
     """The body a grasp is on: the first that a vertical ray down through the grasp meets, from
     just above the top it was placed on (in a stack, the top one)."""
@@ -166,6 +152,7 @@ def run_clear(
     layout = layout or c.layout
     if not 2 <= len(object_refs) <= 10:
         raise InputError(f"clear: {len(object_refs)} objects: give 2 to 10")
+    seam = load_detector(settings.task.detector)  # None: the paper's
     result = ClearResult(settings=settings, seed=seed, layout=layout, objects=[])
     t = result.timings_s
     t0 = time.perf_counter()
@@ -185,9 +172,8 @@ def run_clear(
         in_a_row = 0
         for k in range(1, c.max_attempts + 1):
             left = list(bodies)
-            pick = _pick(
-                k, world, robot, the_bin, bodies, left, camera, settings, np.array(failed_xy).reshape(-1, 2), on_step
-            )
+            avoid = np.array(failed_xy).reshape(-1, 2)
+            pick = _pick(k, world, robot, the_bin, bodies, left, camera, settings, avoid, on_step, seam)
             if pick is None:
                 result.end_reason = VIEW_CLEAR
                 break
@@ -226,8 +212,10 @@ def _pick(
     settings: Settings,
     avoid_xy: np.ndarray,
     on_step: Callable[[World, int], None] | None,
+    seam: Detect | None = None,
 ) -> Pick | None:
-    """One pick (module notes); None when the view is clear."""
+    """One pick (module notes); None when the view is clear. ``seam``: a seam detector's grasps
+    instead of the paper's (:mod:`pipeline.detector.seam`)."""
     t: dict[str, float] = {}
 
     def timed(stage: str, t0: float) -> None:
@@ -246,54 +234,48 @@ def _pick(
     timed("perceive", s)
     if not regions:
         return None
-    s = time.perf_counter()
-    grasps = grasps_per_object(scene.gray, labels, regions, robot.gripper, frame.camera, settings, avoid_xy)
-    timed("detect", s)
-    if not grasps:
-        return Pick(index, None, False, NO_GRASP, len(regions), None, None, t)
-    # In pick order, the first object whose grasp leaves the hand clear of everything beside the
-    # jaws and can be planned; else the first that can be planned at all.
     tallest = max(r.top_m for r in regions)  # touching objects may still be one region: all in view
-    located: list[tuple[ObjectGrasp, GraspPose, bool]] = []
+    if seam is None:
+        candidates, no_grasp = paper_candidates(scene, labels, regions, robot, frame, settings, avoid_xy, t)
+    else:
+        candidates, no_grasp = seam_candidates(seam, scene, labels, robot, frame, settings, avoid_xy, t)
+    seen = f"pick {index}: {len(regions)} objects seen"
+    if no_grasp is not None:
+        return Pick(index, None, False, no_grasp, len(regions), None, None, t)
+    # In the detector's order, the first grasp that leaves the hand clear of everything beside the
+    # jaws and can be planned; else the first that can be planned at all.
     first_error: str | None = None
-    chosen: tuple[ObjectGrasp, GraspPose, CyclePlan] | None = None
+    chosen: tuple[Candidate, CyclePlan] | None = None
 
-    def planned(g: ObjectGrasp, p: GraspPose) -> tuple[ObjectGrasp, GraspPose, CyclePlan] | None:
+    def planned(c: Candidate) -> tuple[Candidate, CyclePlan] | None:
         nonlocal first_error
         s = time.perf_counter()
-        out, error = _planned(g, p, robot, the_bin, scene, labels, frame.camera, settings, tallest)
+        assert c.pose is not None
+        plan, error = _planned(c.label, c.pose, robot, the_bin, scene, labels, frame.camera, settings, tallest)
         timed("plan", s)
         first_error = first_error or error
-        return out
+        return None if plan is None else (c, plan)
 
-    for g in pick_order(grasps, settings.clear.pick_rule):
-        s = time.perf_counter()
-        try:
-            p = locate(g.grasp, frame, scene, robot.gripper, settings.locate, g.detector.work_size, g.opening_m)
-        except InputError as exc:
-            first_error = first_error or f"locate: {exc}"
-            continue
-        finally:
-            timed("locate", s)
-        clear = hand_clear(scene, frame.camera, p, robot.gripper, settings.clear.hand_clearance_m)
-        located.append((g, p, clear))
-        if clear and (chosen := planned(g, p)) is not None:
+    for c in candidates:
+        if c.error is not None:
+            first_error = first_error or c.error
+        elif c.clear and (chosen := planned(c)) is not None:
             break
     else:
-        for g, p, clear in located:
-            if not clear and (chosen := planned(g, p)) is not None:
+        for c in candidates:
+            if c.error is None and not c.clear and (chosen := planned(c)) is not None:
                 break
     if chosen is None:
-        box = chosen_box_xy(located[0][0].grasp, frame.camera, world.table_top_z) if located else None
-        picture = (
-            draw_detection(located[0][0].grasp, (f"pick {index}: {len(regions)} objects seen",)) if located else None
-        )
+        shown = next((c for c in candidates if c.error is None), candidates[0] if candidates else None)
+        picture = shown.draw((seen,)) if shown is not None else None
+        box = shown.box_xy if shown is not None else None
         return Pick(index, None, False, str(first_error), len(regions), box, picture, t)
-    best, pose, plan = chosen
-    picture = draw_detection(best.grasp, (f"pick {index}: {len(regions)} objects seen",))
+    best, plan = chosen
+    assert best.pose is not None
+    pose, box_xy = best.pose, best.box_xy
+    picture = best.draw((seen,))
     target = _body_under(world, pose, {b: bodies[b] for b in left})
     name = bodies.get(target) if target is not None else None
-    box_xy = chosen_box_xy(best.grasp, frame.camera, world.table_top_z)
     if target is None:
         return Pick(index, None, False, "no object under the grasp", len(regions), box_xy, picture, t)
     faults.nudge(world, target, settings.faults, world.rng)
@@ -315,7 +297,7 @@ def _pick(
 
 
 def _planned(
-    g: ObjectGrasp,
+    label: int,
     pose: GraspPose,
     robot: Robot,
     the_bin: Bin,
@@ -324,13 +306,13 @@ def _planned(
     camera,
     settings: Settings,
     tallest_m: float,
-) -> tuple[tuple[ObjectGrasp, GraspPose, CyclePlan] | None, str | None]:
-    """The cycle of grasp ``pose`` into the bin, clear of everything up to ``tallest_m`` in view:
-    ((grasp, pose, plan), None), or (None, why it cannot be planned)."""
+) -> tuple[CyclePlan | None, str | None]:
+    """The cycle of grasp ``pose`` of the object of mask region ``label`` into the bin, clear of
+    everything up to ``tallest_m`` in view: (plan, None), or (None, why it cannot be planned)."""
     # Into the bin lengthwise: the section (TCP x, along the object at the grasp) turned onto the
     # bin's longer side, so a long object does not land across the walls.
     turn = fold_yaw(the_bin.long_axis_yaw_rad - pose.yaw_rad)
-    centroid_xy = scene.footprint_centroid_xy(camera, labels == g.region.label)
+    centroid_xy = scene.footprint_centroid_xy(camera, labels == label)
     place_xy = place_tcp_target(pose, centroid_xy, the_bin.centre_xy_m, turn_rad=turn)
     try:
         plan = plan_cycle(
@@ -345,7 +327,7 @@ def _planned(
         )
     except PlanningError as exc:
         return None, f"planning: {exc}"
-    return (g, pose, plan), None
+    return plan, None
 
 
 def _where_they_are(

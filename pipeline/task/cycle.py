@@ -10,13 +10,15 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
 from ..detector import GraspPx
+from ..detector.seam import Detect, load_detector
 from ..errors import InputError
 from ..frames import make_T
 from ..motion.execution import ExecutionLog, Executor
@@ -37,6 +39,7 @@ from .clutter import hand_clear, object_footprint
 from .detection import chosen_box_xy, detect_grasp
 from .plan import place_tcp_target, plan_cycle
 from .scoring import Score, placed_pose, score_cycle
+from .seam_pick import SeamDetection, seam_detect, seam_pick
 from .sensing import capture_frames
 
 NOTHING_IN_VIEW = "perception: no object in view"
@@ -50,7 +53,8 @@ class Attempt:
     Attributes:
         index: 1 for the first attempt.
         frame, scene: the frame it detected on (as the sensor returned it, faults included) and its
-            segmentation; grasp_px, detector: the detection and its settings.
+            segmentation; grasp_px, detector: the paper's detection and its settings; seam: a seam
+            detector's (``task.detector`` other than ``paper``; then grasp_px is None).
         grasp: the world grasp (None when none was found).
         score: None when the attempt stopped before execution; failure_reason: None on success.
         timings_s: wall time per stage of this attempt, s.
@@ -63,6 +67,7 @@ class Attempt:
     scene: SceneMask | None
     grasp_px: GraspPx | None
     detector: DetectorSettings | None
+    seam: SeamDetection | None
     grasp: GraspPose | None
     score: Score | None
     failure_reason: str | None
@@ -82,11 +87,12 @@ its neck, the hand on its body) gives way to the cell's next choice, up to this 
 
 def _a_grasp_the_hand_clears(
     result: CycleResult, robot: Robot, settings: Settings, avoid_xy: np.ndarray, p: LocateSettings, flattened: bool
-) -> None:
+) -> float | None:
     """Replace ``result``'s grasp by the cell's next choice whose hand passes
     ``clear.hand_clearance_m`` above everything beside the jaws (:func:`~pipeline.task.clutter.hand_clear`),
     leaving out every candidate within the hand's half length (along the section) of a rejected one,
-    where the hand would come down on the same thing; keep the first if none does."""
+    where the hand would come down on the same thing; keep the first if none does. Returns the
+    approach opening of the replacement (None: the first kept)."""
     assert result.scene is not None and result.frame is not None and result.grasp_px is not None
     cam, table_z = result.frame.camera, settings.scene.table_height_m
     radius = max(robot.gripper.hand_half_size_m[0], settings.task.retry_exclusion_m)
@@ -98,16 +104,17 @@ def _a_grasp_the_hand_clears(
         grasp_px, detector, opening = detect_grasp(image, robot.gripper, cam, settings, avoid, radius)
         tried = grasp_px
         if not grasp_px.found:
-            return
+            return None
         try:
             pose = locate(
                 grasp_px, result.frame, result.scene, robot.gripper, p, detector.work_size, opening, flattened
             )
         except InputError:
-            return
+            return None
         if hand_clear(result.scene, cam, pose, robot.gripper, settings.clear.hand_clearance_m):
             result.grasp_px, result.detector, result.grasp = grasp_px, detector, pose
-            return
+            return opening
+    return None
 
 
 @dataclass
@@ -127,6 +134,7 @@ class CycleResult:
     capture: Fused | None = None
     scene: SceneMask | None = None
     grasp_px: GraspPx | None = None
+    seam: SeamDetection | None = None
     grasp: GraspPose | None = None
     segments: list[Segment] = field(default_factory=list)
     allowed: Limits | None = None
@@ -181,6 +189,43 @@ def run_cycle(
     Bad input (unknown object, broken URDF, bad config) raises :class:`~pipeline.errors.InputError`;
     a task that fails (no grip zone, out of reach, dropped object) is reported in the result.
     """
+    seam = load_detector(settings.task.detector)  # None: the paper's
+    with open_pick(settings, object_ref, seed, gui=gui, visuals=on_step is not None) as pick:
+        result, camera, world = pick.result, pick.camera, pick.world
+        failed_xy: list[np.ndarray] = []
+        for k in range(1, settings.task.max_attempts + 1):
+            avoid = np.array(failed_xy).reshape(-1, 2)
+            attempt = _attempt(k, pick, avoid, on_step, seam)
+            result.attempts.append(attempt)
+            score = attempt.score
+            if attempt.success or score is None or score.grasp_success or attempt.grasp is None:
+                break  # done, or a failure a retry does not mend (no grip zone, unreachable, misplaced)
+            if attempt.grasp_px is not None:
+                failed_xy.append(chosen_box_xy(attempt.grasp_px, camera, world.table_top_z))
+            else:  # a seam detector's: where its grasp met the object
+                failed_xy.append(attempt.grasp.surface_world[:2].copy())
+        return result
+
+
+@dataclass
+class PickCell:
+    """A pick cell ready for its attempts: the world, the robot, the object, the camera model the
+    pipeline trusts (faults included) and the result the attempts fill in."""
+
+    world: World
+    robot: Robot
+    obj: SpawnedObject
+    camera: Any
+    result: CycleResult
+
+
+@contextmanager
+def open_pick(
+    settings: Settings, object_ref: str | None, seed: int, gui: bool = False, visuals: bool = False
+) -> Iterator[PickCell]:
+    """The cell of one pick cycle, as :func:`run_cycle` builds it (one generator seeded by ``seed``:
+    the same scene for the same seed), closed on leaving. Also what the gymnasium environment
+    (:mod:`pipeline.envs`) resets to."""
     ref = object_ref or settings.objects.name
     result = CycleResult(object_name=ref, seed=seed, settings=settings)
     t = result.timings_s
@@ -188,7 +233,7 @@ def run_cycle(
     with _timed(t, "setup"):
         asset = resolve(ref, settings.objects)
         result.object_name = getattr(asset, "name", ref)
-        cell = open_cell(settings, rng, gui=gui, visuals=on_step is not None)
+        cell = open_cell(settings, rng, gui=gui, visuals=visuals)
     world, robot = cell.world, cell.robot
     try:
         with _timed(t, "setup"):
@@ -197,140 +242,189 @@ def run_cycle(
             faults.apply_to_world(world, robot, obj.body_id, settings.faults)
             camera = faults.miscalibrated(model_camera(settings), settings.faults, world.rng)
             _mark_place(world, settings)
-        failed_xy: list[np.ndarray] = []
-        for k in range(1, settings.task.max_attempts + 1):
-            attempt = _attempt(k, world, robot, obj, camera, result, np.array(failed_xy).reshape(-1, 2), on_step)
-            result.attempts.append(attempt)
-            score = attempt.score
-            if attempt.success or score is None or score.grasp_success or attempt.grasp is None:
-                break  # done, or a failure a retry does not mend (no grip zone, unreachable, misplaced)
-            assert attempt.grasp_px is not None
-            failed_xy.append(chosen_box_xy(attempt.grasp_px, camera, world.table_top_z))
-        return result
+        yield PickCell(world, robot, obj, camera, result)
     finally:
         world.close()
 
 
 def _attempt(
     index: int,
-    world: World,
-    robot: Robot,
-    obj: SpawnedObject,
-    camera,
-    result: CycleResult,
+    pick: PickCell,
     avoid_xy: np.ndarray,
     on_step: Callable[[World, int], None] | None,
+    seam: Detect | None = None,
 ) -> Attempt:
-    """One grasp attempt from a resting object to the score, written into ``result`` (its fields
-    become this attempt's) and returned as an :class:`Attempt`."""
+    """One grasp attempt from a resting object to the score, written into ``pick.result`` (its
+    fields become this attempt's) and returned as an :class:`Attempt`."""
+    result, robot = pick.result, pick.robot
     settings = result.settings
     t: dict[str, float] = {}
-    for key in ("grasp_px", "grasp", "score", "failure_reason", "place_tcp_xy", "log"):
-        setattr(result, key, None)
-    result.segments = []
     nudged = np.zeros(2)
     try:
-        with _timed(t, "setup"):
-            settle_all(world, [obj.body_id], settings.scene, settings.motion.settle_max_s)
-            result.true_centroid_world = centroid_pose(world, obj.body_id)[:3, 3].copy()
-        with _timed(t, "capture"):
-            frames = capture_frames(world, camera, settings)
         flattened = settings.perception.source == "depth"
-        with _timed(t, "perceive"):
-            result.capture = fuse(frames)
-            result.frame = result.capture.frame
-            result.scene = segment(result.frame, world.table_top_z, settings.perception)
-        if not result.scene.mask.any():
-            result.failure_reason = NOTHING_IN_VIEW
+        if not perceive(pick, t):
             return _record(index, result, t, nudged)
-        with _timed(t, "detect"):
-            image = result.scene.gray if flattened else result.frame.gray
-            result.grasp_px, result.detector, opening = detect_grasp(
-                image, robot.gripper, result.frame.camera, settings, avoid_xy
-            )
-        if not result.grasp_px.found:
-            result.failure_reason = f"detector: {result.grasp_px.reason}"
-            return _record(index, result, t, nudged)
+        assert result.frame is not None and result.scene is not None
         locate_settings = settings.locate
         if index > 1 and settings.task.retry_wide_open:
             locate_settings = locate_settings.model_copy(update={"preshape_clearance_m": None})
-        with _timed(t, "locate"):
-            try:
-                result.grasp = locate(
-                    result.grasp_px,
+        if seam is not None:  # a seam detector (pipeline.detector.seam): its grasps, best first
+            with _timed(t, "detect"):
+                detection = seam_detect(
+                    seam,
+                    settings.task.detector,
                     result.frame,
                     result.scene,
                     robot.gripper,
-                    locate_settings,
-                    result.detector.work_size,
-                    opening,
-                    flattened,
+                    settings.task.detector_timeout_s,
                 )
-            except InputError as exc:  # the image led there: a failed task, not the user's input
-                result.failure_reason = f"locate: {exc}"
+            with _timed(t, "locate"):
+                picked = seam_pick(
+                    detection, result.frame, result.scene, robot.gripper, settings, locate_settings, avoid_xy
+                )
+            result.seam = picked.detection
+            if picked.grasp is None:
+                result.failure_reason = f"detector: {picked.detection.failure}"
                 return _record(index, result, t, nudged)
-        if not hand_clear(
-            result.scene, result.frame.camera, result.grasp, robot.gripper, settings.clear.hand_clearance_m
-        ):
-            with _timed(t, "detect"):
-                _a_grasp_the_hand_clears(result, robot, settings, avoid_xy, locate_settings, flattened)
-        with _timed(t, "locate"):
-            place = settings.task.place_pose
-            centroid_xy = result.scene.footprint_centroid_xy(
-                result.frame.camera, object_footprint(result.scene, settings.clear.min_object_px)
-            )
-        planned, tried = None, []
-        for grasp in (result.grasp, flipped(result.grasp, robot.gripper)):  # the hand either way round
-            turn = 0.0 if place.yaw_deg is None else fold_yaw(math.radians(place.yaw_deg) - grasp.yaw_rad)
-            place_xy = place_tcp_target(grasp, centroid_xy, place.xy_m, turn)
-            try:
-                with _timed(t, "plan"):
-                    planned = plan_cycle(robot, robot.kinematics, grasp, place_xy, settings, place_turn_rad=turn)
-            except PlanningError as exc:
-                tried.append((grasp, place_xy, exc))
-                continue
-            result.grasp, result.place_tcp_xy = grasp, place_xy
-            break
-        if planned is None:  # reported as the grasp first tried
-            result.grasp, result.place_tcp_xy, error = tried[0]
-            result.failure_reason = f"planning: {error}"
+            result.grasp = picked.grasp
+        elif paper_grasp(result, robot, settings, avoid_xy, locate_settings, flattened, t) is None:
             return _record(index, result, t, nudged)
-        plan = planned
-        result.segments, result.allowed = plan.segments, plan.allowed
-        nudged = faults.nudge(world, obj.body_id, settings.faults, world.rng)
-        T_world_obj_before = centroid_pose(world, obj.body_id)
-        with _timed(t, "execute"):
-            hook = (lambda i: on_step(world, i)) if on_step is not None else None
-            executor = Executor(world, robot, obj.body_id, world.table_id, settings.motion)
-            try:
-                result.log = executor.run(plan.segments, hook, tail=plan.tail)
-            except PlanningError as exc:  # the tail (stop, release, retreat) is planned on the way
-                result.failure_reason = f"planning: {exc}"
-                return _record(index, result, t, nudged)
-            result.segments = list(result.log.segments)
-            speed = _settle(world, obj.body_id, settings)
-        with _timed(t, "score"):
-            result.score = score_cycle(
-                result.log,
-                result.allowed,
-                result.joint_names,
-                settings.task,
-                world.table_top_z,
-                result.grasp.T_world_tcp,
-                result.true_centroid_world[:2],
-                speed,
-                placed=placed_pose(
-                    T_world_obj_before,
-                    centroid_pose(world, obj.body_id),
-                    footprint_centroid_world(world, obj),
-                    turn,
-                ),
-            )
-        result.failure_reason = result.score.failure_reason
+        nudged = execute_grasp(pick, t, on_step)
         return _record(index, result, t, nudged)
     finally:
         for stage, dt in t.items():
             result.timings_s[stage] = result.timings_s.get(stage, 0.0) + dt
+
+
+def perceive(pick: PickCell, t: dict[str, float]) -> bool:
+    """Let the object come to rest, capture and segment into ``pick.result`` (clearing the last
+    attempt's grasp and score); False (the reason in the result) when nothing is in view."""
+    world, result, settings = pick.world, pick.result, pick.result.settings
+    for key in ("grasp_px", "seam", "grasp", "score", "failure_reason", "place_tcp_xy", "log"):
+        setattr(result, key, None)
+    result.segments = []
+    with _timed(t, "setup"):
+        settle_all(world, [pick.obj.body_id], settings.scene, settings.motion.settle_max_s)
+        result.true_centroid_world = centroid_pose(world, pick.obj.body_id)[:3, 3].copy()
+    with _timed(t, "capture"):
+        frames = capture_frames(world, pick.camera, settings)
+    with _timed(t, "perceive"):
+        result.capture = fuse(frames)
+        result.frame = result.capture.frame
+        result.scene = segment(result.frame, world.table_top_z, settings.perception)
+    if not result.scene.mask.any():
+        result.failure_reason = NOTHING_IN_VIEW
+        return False
+    return True
+
+
+def execute_grasp(
+    pick: PickCell, t: dict[str, float], on_step: Callable[[World, int], None] | None = None
+) -> np.ndarray:
+    """Plan ``pick.result.grasp`` (either way round), execute it and score it into the result (or
+    its planning failure); returns the nudge fault's push, (2,) m."""
+    world, robot, obj, result = pick.world, pick.robot, pick.obj, pick.result
+    settings = result.settings
+    assert result.grasp is not None and result.scene is not None and result.frame is not None
+    assert result.true_centroid_world is not None
+    chosen_grasp = result.grasp
+    nudged = np.zeros(2)
+    with _timed(t, "locate"):
+        place = settings.task.place_pose
+        centroid_xy = result.scene.footprint_centroid_xy(
+            result.frame.camera, object_footprint(result.scene, settings.clear.min_object_px)
+        )
+    planned, tried = None, []
+    for grasp in (chosen_grasp, flipped(chosen_grasp, robot.gripper)):  # the hand either way round
+        turn = 0.0 if place.yaw_deg is None else fold_yaw(math.radians(place.yaw_deg) - grasp.yaw_rad)
+        place_xy = place_tcp_target(grasp, centroid_xy, place.xy_m, turn)
+        try:
+            with _timed(t, "plan"):
+                planned = plan_cycle(robot, robot.kinematics, grasp, place_xy, settings, place_turn_rad=turn)
+        except PlanningError as exc:
+            tried.append((grasp, place_xy, exc))
+            continue
+        result.grasp, result.place_tcp_xy = grasp, place_xy
+        break
+    if planned is None:  # reported as the grasp first tried
+        result.grasp, result.place_tcp_xy, error = tried[0]
+        result.failure_reason = f"planning: {error}"
+        return nudged
+    plan = planned
+    result.segments, result.allowed = plan.segments, plan.allowed
+    nudged = faults.nudge(world, obj.body_id, settings.faults, world.rng)
+    T_world_obj_before = centroid_pose(world, obj.body_id)
+    with _timed(t, "execute"):
+        hook = (lambda i: on_step(world, i)) if on_step is not None else None
+        executor = Executor(world, robot, obj.body_id, world.table_id, settings.motion)
+        try:
+            result.log = executor.run(plan.segments, hook, tail=plan.tail)
+        except PlanningError as exc:  # the tail (stop, release, retreat) is planned on the way
+            result.failure_reason = f"planning: {exc}"
+            return nudged
+        result.segments = list(result.log.segments)
+        speed = _settle(world, obj.body_id, settings)
+    with _timed(t, "score"):
+        result.score = score_cycle(
+            result.log,
+            result.allowed,
+            result.joint_names,
+            settings.task,
+            world.table_top_z,
+            result.grasp.T_world_tcp,
+            result.true_centroid_world[:2],
+            speed,
+            placed=placed_pose(
+                T_world_obj_before,
+                centroid_pose(world, obj.body_id),
+                footprint_centroid_world(world, obj),
+                turn,
+            ),
+        )
+    result.failure_reason = result.score.failure_reason
+    return nudged
+
+
+def paper_grasp(
+    result: CycleResult,
+    robot: Robot,
+    settings: Settings,
+    avoid_xy: np.ndarray,
+    locate_settings: LocateSettings,
+    flattened: bool,
+    t: dict[str, float],
+) -> float | None:
+    """The paper's detector and locate into ``result`` (its grasp, or its failure reason); the
+    approach opening of the grasp found and located (None: none was)."""
+    assert result.scene is not None and result.frame is not None
+    with _timed(t, "detect"):
+        image = result.scene.gray if flattened else result.frame.gray
+        result.grasp_px, result.detector, opening = detect_grasp(
+            image, robot.gripper, result.frame.camera, settings, avoid_xy
+        )
+    if not result.grasp_px.found:
+        result.failure_reason = f"detector: {result.grasp_px.reason}"
+        return None
+    with _timed(t, "locate"):
+        try:
+            result.grasp = locate(
+                result.grasp_px,
+                result.frame,
+                result.scene,
+                robot.gripper,
+                locate_settings,
+                result.detector.work_size,
+                opening,
+                flattened,
+            )
+        except InputError as exc:  # the image led there: a failed task, not the user's input
+            result.failure_reason = f"locate: {exc}"
+            return None
+    if not hand_clear(result.scene, result.frame.camera, result.grasp, robot.gripper, settings.clear.hand_clearance_m):
+        with _timed(t, "detect"):
+            other = _a_grasp_the_hand_clears(result, robot, settings, avoid_xy, locate_settings, flattened)
+        opening = opening if other is None else other
+    return opening
 
 
 def _record(index: int, result: CycleResult, timings: dict[str, float], nudged: np.ndarray) -> Attempt:
@@ -340,6 +434,7 @@ def _record(index: int, result: CycleResult, timings: dict[str, float], nudged: 
         scene=result.scene,
         grasp_px=result.grasp_px,
         detector=result.detector,
+        seam=result.seam,
         grasp=result.grasp,
         score=result.score,
         failure_reason=result.failure_reason,

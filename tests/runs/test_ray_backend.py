@@ -454,3 +454,65 @@ def test_without_an_address_a_local_ray_is_started_for_the_bench_and_stopped(tmp
     assert summary["backend"] == "ray" and summary["workers"] == 1 and summary["overall"]["success"] == 1
     assert sorted(_reports(tmp_path / "b")) == ["a_0.json", "a_1.json", "a_2.json"]
     assert not ray.is_initialized()
+
+
+USER_DETECTOR = '''
+import numpy as np
+
+
+def centroid(rgb, depth_m, mask):
+    """The mask's centroid, the section along its major axis, 6 cm open."""
+    v, u = np.nonzero(mask)
+    if len(u) == 0:
+        return []
+    w, e = np.linalg.eigh(np.cov(np.vstack([u, v])))
+    angle = float(np.degrees(np.arctan2(-e[1, 1], e[0, 1])))
+    return [(float(u.mean()), float(v.mean()), angle, 0.06, 1.0)]
+
+
+def boom(rgb, depth_m, mask):
+    raise RuntimeError("model weights missing")
+'''
+
+
+@pytest.mark.slow
+def test_a_users_detector_file_runs_on_ray_and_locally_as_in_process(cluster, tmp_path, settings, monkeypatch):
+    """A detector in a file outside the checkout: its trials in this process, on two local workers
+    and on the cluster (which has only the shipped copy) are the same; one that raises is each
+    trial's failure, and the bench goes on."""
+    from pipeline.runs.bench import run_trial_safely
+    from pipeline.settings import load_settings
+
+    user = tmp_path / "elsewhere"
+    user.mkdir()
+    (user / "my_detector.py").write_text(USER_DETECTOR)
+    spec = f"{user / 'my_detector.py'}:centroid"
+    mine = load_settings(overrides=[f"task.detector={spec}"])
+    trials = [
+        Trial("pliers", 15001),
+        Trial("scissors_open", 15002),
+        Trial("pliers", 15003, "boom", (("task.detector", f"{user / 'my_detector.py'}:boom"),)),
+    ]
+    data = mine.model_dump(mode="json")
+    in_process = {t.key: run_trial_safely(data, t) for t in trials}
+    run_bench(mine, trials, tmp_path / "local", workers=2)
+
+    real_stage = ray_backend.stage_detector_files
+
+    def stage_then_hide_the_original(specs, package):
+        got = real_stage(specs, package)
+        user.rename(tmp_path / "hidden")  # the workers can only use the shipped copy
+        return got
+
+    monkeypatch.setattr(ray_backend, "stage_detector_files", stage_then_hide_the_original)
+    run_bench(mine, trials, tmp_path / "ray", workers=2, backend="ray", ray_options=RayOptions(cluster.address))
+    assert not user.exists()
+    _same_trials(tmp_path / "local", tmp_path / "ray")
+    reports = _reports(tmp_path / "ray")
+    for t in trials:
+        assert comparable({k: in_process[t.key].get(k) for k in COMPARED}) == comparable(
+            {k: reports[f"{t.key}.json"].get(k) for k in COMPARED}
+        )
+    assert reports["pliers_15001.json"]["grasp"]["pixel"]["detector"] == spec  # named as the user gave it
+    boom = reports["boom__pliers_15003.json"]
+    assert boom["success"] is False and boom["failure_reason"] == "detector: raised RuntimeError: model weights missing"

@@ -116,26 +116,33 @@ def rate_cell(r: Rate) -> str:
 
 
 def rate_section(title: str, groups: dict[str, list[Item]], extra: bool, anchor: str) -> str:
-    """A chart and a table of final and first-attempt success per group (with the detection time and
-    n when ``extra``)."""
+    """A chart and a table of final and first-attempt success per group (with the grasp success, the
+    detection time and n when ``extra``: the detector comparison of ``--grid task.detector=...``)."""
     labels = list(groups)
     final = [final_rate(v) for v in groups.values()]
     first = [first_rate(v) for v in groups.values()]
     header = ["", "trials", "final success (95 % CI)", "first attempt (95 % CI)", "attempts"]
-    header += ["median detect ms", "median n"] if extra else []
+    header += ["grasp success", "median detect ms", "median n"] if extra else []
     header += ["failures"]
     rows = []
     for name, f, a, items in zip(labels, final, first, groups.values(), strict=True):
         fails = _reason_counts(items)
         row = [h.esc(name or "as configured"), str(f.n), rate_cell(f), rate_cell(a)]
         row += [str(sum(len(r.get("attempts") or [None]) for _, r in items))]
-        row += [fmt(_detect_ms(items)), fmt(_candidates(items))] if extra else []
+        row += [_grasp_rate(items), fmt(_detect_ms(items)), fmt(_candidates(items))] if extra else []
         row += [h.esc(", ".join(f"{k} x{v}" for k, v in fails.items()) or "-")]
         rows.append(row)
     chart = report_plots.rate_chart(labels, final, first, title)
     return h.section(
         title, h.figure(chart, title), h.table(header, rows, text_columns=(0, len(header) - 1)), anchor=anchor
     )
+
+
+def _grasp_rate(items: Sequence[Item]) -> str:
+    """The share of trials whose object was lifted and held (the GSR), as a percentage."""
+    if not items:
+        return "-"
+    return f"{100 * sum(bool(r.get('grasp_success')) for _, r in items) / len(items):.0f} %"
 
 
 def _reason_counts(items: Sequence[Item]) -> dict[str, int]:

@@ -1,0 +1,151 @@
+"""The grasps a clearing pick may execute, from the paper's detector or a seam detector.
+
+:func:`paper_candidates` takes the paper's grasp of every object (:mod:`pipeline.task.clutter`) in
+``clear.pick_rule`` order; :func:`seam_candidates` a seam detector's grasps on the whole scene, best
+score first (:mod:`pipeline.detector.seam`). Each is located (a world pose), checked for the hand's
+clearance beside the jaws and tied to the mask region under it; :mod:`pipeline.task.clear` plans
+them in that order.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..detector.overlay import draw_detection
+from ..detector.seam import Detect
+from ..detector.seam_overlay import draw_seam
+from ..errors import InputError
+from ..perception.camera import RGBDFrame
+from ..perception.locate import GraspPose, locate, locate_uv
+from ..perception.segmentation import SceneMask
+from ..robot.arm import Robot
+from ..settings import Settings
+from .clutter import ObjectGrasp, ObjectRegion, grasps_per_object, hand_clear
+from .detection import chosen_box_xy
+from .seam_pick import ALL_NEAR_FAILED, NONE_LOCATED, seam_detect
+from .seam_pick import NO_GRASP as SEAM_NO_GRASP
+
+NO_GRASP = "no object has a grip zone"
+"""A pick's reason when no object has a grasp: the clearing run ends."""
+
+
+def pick_order(grasps: list[ObjectGrasp], rule: str) -> list[ObjectGrasp]:
+    """The objects' grasps in the order ``rule`` would pick them: ``cheapest`` (the lowest cost of the
+    cell's choice: short lever arm, long contact, clearance), ``highest`` (the tallest top first: a
+    pile from the top) or ``largest`` (the most mask pixels first)."""
+    if rule == "cheapest":
+        return sorted(grasps, key=lambda g: g.cost)
+    if rule == "highest":
+        return sorted(grasps, key=lambda g: (-g.region.top_m, g.cost))
+    if rule == "largest":
+        return sorted(grasps, key=lambda g: (-g.region.area_px, g.cost))
+    raise InputError(f"clear.pick_rule {rule!r}: not cheapest, highest or largest")
+
+
+@dataclass(frozen=True)
+class Candidate:
+    """A grasp a pick may execute: its world pose, the mask region under it, whether the hand clears
+    its neighbours, where it is (the place a failure keeps the next detections from), how to draw
+    it; or, with ``error``, why it could not be located."""
+
+    pose: GraspPose | None
+    label: int
+    clear: bool
+    box_xy: np.ndarray | None
+    draw: Callable[[tuple[str, ...]], np.ndarray]
+    error: str | None = None
+
+
+def paper_candidates(
+    scene: SceneMask,
+    labels: np.ndarray,
+    regions: list[ObjectRegion],
+    robot: Robot,
+    frame: RGBDFrame,
+    settings: Settings,
+    avoid_xy: np.ndarray,
+    t: dict[str, float],
+) -> tuple[list[Candidate], str | None]:
+    """The paper's grasp of every object, in ``clear.pick_rule`` order, located (or (``[]``, the
+    reason the run ends) when no object has a grip zone)."""
+    s = time.perf_counter()
+    grasps = grasps_per_object(scene.gray, labels, regions, robot.gripper, frame.camera, settings, avoid_xy)
+    t["detect"] = t.get("detect", 0.0) + time.perf_counter() - s
+    if not grasps:
+        return [], NO_GRASP
+    s = time.perf_counter()
+    out = []
+    for g in pick_order(grasps, settings.clear.pick_rule):
+        box = chosen_box_xy(g.grasp, frame.camera, scene.table_z)
+        draw = lambda lines, g=g: draw_detection(g.grasp, lines)  # noqa: E731 - one per grasp
+        try:
+            p = locate(g.grasp, frame, scene, robot.gripper, settings.locate, g.detector.work_size, g.opening_m)
+        except InputError as exc:
+            out.append(Candidate(None, g.region.label, False, box, draw, f"locate: {exc}"))
+            continue
+        clear = hand_clear(scene, frame.camera, p, robot.gripper, settings.clear.hand_clearance_m)
+        out.append(Candidate(p, g.region.label, clear, box, draw))
+    t["locate"] = t.get("locate", 0.0) + time.perf_counter() - s
+    return out, None
+
+
+def seam_candidates(
+    seam: Detect,
+    scene: SceneMask,
+    labels: np.ndarray,
+    robot: Robot,
+    frame: RGBDFrame,
+    settings: Settings,
+    avoid_xy: np.ndarray,
+    t: dict[str, float],
+) -> tuple[list[Candidate], str | None]:
+    """A seam detector's grasps on the whole scene, best score first, located from the camera
+    image; those within ``task.retry_exclusion_m`` of a failed pick, or over no object, left out.
+    The detector returned none: (``[]``, the reason the run ends); it failed: one candidate with
+    the failure as its error (a failed pick)."""
+    s = time.perf_counter()
+    detection = seam_detect(seam, settings.task.detector, frame, scene, robot.gripper, settings.task.detector_timeout_s)
+    t["detect"] = t.get("detect", 0.0) + time.perf_counter() - s
+    px_per_m = 1.0 / frame.camera.metres_per_pixel(float(frame.camera.T_world_cam[2, 3]) - scene.table_z)
+
+    def drawer(k: int | None) -> Callable[[tuple[str, ...]], np.ndarray]:
+        return lambda lines: draw_seam(
+            frame.rgb, detection.grasps, k, px_per_m, detection.pad_width_m, detection.pad_thickness_m, lines
+        )
+
+    if detection.failure == SEAM_NO_GRASP:
+        return [], NO_GRASP
+    if detection.failure is not None:
+        return [Candidate(None, 0, False, None, drawer(None), f"detector: {detection.failure}")], None
+    s = time.perf_counter()
+    avoid = np.asarray(avoid_xy, dtype=float).reshape(-1, 2)
+    out = []
+    for k, g in enumerate(detection.grasps):
+        try:
+            p = locate_uv(
+                np.array([g.u, g.v]), g.angle_deg, frame, scene, robot.gripper, settings.locate, g.opening_m, False
+            )
+        except InputError:
+            continue
+        xy = p.surface_world[:2]
+        if len(avoid) and np.min(np.linalg.norm(avoid - xy, axis=1)) < settings.task.retry_exclusion_m:
+            continue
+        foot = np.round(frame.camera.project(np.array([[xy[0], xy[1], scene.table_z]]))[0]).astype(int)
+        h, w = labels.shape
+        label = int(labels[foot[1], foot[0]]) if 0 <= foot[0] < w and 0 <= foot[1] < h else 0
+        if label == 0:  # over no object: a pick of nothing
+            continue
+        clear = hand_clear(scene, frame.camera, p, robot.gripper, settings.clear.hand_clearance_m)
+        out.append(Candidate(p, label, clear, xy.copy(), drawer(k)))
+    t["locate"] = t.get("locate", 0.0) + time.perf_counter() - s
+    if not out:
+        reason = f"detector: {ALL_NEAR_FAILED if len(avoid) else NONE_LOCATED}"
+        return [Candidate(None, 0, False, None, drawer(None), reason)], None
+    return out, None
+
+
+__all__ = ["NO_GRASP", "Candidate", "paper_candidates", "pick_order", "seam_candidates"]
