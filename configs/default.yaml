@@ -366,6 +366,10 @@ clear:
   max_attempts: 15             # picks per scene at most (3 per object for 5)
   max_consecutive_failures: 2  # ... and the loop ends after 2 failed picks in a row (as vgn)
 
+
+dataset:                       # pickdemo dataset: labelled grasps (docs/detectors.md, "The dataset")
+  grasps_per_scene: 10         # candidates per scene, each executed from the scene's start state: the paper's, pca's, antipodal's best 3, the rest random on the object
+
 report:
   # report.html beside a bench's trials.csv and in every run folder (pipeline/runs/html_report.py).
   # It only shapes the page: a bench --resume does not compare it.

@@ -17,7 +17,7 @@ from typing import NoReturn
 
 from .errors import EXIT_BAD_INPUT, PipelineError
 
-COMMANDS = ("detect", "sweep", "calibrate", "objects", "run", "clear", "bench", "bench_cycle", "report")
+COMMANDS = ("detect", "sweep", "calibrate", "objects", "run", "clear", "bench", "bench_cycle", "dataset", "report")
 
 
 class _Parser(argparse.ArgumentParser):

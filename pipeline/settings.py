@@ -710,6 +710,12 @@ class PlacePose(Section):
         return (self.x_m, self.y_m)
 
 
+class DatasetSettings(Section):
+    """The labelled grasp dataset (``pickdemo dataset``)."""
+
+    grasps_per_scene: int = Field(..., ge=1, le=100, description="candidate grasps executed and labelled per scene")
+
+
 class TaskSettings(Section):
     """Where the object goes and what counts as success (the cycle's score)."""
 
@@ -925,6 +931,7 @@ class Settings(Section):
     video: VideoSettings
     faults: FaultSettings
     clear: ClearSettings
+    dataset: DatasetSettings
     report: ReportSettings
 
     @model_validator(mode="after")

@@ -22,7 +22,6 @@ of the current capture, given as an action. Through the environment it gives, tr
 from __future__ import annotations
 
 import contextlib
-import copy
 import math
 from collections.abc import Sequence
 from typing import Any
@@ -32,18 +31,16 @@ import numpy as np
 from gymnasium import spaces
 
 from ..errors import InputError
-from ..frames import WorkFrame
 from ..perception.camera import model_camera
-from ..perception.locate import locate_uv, surface_depth_m
+from ..perception.locate import locate_uv
 from ..robot.description import load_robot_description
 from ..robot.gripper import gripper_geometry
 from ..settings import Settings, load_settings
-from ..task.cycle import PickCell, execute_grasp, open_pick, paper_grasp, perceive
+from ..task.cycle import PickCell, execute_grasp, open_pick, perceive
+from ..task.paper_pixel import paper_seam_grasp
 
 DEPTH_HIGH_M = 10.0
 """Upper bound of the depth observation, metres (beyond any camera of the cell)."""
-FIT_ITERATIONS = 3
-"""Steps that place the paper's grasp pixel where the camera image deprojects onto its point."""
 
 
 def _objects(objects: str | Sequence[str]) -> list[str]:
@@ -174,47 +171,15 @@ class TopDownGraspEnv(gym.Env):
 
     def paper_action(self) -> np.ndarray:
         """The cell's own detection of the current capture (the paper's detector, its choice of
-        candidate and the hand's clearance check, as ``bench`` runs them) as an action: its grasp
-        point as the camera pixel that deprojects onto it, its angle and approach opening. No grip
-        zone (or nothing in view): an action at the image centre with zero opening."""
-        pick = self._require_pick()
-        result, settings = pick.result, self.settings
+        candidate and the hand's clearance check, as ``bench`` runs them) as an action
+        (:func:`~pipeline.task.paper_pixel.paper_seam_grasp`). No grip zone (or nothing in view):
+        an action at the image centre with zero opening."""
+        g = paper_seam_grasp(self._require_pick())
         space = self.action_space
         assert isinstance(space, spaces.Box)
-        centre = np.array([(space.high[0] + space.low[0]) / 2, (space.high[1] + space.low[1]) / 2, 0.0, 0.0])
-        if result.scene is None or result.frame is None or not result.scene.mask.any():
-            return centre
-        flattened = settings.perception.source == "depth"
-        probe = copy.copy(result)  # the probe's detection does not touch the episode's result
-        opening = paper_grasp(probe, pick.robot, settings, np.zeros((0, 2)), settings.locate, flattened, {})
-        if opening is None or probe.grasp_px is None or probe.detector is None:
-            return centre
-        g = probe.grasp_px
-        work = WorkFrame(result.frame.camera.width, result.frame.camera.height, probe.detector.work_size)
-        point = (g.u_section_work, g.v_section_work) if g.u_section_work is not None else (g.u_work, g.v_work)
-        uv_flat = work.to_input(np.array(point, dtype=float))
-        cam = result.frame.camera
-        target = cam.pixel_to_plane(uv_flat, result.scene.table_z)  # the point the paper's grasp is at
-        uv = self._pixel_seeing(target[:2], float(result.scene.height_at(uv_flat[None, :])[0]) + result.scene.table_z)
-        assert g.angle_deg is not None  # set whenever a grasp was found
-        return np.array([uv[0], uv[1], float(g.angle_deg), opening])
-
-    def _pixel_seeing(self, xy: np.ndarray, z: float) -> np.ndarray:
-        """The camera pixel whose deprojection (with the depth ``locate`` reads under it) lands on
-        world ``xy``: projected at height ``z``, then again at the height the depth there gives."""
-        pick = self._require_pick()
-        frame = pick.result.frame
-        assert frame is not None
-        cam = frame.camera
-        uv = cam.project(np.array([[xy[0], xy[1], z]]))[0]
-        for _ in range(FIT_ITERATIONS):
-            try:
-                depth = surface_depth_m(frame.depth_m, uv, self.settings.locate.depth_window_px)
-            except InputError:
-                return uv
-            seen = cam.deproject(uv, depth)
-            uv = cam.project(np.array([[xy[0], xy[1], seen[2]]]))[0]
-        return uv
+        if g is None:
+            return np.array([(space.high[0] + space.low[0]) / 2, (space.high[1] + space.low[1]) / 2, 0.0, 0.0])
+        return np.array([g.u, g.v, g.angle_deg, g.opening_m])
 
     # --- helpers ----------------------------------------------------------------------------------
 
