@@ -43,6 +43,25 @@ DEPTH_HIGH_M = 10.0
 """Upper bound of the depth observation, metres (beyond any camera of the cell)."""
 
 
+def spaces_for(settings: Settings) -> tuple[spaces.Dict, spaces.Box, tuple[int, int]]:
+    """The observation space (rgb, depth, mask), the action space (u, v, angle_deg, opening_m) and
+    the image's (H, W) of the cell ``settings`` describe."""
+    camera = model_camera(settings)
+    gripper = gripper_geometry(load_robot_description(settings.robot.description))
+    h, w = camera.height, camera.width
+    observation = spaces.Dict(
+        {
+            "rgb": spaces.Box(0, 255, (h, w, 3), np.uint8),
+            "depth": spaces.Box(0.0, DEPTH_HIGH_M, (h, w), np.float32),
+            "mask": spaces.Box(0, 1, (h, w), np.uint8),
+        }
+    )
+    low = np.array([-0.5, -0.5, 0.0, 0.0])
+    high = np.array([w - 0.5, h - 0.5, 180.0, gripper.max_opening_m])
+    action = spaces.Box(low, high, dtype=np.float64)  # float64: a detector's grasp as it gave it
+    return observation, action, (h, w)
+
+
 def _objects(objects: str | Sequence[str]) -> list[str]:
     from ..commands.common import expand_objects
 
@@ -76,20 +95,7 @@ class TopDownGraspEnv(gym.Env):
         if render_mode not in (None, *self.metadata["render_modes"]):
             raise InputError(f"TopDownGrasp: render_mode {render_mode!r}: None or 'rgb_array'")
         self.render_mode = render_mode
-        camera = model_camera(self.settings)
-        gripper = gripper_geometry(load_robot_description(self.settings.robot.description))
-        h, w = camera.height, camera.width
-        self._shape = (h, w)
-        self.observation_space = spaces.Dict(
-            {
-                "rgb": spaces.Box(0, 255, (h, w, 3), np.uint8),
-                "depth": spaces.Box(0.0, DEPTH_HIGH_M, (h, w), np.float32),
-                "mask": spaces.Box(0, 1, (h, w), np.uint8),
-            }
-        )
-        low = np.array([-0.5, -0.5, 0.0, 0.0])
-        high = np.array([w - 0.5, h - 0.5, 180.0, gripper.max_opening_m])
-        self.action_space = spaces.Box(low, high, dtype=np.float64)  # float64: a detector's grasp as it gave it
+        self.observation_space, self.action_space, self._shape = spaces_for(self.settings)
         self._stack: contextlib.ExitStack | None = None
         self._pick: PickCell | None = None
 

@@ -27,8 +27,10 @@ under the grasp (a vertical ray at the grasp point).
 from __future__ import annotations
 
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 from shapely.geometry import Point
@@ -43,7 +45,7 @@ from ..objects.source import resolve
 from ..perception.camera import RGBDFrame, model_camera
 from ..perception.fusion import fuse
 from ..perception.locate import GraspPose, fold_yaw
-from ..perception.segmentation import segment
+from ..perception.segmentation import SceneMask, segment
 from ..robot.arm import Robot
 from ..settings import Settings
 from ..sim.world import World
@@ -149,31 +151,15 @@ def run_clear(
         InputError: an unknown object, a bad count, or objects that cannot be laid out.
     """
     c = settings.clear
-    layout = layout or c.layout
-    if not 2 <= len(object_refs) <= 10:
-        raise InputError(f"clear: {len(object_refs)} objects: give 2 to 10")
     seam = load_detector(settings.task.detector)  # None: the paper's
-    result = ClearResult(settings=settings, seed=seed, layout=layout, objects=[])
-    t = result.timings_s
-    t0 = time.perf_counter()
-    assets = [resolve(ref, settings.objects) for ref in object_refs]
-    cell = open_cell(settings, np.random.default_rng(seed), visuals=on_step is not None)
-    world, robot = cell.world, cell.robot
-    try:
-        the_bin = add_bin(world, c)
-        scene_objects = spawn_scene(world, assets, layout, settings.objects, c)
-        bodies = {o.body_id: getattr(o.asset, "name", str(o.body_id)) for o in scene_objects.objects}
-        result.objects = list(bodies.values())
-        for body in bodies:
-            faults.apply_to_world(world, robot, body, settings.faults)
-        camera = faults.miscalibrated(model_camera(settings), settings.faults, world.rng)
-        t["setup"] = time.perf_counter() - t0
+    with open_clear(settings, object_refs, seed, layout, visuals=on_step is not None) as cell:
+        result, bodies = cell.result, cell.bodies
+        t = result.timings_s
         failed_xy: list[np.ndarray] = []
         in_a_row = 0
         for k in range(1, c.max_attempts + 1):
-            left = list(bodies)
             avoid = np.array(failed_xy).reshape(-1, 2)
-            pick = _pick(k, world, robot, the_bin, bodies, left, camera, settings, avoid, on_step, seam)
+            pick = _pick(k, cell, list(bodies), settings, avoid, on_step, seam)
             if pick is None:
                 result.end_reason = VIEW_CLEAR
                 break
@@ -195,20 +181,87 @@ def run_clear(
                     break
         else:
             result.end_reason = MAX_ATTEMPTS
-        _where_they_are(world, the_bin, bodies, camera, settings, result)
+        where_they_are(cell)
         return result
+
+
+@dataclass
+class ClearCell:
+    """A clearing scene ready for its picks: the world, the robot, the bin, the objects left (body
+    id -> name), the camera model the pipeline trusts (faults included) and the result so far."""
+
+    world: World
+    robot: Robot
+    the_bin: Bin
+    bodies: dict[int, str]
+    camera: Any
+    result: ClearResult
+
+
+@contextmanager
+def open_clear(
+    settings: Settings, object_refs: list[str], seed: int, layout: str | None = None, visuals: bool = False
+) -> Iterator[ClearCell]:
+    """The clearing scene :func:`run_clear` builds (one generator seeded by ``seed``), closed on
+    leaving; also what the gymnasium environment resets to.
+
+    Raises:
+        InputError: an unknown object, a bad count, or objects that cannot be laid out.
+    """
+    c = settings.clear
+    layout = layout or c.layout
+    if not 2 <= len(object_refs) <= 10:
+        raise InputError(f"clear: {len(object_refs)} objects: give 2 to 10")
+    result = ClearResult(settings=settings, seed=seed, layout=layout, objects=[])
+    t0 = time.perf_counter()
+    assets = [resolve(ref, settings.objects) for ref in object_refs]
+    cell = open_cell(settings, np.random.default_rng(seed), visuals=visuals)
+    world, robot = cell.world, cell.robot
+    try:
+        the_bin = add_bin(world, c)
+        scene_objects = spawn_scene(world, assets, layout, settings.objects, c)
+        bodies = {o.body_id: getattr(o.asset, "name", str(o.body_id)) for o in scene_objects.objects}
+        result.objects = list(bodies.values())
+        for body in bodies:
+            faults.apply_to_world(world, robot, body, settings.faults)
+        camera = faults.miscalibrated(model_camera(settings), settings.faults, world.rng)
+        result.timings_s["setup"] = time.perf_counter() - t0
+        yield ClearCell(world, robot, the_bin, bodies, camera, result)
     finally:
         world.close()
 
 
+@dataclass(frozen=True)
+class ClearView:
+    """What one look at a clearing scene found: the frame, its segmentation, the object regions."""
+
+    frame: RGBDFrame
+    scene: SceneMask
+    labels: np.ndarray
+    regions: list
+
+
+def look(cell: ClearCell, left: list[int], settings: Settings, t: dict[str, float]) -> ClearView | None:
+    """Let the objects ``left`` rest, capture, segment and split the view into objects; None when
+    no object is in view."""
+    s = time.perf_counter()
+    settle_all(cell.world, left, settings.scene, settings.clear.settle_max_s)
+    t["settle"] = t.get("settle", 0.0) + time.perf_counter() - s
+    s = time.perf_counter()
+    frames = capture_frames(cell.world, cell.camera, settings)
+    t["capture"] = t.get("capture", 0.0) + time.perf_counter() - s
+    s = time.perf_counter()
+    frame: RGBDFrame = fuse(frames).frame
+    scene = segment(frame, cell.world.table_top_z, settings.perception)
+    labels, regions = split_objects(scene, settings.clear.min_object_px, touching_split(settings, frame.camera))
+    t["perceive"] = t.get("perceive", 0.0) + time.perf_counter() - s
+    return ClearView(frame, scene, labels, regions) if regions else None
+
+
 def _pick(
     index: int,
-    world: World,
-    robot: Robot,
-    the_bin: Bin,
-    bodies: dict[int, str],
+    cell: ClearCell,
     left: list[int],
-    camera,
     settings: Settings,
     avoid_xy: np.ndarray,
     on_step: Callable[[World, int], None] | None,
@@ -217,35 +270,43 @@ def _pick(
     """One pick (module notes); None when the view is clear. ``seam``: a seam detector's grasps
     instead of the paper's (:mod:`pipeline.detector.seam`)."""
     t: dict[str, float] = {}
+    view = look(cell, left, settings, t)
+    if view is None:
+        return None
+    robot, frame = cell.robot, view.frame
+    if seam is None:
+        candidates, no_grasp = paper_candidates(
+            view.scene, view.labels, view.regions, robot, frame, settings, avoid_xy, t
+        )
+    else:
+        candidates, no_grasp = seam_candidates(seam, view.scene, view.labels, robot, frame, settings, avoid_xy, t)
+    if no_grasp is not None:
+        return Pick(index, None, False, no_grasp, len(view.regions), None, None, t)
+    return pick_candidate(index, cell, left, view, candidates, settings, t, on_step)
+
+
+def pick_candidate(
+    index: int,
+    cell: ClearCell,
+    left: list[int],
+    view: ClearView,
+    candidates: list[Candidate],
+    settings: Settings,
+    t: dict[str, float],
+    on_step: Callable[[World, int], None] | None = None,
+) -> Pick:
+    """Of ``candidates`` (in their order), the first whose hand clears everything beside the jaws
+    and that can be planned, else the first that can be planned at all: executed into the bin and
+    scored."""
+    world, robot, the_bin, bodies = cell.world, cell.robot, cell.the_bin, cell.bodies
+    frame, scene, labels = view.frame, view.scene, view.labels
+    tallest = max(r.top_m for r in view.regions)  # touching objects may still be one region: all in view
+    seen = f"pick {index}: {len(view.regions)} objects seen"
+    first_error: str | None = None
+    chosen: tuple[Candidate, CyclePlan] | None = None
 
     def timed(stage: str, t0: float) -> None:
         t[stage] = t.get(stage, 0.0) + time.perf_counter() - t0
-
-    s = time.perf_counter()
-    settle_all(world, left, settings.scene, settings.clear.settle_max_s)
-    timed("settle", s)
-    s = time.perf_counter()
-    frames = capture_frames(world, camera, settings)
-    timed("capture", s)
-    s = time.perf_counter()
-    frame: RGBDFrame = fuse(frames).frame
-    scene = segment(frame, world.table_top_z, settings.perception)
-    labels, regions = split_objects(scene, settings.clear.min_object_px, touching_split(settings, frame.camera))
-    timed("perceive", s)
-    if not regions:
-        return None
-    tallest = max(r.top_m for r in regions)  # touching objects may still be one region: all in view
-    if seam is None:
-        candidates, no_grasp = paper_candidates(scene, labels, regions, robot, frame, settings, avoid_xy, t)
-    else:
-        candidates, no_grasp = seam_candidates(seam, scene, labels, robot, frame, settings, avoid_xy, t)
-    seen = f"pick {index}: {len(regions)} objects seen"
-    if no_grasp is not None:
-        return Pick(index, None, False, no_grasp, len(regions), None, None, t)
-    # In the detector's order, the first grasp that leaves the hand clear of everything beside the
-    # jaws and can be planned; else the first that can be planned at all.
-    first_error: str | None = None
-    chosen: tuple[Candidate, CyclePlan] | None = None
 
     def planned(c: Candidate) -> tuple[Candidate, CyclePlan] | None:
         nonlocal first_error
@@ -265,11 +326,12 @@ def _pick(
         for c in candidates:
             if c.error is None and not c.clear and (chosen := planned(c)) is not None:
                 break
+    n_seen = len(view.regions)
     if chosen is None:
         shown = next((c for c in candidates if c.error is None), candidates[0] if candidates else None)
         picture = shown.draw((seen,)) if shown is not None else None
         box = shown.box_xy if shown is not None else None
-        return Pick(index, None, False, str(first_error), len(regions), box, picture, t)
+        return Pick(index, None, False, str(first_error), n_seen, box, picture, t)
     best, plan = chosen
     assert best.pose is not None
     pose, box_xy = best.pose, best.box_xy
@@ -277,7 +339,7 @@ def _pick(
     target = _body_under(world, pose, {b: bodies[b] for b in left})
     name = bodies.get(target) if target is not None else None
     if target is None:
-        return Pick(index, None, False, "no object under the grasp", len(regions), box_xy, picture, t)
+        return Pick(index, None, False, "no object under the grasp", n_seen, box_xy, picture, t)
     faults.nudge(world, target, settings.faults, world.rng)
     s = time.perf_counter()
     hook = (lambda i: on_step(world, i)) if on_step is not None else None
@@ -285,7 +347,7 @@ def _pick(
         Executor(world, robot, target, world.table_id, settings.motion).run(plan.segments, hook, tail=plan.tail)
     except PlanningError as exc:  # the tail (stop, release, retreat) is planned on the way
         timed("execute", s)
-        return Pick(index, name, False, f"planning: {exc}", len(regions), box_xy, picture, t)
+        return Pick(index, name, False, f"planning: {exc}", n_seen, box_xy, picture, t)
     settle_all(world, list(bodies), settings.scene, settings.clear.settle_max_s)
     timed("execute", s)
     ok = the_bin.contains(world, target, settings.task.rest_speed_m_s)
@@ -293,7 +355,7 @@ def _pick(
     if ok:  # the bin is emptied: a cleared object leaves the simulation (no pile of awake pieces in it)
         world.remove_body(target)
         del bodies[target]
-    return Pick(index, name, ok, reason, len(regions), box_xy, picture, t)
+    return Pick(index, name, ok, reason, n_seen, box_xy, picture, t)
 
 
 def _planned(
@@ -330,9 +392,10 @@ def _planned(
     return plan, None
 
 
-def _where_they_are(
-    world: World, the_bin: Bin, bodies: dict[int, str], camera, settings: Settings, result: ClearResult
-) -> None:
+def where_they_are(cell: ClearCell) -> None:
+    """Sort the objects into the result's cleared, knocked off, out of view and left in view."""
+    world, the_bin, bodies, camera, result = cell.world, cell.the_bin, cell.bodies, cell.camera, cell.result
+    settings = result.settings
     table = table_polygon(settings.scene)
     view = view_polygon(camera, world.table_top_z)
     for body, name in bodies.items():
@@ -348,4 +411,14 @@ def _where_they_are(
             result.left_in_view.append(name)
 
 
-__all__ = ["ClearResult", "Pick", "pick_order", "run_clear"]
+__all__ = [
+    "ClearCell",
+    "ClearResult",
+    "ClearView",
+    "Pick",
+    "look",
+    "open_clear",
+    "pick_candidate",
+    "pick_order",
+    "run_clear",
+]

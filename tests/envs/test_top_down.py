@@ -50,3 +50,24 @@ def test_the_papers_detector_as_a_policy_gives_what_bench_gives():
         assert (r["bench"], r["bench_reason"]) == (r["env"], r["env_reason"]), r
         # The same outcome; the pose agrees to ~1e-12 m, the physics after it to within a millimetre.
         assert r["place_error_diff_mm"] is None or r["place_error_diff_mm"] < 1.0, r
+
+
+def test_the_clear_variant_passes_the_checker_and_clears_a_scene_with_a_detector_as_policy():
+    from pipeline.detector import baselines
+    from pipeline.task.seam_pick import detector_view
+
+    env = gym.make("pickdemo/TopDownClear-v0", count=3)
+    check_env(env.unwrapped, skip_render_check=True)
+    clear = env.unwrapped
+    _, info = env.reset(seed=15000)
+    assert len(info["objects"]) == 3
+    rewards, terminated, truncated = [], False, False
+    while not (terminated or truncated):
+        view = clear._view
+        grasp = baselines.pca(detector_view(view.frame, view.scene, clear._cell.robot.gripper))[0]
+        _, reward, terminated, truncated, info = env.step(np.array(grasp[:4]))
+        rewards.append(reward)
+    assert terminated and sum(rewards) == len(info["cleared"]) == 3  # every pick landed in the bin
+    with pytest.raises(RuntimeError, match="the view is clear"):
+        env.step(np.zeros(4))
+    env.close()
