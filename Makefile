@@ -27,16 +27,16 @@ chromium:
 	@command -v chromium >/dev/null || { apt-get update -qq && apt-get install -y -qq chromium >/dev/null; }
 
 lint: $(STAMP)
-	$(BIN)/ruff check pipeline tests
-	$(BIN)/ruff format --check pipeline tests
+	$(BIN)/ruff check pipeline tests tools
+	$(BIN)/ruff format --check pipeline tests tools
 	$(BIN)/mypy
 
 bench-detector: $(STAMP)
-	$(BIN)/python -m pipeline.detector.benchmark
+	$(BIN)/python -m tools.detector_benchmark
 
 # Perception of one frame: exact vs a fused D435 capture, side by side (one core).
 bench-perception: $(STAMP)
-	$(BIN)/python -m pipeline.runs.perception_bench
+	$(BIN)/python -m tools.perception_bench
 
 # Cost of a cycle on one core; COMPARE=<commit> runs the same cycles on that commit, back to back.
 bench-cycle: $(STAMP)
@@ -47,7 +47,7 @@ bench: $(STAMP)
 
 # 1 vs 2 local workers and a 1- vs 2-node Ray cluster on loopback, the same 40 trials (ray is in .[dev]).
 bench-scaling: $(STAMP)
-	$(BIN)/python -m pipeline.runs.scaling --objects paper --trials 16 --first-seed 4000
+	$(BIN)/python -m tools.scaling --objects paper --trials 16 --first-seed 4000
 
 clean:
 	rm -rf $(VENV) .pytest_cache

@@ -15,9 +15,8 @@ from collections.abc import Sequence
 from types import ModuleType
 from typing import NoReturn
 
+from .commands import COMMANDS
 from .errors import EXIT_BAD_INPUT, PipelineError
-
-COMMANDS = ("detect", "sweep", "calibrate", "objects", "run", "clear", "bench", "bench_cycle", "dataset", "report")
 
 
 class _Parser(argparse.ArgumentParser):
@@ -27,26 +26,40 @@ class _Parser(argparse.ArgumentParser):
         self.exit(EXIT_BAD_INPUT, f"{self.prog}: error: {message}\n")
 
 
-def build_parser() -> tuple[argparse.ArgumentParser, dict[str, ModuleType]]:
+def build_parser(chosen: str | None = None) -> tuple[argparse.ArgumentParser, dict[str, ModuleType]]:
+    """The parser of every command, with the arguments of ``chosen`` only (None: none; ``ALL``:
+    every command's, for tools that read them all). Only the chosen commands' modules are imported:
+    ``pickdemo --help`` loads no simulator, no mesh library and no plotting."""
     parser = _Parser(prog="pickdemo", description="Headless PyBullet pick-and-place around a classical grasp detector.")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     modules: dict[str, ModuleType] = {}
-    for name in COMMANDS:
-        mod = importlib.import_module(f".commands.{name}", __package__)
-        p = sub.add_parser(mod.NAME, help=mod.HELP, description=mod.HELP)
-        mod.add_arguments(p)
-        modules[mod.NAME] = mod
+    for name, (module, help_text) in COMMANDS.items():
+        p = sub.add_parser(name, help=help_text, description=help_text)
+        if chosen in (name, ALL):
+            mod = importlib.import_module(f".commands.{module}", __package__)
+            mod.add_arguments(p)
+            modules[name] = mod
     return parser, modules
 
 
+ALL = "*"
+"""``build_parser(ALL)``: every command's arguments."""
+
+
+def _chosen(argv: Sequence[str]) -> str | None:
+    """The command ``argv`` names (its first word), if it names one."""
+    return argv[0] if argv and argv[0] in COMMANDS else None
+
+
 def main(argv: Sequence[str] | None = None) -> int:
-    parser, modules = build_parser()
+    argv = list(sys.argv[1:] if argv is None else argv)
+    parser, modules = build_parser(_chosen(argv))
     try:
         args = parser.parse_args(argv)
     except SystemExit as exc:  # --help (0) or a usage error (2), already printed by argparse
         return int(exc.code or 0)
     if args.command is None:
-        print(f"pickdemo: error: a command is required ({', '.join(modules)}; see pickdemo --help)", file=sys.stderr)
+        print(f"pickdemo: error: a command is required ({', '.join(COMMANDS)}; see pickdemo --help)", file=sys.stderr)
         return EXIT_BAD_INPUT
     try:
         if getattr(args, "json", False):

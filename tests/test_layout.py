@@ -175,6 +175,58 @@ def test_known_upward_edges_are_still_there_and_no_others_from_objects():
     }
 
 
+def _module_level_imports(tree: ast.Module) -> list[ast.Import | ast.ImportFrom]:
+    """The imports a module runs when it is imported: its top-level statements (inside ``try``
+    and ``if`` too), not those in functions or under ``if TYPE_CHECKING``."""
+    out: list[ast.Import | ast.ImportFrom] = []
+
+    def walk(body: list[ast.stmt]) -> None:
+        for node in body:
+            if isinstance(node, ast.Import | ast.ImportFrom):
+                out.append(node)
+            elif isinstance(node, ast.If):
+                if isinstance(node.test, ast.Name) and node.test.id == "TYPE_CHECKING":
+                    continue
+                walk(node.body)
+                walk(node.orelse)
+            elif isinstance(node, ast.Try):
+                walk(node.body)
+                for handler in node.handlers:
+                    walk(handler.body)
+
+    walk(tree.body)
+    return out
+
+
+def _module_graph() -> dict[str, set[str]]:
+    """Module -> the pipeline modules its module-level imports load."""
+    edges: dict[str, set[str]] = {}
+    for path in sorted(ROOT.rglob("*.py")):
+        name = _module_name(path)
+        package = name if path.name == "__init__.py" else name.rpartition(".")[0]
+        targets: set[str] = set()
+        for node in _module_level_imports(ast.parse(path.read_text(), str(path))):
+            if isinstance(node, ast.Import):
+                targets.update(a.name for a in node.names if a.name.split(".")[0] == "pipeline")
+                continue
+            base = package.split(".")
+            base = base[: len(base) - (node.level - 1)] if node.level else []
+            target = ".".join(base + ([node.module] if node.module else [])) if node.level else node.module or ""
+            if target.split(".")[0] != "pipeline":
+                continue
+            subs = [f"{target}.{a.name}" for a in node.names if _is_module(f"{target}.{a.name}")]
+            targets.update(subs)
+            if len(subs) < len(node.names):
+                targets.add(target)
+        edges[name] = targets - {name}
+    return edges
+
+
+def test_no_module_level_import_cycles():
+    cycles = _cycles(_module_graph())
+    assert not cycles, f"modules that import each other when loaded: {cycles}"
+
+
 def test_detector_imports_only_settings_frames_errors():
     assert set(GRAPH["detector"]) <= BASE, {k: sorted(v) for k, v in GRAPH["detector"].items()}
 

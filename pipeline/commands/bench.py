@@ -22,7 +22,6 @@ from .common import (
 )
 
 NAME = "bench"
-HELP = "run many seeded pick cycles (objects x trials) in parallel and summarise them"
 if TYPE_CHECKING:
     from ..runs.ray_backend import RayOptions
 
@@ -121,9 +120,11 @@ def run(args: argparse.Namespace) -> int:
     from tqdm import tqdm
 
     from ..runs import runlog
-    from ..runs.bench import BenchInterrupted, format_summary, run_bench, trials_for
+    from ..runs.bench import BenchInterrupted, run_bench
     from ..runs.clear_bench import scene_ref
     from ..runs.conditions import parse_conditions, parse_grid
+    from ..runs.summary import format_summary
+    from ..runs.trial import trials_for
 
     if not 0.0 <= args.min_success <= 1.0:
         raise InputError(f"--min-success {args.min_success}: must be between 0 and 1")

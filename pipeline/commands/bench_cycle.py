@@ -17,7 +17,6 @@ from .common import (
 )
 
 NAME = "bench-cycle"
-HELP = "cost of pick cycles on one core: stage medians, physics steps, cost per step, cycles per core-minute"
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
@@ -48,9 +47,9 @@ def run(args: argparse.Namespace) -> int:
     from tqdm import tqdm
 
     from .. import atomic
-    from ..runs.bench import trials_for
     from ..runs.checkouts import PACKAGE_ROOT, Worker, worktree
     from ..runs.cycle_bench import format_table, summarise
+    from ..runs.trial import trials_for
     from .common import cycle_set_from, settings_from
 
     if args.out is not None:

@@ -23,7 +23,6 @@ from ..runs import runlog
 from .common import add_config_arguments, add_robot_argument, info, print_json, require_display, settings_from
 
 NAME = "calibrate"
-HELP = "check camera intrinsics, extrinsics, deprojection and TCP touch accuracy against the simulator"
 
 ROWS = (
     ("reprojection_rms_px", "reprojection RMS", "px", "{:.4f}"),

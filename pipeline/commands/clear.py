@@ -21,7 +21,6 @@ from .common import (
 )
 
 NAME = "clear"
-HELP = "clear the table: several objects picked one by one into a bin, scored per scene"
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:

@@ -25,7 +25,7 @@ def add_config_arguments(p: argparse.ArgumentParser) -> None:
         metavar="K=V",
         action="append",
         default=[],
-        help="override a config value, e.g. --set detector.grade=10 (repeatable)",
+        help="override a config value, e.g. --set detector.grade_deg=10 (repeatable)",
     )
 
 

@@ -11,7 +11,6 @@ from ..errors import EXIT_OK, InputError
 from .common import add_config_arguments, add_robot_argument, info, print_json, settings_from
 
 NAME = "dataset"
-HELP = "a labelled grasp dataset: scenes, candidate grasps each executed from the scene's start state, a Jacquard-like layout"
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
@@ -40,7 +39,7 @@ def run(args: argparse.Namespace) -> int:
 
     from ..dataset.writer import run_dataset
     from ..runs import runlog
-    from ..runs.bench import Trial
+    from ..runs.trial import Trial
     from .bench import _ray_options
     from .common import expand_objects
 

@@ -11,7 +11,6 @@ from ..errors import EXIT_OK, EXIT_TASK_FAILED, InputError
 from .common import add_binarize_argument, add_config_arguments, info, print_json, settings_from
 
 NAME = "detect"
-HELP = "find a grasp (pixel centre + angle) in an image (white background, or see --binarize)"
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:

@@ -25,7 +25,6 @@ from ..errors import EXIT_OK, EXIT_TASK_FAILED, InputError
 from .common import add_config_arguments, info, print_json, settings_from
 
 NAME = "objects"
-HELP = "list, build, check the pickable objects, draw their contact sheet, or generate random primitives"
 ACTIONS = ("list", "build", "check", "sheet", "generate")
 DEFAULT_SHEET = Path("logs") / "objects_contact_sheet.png"
 #: ``generate``: how many primitives, from which seed, unless given.

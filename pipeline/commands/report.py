@@ -10,7 +10,6 @@ from ..errors import EXIT_OK, InputError
 from .common import add_config_arguments, info, print_json, settings_from
 
 NAME = "report"
-HELP = "(re)build report.html and trials.csv of a bench folder, or report.html of a run folder"
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:

@@ -18,7 +18,6 @@ from .common import (
 )
 
 NAME = "run"
-HELP = "run one pick-and-place cycle (capture, detect, locate, plan, execute, score) and log it"
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:

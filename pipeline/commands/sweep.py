@@ -15,7 +15,6 @@ from ..settings import MIN_GRADE_DEG
 from .common import add_binarize_argument, add_config_arguments, info, print_json, settings_from
 
 NAME = "sweep"
-HELP = "run the detector over many rotation steps (Grade), as in the paper's Tables 2-3"
 DEFAULT_GRADES = "1,2,3,4,5,10,20,30,40,50,60,70,80,90"
 
 

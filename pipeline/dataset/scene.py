@@ -30,7 +30,7 @@ from ..detector import baselines
 from ..detector.seam import Grasp, run_detector
 from ..errors import InputError
 from ..perception.locate import locate_uv
-from ..runs.bench import Trial, with_overrides
+from ..runs.trial import Trial, with_overrides
 from ..settings import Settings, validate_settings
 from ..task.cycle import PickCell, execute_grasp, open_pick, perceive
 from ..task.paper_pixel import paper_seam_grasp

@@ -34,9 +34,9 @@ from typing import Any
 
 from .. import atomic
 from ..errors import InputError
-from ..runs.bench import Trial
 from ..runs.clock import RunClock
 from ..runs.ray_backend import RayOptions
+from ..runs.trial import Trial
 from ..runs.trials_table import reason_kind
 from ..settings import Settings
 from .scene import failed_scene, label_scene_safely

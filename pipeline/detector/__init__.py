@@ -9,8 +9,9 @@ Usage::
 Steps 2-3 are in :mod:`.binarize`, 4-5 in :mod:`.rotation`, 6-12 in :mod:`.reference` (literal) and
 :mod:`.fast` (vectorised), the conditionals and 15-17 in :mod:`.criteria`; this module runs them
 and packs a :class:`GraspPx`. Around it: :mod:`.overlay` (step 19's drawing), :mod:`.sweep` (the
-paper's rotation-step study, ``pickdemo sweep``), :mod:`.benchmark` and :mod:`.step10_study`
-(``python -m``), :mod:`.synthetic` (images with known answers).
+paper's rotation-step study, ``pickdemo sweep``), :mod:`.synthetic` (images with known answers),
+the seam for other detectors (:mod:`.seam`) and two baselines (:mod:`.baselines`). Its benchmarks
+are in ``tools/`` (``python -m tools.detector_benchmark``, ``tools.step10_study``).
 
 Takes a gray image and ``DetectorSettings``; returns a :class:`GraspPx`. Imports nothing of the
 pipeline but :mod:`pipeline.settings`, :mod:`pipeline.frames` and :mod:`pipeline.errors`.

@@ -265,6 +265,7 @@ def locate(
     grasp: GraspPx,
     frame: RGBDFrame,
     scene: SceneMask,
+    *,
     gripper: Jaws,
     p: LocateSettings,
     work_size: int,

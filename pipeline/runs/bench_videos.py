@@ -21,7 +21,7 @@ from typing import TYPE_CHECKING, Any
 from .. import atomic
 
 if TYPE_CHECKING:
-    from .bench import Trial
+    from .trial import Trial
 
 NOT_RERUN = ("error:", "worker died")
 """Failure reasons of trials that are not re-run for a video (they gave no cycle)."""
@@ -79,8 +79,8 @@ def _rerun(data: dict, trial: Trial, on_step: Callable) -> dict[str, Any]:
     from ..settings import validate_settings
     from ..task.clear import run_clear
     from ..task.cycle import run_cycle
-    from .bench import with_overrides
     from .clear_bench import parse_scene_ref
+    from .trial import with_overrides
 
     settings = validate_settings(with_overrides(data, trial))
     scene = parse_scene_ref(trial.object_ref)

@@ -69,7 +69,7 @@ def summarise_clear(reports: list[dict[str, Any]]) -> dict[str, Any]:
     """Per layout and overall: scenes, objects, cleared, percent cleared, grasp attempts (every
     pick but a last look that found no grasp, :attr:`~pipeline.task.clear.ClearResult.grasp_attempts`),
     grasp success rate, knocked off, out of view, end reasons, median pick wall time and its stages. A scene that
-    raised (its report from :func:`~pipeline.runs.bench.failure_report`) counts as a scene with no
+    raised (its report from :func:`~pipeline.runs.trial.failure_report`) counts as a scene with no
     object cleared and no pick, ended by its error."""
 
     from ..task.clear import NO_GRASP

@@ -3,7 +3,7 @@
 **Which Ray.** ``--address`` (or ``RAY_ADDRESS`` in the environment) joins a running cluster
 (``ray start --head`` ...) and uses all of its CPUs; with neither, a local Ray is started with
 ``--workers`` CPUs, and stopped when the bench ends. A Ray this process had already connected to
-(``ray.init`` before the bench, as the tests and :mod:`pipeline.runs.scaling` do) is used as it is
+(``ray.init`` before the bench, as the tests and :mod:`tools.scaling` do) is used as it is
 and left running. Ray is an optional extra (``pip install 'pickdemo[ray]'``).
 
 **What travels.** The cluster's nodes need Python and pickdemo's dependencies (with ray), not this
@@ -57,7 +57,7 @@ from .shipping import (
 )
 
 if TYPE_CHECKING:
-    from .bench import Trial
+    from .trial import Trial
 
 ADDRESS_ENV = "RAY_ADDRESS"
 """Environment variable Ray reads for the cluster to join (``--address`` wins)."""

@@ -90,7 +90,7 @@ def plot_trajectory(
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, axes = plt.subplots(4, 1, figsize=(10, 11), sharex=True)
+    fig, axes = plt.subplots(4, 1, figsize=(TRAJECTORY_WIDTH_IN, TRAJECTORY_HEIGHT_IN), sharex=True)
     panels = [
         ("position (rad)", q, None),
         ("velocity (rad/s)", qd, "velocity"),
@@ -122,10 +122,17 @@ def plot_trajectory(
             va="bottom",
             fontsize=7,
         )
-    axes[0].legend(ncol=7, fontsize=7, loc="lower left")
+    # The joints' legend beside the top panel, where it covers no trace.
+    axes[0].legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.005, 1.0), borderaxespad=0.0, frameon=False)
     axes[-1].set_xlabel("time (s, simulated)")
-    fig.tight_layout()
+    fig.subplots_adjust(**TRAJECTORY_MARGINS)  # fixed margins: tight_layout costs a draw of its own
     return fig
+
+
+TRAJECTORY_WIDTH_IN, TRAJECTORY_HEIGHT_IN = 11.0, 11.0
+"""trajectory.png's size, inches (at the figure's dpi): four panels and the legend beside them."""
+TRAJECTORY_MARGINS = {"left": 0.08, "right": 0.86, "top": 0.95, "bottom": 0.05, "hspace": 0.22}
+"""Its margins as figure fractions: the legend in the right margin, the phase names above the top panel."""
 
 
 SHORT_PHASE_SHARE = 0.05

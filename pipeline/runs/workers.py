@@ -17,7 +17,7 @@ from multiprocessing import connection as mp_connection
 from typing import TYPE_CHECKING, Any
 
 if TYPE_CHECKING:
-    from .bench import Trial
+    from .trial import Trial
 
 
 @contextlib.contextmanager

@@ -12,73 +12,35 @@ import math
 import time
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
-from ..detector import GraspPx
 from ..detector.seam import Detect, load_detector
 from ..errors import InputError
 from ..frames import make_T
-from ..motion.execution import ExecutionLog, Executor
-from ..motion.planning import Limits, PlanningError, Segment
+from ..motion.execution import Executor
+from ..motion.planning import PlanningError
 from ..objects.scene import settle_all
 from ..objects.source import resolve
 from ..objects.spawn import SpawnedObject, centroid_pose, footprint_centroid_world, spawn
-from ..perception.camera import RGBDFrame, model_camera
-from ..perception.fusion import Fused, fuse
-from ..perception.locate import GraspPose, flipped, fold_yaw, locate
-from ..perception.segmentation import SceneMask, segment
+from ..perception.camera import model_camera
+from ..perception.fusion import fuse
+from ..perception.locate import flipped, fold_yaw, locate
+from ..perception.segmentation import segment
 from ..robot.arm import Robot
-from ..settings import DetectorSettings, LocateSettings, Settings
+from ..settings import LocateSettings, Settings
 from ..sim.world import World
 from . import faults
 from .cell import open_cell
 from .clutter import hand_clear, object_footprint
+from .cycle_result import NOTHING_IN_VIEW, Attempt, CycleResult
 from .detection import chosen_box_xy, detect_grasp
 from .plan import place_tcp_target, plan_cycle
-from .scoring import Score, placed_pose, score_cycle
-from .seam_pick import SeamDetection, seam_detect, seam_pick
+from .scoring import placed_pose, score_cycle
+from .seam_pick import seam_detect, seam_pick
 from .sensing import capture_frames
-
-NOTHING_IN_VIEW = "perception: no object in view"
-"""Failure reason of an attempt whose segmentation found nothing (e.g. the object slid away)."""
-
-
-@dataclass(frozen=True)
-class Attempt:
-    """One grasp attempt of a cycle: what it saw, where it grasped, how it ended.
-
-    Attributes:
-        index: 1 for the first attempt.
-        frame, scene: the frame it detected on (as the sensor returned it, faults included) and its
-            segmentation; grasp_px, detector: the paper's detection and its settings; seam: a seam
-            detector's (``task.detector`` other than ``paper``; then grasp_px is None).
-        grasp: the world grasp (None when none was found).
-        score: None when the attempt stopped before execution; failure_reason: None on success.
-        timings_s: wall time per stage of this attempt, s.
-        true_centroid_world: (3,) the object's true centroid before the capture, world, m.
-        nudge_xy_m: (2,) the nudge fault's push after the capture, world, m (zero when off).
-    """
-
-    index: int
-    frame: RGBDFrame | None
-    scene: SceneMask | None
-    grasp_px: GraspPx | None
-    detector: DetectorSettings | None
-    seam: SeamDetection | None
-    grasp: GraspPose | None
-    score: Score | None
-    failure_reason: str | None
-    timings_s: dict[str, float]
-    true_centroid_world: np.ndarray | None
-    nudge_xy_m: np.ndarray
-
-    @property
-    def success(self) -> bool:
-        return self.score is not None and self.score.success
-
 
 HAND_CHECK_GRASPS = 3
 """A grasp whose hand would come down on the object itself beside the jaws (a lying bottle held at
@@ -107,7 +69,14 @@ def _a_grasp_the_hand_clears(
             return None
         try:
             pose = locate(
-                grasp_px, result.frame, result.scene, robot.gripper, p, detector.work_size, opening, flattened
+                grasp_px,
+                result.frame,
+                result.scene,
+                gripper=robot.gripper,
+                p=p,
+                work_size=detector.work_size,
+                opening_m=opening,
+                flattened=flattened,
             )
         except InputError:
             return None
@@ -115,46 +84,6 @@ def _a_grasp_the_hand_clears(
             result.grasp_px, result.detector, result.grasp = grasp_px, detector, pose
             return opening
     return None
-
-
-@dataclass
-class CycleResult:
-    """Everything a cycle produced (in-memory; :mod:`pipeline.runs.runlog` writes it out).
-
-    ``score`` is None when the cycle stopped before execution (no grip zone, unreachable target);
-    ``failure_reason`` then says why. With retries, the fields from ``frame`` to ``score`` are the
-    last attempt's; ``attempts`` holds every attempt and ``timings_s`` sums their stages.
-    """
-
-    object_name: str
-    seed: int
-    settings: Settings
-    detector: DetectorSettings | None = None
-    frame: RGBDFrame | None = None
-    capture: Fused | None = None
-    scene: SceneMask | None = None
-    grasp_px: GraspPx | None = None
-    seam: SeamDetection | None = None
-    grasp: GraspPose | None = None
-    segments: list[Segment] = field(default_factory=list)
-    allowed: Limits | None = None
-    log: ExecutionLog | None = None
-    score: Score | None = None
-    failure_reason: str | None = None
-    timings_s: dict[str, float] = field(default_factory=dict)
-    true_centroid_world: np.ndarray | None = None
-    place_tcp_xy: np.ndarray | None = None
-    joint_names: list[str] = field(default_factory=list)
-    attempts: list[Attempt] = field(default_factory=list)
-
-    @property
-    def success(self) -> bool:
-        return self.score is not None and self.score.success
-
-    @property
-    def first_attempt_success(self) -> bool:
-        """Whether the first grasp attempt alone succeeded."""
-        return bool(self.attempts) and self.attempts[0].success
 
 
 @contextmanager
@@ -367,13 +296,13 @@ def execute_grasp(
     with _timed(t, "score"):
         result.score = score_cycle(
             result.log,
-            result.allowed,
-            result.joint_names,
-            settings.task,
-            world.table_top_z,
-            result.grasp.T_world_tcp,
-            result.true_centroid_world[:2],
-            speed,
+            allowed=result.allowed,
+            joint_names=result.joint_names,
+            task=settings.task,
+            table_z=world.table_top_z,
+            T_world_tcp_grasp=result.grasp.T_world_tcp,
+            true_centroid_xy=result.true_centroid_world[:2],
+            final_speed_m_s=speed,
             placed=placed_pose(
                 T_world_obj_before,
                 centroid_pose(world, obj.body_id),
@@ -411,11 +340,11 @@ def paper_grasp(
                 result.grasp_px,
                 result.frame,
                 result.scene,
-                robot.gripper,
-                locate_settings,
-                result.detector.work_size,
-                opening,
-                flattened,
+                gripper=robot.gripper,
+                p=locate_settings,
+                work_size=result.detector.work_size,
+                opening_m=opening,
+                flattened=flattened,
             )
         except InputError as exc:  # the image led there: a failed task, not the user's input
             result.failure_reason = f"locate: {exc}"

@@ -83,7 +83,15 @@ def paper_candidates(
         box = chosen_box_xy(g.grasp, frame.camera, scene.table_z)
         draw = lambda lines, g=g: draw_detection(g.grasp, lines)  # noqa: E731 - one per grasp
         try:
-            p = locate(g.grasp, frame, scene, robot.gripper, settings.locate, g.detector.work_size, g.opening_m)
+            p = locate(
+                g.grasp,
+                frame,
+                scene,
+                gripper=robot.gripper,
+                p=settings.locate,
+                work_size=g.detector.work_size,
+                opening_m=g.opening_m,
+            )
         except InputError as exc:
             out.append(Candidate(None, g.region.label, False, box, draw, f"locate: {exc}"))
             continue

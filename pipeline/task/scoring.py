@@ -95,6 +95,7 @@ def joint_limit_report(segments: list[Segment], allowed: Limits, dt_s: float, jo
 
 def score_cycle(
     log: ExecutionLog,
+    *,
     allowed: Limits,
     joint_names: list[str],
     task: TaskSettings,

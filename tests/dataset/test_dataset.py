@@ -10,7 +10,7 @@ import pytest
 from pipeline.dataset import read_dataset, read_jacquard_grasps, read_scene
 from pipeline.dataset.scene import candidates, label_scene
 from pipeline.dataset.writer import load_scene, run_dataset, scene_dir, write_scene
-from pipeline.runs.bench import Trial
+from pipeline.runs.trial import Trial
 from pipeline.settings import load_settings
 from pipeline.task.cycle import open_pick, perceive
 

@@ -9,9 +9,9 @@ import pytest
 from gymnasium.utils.env_checker import check_env
 
 import pipeline.envs  # noqa: F401 - registers the environments
-from pipeline.envs.agreement import agreement
 from pipeline.envs.top_down import TopDownGraspEnv
 from pipeline.errors import InputError
+from tools.env_agreement import agreement
 
 pytestmark = pytest.mark.slow
 

@@ -43,7 +43,7 @@ def test_jaws_close_across_a_bar_at_a_known_world_yaw(cell, bar_yaw_deg):
         p = detector_settings(settings, gripper, frame.camera)
         grasp = detect(scene.gray, p)
         assert grasp.found
-        pose = locate(grasp, frame, scene, gripper, settings.locate, p.work_size)
+        pose = locate(grasp, frame, scene, gripper=gripper, p=settings.locate, work_size=p.work_size)
     finally:
         world.remove_body(bar)
     bar_axis = np.array([math.cos(yaw), math.sin(yaw), 0.0])
@@ -109,7 +109,7 @@ def test_a_grasp_not_found_cannot_be_located(cell):
     grasp = detect(scene.gray, settings.detector)
     assert not grasp.found
     with pytest.raises(InputError):
-        locate(grasp, frame, scene, gripper, settings.locate, settings.detector.work_size)
+        locate(grasp, frame, scene, gripper=gripper, p=settings.locate, work_size=settings.detector.work_size)
 
 
 @pytest.mark.parametrize("offset_m", [0.0, 0.005, -0.008])

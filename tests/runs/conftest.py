@@ -1,4 +1,4 @@
-"""A fake cycle runner for bench tests: ``bench.run_trial`` replaced by a function that needs no
+"""A fake cycle runner for bench tests: ``trial.run_trial`` replaced by a function that needs no
 simulation, inherited by the forked workers; it logs its calls to a file so the test process
 sees them, and can raise or kill its own worker on chosen trials."""
 
@@ -10,7 +10,7 @@ from pathlib import Path
 
 import pytest
 
-from pipeline.runs.bench import Trial
+from pipeline.runs.trial import Trial
 
 
 def fake_report(obj, ok, reason=None, wall=1.0, limits_ok=True, contacts=0):
@@ -72,11 +72,11 @@ class FakeRunner:
 
 @pytest.fixture
 def fake_runner(monkeypatch, tmp_path) -> FakeRunner:
-    """Replaces the cycle: ``bench.run_trial`` (looked up at call time, in the forked workers too)."""
-    from pipeline.runs import bench
+    """Replaces the cycle: ``trial.run_trial`` (looked up at call time, in the forked workers too)."""
+    from pipeline.runs import trial
 
     root = tmp_path / "fake_runner"
     root.mkdir()
     runner = FakeRunner(root)
-    monkeypatch.setattr(bench, "run_trial", runner)
+    monkeypatch.setattr(trial, "run_trial", runner)
     return runner

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from pipeline.runs.bench import Trial, failure_report
+from pipeline.runs.trial import Trial, failure_report
 
 
 def pick(obj: str, seed: int, ok: bool = True, condition: str = "", reason: str | None = None, **kw: Any) -> dict:

@@ -7,7 +7,8 @@ import json
 
 import pytest
 
-from pipeline.runs.bench import Trial, _reason_kind, format_summary, summarise, trials_for
+from pipeline.runs.summary import _reason_kind, format_summary, summarise
+from pipeline.runs.trial import Trial, trials_for
 
 from .conftest import fake_report
 

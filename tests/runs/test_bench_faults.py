@@ -16,7 +16,8 @@ from pathlib import Path
 
 import pytest
 
-from pipeline.runs.bench import Trial, run_bench, trials_for
+from pipeline.runs.bench import run_bench
+from pipeline.runs.trial import Trial, trials_for
 
 
 def trial_files(out):
@@ -46,7 +47,7 @@ def counts(summary):
 
 
 def test_a_trial_that_raises_is_recorded_and_the_bench_goes_on(settings, tmp_path, fake_runner):
-    from pipeline.runs.bench import format_summary
+    from pipeline.runs.summary import format_summary
 
     fake_runner.fail_on.add("a_1")
     out = tmp_path / "bench"

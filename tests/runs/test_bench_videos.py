@@ -5,8 +5,8 @@ from __future__ import annotations
 
 import json
 
-from pipeline.runs.bench import Trial
 from pipeline.runs.bench_videos import load_videos, video_choice
+from pipeline.runs.trial import Trial
 
 from .report_data import errored, pick
 

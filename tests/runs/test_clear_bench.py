@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import pytest
 
-from pipeline.runs.bench import format_summary, summarise
 from pipeline.runs.clear_bench import parse_scene_ref, scene_ref
+from pipeline.runs.summary import format_summary, summarise
 
 
 def _scene(layout, cleared, n, picks, knocked=0, unseen=0):
@@ -78,7 +78,7 @@ def test_the_clear_report_has_the_design_contract_keys():
 
 def test_a_scene_that_raised_counts_as_a_failed_scene_of_its_layout():
     """A clearing bench whose scene raised (no objects, no picks) still has a clearing summary."""
-    from pipeline.runs.bench import Trial, failure_report
+    from pipeline.runs.trial import Trial, failure_report
 
     failed = failure_report(Trial(scene_ref("pile", "catalog", 5), 3), "error: InputError: no room", 0.1)
     s = summarise([_scene("pile", 5, 5, [True] * 5), failed])

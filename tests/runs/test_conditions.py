@@ -7,7 +7,8 @@ import json
 import pytest
 
 from pipeline.errors import InputError
-from pipeline.runs import bench
+from pipeline.runs import bench, trial
+from pipeline.runs import summary as summary_module
 from pipeline.runs.conditions import CLEAN, parse_conditions, parse_grid
 from pipeline.settings import load_settings
 
@@ -68,16 +69,16 @@ def test_a_bench_under_two_conditions_sets_each_trials_faults(tmp_path, monkeypa
             "score": {"unwanted_contacts": [], "place_error_mm": 1.0, "grasp_offset_true_mm": 1.0},
         }
 
-    monkeypatch.setattr(bench, "run_trial", fake)
+    monkeypatch.setattr(trial, "run_trial", fake)
     settings = load_settings()
     conditions = parse_conditions("none,nudge", settings.faults)
-    trials = bench.trials_for(["a", "b"], 2, first_seed=0, conditions=conditions)
+    trials = trial.trials_for(["a", "b"], 2, first_seed=0, conditions=conditions)
     assert len(trials) == 8 and {t.key for t in trials} >= {"none__a_0", "nudge__b_1"}
     summary = bench.run_bench(settings, trials, tmp_path / "out", workers=1)
     clean, nudged = summary["conditions"]["none"], summary["conditions"]["nudge"]
     assert (clean["trials"], clean["success"], clean["first_attempt_success"], clean["attempts"]) == (4, 4, 4, 4)
     assert (nudged["trials"], nudged["success"], nudged["first_attempt_success"], nudged["attempts"]) == (4, 2, 0, 8)
-    table = bench.format_summary(summary)
+    table = summary_module.format_summary(summary)
     assert "nudge" in table and "first" in table
     # Each condition's trial files are its own; a resume finds them all.
     stored = json.loads((tmp_path / "out" / "trials" / "nudge__a_1.json").read_text())
@@ -111,10 +112,10 @@ def test_a_grid_trial_runs_with_its_value(tmp_path, monkeypatch):
         seen.append((trial.condition, data["detector"]["grade_deg"]))
         raise RuntimeError("stop here")  # recorded as a failed trial; the value is what matters
 
-    monkeypatch.setattr(bench, "run_trial", fake)
+    monkeypatch.setattr(trial, "run_trial", fake)
     settings = load_settings()
-    trials = bench.trials_for(["a"], 1, conditions=parse_grid("detector.grade_deg=2,10", settings))
-    report = bench.run_trial_safely(settings.model_dump(mode="json"), trials[1])
+    trials = trial.trials_for(["a"], 1, conditions=parse_grid("detector.grade_deg=2,10", settings))
+    report = trial.run_trial_safely(settings.model_dump(mode="json"), trials[1])
     assert seen == [("detector.grade_deg=10", 10.0)] and report["success"] is False
     assert settings.detector.grade_deg == 5  # the settings themselves untouched
 

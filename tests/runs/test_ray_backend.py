@@ -26,10 +26,11 @@ import pytest
 
 from pipeline.errors import InputError
 from pipeline.runs import ray_backend
-from pipeline.runs.bench import BenchInterrupted, Trial, run_bench, trials_for
+from pipeline.runs.bench import BenchInterrupted, run_bench
 from pipeline.runs.ray_backend import RayOptions, check_reachable, stream
-from pipeline.runs.scaling import comparable, loopback_cluster
 from pipeline.runs.shipping import PACKAGE, stage_user_files
+from pipeline.runs.trial import Trial, trials_for
+from tools.scaling import comparable, loopback_cluster
 
 REPO = Path(__file__).resolve().parents[2]
 # The fields the summary reads, for fake runners (a plain dict: a runner pickled by value for the
@@ -152,7 +153,7 @@ def test_a_file_that_cannot_be_read_is_a_clear_input_error(tmp_path):
 
 
 def test_own_cpu_counts_this_process_and_a_child_that_ended():
-    from pipeline.runs.scaling import OwnCpu
+    from tools.scaling import OwnCpu
 
     spin = "import time\nt = time.process_time()\nwhile time.process_time() - t < 0.6: pass\n"
     with OwnCpu() as own:
@@ -234,7 +235,7 @@ pytestmark = pytest.mark.xdist_group("ray")
 @pytest.mark.slow
 def test_a_bench_on_a_two_node_cluster_equals_the_local_backend_trial_by_trial(cluster, tmp_path):
     """The CI version: the paper's five x 4 seeds (the acceptance run, 40 trials, is
-    ``python -m pipeline.runs.scaling``, which compares all four runs the same way)."""
+    ``python -m tools.scaling``, which compares all four runs the same way)."""
     args = ["bench", "--objects", "paper", "--trials", "4", "--first-seed", "4100", "--json"]
     pickdemo = [sys.executable, "-m", "pipeline"]
     local = subprocess.run(
@@ -480,7 +481,7 @@ def test_a_users_detector_file_runs_on_ray_and_locally_as_in_process(cluster, tm
     """A detector in a file outside the checkout: its trials in this process, on two local workers
     and on the cluster (which has only the shipped copy) are the same; one that raises is each
     trial's failure, and the bench goes on."""
-    from pipeline.runs.bench import run_trial_safely
+    from pipeline.runs.trial import run_trial_safely
     from pipeline.settings import load_settings
 
     user = tmp_path / "elsewhere"

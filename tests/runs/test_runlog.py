@@ -126,14 +126,14 @@ def synthetic_result(settings, log=None) -> CycleResult:
     log = log if log is not None else execution_log()
     score = score_cycle(
         log,
-        allowed,
-        joints,
-        task,
-        TABLE_Z,
-        make_T(t=GRASP_TCP),
-        GRASP_TCP[:2],
-        0.0,
-        PlacedPose(log.obj_pos[-1, :2], 0.0),
+        allowed=allowed,
+        joint_names=joints,
+        task=task,
+        table_z=TABLE_Z,
+        T_world_tcp_grasp=make_T(t=GRASP_TCP),
+        true_centroid_xy=GRASP_TCP[:2],
+        final_speed_m_s=0.0,
+        placed=PlacedPose(log.obj_pos[-1, :2], 0.0),
     )
     settings = settings.model_copy(update={"task": task})
     return CycleResult(

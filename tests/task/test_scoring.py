@@ -46,15 +46,15 @@ def score(
         log = dataclasses.replace(log, segments=tuple(segments))
     return score_cycle(
         log,
-        allowed if allowed is not None else limits(),
-        JOINTS,
-        task,
-        table_z,
-        make_T(t=GRASP_TCP),
-        np.asarray(true_xy),
-        speed,
-        PlacedPose(log.obj_pos[-1, :2], 0.0),  # the footprint centroid: the centroid's vertical projection
-        failure_reason,
+        allowed=allowed if allowed is not None else limits(),
+        joint_names=JOINTS,
+        task=task,
+        table_z=table_z,
+        T_world_tcp_grasp=make_T(t=GRASP_TCP),
+        true_centroid_xy=np.asarray(true_xy),
+        final_speed_m_s=speed,
+        placed=PlacedPose(log.obj_pos[-1, :2], 0.0),  # the footprint centroid: the centroid's vertical projection
+        failure_reason=failure_reason,
     )
 
 

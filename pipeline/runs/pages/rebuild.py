@@ -2,7 +2,7 @@
 
 A **bench folder** (it has ``trials/``) gets :func:`~pipeline.runs.pages.bench_page.write_bench_report`
 over every trial file that is a complete report of its trial (the same test as ``--resume``,
-:func:`~pipeline.runs.bench.load_trial`, with the trial named by the file's own object, seed and
+:func:`~pipeline.runs.trial.load_trial`, with the trial named by the file's own object, seed and
 condition); ``summary.json``, if readable, gives the trials planned, whether the bench was
 interrupted and its throughput. Trials are ordered as a bench runs them: by seed, then condition
 (in ``summary.json``'s order when it has them), then object. A **run folder** (it has ``report.json``:
@@ -31,7 +31,9 @@ def _json(path: Path) -> Any:
 def rebuild_bench(out: Path, s: ReportSettings, notify: Callable[[str], None] | None = None) -> dict[str, Any]:
     """Write ``out/report.html`` and ``out/trials.csv`` from ``out/trials/*.json``; returns what was
     written (paths, trials, files skipped)."""
-    from ..bench import VIDEO_DIR, Trial, load_trial, summarise
+    from ..bench import VIDEO_DIR
+    from ..summary import summarise
+    from ..trial import Trial, load_trial
     from .bench_page import write_bench_report
 
     previous = _json(out / "summary.json")

@@ -6,7 +6,8 @@ import csv
 import json
 
 from pipeline.cli import main
-from pipeline.runs.bench import run_bench, trials_for
+from pipeline.runs.bench import run_bench
+from pipeline.runs.trial import trials_for
 
 
 def test_report_rebuilds_a_bench_folder(settings, tmp_path, fake_runner, capsys):

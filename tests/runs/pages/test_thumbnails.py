@@ -10,8 +10,8 @@ import cv2
 import numpy as np
 
 from pipeline.resources import data_path
-from pipeline.runs.bench import Trial, load_trial, write_trial
 from pipeline.runs.pages import thumbnails
+from pipeline.runs.trial import Trial, load_trial, write_trial
 
 from ..report_data import pick
 

@@ -1,4 +1,4 @@
-"""Perception cost under a noisy sensor: ``python -m pipeline.runs.perception_bench`` (``make bench-perception``).
+"""Perception cost under a noisy sensor: ``python -m tools.perception_bench`` (``make bench-perception``).
 
 One scene (a scissors on the table, the cell's camera) is rendered once; then, back to back and
 repeated, it times on one core:
@@ -19,15 +19,15 @@ import os
 
 import cv2
 import numpy as np
+from pipeline.detector.benchmark import median_time
 
-from ..detector.benchmark import median_time
-from ..objects.source import resolve
-from ..objects.spawn import spawn
-from ..perception.fusion import fuse
-from ..perception.segmentation import segment
-from ..settings import load_settings
-from ..sim.world import World
-from ..task.sensing import frames_per_capture
+from pipeline.objects.source import resolve
+from pipeline.objects.spawn import spawn
+from pipeline.perception.fusion import fuse
+from pipeline.perception.segmentation import segment
+from pipeline.settings import load_settings
+from pipeline.sim.world import World
+from pipeline.task.sensing import frames_per_capture
 
 REPEAT = 30
 """Timed runs of each step (the median is printed)."""

@@ -1,6 +1,6 @@
 """Detector benchmark: ``reference`` vs ``fast`` vs a lower bound, side by side, on one core.
 
-Run ``python -m pipeline.detector.benchmark`` (or ``make bench-detector``). For each shape, stride
+Run ``python -m tools.detector_benchmark`` (or ``make bench-detector``). For each shape, stride
 and Grade it prints the median wall time of
 
 * ``reference`` — the literal loop (fewer repeats at stride 1: it takes seconds per run);
@@ -26,10 +26,10 @@ from collections.abc import Callable
 import cv2
 import numpy as np
 
-from ..settings import DetectorSettings, load_settings
-from . import detect, synthetic
-from .binarize import binarize
-from .rotation import Canvas
+from pipeline.detector import detect, synthetic
+from pipeline.detector.binarize import binarize
+from pipeline.detector.rotation import Canvas
+from pipeline.settings import DetectorSettings, load_settings
 
 SHAPES = {"scissors": synthetic.scissors, "pliers": synthetic.pliers}
 GRADES = (1.0, 5.0, 10.0, 20.0)
@@ -106,7 +106,7 @@ def _format_row(r: dict) -> str:
 
 
 def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(prog="python -m pipeline.detector.benchmark", description=__doc__.splitlines()[0])
+    ap = argparse.ArgumentParser(prog="python -m tools.detector_benchmark", description=__doc__.splitlines()[0])
     ap.add_argument("--shapes", default=",".join(SHAPES), help="comma-separated: " + ", ".join(SHAPES))
     ap.add_argument("--grades", default=",".join(f"{g:g}" for g in GRADES))
     ap.add_argument("--strides", default=",".join(str(s) for s in STRIDES))

@@ -1,6 +1,6 @@
 """Step 10 on bars thicker than the fingers: the paper's ellipse against the section's edges.
 
-``python -m pipeline.detector.step10_study`` prints, for bars 4-20 work px thick at 18 angles,
+``python -m tools.step10_study`` prints, for bars 4-20 work px thick at 18 angles,
 with the cell's derived box (A = 39, B = 9 work px, stride 5): how many bars get a grip zone (Table
 1's IncMax 15 deg), and how far each cut's measured inc is from the true inclination (bar angle
 minus cut angle) over the cuts of the bar's middle that pass steps 8, 9 and 11 (IncMax opened to
@@ -11,9 +11,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..settings import DetectorSettings, load_settings
-from . import detect
-from . import synthetic as syn
+from pipeline.detector import detect
+from pipeline.detector import synthetic as syn
+from pipeline.settings import DetectorSettings, load_settings
 
 #: The cell's derived box for the Panda at the default camera (see pipeline.task.detector_box).
 CELL_BOX = dict(A=39, B=9, pg_pct=19.5, pmin_pct=5.0, stride=5)

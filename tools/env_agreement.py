@@ -1,7 +1,7 @@
 """The paper's detector through the environment against ``bench``, trial by trial.
 
-``python -m pipeline.envs.agreement [--objects paper] [--trials 10] [--first-seed 15000]`` runs each
-trial twice in this process: as ``bench`` runs it (:func:`~pipeline.runs.bench.run_trial_safely`,
+``python -m tools.env_agreement [--objects paper] [--trials 10] [--first-seed 15000]`` runs each
+trial twice in this process: as ``bench`` runs it (:func:`~pipeline.runs.trial.run_trial_safely`,
 ``task.max_attempts: 1``: the environment has one grasp per episode) and as an episode of
 ``pickdemo/TopDownGrasp-v0`` with :meth:`~pipeline.envs.top_down.TopDownGraspEnv.paper_action` as the
 policy, and prints one row per trial and how many agree.
@@ -12,10 +12,10 @@ from __future__ import annotations
 import argparse
 import sys
 
-from ..commands.common import expand_objects
-from ..runs.bench import Trial, run_trial_safely
-from ..settings import load_settings
-from .top_down import TopDownGraspEnv
+from pipeline.commands.common import expand_objects
+from pipeline.envs.top_down import TopDownGraspEnv
+from pipeline.runs.trial import Trial, run_trial_safely
+from pipeline.settings import load_settings
 
 
 def agreement(objects: list[str], trials: int, first_seed: int, overrides: list[str]) -> list[dict]:
@@ -66,7 +66,7 @@ def _row(r: dict) -> str:
 
 
 def main(argv: list[str] | None = None) -> int:
-    p = argparse.ArgumentParser(prog="python -m pipeline.envs.agreement", description=__doc__.splitlines()[0])
+    p = argparse.ArgumentParser(prog="python -m tools.env_agreement", description=__doc__.splitlines()[0])
     p.add_argument("--objects", default="paper")
     p.add_argument("--trials", type=int, default=10)
     p.add_argument("--first-seed", type=int, default=15000)
@@ -74,8 +74,10 @@ def main(argv: list[str] | None = None) -> int:
     args = p.parse_args(argv)
     rows = agreement(expand_objects(args.objects), args.trials, args.first_seed, args.overrides)
     same = sum(r["bench"] == r["env"] and r["bench_reason"] == r["env_reason"] for r in rows)
+    diffs = [r["place_error_diff_mm"] for r in rows if r["place_error_diff_mm"] is not None]
     print(
-        f"agree: {same}/{len(rows)} trials (success: bench {sum(r['bench'] for r in rows)}, env {sum(r['env'] for r in rows)})"
+        f"agree: {same}/{len(rows)} trials (success: bench {sum(r['bench'] for r in rows)}, "
+        f"env {sum(r['env'] for r in rows)}); place errors differ by at most {max(diffs, default=0.0):.4f} mm"
     )
     return 0 if same == len(rows) else 1
 

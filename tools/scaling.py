@@ -1,6 +1,6 @@
 """How a bench scales: one local worker vs two, a one-node Ray cluster vs two nodes, the same trials.
 
-``python -m pipeline.runs.scaling [--objects paper] [--trials 8] [--first-seed 4000] [--out DIR]``
+``python -m tools.scaling [--objects paper] [--trials 8] [--first-seed 4000] [--out DIR]``
 (``make bench-scaling``) runs the same seeded trials four times with :func:`~pipeline.runs.bench.run_bench`:
 the local backend with 1 and with 2 workers, then the Ray backend joining a one-node cluster (one
 CPU) and a two-node cluster (one CPU per node), each started here on 127.0.0.1
@@ -40,10 +40,11 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from ..settings import load_settings
-from . import runlog
-from .bench import Trial, run_bench, trials_for
-from .ray_backend import RayOptions
+from pipeline.runs import runlog
+from pipeline.runs.bench import run_bench
+from pipeline.runs.ray_backend import RayOptions
+from pipeline.runs.trial import Trial, trials_for
+from pipeline.settings import load_settings
 
 LOOPBACK_ENV = "RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER"
 """Set to ``0`` before Ray is imported, every node of a cluster started here binds 127.0.0.1."""
@@ -269,7 +270,7 @@ class Run:
 
 
 def main(argv: list[str] | None = None) -> int:
-    p = argparse.ArgumentParser(prog="python -m pipeline.runs.scaling", description=__doc__.split("\n\n")[0])
+    p = argparse.ArgumentParser(prog="python -m tools.scaling", description=__doc__.split("\n\n")[0])
     p.add_argument("--objects", default="paper", help="comma-separated object names, or paper (the default)")
     p.add_argument("--trials", type=int, default=8, help="seeds per object (default 8: 40 trials of the paper's five)")
     p.add_argument("--first-seed", type=int, default=4000, help="first seed (default 4000)")
@@ -290,7 +291,7 @@ def main(argv: list[str] | None = None) -> int:
         f"{100 * FOREIGN_SHARE:.0f}%% of the CPUs during it (default 3)",
     )
     args = p.parse_args(argv)
-    from ..objects.catalog import PAPER_OBJECTS
+    from pipeline.objects.catalog import PAPER_OBJECTS
 
     settings = load_settings()
     names = [o.strip() for o in args.objects.split(",") if o.strip()]

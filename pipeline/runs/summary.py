@@ -1,0 +1,124 @@
+"""A bench's summary: success rates, failure reasons, limits, contacts and stage medians, overall,
+per object and per condition, as ``summary.json`` holds them and as plain text."""
+
+from __future__ import annotations
+
+import statistics
+from collections import Counter
+from typing import Any
+
+from .clear_bench import format_clear, summarise_clear
+from .trials_table import is_clear
+from .trials_table import reason_kind as _reason_kind
+
+
+def _median(values: list[float]) -> float | None:
+    return statistics.median(values) if values else None
+
+
+def summarise(reports: list[dict[str, Any]]) -> dict[str, Any]:
+    """Success rates, failure reasons, limits and contacts, and median wall times per stage
+    (clearing scenes: :func:`~pipeline.runs.clear_bench.summarise_clear`)."""
+    if reports and all(is_clear(r) for r in reports):  # scenes, and scenes that raised
+        return summarise_clear(reports)
+
+    def block(rs: list[dict[str, Any]]) -> dict[str, Any]:
+        n = len(rs)
+        ok = [r for r in rs if r["success"]]
+        stages = sorted({k for r in rs for k in r["timings_s"]})
+        return {
+            "trials": n,
+            "success": len(ok),
+            "success_rate": len(ok) / n if n else None,
+            "first_attempt_success": sum(bool(r.get("first_attempt_success", r["success"])) for r in rs),
+            "first_attempt_success_rate": (
+                sum(bool(r.get("first_attempt_success", r["success"])) for r in rs) / n if n else None
+            ),
+            "attempts": sum(len(r.get("attempts") or [None]) for r in rs),
+            "grasp_success_rate": sum(r["grasp_success"] for r in rs) / n if n else None,
+            "place_success_rate": sum(r["place_success"] for r in rs) / n if n else None,
+            "failure_reasons": dict(Counter(_reason_kind(r["failure_reason"]) for r in rs if not r["success"])),
+            "limits_exceeded": sum(1 for r in rs if r["limits"] is not None and not r["limits"]["respected"]),
+            "unwanted_contacts_in_successes": sum(len(r["score"]["unwanted_contacts"]) for r in ok),
+            "median_wall_s": {k: _median([r["timings_s"][k] for r in rs if k in r["timings_s"]]) for k in stages},
+            "median_place_error_mm": _median([r["score"]["place_error_mm"] for r in ok]),
+            "median_grasp_offset_true_mm": _median([r["score"]["grasp_offset_true_mm"] for r in ok]),
+            "median_candidates": _median([float(c) for c in map(_candidates, rs) if c is not None]),
+        }
+
+    objects = sorted({r["object"] for r in reports})
+    out = {"overall": block(reports), "objects": {o: block([r for r in reports if r["object"] == o]) for o in objects}}
+    conditions = list(dict.fromkeys(r.get("condition", "") for r in reports))
+    if conditions != [""] and conditions:
+        out["conditions"] = {c: block([r for r in reports if r.get("condition", "") == c]) for c in conditions}
+    return out
+
+
+def _candidates(report: dict[str, Any]) -> int | None:
+    """The paper's n (candidates stored by step 12) of a trial's last detection, if it had one."""
+    pixel = (report.get("grasp") or {}).get("pixel") or {}
+    n = pixel.get("n_candidates")
+    return n if isinstance(n, int) else None
+
+
+def format_summary(summary: dict[str, Any]) -> str:
+    """A plain-text table: one row per object and the overall row."""
+    if summary.get("task") == "clear":
+        text = format_clear(summary)
+        return text + ("\n" + format_throughput(summary["throughput"], "scenes") if "throughput" in summary else "")
+    head = f"{'object':<18} {'trials':>6} {'success':>8} {'grasp':>6} {'place':>6} {'limits':>6} {'contacts':>8} {'wall s':>7}  failures"
+    lines = [head, "-" * len(head)]
+    rows = list(summary["objects"].items()) + [("overall", summary["overall"])]
+    for name, b in rows:
+        pct = lambda x: "-" if x is None else f"{100 * x:.0f}%"  # noqa: E731
+        wall = b["median_wall_s"].get("total_wall")
+        fails = ", ".join(f"{k} x{v}" for k, v in b["failure_reasons"].items()) or "-"
+        lines.append(
+            f"{name:<18} {b['trials']:>6} {pct(b['success_rate']):>8} {pct(b['grasp_success_rate']):>6} "
+            f"{pct(b['place_success_rate']):>6} {b['limits_exceeded']:>6} {b['unwanted_contacts_in_successes']:>8} "
+            f"{'-' if wall is None else f'{wall:.2f}':>7}  {fails}"
+        )
+    if summary.get("conditions"):
+        lines += ["", format_conditions(summary["conditions"])]
+    if "throughput" in summary:
+        lines.append(format_throughput(summary["throughput"]))
+    return "\n".join(lines)
+
+
+def format_conditions(conditions: dict[str, Any]) -> str:
+    """One row per condition: trials, success at the first attempt and after retries, attempts, the
+    median detection time and the paper's n (the Grade trade-off of its Fig. 21, as pick success)."""
+    head = f"{'condition':<26} {'trials':>6} {'first':>6} {'final':>6} {'grasp':>6} {'attempts':>8} {'detect ms':>9} {'n':>6}  failures"
+    lines = [head, "-" * len(head)]
+    for name, b in conditions.items():
+        pct = lambda x: "-" if x is None else f"{100 * x:.0f}%"  # noqa: E731
+        fails = ", ".join(f"{k} x{v}" for k, v in b["failure_reasons"].items()) or "-"
+        detect = b["median_wall_s"].get("detect")
+        n = b.get("median_candidates")
+        lines.append(
+            f"{name or 'as configured':<26} {b['trials']:>6} {pct(b['first_attempt_success_rate']):>6} "
+            f"{pct(b['success_rate']):>6} {pct(b['grasp_success_rate']):>6} {b['attempts']:>8} {'-' if detect is None else f'{1000 * detect:.0f}':>9} "
+            f"{'-' if n is None else f'{n:g}':>6}  {fails}"
+        )
+    return "\n".join(lines)
+
+
+def throughput(trials_run: int, wall_s: float, workers: int) -> dict[str, Any]:
+    """The trials run by this invocation (not those a resume found done), its wall time and the
+    trials per wall-minute."""
+    return {
+        "trials_run": trials_run,
+        "wall_s": wall_s,
+        "workers": workers,
+        "per_minute": 60.0 * trials_run / wall_s if trials_run and wall_s > 0 else None,
+    }
+
+
+def format_throughput(t: dict[str, Any], unit: str = "cycles") -> str:
+    """``throughput: 52.3 cycles per minute (100 in 114.7 s, 2 workers)``."""
+    if not t.get("per_minute"):
+        return f"throughput: no {unit} run"
+    return f"throughput: {t['per_minute']:.1f} {unit} per minute ({t['trials_run']} in {t['wall_s']:.1f} s, {t['workers']} workers)"
+
+
+__all__ = ["format_conditions", "format_summary", "format_throughput", "summarise", "throughput"]

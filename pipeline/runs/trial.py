@@ -1,0 +1,187 @@
+"""One trial of a bench: what it is (:class:`Trial`), running it safely in a worker, and its report
+on disk (written atomically as ``<out>/trials/<key>.json``, read back only when it is complete).
+
+Workers (:mod:`pipeline.runs.workers`, :mod:`pipeline.runs.ray_backend`) run
+:func:`run_trial_safely`; the driver (:mod:`pipeline.runs.bench`) writes and loads the files; the
+summary (:mod:`pipeline.runs.summary`) and the pages read the reports.
+"""
+
+from __future__ import annotations
+
+import json
+import statistics
+import time
+import traceback
+from collections.abc import Generator, Iterable, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from .. import atomic
+from ..settings import validate_settings
+from .clear_bench import parse_scene_ref, run_clear_trial
+from .conditions import Condition, with_values
+from .pages import thumbnails
+
+
+@dataclass(frozen=True)
+class Trial:
+    """One cycle to run: an object reference and a seed, under a condition (``condition`` names it,
+    ``overrides`` are its (dotted settings key, value) pairs, e.g. a fault level or a grid value;
+    none: the configuration as it is)."""
+
+    object_ref: str
+    seed: int
+    condition: str = ""
+    overrides: tuple[tuple[str, Any], ...] = ()
+
+    @property
+    def key(self) -> str:
+        """``[<condition>__]<object>_<seed>``: the name of the trial's result file (the object's file
+        name for a path)."""
+        base = f"{atomic.safe_name(Path(self.object_ref).name, 'object')}_{self.seed}"
+        return f"{atomic.safe_name(self.condition, 'condition')}__{base}" if self.condition else base
+
+
+Results = Generator[tuple[Trial, dict[str, Any]], None, None]
+
+
+def trials_for(
+    objects: Iterable[str], n: int, first_seed: int = 0, conditions: Sequence[Condition] = ()
+) -> list[Trial]:
+    """``n`` seeds per object (per condition, if any), interleaved so partial results cover every
+    object and condition."""
+    objects = list(objects)
+    if not conditions:
+        return [Trial(o, first_seed + k) for k in range(n) for o in objects]
+    return [Trial(o, first_seed + k, c.name, c.overrides) for k in range(n) for c in conditions for o in objects]
+
+
+def run_trial(settings_data: dict, trial: Trial) -> dict[str, Any]:
+    """Run one cycle in this process and return its compact report (no config; its grasp overlay as
+    base64 PNG under :data:`~pipeline.runs.pages.thumbnails.OVERLAY_KEY`, which the driver pops)."""
+    from ..task.cycle import run_cycle
+    from .report import build_report
+
+    settings = validate_settings(settings_data)
+    if parse_scene_ref(trial.object_ref) is not None:  # a clearing scene (bench --task clear)
+        return run_clear_trial(settings, trial.object_ref, trial.seed) | {
+            "object_ref": trial.object_ref,
+            "condition": trial.condition,
+        }
+    t0 = time.perf_counter()
+    result = run_cycle(settings, trial.object_ref, trial.seed)
+    report = build_report(result, None, time.perf_counter() - t0)
+    report.pop("config")
+    report.pop("versions")
+    report["object_ref"] = trial.object_ref
+    report["condition"] = trial.condition
+    return thumbnails.attach(report, thumbnails.cycle_thumbnail(result, settings.report.thumbnail_px))
+
+
+def with_overrides(data: dict, trial: Trial) -> dict:
+    """The settings data of ``trial``: ``data`` with the trial's (dotted key, value) overrides."""
+    return with_values(data, trial.overrides) if trial.overrides else data
+
+
+def run_trial_safely(data: dict, trial: Trial) -> dict[str, Any]:
+    """:func:`run_trial` on the trial's settings (:func:`with_overrides`), with an exception (InputError
+    included) turned into a failed trial's report."""
+    t0 = time.perf_counter()
+    try:
+        return run_trial(with_overrides(data, trial), trial)
+    except Exception as exc:
+        return failure_report(trial, _error_reason(exc), time.perf_counter() - t0, traceback.format_exc())
+
+
+def _error_reason(exc: BaseException) -> str:
+    message = " ".join(str(exc).split())
+    return f"error: {type(exc).__name__}: {message}" if message else f"error: {type(exc).__name__}"
+
+
+def failure_report(trial: Trial, reason: str, wall_s: float, trace: str | None = None) -> dict[str, Any]:
+    """The report of a trial that gave no cycle result (it raised, or its worker died): a failure with
+    every field the summary reads; the object is named by its reference (the file's stem for a path,
+    as a cycle names a user's URDF or mesh)."""
+    report: dict[str, Any] = {
+        "success": False,
+        "grasp_success": False,
+        "place_success": False,
+        "failure_reason": reason,
+        "object": Path(trial.object_ref).stem or trial.object_ref,
+        "seed": trial.seed,
+        "grasp": None,
+        "timings_s": {"total_wall": wall_s},
+        "planning_time_s": None,
+        "limits": None,
+        "score": None,
+        "log_dir": None,
+        "object_ref": trial.object_ref,
+        "condition": trial.condition,
+        "first_attempt_success": False,
+        "attempts": [],
+    }
+    if trace is not None:
+        report["traceback"] = trace
+    return report
+
+
+def write_trial(trial_dir: Path, trial: Trial, report: dict[str, Any]) -> None:
+    """Write a finished trial: its picture (popped from ``report``, :mod:`~pipeline.runs.pages.thumbnails`)
+    as ``<key>.png``, then its report as ``<key>.json`` (the file that marks the trial done), both
+    atomically. A trial without a picture leaves no PNG (a stale one from an earlier run is removed)."""
+    png = thumbnails.detach(report)
+    picture = trial_dir / f"{trial.key}.png"
+    if png is not None:
+        atomic.write_bytes(picture, png)
+    else:
+        picture.unlink(missing_ok=True)
+    atomic.write_json(trial_dir / f"{trial.key}.json", report)
+
+
+REPORT_KEYS = frozenset(
+    {"success", "grasp_success", "place_success", "failure_reason", "object", "object_ref", "seed"}
+    | {"timings_s", "limits", "score"}
+)
+"""The fields every trial file has (:func:`load_trial` checks them; :func:`failure_report` fills them)."""
+
+
+def load_trial(path: Path, trial: Trial) -> dict[str, Any] | None:
+    """The report in ``path`` if it is a complete report of ``trial`` (its object reference and
+    seed, with every field :func:`summarise` reads), else None (missing, not JSON, truncated, ...)."""
+    try:
+        report = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return None
+    if not isinstance(report, dict) or not REPORT_KEYS <= report.keys():
+        return None
+    seed = report["seed"]
+    if report["object_ref"] != trial.object_ref or isinstance(seed, bool) or seed != trial.seed:
+        return None
+    if report.get("condition", "") != trial.condition:
+        return None
+    if not all(isinstance(report[k], bool) for k in ("success", "grasp_success", "place_success")):
+        return None
+    if not isinstance(report["object"], str) or not isinstance(report["timings_s"], dict):
+        return None
+    try:
+        from .summary import summarise
+
+        summarise([report])  # every figure the summary takes from it is there and has the right type
+    except (KeyError, TypeError, ValueError, AttributeError, statistics.StatisticsError):
+        return None
+    return report
+
+
+__all__ = [
+    "REPORT_KEYS",
+    "Results",
+    "Trial",
+    "failure_report",
+    "load_trial",
+    "run_trial",
+    "run_trial_safely",
+    "trials_for",
+    "with_overrides",
+    "write_trial",
+]
