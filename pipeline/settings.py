@@ -822,14 +822,22 @@ LAYOUTS = ("scattered", "packed", "pile")
 ASSET_SOURCES = ("catalog", "primitives", "household")
 """Where ``--count N`` objects are drawn from (``clear.source``), see :func:`pipeline.objects.scene.draw_assets`."""
 
-MAX_SCENE_OBJECTS = 10
-"""The most objects one scene holds (``clear.count``)."""
+MIN_SCENE_OBJECTS, MAX_SCENE_OBJECTS = 2, 10
+"""The fewest and most objects one clearing scene holds (``clear.count``, ``--count``, ``--objects``)."""
+
+
+def check_scene_count(n: int, what: str) -> None:
+    """InputError unless a clearing scene of ``n`` objects fits (``what`` names the input)."""
+    from .errors import InputError
+
+    if not MIN_SCENE_OBJECTS <= n <= MAX_SCENE_OBJECTS:
+        raise InputError(f"{what}: give {MIN_SCENE_OBJECTS} to {MAX_SCENE_OBJECTS}")
 
 
 class ClearSettings(Section):
     """Several objects on the table and a bin beside it (clear the table, :mod:`pipeline.objects.scene`)."""
 
-    count: int = Field(..., ge=2, le=MAX_SCENE_OBJECTS, description="objects on the table")
+    count: int = Field(..., ge=MIN_SCENE_OBJECTS, le=MAX_SCENE_OBJECTS, description="objects on the table")
     layout: str = Field(..., pattern=f"^({'|'.join(LAYOUTS)})$", description=f"how they lie: {', '.join(LAYOUTS)}")
     source: str = Field(
         ..., pattern=f"^({'|'.join(ASSET_SOURCES)})$", description=f"drawn from: {', '.join(ASSET_SOURCES)}"

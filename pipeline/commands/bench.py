@@ -9,7 +9,7 @@ from typing import TYPE_CHECKING
 
 from ..atomic import check_output_dir
 from ..errors import EXIT_OK, EXIT_TASK_FAILED, InputError
-from ..settings import ASSET_SOURCES, LAYOUTS
+from ..settings import ASSET_SOURCES, LAYOUTS, check_scene_count
 from .common import (
     add_config_arguments,
     add_cycle_set_arguments,
@@ -153,8 +153,7 @@ def run(args: argparse.Namespace) -> int:
         count = settings.clear.count if args.count is None else args.count
         if scenes < 1:
             raise InputError(f"--scenes {scenes}: must be at least 1")
-        if not 2 <= count <= 10:
-            raise InputError(f"--count {count}: give 2 to 10")
+        check_scene_count(count, f"--count {count}")
         objects = [scene_ref(args.layout or settings.clear.layout, args.source, count)]
         trials = trials_for(objects, scenes, args.first_seed, conditions)
     else:

@@ -9,7 +9,7 @@ from pathlib import Path
 from ..atomic import check_output_dir
 from ..errors import EXIT_OK, EXIT_TASK_FAILED, InputError
 from ..settings import ASSET_SOURCES as SOURCES
-from ..settings import LAYOUTS
+from ..settings import LAYOUTS, check_scene_count
 from .common import (
     add_config_arguments,
     add_detector_argument,
@@ -51,11 +51,9 @@ def object_refs(args: argparse.Namespace, settings) -> list[str]:
         refs = expand_objects(args.objects)
     else:
         count = settings.clear.count if args.count is None else args.count
-        if not 2 <= count <= 10:
-            raise InputError(f"--count {count}: give 2 to 10")
+        check_scene_count(count, f"--count {count}")
         refs = draw_assets(count, args.source, settings, np.random.default_rng(args.seed))
-    if not 2 <= len(refs) <= 10:
-        raise InputError(f"--objects: {len(refs)} objects: give 2 to 10")
+    check_scene_count(len(refs), f"--objects: {len(refs)} objects")
     return refs
 
 

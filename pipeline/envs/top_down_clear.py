@@ -24,7 +24,7 @@ import numpy as np
 from ..detector.seam import takes_view
 from ..errors import InputError
 from ..objects.scene import draw_assets
-from ..settings import Settings, load_settings
+from ..settings import Settings, check_scene_count, load_settings
 from ..task.clear import ClearCell, ClearView, look, open_clear, pick_candidate
 from ..task.pick_candidates import seam_candidates
 from .top_down import DEPTH_HIGH_M, spaces_for
@@ -37,7 +37,7 @@ class TopDownClearEnv(gym.Env):
     """A clearing scene, one pick per step (module notes).
 
     Args:
-        count: objects per scene (2-10; default ``clear.count``).
+        count: objects per scene (``MIN_SCENE_OBJECTS``-``MAX_SCENE_OBJECTS``; default ``clear.count``).
         source: where they are drawn from (``catalog`` or ``household``, as ``bench --from``).
         layout: ``scattered``, ``packed`` or ``pile`` (default ``clear.layout``).
         settings, overrides: as for ``pickdemo/TopDownGrasp-v0``.
@@ -59,8 +59,7 @@ class TopDownClearEnv(gym.Env):
         self.count = c.count if count is None else int(count)
         self.source = source
         self.layout = layout or c.layout
-        if not 2 <= self.count <= 10:
-            raise InputError(f"TopDownClear: count {self.count}: give 2 to 10")
+        check_scene_count(self.count, f"TopDownClear: count {self.count}")
         if render_mode not in (None, "rgb_array"):
             raise InputError(f"TopDownClear: render_mode {render_mode!r}: None or 'rgb_array'")
         self.render_mode = render_mode

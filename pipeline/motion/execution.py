@@ -2,9 +2,10 @@
 
 Every physics step the arm gets the sampled position *and* velocity targets of the plan (tracking a
 sampled trajectory needs both); the gripper gets one command per segment (open to a width, or grip
-with the configured force). Each step records what was commanded and what happened: measured joint
-positions, TCP, object pose, finger forces and contacts, and any unwanted contact — a robot link
-other than the finger pads touching the table or the object. Time is the step count times the
+with the configured force; a jaw gripper's one jaw likewise). Each step records what was commanded
+and what happened: measured joint positions, the object's pose, the fingers' positions and forces,
+which pads touch the object, and any unwanted contact (a robot link other than the pads touching
+the table or the object); the TCP pose at the end of each segment. Time is the step count times the
 physics step; wall-clock time is only measured, never used.
 
 A guarded line (``until="contact"``) ends when what the fingers hold touches down: the vertical

@@ -1,7 +1,12 @@
-"""The pick-and-place task: one cycle from capture to score, and the cell's side of detection.
+"""The pick-and-place task: a cycle from capture to score, clearing a table, and the cell's side of
+detection.
 
-:mod:`.cycle` runs the stages (``run_cycle`` -> ``CycleResult``); :mod:`.detection` is the cell's
-detection (image + gripper + camera -> ``GraspPx``, with the approach openings, finer strides and the
-candidate choice of :mod:`.grasp_choice`); :mod:`.detector_box` derives the detector's box (A, B)
-from the gripper and the camera; :mod:`.scoring` judges an ``ExecutionLog`` (-> ``Score``).
+:mod:`.cell` sets up every task's cell (world, robot, workspace checks); :mod:`.cycle` runs one pick
+(``open_pick``, ``run_cycle`` -> :mod:`.cycle_result`); :mod:`.clear` clears a table into a bin
+(``open_clear``, ``run_clear``). Detection: :mod:`.detection` is the paper's detector as the cell
+runs it (approach openings, finer strides, the candidate choice of :mod:`.grasp_choice`, the box of
+:mod:`.detector_box`); :mod:`.seam_pick` a seam detector's grasps; :mod:`.pick_candidates` either's
+for a clearing pick; :mod:`.paper_pixel` the paper's grasp in camera pixels. :mod:`.plan` plans a
+cycle, :mod:`.scoring` judges an ``ExecutionLog`` (-> ``Score``), :mod:`.faults` injects faults and
+:mod:`.sensing` runs a capture through the sensor.
 """

@@ -36,7 +36,6 @@ import numpy as np
 from shapely.geometry import Point
 
 from ..detector.seam import Detect, load_detector
-from ..errors import InputError
 from ..motion.execution import Executor
 from ..motion.planning import PlanningError
 from ..objects.placement import table_polygon, view_polygon
@@ -47,7 +46,7 @@ from ..perception.fusion import fuse
 from ..perception.locate import GraspPose, fold_yaw
 from ..perception.segmentation import SceneMask, segment
 from ..robot.arm import Robot
-from ..settings import Settings
+from ..settings import Settings, check_scene_count
 from ..sim.world import World
 from . import faults
 from .cell import open_cell
@@ -210,8 +209,7 @@ def open_clear(
     """
     c = settings.clear
     layout = layout or c.layout
-    if not 2 <= len(object_refs) <= 10:
-        raise InputError(f"clear: {len(object_refs)} objects: give 2 to 10")
+    check_scene_count(len(object_refs), f"clear: {len(object_refs)} objects")
     result = ClearResult(settings=settings, seed=seed, layout=layout, objects=[])
     t0 = time.perf_counter()
     assets = [resolve(ref, settings.objects) for ref in object_refs]
