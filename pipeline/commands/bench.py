@@ -205,12 +205,12 @@ def run(args: argparse.Namespace) -> int:
 def _ray_options(args: argparse.Namespace) -> RayOptions | None:
     """``--backend ray``: Ray is installed and the cluster to join (``--address``, else RAY_ADDRESS)
     answers; None for the local backend (where ``--address`` is a usage error)."""
-    from ..runs.ray_backend import RayOptions, check_reachable, cluster_address, require_ray
-
     if args.backend != "ray":
         if args.address is not None:
             raise InputError("--address needs --backend ray")
         return None
+    from ..runs.ray_backend import RayOptions, check_reachable, cluster_address, require_ray  # the Ray backend only
+
     require_ray()
     if args.address is not None and not args.address.strip():
         raise InputError("--address: give auto or HOST:PORT")

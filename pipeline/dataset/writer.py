@@ -30,16 +30,18 @@ import json
 from collections import Counter
 from collections.abc import Callable
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from .. import atomic
 from ..errors import InputError
 from ..runs.clock import RunClock
-from ..runs.ray_backend import RayOptions
 from ..runs.trial import Trial
 from ..runs.trials_table import reason_kind
 from ..settings import Settings
 from .scene import failed_scene, label_scene_safely
+
+if TYPE_CHECKING:
+    from ..runs.ray_backend import RayOptions
 
 SCENES_DIR = "scenes"
 LABEL_COLUMNS = (
