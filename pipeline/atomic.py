@@ -10,6 +10,7 @@ imported meshes).
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 import re
@@ -44,7 +45,9 @@ JSON_SUFFIXES = (".json",)
 
 def _writable_folder(path: Path, option: str) -> None:
     """``path`` (a folder to be, or a file's folder) exists as a writable folder or can be created:
-    its nearest existing ancestor is a folder we may write in."""
+    checked by doing it. The folders it lacks are made, a file is written in it and removed, and the
+    folders made are removed again: permissions alone say yes to root under /proc or on a
+    read-only file system, where the command would only fail at its end."""
     ancestor = path
     while not ancestor.exists() and ancestor != ancestor.parent:
         if ancestor.is_symlink():  # a dangling link: mkdir would fail on it
@@ -52,8 +55,19 @@ def _writable_folder(path: Path, option: str) -> None:
         ancestor = ancestor.parent
     if not ancestor.is_dir():
         raise InputError(f"{option} {path}: {ancestor} is not a folder")
-    if not os.access(ancestor, os.W_OK | os.X_OK):
-        raise InputError(f"{option} {path}: cannot write in {ancestor} (permission denied)")
+    made = [p for p in (path, *path.parents) if not p.exists() and p != ancestor][::-1]  # outermost first
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+        fd, probe = tempfile.mkstemp(prefix=".pickdemo-probe-", dir=path)
+        os.close(fd)
+        os.unlink(probe)
+    except OSError as exc:
+        reason = exc.strerror or type(exc).__name__
+        raise InputError(f"{option} {path}: cannot write there ({reason})") from None
+    finally:
+        for folder in reversed(made):
+            with contextlib.suppress(OSError):
+                folder.rmdir()
 
 
 def check_output_file(path: str | Path | None, option: str, suffixes: tuple[str, ...]) -> Path:

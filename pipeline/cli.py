@@ -30,16 +30,42 @@ def build_parser(chosen: str | None = None) -> tuple[argparse.ArgumentParser, di
     """The parser of every command, with the arguments of ``chosen`` only (None: none; ``ALL``:
     every command's, for tools that read them all). Only the chosen commands' modules are imported:
     ``pickdemo --help`` loads no simulator, no mesh library and no plotting."""
+    from . import __version__
+
     parser = _Parser(prog="pickdemo", description="Headless PyBullet pick-and-place around a classical grasp detector.")
+    parser.add_argument("--version", action="version", version=f"pickdemo {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     modules: dict[str, ModuleType] = {}
     for name, (module, help_text) in COMMANDS.items():
         p = sub.add_parser(name, help=help_text, description=help_text)
+        SUBPARSERS[name] = p
         if chosen in (name, ALL):
             mod = importlib.import_module(f".commands.{module}", __package__)
             mod.add_arguments(p)
             modules[name] = mod
     return parser, modules
+
+
+SUBPARSERS: dict[str, argparse.ArgumentParser] = {}
+"""Each command's parser, as :func:`build_parser` last made them (its usage errors name the command)."""
+
+
+def _unrecognized(extras: list[str], argv: list[str], parser: argparse.ArgumentParser) -> str:
+    """The usage error for arguments ``parser`` does not take, with a hint: the closest option for a
+    misspelled one, ``KEY=VALUE`` for a ``--set`` given its value apart."""
+    import difflib
+
+    message = f"unrecognized arguments: {' '.join(extras)}"
+    options = [o for a in parser._actions for o in a.option_strings]
+    for extra in extras:
+        if extra.startswith("--"):
+            close = difflib.get_close_matches(extra.split("=")[0], options, n=1, cutoff=0.6)
+            if close:
+                return f"{message} (did you mean {close[0]}?)"
+    for before, value in zip(argv, argv[1:], strict=False):
+        if before == "--set" and "=" not in value:
+            return f"{message} (--set takes KEY=VALUE in one word: --set {value}=...)"
+    return message
 
 
 ALL = "*"
@@ -53,10 +79,14 @@ def _chosen(argv: Sequence[str]) -> str | None:
 
 def main(argv: Sequence[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
-    parser, modules = build_parser(_chosen(argv))
+    chosen = _chosen(argv)
+    parser, modules = build_parser(chosen)
     try:
-        args = parser.parse_args(argv)
-    except SystemExit as exc:  # --help (0) or a usage error (2), already printed by argparse
+        args, extras = parser.parse_known_args(argv)
+        if extras:
+            owner = SUBPARSERS[chosen] if chosen else parser  # the command's own errors name it
+            owner.error(_unrecognized(extras, argv, owner))
+    except SystemExit as exc:  # --help or --version (0) or a usage error (2), already printed by argparse
         return int(exc.code or 0)
     if args.command is None:
         print(f"pickdemo: error: a command is required ({', '.join(COMMANDS)}; see pickdemo --help)", file=sys.stderr)

@@ -977,6 +977,25 @@ def shown(value: Any) -> str:
     return _SHOWN.repr(value)
 
 
+def _did_you_mean(loc: tuple[Any, ...]) -> str:
+    """``" (did you mean detector.grade_deg?)"``: the closest key of the section an unknown key was
+    given in, if one is close; else ``""``."""
+    import difflib
+
+    model: Any = Settings
+    for part in loc[:-1]:
+        field = getattr(model, "model_fields", {}).get(part)
+        if field is None or not isinstance(field.annotation, type) or not issubclass(field.annotation, BaseModel):
+            return ""
+        model = field.annotation
+    close = difflib.get_close_matches(str(loc[-1]), list(getattr(model, "model_fields", {})), n=1, cutoff=0.6)
+    return (
+        f" (did you mean {'.'.join(str(p) for p in loc[:-1]) + '.' if len(loc) > 1 else ''}{close[0]}?)"
+        if close
+        else ""
+    )
+
+
 def _format_error(err: ValidationError) -> str:
     first = err.errors(include_url=False, include_context=False)[0]
     loc = ".".join(str(p)[:60] for p in first["loc"])
@@ -986,8 +1005,11 @@ def _format_error(err: ValidationError) -> str:
 
 def _format_first(first: Any, loc: str) -> str:
     if first["type"] == "extra_forbidden":
-        return f"{loc}: unknown key"
+        return f"{loc}: unknown key" + _did_you_mean(first["loc"])
     if first["type"] == "missing":
+        if first["loc"] and isinstance(first["loc"][-1], int):  # a tuple short of values
+            parent = ".".join(str(p) for p in first["loc"][:-1])
+            return f"{parent}: too few values (no item {first['loc'][-1]}; values count from 0)"
         return f"{loc}: missing key"
     msg = first["msg"].removeprefix("Value error, ")
     if first["type"] in ("value_error", "assertion_error"):

@@ -227,3 +227,23 @@ def test_the_temporaries_of_cut_off_writes_are_removed_and_nothing_else(tmp_path
     removed = remove_temporaries(tmp_path)
     assert [p.name for p in removed] == [".a_2.json.k3j_x9.json"]
     assert sorted(p.name for p in tmp_path.iterdir()) == [".gitignore", "a_1.json"]
+
+
+def test_an_output_folder_is_checked_by_writing_in_it_and_left_as_it_was(tmp_path, monkeypatch):
+    import errno
+    import tempfile as tempfile_module
+
+    from pipeline.atomic import check_output_dir
+    from pipeline.errors import InputError
+
+    target = tmp_path / "a" / "b"
+    assert check_output_dir(target, "--out") == target
+    assert not (tmp_path / "a").exists()  # the folders made to try it are gone again
+
+    def read_only(*args, **kwargs):
+        raise OSError(errno.EROFS, "Read-only file system")
+
+    monkeypatch.setattr(tempfile_module, "mkstemp", read_only)
+    with pytest.raises(InputError, match=r"--out .*: cannot write there \(Read-only file system\)"):
+        check_output_dir(tmp_path / "c", "--out")
+    assert not (tmp_path / "c").exists()

@@ -3,7 +3,7 @@
 Renders a checkerboard in several poses and markers across the view, estimates the camera with
 OpenCV, deprojects the markers, touches them with the TCP, and compares everything with the
 configured camera model (see :mod:`pipeline.calibration.check`). Prints a table (or, with ``--json``, one
-object), writes ``report.json`` and ``calibration.png`` into ``--out`` (default
+object), writes ``report.json``, ``calibration.png`` and ``report.html`` into ``--out`` (default
 ``logs/calibrate_<UTC time>/``), and exits 1 when any figure exceeds its ``calibration.*`` limit.
 """
 
@@ -142,9 +142,12 @@ def run(args: argparse.Namespace) -> int:
     image_path = atomic.write_image(out_dir / "calibration.png", draw(report))
     result = report.to_json() | {"log_dir": str(out_dir), "image": str(image_path)}
     atomic.write_json(out_dir / "report.json", result)
+    from ..runs.pages.calibration_page import write_calibration_page
+
+    write_calibration_page(out_dir, result)
     if args.json:
         print_json(result)
     else:
         print(format_table(report), flush=True)
-        info(f"report and image written to {out_dir}")
+        info(f"report, image and report.html written to {out_dir}")
     return EXIT_OK if report.passed else EXIT_TASK_FAILED

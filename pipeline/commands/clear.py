@@ -85,16 +85,18 @@ def run(args: argparse.Namespace) -> int:
         print_json(report)
     else:
         gsr = "-" if result.grasp_success_rate is None else f"{100 * result.grasp_success_rate:.0f} %"
-        info(
+        print(  # the result on stdout, as every command prints its own
             f"clear {layout}, seed {args.seed}: {len(result.cleared)}/{len(result.objects)} cleared "
             f"({result.percent_cleared:.0f} %), {len(result.grasp_attempts)} attempts, grasp success {gsr}; "
-            f"ended: {result.end_reason}; wall {wall:.1f} s"
+            f"ended: {result.end_reason}; wall {wall:.1f} s",
+            flush=True,
         )
         for p in result.picks:
-            info(f"  pick {p.index}: {p.target or '-'}: {'in the bin' if p.success else p.failure_reason}")
+            print(f"  pick {p.index}: {p.target or '-'}: {'in the bin' if p.success else p.failure_reason}", flush=True)
         if result.knocked_off or result.out_of_view:
-            info(
-                f"  knocked off: {', '.join(result.knocked_off) or '-'}; out of view: {', '.join(result.out_of_view) or '-'}"
+            print(
+                f"  knocked off: {', '.join(result.knocked_off) or '-'}; out of view: {', '.join(result.out_of_view) or '-'}",
+                flush=True,
             )
         info(f"  logs: {folder}")
     return EXIT_OK if report["success"] else EXIT_TASK_FAILED

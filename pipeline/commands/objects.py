@@ -122,6 +122,11 @@ def _list(args, settings) -> int:
         print(
             f"{r['name']:16s} {'yes' if r['paper'] else '':5s} {r['thickness_m'] * 1000:5.1f} {mass} {holes}  {r['description']}"
         )
+    unbuilt = [r["name"] for r in rows if not r["built"]]
+    if unbuilt:  # their mass and holes come from the built meshes
+        print(
+            f"-: not built yet ({len(unbuilt)}); `pickdemo objects build` builds them (a run builds its object itself)"
+        )
     return EXIT_OK
 
 

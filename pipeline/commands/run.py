@@ -68,16 +68,19 @@ def run(args: argparse.Namespace) -> int:
     else:
         status = "SUCCESS" if result.success else f"FAILED ({result.failure_reason})"
         stages = ", ".join(f"{k} {v:.2f}" for k, v in result.timings_s.items())
-        info(f"{result.object_name} seed {args.seed}: {status}; wall {wall:.2f} s ({stages})")
+        # The result on stdout, as bench, calibrate and objects print theirs; where it went on stderr.
+        video = "; execute includes rendering the video" if recorder is not None else ""
+        print(f"{result.object_name} seed {args.seed}: {status}; wall {wall:.2f} s ({stages}{video})", flush=True)
         if len(result.attempts) > 1:
             tried = "; ".join(f"{a.index}: {'success' if a.success else a.failure_reason}" for a in result.attempts)
-            info(f"  {len(result.attempts)} attempts ({tried})")
+            print(f"  {len(result.attempts)} attempts ({tried})", flush=True)
         if result.score is not None:
             s = result.score
-            info(
+            print(
                 f"  lift {s.lift_height_mm:.0f} mm, place error {s.place_error_mm:.1f} mm, slip {'-' if s.slip_mm is None else f'{s.slip_mm:.1f}'} mm, "
                 f"grasp {s.grasp_offset_true_mm:.0f} mm from the true centroid, limits respected: {s.limits_respected}, "
-                f"unwanted contacts: {len(s.unwanted_contacts)}"
+                f"unwanted contacts: {len(s.unwanted_contacts)}",
+                flush=True,
             )
         info(f"  logs: {folder}")
     return EXIT_OK if result.success else EXIT_TASK_FAILED

@@ -18,7 +18,7 @@ import numpy as np
 
 from ..frames import yaw_of
 from ..motion.execution import ExecutionLog
-from ..motion.planning import LIMIT_KINDS, Limits, Segment, peak_values
+from ..motion.planning import LIMIT_KINDS, LIMIT_SLACK, Limits, Segment, peak_values
 from ..perception.locate import fold_yaw
 from ..settings import TaskSettings
 
@@ -78,7 +78,10 @@ class Score:
 
 
 def joint_limit_report(segments: list[Segment], allowed: Limits, dt_s: float, joint_names: list[str]) -> dict:
-    """Largest |velocity|, |acceleration|, |jerk| commanded per joint, next to the allowed value."""
+    """Largest |velocity|, |acceleration|, |jerk| commanded per joint, next to the allowed value; each
+    kind's largest ratio to its bound; whether all are within their bounds up to the relative
+    ``tolerance`` (:data:`~pipeline.motion.planning.LIMIT_SLACK`, reported with them: a ratio of
+    1.0000000000000002 is float noise, not a violation)."""
     peaks = [peak_values(s, dt_s) for s in segments]
     reached = {key: np.max([p[key] for p in peaks], axis=0) for key in LIMIT_KINDS}
     ok = allowed.respected(reached)
@@ -90,6 +93,7 @@ def joint_limit_report(segments: list[Segment], allowed: Limits, dt_s: float, jo
         }
         out[f"{key}_max_ratio"] = float(np.max(peak / bound))
     out["respected"] = all(bool(v.all()) for v in ok.values())
+    out["tolerance"] = LIMIT_SLACK  # a peak counts as within its bound up to this relative excess (float noise)
     return out
 
 

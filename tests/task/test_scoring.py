@@ -10,6 +10,7 @@ import pytest
 
 from pipeline.frames import make_T
 from pipeline.motion.execution import UnwantedContact
+from pipeline.motion.planning import LIMIT_SLACK
 from pipeline.task.scoring import PlacedPose, joint_limit_report, score_cycle
 from tests.conftest import (
     DOF,
@@ -328,7 +329,9 @@ def test_limits_take_the_peak_over_all_segments():
         "acceleration_max_ratio",
         "jerk_max_ratio",
         "respected",
+        "tolerance",
     }
+    assert rep["tolerance"] == LIMIT_SLACK  # the report says how far over a bound is float noise
     assert list(rep["velocity"]) == JOINTS
 
 

@@ -6,8 +6,9 @@ over every trial file that is a complete report of its trial (the same test as `
 condition); ``summary.json``, if readable, gives the trials planned, whether the bench was
 interrupted and its throughput. Trials are ordered as a bench runs them: by seed, then condition
 (in ``summary.json``'s order when it has them), then object. A **run folder** (it has ``report.json``:
-``pickdemo run`` or ``clear``) gets its page again (:mod:`pipeline.runs.pages.run_page`). Nothing else
-in the folder is touched.
+``pickdemo run`` or ``clear``) gets its page again (:mod:`pipeline.runs.pages.run_page`), and a
+**calibrate folder** its own (:mod:`pipeline.runs.pages.calibration_page`). Nothing else in the
+folder is touched.
 """
 
 from __future__ import annotations
@@ -70,11 +71,14 @@ def rebuild_run(folder: Path, s: ReportSettings) -> dict[str, Any]:
     Raises:
         InputError: ``report.json`` is not a JSON object.
     """
+    from .calibration_page import is_calibration, write_calibration_page
     from .run_page import write_run_page
 
     report = _json(folder / "report.json")
     if not isinstance(report, dict):
         raise InputError(f"{folder / 'report.json'}: not a run report (unreadable or not a JSON object)")
+    if is_calibration(report):
+        return {"report_html": str(write_calibration_page(folder, report)), "kind": "calibrate"}
     return {"report_html": str(write_run_page(folder, report, s.video_embed_max_mb))}
 
 
@@ -87,7 +91,7 @@ def rebuild(folder: Path, s: ReportSettings, notify: Callable[[str], None] | Non
     if (folder / "trials").is_dir():
         return rebuild_bench(folder, s, notify) | {"kind": "bench"}
     if (folder / "report.json").is_file():
-        return rebuild_run(folder, s) | {"kind": "run"}
+        return {"kind": "run"} | rebuild_run(folder, s)
     raise InputError(f"{folder}: neither a bench folder (no trials/) nor a run folder (no report.json)")
 
 

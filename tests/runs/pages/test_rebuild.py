@@ -34,3 +34,25 @@ def test_report_rebuilds_a_run_folder(tmp_path, capsys):
     assert main(["report", str(tmp_path)]) == 0
     assert "report.html" in capsys.readouterr().err
     assert "pliers, 3" in (tmp_path / "report.html").read_text()
+
+
+def test_a_calibrate_folder_gets_its_own_page(tmp_path):
+    import json
+
+    from pipeline.runs.pages.rebuild import rebuild
+    from pipeline.settings import load_settings
+
+    report = {
+        "passed": False,
+        "failures": ["touch_max_mm"],
+        "limits": {"touch_max_mm": 2.0, "reprojection_rms_px": 0.1},
+        "touch_max_mm": 2.5,
+        "reprojection_rms_px": 0.04,
+    }
+    (tmp_path / "report.json").write_text(json.dumps(report))
+    (tmp_path / "calibration.png").write_bytes(b"\\x89PNG\\r\\n\\x1a\\n")
+    out = rebuild(tmp_path, load_settings().report)
+    page = (tmp_path / "report.html").read_text()
+    assert out["kind"] == "calibrate"
+    assert "<title>pickdemo calibrate:" in page and "FAILED: touch_max_mm" in page and "None" not in page
+    assert page.count("<img") == 1 and "calibration.png" in page

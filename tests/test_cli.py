@@ -1,0 +1,34 @@
+"""The command line: --version, a help that loads no command, and usage errors that name the command."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+
+from pipeline import __version__
+from pipeline.cli import main
+from pipeline.commands import COMMANDS
+
+
+def test_version_prints_the_package_version(capsys):
+    assert main(["--version"]) == 0
+    assert capsys.readouterr().out.strip() == f"pickdemo {__version__}"
+
+
+def test_the_top_level_help_lists_every_command_and_imports_none():
+    code = (
+        "import sys; from pipeline.cli import main\n"
+        "try:\n    main(['--help'])\nexcept SystemExit:\n    pass\n"
+        "loaded = [m for m in sys.modules if m.startswith('pipeline.commands.') or m in ('trimesh', 'pybullet', 'matplotlib')]\n"
+        "print('LOADED', loaded)"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    assert "LOADED []" in out
+    for name in COMMANDS:
+        assert name in out
+
+
+def test_a_misspelled_option_is_named_with_the_command_and_a_suggestion(capsys):
+    assert main(["bench", "--trails", "3"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err == "pickdemo bench: error: unrecognized arguments: --trails 3 (did you mean --trials?)"
