@@ -100,6 +100,17 @@ def locate(path: str | Path) -> Path:
     return shipped if shipped.exists() else Path.cwd() / p
 
 
+def user_or_shipped(path: str | Path) -> Path:
+    """A file the user names (``--config``, ``--object``, an image): as given if it exists there;
+    else, for a relative path, the shipped file of that name (``objects/images/pliers.png``,
+    ``configs/default.yaml``) if there is one; else as given (its reader says it is missing)."""
+    p = Path(path).expanduser()
+    if p.exists() or p.is_absolute():
+        return p
+    shipped = data_path(*p.parts)
+    return shipped if shipped.exists() else p
+
+
 def cache_root() -> Path:
     """Folder for generated object files (meshes, URDFs), cached by content hash.
 

@@ -1213,6 +1213,8 @@ def load_settings(
     data = _read_yaml(defaults)
     _canonical_keys(data)
     user: dict[str, Any] = {}
+    if path is not None:
+        path = resources.user_or_shipped(path)  # a shipped config (configs/...) from anywhere
     if path is not None and Path(path).resolve() != defaults.resolve():
         user = _read_yaml(Path(path))
         _canonical_keys(user)

@@ -88,3 +88,17 @@ def test_run_and_bench_work_from_an_empty_directory(installed, tmp_path):
     # Generated object files went to the user cache, not into site-packages.
     assert list((Path(env["XDG_CACHE_HOME"]) / "pickdemo").glob("scalpel-*"))
     assert not list(Path(where.stdout.strip()).glob("objects/build"))
+
+
+def test_the_shipped_examples_resolve_from_an_empty_directory(installed, tmp_path):
+    """The README's example paths name the shipped files when the current folder has none."""
+    _, bin_dir, env = installed
+    cwd = tmp_path / "empty2"
+    cwd.mkdir()
+    pickdemo = str(bin_dir / "pickdemo")
+    detect = _run([pickdemo, "detect", "objects/images/pliers.png", "--json"], cwd, env)
+    assert detect.returncode == 0 and json.loads(detect.stdout)["found"], detect.stderr
+    spec = _run([pickdemo, "run", "--object", "objects/specs/pliers.yaml", "--json"], cwd, env)
+    assert spec.returncode in (0, 1) and "not found" not in spec.stderr, spec.stderr
+    config = _run([pickdemo, "detect", "objects/images/pliers.png", "--config", "configs/default.yaml"], cwd, env)
+    assert config.returncode == 0, config.stderr

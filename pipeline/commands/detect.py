@@ -34,6 +34,9 @@ def run(args: argparse.Namespace) -> int:
         atomic.check_output_file(args.overlay, "--overlay", atomic.IMAGE_SUFFIXES)
     settings = settings_from(args)
     p = settings.detector
+    from ..resources import user_or_shipped
+
+    args.image = str(user_or_shipped(args.image))  # a shipped example image from anywhere
     image = load_image(args.image)
     runs = [detect(image, p, args.impl) for _ in range(args.repeat)]
     grasp = runs[-1]

@@ -51,6 +51,9 @@ def run(args: argparse.Namespace) -> int:
     if args.plot is not None:
         atomic.check_output_file(args.plot, "--plot", atomic.FIGURE_SUFFIXES)
     p = settings_from(args).detector
+    from ..resources import user_or_shipped
+
+    args.image = str(user_or_shipped(args.image))  # a shipped example image from anywhere
     image = load_image(args.image)
     with tqdm(total=len(grades), desc="sweep", unit="grade", disable=None, leave=False) as bar:
         rows = sweep(image, p, grades, args.impl, args.repeat, progress=lambda i: bar.update())

@@ -19,6 +19,7 @@ import trimesh
 
 from .. import atomic
 from ..errors import InputError
+from ..resources import user_or_shipped
 from ..settings import ObjectsSettings
 from . import catalog, primitives
 from .asset import ObjectAsset
@@ -49,7 +50,7 @@ def resolve(
     build_root = build_root or catalog.build_dir()
     if not ref:
         raise InputError("empty object name")
-    path = Path(ref).expanduser()
+    path = user_or_shipped(ref)  # a shipped spec (objects/specs/pliers.yaml) from anywhere
     suffix = path.suffix.lower()
     is_path = looks_like_path(ref)
     if not is_path and ref.startswith(primitives.NAME_PREFIX):
