@@ -3,6 +3,7 @@
 ``InputError`` (and subclasses) means the user gave something unusable: exit code 2, a one-line
 message on stderr, no traceback. A task that ran but did not succeed (no grip zone, failed pick,
 calibration out of tolerance) is not an exception: commands report it and exit with code 1.
+``OutputError`` means the results could not be written (a full disk): exit code 3.
 """
 
 from __future__ import annotations
@@ -10,6 +11,7 @@ from __future__ import annotations
 EXIT_OK = 0
 EXIT_TASK_FAILED = 1
 EXIT_BAD_INPUT = 2
+EXIT_OUTPUT_FAILED = 3
 
 
 class PipelineError(Exception):
@@ -24,6 +26,26 @@ class InputError(PipelineError):
 
 class ConfigError(InputError):
     """A configuration file or ``--set`` override that fails validation. Exit code 2."""
+
+
+class OutputError(PipelineError):
+    """The results could not be written (a full disk, a disk gone read-only): exit code 3. What was
+    written before stays, and a resumable command says how to finish."""
+
+    exit_code = EXIT_OUTPUT_FAILED
+
+
+def disk_of(path: object) -> str:
+    """The mount point ``path`` lies on (for a message naming the disk)."""
+    import os
+    from pathlib import Path
+
+    p = Path(str(path)).expanduser().absolute()
+    while not p.exists() and p != p.parent:
+        p = p.parent
+    while not os.path.ismount(p) and p != p.parent:
+        p = p.parent
+    return str(p)
 
 
 class ImageError(InputError):

@@ -33,7 +33,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from .. import atomic
-from ..errors import InputError
+from ..errors import InputError, OutputError, disk_of
 from ..runs.clock import RunClock
 from ..runs.trial import Trial
 from ..runs.trials_table import reason_kind
@@ -161,10 +161,15 @@ def run_dataset(
     clock = RunClock(workers)
     if progress:
         progress(done, len(trials))
+    disk_error: OSError | None = None
     try:
         with contextlib.closing(_execute(data, todo, workers, backend, clock, ray_options)) as results:
             for _, report in results:
-                write_scene(out, report)
+                try:
+                    write_scene(out, report)
+                except OSError as exc:  # the disk filled: stop, keep every scene already marked done
+                    disk_error = exc
+                    break
                 done += 1
                 if progress:
                     progress(done, len(trials))
@@ -172,8 +177,16 @@ def run_dataset(
         wall_s = clock.elapsed()
         reports = [r for t in trials if (r := load_scene(out, t)) is not None]
         summary = summarise(reports, wall_s, clock.workers) | {"out": str(out), "scenes_planned": len(trials)}
-        atomic.write_json(out / "dataset.json", summary | {"config": data})
-        _write_index(out, reports)
+        try:
+            atomic.write_json(out / "dataset.json", summary | {"config": data})
+            _write_index(out, reports)
+        except OSError as exc:
+            disk_error = disk_error or exc
+    if disk_error is not None:
+        raise OutputError(
+            f"cannot write in {out}: {disk_error.strerror or disk_error} (the disk of {disk_of(out)}); "
+            f"{len(reports)} of {len(trials)} scenes finished and kept; free space, then --resume --out {out}"
+        )
     return summary
 
 

@@ -25,7 +25,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from .. import atomic
-from ..errors import InputError
+from ..errors import InputError, OutputError, disk_of
 from ..settings import Settings
 from . import runlog
 from .clock import RunClock
@@ -100,13 +100,18 @@ def run_bench(
 
     report_plots.load()  # before the trials: the page after a Ctrl-C should not wait for matplotlib's import
     interrupted = False
+    disk_error: OSError | None = None
     ran, clock = 0, RunClock(workers)
     try:
         if progress:
             progress(finished, len(trials))
         with contextlib.closing(_execute(data, todo, workers, backend, clock, ray_options)) as results:
             for trial, report in results:
-                write_trial(trial_dir, trial, report)
+                try:
+                    write_trial(trial_dir, trial, report)
+                except OSError as exc:  # the disk filled (or went away): stop, keep what is written
+                    disk_error = exc
+                    break
                 finished += 1
                 ran += 1
                 if progress:
@@ -131,10 +136,19 @@ def run_bench(
             "interrupted": interrupted,
         }
         summary["throughput"] = throughput(ran, wall_s, clock.workers)
-        atomic.write_json(out / "summary.json", summary)
-        from .pages.bench_page import write_bench_report
+        try:
+            atomic.write_json(out / "summary.json", summary)
+            from .pages.bench_page import write_bench_report
 
-        write_bench_report(out, loaded, summary, settings.report, VIDEO_DIR)
+            write_bench_report(out, loaded, summary, settings.report, VIDEO_DIR)
+        except OSError as exc:
+            disk_error = disk_error or exc
+    if disk_error is not None:
+        raise OutputError(
+            f"cannot write in {out}: {disk_error.strerror or disk_error} (the disk of {disk_of(out)}); "
+            f"{len(loaded)} of {len(trials)} trials finished and kept; free space, then "
+            f"--resume --out {out} runs the rest"
+        )
     if interrupted:
         raise BenchInterrupted(summary)
     return summary

@@ -223,3 +223,36 @@ def test_the_summary_counts_only_the_requested_trials(settings, tmp_path, fake_r
     run_bench(settings, trials_for(["a", "b"], 2), out, workers=1)
     summary = run_bench(settings, trials_for(["a"], 1), out, workers=1, resume=True)
     assert summary["overall"]["trials"] == 1 and list(summary["objects"]) == ["a"]
+
+
+def test_a_full_disk_stops_the_bench_with_one_line_and_a_resume_finishes_it(
+    settings, tmp_path, fake_runner, monkeypatch
+):
+    import errno
+
+    from pipeline.errors import EXIT_OUTPUT_FAILED, OutputError
+    from pipeline.runs import bench
+
+    trials = trials_for(["a", "b"], 3)
+    out = tmp_path / "bench"
+    real_write = bench.write_trial
+    written: list[str] = []
+
+    def fills_up(trial_dir, trial, report):
+        if len(written) == 2:
+            raise OSError(errno.ENOSPC, "No space left on device")
+        real_write(trial_dir, trial, report)
+        written.append(trial.key)
+
+    monkeypatch.setattr(bench, "write_trial", fills_up)
+    with pytest.raises(OutputError) as err:
+        bench.run_bench(settings, trials, out, workers=1)
+    message = str(err.value)
+    assert "\n" not in message and err.value.exit_code == EXIT_OUTPUT_FAILED
+    assert "No space left on device (the disk of " in message and "2 of 6 trials finished and kept" in message
+    assert f"--resume --out {out}" in message
+    assert trial_files(out) == sorted(f"{k}.json" for k in written)  # nothing half-written
+    monkeypatch.setattr(bench, "write_trial", real_write)  # space freed
+    fake_runner.clear()
+    summary = bench.run_bench(settings, trials, out, workers=1, resume=True)
+    assert len(fake_runner.calls) == 4 and summary["overall"]["trials"] == 6
