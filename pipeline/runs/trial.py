@@ -89,9 +89,26 @@ def run_trial_safely(data: dict, trial: Trial) -> dict[str, Any]:
     included) turned into a failed trial's report."""
     t0 = time.perf_counter()
     try:
-        return run_trial(with_overrides(data, trial), trial)
+        report = run_trial(with_overrides(data, trial), trial)
     except Exception as exc:
-        return failure_report(trial, _error_reason(exc), time.perf_counter() - t0, traceback.format_exc())
+        report = failure_report(trial, _error_reason(exc), time.perf_counter() - t0, traceback.format_exc())
+    report["worker"] = worker_state()
+    return report
+
+
+def worker_state() -> dict[str, Any]:
+    """The process a trial ran in, after it: its pid, resident memory (MB) and open file
+    descriptors (None where /proc does not tell). A long bench shows whether a worker grows."""
+    import os
+
+    rss_mb = fds = None
+    try:
+        with open("/proc/self/statm", encoding="ascii") as f:
+            rss_mb = int(f.read().split()[1]) * os.sysconf("SC_PAGE_SIZE") / 2**20
+        fds = len(os.listdir("/proc/self/fd"))
+    except (OSError, ValueError, IndexError):
+        pass
+    return {"pid": os.getpid(), "rss_mb": rss_mb, "fds": fds}
 
 
 def _error_reason(exc: BaseException) -> str:
