@@ -81,19 +81,7 @@ def run_bench(
     except OSError as exc:
         raise InputError(f"cannot create folder {trial_dir}: {exc.strerror}") from None
     _remove_temp_files(out)
-    finished = 0
-    todo: list[Trial] = []
-    rerun: list[str] = []
-    for t in trials:
-        path = trial_dir / f"{t.key}.json"
-        if load_trial(path, t) is not None:
-            finished += 1
-        else:
-            todo.append(t)
-            if path.exists():
-                rerun.append(path.name)
-    if rerun and notify:
-        notify(f"running {len(rerun)} unreadable or mismatched trial file(s) again: {_shortlist(rerun)}")
+    todo, finished = _to_run(trials, trial_dir, notify)
     workers = max(1, min(workers, len(todo)))
     atomic.write_json(out / "config.json", record)
     from .pages import plots as report_plots
@@ -269,5 +257,32 @@ def _execute_local(data: dict, todo: list[Trial], workers: int) -> Results:
     yield from run_in_workers(data, todo, workers, run_trial_safely, _dead)
 
 
+def _to_run(trials: list[Trial], trial_dir: Path, notify: Callable[[str], None] | None) -> tuple[list[Trial], int]:
+    """The trials still to run (no complete report, or one lost with its worker) and how many are
+    done; ``notify`` hears of the files run again."""
+    finished = 0
+    todo: list[Trial] = []
+    rerun: list[str] = []
+    lost: list[str] = []
+    for t in trials:
+        path = trial_dir / f"{t.key}.json"
+        done = load_trial(path, t)
+        if done is not None and not done.get("lost"):
+            finished += 1
+            continue
+        todo.append(t)
+        if done is not None:
+            lost.append(path.name)
+        elif path.exists():
+            rerun.append(path.name)
+    if rerun and notify:
+        notify(f"running {len(rerun)} unreadable or mismatched trial file(s) again: {_shortlist(rerun)}")
+    if lost and notify:
+        notify(f"running {len(lost)} trial(s) lost with their worker or node again: {_shortlist(lost)}")
+    return todo, finished
+
+
 def _dead(trial: Trial, reason: str) -> dict[str, Any]:
-    return failure_report(trial, reason, 0.0)
+    """The report of a trial whose worker (or node) died under it: a failure, marked ``lost`` so
+    that ``--resume`` runs it again (it has no verdict of its own)."""
+    return failure_report(trial, reason, 0.0) | {"lost": True}

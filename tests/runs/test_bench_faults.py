@@ -101,6 +101,15 @@ def test_a_trial_that_kills_its_worker_twice_is_a_failure(settings, tmp_path, fa
     assert fake_runner.calls.count(Trial("a", 1)) == 2
     assert per_trial(out)["a_1.json"] == (False, "worker died twice: killed by SIGKILL")
     assert per_trial(out)["a_0.json"] == (True, None) and summary["overall"]["trials"] == 3
+    # Lost with its worker, it has no verdict: a resume runs it again (and only it).
+    fake_runner.kill_always.clear()
+    fake_runner.clear()
+    notes: list[str] = []
+    run_bench(settings, trials_for(["a"], 3), out, workers=2, resume=True, notify=notes.append)
+    assert (
+        fake_runner.calls == [Trial("a", 1)] and per_trial(out)["a_1.json"][1] != "worker died twice: killed by SIGKILL"
+    )
+    assert any("lost with their worker or node" in n for n in notes)
 
 
 # --- corrupt trial files and the recorded configuration ---------------------------------------------

@@ -517,3 +517,40 @@ def test_a_users_detector_file_runs_on_ray_and_locally_as_in_process(cluster, tm
     assert reports["pliers_15001.json"]["grasp"]["pixel"]["detector"] == spec  # named as the user gave it
     boom = reports["boom__pliers_15003.json"]
     assert boom["success"] is False and boom["failure_reason"] == "detector: raised RuntimeError: model weights missing"
+
+
+@pytest.mark.slow
+def test_a_node_lost_mid_bench_loses_no_trial_and_resume_completes_it(tmp_path, settings):
+    """A worker node of a two-node cluster dies while a bench runs: every trial ends with a report
+    (finished on the head, or lost with its node and its reason), and --resume runs the lost ones."""
+    import threading
+
+    trials = trials_for(["pliers", "scissors_open"], 6, first_seed=16500)
+    out = tmp_path / "bench"
+    with loopback_cluster(2) as own:
+        worker_node = next(n for n in own.list_all_nodes() if n is not own.head_node)
+        done: dict[str, object] = {}
+
+        def bench() -> None:
+            done["summary"] = run_bench(
+                settings, trials, out, workers=2, backend="ray", ray_options=RayOptions(own.address)
+            )
+
+        thread = threading.Thread(target=bench)
+        thread.start()
+        deadline = time.monotonic() + 240
+        while len(list((out / "trials").glob("*.json"))) < 2 and time.monotonic() < deadline:
+            time.sleep(0.2)
+        own.remove_node(worker_node)  # the node and its workers gone mid-bench
+        thread.join(600)
+        assert not thread.is_alive() and "summary" in done
+        reports = _reports(out)
+        assert len(reports) == len(trials)  # every trial has its file
+        lost = [r for r in reports.values() if r.get("lost")]
+        for r in lost:
+            assert r["failure_reason"].startswith(("worker died twice", "error: ray"))
+        summary = run_bench(
+            settings, trials, out, workers=2, backend="ray", ray_options=RayOptions(own.address), resume=True
+        )
+    assert summary["overall"]["trials"] == len(trials)
+    assert not any(r.get("lost") for r in _reports(out).values())  # the resume ran every lost trial

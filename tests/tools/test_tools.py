@@ -26,3 +26,26 @@ def test_the_environment_agreement_tool_prints_its_verdict(capsys):
     code = env_agreement.main(["--objects", "pliers", "--trials", "1", "--first-seed", "15200"])
     out = capsys.readouterr().out
     assert code == 0 and "agree: 1/1 trials" in out
+
+
+def test_the_soak_reads_each_workers_growth_in_finishing_order():
+    from tools.soak import worker_growth
+
+    reports = [{"worker": {"pid": 1 + k % 2, "rss_mb": 200.0 + k / 100, "fds": 12}} for k in range(1200)]
+    reports.append({"worker": {"pid": 2, "rss_mb": 300.0, "fds": 40}})  # the last trial: worker 2 grew
+    growth = worker_growth(reports)
+    assert set(growth) == {1, 2}
+    assert growth[1]["rss_mb_at_100"] == pytest.approx(200.0 + 98 / 100)  # its latest trial by then
+    assert growth[2]["rss_mb_at_end"] == 300.0 and growth[2]["fds_at_end"] == 40
+    assert growth[2]["rss_growth_mb"] == pytest.approx(300.0 - (200.0 + 99 / 100))
+    assert growth[1]["rss_growth_mb"] == pytest.approx((1198 - 98) / 100)
+
+
+def test_each_trial_records_its_workers_state():
+    import os
+
+    from pipeline.runs.trial import Trial, run_trial_safely
+
+    report = run_trial_safely({}, Trial("no_such_object", 1))  # a failure is recorded with it too
+    worker = report["worker"]
+    assert worker["pid"] == os.getpid() and worker["rss_mb"] > 10 and worker["fds"] >= 3
