@@ -45,6 +45,11 @@ VIDEO_CODEC = "libx264"
 """H.264, through the ffmpeg binary imageio-ffmpeg ships."""
 
 
+def poster_path(video: Path) -> Path:
+    """The still a page shows for ``video`` before it plays: ``<stem>_poster.png`` beside it."""
+    return Path(video).with_name(f"{Path(video).stem}_poster.png")
+
+
 class VideoRecorder:
     """Collects side-camera frames during execution and writes them as an MP4."""
 
@@ -65,7 +70,8 @@ class VideoRecorder:
         return np.ascontiguousarray(rgb[..., ::-1])
 
     def write(self, path: Path) -> Path:
-        """Encode the frames as H.264 MP4 at ``fps``, atomically; returns the path."""
+        """Encode the frames as H.264 MP4 at ``fps``, atomically, and its poster (:func:`poster_path`,
+        the middle frame, PNG); returns the path."""
         import imageio_ffmpeg
 
         path = Path(path)
@@ -88,6 +94,10 @@ class VideoRecorder:
             finally:
                 writer.close()
             os.replace(tmp, path)
+            if self.frames:  # the poster: the frame at the middle of the cycle (the object held, in motion)
+                from ..atomic import write_image
+
+                write_image(poster_path(path), self.frames[len(self.frames) // 2])
         except (OSError, RuntimeError) as exc:
             tmp.unlink(missing_ok=True)
             raise InputError(f"cannot write the video {path}: {exc}") from None

@@ -19,7 +19,11 @@ def test_video_is_h264_with_every_frame(tmp_path, size):
     rng = np.random.default_rng(0)
     rec.frames = [rng.integers(0, 255, (size[1], size[0], 3), dtype=np.uint8) for _ in range(12)]
     path = rec.write(tmp_path / "video.mp4")
-    assert sorted(p.name for p in tmp_path.iterdir()) == ["video.mp4"]  # no temporary file left
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["video.mp4", "video_poster.png"]  # no temporary file left
+    import cv2
+
+    poster = cv2.imread(str(tmp_path / "video_poster.png"))
+    np.testing.assert_array_equal(poster, rec.frames[6])  # the middle frame, shown before it plays
     reader = imageio_ffmpeg.read_frames(str(path))
     meta = next(reader)
     assert meta["codec"].startswith("h264")

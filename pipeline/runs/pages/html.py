@@ -64,11 +64,13 @@ def video_source(path: Path, max_mb: float, link: str) -> tuple[bytes | str, flo
     return (path.read_bytes() if size <= max_mb * MB else link), size / MB
 
 
-def video(src: bytes | str, label: str) -> str:
-    """A ``<video controls>`` of an H.264 MP4: its bytes embedded, or (a string) a path relative to the page."""
+def video(src: bytes | str, label: str, poster: bytes | None = None) -> str:
+    """A ``<video controls>`` of an H.264 MP4: its bytes embedded, or (a string) a path relative to
+    the page; ``poster``, a PNG shown before it plays."""
     url = data_uri("video/mp4", src) if isinstance(src, bytes) else esc(src)
+    still = f' poster="{data_uri("image/png", poster)}"' if poster else ""
     return (
-        f'<video controls muted playsinline preload="metadata" aria-label="{esc(label)}">'
+        f'<video controls muted playsinline preload="metadata"{still} aria-label="{esc(label)}">'
         f'<source src="{url}" type="video/mp4"></video>'
     )
 

@@ -17,6 +17,7 @@ from typing import Any
 
 from ... import atomic
 from . import html as h
+from .sections import poster
 
 PAGE_NAME = "report.html"
 VIDEO_NAME = "video.mp4"
@@ -187,7 +188,7 @@ def run_page(folder: Path, report: dict[str, Any], video_embed_max_mb: float) ->
         body.append(
             h.section(
                 "Video",
-                f"<figure>{h.video(src, VIDEO_NAME)}<figcaption>{VIDEO_NAME}: the side camera ({size_mb:.1f} MB)</figcaption></figure>",
+                f"<figure>{h.video(src, VIDEO_NAME, poster(video))}<figcaption>{VIDEO_NAME}: the side camera ({size_mb:.1f} MB)</figcaption></figure>",
                 anchor="video",
             )
         )

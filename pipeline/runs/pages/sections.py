@@ -260,6 +260,12 @@ def gallery_section(items: Sequence[Item], pictures: Path, s: ReportSettings, wh
     )
 
 
+def poster(video: Path) -> bytes | None:
+    """A video's poster (its middle frame, written beside it by the recorder), if there is one."""
+    still = video.with_name(f"{video.stem}_poster.png")
+    return still.read_bytes() if still.is_file() else None
+
+
 def videos_section(videos: Sequence[BenchVideo], out: Path, max_mb: float) -> str:
     if not videos:
         return ""
@@ -276,7 +282,7 @@ def videos_section(videos: Sequence[BenchVideo], out: Path, max_mb: float) -> st
             again = f"re-run: {again}" + ("" if same else " (the bench's run differed)")
         where = "embedded" if isinstance(src, bytes) else f"file {src}"
         parts.append(
-            f"<figure>{h.video(src, v.key)}<figcaption>{trial_link(v.key)}: {h.esc(again)} "
+            f"<figure>{h.video(src, v.key, poster(v.path))}<figcaption>{trial_link(v.key)}: {h.esc(again)} "
             f"({size_mb:.1f} MB, {h.esc(where)})</figcaption></figure>"
         )
     return h.section(
