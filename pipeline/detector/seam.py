@@ -50,6 +50,8 @@ VIEW_ATTR = "pickdemo_takes_view"
 """Attribute :func:`takes_view` sets on a callable that takes a :class:`DetectorView`."""
 ROW_FIELDS = ("u", "v", "angle_deg", "opening_m", "score")
 """What each returned grasp holds, in order."""
+MIN_ALARM_S = 1e-3
+"""A caller's alarm that came due during the detector's call is re-armed this soon after it."""
 
 
 @dataclass(frozen=True)
@@ -237,7 +239,8 @@ def _call_with_deadline(fn: Detect, args: Sequence[Any], timeout_s: float) -> An
             raise _Overrun
 
         previous = signal.signal(signal.SIGALRM, overrun)
-        signal.setitimer(signal.ITIMER_REAL, timeout_s)
+        outer_s, outer_interval = signal.setitimer(signal.ITIMER_REAL, timeout_s)
+        t0 = time.monotonic()
         try:
             return fn(*args)
         except _Overrun:
@@ -245,6 +248,9 @@ def _call_with_deadline(fn: Detect, args: Sequence[Any], timeout_s: float) -> An
         finally:
             signal.setitimer(signal.ITIMER_REAL, 0.0)
             signal.signal(signal.SIGALRM, previous)
+            if outer_s > 0:  # an alarm set before this call (a caller's own time limit) runs on
+                left = outer_s - (time.monotonic() - t0)
+                signal.setitimer(signal.ITIMER_REAL, max(left, MIN_ALARM_S), outer_interval)
     box: dict[str, Any] = {}
 
     def target() -> None:

@@ -172,3 +172,19 @@ def test_a_slow_detector_off_the_main_thread_is_left_behind_at_its_deadline() ->
     thread.start()
     thread.join(5.0)
     assert out["reason"] == "took more than 0.2 s" and time.perf_counter() - t0 < 0.9
+
+
+def test_a_callers_own_alarm_survives_the_detectors_deadline(user_file: Path) -> None:
+    import signal
+
+    fired: list[int] = []
+    previous = signal.signal(signal.SIGALRM, lambda signum, frame: fired.append(signum))
+    try:
+        signal.setitimer(signal.ITIMER_REAL, 0.6)
+        run_detector(load_detector(f"{user_file}:centroid"), _view(), 5.0)
+        assert signal.getitimer(signal.ITIMER_REAL)[0] > 0  # still armed
+        time.sleep(0.8)
+        assert fired == [signal.SIGALRM]
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0.0)
+        signal.signal(signal.SIGALRM, previous)
