@@ -25,11 +25,12 @@ from . import runlog
 from .pages.run_page import write_run_page
 from .report import robot_json
 
-SHEET_TILE_PX = 360
-"""Height of one pick's picture on the contact sheet, pixels."""
+SHEET_TILE_PX = 700
+"""Height of one pick's picture on the contact sheet, pixels: near the detection view's own (its
+captions, drawn at 11 px, stay readable; at 360 px they were 5 px)."""
 
-SHEET_COLUMNS = 4
-"""Pictures per row of the contact sheet."""
+SHEET_COLUMNS = 3
+"""Pictures per row of the contact sheet (three of 700 px: a 2,000 px wide sheet)."""
 
 
 def build_clear_report(r: ClearResult, log_dir: Path | None, wall_s: float) -> dict[str, Any]:

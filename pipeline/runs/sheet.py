@@ -78,14 +78,16 @@ def _tile(entry: SheetEntry) -> np.ndarray:
 
 
 def contact_sheet(entries: list[SheetEntry]) -> np.ndarray:
-    """(H, W, 3) BGR uint8 grid of tiles, :data:`SHEET_COLUMNS` per row, blank cells white."""
+    """(H, W, 3) BGR uint8 grid of tiles, :data:`SHEET_COLUMNS` per row (fewer tiles: one row of
+    just them), the last row's blank cells white."""
     tiles = [_tile(e) for e in entries]
     h = max(t.shape[0] for t in tiles)
     tiles = [np.vstack([t, np.full((h - t.shape[0], TILE_WIDTH_PX, 3), 255, np.uint8)]) for t in tiles]
     blank = np.full_like(tiles[0], 255)
+    columns = min(SHEET_COLUMNS, len(tiles))
     rows = []
-    for r in range(0, len(tiles), SHEET_COLUMNS):
-        row = tiles[r : r + SHEET_COLUMNS]
-        row += [blank] * (SHEET_COLUMNS - len(row))
+    for r in range(0, len(tiles), columns):
+        row = tiles[r : r + columns]
+        row += [blank] * (columns - len(row))
         rows.append(np.hstack([np.pad(t, ((2, 2), (2, 2), (0, 0)), constant_values=160) for t in row]))
     return np.vstack(rows)

@@ -51,7 +51,7 @@ def test_percent_cleared_and_grasp_success_rate_per_layout_and_overall():
 def test_the_clear_report_has_the_design_contract_keys():
     import numpy as np
 
-    from pipeline.runs.clear_report import build_clear_report, contact_sheet
+    from pipeline.runs.clear_report import SHEET_TILE_PX, build_clear_report, contact_sheet
     from pipeline.settings import load_settings
     from pipeline.task.clear import TOO_MANY_FAILURES, ClearResult, Pick
 
@@ -73,7 +73,7 @@ def test_the_clear_report_has_the_design_contract_keys():
         "y_m": 0.1,
     }
     sheet = contact_sheet([p.picture for p in picks if p.picture is not None])
-    assert sheet is not None and sheet.shape[0] == 360
+    assert sheet is not None and sheet.shape[0] == SHEET_TILE_PX  # one row: the pictures at the sheet's height
 
 
 def test_a_scene_that_raised_counts_as_a_failed_scene_of_its_layout():

@@ -27,7 +27,7 @@ td.mark { color: #1b7f3b; text-align: center; } td.mark.bad { color: #b00020; fo
 .figure { margin: 0.5em 0; } .figure img { max-width: 100%; height: auto; }
 .gallery { display: flex; flex-wrap: wrap; gap: 6px; }
 .tile { border: 3px solid #1b7f3b; padding: 2px; font-size: 0.75em; width: min-content; min-width: 110px; }
-.tile div { overflow-wrap: anywhere; }
+.tile div { overflow-wrap: break-word; }  /* keys wrap at their underscores (<wbr>), words whole */
 .tile.fail { border-color: #b00020; } .tile img { display: block; height: 110px; width: auto; }
 .tile a { color: inherit; text-decoration: none; }
 .pictures { display: flex; flex-wrap: wrap; gap: 12px; align-items: flex-start; }

@@ -245,7 +245,7 @@ def gallery_section(items: Sequence[Item], pictures: Path, s: ReportSettings, wh
         outcome = "success" if r.get("success") else f"FAILED: {r.get('failure_reason')}"
         cls = "tile" if r.get("success") else "tile fail"
         tiles.append(
-            f'<div class="{cls}"><a href="#t-{h.esc(key)}">{pic}<div>{h.esc(key)}</div><div>{h.esc(outcome)}</div></a></div>'
+            f'<div class="{cls}"><a href="#t-{h.esc(key)}">{pic}<div>{_breakable(key)}</div><div>{h.esc(outcome)}</div></a></div>'
         )
     counts = (
         f"Showing {shown_failed} of {n_failed} failed and {len(chosen) - shown_failed} of {n_ok} successful {what} "
@@ -258,6 +258,11 @@ def gallery_section(items: Sequence[Item], pictures: Path, s: ReportSettings, wh
         f'<div class="gallery">{"".join(tiles)}</div>',
         anchor="gallery",
     )
+
+
+def _breakable(key: str) -> str:
+    """A trial key that wraps after its underscores (``scissors_open_<wbr>14001``), not mid-word."""
+    return h.esc(key).replace("_", "_<wbr>")
 
 
 def poster(video: Path) -> bytes | None:
