@@ -182,3 +182,13 @@ def test_write_bench_report_writes_both_atomically(tmp_path, settings, monkeypat
         write_bench_report(tmp_path, _items(reports[:1]), summarise(reports[:1]), settings.report, "videos")
     assert html.read_text() == before  # the old page stays whole
     assert sorted(p.name for p in tmp_path.iterdir()) == ["report.html", "trials.csv"]  # no temporary files
+
+
+def test_tile_labels_wrap_at_underscores_and_the_rate_is_in_cycles(tmp_path, settings):
+    reports = [pick("scissors_open", 14001)]
+    _png(tmp_path / "trials" / f"{key(reports[0])}.png")
+    items = _items(reports)
+    summary = summarise(reports) | {"throughput": {"per_minute": 120.0, "trials_run": 1, "wall_s": 0.5, "workers": 1}}
+    page = bench_page(items, summary, tmp_path, settings.report, ())
+    assert "<div>scissors_<wbr>open_<wbr>14001</div>" in page  # never broken inside a word
+    assert "120.0 cycles per minute" in page and "trials per minute" not in page
