@@ -36,7 +36,8 @@ def run(args: argparse.Namespace) -> int:
     p = settings.detector
     from ..resources import user_or_shipped
 
-    args.image = str(user_or_shipped(args.image))  # a shipped example image from anywhere
+    if str(args.image).strip():  # an empty path stays empty: its reader names the problem
+        args.image = str(user_or_shipped(args.image))  # a shipped example image from anywhere
     image = load_image(args.image)
     runs = [detect(image, p, args.impl) for _ in range(args.repeat)]
     grasp = runs[-1]

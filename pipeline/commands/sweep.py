@@ -53,7 +53,8 @@ def run(args: argparse.Namespace) -> int:
     p = settings_from(args).detector
     from ..resources import user_or_shipped
 
-    args.image = str(user_or_shipped(args.image))  # a shipped example image from anywhere
+    if str(args.image).strip():  # an empty path stays empty: its reader names the problem
+        args.image = str(user_or_shipped(args.image))  # a shipped example image from anywhere
     image = load_image(args.image)
     with tqdm(total=len(grades), desc="sweep", unit="grade", disable=None, leave=False) as bar:
         rows = sweep(image, p, grades, args.impl, args.repeat, progress=lambda i: bar.update())

@@ -120,6 +120,6 @@ def test_sheet_draws_a_tile_per_object(tmp_path, capsys):
     data = json.loads(out)
     assert code == 0 and [o["name"] for o in data["objects"]] == ["scissors_open", "wrench"]
     img = cv2.imread(str(out_png))
-    assert img is not None and img.shape[1] > 5 * 300  # one row of five tiles
+    assert img is not None and 2 * 300 < img.shape[1] < 3 * 300  # one row of just the two tiles
     # The binarized object is drawn: the tile holds black pixels.
     assert (img[:, :330] < 30).all(axis=2).sum() > 100
