@@ -1,6 +1,6 @@
 """Calibration: the pixel-to-world check against the simulator's ground truth (``pickdemo calibrate``).
 
-:mod:`.check` takes ``Settings`` and returns a ``CalibrationReport`` (camera calibration from a
+:mod:`.accuracy` takes ``Settings`` and returns a ``CalibrationReport`` (camera calibration from a
 checkerboard, deprojection of markers, touch test); :mod:`.targets` puts the board and the markers
 into a :class:`~pipeline.sim.world.World`.
 """

@@ -2,7 +2,7 @@
 
 Renders a checkerboard in several poses and markers across the view, estimates the camera with
 OpenCV, deprojects the markers, touches them with the TCP, and compares everything with the
-configured camera model (see :mod:`pipeline.calibration.check`). Prints a table (or, with ``--json``, one
+configured camera model (see :mod:`pipeline.calibration.accuracy`). Prints a table (or, with ``--json``, one
 object), writes ``report.json``, ``calibration.png`` and ``report.html`` into ``--out`` (default
 ``logs/calibrate_<UTC time>/``), and exits 1 when any figure exceeds its ``calibration.*`` limit.
 """
@@ -16,7 +16,7 @@ import cv2
 import numpy as np
 
 from .. import atomic
-from ..calibration.check import CalibrationReport, run_check
+from ..calibration.accuracy import CalibrationReport, run_check
 from ..errors import EXIT_OK, EXIT_TASK_FAILED
 from ..frames import transform_points
 from ..runs import runlog

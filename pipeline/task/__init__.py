@@ -6,7 +6,7 @@ detection.
 (``open_clear``, ``run_clear``). Detection: :mod:`.detection` is the paper's detector as the cell
 runs it (approach openings, finer strides, the candidate choice of :mod:`.grasp_choice`, the box of
 :mod:`.detector_box`); :mod:`.seam_pick` a seam detector's grasps; :mod:`.pick_candidates` either's
-for a clearing pick; :mod:`.paper_pixel` the paper's grasp in camera pixels. :mod:`.plan` plans a
+for a clearing pick; :mod:`.paper_pixel` the paper's grasp in camera pixels. :mod:`.cycle_plan` plans a
 cycle, :mod:`.scoring` judges an ``ExecutionLog`` (-> ``Score``), :mod:`.faults` injects faults and
 :mod:`.sensing` runs a capture through the sensor.
 """

@@ -51,8 +51,8 @@ from ..sim.world import World
 from . import faults
 from .cell import open_cell
 from .clutter import split_objects, touching_split
+from .cycle_plan import CyclePlan, place_tcp_target, plan_cycle
 from .pick_candidates import NO_GRASP, Candidate, paper_candidates, pick_order, seam_candidates
-from .plan import CyclePlan, place_tcp_target, plan_cycle
 from .sensing import capture_frames
 
 VIEW_CLEAR = "view clear"

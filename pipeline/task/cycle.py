@@ -35,9 +35,9 @@ from ..sim.world import World
 from . import faults
 from .cell import open_cell
 from .clutter import hand_clear, object_footprint
+from .cycle_plan import place_tcp_target, plan_cycle
 from .cycle_result import NOTHING_IN_VIEW, Attempt, CycleResult
 from .detection import chosen_box_xy, detect_grasp
-from .plan import place_tcp_target, plan_cycle
 from .scoring import placed_pose, score_cycle
 from .seam_pick import seam_detect, seam_pick
 from .sensing import capture_frames

@@ -9,7 +9,7 @@ import sys
 import numpy as np
 import pytest
 
-from pipeline.calibration.check import intrinsics_rel_error, label_corners, marker_depth_m
+from pipeline.calibration.accuracy import intrinsics_rel_error, label_corners, marker_depth_m
 from pipeline.calibration.targets import Board
 from pipeline.cli import main
 from pipeline.frames import make_T, pose_error, rot_z, transform_points

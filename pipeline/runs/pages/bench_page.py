@@ -34,8 +34,7 @@ from ..bench_videos import BenchVideo, load_videos
 from ..trials_table import is_clear, stage_columns, trial_rows, write_csv
 from . import html as h
 from . import plots as report_plots
-from .rates import Rate, rate
-from .sections import (
+from .bench_sections import (
     Item,
     failures_section,
     final_rate,
@@ -52,6 +51,7 @@ from .sections import (
     trials_section,
     videos_section,
 )
+from .rates import Rate, rate
 
 GRADE_KEY = "detector.grade_deg"
 """The grid key whose conditions get the Grade trade-off plot."""

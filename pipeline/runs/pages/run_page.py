@@ -17,7 +17,7 @@ from typing import Any
 
 from ... import atomic
 from . import html as h
-from .sections import poster
+from .bench_sections import poster
 
 PAGE_NAME = "report.html"
 VIDEO_NAME = "video.mp4"

@@ -12,7 +12,7 @@ import pytest
 from pipeline.errors import InputError
 from pipeline.runs.bench_videos import BenchVideo
 from pipeline.runs.pages.bench_page import bench_page, write_bench_report
-from pipeline.runs.pages.sections import gallery_selection, grid_key
+from pipeline.runs.pages.bench_sections import gallery_selection, grid_key
 from pipeline.runs.summary import summarise
 
 from ..report_data import clear, errored, key, pick
