@@ -31,8 +31,9 @@ import numpy as np
 from gymnasium import spaces
 
 from ..errors import InputError
-from ..perception.camera import model_camera
+from ..perception.camera import RGBDFrame, model_camera
 from ..perception.locate import locate_uv
+from ..perception.segmentation import SceneMask
 from ..robot.description import load_robot_description
 from ..robot.gripper import gripper_geometry
 from ..settings import Settings, load_settings
@@ -60,6 +61,24 @@ def spaces_for(settings: Settings) -> tuple[spaces.Dict, spaces.Box, tuple[int, 
     high = np.array([w - 0.5, h - 0.5, 180.0, gripper.max_opening_m])
     action = spaces.Box(low, high, dtype=np.float64)  # float64: a detector's grasp as it gave it
     return observation, action, (h, w)
+
+
+def observation(frame: RGBDFrame | None, scene: SceneMask | None, shape: tuple[int, int]) -> dict[str, np.ndarray]:
+    """The observation of a capture (module notes), new arrays each time; all zeros without one."""
+    h, w = shape
+    if frame is None or scene is None:
+        return {
+            "rgb": np.zeros((h, w, 3), np.uint8),
+            "depth": np.zeros((h, w), np.float32),
+            "mask": np.zeros((h, w), np.uint8),
+        }
+    depth = np.nan_to_num(np.asarray(frame.depth_m, dtype=np.float32), nan=0.0, posinf=0.0, neginf=0.0)
+    seen = scene.seen if scene.seen is not None else scene.mask > 0
+    return {
+        "rgb": np.array(frame.rgb, dtype=np.uint8, copy=True),
+        "depth": np.clip(depth, 0.0, DEPTH_HIGH_M),
+        "mask": np.array(seen, dtype=np.uint8, copy=True),
+    }
 
 
 def _objects(objects: str | Sequence[str]) -> list[str]:
@@ -190,22 +209,8 @@ class TopDownGraspEnv(gym.Env):
     # --- helpers ----------------------------------------------------------------------------------
 
     def _observation(self) -> dict[str, np.ndarray]:
-        pick = self._require_pick()
-        frame, scene = pick.result.frame, pick.result.scene
-        h, w = self._shape
-        if frame is None or scene is None:
-            return {
-                "rgb": np.zeros((h, w, 3), np.uint8),
-                "depth": np.zeros((h, w), np.float32),
-                "mask": np.zeros((h, w), np.uint8),
-            }
-        depth = np.nan_to_num(np.asarray(frame.depth_m, dtype=np.float32), nan=0.0, posinf=0.0, neginf=0.0)
-        seen = scene.seen if scene.seen is not None else scene.mask > 0
-        return {
-            "rgb": np.array(frame.rgb, dtype=np.uint8, copy=True),
-            "depth": np.clip(depth, 0.0, DEPTH_HIGH_M),
-            "mask": np.array(seen, dtype=np.uint8, copy=True),
-        }
+        result = self._require_pick().result
+        return observation(result.frame, result.scene, self._shape)
 
     def _require_pick(self) -> PickCell:
         if self._pick is None:

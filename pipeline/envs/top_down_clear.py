@@ -27,7 +27,7 @@ from ..objects.scene import draw_assets
 from ..settings import Settings, check_scene_count, load_settings
 from ..task.clear import ClearCell, ClearView, look, open_clear, pick_candidate
 from ..task.pick_candidates import seam_candidates
-from .top_down import DEPTH_HIGH_M, spaces_for
+from .top_down import observation, spaces_for
 
 ACTION_DETECTOR = "action"
 """The detector name a step's grasp is recorded under."""
@@ -127,21 +127,8 @@ class TopDownClearEnv(gym.Env):
         self._stack, self._cell, self._view = None, None, None
 
     def _observation(self) -> dict[str, np.ndarray]:
-        h, w = self._shape
-        if self._view is None:
-            return {
-                "rgb": np.zeros((h, w, 3), np.uint8),
-                "depth": np.zeros((h, w), np.float32),
-                "mask": np.zeros((h, w), np.uint8),
-            }
-        frame, scene = self._view.frame, self._view.scene
-        depth = np.nan_to_num(np.asarray(frame.depth_m, dtype=np.float32), nan=0.0, posinf=0.0, neginf=0.0)
-        seen = scene.seen if scene.seen is not None else scene.mask > 0
-        return {
-            "rgb": np.array(frame.rgb, dtype=np.uint8, copy=True),
-            "depth": np.clip(depth, 0.0, DEPTH_HIGH_M),
-            "mask": np.array(seen, dtype=np.uint8, copy=True),
-        }
+        view = self._view
+        return observation(None if view is None else view.frame, None if view is None else view.scene, self._shape)
 
     def _require_cell(self) -> ClearCell:
         if self._cell is None:

@@ -20,13 +20,13 @@ from ..detector.seam import Detect
 from ..detector.seam_overlay import draw_seam
 from ..errors import InputError
 from ..perception.camera import RGBDFrame
-from ..perception.locate import GraspPose, locate, locate_uv
+from ..perception.locate import GraspPose, locate
 from ..perception.segmentation import SceneMask
 from ..robot.arm import Robot
 from ..settings import Settings
 from .clutter import ObjectGrasp, ObjectRegion, grasps_per_object, hand_clear
 from .detection import chosen_box_xy
-from .seam_pick import ALL_NEAR_FAILED, NONE_LOCATED, seam_detect
+from .seam_pick import ALL_NEAR_FAILED, NONE_LOCATED, located_grasps, seam_detect
 from .seam_pick import NO_GRASP as SEAM_NO_GRASP
 
 NO_GRASP = "no object has a grip zone"
@@ -130,18 +130,12 @@ def seam_candidates(
     if detection.failure is not None:
         return [Candidate(None, 0, False, None, drawer(None), f"detector: {detection.failure}")], None
     s = time.perf_counter()
-    avoid = np.asarray(avoid_xy, dtype=float).reshape(-1, 2)
     out = []
-    for k, g in enumerate(detection.grasps):
-        try:
-            p = locate_uv(
-                np.array([g.u, g.v]), g.angle_deg, frame, scene, robot.gripper, settings.locate, g.opening_m, False
-            )
-        except InputError:
-            continue
+    poses, near = located_grasps(
+        detection, frame, scene, robot.gripper, settings.locate, avoid_xy, settings.task.retry_exclusion_m
+    )
+    for k, p in poses:
         xy = p.surface_world[:2]
-        if len(avoid) and np.min(np.linalg.norm(avoid - xy, axis=1)) < settings.task.retry_exclusion_m:
-            continue
         foot = np.round(frame.camera.project(np.array([[xy[0], xy[1], scene.table_z]]))[0]).astype(int)
         h, w = labels.shape
         label = int(labels[foot[1], foot[0]]) if 0 <= foot[0] < w and 0 <= foot[1] < h else 0
@@ -151,7 +145,7 @@ def seam_candidates(
         out.append(Candidate(p, label, clear, xy.copy(), drawer(k)))
     t["locate"] = t.get("locate", 0.0) + time.perf_counter() - s
     if not out:
-        reason = f"detector: {ALL_NEAR_FAILED if len(avoid) else NONE_LOCATED}"
+        reason = f"detector: {ALL_NEAR_FAILED if near else NONE_LOCATED}"
         return [Candidate(None, 0, False, None, drawer(None), reason)], None
     return out, None
 

@@ -117,6 +117,33 @@ def seam_detect(
     return SeamDetection(name, tuple(grasps), None, elapsed, None if grasps else NO_GRASP, **pads)
 
 
+def located_grasps(
+    detection: SeamDetection,
+    frame: RGBDFrame,
+    scene: SceneMask,
+    gripper: GripperGeometry,
+    p: LocateSettings,
+    avoid_xy: np.ndarray,
+    radius_m: float,
+) -> tuple[list[tuple[int, GraspPose]], int]:
+    """``detection``'s grasps located from the camera image, best first, as (index, pose), leaving
+    out those that cannot be located and those within ``radius_m`` of a point of ``avoid_xy``
+    (k, 2), world metres; and how many were left out for being near one."""
+    avoid = np.asarray(avoid_xy, dtype=float).reshape(-1, 2)
+    out: list[tuple[int, GraspPose]] = []
+    near = 0
+    for k, g in enumerate(detection.grasps):
+        try:
+            pose = locate_uv(np.array([g.u, g.v]), g.angle_deg, frame, scene, gripper, p, g.opening_m, flattened=False)
+        except InputError:
+            continue
+        if len(avoid) and np.min(np.linalg.norm(avoid - pose.surface_world[:2], axis=1)) < radius_m:
+            near += 1
+            continue
+        out.append((k, pose))
+    return out, near
+
+
 def seam_pick(
     detection: SeamDetection,
     frame: RGBDFrame,
@@ -131,21 +158,12 @@ def seam_pick(
     detection's ``failure`` says why."""
     if not detection.grasps:
         return SeamPick(detection)
-    avoid = np.asarray(avoid_xy, dtype=float).reshape(-1, 2)
     clearance = settings.clear.hand_clearance_m
     located: list[tuple[int, GraspPose]] = []
-    near_failed = 0
-    for k, g in enumerate(detection.grasps):
-        try:
-            pose = locate_uv(
-                np.array([g.u, g.v]), g.angle_deg, frame, scene, gripper, locate_settings, g.opening_m, flattened=False
-            )
-        except InputError:
-            continue
-        xy = pose.surface_world[:2]
-        if len(avoid) and np.min(np.linalg.norm(avoid - xy, axis=1)) < settings.task.retry_exclusion_m:
-            near_failed += 1
-            continue
+    poses, near_failed = located_grasps(
+        detection, frame, scene, gripper, locate_settings, avoid_xy, settings.task.retry_exclusion_m
+    )
+    for k, pose in poses:
         located.append((k, pose))
         if hand_clear(scene, frame.camera, pose, gripper, clearance):
             return SeamPick(replace(detection, chosen=k), pose, [p for _, p in located])
