@@ -155,7 +155,7 @@ def run(args: argparse.Namespace) -> int:
             raise InputError(f"--scenes {scenes}: must be at least 1")
         check_scene_count(count, f"--count {count}")
         objects = [scene_ref(args.layout or settings.clear.layout, args.source, count)]
-        trials = trials_for(objects, scenes, args.first_seed, conditions)
+        trials = trials_for(objects, scenes, args.first_seed, conditions, kind="clear")
     else:
         if args.scenes is not None or args.count is not None or args.layout is not None:
             raise InputError("--scenes, --count and --layout need --task clear")

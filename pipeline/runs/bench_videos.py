@@ -83,8 +83,9 @@ def _rerun(data: dict, trial: Trial, on_step: Callable) -> dict[str, Any]:
     from .trial import with_overrides
 
     settings = validate_settings(with_overrides(data, trial))
-    scene = parse_scene_ref(trial.object_ref)
-    if scene is not None:
+    if trial.kind == "clear":
+        scene = parse_scene_ref(trial.object_ref)
+        assert scene is not None  # a clear trial names its scene (Trial checks it)
         layout, source, count = scene
         refs = draw_assets(count, source, settings, np.random.default_rng(trial.seed))
         result = run_clear(settings, refs, trial.seed, layout, on_step=on_step)

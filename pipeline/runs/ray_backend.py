@@ -320,7 +320,7 @@ def runtime_env(todo: Sequence[Trial], dest: Path, data: dict | None = None) -> 
     ``pipeline`` would shadow the shipped one). The thread variables keep their driver values.
     """
     package = stage_package(dest / "code")
-    files, shipped = stage_user_files([t.object_ref for t in todo], dest / "files")
+    files, shipped = stage_user_files([t.object_ref for t in todo if t.kind == "pick"], dest / "files")
     shipped |= stage_detector_files(detector_specs(data or {}, [t.overrides for t in todo]), files)
     env_vars = {v: os.environ[v] for v in THREAD_ENV_VARS if v in os.environ}
     return {"py_modules": [str(package)], "working_dir": str(dest / "files"), "env_vars": env_vars}, shipped

@@ -27,7 +27,6 @@ from typing import Any
 from ..errors import InputError
 from ..objects.source import URDF_SUFFIXES, looks_like_path
 from ..objects.urdf import local_files
-from .clear_bench import parse_scene_ref
 
 PACKAGE = "pickdemo_user_files"
 """Name of the staged package that carries the user's object files."""
@@ -37,8 +36,8 @@ _MTL_MAPS = ("map_", "bump", "disp", "decal", "norm", "refl")
 
 
 def file_refs(refs: Iterable[str]) -> list[str]:
-    """The object references among ``refs`` that name a user's file (each once, in order)."""
-    return [r for r in dict.fromkeys(refs) if parse_scene_ref(r) is None and looks_like_path(r)]
+    """The object references among ``refs`` (pick trials') that name a user's file (each once, in order)."""
+    return [r for r in dict.fromkeys(refs) if looks_like_path(r)]
 
 
 def stage_user_files(refs: Iterable[str], dest: Path) -> tuple[Path, dict[str, str]]:

@@ -15,7 +15,7 @@ import traceback
 from collections.abc import Generator, Iterable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, Literal, get_args
 
 from .. import atomic
 from ..settings import validate_settings
@@ -23,17 +23,31 @@ from .clear_bench import parse_scene_ref, run_clear_trial
 from .conditions import Condition, with_values
 from .pages import thumbnails
 
+TrialKind = Literal["pick", "clear"]
+"""What a trial runs: ``pick``, one object picked and placed (:func:`~pipeline.task.cycle.run_cycle`);
+``clear``, a scene of several objects cleared into the bin (:func:`~pipeline.task.clear.run_clear`)."""
+TRIAL_KINDS: tuple[TrialKind, ...] = get_args(TrialKind)
+
 
 @dataclass(frozen=True)
 class Trial:
     """One cycle to run: an object reference and a seed, under a condition (``condition`` names it,
     ``overrides`` are its (dotted settings key, value) pairs, e.g. a fault level or a grid value;
-    none: the configuration as it is)."""
+    none: the configuration as it is). A ``clear`` trial's reference names its scene
+    (:func:`~pipeline.runs.clear_bench.scene_ref`: layout, object source, object count)."""
 
     object_ref: str
     seed: int
     condition: str = ""
     overrides: tuple[tuple[str, Any], ...] = ()
+    kind: TrialKind = "pick"
+
+    def __post_init__(self) -> None:
+        if self.kind not in TRIAL_KINDS:
+            raise ValueError(f"trial kind {self.kind!r}: not one of {', '.join(TRIAL_KINDS)}")
+        if (self.kind == "clear") != (parse_scene_ref(self.object_ref) is not None):
+            wanted = "a scene reference (clear:<layout>:<source>:<count>)" if self.kind == "clear" else "an object"
+            raise ValueError(f"trial {self.object_ref!r}: a {self.kind} trial names {wanted}")
 
     @property
     def key(self) -> str:
@@ -47,14 +61,41 @@ Results = Generator[tuple[Trial, dict[str, Any]], None, None]
 
 
 def trials_for(
-    objects: Iterable[str], n: int, first_seed: int = 0, conditions: Sequence[Condition] = ()
+    objects: Iterable[str],
+    n: int,
+    first_seed: int = 0,
+    conditions: Sequence[Condition] = (),
+    kind: TrialKind = "pick",
 ) -> list[Trial]:
     """``n`` seeds per object (per condition, if any), interleaved so partial results cover every
-    object and condition."""
+    object and condition; ``objects`` are scene references for ``kind="clear"``."""
     objects = list(objects)
     if not conditions:
-        return [Trial(o, first_seed + k) for k in range(n) for o in objects]
-    return [Trial(o, first_seed + k, c.name, c.overrides) for k in range(n) for c in conditions for o in objects]
+        return [Trial(o, first_seed + k, kind=kind) for k in range(n) for o in objects]
+    return [Trial(o, first_seed + k, c.name, c.overrides, kind) for k in range(n) for c in conditions for o in objects]
+
+
+def report_kind(report: dict[str, Any]) -> TrialKind:
+    """The kind of the trial a report is of: its ``kind`` field, or for a report written before
+    reports carried one, a clearing task's marks (``task: clear``, a scene reference)."""
+    kind = report.get("kind")
+    if kind in TRIAL_KINDS:
+        return kind
+    legacy = report.get("task") == "clear" or parse_scene_ref(str(report.get("object_ref", ""))) is not None
+    return "clear" if legacy else "pick"
+
+
+def trial_of(report: Any) -> Trial | None:
+    """The trial a report (read back from a trial file) says it is of: its object reference, seed,
+    condition and kind (overrides are not kept in reports); None if those fields are not there."""
+    if not isinstance(report, dict) or not isinstance(report.get("object_ref"), str):
+        return None
+    if type(report.get("seed")) is not int:
+        return None
+    try:
+        return Trial(report["object_ref"], report["seed"], str(report.get("condition", "")), kind=report_kind(report))
+    except ValueError:
+        return None
 
 
 def run_trial(settings_data: dict, trial: Trial) -> dict[str, Any]:
@@ -64,8 +105,9 @@ def run_trial(settings_data: dict, trial: Trial) -> dict[str, Any]:
     from .report import build_report
 
     settings = validate_settings(settings_data)
-    if parse_scene_ref(trial.object_ref) is not None:  # a clearing scene (bench --task clear)
+    if trial.kind == "clear":  # a clearing scene (bench --task clear)
         return run_clear_trial(settings, trial.object_ref, trial.seed) | {
+            "kind": trial.kind,
             "object_ref": trial.object_ref,
             "condition": trial.condition,
         }
@@ -74,6 +116,7 @@ def run_trial(settings_data: dict, trial: Trial) -> dict[str, Any]:
     report = build_report(result, None, time.perf_counter() - t0)
     report.pop("config")
     report.pop("versions")
+    report["kind"] = trial.kind
     report["object_ref"] = trial.object_ref
     report["condition"] = trial.condition
     return thumbnails.attach(report, thumbnails.cycle_thumbnail(result, settings.report.thumbnail_px))
@@ -121,6 +164,7 @@ def failure_report(trial: Trial, reason: str, wall_s: float, trace: str | None =
     every field the summary reads; the object is named by its reference (the file's stem for a path,
     as a cycle names a user's URDF or mesh)."""
     report: dict[str, Any] = {
+        "kind": trial.kind,
         "success": False,
         "grasp_success": False,
         "place_success": False,
@@ -175,7 +219,7 @@ def load_trial(path: Path, trial: Trial) -> dict[str, Any] | None:
     seed = report["seed"]
     if report["object_ref"] != trial.object_ref or isinstance(seed, bool) or seed != trial.seed:
         return None
-    if report.get("condition", "") != trial.condition:
+    if report.get("condition", "") != trial.condition or report_kind(report) != trial.kind:
         return None
     if not all(isinstance(report[k], bool) for k in ("success", "grasp_success", "place_success")):
         return None
@@ -192,12 +236,16 @@ def load_trial(path: Path, trial: Trial) -> dict[str, Any] | None:
 
 __all__ = [
     "REPORT_KEYS",
+    "TRIAL_KINDS",
     "Results",
     "Trial",
+    "TrialKind",
     "failure_report",
     "load_trial",
+    "report_kind",
     "run_trial",
     "run_trial_safely",
+    "trial_of",
     "trials_for",
     "with_overrides",
     "write_trial",

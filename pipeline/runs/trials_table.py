@@ -21,6 +21,7 @@ from pathlib import Path
 from typing import Any
 
 from .. import atomic
+from .trial import report_kind
 
 STAGE_ORDER = ("setup", "capture", "perceive", "detect", "locate", "plan", "execute", "score", "total_wall")
 """The cycle's stages in the order they run (any other stage a report has follows, sorted)."""
@@ -81,7 +82,7 @@ def reason_kind(reason: str | None) -> str:
 
 def is_clear(report: dict[str, Any]) -> bool:
     """Whether ``report`` is a clearing scene's (a bench ``--task clear`` trial, errors included)."""
-    return report.get("task") == "clear" or str(report.get("object_ref", "")).startswith("clear:")
+    return report_kind(report) == "clear"
 
 
 def stage_columns(reports: Iterable[dict[str, Any]]) -> list[str]:

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from pipeline.runs.trial import Trial, failure_report
+from pipeline.runs.trial import Trial, TrialKind, failure_report, trial_of
 
 
 def pick(obj: str, seed: int, ok: bool = True, condition: str = "", reason: str | None = None, **kw: Any) -> dict:
@@ -43,6 +43,7 @@ def clear(seed: int, cleared: int = 3, n: int = 3, layout: str = "scattered") ->
         {"index": i + 1, "object": f"o{i}", "success": i < cleared, "timings_s": {"execute": 0.3}} for i in range(n)
     ]
     return {
+        "kind": "clear",
         "task": "clear",
         "success": ok,
         "grasp_success": cleared > 0,
@@ -69,11 +70,13 @@ def clear(seed: int, cleared: int = 3, n: int = 3, layout: str = "scattered") ->
     }
 
 
-def errored(obj: str, seed: int, condition: str = "") -> dict:
+def errored(obj: str, seed: int, condition: str = "", kind: TrialKind = "pick") -> dict:
     """The report of a trial that raised (no score, no grasp, no attempts)."""
-    return failure_report(Trial(obj, seed, condition), "error: RuntimeError: boom", 0.1, "Traceback ...")
+    return failure_report(Trial(obj, seed, condition, kind=kind), "error: RuntimeError: boom", 0.1, "Traceback ...")
 
 
 def key(r: dict) -> str:
     """The trial key of a synthetic report."""
-    return Trial(r["object_ref"], r["seed"], r.get("condition", "")).key
+    trial = trial_of(r)
+    assert trial is not None
+    return trial.key

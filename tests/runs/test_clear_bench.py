@@ -27,6 +27,31 @@ def test_scene_refs_round_trip_and_pick_refs_are_not_scenes():
     assert parse_scene_ref("pliers") is None
 
 
+def test_a_trial_kind_matches_its_reference_and_reports_carry_it(tmp_path):
+    from pipeline.runs.trial import Trial, failure_report, load_trial, report_kind, trial_of, trials_for
+
+    ref = scene_ref("packed", "primitives", 4)
+    with pytest.raises(ValueError, match="a pick trial names an object"):
+        Trial(ref, 1)
+    with pytest.raises(ValueError, match="a clear trial names a scene reference"):
+        Trial("pliers", 1, kind="clear")
+    with pytest.raises(ValueError, match="trial kind 'sort'"):
+        Trial("pliers", 1, kind="sort")  # type: ignore[arg-type]
+    trials = trials_for([ref], 2, 7, kind="clear")
+    assert [t.kind for t in trials] == ["clear", "clear"] and trials[1].seed == 8
+    report = failure_report(trials[0], "error: InputError: no room", 0.1)
+    assert report["kind"] == "clear" and report_kind(report) == "clear" and trial_of(report) == trials[0]
+    path = tmp_path / "t.json"
+    path.write_text(__import__("json").dumps(report))
+    assert load_trial(path, trials[0]) == report
+    assert load_trial(path, Trial("pliers", 7)) is None  # another trial's file is not this one's
+    # reports written before trials carried a kind: told by the clearing task's marks
+    legacy = {k: v for k, v in report.items() if k != "kind"}
+    assert report_kind(legacy) == "clear" and report_kind({"object_ref": "pliers"}) == "pick"
+    assert report_kind({"task": "clear", "object_ref": "x"}) == "clear"
+    assert trial_of({"object_ref": "pliers", "seed": True}) is None  # a bool is not a seed
+
+
 def test_percent_cleared_and_grasp_success_rate_per_layout_and_overall():
     reports = [
         _scene("scattered", 5, 5, [True] * 5),
@@ -80,7 +105,7 @@ def test_a_scene_that_raised_counts_as_a_failed_scene_of_its_layout():
     """A clearing bench whose scene raised (no objects, no picks) still has a clearing summary."""
     from pipeline.runs.trial import Trial, failure_report
 
-    failed = failure_report(Trial(scene_ref("pile", "catalog", 5), 3), "error: InputError: no room", 0.1)
+    failed = failure_report(Trial(scene_ref("pile", "catalog", 5), 3, kind="clear"), "error: InputError: no room", 0.1)
     s = summarise([_scene("pile", 5, 5, [True] * 5), failed])
     assert s["task"] == "clear" and s["overall"]["trials"] == 2 and s["overall"]["success_rate"] == 0.5
     assert s["layouts"]["pile"]["end_reasons"] == {"view clear": 1, "error: InputError: no room": 1}

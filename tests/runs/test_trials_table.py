@@ -47,7 +47,9 @@ def test_csv_loads_back_one_row_per_trial():
 
 
 def test_clearing_scenes_get_their_own_columns():
-    columns, rows = trial_rows(_items([clear(0), clear(1, cleared=1), errored("clear:pile:catalog:3", 2)]))
+    columns, rows = trial_rows(
+        _items([clear(0), clear(1, cleared=1), errored("clear:pile:catalog:3", 2, kind="clear")])
+    )
     assert columns[: len(CLEAR_COLUMNS)] == list(CLEAR_COLUMNS)
     assert rows[0]["objects"] == "o0;o1;o2" and rows[0]["success"] is True
     assert (rows[1]["n_cleared"], rows[1]["successful_picks"], rows[1]["attempts"]) == (1, 1, 3)

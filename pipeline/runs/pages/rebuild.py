@@ -34,7 +34,7 @@ def rebuild_bench(out: Path, s: ReportSettings, notify: Callable[[str], None] | 
     written (paths, trials, files skipped)."""
     from ..bench import VIDEO_DIR
     from ..summary import summarise
-    from ..trial import Trial, load_trial
+    from ..trial import Trial, load_trial, trial_of
     from .bench_page import write_bench_report
 
     previous = _json(out / "summary.json")
@@ -46,9 +46,7 @@ def rebuild_bench(out: Path, s: ReportSettings, notify: Callable[[str], None] | 
         if path.name.startswith("."):
             continue
         data = _json(path)
-        trial = None
-        if isinstance(data, dict) and isinstance(data.get("object_ref"), str) and type(data.get("seed")) is int:
-            trial = Trial(data["object_ref"], data["seed"], str(data.get("condition", "")))
+        trial = trial_of(data)
         report = load_trial(path, trial) if trial is not None and trial.key == path.stem else None
         if trial is None or report is None:
             skipped.append(path.name)
