@@ -32,8 +32,9 @@ from pathlib import Path
 
 import numpy as np
 
+from ..frames import T_from_pose
 from ..settings import RobotSettings
-from ..sim.world import T_from_pose, World
+from ..sim.world import World
 from .description import Description
 from .gripper import GripperGeometry, gripper_geometry
 from .kinematics import Kinematics
@@ -188,11 +189,11 @@ class Robot:
         if len(self.spec.finger_joints) != 2:
             return None
         first, second = self.spec.finger_joints
-        joints = self.description.urdf.joint_map
+        joints = self.description.joints
         for follower, leader in ((second, first), (first, second)):
             mimic = joints[follower].mimic
-            if mimic is not None and mimic.joint == leader:
-                return leader, follower, float(mimic.multiplier or 1.0)
+            if mimic is not None and mimic[0] == leader:
+                return leader, follower, mimic[1]
         return None
 
     def set_coupled(self, on: bool) -> None:

@@ -6,8 +6,11 @@ from the working directory, and no mesh is copied into this repository. A genera
 (:mod:`pipeline.robot.parallel_gripper`) is added to the arm's URDF on its flange link.
 
 :func:`load_description` composes and validates the URDF with yourdfpy, checks that every name in
-the spec exists, and returns a :class:`Description` holding the yourdfpy model (for forward
-kinematics and geometry) and the URDF text with absolute mesh paths (for PyBullet and Pinocchio).
+the spec exists, measures the gripper (:mod:`pipeline.robot.gripper`), and returns a
+:class:`Description`: the URDF text with absolute mesh paths (for PyBullet and Pinocchio), its
+joints, and the gripper's geometry. The result is cached on disk
+(:mod:`pipeline.robot.description_cache`): a cell started again with the same spec, URDF and code
+reads it back and never imports yourdfpy or trimesh (0.9 s of a 0.5 s pick cycle's start).
 """
 
 from __future__ import annotations
@@ -15,16 +18,20 @@ from __future__ import annotations
 import functools
 import importlib.metadata
 import io
-from dataclasses import dataclass
+from collections.abc import Mapping
+from dataclasses import asdict, dataclass
 from pathlib import Path
-
-import yourdfpy
+from typing import TYPE_CHECKING, Any
 
 from ..errors import ConfigError
 from ..resources import locate
-from . import jaw_gripper, parallel_gripper
+from . import description_cache, jaw_gripper, parallel_gripper
+from .gripper import GripperGeometry, measure
 from .spec import JawGripperSpec, ParallelGripperSpec, RobotSpec, load_spec
 from .urdf_elements import frame_inertial
+
+if TYPE_CHECKING:
+    import yourdfpy
 
 PACKAGE_PREFIX = "package://"
 WRIST_JOINTS = 2
@@ -64,20 +71,43 @@ def resolve_package_uri(uri: str, root: Path) -> str:
 
 
 @dataclass(frozen=True)
+class JointInfo:
+    """One joint of the composed URDF.
+
+    Attributes:
+        name, kind (``revolute``, ``prismatic``, ``fixed``, ...), parent and child link names.
+        lower, upper: position limits, rad or m (0 for a joint without limits).
+        velocity: the URDF's velocity limit, rad/s or m/s; None when it gives none.
+        mimic: (leader joint, multiplier) of a ``<mimic>`` joint, else None.
+    """
+
+    name: str
+    kind: str
+    parent: str
+    child: str
+    lower: float = 0.0
+    upper: float = 0.0
+    velocity: float | None = None
+    mimic: tuple[str, float] | None = None
+
+
+@dataclass(frozen=True)
 class Description:
     """A validated robot description.
 
     Attributes:
         spec: the YAML spec.
-        urdf: the yourdfpy model (kinematics and collision geometry; meshes not loaded).
-        urdf_xml: URDF text with every mesh path absolute, for PyBullet.
+        urdf_xml: URDF text with every mesh path absolute, for PyBullet and Pinocchio.
         root: the folder ``package://`` resolved to.
+        joints: every joint of the URDF by name.
+        gripper: the gripper's geometry, measured from the URDF's collision geometry.
     """
 
     spec: RobotSpec
-    urdf: yourdfpy.URDF
     urdf_xml: str
     root: Path
+    joints: Mapping[str, JointInfo]
+    gripper: GripperGeometry
 
     def disabled_collision_pairs(self) -> list[tuple[str, str]]:
         """Link pairs never checked for self-collision: the SRDF's (adjacent or never in contact) and,
@@ -107,11 +137,11 @@ class Description:
         flange = self.spec.arm.flange_link
         if not isinstance(self.spec.gripper, ParallelGripperSpec) or flange is None:
             return []
-        parent_joint = {j.child: j for j in self.urdf.robot.joints}
+        parent_joint = {j.child: j for j in self.joints.values()}
         wrist, link, moving = [flange], flange, 0
         while link in parent_joint and moving < WRIST_JOINTS:
             joint = parent_joint[link]
-            moving += joint.type != "fixed"
+            moving += joint.kind != "fixed"
             link = joint.parent
             wrist.append(link)
         gripper = [parallel_gripper.BASE_LINK, *parallel_gripper.FINGER_LINKS]
@@ -119,13 +149,43 @@ class Description:
 
     def joint_limits(self, name: str) -> tuple[float, float]:
         """(lower, upper) of a joint from the URDF, radians or metres."""
-        lim = self.urdf.joint_map[name].limit
-        return float(lim.lower), float(lim.upper)
+        joint = self.joints[name]
+        return joint.lower, joint.upper
+
+    def to_json(self) -> dict[str, Any]:
+        """What a cache entry keeps (the spec and root are the entry's key, not its content)."""
+        return {
+            "urdf_xml": self.urdf_xml,
+            "joints": [asdict(j) for j in self.joints.values()],
+            "gripper": self.gripper.to_json(),
+        }
+
+    @classmethod
+    def from_json(cls, spec: RobotSpec, root: Path, d: dict[str, Any]) -> Description:
+        """The inverse of :meth:`to_json`."""
+        joints = {}
+        for j in d["joints"]:
+            mimic = j.get("mimic")
+            joints[j["name"]] = JointInfo(**{**j, "mimic": None if mimic is None else (mimic[0], float(mimic[1]))})
+        return cls(
+            spec=spec, urdf_xml=d["urdf_xml"], root=root, joints=joints, gripper=GripperGeometry.from_json(d["gripper"])
+        )
+
+
+def urdf_model(desc: Description) -> yourdfpy.URDF:
+    """The composed URDF as a yourdfpy model (meshes not loaded), for code that walks its links."""
+    import yourdfpy
+
+    return yourdfpy.URDF.load(io.BytesIO(desc.urdf_xml.encode("utf-8")), build_collision_scene_graph=False, load_meshes=False)
 
 
 def load_description(spec: RobotSpec) -> Description:
     """Load, compose and validate the robot a spec names: the arm's URDF, with a generated gripper
-    (``gripper: kind: parallel``) added on its flange link by the mount.
+    (``gripper: kind: parallel``) added on its flange link by the mount, and measure its gripper.
+
+    A description cached for the same spec, URDF and code is read back instead
+    (:mod:`pipeline.robot.description_cache`); a fresh one is cached, and returned as read back
+    from its entry, so the two are the same to the last bit.
 
     Raises:
         ConfigError: the distribution or a file is missing, the URDF is invalid, or a name in the
@@ -135,6 +195,18 @@ def load_description(spec: RobotSpec) -> Description:
     path = arm_file(spec, root, spec.arm.urdf)
     if not path.is_file():
         raise ConfigError(f"robot {spec.name}: URDF not found: {path}")
+    key = description_cache.key(spec.model_dump_json(), root, path)
+    entry = description_cache.read(key)
+    if entry is None:
+        entry = _measured(spec, root, path).to_json()
+        description_cache.write(key, entry)
+    return Description.from_json(spec, root, entry)
+
+
+def _measured(spec: RobotSpec, root: Path, path: Path) -> Description:
+    """Compose, load and validate the URDF with yourdfpy, and measure the gripper."""
+    import yourdfpy
+
     xml = _composed_xml(spec, path)
 
     def resolve(fname: str) -> str:
@@ -159,7 +231,23 @@ def load_description(spec: RobotSpec) -> Description:
     if missing:
         raise ConfigError(f"robot {spec.name}: mesh not found: {missing[0]}")
     _check_names(spec, urdf)
-    return Description(spec=spec, urdf=urdf, urdf_xml=_xml_text(urdf), root=root)
+    gripper = measure(spec, urdf)
+    joints = {j.name: _joint_info(j) for j in urdf.robot.joints}
+    return Description(spec=spec, urdf_xml=_xml_text(urdf), root=root, joints=joints, gripper=gripper)
+
+
+def _joint_info(j: Any) -> JointInfo:
+    lim, mimic = j.limit, j.mimic
+    return JointInfo(
+        name=j.name,
+        kind=j.type,
+        parent=j.parent,
+        child=j.child,
+        lower=0.0 if lim is None or lim.lower is None else float(lim.lower),
+        upper=0.0 if lim is None or lim.upper is None else float(lim.upper),
+        velocity=None if lim is None or lim.velocity is None else float(lim.velocity),
+        mimic=None if mimic is None else (mimic.joint, float(mimic.multiplier or 1.0)),
+    )
 
 
 def _composed_xml(spec: RobotSpec, path: Path) -> bytes:
@@ -238,12 +326,14 @@ def _cached_description(path: str, mtime_ns: int, size: int) -> Description:
 __all__ = [
     "RobotSpec",
     "Description",
+    "JointInfo",
     "arm_file",
     "load_spec",
     "load_description",
     "load_robot_description",
     "resolve_package_uri",
     "share_root",
+    "urdf_model",
 ]
 
 

@@ -9,15 +9,20 @@ the TCP's z (the rubber tip of the Panda's finger).
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import asdict, dataclass
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from ..errors import ConfigError
 from ..frames import invert_T, transform_points
-from .description import Description
 from .jaw_gripper import PAD_NAME, jaw_model
-from .spec import JawGripperSpec
+from .spec import JawGripperSpec, RobotSpec
+
+if TYPE_CHECKING:  # the measurement reads a yourdfpy model; a cached description needs none
+    import yourdfpy
+
+    from .description import Description
 
 
 @dataclass(frozen=True)
@@ -53,6 +58,32 @@ class GripperGeometry:
     effort_per_n: float = 1.0
     tcp_opening_m: float = 0.0
     jaw_pad_below_m: tuple[float, ...] | None = None
+
+    def to_json(self) -> dict[str, Any]:
+        """The geometry as JSON values (floats exact: JSON keeps a float's shortest repr)."""
+
+        def plain(v: Any) -> Any:
+            if isinstance(v, (tuple, list, np.ndarray)):
+                return [plain(x) for x in v]
+            return None if v is None else float(v)
+
+        return {k: plain(v) for k, v in asdict(self).items()}
+
+    @classmethod
+    def from_json(cls, d: dict[str, Any]) -> GripperGeometry:
+        """The inverse of :meth:`to_json`; every sequence becomes a tuple of floats."""
+
+        def floats(v: Any) -> Any:
+            return None if v is None else tuple(float(x) for x in v)
+
+        table = d.get("jaw_table")
+        return cls(
+            **{k: float(v) for k, v in d.items() if k in _SCALARS},
+            finger_travel_m=floats(d["finger_travel_m"]),
+            hand_half_size_m=floats(d["hand_half_size_m"]),
+            jaw_table=None if table is None else (floats(table[0]), floats(table[1])),
+            jaw_pad_below_m=floats(d.get("jaw_pad_below_m")),
+        )
 
     @property
     def n_joints(self) -> int:
@@ -98,10 +129,20 @@ class GripperGeometry:
         return (float(opening_m) - self.tcp_opening_m) / 2.0 if self.is_jaw else 0.0
 
 
-def _pad_box(desc: Description, finger_joint: str) -> tuple[np.ndarray, np.ndarray]:
+_SCALARS = (
+    "max_opening_m",
+    "finger_width_m",
+    "tip_thickness_m",
+    "pad_length_m",
+    "pad_below_tcp_m",
+    "finger_reach_m",
+    "effort_per_n",
+    "tcp_opening_m",
+)
+
+
+def _pad_box(spec: RobotSpec, urdf: yourdfpy.URDF, finger_joint: str) -> tuple[np.ndarray, np.ndarray]:
     """The finger's pad: (8, 3) corners in the TCP frame at the current yourdfpy cfg, and its (3,) size."""
-    urdf = desc.urdf
-    spec = desc.spec
     link = urdf.joint_map[finger_joint].child
     T_tcp_finger = invert_T(urdf.get_transform(spec.tcp_link, spec.hand_link)) @ urdf.get_transform(
         link, spec.hand_link
@@ -121,12 +162,10 @@ def _pad_box(desc: Description, finger_joint: str) -> tuple[np.ndarray, np.ndarr
     return best
 
 
-def _hand_points_tcp(desc: Description) -> np.ndarray:
+def _hand_points_tcp(spec: RobotSpec, urdf: yourdfpy.URDF) -> np.ndarray:
     """(N, 3) points of the hand link's collision geometry (mesh vertices, box corners), TCP frame, m."""
     import trimesh
 
-    spec = desc.spec
-    urdf = desc.urdf
     T_tcp_hand = invert_T(urdf.get_transform(spec.tcp_link, spec.hand_link))
     out = []
     for c in urdf.link_map[spec.hand_link].collisions:
@@ -171,39 +210,28 @@ def _check_tcp(robot: str, tcp_link: str, hi: np.ndarray, lo: np.ndarray, pad_be
         raise ConfigError(f"robot {robot}: the TCP ({tcp_link}) is off the fingers: {where}")
 
 
-_MEASURED: dict[int, tuple[Description, GripperGeometry]] = {}
-"""Geometry of each description measured in this process (a description is read-only and kept per
-process; a jaw's table takes about 50 ms, and every cycle builds a Robot)."""
-MEASURED_MAX = 8
-"""Descriptions whose geometry is kept at most."""
-
-
 def gripper_geometry(desc: Description) -> GripperGeometry:
-    """Measure the gripper from the URDF (yourdfpy collision geometry), once per description.
+    """The gripper's geometry, measured when the description was loaded (:func:`measure`)."""
+    return desc.gripper
+
+
+def measure(spec: RobotSpec, urdf: yourdfpy.URDF) -> GripperGeometry:
+    """Measure the gripper from the composed URDF's collision geometry (a yourdfpy model).
 
     Raises:
         ConfigError: a finger without a collision box, or pads that do not face each other.
     """
-    hit = _MEASURED.get(id(desc))
-    if hit is not None and hit[0] is desc:
-        return hit[1]
-    geometry = _measure(desc)
-    if len(_MEASURED) >= MEASURED_MAX:
-        _MEASURED.clear()
-    _MEASURED[id(desc)] = (desc, geometry)
-    return geometry
-
-
-def _measure(desc: Description) -> GripperGeometry:
-    spec = desc.spec
     if isinstance(spec.gripper, JawGripperSpec):
-        return _jaw_geometry(desc, spec.gripper)
-    travel = tuple(desc.joint_limits(j)[1] for j in spec.finger_joints)
-    urdf = desc.urdf
+        return _jaw_geometry(spec, urdf, spec.gripper)
+    return _finger_geometry(spec, urdf)
+
+
+def _finger_geometry(spec: RobotSpec, urdf: yourdfpy.URDF) -> GripperGeometry:
+    travel = tuple(float(urdf.joint_map[j].limit.upper) for j in spec.finger_joints)
     # Both fingers at their upper limit (a <mimic> finger follows its leader inside yourdfpy).
     open_cfg = dict(zip(spec.finger_joints, travel, strict=False))
     urdf.update_cfg({j: open_cfg.get(j, 0.0) for j in urdf.actuated_joint_names})
-    pads = [_pad_box(desc, j) for j in spec.finger_joints]
+    pads = [_pad_box(spec, urdf, j) for j in spec.finger_joints]
     (c0, s0), (c1, s1) = pads
     # Inner faces along the closing axis (TCP y): the pad with the larger y is on the +y side.
     hi, lo = (c0, c1) if c0[:, 1].mean() > c1[:, 1].mean() else (c1, c0)
@@ -213,10 +241,10 @@ def _measure(desc: Description) -> GripperGeometry:
             f"robot {spec.name}: the gripper cannot open: its pads leave no gap with the finger joints at their "
             f"upper limits ({', '.join(f'{t:g}' for t in travel)} m)"
         )
-    desc.urdf.update_cfg({j: 0.0 for j in desc.urdf.actuated_joint_names})
+    urdf.update_cfg({j: 0.0 for j in urdf.actuated_joint_names})
     pad_below = float(max(c0[:, 2].max(), c1[:, 2].max()))
     _check_tcp(spec.name, spec.tcp_link, hi, lo, pad_below, float(s0[2]))
-    hand = _hand_points_tcp(desc)
+    hand = _hand_points_tcp(spec, urdf)
     return GripperGeometry(
         max_opening_m=opening,
         finger_width_m=float(s0[0]),
@@ -229,10 +257,9 @@ def _measure(desc: Description) -> GripperGeometry:
     )
 
 
-def _jaw_geometry(desc: Description, g: JawGripperSpec) -> GripperGeometry:
+def _jaw_geometry(spec: RobotSpec, urdf: yourdfpy.URDF, g: JawGripperSpec) -> GripperGeometry:
     """A jaw gripper's geometry from its pads (:class:`~pipeline.robot.jaw_gripper.JawModel`)."""
-    spec = desc.spec
-    joint = desc.urdf.joint_map[g.jaw_joint]
+    joint = urdf.joint_map[g.jaw_joint]
     model = jaw_model(g, np.asarray(joint.origin), np.asarray(joint.axis), joint.limit.lower, joint.limit.upper)
     try:
         angles, gaps = model.table()
@@ -254,7 +281,7 @@ def _jaw_geometry(desc: Description, g: JawGripperSpec) -> GripperGeometry:
     lowest = [float(transform_points(T_tcp_hand @ model.T_hand_moving(a), moving_corners)[:, 2].max()) for a in angles]
     depth = np.maximum.accumulate(np.maximum(np.asarray(lowest), float(fixed[:, 2].max())))  # gaps ascending
     pad_below = float(depth[-1])
-    hand = _hand_points_tcp(desc)
+    hand = _hand_points_tcp(spec, urdf)
     pts = np.vstack([hand, fixed, moving])
     return GripperGeometry(
         max_opening_m=float(gaps[-1]),

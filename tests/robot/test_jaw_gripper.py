@@ -8,7 +8,7 @@ import pytest
 
 from pipeline.perception.locate import GraspPose, flipped
 from pipeline.robot.arm import Robot
-from pipeline.robot.description import load_robot_description
+from pipeline.robot.description import load_robot_description, urdf_model
 from pipeline.robot.gripper import gripper_geometry
 from pipeline.robot.jaw_gripper import MAX_PAD_TILT_RAD, PAD_NAME, jaw_model
 from pipeline.settings import load_settings
@@ -20,7 +20,7 @@ SO101 = "robots/so101.yaml"
 @pytest.fixture(scope="module")
 def so101():
     desc = load_robot_description(SO101)
-    joint = desc.urdf.joint_map["gripper"]
+    joint = urdf_model(desc).joint_map["gripper"]
     model = jaw_model(
         desc.spec.gripper, np.asarray(joint.origin), np.asarray(joint.axis), joint.limit.lower, joint.limit.upper
     )
@@ -40,13 +40,14 @@ def test_the_gap_grows_with_the_jaw_angle_and_the_pads_are_parallel_where_measur
 
 def test_the_composed_urdf_has_boxes_for_the_jaws_and_a_tcp_between_them(so101):
     desc, model = so101
-    hand, jaw = desc.urdf.link_map["gripper_link"], desc.urdf.link_map["moving_jaw_so101_v1_link"]
+    urdf = urdf_model(desc)
+    hand, jaw = urdf.link_map["gripper_link"], urdf.link_map["moving_jaw_so101_v1_link"]
     for link in (hand, jaw):
         assert all(c.geometry.box is not None for c in link.collisions)  # the meshes' hulls are gone
     assert [c.name for c in jaw.collisions] == [PAD_NAME]
     assert sum(c.name == PAD_NAME for c in hand.collisions) == 1
-    assert "gripper_tcp" in desc.urdf.link_map
-    T = desc.urdf.get_transform("gripper_tcp", "gripper_link")
+    assert "gripper_tcp" in urdf.link_map
+    T = urdf.get_transform("gripper_tcp", "gripper_link")
     np.testing.assert_allclose(T, model.T_hand_tcp(desc.spec.gripper.approach_opening_m), atol=1e-7)
 
 

@@ -9,7 +9,7 @@ import pinocchio as pin
 import pytest
 
 from pipeline.frames import pose_error
-from pipeline.robot.description import load_robot_description
+from pipeline.robot.description import load_robot_description, urdf_model
 from pipeline.robot.kinematics import Kinematics
 from pipeline.settings import load_settings
 
@@ -32,8 +32,17 @@ def random_q(panda):
     return np.random.default_rng(11).uniform(kin.lower, kin.upper, size=(N_FK, kin.n))
 
 
+_MODELS: dict[str, object] = {}
+
+
+def _model(desc):
+    if desc.urdf_xml not in _MODELS:
+        _MODELS[desc.urdf_xml] = urdf_model(desc)
+    return _MODELS[desc.urdf_xml]
+
+
 def _yourdfpy_fk(desc, q: np.ndarray) -> np.ndarray:
-    spec, urdf = desc.spec, desc.urdf
+    spec, urdf = desc.spec, _model(desc)
     cfg = dict.fromkeys(urdf.actuated_joint_names, 0.0)
     cfg.update(zip(spec.arm_joints, map(float, q), strict=False))
     urdf.update_cfg(cfg)

@@ -10,9 +10,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from pipeline.camera import model_camera
 from pipeline.errors import ConfigError
 from pipeline.frames import make_T, pose_error, rot_z
-from pipeline.perception.camera import model_camera
 from pipeline.perception.locate import R_WORLD_TCP_DOWN
 from pipeline.resources import data_root
 from pipeline.robot.description import load_robot_description, load_spec, resolve_package_uri

@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 import yaml
 
+from pipeline.camera import model_camera
 from pipeline.errors import ConfigError
-from pipeline.perception.camera import model_camera
 from pipeline.resources import data_path
 from pipeline.robot import parallel_gripper
 from pipeline.robot.description import load_robot_description
