@@ -26,10 +26,10 @@ from dataclasses import dataclass
 
 import numpy as np
 from ruckig import InputParameter, Result, Ruckig, Synchronization, Trajectory
-from scipy.interpolate import CubicSpline
 
 from ..errors import PipelineError
 from ..frames import make_T, rot_z, yaw_of
+from .spline import not_a_knot
 
 IKSolver = Callable[[np.ndarray, np.ndarray], np.ndarray]
 """``ik(T_world_tcp, q_seed) -> q`` (rad); raises :class:`PlanningError` when unreachable."""
@@ -259,11 +259,7 @@ def _line_joints(
             # Warm start from the previous knot, not an extrapolation: that could overshoot a joint
             # limit and jump branches near the reach limit.
             seed = q_knots[k] = path.ik(_pose(start + s_knots[k] * delta, R_down), seed)
-        q = (
-            np.asarray(CubicSpline(s_knots, q_knots, axis=0)(s))
-            if n_knots > 2
-            else q_knots[0] + np.outer(s, q_knots[1] - q_knots[0])
-        )
+        q = not_a_knot(s_knots, q_knots, s) if n_knots > 2 else q_knots[0] + np.outer(s, q_knots[1] - q_knots[0])
         dev_m, dev_rad = _deviation(q, xs, R_down, path.fk)
         if dev_m <= path.max_deviation_m and dev_rad <= path.max_deviation_rad:
             return q
