@@ -6,7 +6,7 @@ after fusion and in one frame, the table's measured height noise and the height 
 timings per stage, limits (max reached vs allowed), log_dir, plus
 the score, the resolved config and package versions), ``camera.png``, ``binary.png``, ``grasp.png``
 (the paper's Fig. 11 view with world coordinates), ``attempt_<k>.png`` (each attempt's view, when a
-failed grasp was retried), ``trajectory.png`` and ``report.html`` (all of it on one page). The report's ``attempts`` lists every attempt
+failed grasp was retried), ``trajectory.svg`` and ``report.html`` (all of it on one page). The report's ``attempts`` lists every attempt
 (grasp, outcome, stage times) and ``first_attempt_success`` says whether the first alone succeeded.
 """
 
@@ -23,6 +23,7 @@ from ..settings import Settings
 from ..task.cycle import Attempt, CycleResult
 from . import runlog
 from .pages.run_page import write_run_page
+from .trajectory_plot import trajectory_svg
 
 
 def _grasp_json(r: CycleResult) -> dict[str, Any] | None:
@@ -186,8 +187,9 @@ def _seam_picture(r: CycleResult | Attempt, extra: tuple[str, ...]) -> np.ndarra
     )
 
 
-def trajectory_picture(r: CycleResult):
-    """Joint position/velocity/acceleration/jerk of the executed plan against the limits."""
+def trajectory_picture(r: CycleResult) -> str | None:
+    """Joint position/velocity/acceleration/jerk of the executed plan against the limits (SVG text;
+    None without an executed plan)."""
     if not r.segments or r.allowed is None:
         return None
     dt = (
@@ -203,14 +205,12 @@ def trajectory_picture(r: CycleResult):
         phases.append((s.name, start, start + len(s.t_s) * dt))
         start += len(s.t_s) * dt
     limits = {"velocity": r.allowed.velocity, "acceleration": r.allowed.acceleration, "jerk": r.allowed.jerk}
-    return runlog.plot_trajectory(t, q, qd, qdd, jerk, limits, r.joint_names, phases)
+    return trajectory_svg(t, (q, qd, qdd, jerk), limits, r.joint_names, phases)
 
 
 def write_run(r: CycleResult, folder: Path, wall_s: float) -> dict[str, Any]:
     """Write the pictures, then ``report.json`` (atomically), then ``report.html`` (the folder at a
     glance, :mod:`pipeline.runs.pages.run_page`; a ``video.mp4`` must already be there); returns the report."""
-    import matplotlib.pyplot as plt
-
     folder = Path(folder)
     if r.frame is not None:
         atomic.write_image(folder / "camera.png", r.frame.bgr)
@@ -224,10 +224,9 @@ def write_run(r: CycleResult, folder: Path, wall_s: float) -> dict[str, Any]:
             view = grasp_picture(a)
             if view is not None:
                 atomic.write_image(folder / f"attempt_{a.index}.png", view)
-    fig = trajectory_picture(r)
-    if fig is not None:
-        atomic.write_figure(folder / "trajectory.png", fig)
-        plt.close(fig)
+    svg = trajectory_picture(r)
+    if svg is not None:
+        atomic.write_text(folder / "trajectory.svg", svg)
     report = build_report(r, folder, wall_s)
     runlog.write_report(folder, report)
     write_run_page(folder, report, r.settings.report.video_embed_max_mb)

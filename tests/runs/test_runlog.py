@@ -10,7 +10,6 @@ import re
 import numpy as np
 import pytest
 
-from pipeline import atomic
 from pipeline.frames import make_T
 from pipeline.runs import runlog
 from pipeline.runs.report import build_report
@@ -200,20 +199,3 @@ def test_a_report_that_cannot_be_serialised_leaves_the_previous_one(settings, tm
         runlog.write_report(tmp_path, {"success": object()})
     assert json.loads(path.read_text()) == {"success": True}
     assert [p.name for p in tmp_path.iterdir()] == ["report.json"]
-
-
-def test_trajectory_plot_has_four_panels_and_is_written(tmp_path):
-    import matplotlib.pyplot as plt
-
-    n, dof = 50, 3
-    t = np.arange(n) / 240
-    q = np.sin(np.outer(t, [1.0, 2.0, 3.0]))
-    lim = {"velocity": np.ones(dof), "acceleration": np.ones(dof) * 10, "jerk": np.ones(dof) * 100}
-    fig = runlog.plot_trajectory(t, q, q, q, q, lim, ["a", "b", "c"], [("approach", 0.0, 0.1), ("hold", 0.1, 0.2)])
-    try:
-        assert len(fig.axes) == 4
-        assert "max" in fig.axes[1].get_title(loc="right")
-        path = atomic.write_figure(tmp_path / "trajectory.png", fig, dpi=40)
-    finally:
-        plt.close(fig)
-    assert path.read_bytes()[:4] == b"\x89PNG"

@@ -175,6 +175,11 @@ def failures_section(items: Sequence[Item], what: str) -> str:
     )
 
 
+STAGE_CHART_MIN_SAMPLES = 5
+"""Fewer values per stage than this: the stage times as a table alone (a box plot of one to four
+values says nothing the table does not, and drawing it costs a one-trial bench 0.15 s)."""
+
+
 def stages_section(stage_s: dict[str, list[float]], what: str) -> str:
     stage_ms = {k: [1000.0 * x for x in v] for k, v in stage_s.items() if v}
     if not stage_ms:
@@ -184,9 +189,10 @@ def stages_section(stage_s: dict[str, list[float]], what: str) -> str:
         q = statistics.quantiles(v, n=10, method="inclusive") if len(v) > 1 else [v[0]] * 9
         rows.append([h.esc(k), str(len(v)), fmt(q[0], 1), fmt(statistics.median(v), 1), fmt(q[-1], 1), fmt(max(v), 1)])
     title = f"Stage times per {what}"
+    enough = max(len(v) for v in stage_ms.values()) >= STAGE_CHART_MIN_SAMPLES
     return h.section(
         title,
-        h.figure(report_plots.stage_chart(stage_ms, title), title),
+        h.figure(report_plots.stage_chart(stage_ms, title), title) if enough else "",
         h.table(["stage", "n", "p10 ms", "median ms", "p90 ms", "max ms"], rows, text_columns=(0,)),
         anchor="stages",
     )

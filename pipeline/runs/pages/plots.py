@@ -1,4 +1,4 @@
-"""The plots of report.html, drawn with matplotlib (Agg) and returned as SVG bytes.
+"""The plots of report.html, drawn with matplotlib (Agg, imported when the first is drawn) and returned as SVG bytes.
 
 Text stays text in the SVG (``svg.fonttype: none``: the browser draws it in a local sans-serif font,
 nothing is fetched), and the SVG's ids are salted by a fixed string so the same data gives the same
@@ -9,8 +9,6 @@ from __future__ import annotations
 
 import io
 from collections.abc import Mapping, Sequence
-
-from matplotlib.ticker import FuncFormatter
 
 from .rates import CONFIDENCE, Rate
 
@@ -33,21 +31,18 @@ FIRST_COLOR = "#d9822b"
 SVG_SALT = "pickdemo-report"
 
 
-def _pyplot():
-    import matplotlib
+def _figure(**kwargs):
+    """A matplotlib Figure (the object API: no pyplot, no global figure list, 0.15 s less to import)."""
+    from matplotlib.figure import Figure
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt
+    return Figure(**kwargs)
 
 
 def load() -> None:
-    """Import pyplot (Agg), its SVG backend and its font now: a bench calls this before its trials,
-    so that writing the page after a Ctrl-C does not wait for them (about 0.4 s; the forked workers
-    share the loaded modules)."""
-    plt = _pyplot()
-    fig = plt.figure(figsize=(1, 1))
+    """Import matplotlib, its SVG backend and its font now (about 0.4 s): a bench calls this while
+    its first trials run, so that the import hides behind them and writing the page after a Ctrl-C
+    does not wait for it."""
+    fig = _figure(figsize=(1, 1))
     fig.text(0.5, 0.5, "0")
     _svg(fig)
 
@@ -59,11 +54,11 @@ def _margins(fig, left_in: float, bottom_in: float = BOTTOM_IN, top_in: float = 
 
 
 def _svg(fig) -> bytes:
-    plt = _pyplot()
+    import matplotlib
+
     buf = io.BytesIO()
-    with plt.rc_context({"svg.fonttype": "none", "svg.hashsalt": SVG_SALT}):
+    with matplotlib.rc_context({"svg.fonttype": "none", "svg.hashsalt": SVG_SALT}):
         fig.savefig(buf, format="svg", metadata={"Date": None})
-    plt.close(fig)
     return buf.getvalue()
 
 
@@ -79,13 +74,13 @@ def rate_chart(labels: Sequence[str], final: Sequence[Rate], first: Sequence[Rat
     """Success per group (one row each, top to bottom in the given order): final success as filled
     dots and first-attempt success (if given) as hollow ones, each with its Wilson interval. More than
     :data:`MAX_GROUPS_PLOTTED` groups: the lowest final rates only (the title says so)."""
-    plt = _pyplot()
     idx = list(range(len(labels)))
     if len(idx) > MAX_GROUPS_PLOTTED:
         idx = sorted(sorted(idx, key=lambda i: (final[i].value or 0.0, i))[:MAX_GROUPS_PLOTTED])
         title += f" (the {MAX_GROUPS_PLOTTED} lowest of {len(labels)})"
     height = max(MIN_HEIGHT_IN, ROW_HEIGHT_IN * len(idx) * (2 if first else 1) + 1.2)
-    fig, ax = plt.subplots(figsize=(FIGURE_WIDTH_IN, height))
+    fig = _figure(figsize=(FIGURE_WIDTH_IN, height))
+    ax = fig.subplots()
     ys = list(range(len(idx)))[::-1]
     offset = 0.18 if first else 0.0
     v, err = _errors([final[i] for i in idx])
@@ -117,9 +112,11 @@ def rate_chart(labels: Sequence[str], final: Sequence[Rate], first: Sequence[Rat
 def stage_chart(stage_ms: dict[str, list[float]], title: str) -> bytes:
     """Box plots of the wall time per stage (ms, log scale), one row per stage in the given order;
     whiskers at 1.5 IQR, outliers as dots, the median written beside each box."""
-    plt = _pyplot()
+    from matplotlib.ticker import FuncFormatter
+
     names = [k for k, v in stage_ms.items() if v]
-    fig, ax = plt.subplots(figsize=(FIGURE_WIDTH_IN, max(MIN_HEIGHT_IN, ROW_HEIGHT_IN * 1.6 * len(names) + 1.0)))
+    fig = _figure(figsize=(FIGURE_WIDTH_IN, max(MIN_HEIGHT_IN, ROW_HEIGHT_IN * 1.6 * len(names) + 1.0)))
+    ax = fig.subplots()
     data = [[max(x, 1e-3) for x in stage_ms[k]] for k in names][::-1]
     ax.boxplot(data, orientation="horizontal", widths=0.6, flierprops={"markersize": 3, "alpha": 0.5})
     ax.set_yticks(range(1, len(names) + 1), names[::-1], fontsize=8)
@@ -141,8 +138,8 @@ def grade_chart(
 ) -> bytes:
     """The paper's Fig. 21 with pick success added: median detection time, median n (candidates of
     step 12) and pick success (Wilson interval) against Grade, one panel each, Grade on a log axis."""
-    plt = _pyplot()
-    fig, axes = plt.subplots(1, 3, figsize=(FIGURE_WIDTH_IN * 1.2, 3.0))
+    fig = _figure(figsize=(FIGURE_WIDTH_IN * 1.2, 3.0))
+    axes = fig.subplots(1, 3)
     order = sorted(range(len(grades)), key=lambda i: grades[i])
     g = [grades[i] for i in order]
 
@@ -173,8 +170,8 @@ def sweep_chart(key: str, values: Sequence[float], curves: Mapping[str, Sequence
     """Success against one setting's value (a noise curve): one line per named rate (e.g. picked
     and placed, first attempt; objects cleared, picks succeeded), each point with its Wilson
     interval, the values in increasing order on a linear axis."""
-    plt = _pyplot()
-    fig, ax = plt.subplots(figsize=(FIGURE_WIDTH_IN, 3.2))
+    fig = _figure(figsize=(FIGURE_WIDTH_IN, 3.2))
+    ax = fig.subplots()
     order = sorted(range(len(values)), key=lambda i: values[i])
     x = [values[i] for i in order]
     for k, (name, rates) in enumerate(curves.items()):

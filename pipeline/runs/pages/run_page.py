@@ -4,7 +4,7 @@ The page is built from what the folder holds, after its pictures and ``report.js
 (:func:`write_run_page`): the outcome, the key figures of the report (grasp in pixels and in the
 world, the score, the limits, the wall time per stage; for a clearing run the objects cleared and
 every pick), each attempt of a retried cycle, the pictures (``camera.png``, ``binary.png``,
-``grasp.png``, ``attempt_<k>.png``, ``trajectory.png``; ``picks.png`` of a clearing run) and
+``grasp.png``, ``attempt_<k>.png``, ``trajectory.svg``; ``picks.png`` of a clearing run) and
 ``video.mp4`` when ``--video`` was given (embedded up to ``report.video_embed_max_mb``, else linked).
 Self-contained like the bench's page (:mod:`pipeline.runs.pages.html`).
 """
@@ -26,7 +26,7 @@ PICTURES = (
     ("binary.png", "the binarized work image (the paper's imHN)"),
     ("grasp.png", "the detection (the paper's Fig. 11) with the grasp's world coordinates"),
     ("picks.png", "every pick's detection on the scene (red: the chosen box; blue: every candidate)"),
-    ("trajectory.png", "joint position, velocity, acceleration and jerk against their limits"),
+    ("trajectory.svg", "joint position, velocity, acceleration and jerk against their limits"),
 )
 """The run folder's pictures in page order, with their captions (attempt_<k>.png follow grasp.png)."""
 ATTEMPT = re.compile(r"attempt_(\d+)\.png")
@@ -153,6 +153,10 @@ def _picks(r: dict[str, Any]) -> str:
     )
 
 
+def _mime(name: str) -> str:
+    return "image/svg+xml" if name.endswith(".svg") else "image/png"
+
+
 def _picture_names(folder: Path) -> list[tuple[str, str]]:
     numbered = {int(m.group(1)): p.name for p in folder.glob("attempt_*.png") if (m := ATTEMPT.fullmatch(p.name))}
     out = []
@@ -178,7 +182,7 @@ def run_page(folder: Path, report: dict[str, Any], video_embed_max_mb: float) ->
     pictures = []
     for name, caption in _picture_names(folder):
         pictures.append(
-            f"<figure>{h.image((folder / name).read_bytes(), caption)}<figcaption>{h.esc(name)}: {h.esc(caption)}</figcaption></figure>"
+            f"<figure>{h.image((folder / name).read_bytes(), caption, _mime(name))}<figcaption>{h.esc(name)}: {h.esc(caption)}</figcaption></figure>"
         )
     if pictures:
         body.append(h.section("Pictures", f'<div class="pictures">{"".join(pictures)}</div>', anchor="pictures"))

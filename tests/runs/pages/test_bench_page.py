@@ -12,7 +12,7 @@ import pytest
 from pipeline.errors import InputError
 from pipeline.runs.bench_videos import BenchVideo
 from pipeline.runs.pages.bench_page import bench_page, write_bench_report
-from pipeline.runs.pages.bench_sections import gallery_selection, grid_key
+from pipeline.runs.pages.bench_sections import STAGE_CHART_MIN_SAMPLES, gallery_selection, grid_key
 from pipeline.runs.summary import summarise
 
 from ..report_data import clear, errored, key, pick
@@ -130,7 +130,7 @@ def test_a_missing_picture_is_a_tile_without_image(tmp_path, settings):
 
 
 def test_the_page_is_self_contained(tmp_path, settings):
-    reports = [pick("a", s, ok=s != 1) for s in range(3)]
+    reports = [pick("a", s, ok=s != 1) for s in range(STAGE_CHART_MIN_SAMPLES + 1)]  # enough for the stage chart
     for r in reports:
         _png(tmp_path / "trials" / f"{key(r)}.png")
     video = tmp_path / "videos" / "a_1.mp4"
@@ -138,7 +138,7 @@ def test_the_page_is_self_contained(tmp_path, settings):
     video.write_bytes(b"\x00\x00\x00\x18ftypmp42 not really a video")
     page = _page(tmp_path, reports, settings.report, [BenchVideo("a_1", video, False, False, "object not lifted")])
     srcs = re.findall(r'src="([^"]*)"', page)
-    assert len(srcs) >= 3 + 2 + 1  # thumbnails, plots, the video
+    assert len(srcs) >= len(reports) + 2 + 1  # thumbnails, plots, the video
     assert all(
         s.startswith(("data:image/png;base64,", "data:image/svg+xml;base64,", "data:video/mp4;base64,")) for s in srcs
     )
@@ -156,7 +156,7 @@ def test_a_large_video_is_linked_beside_the_page(tmp_path, settings):
 
 
 def test_clearing_bench_page(tmp_path, settings):
-    reports = [clear(0), clear(1, cleared=1), errored("clear:scattered:catalog:3", 2)]
+    reports = [clear(0), clear(1, cleared=1), errored("clear:scattered:catalog:3", 2, kind="clear")]
     page = _page(tmp_path, reports, settings.report)
     assert "Clearing per layout" in page and "Stage times per pick" in page and "Every scene" in page
     assert "4 / 6 = 67 %" in page  # objects cleared over the two real scenes
@@ -192,3 +192,15 @@ def test_tile_labels_wrap_at_underscores_and_the_rate_is_in_cycles(tmp_path, set
     page = bench_page(items, summary, tmp_path, settings.report, ())
     assert "<div>scissors_<wbr>open_<wbr>14001</div>" in page  # never broken inside a word
     assert "120.0 cycles per minute" in page and "trials per minute" not in page
+
+
+def test_stage_times_are_box_plots_from_five_trials_and_a_table_alone_below(tmp_path, settings):
+    def stages(page: str) -> str:
+        found = re.search(r'<section id="stages">.*?</section>', page, re.S)
+        assert found is not None
+        return found.group(0)
+
+    few = stages(_page(tmp_path, [pick("a", s) for s in range(4)], settings.report))
+    many = stages(_page(tmp_path, [pick("a", s) for s in range(5)], settings.report))
+    assert "<table" in few and "<img" not in few and "<svg" not in few
+    assert "<table" in many and ("<img" in many or "<svg" in many)

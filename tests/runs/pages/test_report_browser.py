@@ -123,7 +123,10 @@ def test_bench_report_in_chromium(browser, bench_dir):
         _check_pictures_and_video(page)
         tiles = page.evaluate("() => document.querySelectorAll('.gallery .tile img').length")
         assert tiles == len(BENCH_OBJECTS) * BENCH_SEEDS  # every trial has its overlay (under the caps)
-        assert page.evaluate("() => document.querySelectorAll('#stages img, #objects img').length") == 2
+        assert page.evaluate("() => document.querySelectorAll('#objects img').length") == 1
+        # four trials: the stage times are a table, without a box plot (STAGE_CHART_MIN_SAMPLES)
+        assert page.evaluate("() => document.querySelectorAll('#stages img').length") == 0
+        assert page.evaluate("() => document.querySelectorAll('#stages table').length") == 1
     finally:
         page.close()
     assert errors == []

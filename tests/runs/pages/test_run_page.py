@@ -15,17 +15,22 @@ from ..report_data import clear, pick
 
 def _folder(tmp_path, names):
     for n in names:
-        cv2.imwrite(str(tmp_path / n), np.full((10, 12, 3), 128, np.uint8))
+        if n.endswith(".svg"):
+            (tmp_path / n).write_text('<svg xmlns="http://www.w3.org/2000/svg" width="12" height="10"/>')
+        else:
+            cv2.imwrite(str(tmp_path / n), np.full((10, 12, 3), 128, np.uint8))
     return tmp_path
 
 
 def test_pictures_in_order_with_attempts_after_the_grasp(tmp_path):
     folder = _folder(
-        tmp_path, ["trajectory.png", "camera.png", "grasp.png", "attempt_2.png", "attempt_1.png", "attempt_10.png"]
+        tmp_path, ["trajectory.svg", "camera.png", "grasp.png", "attempt_2.png", "attempt_1.png", "attempt_10.png"]
     )
     report = pick("pliers", 7, ok=True, first=False) | {"faults": ["nudge"]}
     page = run_page(folder, report, 16)
-    alts = [html.unescape(a) for a in re.findall(r'<img src="data:image/png;base64,[^"]+" alt="([^"]+)"', page)]
+    alts = [
+        html.unescape(a) for a in re.findall(r'<img src="data:image/(?:png|svg\+xml);base64,[^"]+" alt="([^"]+)"', page)
+    ]
     assert alts[0] == "what the camera saw" and alts[-1].startswith("joint position")
     assert [a for a in alts if a.startswith("attempt")] == [
         "attempt 1's detection",
