@@ -12,6 +12,9 @@ $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
 	$(BIN)/python -m pip install --quiet -e '.[dev]'
+	@# An editable install leaves compiling to the first import, which PYTHONDONTWRITEBYTECODE
+	@# turns off: every start would compile the package again (0.15 s).
+	$(BIN)/python -m compileall -q pipeline tools
 	touch $(STAMP)
 
 install: $(STAMP)

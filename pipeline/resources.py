@@ -36,7 +36,8 @@ MARKER = ("configs", "default.yaml")
 """A file every data root holds."""
 
 CACHE_ENV = "PICKDEMO_CACHE_DIR"
-"""Environment variable naming the folder for generated object files (overrides :func:`cache_root`)."""
+"""Environment variable naming the folder for generated files (overrides :func:`cache_root` and
+:func:`robot_cache_root`)."""
 
 _CHECKOUT = Path(__file__).resolve().parent.parent
 
@@ -123,6 +124,24 @@ def cache_root() -> Path:
         return Path(env).expanduser()
     if in_checkout():
         return _CHECKOUT / "objects" / "build"
+    return _user_cache()
+
+
+def robot_cache_root() -> Path:
+    """Folder for measured robot descriptions (:mod:`pipeline.robot.description_cache`).
+
+    ``$PICKDEMO_CACHE_DIR/robots`` if set; in a checkout ``robots/build/`` (git-ignored, beside the
+    specs); for an installed package ``robots/`` in the user cache.
+    """
+    env = os.environ.get(CACHE_ENV)
+    if env:
+        return Path(env).expanduser() / "robots"
+    if in_checkout():
+        return _CHECKOUT / "robots" / "build"
+    return _user_cache() / "robots"
+
+
+def _user_cache() -> Path:
     base = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
     return Path(base) / "pickdemo"
 

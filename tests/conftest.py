@@ -9,12 +9,20 @@
 
 from __future__ import annotations
 
+import signal
+
 import numpy as np
 import pytest
 
 from pipeline.motion.execution import ExecutionLog, Phase, UnwantedContact
 from pipeline.motion.planning import Limits, Segment
 from pipeline.settings import DetectorSettings, Settings, TaskSettings, load_settings
+
+# A suite started in the background (``make test &``, ``nohup``, some CI runners) inherits SIGINT
+# ignored, and so would every process it starts: the Ctrl-C tests need Python's own handler, which
+# a child then gets too (a handler, unlike "ignore", is reset to the default across exec).
+if signal.getsignal(signal.SIGINT) is signal.SIG_IGN:
+    signal.signal(signal.SIGINT, signal.default_int_handler)
 
 
 @pytest.fixture

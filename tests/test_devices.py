@@ -6,9 +6,9 @@ import math
 
 import pytest
 
+from pipeline.camera import rig_camera
 from pipeline.devices import COLOUR_STREAMS
 from pipeline.errors import ConfigError
-from pipeline.perception.camera import rig_camera
 from pipeline.settings import load_settings
 
 

@@ -67,7 +67,7 @@ def test_every_path_and_module_a_page_names_exists(doc: Path):
     text = doc.read_text()
     missing = []
     for path in set(PATH_PATTERN.findall(text)):
-        if "<" in path or "*" in path or path.startswith("objects/build") or path.endswith("/_data"):
+        if "<" in path or "*" in path or path.startswith(("objects/build", "robots/build")) or path.endswith("/_data"):
             continue
         if re.match(r"robots/\w+_description/", path):  # inside example-robot-data's share, not this repository
             continue

@@ -169,7 +169,7 @@ def test_known_upward_edges_are_still_there_and_no_others_from_objects():
         assert GRAPH[src].get(dst) == mods, (
             f"{src} -> {dst}: now {sorted(GRAPH[src].get(dst, ()))}; update UPWARD_EDGES_TODO"
         )
-    below = SHARED | {"detector", "sim", "perception", "robot"}
+    below = SHARED | {"camera", "detector", "sim", "perception", "robot"}
     assert set(GRAPH["objects"]) - {dst for _, dst in UPWARD_EDGES_TODO} <= below, {
         k: sorted(v) for k, v in GRAPH["objects"].items() if k not in below
     }
@@ -260,3 +260,11 @@ def test_the_detector_and_the_stage_packages_load_without_pybullet():
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
     assert out.strip() == "[]"
+
+
+def test_the_camera_model_is_a_base_module_below_sim_and_perception():
+    """sim/ renders through the camera model and perception/ deprojects with it; neither reaches into
+    the other for it (the model imports only the base modules and the device presets)."""
+    camera = SCAN["pipeline.camera"][0]
+    assert {_node(m) for m in camera} <= BASE | {"devices"}, sorted(camera)
+    assert "perception" not in GRAPH["sim"], {k: sorted(v) for k, v in GRAPH["sim"].items()}

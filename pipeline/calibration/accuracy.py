@@ -1,7 +1,7 @@
 """The pixel-to-world calibration check, against the simulator's ground truth.
 
 Three measurements, each compared with the camera model the pipeline trusts (``camera`` section,
-:func:`pipeline.perception.camera.model_camera`) and, to check the method itself, with the mounted camera
+:func:`pipeline.camera.model_camera`) and, to check the method itself, with the mounted camera
 (``scene.camera``, ground truth):
 
 1. **Camera calibration.** A checkerboard on a thin textured box is rendered in several poses
@@ -27,9 +27,9 @@ from typing import Any
 import cv2
 import numpy as np
 
+from ..camera import PinholeCamera, model_camera
 from ..errors import ConfigError
 from ..frames import invert_T, make_T, pose_error, rot_z, transform_points
-from ..perception.camera import PinholeCamera, model_camera
 from ..perception.fusion import fuse
 from ..perception.locate import R_WORLD_TCP_DOWN
 from ..robot.arm import Robot

@@ -155,8 +155,8 @@ def _build(args, settings) -> int:
 
 
 def _check(args, settings) -> int:
+    from ..objects.checks import new_world, robot_hand, verify
     from ..objects.source import resolve
-    from ..objects.verify import new_world, robot_hand, verify
 
     t0 = time.perf_counter()
     hand = robot_hand(settings)
@@ -217,7 +217,7 @@ def _print_table(reports) -> None:
 
 def _write_sheet(assets, settings, out: Path):
     """Lay each asset under the camera, detect, and write the contact sheet to ``out``; the entries."""
-    from ..objects.verify import new_world
+    from ..objects.checks import new_world
     from ..runs.sheet import capture_detections, contact_sheet
 
     with new_world(settings) as world:

@@ -30,8 +30,8 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
+from ..camera import RGBDFrame, model_camera
 from ..errors import InputError
-from ..perception.camera import RGBDFrame, model_camera
 from ..perception.locate import locate_uv
 from ..perception.segmentation import SceneMask
 from ..robot.description import load_robot_description

@@ -24,14 +24,17 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
-import trimesh
 from shapely.geometry import Point, Polygon
 
 from .mesh import BULLET_MESH_MARGIN_M
 from .primitive_shapes import COLLISION_SEGMENTS, LYING_RPY_RAD, VISUAL_SEGMENTS, ring_hull
 from .profiles import QUAD_SEGS
+
+if TYPE_CHECKING:
+    import trimesh
 
 # --- sizes of real containers, metres and kilograms --------------------------------------------------
 #: Widest section seen from above that the Panda's 80 mm opening still takes with clearance, m.
@@ -143,6 +146,8 @@ class RevolvedShape:
 
 
 def _revolved_visual(rz: list[tuple[float, float]]) -> trimesh.Trimesh:
+    import trimesh
+
     line = np.array([(0.0, rz[0][1]), *rz, (0.0, rz[-1][1])])
     return trimesh.creation.revolve(line, sections=VISUAL_SEGMENTS)
 
@@ -168,6 +173,8 @@ def _pieces(rz: list[tuple[float, float]]) -> tuple[trimesh.Trimesh, ...]:
 
 def revolved_shape(kind: str, d: dict[str, float], lying: bool) -> RevolvedShape:
     """The geometry of a bottle or tub (``lying``: axis along x, else standing on its base)."""
+    import trimesh
+
     rz = profile_rz(kind, d)
     visual, pieces = _revolved_visual(rz), _pieces(rz)
     zc = float(visual.center_mass[2])  # on the axis

@@ -14,14 +14,17 @@ of them. That takes many convex pieces, and their contact points, off every ring
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 import shapely
-import trimesh
 from shapely.geometry import MultiPolygon, Polygon
 
 from .decompose import convex_pieces
 from .profiles import PRECISION_M, Profile
+
+if TYPE_CHECKING:  # trimesh (0.5 s to import) loads only when an object is built
+    import trimesh
 
 #: PyBullet pads every convex hull it loads from a URDF mesh by this collision margin, metres
 #: (``gUrdfDefaultCollisionMargin``: an unshrunk plate would rest that far above the table, and
@@ -94,6 +97,8 @@ class ObjectMeshes:
 
 
 def _prism(poly: Polygon, thickness_m: float) -> trimesh.Trimesh:
+    import trimesh
+
     mesh = trimesh.creation.extrude_polygon(poly, thickness_m)
     mesh.apply_translation((0.0, 0.0, -thickness_m / 2))
     return mesh
@@ -230,6 +235,8 @@ def extrude(profile: Profile, thickness_m: float, margin_m: float = BULLET_MESH_
     Raises:
         ValueError: the plate is too thin, or the profile too narrow everywhere, for the margin.
     """
+    import trimesh
+
     core_thickness = thickness_m - 2 * margin_m
     if core_thickness <= 0:
         raise ValueError(f"thickness {thickness_m} m leaves no collision core inside the {margin_m} m margin")
@@ -246,6 +253,8 @@ def extrude(profile: Profile, thickness_m: float, margin_m: float = BULLET_MESH_
 
 def mass_properties(mesh: trimesh.Trimesh, density_kg_m3: float) -> MassProperties:
     """Mass, centre of mass and inertia about it of a watertight mesh of uniform density."""
+    import trimesh
+
     props = trimesh.triangles.mass_properties(mesh.triangles, density=density_kg_m3)
     return MassProperties(
         mass_kg=float(props.mass),
@@ -269,6 +278,8 @@ def obj_text(meshes: tuple[trimesh.Trimesh, ...], names: tuple[str, ...] | None 
 
 def read_obj_groups(text: str) -> list[trimesh.Trimesh]:
     """Parse OBJ text written by :func:`obj_text` back into one mesh per ``o`` group."""
+    import trimesh
+
     vertices: list[tuple[float, float, float]] = []
     groups: list[list[tuple[int, int, int]]] = []
     for line in text.splitlines():

@@ -20,9 +20,9 @@ import numpy as np
 from shapely import affinity
 from shapely.geometry import Polygon, box
 
+from ..camera import PinholeCamera
 from ..errors import InputError
 from ..frames import make_T, rot_z
-from ..perception.camera import PinholeCamera
 from ..settings import ObjectsSettings, SceneSettings
 
 

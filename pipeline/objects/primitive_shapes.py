@@ -21,7 +21,6 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 import shapely
-import trimesh
 from shapely import affinity
 from shapely.geometry import LineString, Point, Polygon, box
 
@@ -30,6 +29,8 @@ from .profiles import QUAD_SEGS, Profile
 from .urdf import Geometry, box_geometry
 
 if TYPE_CHECKING:
+    import trimesh
+
     from .primitives import PrimitiveSpec
 
 #: Sides of the visual meshes of cylinders and capsules, and of their collision hulls (multiples of
@@ -63,6 +64,8 @@ class Shape:
 def ring_hull(radius_m: float, z_m: np.ndarray, scale: np.ndarray, sides: int) -> trimesh.Trimesh:
     """Convex hull of rings about z of ``sides`` vertices each, a flat side facing +x: ring k at
     height ``z_m[k]`` with vertex radius ``radius_m * scale[k]`` (metres)."""
+    import trimesh
+
     a = (2 * np.arange(sides) + 1) * math.pi / sides
     ring = np.column_stack([np.cos(a), np.sin(a)]) * radius_m
     points = [np.column_stack([ring * k, np.full(sides, z)]) for z, k in zip(z_m, scale, strict=False)]
@@ -101,11 +104,15 @@ def round_meshes(radius_m: float, length_m: float, capped: bool) -> tuple[trimes
 
 def _lying(mesh: trimesh.Trimesh) -> trimesh.Trimesh:
     """``mesh`` (axis along z) turned by :data:`LYING_RPY_RAD`: axis along x, its +x side down."""
+    import trimesh
+
     mesh.apply_transform(trimesh.transformations.euler_matrix(*LYING_RPY_RAD, axes="sxyz"))
     return mesh
 
 
 def _box(spec: PrimitiveSpec) -> Shape:
+    import trimesh
+
     size = (spec.dim("size_x_m"), spec.dim("size_y_m"), spec.dim("size_z_m"))
     footprint = box(-size[0] / 2, -size[1] / 2, size[0] / 2, size[1] / 2)
     return Shape(trimesh.creation.box(extents=size), box_geometry(size), footprint)

@@ -43,7 +43,8 @@ from shapely.geometry import Point, Polygon, box
 
 from ..errors import InputError
 from ..frames import make_T
-from ..settings import ASSET_SOURCES, LAYOUTS, ClearSettings, ObjectsSettings, SceneSettings, Settings
+from ..settings import ASSET_SOURCES, LAYOUTS, ClearSettings, ObjectsSettings, Settings
+from ..sim.settling import settle_all
 from ..sim.world import World
 from . import catalog, primitives
 from .asset import ObjectAsset
@@ -302,24 +303,6 @@ def _pile_pose(item: _Loaded, centre, rng, clear: ClearSettings, bin_: Polygon) 
     return None
 
 
-def settle_all(world: World, body_ids: Sequence[int], scene: SceneSettings, max_s: float) -> int:
-    """Step until every body has been at rest (``scene.sleep_speed_m_s`` / ``sleep_spin_rad_s``) for
-    ``scene.sleep_after_steps`` steps, at most ``max_s``; then they sleep (``scene.sleep_at_rest``)
-    until touched. The steps taken."""
-    still = 0
-    n_max = world.steps_for(max_s)
-    for n in range(1, n_max + 1):
-        world.step()
-        resting = all(world.slower_than(b, scene.sleep_speed_m_s, scene.sleep_spin_rad_s) for b in body_ids)
-        still = still + 1 if resting else 0
-        if still >= scene.sleep_after_steps:
-            if scene.sleep_at_rest:
-                for b in body_ids:
-                    world.put_to_sleep(b)
-            return n
-    return n_max
-
-
 def _spawned(item: _Loaded, pose: TablePose) -> SpawnedObject:
     return SpawnedObject(
         body_id=item.body_id,
@@ -448,4 +431,4 @@ def spawn_scene(
     return SceneObjects(objects=tuple(spawned), layout=layout)
 
 
-__all__ = ["Bin", "SceneObjects", "add_bin", "bin_outline", "check_bin", "draw_assets", "settle_all", "spawn_scene"]
+__all__ = ["Bin", "SceneObjects", "add_bin", "bin_outline", "check_bin", "draw_assets", "spawn_scene"]

@@ -13,9 +13,9 @@ from __future__ import annotations
 import hashlib
 import json
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
-import trimesh
 
 from .. import atomic
 from ..errors import InputError
@@ -27,6 +27,9 @@ from .cache import COLLISION_FILE, HASH_CHARS, META_FILE, VISUAL_FILE, build, in
 from .mesh import mass_properties, obj_text
 from .spec import BUILDER_VERSION, DEFAULT_RESTITUTION, DEFAULT_ROLLING_FRICTION, DEFAULT_SPINNING_FRICTION, load_spec
 from .urdf import Contact, urdf_text, validate_urdf
+
+if TYPE_CHECKING:
+    import trimesh
 
 URDF_SUFFIXES = (".urdf",)
 MESH_SUFFIXES = (".obj", ".stl")
@@ -92,6 +95,8 @@ def user_urdf(path: Path) -> ObjectAsset:
 
 
 def _load_mesh(path: Path, scale: float) -> trimesh.Trimesh:
+    import trimesh
+
     try:
         mesh = trimesh.load(path, force="mesh", process=True)
     except Exception as exc:  # trimesh raises many types for unreadable files
@@ -110,6 +115,8 @@ def user_mesh(path: Path, settings: ObjectsSettings, build_root: Path | None = N
 
     A watertight mesh gets its true volume; an open one is given the volume of its convex hull.
     """
+    import trimesh
+
     try:
         data = path.read_bytes()
     except OSError as exc:

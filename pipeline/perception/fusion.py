@@ -14,7 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .camera import RGBDFrame
+from ..camera import RGBDFrame
 
 
 @dataclass(frozen=True)

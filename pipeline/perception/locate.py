@@ -28,11 +28,11 @@ from typing import Protocol
 
 import numpy as np
 
+from ..camera import RGBDFrame
 from ..detector import GraspPx
 from ..errors import InputError
 from ..frames import WorkFrame, image_direction, make_T, rot_z
 from ..settings import LocateSettings
-from .camera import RGBDFrame
 from .segmentation import SceneMask
 
 R_WORLD_TCP_DOWN = np.diag([1.0, -1.0, -1.0])

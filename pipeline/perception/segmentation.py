@@ -49,8 +49,8 @@ from dataclasses import dataclass
 import cv2
 import numpy as np
 
+from ..camera import RGBDFrame
 from ..settings import PerceptionSettings
-from .camera import RGBDFrame
 from .table_plane import MAD_TO_SIGMA, TablePlane, camera_points, heights, known_plane, table_plane
 
 

@@ -21,8 +21,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..camera import PinholeCamera, RGBDFrame
 from ..settings import PerceptionSettings
-from .camera import PinholeCamera, RGBDFrame
 
 MAD_TO_SIGMA = 1.4826
 """A normal distribution's standard deviation per median absolute deviation."""

@@ -34,7 +34,6 @@ from dataclasses import dataclass
 
 import cv2
 import numpy as np
-from scipy import ndimage
 
 LEVEL_STEP_PX = 0.5
 """The footprint is cut at inscribed radii this far apart (px) to follow its hills down."""
@@ -54,6 +53,8 @@ def _hills(dist: np.ndarray, min_radius_px: float, neck_ratio: float) -> list[_H
     """The objects of one connected footprint (module notes), followed down level by level: a
     hill that meets a higher one at a pass below ``neck_ratio`` x its own radius, itself at least
     ``min_radius_px`` high, is an object of its own; any other is part of the one it meets."""
+    from scipy import ndimage  # 0.2 s to import: only when a footprint has to be split
+
     eight = np.ones((3, 3), dtype=bool)
     hills: list[_Hill] = []
     top = float(dist.max())
@@ -109,6 +110,8 @@ def _meet(
 def split_touching(mask: np.ndarray, min_radius_px: float, neck_ratio: float) -> np.ndarray:
     """(H, W) int32 object labels of ``mask`` ((H, W), nonzero = object), touching objects apart
     (module notes): 1..n, 0 off the mask and on one-pixel lines between objects that touch."""
+    from scipy import ndimage
+
     region = np.asarray(mask) > 0
     out = np.zeros(region.shape, dtype=np.int32)
     comps, n = ndimage.label(region, structure=np.ones((3, 3), dtype=bool))

@@ -84,9 +84,6 @@ def run_bench(
     todo, finished = _to_run(trials, trial_dir, notify)
     workers = max(1, min(workers, len(todo)))
     atomic.write_json(out / "config.json", record)
-    from .pages import plots as report_plots
-
-    report_plots.load()  # before the trials: the page after a Ctrl-C should not wait for matplotlib's import
     interrupted = False
     disk_error: OSError | None = None
     ran, clock = 0, RunClock(workers)
@@ -242,19 +239,23 @@ def _execute(
 ) -> Results:
     if not todo:
         return
+    from .pages import plots as report_plots  # the page's charts: loaded while the first trials run
+
     if backend == "ray":
         from .ray_backend import execute
 
+        report_plots.load()
         yield from execute(data, todo, workers, run_trial_safely, _dead, clock, ray_options)
         return
-    yield from _execute_local(data, todo, workers)
+    yield from _execute_local(data, todo, workers, report_plots.load)
 
 
-def _execute_local(data: dict, todo: list[Trial], workers: int) -> Results:
-    """``todo`` in ``workers`` forked processes (:func:`pipeline.runs.workers.run_in_workers`)."""
+def _execute_local(data: dict, todo: list[Trial], workers: int, while_waiting: Callable[[], None]) -> Results:
+    """``todo`` in ``workers`` forked processes (:func:`pipeline.runs.workers.run_in_workers`);
+    ``while_waiting`` runs here once the first trials are out."""
     from ..task import cycle  # noqa: F401  (imported once here, shared by the forked workers)
 
-    yield from run_in_workers(data, todo, workers, run_trial_safely, _dead)
+    yield from run_in_workers(data, todo, workers, run_trial_safely, _dead, while_waiting)
 
 
 def _to_run(trials: list[Trial], trial_dir: Path, notify: Callable[[str], None] | None) -> tuple[list[Trial], int]:

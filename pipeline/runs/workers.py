@@ -40,10 +40,13 @@ def run_in_workers(
     workers: int,
     runner: Callable[[dict, Trial], dict[str, Any]],
     dead: Callable[[Trial, str], dict[str, Any]],
+    while_waiting: Callable[[], None] | None = None,
 ) -> Generator[tuple[Trial, dict[str, Any]], None, None]:
     """Run ``todo`` in ``workers`` forked processes, each holding one trial at a time:
     ``runner(data, trial)`` in the worker gives the trial's report, ``dead(trial, reason)`` the
     report of a trial without one (its worker died twice, or its report could not be sent).
+    ``while_waiting()`` runs once in this process as soon as the first trials are out: work that
+    the caller needs later overlaps them (in this thread: a fork never meets a half-done import).
 
     A worker that dies (SIGKILL, the OOM killer, a crash in C) is replaced and its trial runs once
     more; a trial that kills its worker twice gets a failed report. On Ctrl-C or when the caller
@@ -66,6 +69,9 @@ def run_in_workers(
                     worker = _Worker(ctx, data, runner, dead)
                     worker.conn.send(trial)
                 busy[worker] = trial
+            if while_waiting is not None:
+                while_waiting()
+                while_waiting = None
             ready = set(mp_connection.wait([w.conn for w in busy] + [w.process.sentinel for w in busy]))
             for worker in [w for w in busy if w.conn in ready or w.process.sentinel in ready]:
                 trial = busy.pop(worker)

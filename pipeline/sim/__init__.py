@@ -2,6 +2,6 @@
 
 Takes ``scene`` settings and a seeded ``numpy.random.Generator``; gives a
 :class:`~pipeline.sim.world.World` (one PyBullet client: table, light, mounted camera) whose
-``capture(model)`` returns an :class:`~pipeline.perception.camera.RGBDFrame`. :mod:`.table` draws the
+``capture(model)`` returns an :class:`~pipeline.camera.RGBDFrame`. :mod:`.table` draws the
 table-top prints, :mod:`.video` records a run, :mod:`.quiet` silences PyBullet's console output.
 """

@@ -2,7 +2,7 @@
 
 Frames are rendered with TinyRenderer every ``round(physics_hz / fps)`` physics steps through
 :meth:`World.render_view <pipeline.sim.world.World.render_view>`, so the video shows simulated time
-at real-time speed. The side camera is a :class:`~pipeline.perception.camera.PinholeCamera` at
+at real-time speed. The side camera is a :class:`~pipeline.camera.PinholeCamera` at
 ``video.eye_m`` looking at ``video.target_m`` with world z up in the image (:func:`side_camera`).
 The file is H.264 (yuv420p, the moov atom first), which every browser plays (OpenCV's ``mp4v`` is
 MPEG-4 Part 2, which Firefox does not); it is written to a temporary name and renamed when complete.
@@ -15,9 +15,9 @@ from pathlib import Path
 
 import numpy as np
 
+from ..camera import PinholeCamera, intrinsics_from_fov
 from ..errors import InputError
 from ..frames import make_T
-from ..perception.camera import PinholeCamera, intrinsics_from_fov
 from ..settings import VideoSettings
 from .world import World
 

@@ -38,9 +38,9 @@ with silenced_fds():  # PyBullet prints a build banner on import
     import pybullet
     from pybullet_utils.bullet_client import BulletClient
 
+from ..camera import PinholeCamera, RGBDFrame, rig_camera
 from ..errors import InputError
-from ..frames import invert_T, make_T
-from ..perception.camera import PinholeCamera, RGBDFrame, rig_camera
+from ..frames import T_from_pose, invert_T, make_T, pose_from_T
 from ..settings import SceneSettings
 from .stereo import StereoModel, sensor_model, stereo_frame
 from .table import NONE as NO_TEXTURE
@@ -63,57 +63,6 @@ class DynamicsInfo:
     mass_kg: float
     inertia_diagonal_kg_m2: np.ndarray
     T_link_inertial: np.ndarray
-
-
-def quat_from_matrix(R: np.ndarray) -> tuple[float, float, float, float]:
-    """3 x 3 rotation -> unit quaternion (x, y, z, w), w >= 0.
-
-    Shepperd's method: the largest of w, x, y, z is taken from the diagonal and the others from
-    off-diagonal sums, so half turns (w = 0, every top-down grasp pose) keep their signs.
-    """
-    R = np.asarray(R, dtype=float)
-    t = np.trace(R)
-    cands = [t, R[0, 0], R[1, 1], R[2, 2]]
-    k = int(np.argmax(cands))
-    if k == 0:
-        w = math.sqrt(1.0 + t) / 2.0
-        q = np.array([(R[2, 1] - R[1, 2]) / (4 * w), (R[0, 2] - R[2, 0]) / (4 * w), (R[1, 0] - R[0, 1]) / (4 * w), w])
-    elif k == 1:
-        x = math.sqrt(max(0.0, 1.0 + R[0, 0] - R[1, 1] - R[2, 2])) / 2.0
-        q = np.array([x, (R[0, 1] + R[1, 0]) / (4 * x), (R[0, 2] + R[2, 0]) / (4 * x), (R[2, 1] - R[1, 2]) / (4 * x)])
-    elif k == 2:
-        y = math.sqrt(max(0.0, 1.0 - R[0, 0] + R[1, 1] - R[2, 2])) / 2.0
-        q = np.array([(R[0, 1] + R[1, 0]) / (4 * y), y, (R[1, 2] + R[2, 1]) / (4 * y), (R[0, 2] - R[2, 0]) / (4 * y)])
-    else:
-        z = math.sqrt(max(0.0, 1.0 - R[0, 0] - R[1, 1] + R[2, 2])) / 2.0
-        q = np.array([(R[0, 2] + R[2, 0]) / (4 * z), (R[1, 2] + R[2, 1]) / (4 * z), z, (R[1, 0] - R[0, 1]) / (4 * z)])
-    if q[3] < 0:
-        q = -q
-    q /= np.linalg.norm(q)
-    return float(q[0]), float(q[1]), float(q[2]), float(q[3])
-
-
-def matrix_from_quat(q_xyzw) -> np.ndarray:
-    """Quaternion (x, y, z, w) -> 3 x 3 rotation."""
-    x, y, z, w = (float(c) for c in q_xyzw)
-    return np.array(
-        [
-            [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
-            [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
-            [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
-        ]
-    )
-
-
-def pose_from_T(T: np.ndarray) -> tuple[list[float], tuple[float, float, float, float]]:
-    """4 x 4 transform -> (position, quaternion xyzw) as PyBullet takes them."""
-    T = np.asarray(T, dtype=float)
-    return [float(c) for c in T[:3, 3]], quat_from_matrix(T[:3, :3])
-
-
-def T_from_pose(position, quat_xyzw) -> np.ndarray:
-    """(position, quaternion xyzw) -> 4 x 4 transform."""
-    return make_T(matrix_from_quat(quat_xyzw), np.asarray(position, dtype=float))
 
 
 class World:

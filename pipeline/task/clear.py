@@ -35,18 +35,19 @@ from typing import Any
 import numpy as np
 from shapely.geometry import Point
 
+from ..camera import RGBDFrame, model_camera
 from ..detector.seam import Detect, load_detector
 from ..motion.execution import Executor
 from ..motion.planning import PlanningError
 from ..objects.placement import table_polygon, view_polygon
-from ..objects.scene import Bin, add_bin, settle_all, spawn_scene
+from ..objects.scene import Bin, add_bin, spawn_scene
 from ..objects.source import resolve
-from ..perception.camera import RGBDFrame, model_camera
 from ..perception.fusion import fuse
 from ..perception.locate import GraspPose, fold_yaw
 from ..perception.segmentation import SceneMask, segment
 from ..robot.arm import Robot
 from ..settings import Settings, check_scene_count
+from ..sim.settling import settle_all
 from ..sim.world import World
 from . import faults
 from .cell import open_cell

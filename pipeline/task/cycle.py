@@ -17,20 +17,20 @@ from typing import Any
 
 import numpy as np
 
+from ..camera import model_camera
 from ..detector.seam import Detect, load_detector
 from ..errors import InputError
 from ..frames import make_T
 from ..motion.execution import Executor
 from ..motion.planning import PlanningError
-from ..objects.scene import settle_all
 from ..objects.source import resolve
 from ..objects.spawn import SpawnedObject, centroid_pose, footprint_centroid_world, spawn
-from ..perception.camera import model_camera
 from ..perception.fusion import fuse
 from ..perception.locate import flipped, fold_yaw, locate
 from ..perception.segmentation import segment
 from ..robot.arm import Robot
 from ..settings import LocateSettings, Settings
+from ..sim.settling import settle, settle_all
 from ..sim.world import World
 from . import faults
 from .cell import open_cell
@@ -93,11 +93,6 @@ def _timed(timings: dict[str, float], stage: str):
         yield
     finally:
         timings[stage] = timings.get(stage, 0.0) + time.perf_counter() - t0
-
-
-def _object_speed(world: World, body: int) -> float:
-    lin, _ = world.base_velocity(body)
-    return float(np.linalg.norm(lin))
 
 
 def run_cycle(
@@ -292,7 +287,7 @@ def execute_grasp(
             result.failure_reason = f"planning: {exc}"
             return nudged
         result.segments = list(result.log.segments)
-        speed = _settle(world, obj.body_id, settings)
+        speed = settle(world, obj.body_id, settings.task.rest_speed_m_s, settings.task.rest_wait_s)
     with _timed(t, "score"):
         result.score = score_cycle(
             result.log,
@@ -371,16 +366,6 @@ def _record(index: int, result: CycleResult, timings: dict[str, float], nudged: 
         true_centroid_world=result.true_centroid_world,
         nudge_xy_m=nudged,
     )
-
-
-def _settle(world: World, body: int, settings: Settings) -> float:
-    """Step until the object is at rest (or ``task.rest_wait_s`` passes); its final speed, m/s."""
-    for _ in range(world.steps_for(settings.task.rest_wait_s)):
-        speed = _object_speed(world, body)
-        if speed <= settings.task.rest_speed_m_s:
-            return speed
-        world.step()
-    return _object_speed(world, body)
 
 
 def _mark_place(world: World, settings: Settings) -> int:

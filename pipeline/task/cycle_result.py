@@ -7,10 +7,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..camera import RGBDFrame
 from ..detector import GraspPx
 from ..motion.execution import ExecutionLog
 from ..motion.planning import Limits, Segment
-from ..perception.camera import RGBDFrame
 from ..perception.fusion import Fused
 from ..perception.locate import GraspPose
 from ..perception.segmentation import SceneMask

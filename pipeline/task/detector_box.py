@@ -12,9 +12,9 @@ import math
 
 import numpy as np
 
+from ..camera import PinholeCamera
 from ..errors import ConfigError
 from ..frames import WorkFrame, transform_points
-from ..perception.camera import PinholeCamera
 from ..robot.gripper import GripperGeometry
 from ..settings import DetectorSettings, Settings, validate_settings
 

@@ -31,8 +31,8 @@ import math
 
 import numpy as np
 
+from ..camera import PinholeCamera, RGBDFrame
 from ..frames import make_T
-from ..perception.camera import PinholeCamera, RGBDFrame
 from ..robot.arm import Robot
 from ..settings import FaultSettings
 from ..sim.world import World

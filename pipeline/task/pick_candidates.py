@@ -15,11 +15,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..camera import RGBDFrame
 from ..detector.overlay import draw_detection
 from ..detector.seam import Detect
 from ..detector.seam_overlay import draw_seam
 from ..errors import InputError
-from ..perception.camera import RGBDFrame
 from ..perception.locate import GraspPose, locate
 from ..perception.segmentation import SceneMask
 from ..robot.arm import Robot

@@ -17,9 +17,9 @@ from typing import Any
 
 import numpy as np
 
+from ..camera import RGBDFrame
 from ..detector.seam import Detect, DetectorFailure, DetectorView, Grasp, run_detector
 from ..errors import InputError
-from ..perception.camera import RGBDFrame
 from ..perception.locate import GraspPose, locate_uv
 from ..perception.segmentation import SceneMask
 from ..robot.gripper import GripperGeometry

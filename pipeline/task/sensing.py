@@ -9,7 +9,7 @@ all there is to see, and nothing is drawn from the generator that was not drawn 
 
 from __future__ import annotations
 
-from ..perception.camera import PinholeCamera, RGBDFrame
+from ..camera import PinholeCamera, RGBDFrame
 from ..settings import Settings
 from ..sim.world import World
 from . import faults

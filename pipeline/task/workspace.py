@@ -26,10 +26,10 @@ import math
 
 from shapely.geometry import box
 
+from ..camera import rig_camera
 from ..errors import ConfigError
 from ..frames import make_T, rot_z
 from ..objects.placement import view_polygon
-from ..perception.camera import rig_camera
 from ..perception.locate import R_WORLD_TCP_DOWN
 from ..robot.arm import Robot
 from ..settings import Settings

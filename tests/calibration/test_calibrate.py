@@ -11,9 +11,9 @@ import pytest
 
 from pipeline.calibration.accuracy import intrinsics_rel_error, label_corners, marker_depth_m
 from pipeline.calibration.targets import Board
+from pipeline.camera import rig_camera
 from pipeline.cli import main
 from pipeline.frames import make_T, pose_error, rot_z, transform_points
-from pipeline.perception.camera import rig_camera
 from pipeline.settings import load_settings
 
 REQUIRED_KEYS = {

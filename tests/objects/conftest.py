@@ -8,7 +8,7 @@ import pytest
 
 from pipeline.objects import catalog
 from pipeline.objects.cache import build
-from pipeline.objects.verify import new_world, robot_hand
+from pipeline.objects.checks import new_world, robot_hand
 
 
 @pytest.fixture(scope="session")

@@ -13,7 +13,7 @@ from shapely.geometry import Point, Polygon
 from pipeline.errors import InputError
 from pipeline.objects import PAPER_OBJECTS, catalog
 from pipeline.objects.cache import build, build_dir
-from pipeline.objects.check import check_decomposition_exact, check_grip, check_mass, check_meshes
+from pipeline.objects.checks.geometry import check_decomposition_exact, check_grip, check_mass, check_meshes
 from pipeline.objects.decompose import convex_pieces
 from pipeline.objects.mesh import BULLET_MESH_MARGIN_M, extrude, mass_properties
 from pipeline.objects.profiles import build_profile, ring

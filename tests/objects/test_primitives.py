@@ -14,10 +14,10 @@ from pipeline.errors import InputError
 from pipeline.objects import centroid_pose, primitive_names, primitives, resolve, spawn
 from pipeline.objects.asset import ObjectAsset
 from pipeline.objects.cache import COLLISION_FILE, META_FILE
+from pipeline.objects.checks import verify
 from pipeline.objects.mesh import BULLET_MESH_MARGIN_M, read_obj_groups
 from pipeline.objects.primitive_shapes import CAP_CLEARANCE_M
 from pipeline.objects.primitives import CHOICES, build, colour_class, generate
-from pipeline.objects.verify import verify
 
 SEEDS = range(200)
 MM = 1e-3

@@ -10,9 +10,9 @@ import trimesh
 
 from pipeline.errors import InputError
 from pipeline.objects import catalog, centroid_pose, resolve, spawn
-from pipeline.objects.physics_check import finger_holes, hole_rays, physics_checks
+from pipeline.objects.checks import verify
+from pipeline.objects.checks.physics import finger_holes, hole_rays, physics_checks
 from pipeline.objects.placement import Placer, TablePose, footprint_world, view_polygon
-from pipeline.objects.verify import verify
 from pipeline.settings import ObjectPose
 
 

@@ -98,8 +98,7 @@ def test_randomness_comes_from_the_generator_handed_in(settings):
 def test_quaternions_round_trip_including_half_turns():
     import pybullet
 
-    from pipeline.frames import rot_z
-    from pipeline.sim.world import matrix_from_quat, quat_from_matrix
+    from pipeline.frames import matrix_from_quat, quat_from_matrix, rot_z
 
     rng = np.random.default_rng(0)
     rotations = [rot_z(a) @ np.diag([1.0, -1.0, -1.0]) for a in np.radians([-170, -80, -45, 0, 30, 90, 179])]

@@ -8,7 +8,7 @@ import dataclasses
 import numpy as np
 import pytest
 
-from pipeline.perception.camera import rig_camera
+from pipeline.camera import rig_camera
 from pipeline.perception.segmentation import SceneMask
 from pipeline.robot.description import load_robot_description
 from pipeline.robot.gripper import gripper_geometry

@@ -17,7 +17,7 @@ from tests.conftest import REPORT_KEYS
 
 pytestmark = pytest.mark.slow
 
-RUN_FILES = {"report.json", "camera.png", "binary.png", "grasp.png", "trajectory.png"}
+RUN_FILES = {"report.json", "camera.png", "binary.png", "grasp.png", "trajectory.svg"}
 
 
 @pytest.mark.parametrize("name", PAPER_OBJECTS)

@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from pipeline.perception.camera import RGBDFrame, rig_camera
+from pipeline.camera import RGBDFrame, rig_camera
 from pipeline.robot.arm import Robot
 from pipeline.robot.description import load_robot_description
 from pipeline.settings import FaultSettings, load_settings

@@ -21,15 +21,15 @@ import shapely
 from shapely import affinity
 from shapely.geometry import MultiPoint, Polygon, box
 
-from ..frames import make_T, rot_z, transform_points
-from ..perception.camera import PinholeCamera
-from ..settings import ObjectsSettings
-from ..sim.world import World
-from .asset import ObjectAsset
-from .check import CheckItem
-from .decompose import convex_pieces
-from .placement import TablePose
-from .spawn import SpawnedObject, centroid_pose, set_centroid_pose, spawn
+from ...camera import PinholeCamera
+from ...frames import make_T, rot_z, transform_points
+from ...settings import ObjectsSettings
+from ...sim.world import World
+from ..asset import ObjectAsset
+from ..decompose import convex_pieces
+from ..placement import TablePose
+from ..spawn import SpawnedObject, centroid_pose, set_centroid_pose, spawn
+from .geometry import CheckItem
 
 #: Relative agreement of PyBullet's loaded mass and inertia with ours (it stores them as floats).
 LOADED_REL_TOL = 1e-5

@@ -1,6 +1,6 @@
 """Run every check of ``pickdemo objects check`` on one object or on all of them.
 
-Geometry and mass checks come from :mod:`.check`, simulator checks from :mod:`.physics_check`;
+Geometry and mass checks come from :mod:`.geometry`, simulator checks from :mod:`.physics`;
 the gripper's opening and pad size come from the robot description (:mod:`pipeline.robot.gripper`), so
 the grip and finger checks test the real Panda hand.
 """
@@ -11,12 +11,12 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from ..settings import Settings
-from ..sim.world import World
-from .asset import ObjectAsset
-from .check import ObjectReport, check_decomposition_exact, check_grip, check_mass, check_meshes
-from .physics_check import physics_checks
-from .spec import ObjectSpec
+from ...settings import Settings
+from ...sim.world import World
+from ..asset import ObjectAsset
+from ..spec import ObjectSpec
+from .geometry import ObjectReport, check_decomposition_exact, check_grip, check_mass, check_meshes
+from .physics import physics_checks
 
 
 @dataclass(frozen=True)
@@ -36,8 +36,8 @@ class Hand:
 
 def robot_hand(settings: Settings) -> Hand:
     """The configured robot's hand, measured from its description."""
-    from ..robot.description import load_robot_description
-    from ..robot.gripper import gripper_geometry
+    from ...robot.description import load_robot_description
+    from ...robot.gripper import gripper_geometry
 
     g = gripper_geometry(load_robot_description(settings.robot.description))
     return Hand(opening_m=g.max_opening_m, pad_width_m=g.finger_width_m, pad_thickness_m=g.tip_thickness_m)
@@ -62,7 +62,7 @@ def verify(asset: ObjectAsset, spec: ObjectSpec | None, settings: Settings, worl
 
 
 def _verify_primitive(asset: ObjectAsset, settings: Settings, world: World, hand: Hand) -> ObjectReport:
-    """The checks that fit a generated primitive (:mod:`.primitives`): mass and inertia, the grip
+    """The checks that fit a generated primitive (:mod:`..primitives`): mass and inertia, the grip
     section of its footprint, and how it settles with its resting height measured by PyBullet. Its
     profile is a footprint, not an extruded outline, so the plate checks (volume, tiling, collision
     outline, Ixx + Iyy - Izz = m t^2 / 6, rendered mask) do not apply."""

@@ -2,7 +2,7 @@
 
 The geometric checks read the *generated files* back (not the in-memory meshes), so they test what
 PyBullet will load. The physical checks (settling, rays through holes, a finger through each
-finger-sized hole, the rendered mask) are in :mod:`.physics_check`. Each check is a
+finger-sized hole, the rendered mask) are in :mod:`.physics`. Each check is a
 :class:`CheckItem`; an :class:`ObjectReport` passes when all of its items pass.
 """
 
@@ -18,14 +18,14 @@ import shapely
 import trimesh
 from shapely.geometry import MultiPoint, Polygon
 
-from ..settings import ObjectsSettings
-from .asset import ObjectAsset
-from .cache import COLLISION_FILE, VISUAL_FILE
-from .decompose import convex_pieces
-from .mesh import BULLET_MESH_MARGIN_M, COLLISION_TOLERANCE_M, read_obj_groups
-from .profiles import QUAD_SEGS
-from .sections import graspable
-from .spec import ObjectSpec
+from ...settings import ObjectsSettings
+from ..asset import ObjectAsset
+from ..cache import COLLISION_FILE, VISUAL_FILE
+from ..decompose import convex_pieces
+from ..mesh import BULLET_MESH_MARGIN_M, COLLISION_TOLERANCE_M, read_obj_groups
+from ..profiles import QUAD_SEGS
+from ..sections import graspable
+from ..spec import ObjectSpec
 
 #: Relative tolerance of identities that hold exactly up to rounding (volumes, masses, inertia).
 REL_TOL = 1e-6
@@ -91,7 +91,7 @@ def check_meshes(asset: ObjectAsset, settings: ObjectsSettings) -> list[CheckIte
     effective collision outline (core grown by the margin) close to the profile and its holes open.
 
     The outline's IoU with the profile (at least ``check_collision_iou_min``) is below 1 by the
-    rounded convex corners, the core's simplification and the coarser holes (see :mod:`.mesh`).
+    rounded convex corners, the core's simplification and the coarser holes (see :mod:`..mesh`).
     """
     folder = asset.urdf_path.parent
     visual = trimesh.load(folder / VISUAL_FILE, force="mesh", process=False)

@@ -18,9 +18,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..devices import COLOUR_STREAMS
-from ..frames import invert_T, make_T, rpy_matrix, transform_points
-from ..settings import CameraRigSettings, Settings
+from .devices import COLOUR_STREAMS
+from .frames import invert_T, make_T, rpy_matrix, transform_points
+from .settings import CameraRigSettings, Settings
 
 T_GL_CV = np.diag([1.0, -1.0, -1.0, 1.0])
 """Maps OpenCV camera-frame points to OpenGL camera-frame points (its own inverse)."""

@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from pipeline.camera import T_GL_CV, PinholeCamera, intrinsics_from_fov, model_camera, rig_camera, rpy_matrix
 from pipeline.frames import WorkFrame, make_T, transform_points
-from pipeline.perception.camera import T_GL_CV, PinholeCamera, intrinsics_from_fov, model_camera, rig_camera, rpy_matrix
 from pipeline.settings import load_settings
 from pipeline.sim.world import World
 
