@@ -6,7 +6,7 @@ VENV   ?= .venv
 BIN     = $(VENV)/bin
 STAMP   = $(VENV)/.installed-stamp
 
-.PHONY: demo test lint chromium bench bench-cycle bench-detector bench-perception bench-scaling install clean
+.PHONY: demo test lint chromium bench bench-cycle bench-detector bench-perception bench-scaling bench-start install clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -48,7 +48,11 @@ bench-cycle: $(STAMP)
 bench: $(STAMP)
 	$(BIN)/pickdemo bench --trials 20
 
-# 1 vs 2 local workers and a 1- vs 2-node Ray cluster on loopback, the same 40 trials (ray is in .[dev]).
+# 1 vs 2 local workers and a 1- vs 2-node Ray cluster on loopback, the same 80 trials each (the paper's five x 16 seeds; ray is in .[dev]).
+# What a command costs around its work: --help, a run's and a one-trial bench's fixed cost; COMPARE=<commit> side by side.
+bench-start: $(STAMP)
+	$(BIN)/python -m tools.start_bench $(if $(COMPARE),--compare $(COMPARE))
+
 bench-scaling: $(STAMP)
 	$(BIN)/python -m tools.scaling --objects paper --trials 16 --first-seed 4000
 

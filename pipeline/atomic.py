@@ -16,7 +16,7 @@ import os
 import re
 import signal
 import tempfile
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from pathlib import Path
 from typing import Any
 
@@ -123,6 +123,19 @@ def _release_sigint(held: tuple[Any, list[int]] | None) -> None:
             previous(signal.SIGINT, None)
         elif previous in (signal.SIG_DFL, None):
             raise KeyboardInterrupt
+
+
+@contextlib.contextmanager
+def ctrl_c_deferred() -> Iterator[None]:
+    """A Ctrl-C (SIGINT) that arrives inside the block acts at its end, as the handler it found
+    would have (main thread; elsewhere the block runs as is). For work a KeyboardInterrupt must not
+    cut in two: a temporary file being created, a worker being forked (an interrupt inside the
+    fork's at-fork hooks is printed and lost, and the bench would run on)."""
+    held = _hold_sigint()
+    try:
+        yield
+    finally:
+        _release_sigint(held)
 
 
 def _atomic(path: Path, write: Callable[[Path], object]) -> Path:

@@ -19,7 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .devices import COLOUR_STREAMS
-from .frames import invert_T, make_T, rpy_matrix, transform_points
+from .frames import WorkFrame, invert_T, make_T, rpy_matrix, transform_points
 from .settings import CameraRigSettings, Settings
 
 T_GL_CV = np.diag([1.0, -1.0, -1.0, 1.0])
@@ -171,6 +171,14 @@ class PinholeCamera:
     def with_pose(self, T_world_cam: np.ndarray) -> PinholeCamera:
         """The same camera at another pose."""
         return PinholeCamera(self.width, self.height, self.K, np.asarray(T_world_cam, float), self.near_m, self.far_m)
+
+
+def work_pixel_size_m(camera: PinholeCamera, work_size: int, table_z: float) -> float:
+    """Size of one detector work-frame pixel on the table plane at the image centre, metres."""
+    centre = np.array([(camera.width - 1) / 2.0, (camera.height - 1) / 2.0])
+    p_table = camera.pixel_to_plane(centre, table_z)
+    distance = float(transform_points(camera.T_cam_world, p_table)[2])
+    return camera.metres_per_pixel(distance) * WorkFrame(camera.width, camera.height, work_size).scale
 
 
 def rig_camera(rig: CameraRigSettings) -> PinholeCamera:

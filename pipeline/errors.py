@@ -8,6 +8,7 @@ calibration out of tolerance) is not an exception: commands report it and exit w
 
 from __future__ import annotations
 
+# The documented exit codes (README, "Commands"): a contract with scripts and CI, not a setting
 EXIT_OK = 0
 EXIT_TASK_FAILED = 1
 EXIT_BAD_INPUT = 2

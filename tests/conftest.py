@@ -14,7 +14,7 @@ import signal
 import numpy as np
 import pytest
 
-from pipeline.motion.execution import ExecutionLog, Phase, UnwantedContact
+from pipeline.motion.execution_log import ExecutionLog, Phase, UnwantedContact
 from pipeline.motion.planning import Limits, Segment
 from pipeline.settings import DetectorSettings, Settings, TaskSettings, load_settings
 

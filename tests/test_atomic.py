@@ -247,3 +247,43 @@ def test_an_output_folder_is_checked_by_writing_in_it_and_left_as_it_was(tmp_pat
     with pytest.raises(InputError, match=r"--out .*: cannot write there \(Read-only file system\)"):
         check_output_dir(tmp_path / "c", "--out")
     assert not (tmp_path / "c").exists()
+
+
+def test_a_ctrl_c_inside_a_deferred_block_acts_at_its_end():
+    import signal
+
+    reached_the_end = False
+    with pytest.raises(KeyboardInterrupt):
+        with atomic.ctrl_c_deferred():
+            os.kill(os.getpid(), signal.SIGINT)
+            for _ in range(1000):  # the handler runs between bytecodes: plenty of chances here
+                pass
+            reached_the_end = True
+    assert reached_the_end
+    with atomic.ctrl_c_deferred():  # no Ctrl-C: nothing happens, the handler is back
+        pass
+    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
+
+
+FORK_INTERRUPTED = """
+import os, signal, sys
+from pipeline.runs.trial import Trial
+from pipeline.runs.workers import run_in_workers
+os.register_at_fork(after_in_parent=lambda: os.kill(os.getpid(), signal.SIGINT))  # Ctrl-C at the fork
+try:
+    for _ in run_in_workers({}, [Trial("a", 0)], 1, lambda data, trial: {"ok": True}, lambda trial, why: {}):
+        pass
+except KeyboardInterrupt:
+    sys.exit(130)
+sys.exit(0)
+"""
+
+
+def test_a_ctrl_c_while_a_bench_worker_is_forked_is_not_lost():
+    """Raised inside the fork's at-fork hooks, it would be printed ("Exception ignored") and lost."""
+    import subprocess
+    import sys
+
+    proc = subprocess.run([sys.executable, "-c", FORK_INTERRUPTED], capture_output=True, text=True, timeout=60)
+    assert proc.returncode == 130, (proc.returncode, proc.stderr[-500:])
+    assert "Exception ignored" not in proc.stderr

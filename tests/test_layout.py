@@ -268,3 +268,26 @@ def test_the_camera_model_is_a_base_module_below_sim_and_perception():
     camera = SCAN["pipeline.camera"][0]
     assert {_node(m) for m in camera} <= BASE | {"devices"}, sorted(camera)
     assert "perception" not in GRAPH["sim"], {k: sorted(v) for k, v in GRAPH["sim"].items()}
+
+
+MAX_MODULE_LINES = 400
+"""Past this, a module is split by concept or docs/layout.md says why it is not."""
+
+
+def _long_modules_with_a_reason() -> set[str]:
+    """The modules docs/layout.md's "Modules over 400 lines" section lists (``- `pipeline/...`: why``)."""
+    text = (ROOT.parent / "docs" / "layout.md").read_text(encoding="utf-8")
+    section = text.split("## Modules over 400 lines", 1)[1].split("\n## ", 1)[0]
+    return {line.split("`")[1] for line in section.splitlines() if line.startswith("- `pipeline/")}
+
+
+def test_no_module_is_over_400_lines_without_a_stated_reason():
+    lines = {
+        path.relative_to(ROOT.parent).as_posix(): len(path.read_text(encoding="utf-8").splitlines())
+        for path in ROOT.rglob("*.py")
+    }
+    long = {p for p, n in lines.items() if n > MAX_MODULE_LINES}
+    stated = _long_modules_with_a_reason()
+    assert stated, "docs/layout.md lists no long module: the section's format changed?"
+    assert long <= stated, f"over {MAX_MODULE_LINES} lines, no reason in docs/layout.md: {sorted(long - stated)}"
+    assert stated <= long, f"docs/layout.md gives a reason for modules no longer long: {sorted(stated - long)}"

@@ -18,6 +18,7 @@ Three measurements, each compared with the camera model the pipeline trusts (``c
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import tempfile
 from dataclasses import dataclass, field
@@ -27,17 +28,17 @@ from typing import Any
 import cv2
 import numpy as np
 
-from ..camera import PinholeCamera, model_camera
+from ..camera import PinholeCamera, model_camera, work_pixel_size_m
 from ..errors import ConfigError
 from ..frames import invert_T, make_T, pose_error, rot_z, transform_points
 from ..perception.fusion import fuse
-from ..perception.locate import R_WORLD_TCP_DOWN
-from ..robot.arm import Robot
 from ..settings import CalibrationSettings, Settings
 from ..task.cell import open_cell
-from ..task.detector_box import work_pixel_size_m
 from ..task.sensing import capture_frames
+from ..task.timing import Timings, timed
+from .markers import find_markers, marker_depth_m, marker_points
 from .targets import Board, add_board, add_marker, place_board
+from .touch import touch
 
 
 @dataclass(frozen=True)
@@ -84,6 +85,9 @@ class CalibrationReport:
     views: list[BoardView] = field(repr=False)
     markers: list[MarkerResult] = field(repr=False)
     marker_gray: np.ndarray | None = field(repr=False, default=None)
+    timings_s: dict[str, float] = field(default_factory=dict)
+    """Wall time per stage, s: setup, board (renders, corners), markers (capture, blobs, depth),
+    touch, estimate (OpenCV's calibration)."""
 
     @property
     def passed(self) -> bool:
@@ -105,6 +109,7 @@ class CalibrationReport:
             boards=len(self.views),
             markers_found=sum(m.uv is not None for m in self.markers),
             markers=len(self.markers),
+            timings_s=self.timings_s,
         )
         return out
 
@@ -229,119 +234,7 @@ def intrinsics_rel_error(K_est: np.ndarray, K_ref: np.ndarray) -> float:
     return max(abs(K_est[i] - K_ref[i]) / abs(K_ref[i]) for i in idx)
 
 
-# --- 2. markers --------------------------------------------------------------------------------------
-
-
-def marker_points(c: CalibrationSettings, cam: PinholeCamera, table_z: float) -> np.ndarray:
-    """(M, 3) marker top centres on a grid spanning ``marker_fov_fraction`` of the view, metres."""
-    nu, nv = c.markers_grid
-    f = c.marker_fov_fraction
-    us = (cam.width - 1) / 2 + np.linspace(-0.5, 0.5, nu) * f * (cam.width - 1)
-    vs = (cam.height - 1) / 2 + np.linspace(-0.5, 0.5, nv) * f * (cam.height - 1)
-    uv = np.array([[u, v] for v in vs for u in us])
-    return cam.pixel_to_plane(uv, table_z + c.marker_height_m)
-
-
-def find_markers(
-    gray: np.ndarray, expected_uv: np.ndarray, min_area_px: float, gray_max: float, pad_px: int
-) -> list[np.ndarray | None]:
-    """Centre (2,) of the dark blob nearest each expected pixel (within half the grid spacing), or None.
-
-    Blobs are the pixels darker than ``gray_max`` (``calibration.marker_gray_max``) with at least
-    ``min_area_px`` pixels; each centre is the darkness-weighted (``1 - gray``) centroid over the
-    blob's bounding box grown by ``pad_px`` (``calibration.marker_blob_pad_px``), which uses the
-    anti-aliased edge pixels and is sub-pixel accurate.
-    """
-    mask = (gray < gray_max).astype(np.uint8)
-    n, _, stats, _ = cv2.connectedComponentsWithStats(mask, connectivity=8)
-    h, w = gray.shape
-    blobs = []
-    for i in range(1, n):
-        if stats[i, cv2.CC_STAT_AREA] < min_area_px:
-            continue
-        x0, y0 = stats[i, cv2.CC_STAT_LEFT] - pad_px, stats[i, cv2.CC_STAT_TOP] - pad_px
-        x1 = stats[i, cv2.CC_STAT_LEFT] + stats[i, cv2.CC_STAT_WIDTH] + pad_px
-        y1 = stats[i, cv2.CC_STAT_TOP] + stats[i, cv2.CC_STAT_HEIGHT] + pad_px
-        x0, y0, x1, y1 = max(0, x0), max(0, y0), min(w, x1), min(h, y1)
-        weight = 1.0 - gray[y0:y1, x0:x1]
-        vs, us = np.mgrid[y0:y1, x0:x1]
-        blobs.append(np.array([(weight * us).sum(), (weight * vs).sum()]) / weight.sum())
-    spacing = (
-        np.min([np.linalg.norm(a - b) for i, a in enumerate(expected_uv) for b in expected_uv[i + 1 :]])
-        if len(expected_uv) > 1
-        else np.inf
-    )
-    out: list[np.ndarray | None] = []
-    for e in expected_uv:
-        d = [np.linalg.norm(b - e) for b in blobs]
-        out.append(blobs[int(np.argmin(d))] if d and min(d) < spacing / 2 else None)
-    return out
-
-
-# --- 3. touch test -----------------------------------------------------------------------------------
-
-
-TOUCH_MAX_JOINT_TURN_RAD = 1.0
-"""Largest turn of any joint a touch makes straight from the last marker's hover pose (more: by home)."""
-
-
-TOUCH_WAYPOINT_RAD = 0.05
-"""Largest joint turn between the waypoints of a touch move (each settled in turn)."""
-
-
-def _move(robot: Robot, q: np.ndarray) -> None:
-    """Settle at ``q`` through waypoints on the straight joint-space line, at most
-    :data:`TOUCH_WAYPOINT_RAD` apart: one settle across a large turn overshoots on a lighter arm
-    (the xArm7's wrist swung 30-90 deg off and its fingers into the table)."""
-    q0 = robot.q()
-    n = max(1, math.ceil(float(np.abs(q - q0).max()) / TOUCH_WAYPOINT_RAD))
-    for k in range(1, n + 1):
-        robot.move_to(q0 + (q - q0) * (k / n))
-
-
-def touch(robot: Robot, target_world: np.ndarray, clearance_m: float, hover_m: float) -> np.ndarray | None:
-    """Drive the pads to ``clearance_m`` above ``target_world`` via a hover pose ``hover_m`` higher;
-    where they arrive, or None."""
-    offset = np.array([0.0, 0.0, robot.gripper.pad_below_tcp_m + clearance_m])
-    T_touch = make_T(R_WORLD_TCP_DOWN, np.asarray(target_world) + offset)
-    T_hover = make_T(R_WORLD_TCP_DOWN, np.asarray(target_world) + offset + [0.0, 0.0, hover_m])
-    kin, s = robot.kinematics, robot.settings
-    # Every hover pose is solved from home: neighbouring markers then get neighbouring joint
-    # positions (solved from the last one, a redundant arm drifts along its null space, and the
-    # settle between two far-apart solutions swept a hand through the table).
-    hover = kin.reach(T_hover, robot.spec.home_rad, s)
-    if hover is None:
-        return None
-    if np.abs(hover - robot.q()).max() > TOUCH_MAX_JOINT_TURN_RAD:
-        _move(robot, robot.spec.home_rad)  # another branch: by home, above the table
-    _move(robot, hover)
-    down = kin.reach(T_touch, hover, s)
-    if down is None:
-        return None
-    _move(robot, down)
-    arrived = robot.tcp_pose()[:3, 3] - offset
-    _move(robot, hover)
-    return arrived
-
-
 # --- the whole check ---------------------------------------------------------------------------------
-
-
-MARKER_DEPTH_WINDOW = 0.5
-"""Share of a marker's side, centred on its found pixel, whose valid depths' median is its depth."""
-
-
-def marker_depth_m(depth_m: np.ndarray, uv: np.ndarray, side_px: float) -> float:
-    """Depth of a marker found at pixel ``uv``: the median of the valid depths (metres, (H, W), NaN
-    invalid) over the central :data:`MARKER_DEPTH_WINDOW` of its ``side_px`` square (a flat print:
-    one value when the depth is exact; a stereo camera's noise averaged over its pixels); NaN when
-    none is valid."""
-    h, w = depth_m.shape
-    u, v = (int(round(float(c))) for c in uv)
-    r = max(0, int(MARKER_DEPTH_WINDOW * side_px / 2.0))
-    patch = depth_m[max(0, v - r) : min(h, v + r + 1), max(0, u - r) : min(w, u + r + 1)]
-    valid = patch[np.isfinite(patch)]
-    return float(np.median(valid)) if valid.size else math.nan
 
 
 def run_check(settings: Settings, gui: bool = False) -> CalibrationReport:
@@ -354,7 +247,9 @@ def run_check(settings: Settings, gui: bool = False) -> CalibrationReport:
     scene = settings.scene.model_copy(
         update={"camera": settings.scene.camera.model_copy(update={"supersample": c.supersample})}
     )
+    t: Timings = {}
     with (
+        timed(t, "setup"),
         open_cell(settings, np.random.default_rng(c.seed), gui=gui, visuals=True, scene=scene) as cell,
         tempfile.TemporaryDirectory(prefix="pickdemo_calibrate_") as tmp,
     ):
@@ -364,37 +259,51 @@ def run_check(settings: Settings, gui: bool = False) -> CalibrationReport:
             world, c.board_squares, c.board_square_m, c.board_thickness_m, c.board_texture_px_per_square, Path(tmp)
         )
         views = []
-        for T in board_poses(c, board, model, table_z, world.rng):
-            place_board(world, board, T)
-            gray = world.capture(model).gray
-            found = find_corners(gray, board, c.corner_window_px)
-            if found is not None:
-                found = label_corners(found, board, T, model)
-            views.append(BoardView(T_world_board=T, corners_px=found, gray=gray))
-        world.remove_body(board.body)
-        markers_true = marker_points(c, truth, table_z)
-        for p in markers_true:
-            add_marker(world, p, c.marker_size_m, c.marker_height_m)
-        frames = capture_frames(world, model, settings)  # a noisy sensor: the cell's fused frames
-        frame = fuse(frames).frame if len(frames) > 1 else frames[0]
-        side_px = c.marker_size_m / model.metres_per_pixel(float(model.position_m[2] - table_z))
-        area = c.min_marker_area_fraction * side_px**2
-        found_uv = find_markers(frame.gray, model.project(markers_true), area, c.marker_gray_max, c.marker_blob_pad_px)
+        with timed(t, "board"):
+            for T in board_poses(c, board, model, table_z, world.rng):
+                place_board(world, board, T)
+                gray = world.capture(model).gray
+                found = find_corners(gray, board, c.corner_window_px)
+                if found is not None:
+                    found = label_corners(found, board, T, model)
+                views.append(BoardView(T_world_board=T, corners_px=found, gray=gray))
+            world.remove_body(board.body)
+        with timed(t, "markers"):
+            markers_true = marker_points(c, truth, table_z)
+            for p in markers_true:
+                add_marker(world, p, c.marker_size_m, c.marker_height_m)
+            frames = capture_frames(world, model, settings)  # a noisy sensor: the cell's fused frames
+            frame = fuse(frames).frame if len(frames) > 1 else frames[0]
+            side_px = c.marker_size_m / model.metres_per_pixel(float(model.position_m[2] - table_z))
+            area = c.min_marker_area_fraction * side_px**2
+            found_uv = find_markers(
+                frame.gray, model.project(markers_true), area, c.marker_gray_max, c.marker_blob_pad_px
+            )
         markers = []
         for p_true, uv in zip(markers_true, found_uv, strict=False):
             if uv is None:
                 markers.append(MarkerResult(p_true, None, None, None))
                 continue
-            depth = marker_depth_m(frame.depth_m, uv, side_px)
-            p_dep = model.deproject(uv, depth)
-            markers.append(MarkerResult(p_true, uv, p_dep, touch(robot, p_dep, c.touch_clearance_m, c.touch_hover_m)))
-        usable = [v for v in views if v.corners_px is not None]
-        if len(usable) >= 3:
-            rms, K_est, T_est = estimate_camera(views, board, (model.width, model.height))
-        else:
-            rms, K_est, T_est = math.inf, np.full((3, 3), np.nan), np.full((4, 4), np.nan)
+            with timed(t, "markers"):
+                p_dep = model.deproject(uv, marker_depth_m(frame.depth_m, uv, side_px))
+            with timed(t, "touch"):
+                arrived = touch(robot, p_dep, c.touch_clearance_m, c.touch_hover_m)
+            markers.append(MarkerResult(p_true, uv, p_dep, arrived))
+        with timed(t, "estimate"):
+            usable = [v for v in views if v.corners_px is not None]
+            if len(usable) >= 3:
+                rms, K_est, T_est = estimate_camera(views, board, (model.width, model.height))
+            else:
+                rms, K_est, T_est = math.inf, np.full((3, 3), np.nan), np.full((4, 4), np.nan)
         m_per_work_px = work_pixel_size_m(model, settings.detector.work_size, table_z)
-        return _judge(c, rms, K_est, T_est, model, truth, board, views, markers, m_per_work_px, frame.gray)
+        report = _judge(c, rms, K_est, T_est, model, truth, board, views, markers, m_per_work_px, frame.gray)
+    return dataclasses.replace(report, timings_s=_own_stage_times(t))
+
+
+def _own_stage_times(t: Timings) -> Timings:
+    """``t`` with the set-up's time less the stages inside it (the outer ``with`` times them all)."""
+    stages = {k: v for k, v in t.items() if k != "setup"}
+    return {"setup": max(0.0, t.get("setup", 0.0) - sum(stages.values()))} | stages
 
 
 def _stats(values: list[float | None]) -> tuple[float, float]:

@@ -40,6 +40,7 @@ ROWS = (
 )
 PERCENT_KEYS = {"intrinsics_max_rel_error", "truth_intrinsics_max_rel_error"}
 
+# calibration.png's drawing (not tuning, so not settings): colours (BGR) and the OpenCV text scale
 GREEN, RED, BLUE, YELLOW = (0, 170, 0), (0, 0, 230), (230, 80, 0), (0, 200, 230)
 TEXT_SCALE = 0.45
 
@@ -65,6 +66,8 @@ def format_table(report: CalibrationReport) -> str:
         ok = "-" if limit is None else ("yes" if key not in report.failures else "NO")
         lines.append(f"{label:34s} {fmt.format(value):>10s} {lim:>10s}  {unit:4s}  {ok}")
     lines.append("-" * 66)
+    if report.timings_s:
+        lines.append("stage times: " + ", ".join(f"{k} {v:.2f} s" for k, v in report.timings_s.items()))
     lines.append("PASSED" if report.passed else "FAILED: " + ", ".join(report.failures))
     return "\n".join(lines)
 

@@ -246,7 +246,7 @@ def _row_weighted_prefix(strip: np.ndarray, st: _Strip, B: int, s: int) -> tuple
 
 
 _BOXES_PER_CHUNK = 1 << 19  # bounds the temporary arrays (stride 1 has millions of boxes)
-_CUTS_PER_CHUNK = 1 << 13
+_CUTS_PER_CHUNK = 1 << 13  # likewise for the cut positions tested at once (memory, not results)
 
 
 def _passing_boxes(Q: np.ndarray, st: _Strip, p: DetectorSettings, s: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

@@ -14,6 +14,7 @@ from . import GraspPx
 from .criteria import Candidates
 from .rotation import Canvas
 
+# Fig. 11's drawing (how it looks, not what is detected): its scale and colours (BGR)
 SCALE = 3  # display pixels per work pixel
 CANDIDATE_BGR = (230, 180, 120)
 WINNER_BGR = (0, 0, 220)

@@ -11,6 +11,7 @@ import math
 import cv2
 import numpy as np
 
+# The synthetic images' gray levels (uint8): a white object on a black table, as the paper's photos
 WHITE = 255
 BLACK = 0
 

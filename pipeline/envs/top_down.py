@@ -39,6 +39,7 @@ from ..robot.gripper import gripper_geometry
 from ..settings import Settings, load_settings
 from ..task.cycle import PickCell, execute_grasp, open_pick, perceive
 from ..task.paper_pixel import paper_seam_grasp
+from ..task.timing import add_timings
 
 DEPTH_HIGH_M = 10.0
 """Upper bound of the depth observation, metres (beyond any camera of the cell)."""
@@ -160,8 +161,7 @@ class TopDownGraspEnv(gym.Env):
                 result.failure_reason = f"locate: {exc}"
             else:
                 execute_grasp(pick, t)
-        for stage, dt in t.items():
-            result.timings_s[stage] = result.timings_s.get(stage, 0.0) + dt
+        add_timings(result.timings_s, t)
         score = result.score
         reward = 1.0 if score is not None and score.success else 0.0
         info: dict[str, Any] = {

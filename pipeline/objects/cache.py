@@ -24,6 +24,7 @@ from .spec import ObjectSpec
 from .urdf import Contact, urdf_text
 
 HASH_CHARS = 12
+"""Hex characters of the content hash in a build folder's name (48 bits: no collision in practice)."""
 VISUAL_FILE = "visual.obj"
 COLLISION_FILE = "collision.obj"
 META_FILE = "meta.json"

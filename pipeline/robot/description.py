@@ -176,7 +176,9 @@ def urdf_model(desc: Description) -> yourdfpy.URDF:
     """The composed URDF as a yourdfpy model (meshes not loaded), for code that walks its links."""
     import yourdfpy
 
-    return yourdfpy.URDF.load(io.BytesIO(desc.urdf_xml.encode("utf-8")), build_collision_scene_graph=False, load_meshes=False)
+    return yourdfpy.URDF.load(
+        io.BytesIO(desc.urdf_xml.encode("utf-8")), build_collision_scene_graph=False, load_meshes=False
+    )
 
 
 def load_description(spec: RobotSpec) -> Description:

@@ -47,6 +47,8 @@ FINGER_EFFORT_SCALE = 5.0
 grip force when they close; the URDF limit only bounds what an opening may use)."""
 BODY_RGBA = (0.25, 0.25, 0.28, 1.0)
 FINGER_RGBA = (0.6, 0.6, 0.62, 1.0)
+"""The generated hand's colours (RGBA): dark body, light fingers; the camera never sees them (the
+hand is out of view when it captures), only the side video does."""
 
 
 def gripper_links(

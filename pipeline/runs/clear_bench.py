@@ -11,12 +11,12 @@ the median wall time per pick and its per-stage split.
 
 from __future__ import annotations
 
-import statistics
 import time
 from typing import Any
 
 import numpy as np
 
+from .medians import median_or_none
 from .pages import thumbnails
 
 PREFIX = "clear:"
@@ -61,10 +61,6 @@ def run_clear_trial(settings: Any, ref: str, seed: int) -> dict[str, Any]:
     return thumbnails.attach(report, thumbnails.clear_thumbnail(result, settings.report.thumbnail_px))
 
 
-def _median(values: list[float]) -> float | None:
-    return statistics.median(values) if values else None
-
-
 def summarise_clear(reports: list[dict[str, Any]]) -> dict[str, Any]:
     """Per layout and overall: scenes, objects, cleared, percent cleared, grasp attempts (every
     pick but a last look that found no grasp, :attr:`~pipeline.task.clear.ClearResult.grasp_attempts`),
@@ -95,8 +91,8 @@ def summarise_clear(reports: list[dict[str, Any]]) -> dict[str, Any]:
             "knocked_off": sum(len(r.get("knocked_off", [])) for r in rs),
             "out_of_view": sum(len(r.get("out_of_view", [])) for r in rs),
             "end_reasons": ends,
-            "median_pick_wall_s": _median(walls),
-            "median_pick_stage_s": {k: _median([p["timings_s"].get(k, 0.0) for p in picks]) for k in stages},
+            "median_pick_wall_s": median_or_none(walls),
+            "median_pick_stage_s": {k: median_or_none([p["timings_s"].get(k, 0.0) for p in picks]) for k in stages},
         }
 
     layouts = sorted({_layout(r) for r in reports})

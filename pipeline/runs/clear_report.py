@@ -20,7 +20,7 @@ import cv2
 import numpy as np
 
 from .. import atomic
-from ..task.clear import ClearResult
+from ..task.clear_result import ClearResult
 from . import runlog
 from .pages.run_page import write_run_page
 from .report import robot_json

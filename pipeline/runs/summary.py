@@ -3,17 +3,13 @@ per object and per condition, as ``summary.json`` holds them and as plain text."
 
 from __future__ import annotations
 
-import statistics
 from collections import Counter
 from typing import Any
 
 from .clear_bench import format_clear, summarise_clear
+from .medians import median_or_none
 from .trials_table import is_clear
 from .trials_table import reason_kind as _reason_kind
-
-
-def _median(values: list[float]) -> float | None:
-    return statistics.median(values) if values else None
 
 
 def summarise(reports: list[dict[str, Any]]) -> dict[str, Any]:
@@ -40,10 +36,12 @@ def summarise(reports: list[dict[str, Any]]) -> dict[str, Any]:
             "failure_reasons": dict(Counter(_reason_kind(r["failure_reason"]) for r in rs if not r["success"])),
             "limits_exceeded": sum(1 for r in rs if r["limits"] is not None and not r["limits"]["respected"]),
             "unwanted_contacts_in_successes": sum(len(r["score"]["unwanted_contacts"]) for r in ok),
-            "median_wall_s": {k: _median([r["timings_s"][k] for r in rs if k in r["timings_s"]]) for k in stages},
-            "median_place_error_mm": _median([r["score"]["place_error_mm"] for r in ok]),
-            "median_grasp_offset_true_mm": _median([r["score"]["grasp_offset_true_mm"] for r in ok]),
-            "median_candidates": _median([float(c) for c in map(_candidates, rs) if c is not None]),
+            "median_wall_s": {
+                k: median_or_none([r["timings_s"][k] for r in rs if k in r["timings_s"]]) for k in stages
+            },
+            "median_place_error_mm": median_or_none([r["score"]["place_error_mm"] for r in ok]),
+            "median_grasp_offset_true_mm": median_or_none([r["score"]["grasp_offset_true_mm"] for r in ok]),
+            "median_candidates": median_or_none([float(c) for c in map(_candidates, rs) if c is not None]),
         }
 
     objects = sorted({r["object"] for r in reports})

@@ -16,6 +16,8 @@ from collections.abc import Callable, Generator
 from multiprocessing import connection as mp_connection
 from typing import TYPE_CHECKING, Any
 
+from ..atomic import ctrl_c_deferred
+
 if TYPE_CHECKING:
     from .trial import Trial
 
@@ -110,7 +112,14 @@ class _Worker:
     def __init__(self, ctx: Any, data: dict, runner: Callable, dead: Callable) -> None:
         self.conn, child = ctx.Pipe()
         self.process = ctx.Process(target=_worker_main, args=(child, data, runner, dead), daemon=True)
-        self.process.start()
+        try:
+            with ctrl_c_deferred():  # a Ctrl-C inside the fork's at-fork hooks would be lost
+                self.process.start()
+        except KeyboardInterrupt:  # it came during the fork: this worker is no one's to stop
+            if self.process.pid is not None:
+                self.process.terminate()
+                self.process.join(1.0)
+            raise
         child.close()
 
     def receive(self) -> dict[str, Any] | None:

@@ -35,6 +35,7 @@ _SHOWN.maxlist = _SHOWN.maxtuple = 6
 _SHOWN.maxdict = 4
 _SHOWN.maxlevel = 2
 MAX_MESSAGE_CHARS = 300
+"""A config error's one line is cut to this many characters (a value shown in it is already short)."""
 
 
 def shown(value: Any) -> str:

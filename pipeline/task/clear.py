@@ -26,10 +26,9 @@ under the grasp (a vertical ray at the grasp point).
 
 from __future__ import annotations
 
-import time
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -39,8 +38,9 @@ from ..camera import RGBDFrame, model_camera
 from ..detector.seam import Detect, load_detector
 from ..motion.execution import Executor
 from ..motion.planning import PlanningError
+from ..objects.bin import Bin, add_bin
 from ..objects.placement import table_polygon, view_polygon
-from ..objects.scene import Bin, add_bin, spawn_scene
+from ..objects.scene import spawn_scene
 from ..objects.source import resolve
 from ..perception.fusion import fuse
 from ..perception.locate import GraspPose, fold_yaw
@@ -51,73 +51,16 @@ from ..sim.settling import settle_all
 from ..sim.world import World
 from . import faults
 from .cell import open_cell
+from .clear_result import MAX_ATTEMPTS, TOO_MANY_FAILURES, VIEW_CLEAR, ClearResult, Pick
 from .clutter import split_objects, touching_split
 from .cycle_plan import CyclePlan, place_tcp_target, plan_cycle
 from .pick_candidates import NO_GRASP, Candidate, paper_candidates, pick_order, seam_candidates
 from .sensing import capture_frames
-
-VIEW_CLEAR = "view clear"
-TOO_MANY_FAILURES = "consecutive failed picks"
-MAX_ATTEMPTS = "attempt limit"
+from .timing import add_timings, timed
 
 RAY_ABOVE_M = 0.05
 """The ray that finds the body under a grasp starts this far above the top the grasp was placed
 on (a pile can stand taller than any fixed height) and ends at the table."""
-
-
-@dataclass(frozen=True)
-class Pick:
-    """One pick attempt of a clearing run.
-
-    Attributes:
-        index: 1 for the first. target: the name of the object under the grasp (None: none found).
-        success: the target ended in the bin. failure_reason: None on success.
-        n_objects_seen: regions the segmentation found before this pick.
-        grasp_xy_m: (2,) the grasp's TCP x, y, world (None: no grasp). picture: the detection's
-            overlay (BGR), for the run folder. timings_s: wall time per stage, s.
-    """
-
-    index: int
-    target: str | None
-    success: bool
-    failure_reason: str | None
-    n_objects_seen: int
-    grasp_xy_m: np.ndarray | None
-    picture: np.ndarray | None
-    timings_s: dict[str, float]
-
-
-@dataclass
-class ClearResult:
-    """A clearing run: the objects, every pick, how it ended and where each object is at the end."""
-
-    settings: Settings
-    seed: int
-    layout: str
-    objects: list[str]
-    picks: list[Pick] = field(default_factory=list)
-    end_reason: str | None = None
-    cleared: list[str] = field(default_factory=list)
-    knocked_off: list[str] = field(default_factory=list)
-    out_of_view: list[str] = field(default_factory=list)
-    left_in_view: list[str] = field(default_factory=list)
-    timings_s: dict[str, float] = field(default_factory=dict)
-
-    @property
-    def percent_cleared(self) -> float:
-        return 100.0 * len(self.cleared) / len(self.objects) if self.objects else 0.0
-
-    @property
-    def grasp_attempts(self) -> list[Pick]:
-        """The picks that tried a grasp: all but a last look that found no object with a grip
-        zone (as vgn counts them: a round without detections ends it, it is no failed grasp)."""
-        return [p for p in self.picks if p.failure_reason != NO_GRASP]
-
-    @property
-    def grasp_success_rate(self) -> float | None:
-        """Successful picks / grasp attempts (None before any attempt)."""
-        tried = self.grasp_attempts
-        return sum(p.success for p in tried) / len(tried) if tried else None
 
 
 def _body_under(world: World, pose: GraspPose, bodies: dict[int, str]) -> int | None:
@@ -164,8 +107,7 @@ def run_clear(
                 result.end_reason = VIEW_CLEAR
                 break
             result.picks.append(pick)
-            for stage, dt in pick.timings_s.items():
-                t[stage] = t.get(stage, 0.0) + dt
+            add_timings(t, pick.timings_s)
             if pick.failure_reason == NO_GRASP:
                 result.end_reason = NO_GRASP
                 break
@@ -212,19 +154,19 @@ def open_clear(
     layout = layout or c.layout
     check_scene_count(len(object_refs), f"clear: {len(object_refs)} objects")
     result = ClearResult(settings=settings, seed=seed, layout=layout, objects=[])
-    t0 = time.perf_counter()
-    assets = [resolve(ref, settings.objects) for ref in object_refs]
-    cell = open_cell(settings, np.random.default_rng(seed), visuals=visuals)
+    with timed(result.timings_s, "setup"):
+        assets = [resolve(ref, settings.objects) for ref in object_refs]
+        cell = open_cell(settings, np.random.default_rng(seed), visuals=visuals)
     world, robot = cell.world, cell.robot
     try:
-        the_bin = add_bin(world, c)
-        scene_objects = spawn_scene(world, assets, layout, settings.objects, c)
-        bodies = {o.body_id: getattr(o.asset, "name", str(o.body_id)) for o in scene_objects.objects}
-        result.objects = list(bodies.values())
-        for body in bodies:
-            faults.apply_to_world(world, robot, body, settings.faults)
-        camera = faults.miscalibrated(model_camera(settings), settings.faults, world.rng)
-        result.timings_s["setup"] = time.perf_counter() - t0
+        with timed(result.timings_s, "setup"):
+            the_bin = add_bin(world, c)
+            scene_objects = spawn_scene(world, assets, layout, settings.objects, c)
+            bodies = {o.body_id: getattr(o.asset, "name", str(o.body_id)) for o in scene_objects.objects}
+            result.objects = list(bodies.values())
+            for body in bodies:
+                faults.apply_to_world(world, robot, body, settings.faults)
+            camera = faults.miscalibrated(model_camera(settings), settings.faults, world.rng)
         yield ClearCell(world, robot, the_bin, bodies, camera, result)
     finally:
         world.close()
@@ -243,17 +185,14 @@ class ClearView:
 def look(cell: ClearCell, left: list[int], settings: Settings, t: dict[str, float]) -> ClearView | None:
     """Let the objects ``left`` rest, capture, segment and split the view into objects; None when
     no object is in view."""
-    s = time.perf_counter()
-    settle_all(cell.world, left, settings.scene, settings.clear.settle_max_s)
-    t["settle"] = t.get("settle", 0.0) + time.perf_counter() - s
-    s = time.perf_counter()
-    frames = capture_frames(cell.world, cell.camera, settings)
-    t["capture"] = t.get("capture", 0.0) + time.perf_counter() - s
-    s = time.perf_counter()
-    frame: RGBDFrame = fuse(frames).frame
-    scene = segment(frame, cell.world.table_top_z, settings.perception)
-    labels, regions = split_objects(scene, settings.clear.min_object_px, touching_split(settings, frame.camera))
-    t["perceive"] = t.get("perceive", 0.0) + time.perf_counter() - s
+    with timed(t, "settle"):
+        settle_all(cell.world, left, settings.scene, settings.clear.settle_max_s)
+    with timed(t, "capture"):
+        frames = capture_frames(cell.world, cell.camera, settings)
+    with timed(t, "perceive"):
+        frame: RGBDFrame = fuse(frames).frame
+        scene = segment(frame, cell.world.table_top_z, settings.perception)
+        labels, regions = split_objects(scene, settings.clear.min_object_px, touching_split(settings, frame.camera))
     return ClearView(frame, scene, labels, regions) if regions else None
 
 
@@ -304,15 +243,11 @@ def pick_candidate(
     first_error: str | None = None
     chosen: tuple[Candidate, CyclePlan] | None = None
 
-    def timed(stage: str, t0: float) -> None:
-        t[stage] = t.get(stage, 0.0) + time.perf_counter() - t0
-
     def planned(c: Candidate) -> tuple[Candidate, CyclePlan] | None:
         nonlocal first_error
-        s = time.perf_counter()
         assert c.pose is not None
-        plan, error = _planned(c.label, c.pose, robot, the_bin, scene, labels, frame.camera, settings, tallest)
-        timed("plan", s)
+        with timed(t, "plan"):
+            plan, error = _planned(c.label, c.pose, robot, the_bin, scene, labels, frame.camera, settings, tallest)
         first_error = first_error or error
         return None if plan is None else (c, plan)
 
@@ -340,15 +275,13 @@ def pick_candidate(
     if target is None:
         return Pick(index, None, False, "no object under the grasp", n_seen, box_xy, picture, t)
     faults.nudge(world, target, settings.faults, world.rng)
-    s = time.perf_counter()
     hook = (lambda i: on_step(world, i)) if on_step is not None else None
-    try:
-        Executor(world, robot, target, world.table_id, settings.motion).run(plan.segments, hook, tail=plan.tail)
-    except PlanningError as exc:  # the tail (stop, release, retreat) is planned on the way
-        timed("execute", s)
-        return Pick(index, name, False, f"planning: {exc}", n_seen, box_xy, picture, t)
-    settle_all(world, list(bodies), settings.scene, settings.clear.settle_max_s)
-    timed("execute", s)
+    with timed(t, "execute"):
+        try:
+            Executor(world, robot, target, world.table_id, settings.motion).run(plan.segments, hook, tail=plan.tail)
+        except PlanningError as exc:  # the tail (stop, release, retreat) is planned on the way
+            return Pick(index, name, False, f"planning: {exc}", n_seen, box_xy, picture, t)
+        settle_all(world, list(bodies), settings.scene, settings.clear.settle_max_s)
     ok = the_bin.contains(world, target, settings.task.rest_speed_m_s)
     reason = None if ok else "object not in the bin"
     if ok:  # the bin is emptied: a cleared object leaves the simulation (no pile of awake pieces in it)

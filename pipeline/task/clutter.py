@@ -22,6 +22,7 @@ from dataclasses import dataclass
 import cv2
 import numpy as np
 
+from ..camera import work_pixel_size_m
 from ..detector import GraspPx
 from ..perception.locate import GraspPose
 from ..perception.segmentation import SceneMask
@@ -29,7 +30,7 @@ from ..perception.touching import split_touching
 from ..robot.gripper import GripperGeometry
 from ..settings import DetectorSettings, Settings
 from .detection import candidates_near, detect_finer
-from .detector_box import detector_settings, grasp_openings_m, work_pixel_size_m
+from .detector_box import detector_settings, grasp_openings_m
 from .grasp_choice import candidate_costs, choose
 
 SECTION_SAMPLES = 15

@@ -9,7 +9,6 @@ alone or in a batch (``pickdemo bench`` calls the same function in worker proces
 from __future__ import annotations
 
 import math
-import time
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass
@@ -41,6 +40,7 @@ from .detection import chosen_box_xy, detect_grasp
 from .scoring import placed_pose, score_cycle
 from .seam_pick import seam_detect, seam_pick
 from .sensing import capture_frames
+from .timing import add_timings, timed
 
 HAND_CHECK_GRASPS = 3
 """A grasp whose hand would come down on the object itself beside the jaws (a lying bottle held at
@@ -84,15 +84,6 @@ def _a_grasp_the_hand_clears(
             result.grasp_px, result.detector, result.grasp = grasp_px, detector, pose
             return opening
     return None
-
-
-@contextmanager
-def _timed(timings: dict[str, float], stage: str):
-    t0 = time.perf_counter()
-    try:
-        yield
-    finally:
-        timings[stage] = timings.get(stage, 0.0) + time.perf_counter() - t0
 
 
 def run_cycle(
@@ -154,13 +145,13 @@ def open_pick(
     result = CycleResult(object_name=ref, seed=seed, settings=settings)
     t = result.timings_s
     rng = np.random.default_rng(seed)
-    with _timed(t, "setup"):
+    with timed(t, "setup"):
         asset = resolve(ref, settings.objects)
         result.object_name = getattr(asset, "name", ref)
         cell = open_cell(settings, rng, gui=gui, visuals=visuals)
     world, robot = cell.world, cell.robot
     try:
-        with _timed(t, "setup"):
+        with timed(t, "setup"):
             result.joint_names = list(robot.spec.arm_joints)
             obj: SpawnedObject = spawn(world, asset, settings.objects)
             faults.apply_to_world(world, robot, obj.body_id, settings.faults)
@@ -193,7 +184,7 @@ def _attempt(
         if index > 1 and settings.task.retry_wide_open:
             locate_settings = locate_settings.model_copy(update={"preshape_clearance_m": None})
         if seam is not None:  # a seam detector (pipeline.detector.seam): its grasps, best first
-            with _timed(t, "detect"):
+            with timed(t, "detect"):
                 detection = seam_detect(
                     seam,
                     settings.task.detector,
@@ -202,7 +193,7 @@ def _attempt(
                     robot.gripper,
                     settings.task.detector_timeout_s,
                 )
-            with _timed(t, "locate"):
+            with timed(t, "locate"):
                 picked = seam_pick(
                     detection, result.frame, result.scene, robot.gripper, settings, locate_settings, avoid_xy
                 )
@@ -216,8 +207,7 @@ def _attempt(
         nudged = execute_grasp(pick, t, on_step)
         return _record(index, result, t, nudged)
     finally:
-        for stage, dt in t.items():
-            result.timings_s[stage] = result.timings_s.get(stage, 0.0) + dt
+        add_timings(result.timings_s, t)
 
 
 def perceive(pick: PickCell, t: dict[str, float]) -> bool:
@@ -227,12 +217,12 @@ def perceive(pick: PickCell, t: dict[str, float]) -> bool:
     for key in ("grasp_px", "seam", "grasp", "score", "failure_reason", "place_tcp_xy", "log"):
         setattr(result, key, None)
     result.segments = []
-    with _timed(t, "setup"):
+    with timed(t, "setup"):
         settle_all(world, [pick.obj.body_id], settings.scene, settings.motion.settle_max_s)
         result.true_centroid_world = centroid_pose(world, pick.obj.body_id)[:3, 3].copy()
-    with _timed(t, "capture"):
+    with timed(t, "capture"):
         frames = capture_frames(world, pick.camera, settings)
-    with _timed(t, "perceive"):
+    with timed(t, "perceive"):
         result.capture = fuse(frames)
         result.frame = result.capture.frame
         result.scene = segment(result.frame, world.table_top_z, settings.perception)
@@ -253,7 +243,7 @@ def execute_grasp(
     assert result.true_centroid_world is not None
     chosen_grasp = result.grasp
     nudged = np.zeros(2)
-    with _timed(t, "locate"):
+    with timed(t, "locate"):
         place = settings.task.place_pose
         centroid_xy = result.scene.footprint_centroid_xy(
             result.frame.camera, object_footprint(result.scene, settings.clear.min_object_px)
@@ -263,7 +253,7 @@ def execute_grasp(
         turn = 0.0 if place.yaw_deg is None else fold_yaw(math.radians(place.yaw_deg) - grasp.yaw_rad)
         place_xy = place_tcp_target(grasp, centroid_xy, place.xy_m, turn)
         try:
-            with _timed(t, "plan"):
+            with timed(t, "plan"):
                 planned = plan_cycle(robot, robot.kinematics, grasp, place_xy, settings, place_turn_rad=turn)
         except PlanningError as exc:
             tried.append((grasp, place_xy, exc))
@@ -278,7 +268,7 @@ def execute_grasp(
     result.segments, result.allowed = plan.segments, plan.allowed
     nudged = faults.nudge(world, obj.body_id, settings.faults, world.rng)
     T_world_obj_before = centroid_pose(world, obj.body_id)
-    with _timed(t, "execute"):
+    with timed(t, "execute"):
         hook = (lambda i: on_step(world, i)) if on_step is not None else None
         executor = Executor(world, robot, obj.body_id, world.table_id, settings.motion)
         try:
@@ -288,7 +278,7 @@ def execute_grasp(
             return nudged
         result.segments = list(result.log.segments)
         speed = settle(world, obj.body_id, settings.task.rest_speed_m_s, settings.task.rest_wait_s)
-    with _timed(t, "score"):
+    with timed(t, "score"):
         result.score = score_cycle(
             result.log,
             allowed=result.allowed,
@@ -321,7 +311,7 @@ def paper_grasp(
     """The paper's detector and locate into ``result`` (its grasp, or its failure reason); the
     approach opening of the grasp found and located (None: none was)."""
     assert result.scene is not None and result.frame is not None
-    with _timed(t, "detect"):
+    with timed(t, "detect"):
         image = result.scene.gray if flattened else result.frame.gray
         result.grasp_px, result.detector, opening = detect_grasp(
             image, robot.gripper, result.frame.camera, settings, avoid_xy
@@ -329,7 +319,7 @@ def paper_grasp(
     if not result.grasp_px.found:
         result.failure_reason = f"detector: {result.grasp_px.reason}"
         return None
-    with _timed(t, "locate"):
+    with timed(t, "locate"):
         try:
             result.grasp = locate(
                 result.grasp_px,
@@ -345,7 +335,7 @@ def paper_grasp(
             result.failure_reason = f"locate: {exc}"
             return None
     if not hand_clear(result.scene, result.frame.camera, result.grasp, robot.gripper, settings.clear.hand_clearance_m):
-        with _timed(t, "detect"):
+        with timed(t, "detect"):
             other = _a_grasp_the_hand_clears(result, robot, settings, avoid_xy, locate_settings, flattened)
         opening = opening if other is None else other
     return opening

@@ -9,7 +9,7 @@ import numpy as np
 
 from ..camera import RGBDFrame
 from ..detector import GraspPx
-from ..motion.execution import ExecutionLog
+from ..motion.execution_log import ExecutionLog
 from ..motion.planning import Limits, Segment
 from ..perception.fusion import Fused
 from ..perception.locate import GraspPose

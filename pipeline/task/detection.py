@@ -12,10 +12,11 @@ import dataclasses
 
 import numpy as np
 
+from ..camera import work_pixel_size_m
 from ..detector import GraspPx, detect
 from ..robot.gripper import GripperGeometry
 from ..settings import DetectorSettings, Settings
-from .detector_box import detector_settings, grasp_openings_m, work_pixel_size_m
+from .detector_box import detector_settings, grasp_openings_m
 from .grasp_choice import choose
 
 EVERY_ZONE_TRIED = "every grip zone lies near a failed grasp"

@@ -10,21 +10,10 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
-
-from ..camera import PinholeCamera
+from ..camera import PinholeCamera, work_pixel_size_m
 from ..errors import ConfigError
-from ..frames import WorkFrame, transform_points
 from ..robot.gripper import GripperGeometry
 from ..settings import DetectorSettings, Settings, validate_settings
-
-
-def work_pixel_size_m(camera: PinholeCamera, work_size: int, table_z: float) -> float:
-    """Size of one detector work-frame pixel on the table plane at the image centre, metres."""
-    centre = np.array([(camera.width - 1) / 2.0, (camera.height - 1) / 2.0])
-    p_table = camera.pixel_to_plane(centre, table_z)
-    distance = float(transform_points(camera.T_cam_world, p_table)[2])
-    return camera.metres_per_pixel(distance) * WorkFrame(camera.width, camera.height, work_size).scale
 
 
 def grasp_openings_m(gripper: GripperGeometry, settings: Settings) -> tuple[float, ...]:

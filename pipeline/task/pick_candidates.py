@@ -9,7 +9,6 @@ them in that order.
 
 from __future__ import annotations
 
-import time
 from collections.abc import Callable
 from dataclasses import dataclass
 
@@ -26,8 +25,9 @@ from ..robot.arm import Robot
 from ..settings import Settings
 from .clutter import ObjectGrasp, ObjectRegion, grasps_per_object, hand_clear
 from .detection import chosen_box_xy
-from .seam_pick import ALL_NEAR_FAILED, NONE_LOCATED, located_grasps, seam_detect
+from .seam_pick import ALL_NEAR_FAILED, NONE_LOCATED, SeamDetection, located_grasps, seam_detect
 from .seam_pick import NO_GRASP as SEAM_NO_GRASP
+from .timing import timed
 
 NO_GRASP = "no object has a grip zone"
 """A pick's reason when no object has a grasp: the clearing run ends."""
@@ -72,12 +72,18 @@ def paper_candidates(
 ) -> tuple[list[Candidate], str | None]:
     """The paper's grasp of every object, in ``clear.pick_rule`` order, located (or (``[]``, the
     reason the run ends) when no object has a grip zone)."""
-    s = time.perf_counter()
-    grasps = grasps_per_object(scene.gray, labels, regions, robot.gripper, frame.camera, settings, avoid_xy)
-    t["detect"] = t.get("detect", 0.0) + time.perf_counter() - s
+    with timed(t, "detect"):
+        grasps = grasps_per_object(scene.gray, labels, regions, robot.gripper, frame.camera, settings, avoid_xy)
     if not grasps:
         return [], NO_GRASP
-    s = time.perf_counter()
+    with timed(t, "locate"):
+        return _located_paper(grasps, robot, frame, scene, settings), None
+
+
+def _located_paper(
+    grasps: list[ObjectGrasp], robot: Robot, frame: RGBDFrame, scene: SceneMask, settings: Settings
+) -> list[Candidate]:
+    """Each object's grasp located, in ``clear.pick_rule`` order (one that cannot be: its error)."""
     out = []
     for g in pick_order(grasps, settings.clear.pick_rule):
         box = chosen_box_xy(g.grasp, frame.camera, scene.table_z)
@@ -97,8 +103,7 @@ def paper_candidates(
             continue
         clear = hand_clear(scene, frame.camera, p, robot.gripper, settings.clear.hand_clearance_m)
         out.append(Candidate(p, g.region.label, clear, box, draw))
-    t["locate"] = t.get("locate", 0.0) + time.perf_counter() - s
-    return out, None
+    return out
 
 
 def seam_candidates(
@@ -115,9 +120,10 @@ def seam_candidates(
     image; those within ``task.retry_exclusion_m`` of a failed pick, or over no object, left out.
     The detector returned none: (``[]``, the reason the run ends); it failed: one candidate with
     the failure as its error (a failed pick)."""
-    s = time.perf_counter()
-    detection = seam_detect(seam, settings.task.detector, frame, scene, robot.gripper, settings.task.detector_timeout_s)
-    t["detect"] = t.get("detect", 0.0) + time.perf_counter() - s
+    with timed(t, "detect"):
+        detection = seam_detect(
+            seam, settings.task.detector, frame, scene, robot.gripper, settings.task.detector_timeout_s
+        )
     px_per_m = 1.0 / frame.camera.metres_per_pixel(float(frame.camera.T_world_cam[2, 3]) - scene.table_z)
 
     def drawer(k: int | None) -> Callable[[tuple[str, ...]], np.ndarray]:
@@ -129,7 +135,26 @@ def seam_candidates(
         return [], NO_GRASP
     if detection.failure is not None:
         return [Candidate(None, 0, False, None, drawer(None), f"detector: {detection.failure}")], None
-    s = time.perf_counter()
+    with timed(t, "locate"):
+        out, near = _located_seam(detection, labels, robot, frame, scene, settings, avoid_xy, drawer)
+    if not out:
+        reason = f"detector: {ALL_NEAR_FAILED if near else NONE_LOCATED}"
+        return [Candidate(None, 0, False, None, drawer(None), reason)], None
+    return out, None
+
+
+def _located_seam(
+    detection: SeamDetection,
+    labels: np.ndarray,
+    robot: Robot,
+    frame: RGBDFrame,
+    scene: SceneMask,
+    settings: Settings,
+    avoid_xy: np.ndarray,
+    drawer: Callable[[int | None], Callable[[tuple[str, ...]], np.ndarray]],
+) -> tuple[list[Candidate], int]:
+    """The seam detection's grasps located, over an object and off failed places; how many were
+    left out for being near a failed place."""
     out = []
     poses, near = located_grasps(
         detection, frame, scene, robot.gripper, settings.locate, avoid_xy, settings.task.retry_exclusion_m
@@ -143,11 +168,7 @@ def seam_candidates(
             continue
         clear = hand_clear(scene, frame.camera, p, robot.gripper, settings.clear.hand_clearance_m)
         out.append(Candidate(p, label, clear, xy.copy(), drawer(k)))
-    t["locate"] = t.get("locate", 0.0) + time.perf_counter() - s
-    if not out:
-        reason = f"detector: {ALL_NEAR_FAILED if near else NONE_LOCATED}"
-        return [Candidate(None, 0, False, None, drawer(None), reason)], None
-    return out, None
+    return out, near
 
 
 __all__ = ["NO_GRASP", "Candidate", "paper_candidates", "pick_order", "seam_candidates"]

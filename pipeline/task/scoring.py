@@ -17,7 +17,7 @@ from dataclasses import asdict, dataclass
 import numpy as np
 
 from ..frames import yaw_of
-from ..motion.execution import ExecutionLog
+from ..motion.execution_log import ExecutionLog
 from ..motion.planning import LIMIT_KINDS, LIMIT_SLACK, Limits, Segment, peak_values
 from ..perception.locate import fold_yaw
 from ..settings import TaskSettings

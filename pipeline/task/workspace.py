@@ -13,7 +13,7 @@ names. :func:`check_workspace` tells which, in one line (``ConfigError``, exit 2
 
 A gripper that cannot open and a TCP off the fingers are refused when the gripper is measured
 (:func:`pipeline.robot.gripper.gripper_geometry`); the bin's reach is checked where it is built
-(:func:`pipeline.objects.scene.check_bin`).
+(:func:`pipeline.objects.bin.check_bin`).
 
 The result is kept per process for each robot description and the settings it depends on: a
 bench worker checks its robot once.

@@ -9,7 +9,8 @@ import sys
 import numpy as np
 import pytest
 
-from pipeline.calibration.accuracy import intrinsics_rel_error, label_corners, marker_depth_m
+from pipeline.calibration.accuracy import intrinsics_rel_error, label_corners
+from pipeline.calibration.markers import marker_depth_m
 from pipeline.calibration.targets import Board
 from pipeline.camera import rig_camera
 from pipeline.cli import main
@@ -50,6 +51,9 @@ def test_calibration_passes_on_the_default_config(tmp_path, sensor):
     assert out["extrinsic_translation_mm"] <= 2.0 and out["extrinsic_rotation_deg"] <= 0.2
     assert out["deprojection_mean_px"] <= 0.5 and out["touch_max_mm"] <= 2.0
     assert out["boards_found"] == out["boards"] and out["markers_found"] == out["markers"]
+    stages = out["timings_s"]  # the one stage timer (pipeline.task.timing), as the cycle's
+    assert list(stages) == ["setup", "board", "markers", "touch", "estimate"] and all(v >= 0 for v in stages.values())
+    assert stages["board"] > 0 and stages["touch"] > 0
     assert (tmp_path / "calibration.png").is_file()
     assert json.loads((tmp_path / "report.json").read_text())["passed"] is True
 

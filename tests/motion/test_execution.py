@@ -8,7 +8,8 @@ import numpy as np
 import pytest
 
 from pipeline.frames import make_T
-from pipeline.motion.execution import Executor, UnwantedContact
+from pipeline.motion.execution import Executor
+from pipeline.motion.execution_log import UnwantedContact
 from pipeline.motion.planning import Segment
 from pipeline.perception.locate import R_WORLD_TCP_DOWN
 from pipeline.settings import load_settings

@@ -12,8 +12,9 @@ import shapely
 from pipeline.errors import ConfigError, InputError
 from pipeline.frames import make_T
 from pipeline.objects import catalog, centroid_pose, resolve, spawn
+from pipeline.objects.bin import Bin, add_bin, bin_outline
 from pipeline.objects.placement import Placer, TablePose, footprint_world, table_polygon, view_polygon
-from pipeline.objects.scene import Bin, add_bin, bin_outline, draw_assets, spawn_scene
+from pipeline.objects.scene import draw_assets, spawn_scene
 from pipeline.settings import load_settings
 from pipeline.sim.world import World
 

@@ -10,14 +10,14 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from pipeline.camera import model_camera
+from pipeline.camera import model_camera, work_pixel_size_m
 from pipeline.errors import ConfigError
 from pipeline.frames import make_T, pose_error, rot_z
 from pipeline.perception.locate import R_WORLD_TCP_DOWN
 from pipeline.resources import data_root
 from pipeline.robot.description import load_robot_description, load_spec, resolve_package_uri
 from pipeline.settings import load_settings
-from pipeline.task.detector_box import derive_box_px, detector_settings, work_pixel_size_m
+from pipeline.task.detector_box import derive_box_px, detector_settings
 
 
 def test_description_resolves_from_the_installed_package_not_the_working_directory(settings, tmp_path):

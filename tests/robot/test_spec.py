@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 import yaml
 
-from pipeline.camera import model_camera
+from pipeline.camera import model_camera, work_pixel_size_m
 from pipeline.errors import ConfigError
 from pipeline.resources import data_path
 from pipeline.robot import parallel_gripper
@@ -17,7 +17,7 @@ from pipeline.robot.description import load_robot_description
 from pipeline.robot.gripper import gripper_geometry
 from pipeline.robot.spec import load_spec, robot_path, shipped_robots
 from pipeline.settings import load_settings
-from pipeline.task.detector_box import derive_box_px, work_pixel_size_m
+from pipeline.task.detector_box import derive_box_px
 
 ARMS = ("panda", "ur5", "xarm7")  # two-finger grippers
 SHIPPED = (*ARMS, "so101")  # and the SO-101's jaw

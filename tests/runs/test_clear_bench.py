@@ -78,7 +78,7 @@ def test_the_clear_report_has_the_design_contract_keys():
 
     from pipeline.runs.clear_report import SHEET_TILE_PX, build_clear_report, contact_sheet
     from pipeline.settings import load_settings
-    from pipeline.task.clear import TOO_MANY_FAILURES, ClearResult, Pick
+    from pipeline.task.clear_result import TOO_MANY_FAILURES, ClearResult, Pick
 
     picks = [
         Pick(1, "key", True, None, 2, np.array([0.5, 0.1]), np.zeros((40, 60, 3), np.uint8), {"execute": 1.0}),

@@ -146,7 +146,7 @@ def test_the_body_a_grasp_is_on_is_the_top_of_a_stack_however_tall():
 
 
 def test_a_last_look_without_a_grasp_is_no_failed_grasp():
-    from pipeline.task.clear import NO_GRASP, ClearResult, Pick
+    from pipeline.task.clear_result import NO_GRASP, ClearResult, Pick
 
     def pick(i, ok, reason=None):
         return Pick(i, "x", ok, reason, 1, None, None, {})

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from pipeline.frames import make_T
-from pipeline.motion.execution import UnwantedContact
+from pipeline.motion.execution_log import UnwantedContact
 from pipeline.motion.planning import LIMIT_SLACK
 from pipeline.task.scoring import PlacedPose, joint_limit_report, score_cycle
 from tests.conftest import (

@@ -49,3 +49,14 @@ def test_each_trial_records_its_workers_state():
     report = run_trial_safely({}, Trial("no_such_object", 1))  # a failure is recorded with it too
     worker = report["worker"]
     assert worker["pid"] == os.getpid() and worker["rss_mb"] > 10 and worker["fds"] >= 3
+
+
+@pytest.mark.slow
+def test_the_start_benchmark_prints_every_figure(capsys):
+    from tools.start_bench import FIGURES, main
+
+    assert main(["--reps", "1"]) == 0
+    out = capsys.readouterr().out.splitlines()
+    rows = {line[:20].strip(): line[20:].split() for line in out[2:]}
+    assert list(rows) == list(FIGURES)
+    assert all(len(v) == 1 and 0.0 < float(v[0]) < 60.0 for v in rows.values())  # one side: no ratio

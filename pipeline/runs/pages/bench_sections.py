@@ -16,6 +16,7 @@ from typing import Any
 
 from ...settings import ReportSettings
 from ..bench_videos import BenchVideo
+from ..medians import median_or_none
 from ..trials_table import reason_kind, trial_rows
 from . import html as h
 from . import plots as report_plots
@@ -44,10 +45,6 @@ def final_rate(items: Sequence[Item]) -> Rate:
 
 def first_rate(items: Sequence[Item]) -> Rate:
     return rate(sum(bool(r.get("first_attempt_success", r.get("success"))) for _, r in items), len(items))
-
-
-def _median(values: Sequence[float]) -> float | None:
-    return statistics.median(values) if values else None
 
 
 def fmt(value: float | None, digits: int = 0) -> str:
@@ -100,12 +97,12 @@ def sweep_section(groups: dict[str, list[Item]], curves: dict[str, Callable[[Seq
 
 def _detect_ms(items: Sequence[Item]) -> float | None:
     v = [1000.0 * r["timings_s"]["detect"] for _, r in items if "detect" in (r.get("timings_s") or {})]
-    return _median(v)
+    return median_or_none(v)
 
 
 def _candidates(items: Sequence[Item]) -> float | None:
     v = [((r.get("grasp") or {}).get("pixel") or {}).get("n_candidates") for _, r in items]
-    return _median([float(x) for x in v if isinstance(x, int)])
+    return median_or_none([float(x) for x in v if isinstance(x, int)])
 
 
 # --- sections ----------------------------------------------------------------------------------------

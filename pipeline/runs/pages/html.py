@@ -55,6 +55,7 @@ def image(png: bytes, alt: str, mime: str = "image/png", title: str | None = Non
 
 
 MB = 1024 * 1024
+"""Bytes in a megabyte (``report.video_embed_max_mb``)."""
 
 
 def video_source(path: Path, max_mb: float, link: str) -> tuple[bytes | str, float]:
