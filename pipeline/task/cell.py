@@ -6,20 +6,24 @@
 seeded by the trial's generator, the :class:`~pipeline.robot.arm.Robot` in it at home with its
 kinematics built (a set-up cost, not a planning one), and the workspace checks
 (:func:`pipeline.task.workspace.check_workspace`): a robot that does not fit the cell is refused
-with one line before anything runs. Objects, the bin and faults are the caller's: their order of
-draws from the generator is each task's own.
+with one line before anything runs. Objects and the bin are the caller's (their order of draws
+from the generator is each task's own); once they are in, :meth:`Cell.apply_faults` applies the
+configured faults and gives the camera model the task trusts, the same way for every task.
 """
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from dataclasses import dataclass
 
 import numpy as np
 
+from ..camera import PinholeCamera, model_camera
 from ..robot.arm import Robot
 from ..robot.description import load_robot_description
 from ..settings import SceneSettings, Settings
 from ..sim.world import World
+from . import faults
 from .workspace import check_workspace
 
 
@@ -30,10 +34,23 @@ class Cell:
     Attributes:
         world: the simulated cell (one PyBullet client).
         robot: the robot at home, its kinematics built.
+        settings: the run's settings it was built from.
     """
 
     world: World
     robot: Robot
+    settings: Settings
+
+    def apply_faults(self, bodies: Iterable[int]) -> PinholeCamera:
+        """Apply the configured faults (``settings.faults``) to the cell once the task's objects are
+        in: each body's mass and friction, the gripper's force. Returns the camera model the
+        pipeline trusts (the ``camera`` section), miscalibrated as the faults say: its draws from
+        the world's generator come after the objects'. With no fault on, nothing changes and the
+        model is :func:`~pipeline.camera.model_camera`'s."""
+        f = self.settings.faults
+        for body in bodies:
+            faults.apply_to_world(self.world, self.robot, body, f)
+        return faults.miscalibrated(model_camera(self.settings), f, self.world.rng)
 
     def close(self) -> None:
         self.world.close()
@@ -73,7 +90,7 @@ def open_cell(
     except BaseException:
         world.close()
         raise
-    return Cell(world=world, robot=robot)
+    return Cell(world=world, robot=robot, settings=settings)
 
 
 __all__ = ["Cell", "open_cell"]

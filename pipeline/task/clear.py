@@ -34,7 +34,7 @@ from typing import Any
 import numpy as np
 from shapely.geometry import Point
 
-from ..camera import RGBDFrame, model_camera
+from ..camera import RGBDFrame
 from ..detector.seam import Detect, load_detector
 from ..motion.execution import Executor
 from ..motion.planning import PlanningError
@@ -164,9 +164,7 @@ def open_clear(
             scene_objects = spawn_scene(world, assets, layout, settings.objects, c)
             bodies = {o.body_id: getattr(o.asset, "name", str(o.body_id)) for o in scene_objects.objects}
             result.objects = list(bodies.values())
-            for body in bodies:
-                faults.apply_to_world(world, robot, body, settings.faults)
-            camera = faults.miscalibrated(model_camera(settings), settings.faults, world.rng)
+            camera = cell.apply_faults(bodies)
         yield ClearCell(world, robot, the_bin, bodies, camera, result)
     finally:
         world.close()

@@ -16,7 +16,6 @@ from typing import Any
 
 import numpy as np
 
-from ..camera import model_camera
 from ..detector.seam import Detect, load_detector
 from ..errors import InputError
 from ..frames import make_T
@@ -154,8 +153,7 @@ def open_pick(
         with timed(t, "setup"):
             result.joint_names = list(robot.spec.arm_joints)
             obj: SpawnedObject = spawn(world, asset, settings.objects)
-            faults.apply_to_world(world, robot, obj.body_id, settings.faults)
-            camera = faults.miscalibrated(model_camera(settings), settings.faults, world.rng)
+            camera = cell.apply_faults([obj.body_id])
             _mark_place(world, settings)
         yield PickCell(world, robot, obj, camera, result)
     finally:

@@ -105,6 +105,31 @@ def test_mass_friction_grip_force_and_nudge(settings):
         assert np.allclose(x1[:2] - x0[:2], shift, atol=1e-9) and x1[2] == pytest.approx(x0[2])
 
 
+def test_the_cell_applies_the_faults_once_its_objects_are_in(settings):
+    """Cell.apply_faults: the objects' dynamics and the grip force as faults.apply_to_world, and the
+    trusted camera model miscalibrated from the world's generator (off: the model camera itself)."""
+    from pipeline.camera import model_camera
+    from pipeline.frames import make_T
+    from pipeline.task.cell import open_cell
+
+    faulty = settings.model_copy(
+        update={"faults": _faults(settings, mass_scale=2.0, grip_force_scale=0.5, camera_pose_mm=3.0)}
+    )
+    with open_cell(faulty, np.random.default_rng(4)) as cell:
+        box = cell.world.add_box([0.02, 0.02, 0.01], make_T(t=[0.5, 0.1, 0.01]), mass=0.1)
+        camera = cell.apply_faults([box])
+        assert cell.world.dynamics_info(box).mass_kg == pytest.approx(0.2)
+        assert cell.robot.grip_force_n == pytest.approx(0.5 * cell.robot.spec.grip_force_n)
+        model = model_camera(faulty)
+        offset_mm = 1000 * np.linalg.norm(camera.T_world_cam[:3, 3] - model.T_world_cam[:3, 3])
+        assert offset_mm == pytest.approx(3.0)
+    with open_cell(settings, np.random.default_rng(4)) as cell:
+        box = cell.world.add_box([0.02, 0.02, 0.01], make_T(t=[0.5, 0.1, 0.01]), mass=0.1)
+        camera = cell.apply_faults([box])
+        assert cell.world.dynamics_info(box).mass_kg == pytest.approx(0.1)
+        assert np.array_equal(camera.T_world_cam, model_camera(settings).T_world_cam)
+
+
 def test_unknown_fault_in_a_preset_is_a_config_error():
     from pipeline.errors import ConfigError
 
