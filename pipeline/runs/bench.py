@@ -31,6 +31,7 @@ from . import runlog
 from .clock import RunClock
 from .summary import summarise, throughput
 from .trial import Results, Trial, failure_report, load_trial, run_trial_safely, write_trial
+from .trial_report import TrialReport
 from .workers import run_in_workers, sigint_ignored
 
 if TYPE_CHECKING:
@@ -283,7 +284,9 @@ def _to_run(trials: list[Trial], trial_dir: Path, notify: Callable[[str], None] 
     return todo, finished
 
 
-def _dead(trial: Trial, reason: str) -> dict[str, Any]:
+def _dead(trial: Trial, reason: str) -> TrialReport:
     """The report of a trial whose worker (or node) died under it: a failure, marked ``lost`` so
     that ``--resume`` runs it again (it has no verdict of its own)."""
-    return failure_report(trial, reason, 0.0) | {"lost": True}
+    report = failure_report(trial, reason, 0.0)
+    report["lost"] = True
+    return report

@@ -13,7 +13,7 @@ records only the missing ones).
 from __future__ import annotations
 
 import json
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -22,6 +22,7 @@ from .. import atomic
 
 if TYPE_CHECKING:
     from .trial import Trial
+    from .trial_report import TrialReport
 
 NOT_RERUN = ("error:", "worker died")
 """Failure reasons of trials that are not re-run for a video (they gave no cycle)."""
@@ -56,7 +57,7 @@ def load_videos(folder: Path) -> list[BenchVideo]:
     return out
 
 
-def video_choice(trials: Sequence[Trial], reports: dict[str, dict[str, Any]], n: int, done: set[str]) -> list[Trial]:
+def video_choice(trials: Sequence[Trial], reports: Mapping[str, TrialReport], n: int, done: set[str]) -> list[Trial]:
     """Up to ``n`` trials to film, less those in ``done``: failures first, then successes, each in
     bench order; trials without a report, that raised or whose worker died are left out."""
     if n <= 0:
@@ -99,7 +100,7 @@ def _rerun(data: dict, trial: Trial, on_step: Callable) -> dict[str, Any]:
 def record_videos(
     data: dict,
     trials: Sequence[Trial],
-    reports: dict[str, dict[str, Any]],
+    reports: Mapping[str, TrialReport],
     folder: Path,
     n: int,
     notify: Callable[[str], None] | None = None,

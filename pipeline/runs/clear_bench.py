@@ -12,12 +12,14 @@ the median wall time per pick and its per-stage split.
 from __future__ import annotations
 
 import time
-from typing import Any
+from collections.abc import Sequence
+from typing import Any, cast
 
 import numpy as np
 
 from .medians import median_or_none
 from .pages import thumbnails
+from .trial_report import ClearTrialReport
 
 PREFIX = "clear:"
 
@@ -35,7 +37,7 @@ def parse_scene_ref(ref: str) -> tuple[str, str, int] | None:
     return layout, source, int(count)
 
 
-def run_clear_trial(settings: Any, ref: str, seed: int) -> dict[str, Any]:
+def run_clear_trial(settings: Any, ref: str, seed: int) -> ClearTrialReport:
     """Run one clearing scene in this process; its compact report (runner fields included, and its
     picks' detections as a picture for the driver, :mod:`~pipeline.runs.pages.thumbnails`)."""
     from ..objects.scene import draw_assets
@@ -48,20 +50,21 @@ def run_clear_trial(settings: Any, ref: str, seed: int) -> dict[str, Any]:
     refs = draw_assets(count, source, settings, np.random.default_rng(seed))
     t0 = time.perf_counter()
     result = run_clear(settings, refs, seed, layout)
-    report = build_clear_report(result, None, time.perf_counter() - t0)
-    report.pop("config")
-    report.pop("versions")
-    report |= {
+    run_report = build_clear_report(result, None, time.perf_counter() - t0)
+    del run_report["config"], run_report["versions"]
+    run_report |= {
         "object": f"clear_{layout}",
-        "grasp_success": bool(report["grasp_success_rate"]),
-        "place_success": report["success"],
+        "kind": "clear",
+        "grasp_success": bool(run_report["grasp_success_rate"]),
+        "place_success": run_report["success"],
         "limits": None,
         "score": None,
     }
+    report = cast(ClearTrialReport, run_report)  # a clear run's report less its config and versions
     return thumbnails.attach(report, thumbnails.clear_thumbnail(result, settings.report.thumbnail_px))
 
 
-def summarise_clear(reports: list[dict[str, Any]]) -> dict[str, Any]:
+def summarise_clear(reports: Sequence[ClearTrialReport]) -> dict[str, Any]:
     """Per layout and overall: scenes, objects, cleared, percent cleared, grasp attempts (every
     pick but a last look that found no grasp, :attr:`~pipeline.task.clear.ClearResult.grasp_attempts`),
     grasp success rate, knocked off, out of view, end reasons, median pick wall time and its stages. A scene that
@@ -70,7 +73,7 @@ def summarise_clear(reports: list[dict[str, Any]]) -> dict[str, Any]:
 
     from ..task.clear import NO_GRASP
 
-    def block(rs: list[dict[str, Any]]) -> dict[str, Any]:
+    def block(rs: Sequence[ClearTrialReport]) -> dict[str, Any]:
         objects = sum(r.get("n_objects", 0) for r in rs)
         cleared = sum(r.get("n_cleared", 0) for r in rs)
         picks = [p for r in rs for p in r.get("picks", [])]
@@ -79,7 +82,7 @@ def summarise_clear(reports: list[dict[str, Any]]) -> dict[str, Any]:
         stages = sorted({k for p in picks for k in p["timings_s"]})
         ends: dict[str, int] = {}
         for r in rs:
-            end = r["end_reason"] if "end_reason" in r else str(r.get("failure_reason"))
+            end = str(r["end_reason"] if "end_reason" in r else r.get("failure_reason"))
             ends[end] = ends.get(end, 0) + 1
         return {
             "scenes": len(rs),
@@ -101,13 +104,13 @@ def summarise_clear(reports: list[dict[str, Any]]) -> dict[str, Any]:
     return {"task": "clear", "overall": overall, "layouts": by_layout}
 
 
-def _layout(report: dict[str, Any]) -> str:
+def _layout(report: ClearTrialReport) -> str:
     """The scene's layout (from its reference for a scene that raised: its report has no layout)."""
     spec = parse_scene_ref(str(report.get("object_ref", "")))
     return report.get("layout") or (spec[0] if spec else "?")
 
 
-def _rate(reports: list[dict[str, Any]]) -> float | None:
+def _rate(reports: Sequence[ClearTrialReport]) -> float | None:
     return sum(r["success"] for r in reports) / len(reports) if reports else None
 
 

@@ -41,7 +41,7 @@ from collections import deque
 from collections.abc import Callable, Generator, Sequence
 from dataclasses import dataclass, replace
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, TypeVar, cast
 
 from .. import THREAD_ENV_VARS
 from ..errors import InputError
@@ -78,8 +78,9 @@ WAIT_POLL_S = 0.5
 CRASHES = ("WorkerCrashedError", "NodeDiedError", "LocalRayletDiedError", "ObjectLostError", "OwnerDiedError")
 """Ray's errors for a task whose process (or node) died, after its retries: recorded as a dead worker."""
 
-Runner = Callable[[dict, "Trial"], dict[str, Any]]
-_Results = Generator[tuple["Trial", dict[str, Any]], None, None]
+R = TypeVar("R")
+"""A trial's result as the runner gives it (a bench's trial report, a dataset scene's record)."""
+_Results = Generator[tuple["Trial", R], None, None]
 
 
 @dataclass(frozen=True)
@@ -154,9 +155,9 @@ def stream(
     in_flight: int,
     submit: Callable[[Trial], Any],
     wait: Callable[[list[Any]], list[Any]],
-    collect: Callable[[Trial, Any], dict[str, Any]],
+    collect: Callable[[Trial, Any], R],
     cancel: Callable[[list[Any]], None],
-) -> _Results:
+) -> _Results[R]:
     """Yield ``(trial, report)`` for every trial of ``todo`` as its task finishes, with at most
     ``in_flight`` tasks out: ``submit(trial)`` gives a handle, ``wait(handles)`` some finished
     ones (possibly none), ``collect(trial, handle)`` its report. Replacements are submitted before
@@ -185,7 +186,7 @@ def stream(
 # --- on the worker ----------------------------------------------------------------------------------
 
 
-def run_shipped(runner: Runner, data: dict, trial: Trial, shipped: dict[str, str]) -> dict[str, Any]:
+def run_shipped(runner: Callable[[dict, Trial], R], data: dict, trial: Trial, shipped: dict[str, str]) -> R:
     """Run ``trial`` on this worker: on the shipped copy of its object file, if it names one
     (``shipped``: reference -> path in :mod:`~pipeline.runs.shipping`'s package), with the report
     naming the reference as given."""
@@ -256,11 +257,11 @@ def execute(
     data: dict,
     todo: list[Trial],
     workers: int,
-    runner: Runner,
-    dead: Callable[[Trial, str], dict[str, Any]],
+    runner: Callable[[dict, Trial], R],
+    dead: Callable[[Trial, str], R],
     clock: RunClock,
     options: RayOptions | None = None,
-) -> _Results:
+) -> _Results[R]:
     """Run ``todo`` as Ray tasks and yield ``(trial, report)`` as each finishes.
 
     ``workers``: the CPUs of a local Ray this starts; ``runner(data, trial)`` runs a trial on the
@@ -284,14 +285,14 @@ def execute(
             if cpus < 1:
                 raise InputError("the Ray cluster has no CPUs to run trials on")
             in_flight = options.in_flight or IN_FLIGHT_PER_CPU * cpus
-            task = ray.remote(num_cpus=1, max_retries=MAX_RETRIES)(run_shipped)
+            task: Any = ray.remote(num_cpus=1, max_retries=MAX_RETRIES)(run_shipped)
             data_ref, shipped_ref = ray.put(data), ray.put(shipped)  # sent once, not with every task
             warm_workers(ray, min(cpus, in_flight, len(todo)))
             clock.restart(min(cpus, in_flight))
 
-            def collect(trial: Trial, ref: Any) -> dict[str, Any]:
+            def collect(trial: Trial, ref: Any) -> R:
                 try:
-                    return ray.get(ref)
+                    return cast(R, ray.get(ref))  # what run_shipped returned
                 except ray.exceptions.RayTaskError as exc:  # raised outside the runner's own try
                     return dead(trial, _task_error(exc))
                 except ray.exceptions.RayError as exc:

@@ -4,21 +4,24 @@ per object and per condition, as ``summary.json`` holds them and as plain text."
 from __future__ import annotations
 
 from collections import Counter
+from collections.abc import Sequence
 from typing import Any
 
 from .clear_bench import format_clear, summarise_clear
 from .medians import median_or_none
-from .trials_table import is_clear
+from .trial_report import PickTrialReport, TrialReport
 from .trials_table import reason_kind as _reason_kind
 
 
-def summarise(reports: list[dict[str, Any]]) -> dict[str, Any]:
+def summarise(reports: Sequence[TrialReport]) -> dict[str, Any]:
     """Success rates, failure reasons, limits and contacts, and median wall times per stage
     (clearing scenes: :func:`~pipeline.runs.clear_bench.summarise_clear`)."""
-    if reports and all(is_clear(r) for r in reports):  # scenes, and scenes that raised
-        return summarise_clear(reports)
+    clears = [r for r in reports if r["kind"] == "clear"]
+    if reports and len(clears) == len(reports):  # scenes, and scenes that raised
+        return summarise_clear(clears)
+    picks = [r for r in reports if r["kind"] == "pick"]
 
-    def block(rs: list[dict[str, Any]]) -> dict[str, Any]:
+    def block(rs: Sequence[PickTrialReport]) -> dict[str, Any]:
         n = len(rs)
         ok = [r for r in rs if r["success"]]
         stages = sorted({k for r in rs for k in r["timings_s"]})
@@ -30,29 +33,37 @@ def summarise(reports: list[dict[str, Any]]) -> dict[str, Any]:
             "first_attempt_success_rate": (
                 sum(bool(r.get("first_attempt_success", r["success"])) for r in rs) / n if n else None
             ),
-            "attempts": sum(len(r.get("attempts") or [None]) for r in rs),
+            "attempts": sum(max(1, len(r.get("attempts", []))) for r in rs),
             "grasp_success_rate": sum(r["grasp_success"] for r in rs) / n if n else None,
             "place_success_rate": sum(r["place_success"] for r in rs) / n if n else None,
             "failure_reasons": dict(Counter(_reason_kind(r["failure_reason"]) for r in rs if not r["success"])),
             "limits_exceeded": sum(1 for r in rs if r["limits"] is not None and not r["limits"]["respected"]),
-            "unwanted_contacts_in_successes": sum(len(r["score"]["unwanted_contacts"]) for r in ok),
+            "unwanted_contacts_in_successes": sum(len(_score(r)["unwanted_contacts"]) for r in ok),
             "median_wall_s": {
                 k: median_or_none([r["timings_s"][k] for r in rs if k in r["timings_s"]]) for k in stages
             },
-            "median_place_error_mm": median_or_none([r["score"]["place_error_mm"] for r in ok]),
-            "median_grasp_offset_true_mm": median_or_none([r["score"]["grasp_offset_true_mm"] for r in ok]),
+            "median_place_error_mm": median_or_none([_score(r)["place_error_mm"] for r in ok]),
+            "median_grasp_offset_true_mm": median_or_none([_score(r)["grasp_offset_true_mm"] for r in ok]),
             "median_candidates": median_or_none([float(c) for c in map(_candidates, rs) if c is not None]),
         }
 
-    objects = sorted({r["object"] for r in reports})
-    out = {"overall": block(reports), "objects": {o: block([r for r in reports if r["object"] == o]) for o in objects}}
-    conditions = list(dict.fromkeys(r.get("condition", "") for r in reports))
+    objects = sorted({r["object"] for r in picks})
+    out = {"overall": block(picks), "objects": {o: block([r for r in picks if r["object"] == o]) for o in objects}}
+    conditions = list(dict.fromkeys(r.get("condition", "") for r in picks))
     if conditions != [""] and conditions:
-        out["conditions"] = {c: block([r for r in reports if r.get("condition", "") == c]) for c in conditions}
+        out["conditions"] = {c: block([r for r in picks if r.get("condition", "") == c]) for c in conditions}
     return out
 
 
-def _candidates(report: dict[str, Any]) -> int | None:
+def _score(report: PickTrialReport) -> dict[str, Any]:
+    """A successful pick's score (a success without one is a broken report: KeyError, refused)."""
+    score = report["score"]
+    if score is None:
+        raise KeyError("score")
+    return score
+
+
+def _candidates(report: PickTrialReport) -> int | None:
     """The paper's n (candidates stored by step 12) of a trial's last detection, if it had one."""
     pixel = (report.get("grasp") or {}).get("pixel") or {}
     n = pixel.get("n_candidates")

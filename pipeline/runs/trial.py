@@ -12,20 +12,18 @@ import json
 import statistics
 import time
 import traceback
-from collections.abc import Generator, Iterable, Sequence
+from collections.abc import Generator, Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Literal, get_args
+from typing import Any, cast, get_args
 
 from .. import atomic
 from ..settings import validate_settings
 from .clear_bench import parse_scene_ref, run_clear_trial
 from .conditions import Condition, with_values
 from .pages import thumbnails
+from .trial_report import ClearTrialReport, PickTrialReport, RequiredFields, TrialKind, TrialReport
 
-TrialKind = Literal["pick", "clear"]
-"""What a trial runs: ``pick``, one object picked and placed (:func:`~pipeline.task.cycle.run_cycle`);
-``clear``, a scene of several objects cleared into the bin (:func:`~pipeline.task.clear.run_clear`)."""
 TRIAL_KINDS: tuple[TrialKind, ...] = get_args(TrialKind)
 
 
@@ -57,7 +55,7 @@ class Trial:
         return f"{atomic.safe_name(self.condition, 'condition')}__{base}" if self.condition else base
 
 
-Results = Generator[tuple[Trial, dict[str, Any]], None, None]
+Results = Generator[tuple[Trial, TrialReport], None, None]
 
 
 def trials_for(
@@ -75,7 +73,7 @@ def trials_for(
     return [Trial(o, first_seed + k, c.name, c.overrides, kind) for k in range(n) for c in conditions for o in objects]
 
 
-def report_kind(report: dict[str, Any]) -> TrialKind:
+def report_kind(report: Mapping[str, Any]) -> TrialKind:
     """The kind of the trial a report is of: its ``kind`` field, or for a report written before
     reports carried one, a clearing task's marks (``task: clear``, a scene reference)."""
     kind = report.get("kind")
@@ -98,7 +96,7 @@ def trial_of(report: Any) -> Trial | None:
         return None
 
 
-def run_trial(settings_data: dict, trial: Trial) -> dict[str, Any]:
+def run_trial(settings_data: dict, trial: Trial) -> TrialReport:
     """Run one cycle in this process and return its compact report (no config; its grasp overlay as
     base64 PNG under :data:`~pipeline.runs.pages.thumbnails.OVERLAY_KEY`, which the driver pops)."""
     from ..task.cycle import run_cycle
@@ -106,19 +104,15 @@ def run_trial(settings_data: dict, trial: Trial) -> dict[str, Any]:
 
     settings = validate_settings(settings_data)
     if trial.kind == "clear":  # a clearing scene (bench --task clear)
-        return run_clear_trial(settings, trial.object_ref, trial.seed) | {
-            "kind": trial.kind,
-            "object_ref": trial.object_ref,
-            "condition": trial.condition,
-        }
+        clear = run_clear_trial(settings, trial.object_ref, trial.seed)
+        clear["kind"], clear["object_ref"], clear["condition"] = "clear", trial.object_ref, trial.condition
+        return clear
     t0 = time.perf_counter()
     result = run_cycle(settings, trial.object_ref, trial.seed)
-    report = build_report(result, None, time.perf_counter() - t0)
-    report.pop("config")
-    report.pop("versions")
-    report["kind"] = trial.kind
-    report["object_ref"] = trial.object_ref
-    report["condition"] = trial.condition
+    run_report = build_report(result, None, time.perf_counter() - t0)
+    del run_report["config"], run_report["versions"]
+    run_report |= {"kind": "pick", "object_ref": trial.object_ref, "condition": trial.condition}
+    report = cast(PickTrialReport, run_report)  # a run's report.json less its config and versions
     return thumbnails.attach(report, thumbnails.cycle_thumbnail(result, settings.report.thumbnail_px))
 
 
@@ -127,7 +121,7 @@ def with_overrides(data: dict, trial: Trial) -> dict:
     return with_values(data, trial.overrides) if trial.overrides else data
 
 
-def run_trial_safely(data: dict, trial: Trial) -> dict[str, Any]:
+def run_trial_safely(data: dict, trial: Trial) -> TrialReport:
     """:func:`run_trial` on the trial's settings (:func:`with_overrides`), with an exception (InputError
     included) turned into a failed trial's report."""
     t0 = time.perf_counter()
@@ -159,35 +153,42 @@ def _error_reason(exc: BaseException) -> str:
     return f"error: {type(exc).__name__}: {message}" if message else f"error: {type(exc).__name__}"
 
 
-def failure_report(trial: Trial, reason: str, wall_s: float, trace: str | None = None) -> dict[str, Any]:
+def failure_report(trial: Trial, reason: str, wall_s: float, trace: str | None = None) -> TrialReport:
     """The report of a trial that gave no cycle result (it raised, or its worker died): a failure with
     every field the summary reads; the object is named by its reference (the file's stem for a path,
     as a cycle names a user's URDF or mesh)."""
-    report: dict[str, Any] = {
-        "kind": trial.kind,
+    common: RequiredFields = {
         "success": False,
         "grasp_success": False,
         "place_success": False,
         "failure_reason": reason,
         "object": Path(trial.object_ref).stem or trial.object_ref,
+        "object_ref": trial.object_ref,
         "seed": trial.seed,
-        "grasp": None,
+        "condition": trial.condition,
         "timings_s": {"total_wall": wall_s},
-        "planning_time_s": None,
         "limits": None,
         "score": None,
-        "log_dir": None,
-        "object_ref": trial.object_ref,
-        "condition": trial.condition,
-        "first_attempt_success": False,
-        "attempts": [],
     }
+    report: TrialReport
+    if trial.kind == "clear":  # a scene with no object cleared and no pick, ended by its error
+        report = ClearTrialReport(kind="clear", log_dir=None, **common)
+    else:
+        report = PickTrialReport(
+            kind="pick",
+            log_dir=None,
+            grasp=None,
+            planning_time_s=None,
+            first_attempt_success=False,
+            attempts=[],
+            **common,
+        )
     if trace is not None:
         report["traceback"] = trace
     return report
 
 
-def write_trial(trial_dir: Path, trial: Trial, report: dict[str, Any]) -> None:
+def write_trial(trial_dir: Path, trial: Trial, report: TrialReport) -> None:
     """Write a finished trial: its picture (popped from ``report``, :mod:`~pipeline.runs.pages.thumbnails`)
     as ``<key>.png``, then its report as ``<key>.json`` (the file that marks the trial done), both
     atomically. A trial without a picture leaves no PNG (a stale one from an earlier run is removed)."""
@@ -200,14 +201,13 @@ def write_trial(trial_dir: Path, trial: Trial, report: dict[str, Any]) -> None:
     atomic.write_json(trial_dir / f"{trial.key}.json", report)
 
 
-REPORT_KEYS = frozenset(
-    {"success", "grasp_success", "place_success", "failure_reason", "object", "object_ref", "seed"}
-    | {"timings_s", "limits", "score"}
-)
-"""The fields every trial file has (:func:`load_trial` checks them; :func:`failure_report` fills them)."""
+REPORT_KEYS = frozenset(RequiredFields.__required_keys__ - {"condition"})
+"""The fields every trial file has (:class:`~pipeline.runs.trial_report.RequiredFields`; :func:`load_trial`
+checks them, and reads a file without ``condition``, or ``kind``, as an older one: no condition, the
+kind its reference names)."""
 
 
-def load_trial(path: Path, trial: Trial) -> dict[str, Any] | None:
+def load_trial(path: Path, trial: Trial) -> TrialReport | None:
     """The report in ``path`` if it is a complete report of ``trial`` (its object reference and
     seed, with every field :func:`summarise` reads), else None (missing, not JSON, truncated, ...)."""
     try:
@@ -228,10 +228,12 @@ def load_trial(path: Path, trial: Trial) -> dict[str, Any] | None:
     try:
         from .summary import summarise
 
-        summarise([report])  # every figure the summary takes from it is there and has the right type
+        report["kind"] = trial.kind  # (older files: the kind and condition as found)
+        report.setdefault("condition", "")
+        summarise([cast(TrialReport, report)])  # every figure the summary takes from it is there and has the right type
     except (KeyError, TypeError, ValueError, AttributeError, statistics.StatisticsError):
         return None
-    return report
+    return cast(TrialReport, report)  # checked above
 
 
 __all__ = [

@@ -21,7 +21,7 @@ from pathlib import Path
 from typing import Any
 
 from .. import atomic
-from .trial import report_kind
+from .trial_report import ClearTrialReport, PickTrialReport, TrialReport
 
 STAGE_ORDER = ("setup", "capture", "perceive", "detect", "locate", "plan", "execute", "score", "total_wall")
 """The cycle's stages in the order they run (any other stage a report has follows, sorted)."""
@@ -80,12 +80,7 @@ def reason_kind(reason: str | None) -> str:
     return re.sub(r"\d+", "#", reason)
 
 
-def is_clear(report: dict[str, Any]) -> bool:
-    """Whether ``report`` is a clearing scene's (a bench ``--task clear`` trial, errors included)."""
-    return report_kind(report) == "clear"
-
-
-def stage_columns(reports: Iterable[dict[str, Any]]) -> list[str]:
+def stage_columns(reports: Iterable[TrialReport]) -> list[str]:
     """``<stage>_ms`` for every stage any report timed, in :data:`STAGE_ORDER` first."""
     stages = {k for r in reports for k in (r.get("timings_s") or {})}
     ordered = [s for s in STAGE_ORDER if s in stages] + sorted(stages - set(STAGE_ORDER))
@@ -96,7 +91,7 @@ def _ms(seconds: Any) -> float | None:
     return 1000.0 * float(seconds) if isinstance(seconds, int | float) and not isinstance(seconds, bool) else None
 
 
-def _pick_row(key: str, r: dict[str, Any]) -> dict[str, Any]:
+def _pick_row(key: str, r: PickTrialReport) -> dict[str, Any]:
     score = r.get("score") or {}
     limits = r.get("limits") or {}
     pixel = (r.get("grasp") or {}).get("pixel") or {}
@@ -122,7 +117,7 @@ def _pick_row(key: str, r: dict[str, Any]) -> dict[str, Any]:
     }
 
 
-def _clear_row(key: str, r: dict[str, Any]) -> dict[str, Any]:
+def _clear_row(key: str, r: ClearTrialReport) -> dict[str, Any]:
     picks = r.get("picks") or []
     median = r.get("median_pick_wall_s")
     return {
@@ -146,16 +141,19 @@ def _clear_row(key: str, r: dict[str, Any]) -> dict[str, Any]:
     }
 
 
-def trial_rows(trials: Sequence[tuple[str, dict[str, Any]]]) -> tuple[list[str], list[dict[str, Any]]]:
+def trial_rows(trials: Sequence[tuple[str, TrialReport]]) -> tuple[list[str], list[dict[str, Any]]]:
     """The columns and one row per (trial key, report), in the given order. A bench whose trials are
     all clearing scenes gets :data:`CLEAR_COLUMNS`, any other :data:`PICK_COLUMNS`; both end with
     the stage times in ms."""
     reports = [r for _, r in trials]
-    clear = bool(reports) and all(is_clear(r) for r in reports)
+    clear = bool(reports) and all(r["kind"] == "clear" for r in reports)
     stages = stage_columns(reports)
     rows = []
     for key, r in trials:
-        row = _clear_row(key, r) if clear else _pick_row(key, r)
+        if r["kind"] == "clear":
+            row = _clear_row(key, r)
+        else:
+            row = _pick_row(key, r)
         timings = r.get("timings_s") or {}
         row |= {c: _ms(timings.get(c.removesuffix("_ms"))) for c in stages}
         rows.append(row)
@@ -177,4 +175,4 @@ def write_csv(path: Path, columns: Sequence[str], rows: Iterable[dict[str, Any]]
     return atomic.write_text(path, csv_text(columns, rows))
 
 
-__all__ = ["CLEAR_COLUMNS", "PICK_COLUMNS", "STAGE_ORDER", "csv_text", "is_clear", "reason_kind", "trial_rows"]
+__all__ = ["CLEAR_COLUMNS", "PICK_COLUMNS", "STAGE_ORDER", "csv_text", "reason_kind", "trial_rows"]

@@ -14,12 +14,15 @@ import time
 from collections import Counter, deque
 from collections.abc import Callable, Generator
 from multiprocessing import connection as mp_connection
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, Generic, TypeVar, cast
 
 from ..atomic import ctrl_c_deferred
 
 if TYPE_CHECKING:
     from .trial import Trial
+
+R = TypeVar("R")
+"""A trial's result as the runner gives it (a bench's trial report, a dataset scene's record)."""
 
 
 @contextlib.contextmanager
@@ -40,10 +43,10 @@ def run_in_workers(
     data: dict,
     todo: list[Trial],
     workers: int,
-    runner: Callable[[dict, Trial], dict[str, Any]],
-    dead: Callable[[Trial, str], dict[str, Any]],
+    runner: Callable[[dict, Trial], R],
+    dead: Callable[[Trial, str], R],
     while_waiting: Callable[[], None] | None = None,
-) -> Generator[tuple[Trial, dict[str, Any]], None, None]:
+) -> Generator[tuple[Trial, R], None, None]:
     """Run ``todo`` in ``workers`` forked processes, each holding one trial at a time:
     ``runner(data, trial)`` in the worker gives the trial's report, ``dead(trial, reason)`` the
     report of a trial without one (its worker died twice, or its report could not be sent).
@@ -57,8 +60,8 @@ def run_in_workers(
     ctx = mp.get_context("fork")
     queue = deque(todo)
     deaths: Counter[str] = Counter()
-    idle: list[_Worker] = []
-    busy: dict[_Worker, Trial] = {}
+    idle: list[_Worker[R]] = []
+    busy: dict[_Worker[R], Trial] = {}
     try:
         while queue or busy:
             while queue and len(busy) < workers:
@@ -93,7 +96,7 @@ def run_in_workers(
             _stop_all(list(busy), idle)
 
 
-def _stop_all(busy: list[_Worker], idle: list[_Worker]) -> None:
+def _stop_all(busy: list[_Worker[Any]], idle: list[_Worker[Any]]) -> None:
     for w in idle:
         with contextlib.suppress(OSError):
             w.conn.send(None)
@@ -106,7 +109,7 @@ def _stop_all(busy: list[_Worker], idle: list[_Worker]) -> None:
         w.stop()
 
 
-class _Worker:
+class _Worker(Generic[R]):
     """A forked process that runs the trials it is sent, one at a time, and sends back their reports."""
 
     def __init__(self, ctx: Any, data: dict, runner: Callable, dead: Callable) -> None:
@@ -122,13 +125,13 @@ class _Worker:
             raise
         child.close()
 
-    def receive(self) -> dict[str, Any] | None:
+    def receive(self) -> R | None:
         """The report of the trial it held, or None if the process died."""
         try:
             if self.conn.poll():
                 report = self.conn.recv()
                 if isinstance(report, dict):
-                    return report
+                    return cast(R, report)  # what the runner gave there
         except (EOFError, OSError, pickle.UnpicklingError):
             pass
         return None

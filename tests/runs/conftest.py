@@ -16,6 +16,7 @@ from pipeline.runs.trial import Trial
 def fake_report(obj, ok, reason=None, wall=1.0, limits_ok=True, contacts=0):
     """A compact trial report with the fields the summary reads."""
     return {
+        "kind": "pick",
         "object": obj,
         "success": ok,
         "grasp_success": ok,

@@ -12,6 +12,7 @@ def pick(obj: str, seed: int, ok: bool = True, condition: str = "", reason: str 
     first = kw.get("first", ok)
     attempts = 1 if first or not ok else 2
     return {
+        "kind": "pick",
         "success": ok,
         "grasp_success": ok,
         "place_success": ok,

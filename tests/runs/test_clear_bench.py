@@ -10,6 +10,7 @@ from pipeline.runs.summary import format_summary, summarise
 
 def _scene(layout, cleared, n, picks, knocked=0, unseen=0):
     return {
+        "kind": "clear",
         "task": "clear",
         "layout": layout,
         "success": cleared == n,

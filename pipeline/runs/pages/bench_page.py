@@ -31,18 +31,14 @@ from typing import Any
 from ... import atomic
 from ...settings import ReportSettings
 from ..bench_videos import BenchVideo, load_videos
-from ..trials_table import is_clear, stage_columns, trial_rows, write_csv
+from ..trials_table import stage_columns, trial_rows, write_csv
 from . import html as h
 from . import plots as report_plots
 from .bench_sections import (
-    Item,
     failures_section,
-    final_rate,
-    first_rate,
     gallery_section,
     grade_section,
     grid_key,
-    group,
     natural_key,
     rate_cell,
     rate_section,
@@ -51,6 +47,7 @@ from .bench_sections import (
     trials_section,
     videos_section,
 )
+from .items import ClearItem, Item, PickItem, clear_items, final_rate, first_rate, group, pick_items
 from .rates import Rate, rate
 
 GRADE_KEY = "detector.grade_deg"
@@ -80,13 +77,13 @@ def _header(items: Sequence[Item], summary: dict[str, Any], out: Path, what: str
     return "".join(h.note(f) for f in facts)
 
 
-def _pick_overall(items: Sequence[Item]) -> str:
+def _pick_overall(items: Sequence[PickItem]) -> str:
     n = len(items)
     rows = [
         ["picked and placed (final)", rate_cell(final_rate(items))],
         ["at the first attempt", rate_cell(first_rate(items))],
         ["grasped (final)", rate_cell(rate(sum(bool(r.get("grasp_success")) for _, r in items), n))],
-        ["attempts", str(sum(len(r.get("attempts") or [None]) for _, r in items))],
+        ["attempts", str(sum(max(1, len(r.get("attempts", []))) for _, r in items))],
         ["limits exceeded", str(sum(1 for _, r in items if (r.get("limits") or {}).get("respected") is False))],
         [
             "unwanted contacts in successes",
@@ -98,7 +95,7 @@ def _pick_overall(items: Sequence[Item]) -> str:
     )
 
 
-def _pick_sections(items: Sequence[Item]) -> list[str]:
+def _pick_sections(items: Sequence[PickItem]) -> list[str]:
     parts = [_pick_overall(items)]
     parts.append(
         rate_section(
@@ -126,7 +123,7 @@ def _pick_sections(items: Sequence[Item]) -> list[str]:
     return parts
 
 
-def _clear_block(items: Sequence[Item]) -> tuple[Rate, Rate, Rate]:
+def _clear_block(items: Sequence[ClearItem]) -> tuple[Rate, Rate, Rate]:
     scenes = final_rate(items)
     objects = rate(
         sum(int(r.get("n_cleared") or 0) for _, r in items), sum(int(r.get("n_objects") or 0) for _, r in items)
@@ -138,7 +135,7 @@ def _clear_block(items: Sequence[Item]) -> tuple[Rate, Rate, Rate]:
     return scenes, objects, rate(sum(bool(p.get("success")) for p in picks), len(picks))
 
 
-def _clear_sections(items: Sequence[Item]) -> list[str]:
+def _clear_sections(items: Sequence[ClearItem]) -> list[str]:
     groups = group(items, lambda r: str(r.get("layout") or r.get("object") or "?"))
     if any(r.get("condition") for _, r in items):
         groups = group(
@@ -188,11 +185,12 @@ def bench_page(
     items: Sequence[Item], summary: dict[str, Any], out: Path, s: ReportSettings, videos: Sequence[BenchVideo]
 ) -> str:
     """The bench's report.html (module notes); ``items`` in bench order, pictures in ``out/trials``."""
-    clear = bool(items) and all(is_clear(r) for _, r in items)
+    clears = clear_items(items)
+    clear = bool(items) and len(clears) == len(items)
     what = "scenes" if clear else "trials"
     body = [_header(items, summary, out, what)]
     if items:
-        body += _clear_sections(items) if clear else _pick_sections(items)
+        body += _clear_sections(clears) if clear else _pick_sections(pick_items(items))
         body.append(gallery_section(items, out / "trials", s, what))
         body.append(videos_section(videos, out, s.video_embed_max_mb))
         body.append(trials_section(items, clear))

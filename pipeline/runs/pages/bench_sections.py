@@ -12,7 +12,6 @@ import re
 import statistics
 from collections.abc import Callable, Sequence
 from pathlib import Path
-from typing import Any
 
 from ...settings import ReportSettings
 from ..bench_videos import BenchVideo
@@ -20,31 +19,11 @@ from ..medians import median_or_none
 from ..trials_table import reason_kind, trial_rows
 from . import html as h
 from . import plots as report_plots
-from .rates import Rate, rate
+from .items import I, Item, PickItem, final_rate, first_rate, group
+from .rates import Rate
 
 TABLE_STAGES = ("capture", "perceive", "detect", "plan", "execute", "total_wall")
 """Stage times shown in the page's trial table (``trials.csv`` has every stage)."""
-
-Item = tuple[str, dict[str, Any]]
-"""(trial key, trial report)."""
-
-
-# --- groups and rates --------------------------------------------------------------------------------
-
-
-def group(items: Sequence[Item], key: Callable[[dict[str, Any]], str]) -> dict[str, list[Item]]:
-    out: dict[str, list[Item]] = {}
-    for item in items:
-        out.setdefault(key(item[1]), []).append(item)
-    return out
-
-
-def final_rate(items: Sequence[Item]) -> Rate:
-    return rate(sum(bool(r.get("success")) for _, r in items), len(items))
-
-
-def first_rate(items: Sequence[Item]) -> Rate:
-    return rate(sum(bool(r.get("first_attempt_success", r.get("success"))) for _, r in items), len(items))
 
 
 def fmt(value: float | None, digits: int = 0) -> str:
@@ -77,7 +56,7 @@ def sweep_values(conditions: Sequence[str]) -> tuple[str, list[float]] | None:
         return None
 
 
-def sweep_section(groups: dict[str, list[Item]], curves: dict[str, Callable[[Sequence[Item]], Rate]]) -> str:
+def sweep_section(groups: dict[str, list[I]], curves: dict[str, Callable[[Sequence[I]], Rate]]) -> str:
     """Success against the swept value (:func:`sweep_values`), one curve per entry of ``curves``
     (a name and the rate it reads off a condition's trials); empty when the conditions are no sweep."""
     sweep = sweep_values(list(groups))
@@ -95,12 +74,12 @@ def sweep_section(groups: dict[str, list[Item]], curves: dict[str, Callable[[Seq
     )
 
 
-def _detect_ms(items: Sequence[Item]) -> float | None:
+def _detect_ms(items: Sequence[PickItem]) -> float | None:
     v = [1000.0 * r["timings_s"]["detect"] for _, r in items if "detect" in (r.get("timings_s") or {})]
     return median_or_none(v)
 
 
-def _candidates(items: Sequence[Item]) -> float | None:
+def _candidates(items: Sequence[PickItem]) -> float | None:
     v = [((r.get("grasp") or {}).get("pixel") or {}).get("n_candidates") for _, r in items]
     return median_or_none([float(x) for x in v if isinstance(x, int)])
 
@@ -112,7 +91,7 @@ def rate_cell(r: Rate) -> str:
     return h.esc(r.text())
 
 
-def rate_section(title: str, groups: dict[str, list[Item]], extra: bool, anchor: str) -> str:
+def rate_section(title: str, groups: dict[str, list[PickItem]], extra: bool, anchor: str) -> str:
     """A chart and a table of final and first-attempt success per group (with the grasp success, the
     detection time and n when ``extra``: the detector comparison of ``--grid task.detector=...``)."""
     labels = list(groups)
@@ -125,7 +104,7 @@ def rate_section(title: str, groups: dict[str, list[Item]], extra: bool, anchor:
     for name, f, a, items in zip(labels, final, first, groups.values(), strict=True):
         fails = _reason_counts(items)
         row = [h.esc(name or "as configured"), str(f.n), rate_cell(f), rate_cell(a)]
-        row += [str(sum(len(r.get("attempts") or [None]) for _, r in items))]
+        row += [str(sum(max(1, len(r.get("attempts", []))) for _, r in items))]
         row += [_grasp_rate(items), fmt(_detect_ms(items)), fmt(_candidates(items))] if extra else []
         row += [h.esc(", ".join(f"{k} x{v}" for k, v in fails.items()) or "-")]
         rows.append(row)
@@ -135,7 +114,7 @@ def rate_section(title: str, groups: dict[str, list[Item]], extra: bool, anchor:
     )
 
 
-def _grasp_rate(items: Sequence[Item]) -> str:
+def _grasp_rate(items: Sequence[PickItem]) -> str:
     """The share of trials whose object was lifted and held (the GSR), as a percentage."""
     if not items:
         return "-"
@@ -195,7 +174,7 @@ def stages_section(stage_s: dict[str, list[float]], what: str) -> str:
     )
 
 
-def grade_section(groups: dict[str, list[Item]]) -> str:
+def grade_section(groups: dict[str, list[PickItem]]) -> str:
     grades, detect, n, success = [], [], [], []
     for name, items in groups.items():
         try:

@@ -20,6 +20,7 @@ from typing import Any
 
 from ...errors import InputError
 from ...settings import ReportSettings
+from ..trial_report import TrialReport
 
 
 def _json(path: Path) -> Any:
@@ -40,7 +41,7 @@ def rebuild_bench(out: Path, s: ReportSettings, notify: Callable[[str], None] | 
     previous = _json(out / "summary.json")
     previous = previous if isinstance(previous, dict) else {}
     order = {c: i for i, c in enumerate(previous.get("conditions") or {})}
-    found: list[tuple[Trial, dict[str, Any]]] = []
+    found: list[tuple[Trial, TrialReport]] = []
     skipped: list[str] = []
     for path in sorted((out / "trials").glob("*.json")):
         if path.name.startswith("."):

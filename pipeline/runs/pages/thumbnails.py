@@ -11,14 +11,15 @@ from __future__ import annotations
 
 import base64
 import binascii
-from typing import Any
+from typing import Any, Final, TypeVar
 
 import cv2
 import numpy as np
 
 from ...detector.overlay import draw_thumbnail
+from ..trial_report import ClearTrialReport, PickTrialReport, TrialReport
 
-OVERLAY_KEY = "_overlay_png_base64"
+OVERLAY_KEY: Final = "_overlay_png_base64"
 """Report key of the worker's picture (base64 PNG text), popped by the driver before writing the trial file."""
 
 GAP_PX = 2
@@ -79,14 +80,17 @@ def encode_png(bgr: np.ndarray) -> bytes:
     return buf.tobytes()
 
 
-def attach(report: dict[str, Any], picture: np.ndarray | None) -> dict[str, Any]:
+R = TypeVar("R", PickTrialReport, ClearTrialReport)
+
+
+def attach(report: R, picture: np.ndarray | None) -> R:
     """``report`` with ``picture`` (if any) under :data:`OVERLAY_KEY` as base64 PNG text."""
     if picture is not None:
         report[OVERLAY_KEY] = base64.b64encode(encode_png(picture)).decode("ascii")
     return report
 
 
-def detach(report: dict[str, Any]) -> bytes | None:
+def detach(report: TrialReport) -> bytes | None:
     """Pop the picture from ``report``: its PNG bytes, or None (none attached, or not base64)."""
     text = report.pop(OVERLAY_KEY, None)
     if not isinstance(text, str):
