@@ -26,6 +26,7 @@ if TYPE_CHECKING:
     from ..runs.ray_backend import RayOptions
 
 EXIT_INTERRUPTED = 130  # Ctrl-C, as cli.main returns it
+DEFAULT_SCENES = 50  # --task clear without --scenes: 50 scenes, a figure with a +-14 % interval at worst
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
@@ -91,7 +92,12 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
         default="pick",
         help="pick: one object per cycle (the default); clear: scenes of several objects cleared into the bin",
     )
-    p.add_argument("--scenes", type=int, metavar="N", help="--task clear: scenes (seeds from --first-seed; default 50)")
+    p.add_argument(
+        "--scenes",
+        type=int,
+        metavar="N",
+        help=f"--task clear: scenes (seeds from --first-seed; default {DEFAULT_SCENES})",
+    )
     p.add_argument("--count", type=int, metavar="N", help="--task clear: objects per scene (default clear.count)")
     p.add_argument(
         "--from",
@@ -149,7 +155,7 @@ def run(args: argparse.Namespace) -> int:
     if args.grid is not None:
         conditions = parse_grid(args.grid, settings)
     if args.task == "clear":
-        scenes = 50 if args.scenes is None else args.scenes
+        scenes = DEFAULT_SCENES if args.scenes is None else args.scenes
         count = settings.clear.count if args.count is None else args.count
         if scenes < 1:
             raise InputError(f"--scenes {scenes}: must be at least 1")

@@ -60,7 +60,8 @@ def _path(k: str) -> Path:
     return robot_cache_root() / f"{k[:24]}.json"
 
 
-def _mesh_stats(urdf_xml: str) -> dict[str, list[int]]:
+def mesh_stats(urdf_xml: str) -> dict[str, list[int]]:
+    """Size and modification time (ns) of every mesh file ``urdf_xml`` names (OSError if one is gone)."""
     out = {}
     for name in sorted(set(_MESH_FILE.findall(urdf_xml))):
         st = os.stat(name)
@@ -73,7 +74,7 @@ def read(k: str) -> dict[str, Any] | None:
     try:
         with open(_path(k), encoding="utf-8") as f:
             stored = json.load(f)
-        if stored.get("key") != k or _mesh_stats(stored["entry"]["urdf_xml"]) != stored["meshes"]:
+        if stored.get("key") != k or mesh_stats(stored["entry"]["urdf_xml"]) != stored["meshes"]:
             return None
         entry: dict[str, Any] = stored["entry"]
         return entry
@@ -86,7 +87,7 @@ def write(k: str, entry: dict[str, Any]) -> None:
     path = _path(k)
     with contextlib.suppress(OSError):
         path.parent.mkdir(parents=True, exist_ok=True)
-        stored = {"key": k, "meshes": _mesh_stats(entry["urdf_xml"]), "entry": entry}
+        stored = {"key": k, "meshes": mesh_stats(entry["urdf_xml"]), "entry": entry}
         fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.stem}.", suffix=".tmp")
         try:
             with os.fdopen(fd, "w", encoding="utf-8") as f:
@@ -97,4 +98,4 @@ def write(k: str, entry: dict[str, Any]) -> None:
                 os.unlink(tmp)
 
 
-__all__ = ["key", "read", "write"]
+__all__ = ["key", "mesh_stats", "read", "write"]

@@ -15,22 +15,32 @@ A gripper that cannot open and a TCP off the fingers are refused when the grippe
 (:func:`pipeline.robot.gripper.gripper_geometry`); the bin's reach is checked where it is built
 (:func:`pipeline.objects.bin.check_bin`).
 
-The result is kept per process for each robot description and the settings it depends on: a
-bench worker checks its robot once.
+A pass is kept per process for each robot description and the settings it depends on (a bench
+worker checks its robot once), and on disk beside the robot descriptions
+(:func:`pipeline.resources.robot_cache_root`, ``workspace/``), under a key that also covers the
+composed URDF, its meshes and the code of the checks: the next run of the same robot in the same
+cell skips them (1.3 s for the SO-101, whose IK searches long for the poses it cannot take). A
+failure is never kept.
 """
 
 from __future__ import annotations
 
+import contextlib
+import hashlib
 import json
 import math
+from pathlib import Path
 
 from shapely.geometry import box
 
+from .. import atomic
 from ..camera import rig_camera
-from ..errors import ConfigError
+from ..errors import ConfigError, OutputError
 from ..frames import make_T, rot_z
 from ..objects.placement import view_polygon
 from ..perception.locate import R_WORLD_TCP_DOWN
+from ..resources import robot_cache_root
+from ..robot import description_cache
 from ..robot.arm import Robot
 from ..settings import Settings
 
@@ -43,7 +53,14 @@ REACH_HEIGHT_M = 0.02
 PLACE_HEIGHT_M = 0.05
 """Height of the TCP above the table at the place spot: about a place's."""
 
+FORMAT = 1
+"""Layout of a pass on disk, part of its key."""
+SOURCES: tuple[str, ...] = ("task/workspace.py", "robot/kinematics.py", "robot/arm.py", "camera.py", "frames.py")
+SOURCES += ("objects/placement.py", "perception/locate.py")
+"""The modules (under ``pipeline/``) whose code decides the checks: a pass on disk holds for this code only."""
+
 _passed: set[tuple[int, str]] = set()
+_disk_reads = True
 
 
 def _key(robot: Robot, settings: Settings) -> tuple[int, str]:
@@ -67,6 +84,10 @@ def check_workspace(robot: Robot, settings: Settings) -> None:
     """
     key = _key(robot, settings)
     if key in _passed:
+        return
+    record = _record_path(robot, key[1])
+    if _disk_reads and record is not None and _read_record(record) == record.stem:
+        _passed.add(key)
         return
     name = robot.spec.name
     camera = rig_camera(settings.scene.camera)
@@ -104,6 +125,32 @@ def check_workspace(robot: Robot, settings: Settings) -> None:
                 f"robot {name}: cannot reach the place spot task.place_pose ({place.x_m:g}, {place.y_m:g}) m top-down"
             )
     _passed.add(key)
+    if record is not None:
+        with contextlib.suppress(OSError, OutputError):  # an unwritable cache only costs the next run the checks
+            atomic.write_text(record, record.stem)
+
+
+def _record_path(robot: Robot, relevant: str) -> Path | None:
+    """Where a pass of ``robot`` with the settings ``relevant`` (JSON) is kept; None when its meshes
+    cannot be read (no pass is kept then)."""
+    desc = robot.description
+    h = hashlib.sha256(f"{FORMAT}\n{relevant}\n{desc.spec.model_dump_json()}\n".encode())
+    h.update(desc.urdf_xml.encode())
+    try:
+        h.update(json.dumps(description_cache.mesh_stats(desc.urdf_xml), sort_keys=True).encode())
+        package = Path(__file__).resolve().parents[1]
+        for name in SOURCES:
+            h.update((package / name).read_bytes())
+    except OSError:
+        return None
+    return robot_cache_root() / "workspace" / f"{h.hexdigest()[:32]}.ok"
+
+
+def _read_record(path: Path) -> str | None:
+    try:
+        return path.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError):
+        return None
 
 
 def _check_home_out_of_view(robot: Robot, camera, table_z: float, name: str) -> None:
@@ -119,8 +166,11 @@ def _check_home_out_of_view(robot: Robot, camera, table_z: float, name: str) -> 
 
 
 def reset_checks() -> None:
-    """Forget the robots that passed (tests)."""
+    """Forget the robots that passed, and from now on in this process the passes on disk too
+    (tests: the checks then run again)."""
+    global _disk_reads
     _passed.clear()
+    _disk_reads = False
 
 
 __all__ = ["check_workspace", "reset_checks"]

@@ -75,3 +75,29 @@ def test_a_gripper_that_cannot_open_is_refused(tmp_path: Path) -> None:
     path.write_text(yaml.safe_dump(data))
     with pytest.raises(ConfigError, match="the gripper cannot open"):
         gripper_geometry(load_robot_description(path))
+
+
+def test_a_pass_is_kept_on_disk_for_the_same_robot_cell_and_code_and_a_failure_is_not(tmp_path, monkeypatch) -> None:
+    from pipeline.resources import CACHE_ENV
+    from pipeline.robot.kinematics import Kinematics
+    from pipeline.task import workspace
+
+    monkeypatch.setenv(CACHE_ENV, str(tmp_path))
+    monkeypatch.setattr(workspace, "_disk_reads", True)
+    monkeypatch.setattr(workspace, "_passed", set())
+    settings = load_settings()
+    with open_cell(settings, np.random.default_rng(0)):
+        pass
+    records = list((tmp_path / "robots" / "workspace").glob("*.ok"))
+    assert len(records) == 1
+    # A new process (nothing passed in memory) with the same robot and cell reads the pass: the
+    # checks do not run, even with an IK that would fail them all.
+    workspace._passed.clear()
+    monkeypatch.setattr(Kinematics, "reach", lambda *a, **k: None)
+    with open_cell(settings, np.random.default_rng(0)):
+        pass
+    # Another cell (the place spot moved) is another key: the checks run, fail, and keep nothing.
+    workspace._passed.clear()
+    with pytest.raises(ConfigError, match="cannot reach the camera's view"):
+        open_cell(load_settings(overrides=["task.place_pose.x_m=0.46"]), np.random.default_rng(0))
+    assert list((tmp_path / "robots" / "workspace").glob("*.ok")) == records
