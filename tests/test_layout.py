@@ -277,7 +277,7 @@ MAX_MODULE_LINES = 400
 def _long_modules_with_a_reason() -> set[str]:
     """The modules docs/layout.md's "Modules over 400 lines" section lists (``- `pipeline/...`: why``)."""
     text = (ROOT.parent / "docs" / "layout.md").read_text(encoding="utf-8")
-    section = text.split("## Modules over 400 lines", 1)[1].split("\n## ", 1)[0]
+    section = text.split(f"## Modules over {MAX_MODULE_LINES} lines", 1)[1].split("\n## ", 1)[0]
     return {line.split("`")[1] for line in section.splitlines() if line.startswith("- `pipeline/")}
 
 

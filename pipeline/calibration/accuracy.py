@@ -18,6 +18,7 @@ Three measurements, each compared with the camera model the pipeline trusts (``c
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import math
 import tempfile
@@ -248,16 +249,17 @@ def run_check(settings: Settings, gui: bool = False) -> CalibrationReport:
         update={"camera": settings.scene.camera.model_copy(update={"supersample": c.supersample})}
     )
     t: Timings = {}
-    with (
-        timed(t, "setup"),
-        open_cell(settings, np.random.default_rng(c.seed), gui=gui, visuals=True, scene=scene) as cell,
-        tempfile.TemporaryDirectory(prefix="pickdemo_calibrate_") as tmp,
-    ):
-        world, robot = cell.world, cell.robot
-        truth = world.camera
-        board = add_board(
-            world, c.board_squares, c.board_square_m, c.board_thickness_m, c.board_texture_px_per_square, Path(tmp)
-        )
+    with contextlib.ExitStack() as stack:
+        with timed(t, "setup"):
+            cell = stack.enter_context(
+                open_cell(settings, np.random.default_rng(c.seed), gui=gui, visuals=True, scene=scene)
+            )
+            tmp = stack.enter_context(tempfile.TemporaryDirectory(prefix="pickdemo_calibrate_"))
+            world, robot = cell.world, cell.robot
+            truth = world.camera
+            board = add_board(
+                world, c.board_squares, c.board_square_m, c.board_thickness_m, c.board_texture_px_per_square, Path(tmp)
+            )
         views = []
         with timed(t, "board"):
             for T in board_poses(c, board, model, table_z, world.rng):
@@ -297,13 +299,7 @@ def run_check(settings: Settings, gui: bool = False) -> CalibrationReport:
                 rms, K_est, T_est = math.inf, np.full((3, 3), np.nan), np.full((4, 4), np.nan)
         m_per_work_px = work_pixel_size_m(model, settings.detector.work_size, table_z)
         report = _judge(c, rms, K_est, T_est, model, truth, board, views, markers, m_per_work_px, frame.gray)
-    return dataclasses.replace(report, timings_s=_own_stage_times(t))
-
-
-def _own_stage_times(t: Timings) -> Timings:
-    """``t`` with the set-up's time less the stages inside it (the outer ``with`` times them all)."""
-    stages = {k: v for k, v in t.items() if k != "setup"}
-    return {"setup": max(0.0, t.get("setup", 0.0) - sum(stages.values()))} | stages
+    return dataclasses.replace(report, timings_s=t)
 
 
 def _stats(values: list[float | None]) -> tuple[float, float]:

@@ -128,8 +128,8 @@ def measure(settings: Any, clock: StepClock, object_ref: str, seed: int) -> dict
 
 
 def _median(values: list[float | None]) -> float | None:
-    """:func:`pipeline.runs.medians.median_of_present`, restated: this file runs inside other
-    commits' checkouts too, which have no ``pipeline.runs.medians`` to import."""
+    """:func:`pipeline.runs.medians.median_or_none` of the values that are not None, restated: this
+    file runs inside other commits' checkouts too, which have no ``pipeline.runs.medians`` to import."""
     vals = [v for v in values if v is not None]
     return statistics.median(vals) if vals else None
 

@@ -15,9 +15,4 @@ def median_or_none(values: Iterable[float]) -> float | None:
     return statistics.median(vals) if vals else None
 
 
-def median_of_present(values: Iterable[float | None]) -> float | None:
-    """:func:`median_or_none` of the values that are not None (a figure some records lack)."""
-    return median_or_none(v for v in values if v is not None)
-
-
-__all__ = ["median_of_present", "median_or_none"]
+__all__ = ["median_or_none"]

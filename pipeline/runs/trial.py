@@ -105,7 +105,7 @@ def run_trial(settings_data: dict, trial: Trial) -> TrialReport:
     settings = validate_settings(settings_data)
     if trial.kind == "clear":  # a clearing scene (bench --task clear)
         clear = run_clear_trial(settings, trial.object_ref, trial.seed)
-        clear["kind"], clear["object_ref"], clear["condition"] = "clear", trial.object_ref, trial.condition
+        clear["object_ref"], clear["condition"] = trial.object_ref, trial.condition
         return clear
     t0 = time.perf_counter()
     result = run_cycle(settings, trial.object_ref, trial.seed)

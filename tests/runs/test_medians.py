@@ -5,7 +5,7 @@ from __future__ import annotations
 import pytest
 
 from pipeline.runs.cycle_bench import _median as cycle_bench_median
-from pipeline.runs.medians import median_of_present, median_or_none
+from pipeline.runs.medians import median_or_none
 
 
 def test_median_or_none():
@@ -15,7 +15,7 @@ def test_median_or_none():
         median_or_none([1.0, None, "x"])  # type: ignore[list-item]
 
 
-def test_median_of_present_leaves_out_none_and_the_cycle_benchs_copy_agrees():
+def test_the_cycle_benchs_copy_leaves_out_none_and_agrees():
     values = [None, 4.0, 1.0, None, 2.0]
-    assert median_of_present(values) == 2.0 == cycle_bench_median(values)
-    assert median_of_present([None]) is None and cycle_bench_median([None]) is None
+    assert median_or_none(v for v in values if v is not None) == 2.0 == cycle_bench_median(values)
+    assert median_or_none([]) is None and cycle_bench_median([None]) is None
