@@ -37,6 +37,16 @@ objects:
   # iterations every step.
   round_rolling_friction: 0.001    # m; nudged at 5 cm/s, that rod then rolls 3.5 mm and stops
   round_spinning_friction: 0.001   # m
+  # A user URDF's inertia (docs/objects.md, "Implausible physics"). Public collections carry
+  # placeholders (1 kg m^2 about x and y, 0 about z, for a 0.1 kg blob 4 cm across): Bullet cannot
+  # turn such a body about z, and it slips in the fingers when the tool turns. from_mesh loads a copy
+  # whose inertial is its collision shape's as a uniform solid at the file's mass (centre of mass,
+  # axes, moments), as PyBullet itself does (a box) unless told to use the file's; as_given keeps it.
+  inertia: from_mesh
+  check_gyration_ratio_max: 3.0        # a radius of gyration 3x off its shape's (either way) is implausible
+  check_density_range_kg_m3: [10, 23000]   # mass / collision volume: foam to osmium
+  check_friction_range: [0.1, 2.0]     # lateral friction outside this is implausible (or missing: 0.5)
+  check_rolling_friction_max_m: 0.01   # rolling or spinning friction above this, m
   mesh_rgba: [0.3, 0.3, 0.35, 1.0]   # colour of a user mesh, each in [0, 1]
   mesh_vhacd_max_hulls: 32     # a non-convex user mesh is split by V-HACD into at most this many convex hulls ...
   mesh_vhacd_resolution: 100000   # ... at this voxel resolution
@@ -82,15 +92,28 @@ motion:
   obstacle_clearance_m: 0.03   # among other objects: the pre-grasp's pad ends and the lifted object's bottom 3 cm above the tallest
   approach_drop_m: 0.1         # ... and the pre-grasp is reached straight down from 10 cm above it (the hand turns up there)
   retreat_height_m: 0.06       # straight retreat after the release
-  settle_max_s: 0.25           # the dropped object rests (scene.sleep_*) before the capture, waiting at most this
+  settle_max_s: 2.0            # the dropped object rests (scene.sleep_*) before the capture, waiting at most this (a blob that topples off its spawn pose takes 1 s)
   close_max_s: 0.6             # the close ends once gripped (below), or after this (50 -> 3 mm takes about 0.4 s) ...
   grip_force_fraction: 0.95    # ... gripped: both fingers push with 95 % of robot grip_force_n ...
   grip_stall_m: 1.0e-4         # ... and the pad gap changed by less than 0.1 mm (coupled fingers centre the object; it may still turn into the jaws, squeezed on in the lift) ...
   grip_settle_steps: 3         # ... over the last 3 physics steps
-  hold_s: 1.0                  # hold after lifting, then the grasp check
+  hold_s: 1.0                  # hold after lifting, then the grasp check (a turn at the lift is part of it)
+  # The place turn is made right after the lift, where the object was (docs/placing.md, "Slip in
+  # the hand"): an object that turns with the pads leaves their gap alone; one they rub round (a
+  # file whose inertia about the vertical is zero or huge) pushes them apart or lets them close.
+  turn_at_lift: true
+  turn_check_min_deg: 1.0      # a smaller place turn is made in the transport, unchecked
+  turn_settle_s: 0.25          # the hold after the turn lasts what is left of hold_s, at least this
+  drop_gap_m: 0.003            # pads that closed more than this over the transport lost the object: home, look and grasp again ...
+  empty_gap_m: 0.001           # ... as do pads nearer than this at its end: nothing between their faces
+  turn_slip_gap_m: 0.00075     # a gap change over the turn and the hold above this: turned in the pads, set back down (normal objects: under 0.4 mm)
   release_max_s: 0.25          # the release ends once the pads are open (below), or after this
   release_speed_m_s: 0.05      # ... each finger at most 5 cm/s (3 mm in 60 ms: no kick to a round object) ...
   release_clearance_m: 0.003   # ... open to the gap they held the object with plus 3 mm each side: no drag on the retreat
+  release_check_m: 0.01        # the retreat's first 1 cm (fingers opening on to full width), then the fingers' load is read:
+  release_load_fraction: 0.3   # ... above 30 % of the weight held, the object is still in the hand:
+  release_retries: 2           # ... back down, open wide, shake and check again, at most twice
+  release_shake_deg: 10.0      # ... the shake: the tool turned this far each way about its axis
   open_tolerance_m: 0.001      # open: the pad gap within 1 mm of the commanded opening
   place_approach_m: 0.005      # the place line ends 5 mm above where the held object should touch down ...
   place_overtravel_m: 0.02     # ... then a guarded line goes on down, at most 2 cm below it, ...

@@ -59,6 +59,13 @@ def run(args: argparse.Namespace) -> int:
     t0 = time.perf_counter()
     result = run_cycle(settings, args.object, args.seed, gui=args.gui, on_step=on_step)
     wall = time.perf_counter() - t0
+    if result.object_flags:
+        names = sorted({line.split(" ", 1)[0] for line in result.object_flags})
+        info(
+            f"warning: {result.object_name} has implausible physics ({', '.join(names)}); its inertia "
+            f"{'came from its collision shape' if result.object_inertia == 'from_mesh' else 'was kept as given'} "
+            "(objects.inertia); report.json's object_physics has the numbers"
+        )
     folder = runlog.run_dir(result.object_name, args.seed, out)
     if recorder is not None and recorder.frames:
         recorder.write(folder / "video.mp4")

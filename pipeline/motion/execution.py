@@ -31,6 +31,9 @@ from ..sim.world import World
 from .execution_log import ExecutionLog, LogRows, Phase, UnwantedContact
 from .planning import Segment
 
+LOWEST_POINT_RANGE_M = 1.0
+"""Farthest the object's lowest point is measured from the table top; beyond, its box says."""
+
 
 @dataclass(frozen=True)
 class StopState:
@@ -41,6 +44,13 @@ class StopState:
         opening_m: measured pad gap, m.
         touched_down: a guarded line ended on sensing contact (its last commanded sample, ``q``, is
             where it touched), rather than running to its end.
+        openings_m: (name, pad gap at its first step, at its last step) of each segment run so
+            far, m: what the finger encoders saw (an object turning in the pads pushes them apart
+            or lets them close).
+        held_load_n: the weight the fingers carried at the end of the last hold or move while
+            gripping (their vertical load less their own weight), N; None if nothing was held.
+        load_n: their vertical load less their own weight at the end of the last segment that
+            read it (:attr:`Segment.sense_load`), N; None if none has.
     """
 
     q: np.ndarray
@@ -48,10 +58,29 @@ class StopState:
     qdd: np.ndarray
     opening_m: float
     touched_down: bool
+    openings_m: tuple[tuple[str, float, float], ...] = ()
+    held_load_n: float | None = None
+    load_n: float | None = None
+
+    def opening_change_m(self, first: str, last: str) -> float | None:
+        """The pad gap at the end of segment ``last`` less at the start of ``first``, m (None if
+        either did not run)."""
+        start = next((a for name, a, _ in self.openings_m if name == first), None)
+        end = next((b for name, _, b in reversed(self.openings_m) if name == last), None)
+        return None if start is None or end is None else end - start
 
 
-Tail = Callable[[StopState], list[Segment]]
-"""The segments to run after the head of a run, planned from where it stopped."""
+@dataclass(frozen=True)
+class Continuation:
+    """What a :data:`Tail` plans: ``segments`` to run, then (from where they stop) ``then``."""
+
+    segments: list[Segment]
+    then: Tail | None = None
+
+
+Tail = Callable[[StopState], "list[Segment] | Continuation"]
+"""The segments to run after the head of a run, planned from where it stopped (a
+:class:`Continuation` when more is planned from where those stop)."""
 
 
 class Executor:
@@ -87,6 +116,13 @@ class Executor:
         self._still_steps = 0  # steps the object has been at rest and untouched
         self.pads = robot.pad_links  # the links whose contact with the object is a grip
         self._link_names = {i: name for name, i in robot.index.links.items()}
+
+    def _lowest_z(self) -> float:
+        """World z of the object's lowest point, m: the table top plus their closest distance (exact,
+        as the collision detection sees it; a turned body's bounding box hangs centimetres lower
+        than its lowest point), else its box's bottom (farther than :data:`LOWEST_POINT_RANGE_M`)."""
+        gaps = self.world.closest_distances(self.object_body, self.table_body, LOWEST_POINT_RANGE_M)
+        return self._table_z + float(gaps.min()) if gaps.size else float(self.world.aabb(self.object_body)[0][2])
 
     def _gripper(self, seg: Segment) -> None:
         if seg.gripper_opening_m is None:
@@ -199,19 +235,26 @@ class Executor:
         robot.set_coupled(False)  # each finger stops where it meets the object; coupled once it is held
         rows = LogRows(sum(len(s.t_s) for s in segments), robot.n_arm, len(robot.fingers))
         executed: list[Segment] = []
-        phases, unwanted, seen = [], [], set()
+        phases: list[Phase] = []
+        unwanted: list[UnwantedContact] = []
+        seen: set[tuple[str, int, str]] = set()
         tcp_end, tcp_yaw, min_z_end = [], [], []
         i = 0
         touchdown: int | None = None
+        load_n: float | None = None
 
         def stopped() -> StopState:
             last = max(i - 1, 0)
+            gaps = robot.gripper.opening_from(rows.finger_q[: max(i, 1)])
             return StopState(
                 rows.q_cmd[last].copy(),
                 rows.qd_cmd[last].copy(),
                 rows.qdd_cmd[last].copy(),
                 robot.opening_m(),
                 touchdown is not None,
+                tuple((ph.name, float(gaps[ph.start]), float(gaps[ph.end - 1])) for ph in phases if ph.end > ph.start),
+                None if self._support_n is None else self._support_n - self._tare_n,
+                load_n,
             )
 
         for seg in _then(segments, tail, stopped):
@@ -232,7 +275,7 @@ class Executor:
             carries = seg.kind == "joint" and seg.gripper_opening_m is None and seg.until is None
             # The load sensors only for the steps whose load is read: all of a guarded set-down,
             # the last step of a hold or move that carries the object (it ends at rest).
-            sense_from = 0 if seg.until == "contact" else m - 1 if carries else m
+            sense_from = 0 if seg.until == "contact" else m - 1 if carries or seg.sense_load else m
             for k in range(m):
                 robot.hold_arm(seg.q[k], seg.qd[k])
                 robot.set_load_sensing(k >= sense_from)
@@ -267,6 +310,8 @@ class Executor:
                     break
             if carries:
                 self._support_n = robot.finger_support_n()  # a hold while gripping ends at rest: the held load
+            if seg.sense_load:
+                load_n = robot.finger_support_n() - self._tare_n
             robot.set_load_sensing(False)
             if seg.until == "gripped":
                 robot.set_coupled(True)  # held: the pair moves as one (no slide under side loads)
@@ -277,7 +322,7 @@ class Executor:
             T_tcp = robot.tcp_pose()
             tcp_end.append(T_tcp[:3, 3])
             tcp_yaw.append(yaw_of(T_tcp))
-            min_z_end.append(world.aabb(obj_body)[0][2])
+            min_z_end.append(self._lowest_z())
         dt = world.time_step_s
         r = rows.first(i)  # a segment that ended early leaves rows unused
         return ExecutionLog(
@@ -305,10 +350,17 @@ class Executor:
 
 
 def _then(segments: list[Segment], tail: Tail | None, stopped: Callable[[], StopState]) -> Iterator[Segment]:
-    """``segments``, then (once they are done) what ``tail`` plans from ``stopped()``."""
+    """``segments``, then (once they are done) what ``tail`` plans from ``stopped()``, and so on
+    while a tail plans a :class:`Continuation`."""
     yield from segments
-    if tail is not None:
-        yield from tail(stopped())
+    while tail is not None:
+        planned = tail(stopped())
+        if isinstance(planned, Continuation):
+            yield from planned.segments
+            tail = planned.then
+        else:
+            yield from planned
+            tail = None
 
 
 def _cut(seg: Segment, n: int) -> Segment:

@@ -45,7 +45,7 @@ class ExecutionLog:
         phases: the executed segments, in order.
         tcp_pos_end: (P, 3) measured TCP position at the end of each phase, world, m.
         tcp_yaw_end: (P,) the TCP's yaw then (its x axis from world x, CCW about z), rad (None: not logged).
-        obj_min_z_end: (P,) lowest point of the object's bounding box at the end of each phase, m.
+        obj_min_z_end: (P,) the object's lowest point at the end of each phase (its gap to the table), world z, m.
         unwanted: the first unwanted contact of each (phase, link, other) triple.
         segments: the segments as executed (one that ended early cut there, the tail's included).
         touchdown_index: log row where a guarded line sensed contact (None: none sensed).

@@ -90,6 +90,8 @@ class Segment:
             moving: :func:`joint_move_from` stops it); None runs the whole segment.
         gripper_speed_m_s: fastest each finger moves to ``gripper_opening_m``, m/s (None: as fast
             as the finger motors go).
+        sense_load: read the fingers' vertical load on its last step (the release check: has the
+            object left the fingers), :attr:`~pipeline.motion.execution.StopState.load_n`.
     """
 
     name: str
@@ -101,6 +103,7 @@ class Segment:
     gripper_opening_m: float | None
     until: str | None = None
     gripper_speed_m_s: float | None = None
+    sense_load: bool = False
 
     @property
     def duration_s(self) -> float:

@@ -44,6 +44,9 @@ class ObjectAsset:
         hole_clearance_m: (H,) radius of the largest circle that fits each hole, metres.
         n_collision_pieces: convex pieces in the collision compound (0 if unknown).
         content_hash: cache key of the generated files ("" for a user URDF).
+        physics_flags: a user URDF's implausible physics, one line each (:mod:`.plausibility`).
+        inertia: ``as_given`` (the file's inertial is loaded) or ``from_mesh`` (a copy with its
+            collision shape's, :func:`~.plausibility.with_mesh_inertia`).
     """
 
     name: str
@@ -59,6 +62,8 @@ class ObjectAsset:
     hole_clearance_m: np.ndarray = field(default_factory=lambda: np.zeros(0), repr=False)
     n_collision_pieces: int = 0
     content_hash: str = ""
+    physics_flags: tuple[str, ...] = ()
+    inertia: Literal["as_given", "from_mesh"] = "as_given"
 
     @property
     def n_holes(self) -> int:
@@ -78,6 +83,8 @@ class ObjectAsset:
             "hole_clearance_m": self.hole_clearance_m.tolist(),
             "collision_pieces": self.n_collision_pieces,
             "hash": self.content_hash[:12],
+            "inertia": self.inertia,
+            "physics_flags": list(self.physics_flags),
         }
 
     def write_meta(self, path: Path) -> None:

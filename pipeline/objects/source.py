@@ -25,6 +25,7 @@ from . import catalog, primitives
 from .asset import ObjectAsset
 from .cache import COLLISION_FILE, HASH_CHARS, META_FILE, VISUAL_FILE, build, install_build
 from .mesh import mass_properties, obj_text
+from .plausibility import urdf_flags, with_mesh_inertia
 from .spec import BUILDER_VERSION, DEFAULT_RESTITUTION, DEFAULT_ROLLING_FRICTION, DEFAULT_SPINNING_FRICTION, load_spec
 from .urdf import Contact, urdf_text, validate_urdf
 
@@ -35,6 +36,7 @@ URDF_SUFFIXES = (".urdf",)
 MESH_SUFFIXES = (".obj", ".stl")
 SPEC_SUFFIXES = (".yaml", ".yml")
 USER_BUILD_DIR = "user"
+INERTIA_BUILD_DIR = "inertia"
 
 
 def resolve(
@@ -65,7 +67,7 @@ def resolve(
     if not path.exists():
         raise InputError(f"object file not found: {path}")
     if suffix in URDF_SUFFIXES:
-        return user_urdf(path)
+        return user_urdf(path, settings, build_root)
     if suffix in MESH_SUFFIXES:
         return user_mesh(path, settings, build_root)
     if suffix in SPEC_SUFFIXES:
@@ -84,14 +86,30 @@ def looks_like_path(ref: str) -> bool:
     return path.suffix.lower() in URDF_SUFFIXES + MESH_SUFFIXES + SPEC_SUFFIXES or "/" in ref or path.exists()
 
 
-def user_urdf(path: Path) -> ObjectAsset:
-    """A user's URDF, checked (readable XML, a link, mesh files present) but otherwise as written.
+def user_urdf(path: Path, settings: ObjectsSettings | None = None, build_root: Path | None = None) -> ObjectAsset:
+    """A user's URDF, checked (readable XML, a link, mesh files present) and judged for plausible
+    physics (:mod:`.plausibility`; the flags are in :attr:`ObjectAsset.physics_flags`). With
+    ``objects.inertia: from_mesh`` the asset loads a copy with its collision shape's inertia at the
+    file's mass (under ``<build_root>/user/inertia/``); otherwise, and without ``settings``, the file
+    as written.
 
     Its base link frame need not be at the centre of mass; PyBullet's base pose is the inertial
     frame, see :func:`pipeline.objects.spawn.centroid_pose`.
     """
     validate_urdf(path)
-    return ObjectAsset(name=path.stem, source="urdf", urdf_path=path.resolve())
+    if settings is None:
+        return ObjectAsset(name=path.stem, source="urdf", urdf_path=path.resolve())
+    flags = tuple(f.line() for f in urdf_flags(path, settings))
+    load = path.resolve()
+    if settings.inertia == "from_mesh":
+        load = with_mesh_inertia(path, (build_root or catalog.build_dir()) / USER_BUILD_DIR / INERTIA_BUILD_DIR)
+    return ObjectAsset(
+        name=path.stem,
+        source="urdf",
+        urdf_path=load,
+        physics_flags=flags,
+        inertia="from_mesh" if load != path.resolve() else "as_given",
+    )
 
 
 def _load_mesh(path: Path, scale: float) -> trimesh.Trimesh:

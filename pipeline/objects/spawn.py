@@ -35,6 +35,8 @@ FOOTPRINT_RAY_SPACING_M = 0.001
 RAY_BATCH = 8192
 #: ... and at most this many over a body (a larger one gets a coarser grid).
 FOOTPRINT_RAYS_MAX = 40000
+#: The footprint of a user's object measured again at scoring: a quarter of the rays, its centroid within 0.1 mm.
+RESCORE_RAY_SPACING_M = 0.002
 
 
 @dataclass(frozen=True)
@@ -103,7 +105,14 @@ def footprint_centroid_xy(world: World, body_id: int, spacing_m: float = FOOTPRI
 
 
 def footprint_centroid_world(world: World, obj: SpawnedObject) -> np.ndarray:
-    """(2,) world x, y of ``obj``'s footprint centroid where it lies now (simulator truth, for scoring)."""
+    """(2,) world x, y of ``obj``'s footprint centroid where it lies now (simulator truth, for scoring).
+
+    An object built here lies on its profile: its centroid, carried with the pose, is exact. Any
+    other is measured again by rays as it lies now: a user's object may rest on another face than
+    the one it was spawned on (a blob topples off its file's pose), and a point carried from the
+    spawn would then be off the footprint by up to its height."""
+    if obj.asset.profile is None:
+        return footprint_centroid_xy(world, obj.body_id, RESCORE_RAY_SPACING_M)
     cx, cy = obj.footprint_centroid_m
     return (centroid_pose(world, obj.body_id) @ np.array([cx, cy, 0.0, 1.0]))[:2]
 

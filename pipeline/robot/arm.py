@@ -337,6 +337,24 @@ class Robot:
             total += float(R[2] @ np.asarray(state[2][:3]))
         return total
 
+    def tool_twist_nm(self) -> float:
+        """Torque about the TCP's z axis (the tool axis) that the hand exerts on what the load
+        sensors carry (the fingers, or a jaw gripper's hand) after the last step, N m: each sensed
+        joint's reaction wrench taken to the TCP (the sensors on, :meth:`set_load_sensing`). Turning
+        an object that turns with the tool takes only its inertia's torque, whose integral over a
+        turn from rest to rest is zero; one the pads rub round leaves a net impulse."""
+        b, total = self.world.bullet, 0.0
+        tcp = b.getLinkState(self.body, self.tcp_link)
+        p_tcp = np.asarray(tcp[4])
+        z_tcp = np.asarray(b.getMatrixFromQuaternion(tcp[5])).reshape(3, 3)[:, 2]
+        for j, state in zip(self._load_joints, self._get_joint_states(self.body, list(self._load_joints)), strict=True):
+            link = b.getLinkState(self.body, j)
+            R = np.asarray(b.getMatrixFromQuaternion(link[5])).reshape(3, 3)
+            wrench = np.asarray(state[2])
+            force, moment = R @ wrench[:3], R @ wrench[3:]
+            total += float(z_tcp @ (moment + np.cross(np.asarray(link[4]) - p_tcp, force)))
+        return total
+
     def q(self) -> np.ndarray:
         """(n_arm,) arm joint positions, radians."""
         return np.array(self.joint_states().q)

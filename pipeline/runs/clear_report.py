@@ -52,6 +52,7 @@ def build_clear_report(r: ClearResult, log_dir: Path | None, wall_s: float) -> d
         "grasp_success_rate": r.grasp_success_rate,
         "cleared": r.cleared,
         "knocked_off": r.knocked_off,
+        "left_in_hand_after_release": r.left_in_hand,
         "out_of_view": r.out_of_view,
         "left_in_view": r.left_in_view,
         "median_pick_wall_s": statistics.median(walls) if walls else None,
@@ -67,6 +68,7 @@ def build_clear_report(r: ClearResult, log_dir: Path | None, wall_s: float) -> d
                 if p.grasp_xy_m is None
                 else {"x_m": float(p.grasp_xy_m[0]), "y_m": float(p.grasp_xy_m[1])},
                 "timings_s": dict(p.timings_s),
+                "release": p.release,
             }
             for p in r.picks
         ],

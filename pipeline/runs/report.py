@@ -120,6 +120,9 @@ def build_report(r: CycleResult, log_dir: Path | None, wall_s: float) -> dict[st
         "attempts": [_attempt_json(a) for a in r.attempts],
         "faults": list(r.settings.faults.active_names()),
         "object": r.object_name,
+        "object_physics": None
+        if r.object_inertia is None
+        else {"inertia": r.object_inertia, "flags": list(r.object_flags)},
         "seed": r.seed,
         "robot": robot_json(r.settings),
         "grasp": _grasp_json(r),

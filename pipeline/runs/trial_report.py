@@ -61,6 +61,7 @@ class PickTrialReport(_Pick, _Common, total=False):
 
     first_attempt_success: bool
     attempts: list[dict[str, Any]]
+    object_physics: dict[str, Any] | None
     faults: list[str]
     grasp: dict[str, Any] | None
     perception: dict[str, Any] | None
@@ -86,6 +87,7 @@ class ClearTrialReport(_Clear, _Common, total=False):
     grasp_success_rate: float | None
     cleared: list[str]
     knocked_off: list[str]
+    left_in_hand_after_release: int
     out_of_view: list[str]
     left_in_view: list[str]
     median_pick_wall_s: float | None

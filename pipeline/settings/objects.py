@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from typing import Literal
+
 from pydantic import Field, model_validator
 
 from .base import Rgba, Section
@@ -26,6 +28,17 @@ class ObjectsSettings(Section):
         ..., ge=0.0, le=0.1, description="a user's round URDF with no rolling friction of its own rolls against this, m"
     )
     round_spinning_friction: float = Field(..., ge=0.0, le=0.1, description="... and spins against this, m")
+    inertia: Literal["as_given", "from_mesh"] = Field(
+        ..., description="a user URDF's inertia: as its file gives it, or its collision shape's at the file's mass"
+    )
+    check_gyration_ratio_max: float = Field(
+        ..., gt=1.0, le=1000.0, description="radius of gyration at most this many times off its shape's, either way"
+    )
+    check_density_range_kg_m3: tuple[float, float] = Field(..., description="plausible mass / volume (low, high)")
+    check_friction_range: tuple[float, float] = Field(..., description="plausible lateral friction (low, high)")
+    check_rolling_friction_max_m: float = Field(
+        ..., gt=0.0, le=1.0, description="largest plausible rolling friction, m"
+    )
     mesh_rgba: Rgba = Field(..., description="colour given to a user mesh, each 0-1")
     mesh_vhacd_max_hulls: int = Field(
         ..., ge=1, le=1024, description="V-HACD: most convex hulls of a non-convex user mesh"
@@ -85,7 +98,8 @@ class ObjectsSettings(Section):
             raise ValueError(
                 f"reach_max_m = {self.reach_max_m:g}: must be greater than reach_min_m ({self.reach_min_m:g})"
             )
-        lo, hi = self.check_mass_range_kg
-        if not 0.0 < lo < hi:
-            raise ValueError(f"check_mass_range_kg = {self.check_mass_range_kg}: need 0 < low < high")
+        for key in ("check_mass_range_kg", "check_density_range_kg_m3", "check_friction_range"):
+            lo, hi = getattr(self, key)
+            if not 0.0 < lo < hi:
+                raise ValueError(f"{key} = {getattr(self, key)}: need 0 < low < high")
         return self

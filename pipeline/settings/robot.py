@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from typing import Literal
 
-from pydantic import Field
+from pydantic import Field, model_validator
 
 from .base import Section
 from .perception import Inclination
@@ -132,7 +132,34 @@ class MotionSettings(Section):
     grip_stall_m: float = Field(..., gt=0.0, le=0.01, description="... and the pad gap changing by less than this ...")
     grip_settle_steps: int = Field(..., ge=1, le=1000, description="... over this many physics steps")
     hold_s: float = Field(..., ge=0.0, le=10.0, description="hold after lifting, before the grasp check, s")
+    turn_at_lift: bool = Field(..., description="make the place turn right after the lift and check it by the pad gap")
+    turn_check_min_deg: float = Field(
+        ..., ge=0.0, le=90.0, description="a smaller place turn goes in the transport, deg"
+    )
+    turn_settle_s: float = Field(..., ge=0.0, le=10.0, description="shortest hold after the turn, s")
+    drop_gap_m: float = Field(
+        ..., gt=0.0, le=0.05, description="pads closing this much over the transport dropped it, m"
+    )
+    empty_gap_m: float = Field(
+        ..., ge=0.0, le=0.05, description="pads nearer than this after the transport hold nothing, m"
+    )
+    turn_slip_gap_m: float = Field(
+        ...,
+        gt=0.0,
+        le=0.05,
+        description="pad gap change over the turn and hold that says the object turned in the pads, m",
+    )
     release_max_s: float = Field(..., gt=0.0, le=5.0, description="longest wait for the fingers to open, s ...")
+    release_check_m: float = Field(
+        ..., gt=0.0, le=0.1, description="the rise after the release before the load is read, m"
+    )
+    release_load_fraction: float = Field(
+        ..., gt=0.0, le=1.0, description="a load above this share of the weight held: still in the hand"
+    )
+    release_retries: int = Field(..., ge=0, le=10, description="times the hand goes back down, opens wide and shakes")
+    release_shake_deg: float = Field(
+        ..., ge=0.0, le=90.0, description="the shake's turn each way about the tool axis, deg"
+    )
     open_tolerance_m: float = Field(
         ..., gt=0.0, le=0.01, description="... open: the pad gap this close to its target, m"
     )
@@ -172,3 +199,11 @@ class MotionSettings(Section):
     path_max_refinements: int = Field(
         ..., ge=0, le=10, description="a spline off the line is redone with half the knot spacing, at most this often"
     )
+
+    @model_validator(mode="after")
+    def _check_release(self) -> MotionSettings:
+        if self.release_check_m >= self.retreat_height_m:
+            raise ValueError(
+                f"release_check_m = {self.release_check_m:g}: must be less than retreat_height_m ({self.retreat_height_m:g})"
+            )
+        return self

@@ -54,6 +54,7 @@ from .cell import open_cell
 from .clear_result import MAX_ATTEMPTS, TOO_MANY_FAILURES, VIEW_CLEAR, ClearResult, Pick
 from .clutter import split_objects, touching_split
 from .cycle_plan import CyclePlan, place_tcp_target, plan_cycle
+from .in_hand import HandChecks
 from .pick_candidates import NO_GRASP, Candidate, paper_candidates, pick_order, seam_candidates
 from .sensing import capture_frames
 from .timing import add_timings, timed
@@ -281,11 +282,13 @@ def pick_candidate(
             return Pick(index, name, False, f"planning: {exc}", n_seen, box_xy, picture, t)
         settle_all(world, list(bodies), settings.scene, settings.clear.settle_max_s)
     ok = the_bin.contains(world, target, settings.task.rest_speed_m_s)
-    reason = None if ok else "object not in the bin"
+    release = HandChecks.of(None, None, plan.release).release
+    stuck = release is not None and release["held_after_release"] and not release["freed"]
+    reason = None if ok else "object still in the hand after the release" if stuck else "object not in the bin"
     if ok:  # the bin is emptied: a cleared object leaves the simulation (no pile of awake pieces in it)
         world.remove_body(target)
         del bodies[target]
-    return Pick(index, name, ok, reason, n_seen, box_xy, picture, t)
+    return Pick(index, name, ok, reason, n_seen, box_xy, picture, t, release)
 
 
 def _planned(
@@ -316,6 +319,7 @@ def _planned(
             place_surface_z=the_bin.floor_z_m,
             place_turn_rad=turn,
             obstacle_top_m=tallest_m,
+            turn_at_lift=False,  # the bin takes any yaw within its walls: a refused turn is no reason to pick again
         )
     except PlanningError as exc:
         return None, f"planning: {exc}"

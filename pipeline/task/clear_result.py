@@ -28,6 +28,7 @@ class Pick:
         n_objects_seen: regions the segmentation found before this pick.
         grasp_xy_m: (2,) the grasp's TCP x, y, world (None: no grasp). picture: the detection's
             overlay (BGR), for the run folder. timings_s: wall time per stage, s.
+        release: the release check (:class:`~pipeline.task.in_hand.ReleaseCheck`; None: not reached).
     """
 
     index: int
@@ -38,6 +39,7 @@ class Pick:
     grasp_xy_m: np.ndarray | None
     picture: np.ndarray | None
     timings_s: dict[str, float]
+    release: dict | None = None
 
 
 @dataclass
@@ -52,6 +54,12 @@ class ClearResult:
     end_reason: str | None = None
     cleared: list[str] = field(default_factory=list)
     knocked_off: list[str] = field(default_factory=list)
+
+    @property
+    def left_in_hand(self) -> int:
+        """Picks whose object was still in the hand after the release (freed later or not)."""
+        return sum(1 for p in self.picks if (p.release or {}).get("held_after_release"))
+
     out_of_view: list[str] = field(default_factory=list)
     left_in_view: list[str] = field(default_factory=list)
     timings_s: dict[str, float] = field(default_factory=dict)

@@ -36,6 +36,7 @@ from .clutter import hand_clear, object_footprint
 from .cycle_plan import place_tcp_target, plan_cycle
 from .cycle_result import NOTHING_IN_VIEW, Attempt, CycleResult
 from .detection import chosen_box_xy, detect_grasp
+from .in_hand import HandChecks
 from .scoring import placed_pose, score_cycle
 from .seam_pick import seam_detect, seam_pick
 from .sensing import capture_frames
@@ -112,6 +113,8 @@ def run_cycle(
             attempt = _attempt(k, pick, avoid, on_step, seam)
             result.attempts.append(attempt)
             score = attempt.score
+            if score is not None and ((score.place_turn or {}).get("slipped") or (score.carry or {}).get("dropped")):
+                continue  # set back down after turning in the pads, or dropped on the way: look and grasp again
             if attempt.success or score is None or score.grasp_success or attempt.grasp is None:
                 break  # done, or a failure a retry does not mend (no grip zone, unreachable, misplaced)
             if attempt.grasp_px is not None:
@@ -131,6 +134,7 @@ class PickCell:
     obj: SpawnedObject
     camera: Any
     result: CycleResult
+    turn_refused: bool = False  # the object turned in the pads at the lift: place it as grasped
 
 
 @contextmanager
@@ -147,6 +151,8 @@ def open_pick(
     with timed(t, "setup"):
         asset = resolve(ref, settings.objects)
         result.object_name = getattr(asset, "name", ref)
+        if asset.source == "urdf":
+            result.object_inertia, result.object_flags = asset.inertia, asset.physics_flags
         cell = open_cell(settings, rng, gui=gui, visuals=visuals)
     world, robot = cell.world, cell.robot
     try:
@@ -248,11 +254,21 @@ def execute_grasp(
         )
     planned, tried = None, []
     for grasp in (chosen_grasp, flipped(chosen_grasp, robot.gripper)):  # the hand either way round
-        turn = 0.0 if place.yaw_deg is None else fold_yaw(math.radians(place.yaw_deg) - grasp.yaw_rad)
+        turn = (
+            0.0 if place.yaw_deg is None or pick.turn_refused else fold_yaw(math.radians(place.yaw_deg) - grasp.yaw_rad)
+        )
         place_xy = place_tcp_target(grasp, centroid_xy, place.xy_m, turn)
         try:
             with timed(t, "plan"):
-                planned = plan_cycle(robot, robot.kinematics, grasp, place_xy, settings, place_turn_rad=turn)
+                planned = plan_cycle(
+                    robot,
+                    robot.kinematics,
+                    grasp,
+                    place_xy,
+                    settings,
+                    place_turn_rad=turn,
+                    steady_yaw=pick.turn_refused,
+                )
         except PlanningError as exc:
             tried.append((grasp, place_xy, exc))
             continue
@@ -276,6 +292,20 @@ def execute_grasp(
             return nudged
         result.segments = list(result.log.segments)
         speed = settle(world, obj.body_id, settings.task.rest_speed_m_s, settings.task.rest_wait_s)
+    reason = None
+    if plan.carry is not None and plan.carry.dropped:
+        closed, gap = -1000 * (plan.carry.gap_change_m or 0.0), 1000 * (plan.carry.gap_m or 0.0)
+        reason = (
+            f"dropped in the transport (the pads closed {closed:.0f} mm)"
+            if closed > 1000 * plan.carry.drop_gap_m
+            else f"nothing between the pads after the transport (gap {gap:.1f} mm)"
+        )
+    if plan.turn is not None and plan.turn.slipped:
+        pick.turn_refused = True
+        reason = (
+            f"turned in the pads at the lift (gap {1000 * (plan.turn.gap_change_m or 0.0):+.1f} mm): "
+            "set back down, to be grasped again and placed without the turn"
+        )
     with timed(t, "score"):
         result.score = score_cycle(
             result.log,
@@ -292,6 +322,8 @@ def execute_grasp(
                 footprint_centroid_world(world, obj),
                 turn,
             ),
+            failure_reason=reason,
+            checks=HandChecks.of(plan.turn, plan.carry, plan.release),
         )
     result.failure_reason = result.score.failure_reason
     return nudged

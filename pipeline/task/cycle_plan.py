@@ -7,7 +7,6 @@ place pose (:func:`place_tcp_target`).
 
 from __future__ import annotations
 
-import dataclasses
 import math
 from dataclasses import dataclass
 
@@ -15,12 +14,14 @@ import numpy as np
 
 from ..frames import make_T, rot_z
 from ..motion import planning
-from ..motion.execution import StopState, Tail
+from ..motion.execution import Tail
 from ..motion.planning import Limits, PlanningError, Segment
 from ..perception.locate import GraspPose
 from ..robot.arm import Robot
 from ..robot.kinematics import Kinematics
 from ..settings import Settings
+from .cycle_tails import Mover, Tails, raised
+from .in_hand import CarryCheck, ReleaseCheck, TurnCheck
 
 
 def joint_limits(robot: Robot, speed_factor: float) -> Limits:
@@ -78,21 +79,21 @@ def _endpoint(kinematics: Kinematics, T: np.ndarray, seed: np.ndarray, what: str
     return q
 
 
-def _raised(T: np.ndarray, dz: float) -> np.ndarray:
-    out = T.copy()
-    out[2, 3] += dz
-    return out
-
-
 @dataclass(frozen=True)
 class CyclePlan:
     """The cycle's motion: ``segments`` from home to the guarded set-down, then ``tail``, planned
     by the executor from where the set-down stopped (:class:`~pipeline.motion.execution.StopState`):
-    a stop, the release, the retreat and the way home; ``allowed``: the joint limits all respect."""
+    a stop, the release, the retreat and the way home; ``allowed``: the joint limits all respect.
+    With a turn at the lift (``turn``), ``segments`` end with the hold after it, and ``tail`` first
+    judges the turn: on to the transport, or (the object turned in the pads) set it back down.
+    The transport's end is judged too (``carry``): on to the place, or (dropped) home."""
 
     segments: list[Segment]
     tail: Tail
     allowed: Limits
+    turn: TurnCheck | None = None
+    release: ReleaseCheck | None = None
+    carry: CarryCheck | None = None
 
 
 def plan_cycle(
@@ -104,6 +105,8 @@ def plan_cycle(
     place_surface_z: float | None = None,
     place_turn_rad: float = 0.0,
     obstacle_top_m: float = 0.0,
+    turn_at_lift: bool | None = None,
+    steady_yaw: bool = False,
 ) -> CyclePlan:
     """The cycle from home back to home (:class:`CyclePlan`), within the joint limits.
 
@@ -122,13 +125,22 @@ def plan_cycle(
     turn of the hand, 21 cm long on the Panda, happens there, not among the objects), and the lift
     raises the object's bottom that far above them before the transport.
 
+    The turn (``turn_at_lift``, default ``motion.turn_at_lift``; only a turn of more than
+    ``motion.turn_check_min_deg``): the tool turns to the place yaw right after the lift, where the
+    object was, then holds for what is left of ``motion.hold_s`` (at least ``turn_settle_s``). An
+    object that turns with the pads leaves their gap as it was; one the pads rub round (in Bullet:
+    a file whose inertia about the vertical is zero or huge) pushes them apart or lets them close.
+    If the gap changed by more than ``motion.turn_slip_gap_m`` (:class:`TurnCheck`), the object is
+    set back down where it was lifted and let go; the cycle grasps it again and places it without
+    the turn (:mod:`pipeline.task.cycle`). Then ``steady_yaw``: the transport is a straight line
+    that holds the tool's yaw, not a joint move, whose yaw swings between its ends (an object that
+    cannot turn is rubbed round by that too); a joint move still where the line is out of reach.
+
     ``kinematics`` (usually ``robot.kinematics``) solves the endpoints and every straight-line sample.
     """
     m = settings.motion
-    dt = robot.world.time_step_s
     allowed = joint_limits(robot, m.speed_factor)
-    cart = cartesian_limits(settings)
-    path = _path_solver(kinematics, settings)
+    mv = Mover(robot, kinematics, m, allowed, cartesian_limits(settings), _path_solver(kinematics, settings))
     home = robot.spec.home_rad
     open_m = grasp.opening_m
     T_grasp = grasp.T_world_tcp
@@ -136,77 +148,71 @@ def plan_cycle(
     rise = 0.0 if place_surface_z is None else float(place_surface_z) - table_z
     above = obstacle_top_m + m.obstacle_clearance_m if obstacle_top_m > 0.0 else 0.0
     pads_above_grasp = table_z + above + robot.gripper.pad_below_tcp_m - T_grasp[2, 3]
-    T_pre = _raised(T_grasp, max(m.pregrasp_height_m, pads_above_grasp))
-    lift_m = max(m.lift_height_m, above)
-    T_lift = _raised(T_grasp, lift_m)
+    T_pre = raised(T_grasp, max(m.pregrasp_height_m, pads_above_grasp))
     T_touch = make_T(rot_z(place_turn_rad) @ T_grasp[:3, :3], [place_tcp_xy[0], place_tcp_xy[1], T_grasp[2, 3] + rise])
-    T_preplace = _raised(T_touch, m.lift_height_m)  # nothing else stands at the place
-    T_approach = _raised(T_touch, m.place_approach_m)
+    T_preplace = raised(T_touch, m.lift_height_m)  # nothing else stands at the place
     q_pre = _endpoint(kinematics, T_pre, home, "the pre-grasp pose", settings)
     q_preplace = _endpoint(kinematics, T_preplace, q_pre, "the place target", settings)
 
-    def line(name, T0, T1, q0, gripper, limits=cart, until=None):
-        return planning.cartesian_line(
-            name,
-            T0,
-            T1,
-            q0,
-            path,
-            limits,
-            allowed,
-            dt,
-            gripper,
-            replan_scale=m.replan_speed_scale,
-            max_replans=m.max_replans,
-            until=until,
-        )
-
     if obstacle_top_m > 0.0:  # among others: turn high above them, then come straight down
-        T_above = _raised(T_pre, m.approach_drop_m)
+        T_above = raised(T_pre, m.approach_drop_m)
         q_above = _endpoint(kinematics, T_above, q_pre, "the pose above the pre-grasp", settings)
-        segs = [planning.joint_move("approach", home, q_above, allowed, dt, open_m)]
-        segs.append(line("drop", T_above, T_pre, q_above, open_m))
+        segs = [mv.joint("approach", home, q_above, open_m), mv.line("drop", T_above, T_pre, q_above, open_m)]
         q_pre = segs[-1].q[-1]
     else:
-        segs = [planning.joint_move("approach", home, q_pre, allowed, dt, open_m)]
-    segs.append(line("descend", T_pre, T_grasp, q_pre, open_m))
+        segs = [mv.joint("approach", home, q_pre, open_m)]
+    segs.append(mv.line("descend", T_pre, T_grasp, q_pre, open_m))
+    segs.append(planning.hold("close", segs[-1].q[-1], m.close_max_s, mv.dt, None, until="gripped"))
+    T_lift = _lift(mv, segs, T_grasp, max(m.lift_height_m, above), float(T_pre[2, 3] - T_grasp[2, 3]))
+    at_lift = m.turn_at_lift if turn_at_lift is None else turn_at_lift
+    turn = None
+    hold_s = m.hold_s
+    if at_lift and abs(place_turn_rad) > math.radians(m.turn_check_min_deg):
+        turn = TurnCheck(place_turn_rad, m.turn_slip_gap_m)
+        T_turned = make_T(rot_z(place_turn_rad) @ T_lift[:3, :3], T_lift[:3, 3])
+        segs.append(mv.line("turn", T_lift, T_turned, segs[-1].q[-1], None))
+        hold_s = max(m.hold_s - segs[-1].duration_s, m.turn_settle_s)
+    segs.append(planning.hold("hold", segs[-1].q[-1], hold_s, mv.dt, None))
+    to_carry = _carry(mv, segs[-1].q[-1], T_preplace, q_preplace, steady_yaw)
+    to_place = mv.guarded_down("place", T_preplace, T_touch, to_carry[-1].q[-1])
+    release = ReleaseCheck(m.release_load_fraction, m.release_retries)
+    carry = CarryCheck(m.drop_gap_m, m.empty_gap_m)
+    tails = Tails(mv, T_grasp, place_turn_rad, to_carry, to_place, turn, carry, release)
+    if turn is None:
+        return CyclePlan(segs + to_carry, tails.judge_carry, allowed, None, release, carry)
+    return CyclePlan(segs, tails.judge_turn, allowed, turn, release, carry)
+
+
+def _lift(mv: Mover, segs: list[Segment], T_grasp: np.ndarray, lift_m: float, pre_m: float) -> np.ndarray:
+    """Append the lift by ``lift_m`` (clear of everything in view) to ``segs``, or, that being out
+    of reach, by as much as the pre-grasp was above the grasp (``pre_m``); the lifted TCP pose."""
     q_grasp = segs[-1].q[-1]
-    segs.append(planning.hold("close", q_grasp, m.close_max_s, dt, None, until="gripped"))
     try:
-        segs.append(line("lift", T_grasp, T_lift, q_grasp, None))
-    except PlanningError:  # clear of everything in view is out of reach: as high as the pre-grasp
-        lift_m = max(m.lift_height_m, float(T_pre[2, 3] - T_grasp[2, 3]))
-        segs.append(line("lift", T_grasp, _raised(T_grasp, lift_m), q_grasp, None))
-    q_lift = segs[-1].q[-1]
-    segs.append(planning.hold("hold", q_lift, m.hold_s, dt, None))
-    segs.append(planning.joint_move("transport", q_lift, q_preplace, allowed, dt, None))
-    segs.append(line("place", T_preplace, T_approach, q_preplace, None))
-    slow = Limits(np.array([m.set_down_speed_m_s] * 3 + [float(cart.velocity[3])]), cart.acceleration, cart.jerk)
-    T_bottom = _raised(T_touch, -m.place_overtravel_m)
-    segs.append(line("set_down", T_approach, T_bottom, segs[-1].q[-1], None, slow, until="contact"))
+        T_lift = raised(T_grasp, lift_m)
+        segs.append(mv.line("lift", T_grasp, T_lift, q_grasp, None))
+    except PlanningError:
+        T_lift = raised(T_grasp, max(mv.motion.lift_height_m, pre_m))
+        segs.append(mv.line("lift", T_grasp, T_lift, q_grasp, None))
+    return T_lift
 
-    def tail(stop: StopState) -> list[Segment]:
-        out = []
-        q_stop = stop.q
-        if stop.touched_down:  # stop and come back to where it touched: resting, not pressed down
-            out.append(planning.joint_move_from("stop", stop.q, stop.qd, stop.qdd, stop.q, allowed, dt, None))
-            q_stop = out[-1].q[-1]
-        release_m = min(stop.opening_m + 2.0 * m.release_clearance_m, robot.gripper.max_opening_m)
-        out.append(
-            planning.hold(
-                "release", q_stop, m.release_max_s, dt, release_m, until="opened", gripper_speed_m_s=m.release_speed_m_s
-            )
-        )
-        T_stop = kinematics.fk(q_stop)
-        # Rising, the fingers go on opening to the full width, no faster: an object that turned or
-        # wedged in the hand is let go instead of carried off.
-        wide = robot.gripper.max_opening_m
-        retreat = line("retreat", T_stop, _raised(T_stop, m.retreat_height_m), q_stop, wide)
-        out.append(dataclasses.replace(retreat, gripper_speed_m_s=m.release_speed_m_s))
-        out.append(planning.joint_move("home", out[-1].q[-1], home, allowed, dt, wide))
-        return out
 
-    return CyclePlan(segs, tail, allowed)
+def _carry(
+    mv: Mover, q_lift: np.ndarray, T_preplace: np.ndarray, q_preplace: np.ndarray, steady_yaw: bool
+) -> list[Segment]:
+    """The transport from ``q_lift`` to above the place: a joint move, or with ``steady_yaw`` a
+    straight line at the lift's height that holds the tool's yaw and a line down to ``T_preplace``
+    (a joint move still where the line is out of reach)."""
+    if steady_yaw:
+        try:
+            T_from = mv.kinematics.fk(q_lift)
+            T_over = make_T(T_from[:3, :3], [T_preplace[0, 3], T_preplace[1, 3], T_from[2, 3]])
+            out = [mv.line("transport", T_from, T_over, q_lift, None)]
+            if abs(T_over[2, 3] - T_preplace[2, 3]) > 1e-6:
+                out.append(mv.line("lower", T_over, T_preplace, out[-1].q[-1], None))
+            return out
+        except PlanningError:
+            pass
+    return [mv.joint("transport", q_lift, q_preplace, None)]
 
 
 def place_tcp_target(

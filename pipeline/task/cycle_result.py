@@ -85,6 +85,8 @@ class CycleResult:
     place_tcp_xy: np.ndarray | None = None
     joint_names: list[str] = field(default_factory=list)
     attempts: list[Attempt] = field(default_factory=list)
+    object_inertia: str | None = None  # a user URDF's: "as_given" or "from_mesh" (objects.inertia)
+    object_flags: tuple[str, ...] = ()  # its implausible physics, one line each (objects/plausibility.py)
 
     @property
     def success(self) -> bool:

@@ -21,6 +21,7 @@ from ..motion.execution_log import ExecutionLog
 from ..motion.planning import LIMIT_KINDS, LIMIT_SLACK, Limits, Segment, peak_values
 from ..perception.locate import fold_yaw
 from ..settings import TaskSettings
+from .in_hand import HandChecks
 
 PLACE_PHASE = "set_down"
 """The phase that ends with the object set down (slip is measured from the hold to its end)."""
@@ -72,6 +73,9 @@ class Score:
     limits: dict
     limits_respected: bool
     trajectory_duration_s: float
+    place_turn: dict | None = None  # the turn at the lift: turn_deg, gap_change_mm, slipped (cycle_plan.TurnCheck)
+    release: dict | None = None  # the release check: left the fingers, shakes, loads (task/in_hand.py)
+    carry: dict | None = None  # the transport's check: gap change, dropped (task/in_hand.py)
 
     def to_json(self) -> dict:
         return asdict(self)
@@ -109,6 +113,7 @@ def score_cycle(
     final_speed_m_s: float,
     placed: PlacedPose,
     failure_reason: str | None = None,
+    checks: HandChecks | None = None,
 ) -> Score:
     """Score an executed cycle.
 
@@ -121,6 +126,13 @@ def score_cycle(
         true_centroid_xy: (2,) the object's true centroid at the capture, world, m.
         final_speed_m_s: the object's speed at the end, m/s.
         placed: where the object ended up (:func:`placed_pose`).
+        failure_reason: the cycle's own verdict, before the score's (an object set back down).
+        checks: what the cycle's checks found (:mod:`~pipeline.task.in_hand`): the turn at the lift,
+            the transport, the release; an object still in the hand at the end fails the place
+            ("object still in the hand after the release").
+
+    Slip is the object's move in the TCP frame from the end of the lift (before any turn) to the
+    end of the set-down: what the fingers let it do while carried (simulator truth).
     """
     segments = list(log.segments)
     i_hold = log.last_index("hold")
@@ -131,12 +143,20 @@ def score_cycle(
     place_err = float(np.linalg.norm(placed.footprint_xy_m - np.asarray(task.place_pose.xy_m)))
     at_rest = final_speed_m_s <= task.rest_speed_m_s
     place_ok = grasp_ok and at_rest and place_err <= task.place_tolerance_m
-    rel_hold, rel_place = log.in_tcp_frame("hold"), log.in_tcp_frame(PLACE_PHASE)
+    placed_down = any(p.name == PLACE_PHASE for p in log.phases)  # not after a drop on the way
+    rel_hold = log.in_tcp_frame("lift")
+    rel_place = log.in_tcp_frame(PLACE_PHASE) if placed_down else None
     tcp_desc = log.at_end("descend")[0]
     limits = joint_limit_report(segments, allowed, log.dt_s, joint_names)
     reason = failure_reason
     if reason is None and not grasp_ok:
         reason = "object not lifted" if lift < task.lift_min_m else "object not held between the pads"
+    checks = checks or HandChecks()
+    release = checks.release
+    stuck = release is not None and release.get("held_after_release") and not release.get("freed")
+    place_ok = place_ok and not stuck
+    if reason is None and stuck:
+        reason = "object still in the hand after the release"
     if reason is None and not place_ok:
         reason = "object not at rest" if not at_rest else f"placed {place_err * 1000:.0f} mm from the target"
     return Score(
@@ -150,7 +170,7 @@ def score_cycle(
         yaw_error_deg=math.degrees(placed.yaw_error_rad),
         touched_down=log.touchdown_index is not None,
         at_rest=at_rest,
-        slip_mm=float(np.linalg.norm(rel_place - rel_hold)) * 1000 if grasp_ok else None,
+        slip_mm=float(np.linalg.norm(rel_place - rel_hold)) * 1000 if grasp_ok and rel_place is not None else None,
         grasp_offset_true_mm=float(np.linalg.norm(T_world_tcp_grasp[:2, 3] - true_centroid_xy)) * 1000,
         grasp_arrival_error_mm=float(np.linalg.norm(tcp_desc - T_world_tcp_grasp[:3, 3])) * 1000,
         tracking_error_max_rad=float(np.abs(log.q_cmd - log.q_meas).max()),
@@ -158,4 +178,7 @@ def score_cycle(
         limits=limits,
         limits_respected=bool(limits["respected"]),
         trajectory_duration_s=float(sum(s.duration_s for s in segments)),
+        place_turn=checks.place_turn,
+        release=release,
+        carry=checks.carry,
     )

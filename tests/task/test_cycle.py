@@ -57,7 +57,10 @@ def test_the_place_sets_the_object_down_at_the_pose_asked(settings):
     score, log = r.score, r.log
     assert score.touched_down and log.touchdown_index is not None
     names = [seg.name for seg in log.segments]
-    assert names[-5:] == ["set_down", "stop", "release", "retreat", "home"]
+    assert names[-6:] == ["set_down", "stop", "release", "leave", "retreat", "home"]
+    assert names[names.index("lift") + 1 : names.index("lift") + 3] == ["turn", "hold"]  # the turn at the lift
+    assert score.place_turn is not None and not score.place_turn["slipped"]
+    assert score.release is not None and not score.release["held_after_release"] and score.release["freed"]
     set_down = log.phase("set_down")
     assert set_down.start <= log.touchdown_index < set_down.end
     assert len(log.segments[names.index("set_down")].t_s) == set_down.end - set_down.start

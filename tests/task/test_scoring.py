@@ -212,7 +212,8 @@ def test_a_given_failure_reason_wins_but_not_over_success(task):
 # --- what is measured besides success ------------------------------------------------------------
 
 
-def test_slip_is_the_change_of_the_object_tcp_offset_from_hold_to_place(task):
+def test_slip_is_the_change_of_the_object_tcp_offset_from_lift_to_place(task):
+    # From the end of the lift, before any turn at the lift: a slip in the turn counts.
     slip = np.array([0.003, 0.0, -0.004])  # 5 mm
     log = execution_log(obj_pos={"set_down": PLACE_TCP - [0, 0, OBJ_BELOW_TCP] + slip})
     assert score(task, log).slip_mm == pytest.approx(5.0)
@@ -221,13 +222,13 @@ def test_slip_is_the_change_of_the_object_tcp_offset_from_hold_to_place(task):
         obj_pos={"set_down": PLACE_TCP - [0, 0, OBJ_BELOW_TCP] + slip}, tcp_end={"set_down": PLACE_TCP + slip}
     )
     assert score(task, both).slip_mm == pytest.approx(0.0, abs=1e-9)
-    tcp_only = execution_log(tcp_end={"hold": TCP_END["hold"] + [0.0, 0.006, 0.008]})
+    tcp_only = execution_log(tcp_end={"lift": TCP_END["lift"] + [0.0, 0.006, 0.008]})
     assert score(task, tcp_only).slip_mm == pytest.approx(10.0)
 
 
-def test_slip_uses_the_last_rows_of_hold_and_place(task):
+def test_slip_uses_the_last_rows_of_lift_and_place(task):
     log = execution_log()
-    hold, place = log.phase("hold"), log.phase("set_down")
+    hold, place = log.phase("lift"), log.phase("set_down")
     log.obj_pos[hold.start : hold.end - 1] += [0.05, 0, 0]  # earlier rows do not count
     log.obj_pos[place.start : place.end - 1] += [0.05, 0, 0]
     assert score(task, log).slip_mm == pytest.approx(0.0, abs=1e-9)

@@ -15,7 +15,7 @@ from ...settings import Settings
 from ...sim.world import World
 from ..asset import ObjectAsset
 from ..spec import ObjectSpec
-from .geometry import ObjectReport, check_decomposition_exact, check_grip, check_mass, check_meshes
+from .geometry import CheckItem, ObjectReport, check_decomposition_exact, check_grip, check_mass, check_meshes
 from .physics import physics_checks
 
 
@@ -49,7 +49,9 @@ def verify(asset: ObjectAsset, spec: ObjectSpec | None, settings: Settings, worl
     if asset.source == "primitive":
         return _verify_primitive(asset, settings, world, hand)
     items = []
-    if asset.source != "urdf":
+    if asset.source == "urdf":
+        items += physics_items(asset)
+    else:
         items += check_meshes(asset, o)
     items += check_mass(asset, o, spec)
     items += check_decomposition_exact(asset)
@@ -59,6 +61,17 @@ def verify(asset: ObjectAsset, spec: ObjectSpec | None, settings: Settings, worl
     grip = next((i for i in items if i.name == "grip_section"), None)
     summary["narrowest_section_m"] = grip.value if grip is not None else None
     return ObjectReport(name=asset.name, items=tuple(items), summary=summary)
+
+
+def physics_items(asset: ObjectAsset) -> list[CheckItem]:
+    """A user URDF's plausibility flags (:mod:`..plausibility`) as failed checks, one per flag, or
+    one passed ``physics`` check; the inertia the cell loads is named either way."""
+    loaded = f"loaded with {'its collision shape' if asset.inertia == 'from_mesh' else 'the file'}'s inertia"
+    if not asset.physics_flags:
+        return [CheckItem("physics", True, None, f"inertia, density and friction plausible; {loaded}")]
+    return [
+        CheckItem(f"physics_{line.split(' ', 1)[0]}", False, None, f"{line}; {loaded}") for line in asset.physics_flags
+    ]
 
 
 def _verify_primitive(asset: ObjectAsset, settings: Settings, world: World, hand: Hand) -> ObjectReport:
