@@ -111,7 +111,8 @@ motion:
   release_speed_m_s: 0.05      # ... each finger at most 5 cm/s (3 mm in 60 ms: no kick to a round object) ...
   release_clearance_m: 0.003   # ... open to the gap they held the object with plus 3 mm each side: no drag on the retreat
   release_check_m: 0.01        # the retreat's first 1 cm (fingers opening on to full width), then the fingers' load is read:
-  release_load_fraction: 0.3   # ... above 30 % of the weight held, the object is still in the hand:
+  release_load_fraction: 0.3   # ... above 30 % of the weight held, the object is still in the hand ...
+  release_load_min_n: 0.2      # ... or above 0.2 N (20 g) whatever was held (an empty hand reads under 1 mN):
   release_retries: 2           # ... back down, open wide, shake and check again, at most twice
   release_shake_deg: 10.0      # ... the shake: the tool turned this far each way about its axis
   open_tolerance_m: 0.001      # open: the pad gap within 1 mm of the commanded opening

@@ -204,6 +204,38 @@ def _made_for_test(out: Path, rng: np.random.Generator) -> list[tuple[Path, str]
     return made
 
 
+def _dev_meshes(out: Path, rng: np.random.Generator) -> list[tuple[Path, str]]:
+    """Kinds the held-out set has from robosuite, made here to debug on (other sizes and masses): a
+    rounded fruit, a tall light standing bottle and a loaf, as plain mesh URDFs with no rolling
+    friction."""
+    import trimesh
+
+    made = []
+    fruit = trimesh.creation.icosphere(subdivisions=3, radius=1.0)
+    fruit.apply_scale([float(rng.uniform(0.025, 0.03)), 0.021, 0.02])
+    body = trimesh.creation.cylinder(radius=0.03, height=0.13, sections=48)
+    neck = trimesh.creation.cylinder(radius=0.012, height=0.05, sections=32)
+    neck.apply_translation([0, 0, 0.09])
+    bottle = trimesh.util.concatenate([body, neck])
+    bottle.apply_translation([0, 0, -bottle.center_mass[2]])
+    loaf = trimesh.creation.box(extents=[0.075, 0.055, 0.045])
+    loaf = loaf.subdivide().subdivide()
+    for name, mesh, density, rgba in (
+        ("dev_fruit", fruit, 300.0, (0.9, 0.6, 0.2, 1.0)),
+        ("dev_bottle", bottle, 60.0, (0.2, 0.7, 0.3, 1.0)),
+        ("dev_loaf", loaf, 80.0, (0.7, 0.5, 0.3, 1.0)),
+    ):
+        target = out / name
+        target.mkdir(parents=True, exist_ok=True)
+        mesh.export(target / f"{name}.stl")
+        mass = density * mesh.convex_hull.volume
+        inertia = np.diag(mesh.convex_hull.moment_inertia) * density
+        geo = (f'<mesh filename="{name}.stl"/>', "0 0 0")
+        (target / f"{name}.urdf").write_text(_link(name, geo, geo, mass, inertia, rgba, 0.9))
+        made.append((target / f"{name}.urdf", f"made to debug on: {name} {mass * 1000:.0f} g"))
+    return made
+
+
 def build(which: str, out: Path, cache: Path) -> list[dict]:
     """Find or make the set's objects; write ``out/objects.txt`` and ``out/manifest.json``."""
     rng = np.random.default_rng(SET_SEEDS[which])
@@ -218,6 +250,8 @@ def build(which: str, out: Path, cache: Path) -> list[dict]:
     if which == "heldout":
         entries += [(data / rel, "pybullet_data (inertia 1 kg m^2 each axis)") for rel in PYBULLET_NAMED]
         entries += _robosuite_urdfs(_fetch_robosuite(cache), out / "robosuite")
+    else:
+        entries += _dev_meshes(out / "dev_meshes", rng)
     entries += _made_for_test(out / "made", rng)
     manifest = [{"path": str(p), "note": note} for p, note in entries]
     out.mkdir(parents=True, exist_ok=True)

@@ -156,6 +156,9 @@ class MotionSettings(Section):
     release_load_fraction: float = Field(
         ..., gt=0.0, le=1.0, description="a load above this share of the weight held: still in the hand"
     )
+    release_load_min_n: float = Field(
+        ..., gt=0.0, le=100.0, description="... or above this, whatever was held: still in the hand, N"
+    )
     release_retries: int = Field(..., ge=0, le=10, description="times the hand goes back down, opens wide and shakes")
     release_shake_deg: float = Field(
         ..., ge=0.0, le=90.0, description="the shake's turn each way about the tool axis, deg"

@@ -175,7 +175,7 @@ def plan_cycle(
     segs.append(planning.hold("hold", segs[-1].q[-1], hold_s, mv.dt, None))
     to_carry = _carry(mv, segs[-1].q[-1], T_preplace, q_preplace, steady_yaw)
     to_place = mv.guarded_down("place", T_preplace, T_touch, to_carry[-1].q[-1])
-    release = ReleaseCheck(m.release_load_fraction, m.release_retries)
+    release = ReleaseCheck(m.release_load_fraction, m.release_load_min_n, m.release_retries)
     carry = CarryCheck(m.drop_gap_m, m.empty_gap_m)
     tails = Tails(mv, T_grasp, place_turn_rad, to_carry, to_place, turn, carry, release)
     if turn is None:

@@ -100,7 +100,10 @@ class ReleaseCheck:
 
     Attributes:
         load_fraction: a load above this share of the weight held means it is still in the hand
-            (``motion.release_load_fraction``).
+            (``motion.release_load_fraction``) ...
+        load_min_n: ... or above this many newtons, whatever was held (``motion.release_load_min_n``:
+            the held weight is read at the end of a move, and an object hanging off a pad can read
+            as none; an empty hand reads well under a millinewton).
         retries: how often the hand may go back down, open wide and shake (``motion.release_retries``).
         loads_n: the load read at each check, N (the fingers' vertical load less their own weight).
         held_n: the weight held at the end of the carry, N (None: not known).
@@ -108,19 +111,20 @@ class ReleaseCheck:
     """
 
     load_fraction: float
+    load_min_n: float
     retries: int
     loads_n: list[float] = field(default_factory=list)
     held_n: float | None = None
     verdicts: list[bool] = field(default_factory=list)
 
     def still_held(self, load_n: float | None, held_n: float | None) -> bool:
-        """Record one reading; whether the object is still in the hand (False without a reading or
-        without a weight held to compare it with)."""
+        """Record one reading; whether the object is still in the hand (False without a reading)."""
         if load_n is None:
             return False
         self.loads_n.append(load_n)
         self.held_n = held_n
-        self.verdicts.append(held_n is not None and held_n > 0.0 and load_n > self.load_fraction * held_n)
+        share = self.load_fraction * held_n if held_n is not None and held_n > 0.0 else 0.0
+        self.verdicts.append(load_n > max(share, self.load_min_n))
         return self.verdicts[-1]
 
     @property
