@@ -216,15 +216,16 @@ def _dev_meshes(out: Path, rng: np.random.Generator) -> list[tuple[Path, str]]:
     body = trimesh.creation.cylinder(radius=0.03, height=0.13, sections=48)
     neck = trimesh.creation.cylinder(radius=0.012, height=0.05, sections=32)
     neck.apply_translation([0, 0, 0.09])
-    bottle = trimesh.util.concatenate([body, neck])
+    bottle = cast("trimesh.Trimesh", trimesh.util.concatenate([body, neck]))
     bottle.apply_translation([0, 0, -bottle.center_mass[2]])
     loaf = trimesh.creation.box(extents=[0.075, 0.055, 0.045])
     loaf = loaf.subdivide().subdivide()
-    for name, mesh, density, rgba in (
+    meshes: tuple[tuple[str, trimesh.Trimesh, float, tuple[float, ...]], ...] = (
         ("dev_fruit", fruit, 300.0, (0.9, 0.6, 0.2, 1.0)),
         ("dev_bottle", bottle, 60.0, (0.2, 0.7, 0.3, 1.0)),
         ("dev_loaf", loaf, 80.0, (0.7, 0.5, 0.3, 1.0)),
-    ):
+    )
+    for name, mesh, density, rgba in meshes:
         target = out / name
         target.mkdir(parents=True, exist_ok=True)
         mesh.export(target / f"{name}.stl")
