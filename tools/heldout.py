@@ -297,7 +297,7 @@ def clear(args: argparse.Namespace) -> int:
     with ThreadPoolExecutor(args.workers) as pool:
         reports = list(pool.map(lambda s: _clear_scene(args, objs, s), seeds))
     n = sum(r.get("n_objects", 0) for r in reports)
-    cleared = sum(r.get("cleared", 0) for r in reports)
+    cleared = sum(r.get("n_cleared", 0) for r in reports)
     in_hand = sum(1 for r in reports for p in r.get("picks", []) if (p.get("release") or {}).get("held_after_release"))
     out = {
         "layout": args.layout,
@@ -307,7 +307,11 @@ def clear(args: argparse.Namespace) -> int:
         "percent_cleared": 100.0 * cleared / max(n, 1),
         "left_in_hand_after_release": in_hand,
         "errors": [r for r in reports if "error" in r],
-        "reasons": sorted({r.get("failure_reason") or "" for r in reports}),
+        "end_reasons": sorted({r.get("failure_reason") or "" for r in reports}),
+        "pick_failures": sorted(
+            {p.get("reason") or "" for r in reports for p in r.get("picks", []) if not p.get("success")}
+        ),
+        "grasp_attempts": sum(r.get("attempts", 0) for r in reports),
     }
     args.bench_out.mkdir(parents=True, exist_ok=True)
     (args.bench_out / f"clear_{args.layout}_summary.json").write_text(json.dumps(out | {"reports": reports}, indent=1))

@@ -47,8 +47,8 @@ class StopState:
         openings_m: (name, pad gap at its first step, at its last step) of each segment run so
             far, m: what the finger encoders saw (an object turning in the pads pushes them apart
             or lets them close).
-        held_load_n: the weight the fingers carried at the end of the last hold or move while
-            gripping (their vertical load less their own weight), N; None if nothing was held.
+        held_load_n: the weight the fingers carried at the end of the last segment that weighs it
+            (:attr:`Segment.weighs`, the hold after the lift) (their vertical load less their own weight), N; None if nothing was held.
         load_n: their vertical load less their own weight at the end of the last segment that
             read it (:attr:`Segment.sense_load`), N; None if none has.
     """
@@ -272,9 +272,10 @@ class Executor:
                 rows.quat,
                 rows.pads,
             )  # the arrays of this segment's rows, bound once for the per-step loop
-            carries = seg.kind == "joint" and seg.gripper_opening_m is None and seg.until is None
+            carries = seg.weighs and seg.gripper_opening_m is None
             # The load sensors only for the steps whose load is read: all of a guarded set-down,
-            # the last step of a hold or move that carries the object (it ends at rest).
+            # the last step of the hold that follows the lift (at rest, clear of everything: the end
+            # of the transport may lean on a bin's wall).
             sense_from = 0 if seg.until == "contact" else m - 1 if carries or seg.sense_load else m
             for k in range(m):
                 robot.hold_arm(seg.q[k], seg.qd[k])

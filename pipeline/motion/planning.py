@@ -92,6 +92,8 @@ class Segment:
             as the finger motors go).
         sense_load: read the fingers' vertical load on its last step (the release check: has the
             object left the fingers), :attr:`~pipeline.motion.execution.StopState.load_n`.
+        weighs: a hold while gripping whose last step weighs what the fingers carry (the hold
+            after the lift: at rest and clear of everything), the guarded set-down's reference.
     """
 
     name: str
@@ -104,6 +106,7 @@ class Segment:
     until: str | None = None
     gripper_speed_m_s: float | None = None
     sense_load: bool = False
+    weighs: bool = False
 
     @property
     def duration_s(self) -> float:

@@ -163,8 +163,9 @@ def local_files(root: ET.Element, path: Path) -> list[tuple[ET.Element, Path]]:
     return out
 
 
-ROUND_GEOMETRIES = ("cylinder", "sphere", "capsule")
-"""URDF collision primitives that can roll."""
+ROUND_GEOMETRIES = ("cylinder", "sphere", "capsule", "mesh")
+"""URDF collision shapes that can roll: the round primitives, and meshes (Bullet collides with their
+convex hulls, and the hull of a fruit or a bottle rolls like the thing itself)."""
 
 
 def rolls_freely(path: Path) -> bool:

@@ -7,6 +7,7 @@ place pose (:func:`place_tcp_target`).
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 
@@ -172,7 +173,7 @@ def plan_cycle(
         T_turned = make_T(rot_z(place_turn_rad) @ T_lift[:3, :3], T_lift[:3, 3])
         segs.append(mv.line("turn", T_lift, T_turned, segs[-1].q[-1], None))
         hold_s = max(m.hold_s - segs[-1].duration_s, m.turn_settle_s)
-    segs.append(planning.hold("hold", segs[-1].q[-1], hold_s, mv.dt, None))
+    segs.append(dataclasses.replace(planning.hold("hold", segs[-1].q[-1], hold_s, mv.dt, None), weighs=True))
     to_carry = _carry(mv, segs[-1].q[-1], T_preplace, q_preplace, steady_yaw)
     to_place = mv.guarded_down("place", T_preplace, T_touch, to_carry[-1].q[-1])
     release = ReleaseCheck(m.release_load_fraction, m.release_load_min_n, m.release_retries)

@@ -22,7 +22,7 @@ def test_the_examples_are_plain_round_urdfs(name):
     assert rolls_freely(EXAMPLES / f"{name}.urdf")
 
 
-def test_a_file_that_gives_rolling_friction_or_no_round_shape_is_left_alone(tmp_path):
+def test_a_file_that_gives_rolling_friction_or_has_only_boxes_is_left_alone(tmp_path):
     rolling = tmp_path / "rolling.urdf"
     text = (EXAMPLES / "rod_12mm.urdf").read_text()
     rolling.write_text(text.replace("</link>", '<contact><rolling_friction value="0.002"/></contact></link>'))
@@ -30,6 +30,9 @@ def test_a_file_that_gives_rolling_friction_or_no_round_shape_is_left_alone(tmp_
     boxy = tmp_path / "box.urdf"
     boxy.write_text(text.replace('<cylinder radius="0.006" length="0.15"/>', '<box size="0.15 0.012 0.012"/>'))
     assert not rolls_freely(boxy)
+    meshy = tmp_path / "mesh.urdf"
+    meshy.write_text(text.replace('<cylinder radius="0.006" length="0.15"/>', '<mesh filename="fruit.obj"/>'))
+    assert rolls_freely(meshy)  # its hull may be as round as a fruit
     broken = tmp_path / "broken.urdf"
     broken.write_text("<robot")
     assert not rolls_freely(broken)
