@@ -104,6 +104,7 @@ motion:
   turn_at_lift: true
   turn_check_min_deg: 1.0      # a smaller place turn is made in the transport, unchecked
   turn_settle_s: 0.25          # the hold after the turn lasts what is left of hold_s, at least this
+  bump_gap_m: 0.003            # open fingers pushed this far off their opening on the way down came down on the object: up, home, look again
   drop_gap_m: 0.003            # pads that closed more than this over the transport lost the object: home, look and grasp again ...
   empty_gap_m: 0.001           # ... as do pads nearer than this at its end: nothing between their faces
   turn_slip_gap_m: 0.00075     # a gap change over the turn and the hold above this: turned in the pads, set back down (normal objects: under 0.4 mm)
@@ -171,6 +172,10 @@ scene:
   # 1.72 mm, 2.45 vs 2.39 mm) for 3 % less CPU a cycle.
   solver_residual_threshold_holding: 1.0e-4
   solver_iterations_holding: 150   # (40 cuts the holding steps' solve by 40 %, untried for success)
+  # An object of a few grams between two 20 N pads (MJCF densities of 50 kg/m^3 give a 3 g lemon)
+  # is kicked out of the grip at 240 Hz; 4 solver sub-steps a step hold it (the step stays 1/240 s).
+  light_object_mass_kg: 0.02     # lighter than this: sub-steps whenever the robot is near or touching
+  light_object_substeps: 4
   gravity_mps2: 9.81
   table_size_m: [1.2, 1.0, 0.05]     # the table box: x, y, thickness
   table_center_xy_m: [0.45, 0.0]     # its centre in the world

@@ -224,6 +224,8 @@ def _dev_meshes(out: Path, rng: np.random.Generator) -> list[tuple[Path, str]]:
         ("dev_fruit", fruit, 300.0, (0.9, 0.6, 0.2, 1.0)),
         ("dev_bottle", bottle, 60.0, (0.2, 0.7, 0.3, 1.0)),
         ("dev_loaf", loaf, 80.0, (0.7, 0.5, 0.3, 1.0)),
+        ("dev_fruit_light", fruit, 40.0, (0.9, 0.8, 0.2, 1.0)),  # a few grams, as MJCF densities give
+        ("dev_loaf_light", loaf, 30.0, (0.8, 0.6, 0.4, 1.0)),
     )
     for name, mesh, density, rgba in meshes:
         target = out / name

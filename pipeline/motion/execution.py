@@ -44,6 +44,8 @@ class StopState:
         opening_m: measured pad gap, m.
         touched_down: a guarded line ended on sensing contact (its last commanded sample, ``q``, is
             where it touched), rather than running to its end.
+        bumped: a descent ended on its open fingers being pushed off their opening (by more than
+            ``motion.bump_gap_m``: they came down on the object).
         openings_m: (name, pad gap at its first step, at its last step) of each segment run so
             far, m: what the finger encoders saw (an object turning in the pads pushes them apart
             or lets them close).
@@ -61,6 +63,7 @@ class StopState:
     openings_m: tuple[tuple[str, float, float], ...] = ()
     held_load_n: float | None = None
     load_n: float | None = None
+    bumped: bool = False
 
     def opening_change_m(self, first: str, last: str) -> float | None:
         """The pad gap at the end of segment ``last`` less at the start of ``first``, m (None if
@@ -106,9 +109,12 @@ class Executor:
         self.grip_settle_steps = motion.grip_settle_steps
         self.open_tolerance_m = motion.open_tolerance_m
         self.contact_load_fraction = motion.contact_load_fraction
+        self.bump_gap_m = motion.bump_gap_m
         self._tare_n = robot.finger_weight_n  # the empty fingers' vertical load
         self._support_n: float | None = None  # the fingers' load at the end of the last hold while gripping
         self._mode: str | None = None  # the solver mode last set (None: not yet)
+        light = world.dynamics_info(object_body).mass_kg < world.scene.light_object_mass_kg
+        self._substeps = world.scene.light_object_substeps if light else 1
         self._free_margin, self._table_z = world.scene.solver_free_margin_m, world.table_top_z
         scene = world.scene
         self.sleep_speed_m_s, self.sleep_spin_rad_s = scene.sleep_speed_m_s, scene.sleep_spin_rad_s
@@ -157,6 +163,10 @@ class Executor:
           ``solver_residual_threshold_holding``;
         * ``"full"``: anything else (closing, touching, near): ``scene.solver_iterations`` and
           ``solver_residual_threshold``.
+
+        An object lighter than ``scene.light_object_mass_kg`` gets ``scene.light_object_substeps``
+        solver sub-steps per step outside free space: at 240 Hz two 20 N pads on a few grams kick it
+        out of the grip (the weight's impulse per step is 1e-4 N s, the solver's holding residual).
         """
         if mode != self._mode:
             scene = self.world.scene
@@ -165,7 +175,7 @@ class Executor:
                 "holding": (scene.solver_iterations_holding, scene.solver_residual_threshold_holding),
                 "full": (scene.solver_iterations, scene.solver_residual_threshold),
             }[mode]
-            self.world.set_solver(iterations, residual)
+            self.world.set_solver(iterations, residual, 1 if mode == "free" else self._substeps)
             self._mode = mode
 
     def _mode_for(self, seg: Segment, touching: set[tuple[int, int]]) -> str:
@@ -203,9 +213,11 @@ class Executor:
             return self._gripped(finger_q, effort)
         if seg.until == "contact":
             return self._touched_down()
-        assert seg.gripper_opening_m is not None  # "opened": the pads at the commanded gap
+        assert seg.gripper_opening_m is not None  # "opened" or "bumped": against the commanded gap
         gap = float(self.robot.gripper.opening_from(finger_q[-1]))
         target = min(seg.gripper_opening_m, self.robot.gripper.max_opening_m)
+        if seg.until == "bumped":
+            return abs(gap - target) > self.bump_gap_m
         return abs(gap - target) <= self.open_tolerance_m
 
     def _touched_down(self) -> bool:
@@ -242,6 +254,7 @@ class Executor:
         i = 0
         touchdown: int | None = None
         load_n: float | None = None
+        bumped = False
 
         def stopped() -> StopState:
             last = max(i - 1, 0)
@@ -255,6 +268,7 @@ class Executor:
                 tuple((ph.name, float(gaps[ph.start]), float(gaps[ph.end - 1])) for ph in phases if ph.end > ph.start),
                 None if self._support_n is None else self._support_n - self._tare_n,
                 load_n,
+                bumped,
             )
 
         for seg in _then(segments, tail, stopped):
@@ -308,6 +322,7 @@ class Executor:
                 if seg.until is not None and self._ended(seg, finger_q[start:i], effort[start:i]):
                     if seg.until == "contact":
                         touchdown = i - 1
+                    bumped = bumped or seg.until == "bumped"
                     break
             if carries:
                 self._support_n = robot.finger_support_n()  # a hold while gripping ends at rest: the held load

@@ -44,7 +44,7 @@ class PlanningError(PipelineError):
 LIMIT_KINDS = ("velocity", "acceleration", "jerk")
 """What :class:`Limits` bound, in this order (the keys of :func:`peak_values`)."""
 
-UNTIL = (None, "gripped", "opened", "contact")
+UNTIL = (None, "gripped", "opened", "contact", "bumped")
 """How a segment may end early (:attr:`Segment.until`)."""
 HOLD_UNTIL = UNTIL[:3]
 """How a hold (:func:`hold`) may end early; "contact" ends a guarded line."""
@@ -87,7 +87,8 @@ class Segment:
             duration then the longest wait: "gripped" once the fingers have stopped on the object
             with their full force, "opened" once the pads are at ``gripper_opening_m`` (holds),
             "contact" once what the fingers hold touches down (a guarded move, which then ends
-            moving: :func:`joint_move_from` stops it); None runs the whole segment.
+            moving: :func:`joint_move_from` stops it), "bumped" once the open fingers are pushed off
+            their opening (a descent onto an object); None runs the whole segment.
         gripper_speed_m_s: fastest each finger moves to ``gripper_opening_m``, m/s (None: as fast
             as the finger motors go).
         sense_load: read the fingers' vertical load on its last step (the release check: has the
@@ -317,7 +318,8 @@ def cartesian_line(
         replan_scale: when a joint would exceed ``joint_limits``, the line is planned again with
             ``cart_limits.scaled(replan_scale)`` (``motion.replan_speed_scale``) ...
         max_replans: ... at most this often (``motion.max_replans``), then PlanningError.
-        until: "contact" for a guarded line (:class:`Segment`), else None.
+        until: "contact" for a guarded line, "bumped" for a descent that stops on the fingers
+            being pushed (:class:`Segment`), else None.
     """
     start, goal = pose_xyzyaw(T_start), pose_xyzyaw(T_goal)
     goal[3] = start[3] + math.remainder(goal[3] - start[3], 2 * math.pi)

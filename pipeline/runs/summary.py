@@ -45,6 +45,14 @@ def summarise(reports: Sequence[TrialReport]) -> dict[str, Any]:
             "median_place_error_mm": median_or_none([_score(r)["place_error_mm"] for r in ok]),
             "median_grasp_offset_true_mm": median_or_none([_score(r)["grasp_offset_true_mm"] for r in ok]),
             "median_candidates": median_or_none([float(c) for c in map(_candidates, rs) if c is not None]),
+            "median_slip_mm": median_or_none(
+                [float(v) for r in rs if isinstance(v := (r["score"] or {}).get("slip_mm"), int | float)]
+            ),
+            "set_backs": sum(_attempt_reasons(r, "turned in the pads") for r in rs),
+            "drops": sum(_attempt_reasons(r, "dropped in the transport", "nothing between the pads") for r in rs),
+            "left_in_hand_after_release": sum(
+                bool(((r["score"] or {}).get("release") or {}).get("held_after_release")) for r in rs
+            ),
         }
 
     objects = sorted({r["object"] for r in picks})
@@ -61,6 +69,11 @@ def _score(report: PickTrialReport) -> dict[str, Any]:
     if score is None:
         raise KeyError("score")
     return score
+
+
+def _attempt_reasons(report: PickTrialReport, *starts: str) -> int:
+    """How many of a trial's attempts ended for a reason that starts with one of ``starts``."""
+    return sum(str(a.get("failure_reason") or "").startswith(starts) for a in report.get("attempts") or [])
 
 
 def _candidates(report: PickTrialReport) -> int | None:

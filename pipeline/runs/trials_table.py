@@ -41,11 +41,23 @@ PICK_COLUMNS = (
     "attempts",
     "n_candidates",
     "place_error_mm",
+    "yaw_error_deg",
+    "slip_mm",
+    "place_turn_deg",
+    "turn_gap_change_mm",
+    "set_back",
+    "dropped",
+    "held_after_release",
+    "release_shakes",
+    "physics_flags",
     "grasp_offset_true_mm",
     "limits_respected",
     "unwanted_contacts",
 )
-"""A pick trial's columns before its stage times."""
+"""A pick trial's columns before its stage times. ``place_turn_deg`` and ``turn_gap_change_mm``: the
+last attempt's turn at the lift and what the pad gap did in it; ``set_back``: an attempt turned the
+object in the pads and set it back down; ``dropped``: one lost it on the way; ``physics_flags``:
+the object file's implausible properties (``;``-separated names)."""
 
 CLEAR_COLUMNS = (
     "key",
@@ -64,6 +76,7 @@ CLEAR_COLUMNS = (
     "grasp_success_rate",
     "knocked_off",
     "out_of_view",
+    "left_in_hand_after_release",
     "median_pick_wall_ms",
 )
 """A clearing scene's columns before its stage times (totals over its picks)."""
@@ -96,6 +109,9 @@ def _pick_row(key: str, r: PickTrialReport) -> dict[str, Any]:
     limits = r.get("limits") or {}
     pixel = (r.get("grasp") or {}).get("pixel") or {}
     contacts = score.get("unwanted_contacts")
+    turn, release = score.get("place_turn") or {}, score.get("release") or {}
+    physics = r.get("object_physics") or {}
+    reasons = [a.get("failure_reason") or "" for a in r.get("attempts") or []]
     return {
         "key": key,
         "condition": r.get("condition", ""),
@@ -111,6 +127,17 @@ def _pick_row(key: str, r: PickTrialReport) -> dict[str, Any]:
         "attempts": len(r.get("attempts") or []),
         "n_candidates": pixel.get("n_candidates"),
         "place_error_mm": score.get("place_error_mm"),
+        "yaw_error_deg": score.get("yaw_error_deg"),
+        "slip_mm": score.get("slip_mm"),
+        "place_turn_deg": turn.get("turn_deg"),
+        "turn_gap_change_mm": turn.get("gap_change_mm"),
+        "set_back": any(reason.startswith("turned in the pads") for reason in reasons),
+        "dropped": any(
+            reason.startswith(("dropped in the transport", "nothing between the pads")) for reason in reasons
+        ),
+        "held_after_release": release.get("held_after_release"),
+        "release_shakes": release.get("shakes"),
+        "physics_flags": LIST_SEPARATOR.join(sorted({f.split(" ", 1)[0] for f in physics.get("flags") or []})),
         "grasp_offset_true_mm": score.get("grasp_offset_true_mm"),
         "limits_respected": limits.get("respected"),
         "unwanted_contacts": None if contacts is None else len(contacts),
@@ -137,6 +164,7 @@ def _clear_row(key: str, r: ClearTrialReport) -> dict[str, Any]:
         "grasp_success_rate": r.get("grasp_success_rate"),
         "knocked_off": len(r.get("knocked_off") or []),
         "out_of_view": len(r.get("out_of_view") or []),
+        "left_in_hand_after_release": r.get("left_in_hand_after_release"),
         "median_pick_wall_ms": _ms(median),
     }
 

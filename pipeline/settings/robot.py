@@ -137,6 +137,12 @@ class MotionSettings(Section):
         ..., ge=0.0, le=90.0, description="a smaller place turn goes in the transport, deg"
     )
     turn_settle_s: float = Field(..., ge=0.0, le=10.0, description="shortest hold after the turn, s")
+    bump_gap_m: float = Field(
+        ...,
+        gt=0.0,
+        le=0.05,
+        description="open fingers pushed this far off their opening on the way down hit the object, m",
+    )
     drop_gap_m: float = Field(
         ..., gt=0.0, le=0.05, description="pads closing this much over the transport dropped it, m"
     )

@@ -107,6 +107,10 @@ class SceneSettings(Section):
     solver_iterations_holding: int = Field(
         ..., ge=1, le=1000, description="solver iterations while the closed fingers squeeze the object"
     )
+    light_object_mass_kg: float = Field(
+        ..., ge=0.0, le=10.0, description="an object lighter than this gets solver sub-steps near the robot, kg"
+    )
+    light_object_substeps: int = Field(..., ge=1, le=16, description="... this many per physics step")
     object_maximal_coordinates: bool = Field(
         ..., description="the picked object is a plain rigid body (not a one-link multibody)"
     )

@@ -129,11 +129,14 @@ class World:
             step()
         self.step_count += int(n)
 
-    def set_solver(self, iterations: int, residual_threshold: float) -> None:
+    def set_solver(self, iterations: int, residual_threshold: float, substeps: int = 1) -> None:
         """From now on the constraint solver runs at most ``iterations`` per step and stops early once
-        no impulse changes by more than ``residual_threshold`` (N s)."""
+        no impulse changes by more than ``residual_threshold`` (N s); each step is ``substeps``
+        solver steps of a ``substeps``-th of it (the step, and so simulated time, stays the same)."""
         self.bullet.setPhysicsEngineParameter(
-            numSolverIterations=int(iterations), solverResidualThreshold=float(residual_threshold)
+            numSolverIterations=int(iterations),
+            solverResidualThreshold=float(residual_threshold),
+            numSubSteps=int(substeps) if substeps > 1 else 0,  # PyBullet: 0 is one step, n > 0 is n sub-steps
         )
 
     @contextmanager

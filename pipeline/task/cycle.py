@@ -17,73 +17,34 @@ from typing import Any
 import numpy as np
 
 from ..detector.seam import Detect, load_detector
-from ..errors import InputError
 from ..frames import make_T
 from ..motion.execution import Executor
 from ..motion.planning import PlanningError
 from ..objects.source import resolve
 from ..objects.spawn import SpawnedObject, centroid_pose, footprint_centroid_world, spawn
 from ..perception.fusion import fuse
-from ..perception.locate import flipped, fold_yaw, locate
+from ..perception.locate import flipped, fold_yaw
 from ..perception.segmentation import segment
 from ..robot.arm import Robot
-from ..settings import LocateSettings, Settings
+from ..settings import Settings
 from ..sim.settling import settle, settle_all
 from ..sim.world import World
 from . import faults
 from .cell import open_cell
-from .clutter import hand_clear, object_footprint
+from .clutter import object_footprint
 from .cycle_plan import place_tcp_target, plan_cycle
 from .cycle_result import NOTHING_IN_VIEW, Attempt, CycleResult
-from .detection import chosen_box_xy, detect_grasp
+from .detection import chosen_box_xy
 from .in_hand import HandChecks
+from .paper_grasp import paper_grasp
 from .scoring import placed_pose, score_cycle
 from .seam_pick import seam_detect, seam_pick
 from .sensing import capture_frames
 from .timing import add_timings, timed
 
-HAND_CHECK_GRASPS = 3
-"""A grasp whose hand would come down on the object itself beside the jaws (a lying bottle held at
-its neck, the hand on its body) gives way to the cell's next choice, up to this many of them."""
-
-
-def _a_grasp_the_hand_clears(
-    result: CycleResult, robot: Robot, settings: Settings, avoid_xy: np.ndarray, p: LocateSettings, flattened: bool
-) -> float | None:
-    """Replace ``result``'s grasp by the cell's next choice whose hand passes
-    ``clear.hand_clearance_m`` above everything beside the jaws (:func:`~pipeline.task.clutter.hand_clear`),
-    leaving out every candidate within the hand's half length (along the section) of a rejected one,
-    where the hand would come down on the same thing; keep the first if none does. Returns the
-    approach opening of the replacement (None: the first kept)."""
-    assert result.scene is not None and result.frame is not None and result.grasp_px is not None
-    cam, table_z = result.frame.camera, settings.scene.table_height_m
-    radius = max(robot.gripper.hand_half_size_m[0], settings.task.retry_exclusion_m)
-    avoid = np.asarray(avoid_xy, dtype=float).reshape(-1, 2)  # earlier failures: kept out at this radius too
-    image = result.scene.gray if flattened else result.frame.gray
-    tried = result.grasp_px
-    for _ in range(HAND_CHECK_GRASPS - 1):
-        avoid = np.vstack([avoid, chosen_box_xy(tried, cam, table_z)])
-        grasp_px, detector, opening = detect_grasp(image, robot.gripper, cam, settings, avoid, radius)
-        tried = grasp_px
-        if not grasp_px.found:
-            return None
-        try:
-            pose = locate(
-                grasp_px,
-                result.frame,
-                result.scene,
-                gripper=robot.gripper,
-                p=p,
-                work_size=detector.work_size,
-                opening_m=opening,
-                flattened=flattened,
-            )
-        except InputError:
-            return None
-        if hand_clear(result.scene, cam, pose, robot.gripper, settings.clear.hand_clearance_m):
-            result.grasp_px, result.detector, result.grasp = grasp_px, detector, pose
-            return opening
-    return None
+BUMPED = "the open fingers came down on the object"
+"""The start of a failure reason after a descent that stopped on the fingers being pushed open: the
+cycle looks again and grasps elsewhere (away from this grasp, as after a failed grasp)."""
 
 
 def run_cycle(
@@ -115,11 +76,12 @@ def run_cycle(
             score = attempt.score
             if score is not None and ((score.place_turn or {}).get("slipped") or (score.carry or {}).get("dropped")):
                 continue  # set back down after turning in the pads, or dropped on the way: look and grasp again
-            if attempt.success or score is None or score.grasp_success or attempt.grasp is None:
+            bumped = (attempt.failure_reason or "").startswith(BUMPED)
+            if not bumped and (attempt.success or score is None or score.grasp_success or attempt.grasp is None):
                 break  # done, or a failure a retry does not mend (no grip zone, unreachable, misplaced)
             if attempt.grasp_px is not None:
                 failed_xy.append(chosen_box_xy(attempt.grasp_px, camera, world.table_top_z))
-            else:  # a seam detector's: where its grasp met the object
+            elif attempt.grasp is not None:  # a seam detector's: where its grasp met the object
                 failed_xy.append(attempt.grasp.surface_world[:2].copy())
         return result
 
@@ -292,6 +254,10 @@ def execute_grasp(
             return nudged
         result.segments = list(result.log.segments)
         speed = settle(world, obj.body_id, settings.task.rest_speed_m_s, settings.task.rest_wait_s)
+    if plan.descent is not None and plan.descent.bumped:
+        pushed = 1000 * abs(plan.descent.gap_change_m or 0.0)
+        result.failure_reason = f"{BUMPED} (pushed {pushed:.0f} mm off their opening): up, to look again"
+        return nudged
     reason = None
     if plan.carry is not None and plan.carry.dropped:
         closed, gap = -1000 * (plan.carry.gap_change_m or 0.0), 1000 * (plan.carry.gap_m or 0.0)
@@ -327,48 +293,6 @@ def execute_grasp(
         )
     result.failure_reason = result.score.failure_reason
     return nudged
-
-
-def paper_grasp(
-    result: CycleResult,
-    robot: Robot,
-    settings: Settings,
-    avoid_xy: np.ndarray,
-    locate_settings: LocateSettings,
-    flattened: bool,
-    t: dict[str, float],
-) -> float | None:
-    """The paper's detector and locate into ``result`` (its grasp, or its failure reason); the
-    approach opening of the grasp found and located (None: none was)."""
-    assert result.scene is not None and result.frame is not None
-    with timed(t, "detect"):
-        image = result.scene.gray if flattened else result.frame.gray
-        result.grasp_px, result.detector, opening = detect_grasp(
-            image, robot.gripper, result.frame.camera, settings, avoid_xy
-        )
-    if not result.grasp_px.found:
-        result.failure_reason = f"detector: {result.grasp_px.reason}"
-        return None
-    with timed(t, "locate"):
-        try:
-            result.grasp = locate(
-                result.grasp_px,
-                result.frame,
-                result.scene,
-                gripper=robot.gripper,
-                p=locate_settings,
-                work_size=result.detector.work_size,
-                opening_m=opening,
-                flattened=flattened,
-            )
-        except InputError as exc:  # the image led there: a failed task, not the user's input
-            result.failure_reason = f"locate: {exc}"
-            return None
-    if not hand_clear(result.scene, result.frame.camera, result.grasp, robot.gripper, settings.clear.hand_clearance_m):
-        with timed(t, "detect"):
-            other = _a_grasp_the_hand_clears(result, robot, settings, avoid_xy, locate_settings, flattened)
-        opening = opening if other is None else other
-    return opening
 
 
 def _record(index: int, result: CycleResult, timings: dict[str, float], nudged: np.ndarray) -> Attempt:

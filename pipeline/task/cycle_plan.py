@@ -22,7 +22,7 @@ from ..robot.arm import Robot
 from ..robot.kinematics import Kinematics
 from ..settings import Settings
 from .cycle_tails import Mover, Tails, raised
-from .in_hand import CarryCheck, ReleaseCheck, TurnCheck
+from .in_hand import CarryCheck, DescentCheck, ReleaseCheck, TurnCheck
 
 
 def joint_limits(robot: Robot, speed_factor: float) -> Limits:
@@ -85,9 +85,10 @@ class CyclePlan:
     """The cycle's motion: ``segments`` from home to the guarded set-down, then ``tail``, planned
     by the executor from where the set-down stopped (:class:`~pipeline.motion.execution.StopState`):
     a stop, the release, the retreat and the way home; ``allowed``: the joint limits all respect.
-    With a turn at the lift (``turn``), ``segments`` end with the hold after it, and ``tail`` first
-    judges the turn: on to the transport, or (the object turned in the pads) set it back down.
-    The transport's end is judged too (``carry``): on to the place, or (dropped) home."""
+    ``segments`` end with the descent; ``tail`` judges it (``descent``: on to the close, or, the open
+    fingers pushed, back up and home), then the turn at the lift (``turn``: on to the transport, or,
+    the object turned in the pads, set it back down), then the transport (``carry``: on to the
+    place, or, dropped, home) and last the release (``release``)."""
 
     segments: list[Segment]
     tail: Tail
@@ -95,6 +96,7 @@ class CyclePlan:
     turn: TurnCheck | None = None
     release: ReleaseCheck | None = None
     carry: CarryCheck | None = None
+    descent: DescentCheck | None = None
 
 
 def plan_cycle(
@@ -162,26 +164,27 @@ def plan_cycle(
         q_pre = segs[-1].q[-1]
     else:
         segs = [mv.joint("approach", home, q_pre, open_m)]
-    segs.append(mv.line("descend", T_pre, T_grasp, q_pre, open_m))
-    segs.append(planning.hold("close", segs[-1].q[-1], m.close_max_s, mv.dt, None, until="gripped"))
-    T_lift = _lift(mv, segs, T_grasp, max(m.lift_height_m, above), float(T_pre[2, 3] - T_grasp[2, 3]))
+    segs.append(mv.line("descend", T_pre, T_grasp, q_pre, open_m, until="bumped"))
+    grip = [planning.hold("close", segs[-1].q[-1], m.close_max_s, mv.dt, None, until="gripped")]
+    T_lift = _lift(mv, grip, T_grasp, max(m.lift_height_m, above), float(T_pre[2, 3] - T_grasp[2, 3]))
     at_lift = m.turn_at_lift if turn_at_lift is None else turn_at_lift
     turn = None
     hold_s = m.hold_s
     if at_lift and abs(place_turn_rad) > math.radians(m.turn_check_min_deg):
         turn = TurnCheck(place_turn_rad, m.turn_slip_gap_m)
         T_turned = make_T(rot_z(place_turn_rad) @ T_lift[:3, :3], T_lift[:3, 3])
-        segs.append(mv.line("turn", T_lift, T_turned, segs[-1].q[-1], None))
-        hold_s = max(m.hold_s - segs[-1].duration_s, m.turn_settle_s)
-    segs.append(dataclasses.replace(planning.hold("hold", segs[-1].q[-1], hold_s, mv.dt, None), weighs=True))
-    to_carry = _carry(mv, segs[-1].q[-1], T_preplace, q_preplace, steady_yaw)
+        grip.append(mv.line("turn", T_lift, T_turned, grip[-1].q[-1], None))
+        hold_s = max(m.hold_s - grip[-1].duration_s, m.turn_settle_s)
+    grip.append(dataclasses.replace(planning.hold("hold", grip[-1].q[-1], hold_s, mv.dt, None), weighs=True))
+    to_carry = _carry(mv, grip[-1].q[-1], T_preplace, q_preplace, steady_yaw)
     to_place = mv.guarded_down("place", T_preplace, T_touch, to_carry[-1].q[-1])
+    descent = DescentCheck()
     release = ReleaseCheck(m.release_load_fraction, m.release_load_min_n, m.release_retries)
     carry = CarryCheck(m.drop_gap_m, m.empty_gap_m)
-    tails = Tails(mv, T_grasp, place_turn_rad, to_carry, to_place, turn, carry, release)
-    if turn is None:
-        return CyclePlan(segs + to_carry, tails.judge_carry, allowed, None, release, carry)
-    return CyclePlan(segs, tails.judge_turn, allowed, turn, release, carry)
+    checks = (descent, turn, carry, release)
+    to_grip = grip if turn is not None else grip + to_carry
+    tails = Tails(mv, T_grasp, place_turn_rad, to_grip, to_carry, to_place, checks, (T_pre, open_m))
+    return CyclePlan(segs, tails.judge_descent, allowed, turn, release, carry, descent)
 
 
 def _lift(mv: Mover, segs: list[Segment], T_grasp: np.ndarray, lift_m: float, pre_m: float) -> np.ndarray:

@@ -5,6 +5,8 @@ lift) and hands the executor a :data:`~pipeline.motion.execution.Tail` for the r
 what the fingers sensed (:class:`~pipeline.motion.execution.StopState`), records the verdict in its
 check (:mod:`.in_hand`) and plans on:
 
+0. after the descent: on to the close and the lift, or, the open fingers having come down on the
+   object, back up and home (:meth:`Tails.judge_descent`);
 1. after the turn at the lift and the hold: on to the transport, or, the object having turned in
    the pads, back down where it was lifted and let go (:meth:`Tails.judge_turn`);
 2. after the transport: on to the place and the guarded set-down, or, the pads having closed on
@@ -29,7 +31,7 @@ from ..motion.planning import Limits, Segment
 from ..robot.arm import Robot
 from ..robot.kinematics import Kinematics
 from ..settings import MotionSettings
-from .in_hand import CarryCheck, ReleaseCheck, TurnCheck
+from .in_hand import CarryCheck, DescentCheck, ReleaseCheck, TurnCheck
 
 
 def raised(T: np.ndarray, dz: float) -> np.ndarray:
@@ -116,9 +118,11 @@ class Tails:
         mover: the plan's moves.
         T_grasp: (4, 4) the grasp's TCP pose (the set-back returns there, the tool as turned).
         turn_rad: the place turn made at the lift (0: none).
-        to_carry: the transport's segments (planned with the head); to_place: the place and the
-            guarded set-down after it.
-        turn, carry, release: the checks, filled in as the executor reaches them.
+        to_grip: the close, the lift, the turn and the hold (and without a turn, the transport);
+            to_carry: the transport's segments; to_place: the place and the guarded set-down.
+        descent, turn, carry, release: the checks, filled in as the executor reaches them.
+        approach: the pre-grasp the descent started from ((4, 4) TCP pose) and the opening it came
+            down with, m: a bumped descent rises back there at that opening.
     """
 
     def __init__(
@@ -126,17 +130,26 @@ class Tails:
         mover: Mover,
         T_grasp: np.ndarray,
         turn_rad: float,
+        to_grip: list[Segment],
         to_carry: list[Segment],
         to_place: list[Segment],
-        turn: TurnCheck | None,
-        carry: CarryCheck,
-        release: ReleaseCheck,
+        checks: tuple[DescentCheck, TurnCheck | None, CarryCheck, ReleaseCheck],
+        approach: tuple[np.ndarray, float],
     ):
         self.mover, self.T_grasp, self.turn_rad = mover, T_grasp, turn_rad
-        self.to_carry, self.to_place = to_carry, to_place
-        self.turn, self.carry, self.release_check = turn, carry, release
+        self.to_grip, self.to_carry, self.to_place = to_grip, to_carry, to_place
+        self.descent, self.turn, self.carry, self.release_check = checks
+        self.T_pre, self.open_m = approach
         self.home = mover.robot.spec.home_rad
         self.wide = mover.robot.gripper.max_opening_m
+
+    def judge_descent(self, stop: StopState) -> Continuation:
+        """After the descent: on to the close, or (the open fingers came down on it) up and home."""
+        if self.descent.judge(stop.opening_change_m("descend", "descend"), stop.bumped):
+            mv = self.mover
+            up = mv.line("back_up", mv.kinematics.fk(stop.q), self.T_pre, stop.q, self.open_m)
+            return Continuation([up, mv.joint("home", up.q[-1], self.home, self.wide)])
+        return Continuation(self.to_grip, self.judge_turn if self.turn is not None else self.judge_carry)
 
     def judge_turn(self, stop: StopState) -> Continuation:
         """After the turn at the lift and the hold: on, or back down where it was lifted."""

@@ -3,6 +3,10 @@
 A real cell knows its finger encoders (the pad gap) and the load its finger joints carry; it does
 not know the object's pose. Both checks read only those, never the simulator's truth:
 
+* :class:`DescentCheck`, on the way down: open fingers pushed off their opening by more than
+  ``motion.bump_gap_m`` came down on the object (a part the image showed beside the jaws, or under
+  them); the descent stops there, the hand rises and goes home, and the cycle looks again and grasps
+  elsewhere, as after a failed grasp.
 * :class:`TurnCheck`, the place turn made right after the lift. An object that turns with the pads
   leaves their gap as it was (the grip is rigid); one the pads rub round pushes them apart or lets
   them close, by the change of its section's width with the angle. In Bullet this is what a file
@@ -28,6 +32,26 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+
+
+@dataclass
+class DescentCheck:
+    """Whether the open fingers came down on the object, from the pad gap on the way down.
+
+    Attributes:
+        gap_change_m: the gap at the descent's end less at its start, m (None until it ran).
+        bumped: the descent stopped on the fingers being pushed (``motion.bump_gap_m``).
+    """
+
+    gap_change_m: float | None = None
+    bumped: bool = False
+
+    def judge(self, gap_change_m: float | None, bumped: bool) -> bool:
+        self.gap_change_m, self.bumped = gap_change_m, bumped
+        return bumped
+
+    def to_json(self) -> dict:
+        return {"gap_change_mm": None if self.gap_change_m is None else self.gap_change_m * 1000, "bumped": self.bumped}
 
 
 @dataclass

@@ -17,7 +17,8 @@ from ..detector.seam import Grasp
 from ..errors import InputError
 from ..frames import WorkFrame
 from ..perception.locate import surface_depth_m
-from .cycle import PickCell, paper_grasp
+from .cycle import PickCell
+from .paper_grasp import paper_grasp
 
 FIT_ITERATIONS = 3
 """Steps that move the pixel until it deprojects onto the paper's grasp point (2 suffice: the

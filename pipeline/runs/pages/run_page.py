@@ -62,7 +62,15 @@ def _pick_figures(r: dict[str, Any]) -> str:
         ("opening (mm)", None if "opening_m" not in world else 1000 * world["opening_m"]),
         ("lift (mm)", score.get("lift_height_mm")),
         ("place error (mm)", score.get("place_error_mm")),
-        ("slip (mm)", score.get("slip_mm")),
+        ("slip in the hand, lift to set-down (mm)", score.get("slip_mm")),
+        ("yaw error (deg)", score.get("yaw_error_deg")),
+        (
+            "turn at the lift (deg), pad gap change (mm)",
+            _xy(score.get("place_turn") or {}, ("turn_deg", "gap_change_mm"), 2),
+        ),
+        ("turned in the pads: set back down", (score.get("place_turn") or {}).get("slipped")),
+        ("release: left the fingers, shakes", _release(score.get("release"))),
+        ("object physics", _physics(r.get("object_physics"))),
         ("grasp offset from the true centroid (mm)", score.get("grasp_offset_true_mm")),
         ("limits respected", limits.get("respected")),
         (
@@ -72,6 +80,20 @@ def _pick_figures(r: dict[str, Any]) -> str:
         ("unwanted contacts", None if "unwanted_contacts" not in score else len(score["unwanted_contacts"])),
     ]
     return _pairs(rows)
+
+
+def _release(release: dict[str, Any] | None) -> str | None:
+    if not release:
+        return None
+    left = "yes" if not release.get("held_after_release") else "after shaking" if release.get("freed") else "no"
+    return f"{left}, {release.get('shakes', 0)}"
+
+
+def _physics(physics: dict[str, Any] | None) -> str | None:
+    if not physics:
+        return None
+    flags = "; ".join(physics.get("flags") or []) or "plausible"
+    return f"inertia {physics.get('inertia')}: {flags}"
 
 
 def _xy(d: dict[str, Any], keys: tuple[str, ...], digits: int = 1) -> str | None:
