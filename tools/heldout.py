@@ -273,8 +273,28 @@ def _pickdemo() -> str:
     return str(exe) if exe.exists() else "pickdemo"
 
 
+def _stamp(folder: Path, argv: list[str]) -> None:
+    """``folder/stamp.json``: the commit, date, cores and command a bench's figures come from."""
+    import datetime
+    import os
+
+    commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True, check=False)
+    dirty = subprocess.run(
+        ["git", "status", "--porcelain", "pipeline", "configs"], capture_output=True, text=True, check=False
+    )
+    folder.mkdir(parents=True, exist_ok=True)
+    stamp = {
+        "commit": commit.stdout.strip() + ("+changes" if dirty.stdout.strip() else ""),
+        "date": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds"),
+        "cores": os.cpu_count(),
+        "command": " ".join(["python -m tools.heldout", *argv]),
+    }
+    (folder / "stamp.json").write_text(json.dumps(stamp, indent=1))
+
+
 def pick(args: argparse.Namespace) -> int:
     objs = _objects(args.out / args.set, args.only)
+    _stamp(args.bench_out, args.argv)
     cmd = [_pickdemo(), "bench", "--objects", ",".join(objs), "--trials", str(args.trials)]
     cmd += ["--first-seed", str(args.first_seed), "--out", str(args.bench_out), "--json", *args.extra]
     print(" ".join(cmd[:2]), f"... {len(objs)} objects x {args.trials} seeds from {args.first_seed}", file=sys.stderr)
@@ -295,6 +315,7 @@ def _clear_scene(args: argparse.Namespace, objs: list[str], seed: int) -> dict:
 
 def clear(args: argparse.Namespace) -> int:
     objs = _objects(args.out / args.set, args.only)
+    _stamp(args.bench_out, args.argv)
     seeds = range(args.first_seed, args.first_seed + args.scenes)
     with ThreadPoolExecutor(args.workers) as pool:
         reports = list(pool.map(lambda s: _clear_scene(args, objs, s), seeds))
@@ -323,7 +344,7 @@ def clear(args: argparse.Namespace) -> int:
 
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog="python -m tools.heldout", description=__doc__.splitlines()[0])
-    ap.add_argument("command", choices=("build", "pick", "clear"))
+    ap.add_argument("command", choices=("build", "pick", "clear", "table"))
     ap.add_argument("--set", default="heldout", choices=tuple(SET_SEEDS))
     ap.add_argument("--out", type=Path, default=Path("logs/heldout"), help="where the sets are built")
     ap.add_argument("--cache", type=Path, default=Path.home() / ".cache" / "pickdemo-heldout")
@@ -337,14 +358,63 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--bench-out", type=Path, default=None)
     args, extra = ap.parse_known_args(argv)  # the rest go to pickdemo (after --)
     args.extra = [a for a in extra if a != "--"]
+    args.argv = list(sys.argv[1:] if argv is None else argv)
     if args.command == "build":
         target = args.out / args.set
         shutil.rmtree(target, ignore_errors=True)
         manifest = build(args.set, target, args.cache)
         print(f"{len(manifest)} objects in {target}/objects.txt", file=sys.stderr)
         return 0
+    if args.command == "table":
+        print(table(args.bench_out or Path("logs/acceptance")))
+        return 0
     args.bench_out = args.bench_out or Path("logs") / f"heldout_{args.set}_{args.command}_{args.first_seed}"
     return pick(args) if args.command == "pick" else clear(args)
+
+
+def table(root: Path) -> str:
+    """Markdown tables of the benches under ``root``: each pick bench's ``summary.json`` and each
+    clearing run's ``clear_<layout>_summary.json``, with the stamp they were run under."""
+    import statistics
+
+    picks, clears = [], []
+    for folder in sorted(p for p in root.iterdir() if p.is_dir()):
+        stamp = json.loads((folder / "stamp.json").read_text()) if (folder / "stamp.json").is_file() else {}
+        if (folder / "summary.json").is_file():
+            o = json.loads((folder / "summary.json").read_text())["overall"]
+            errors = []
+            for f in (folder / "trials").glob("*.json"):
+                r = json.loads(f.read_text())
+                if r.get("success"):
+                    errors.append(r["place_error_mm"])
+            p95 = statistics.quantiles(errors, n=20)[-1] if len(errors) >= 2 else None
+            rate = f"{o['success']}/{o['trials']} ({100 * o['success'] / o['trials']:.1f} %)"
+            med = o["median_place_error_mm"]
+            picks.append(
+                f"| {folder.name} | {rate} | {'-' if med is None else f'{med:.2f}'} | {'-' if p95 is None else f'{p95:.2f}'} "
+                f"| {o.get('set_backs', '-')} | {o.get('drops', '-')} | {o.get('left_in_hand_after_release', '-')} "
+                f"| {stamp.get('commit', '?')} | `{stamp.get('command', '?')}` |"
+            )
+        for f in sorted(folder.glob("clear_*_summary.json")):
+            c = json.loads(f.read_text())
+            stamp_c = stamp
+            clears.append(
+                f"| {c['layout']} | {c['scenes']} | {c['cleared']}/{c['objects']} ({c['percent_cleared']:.1f} %) "
+                f"| {c['grasp_attempts']} | {c['left_in_hand_after_release']} | {stamp_c.get('commit', '?')} |"
+            )
+    out = [
+        "| bench | placed within 1 cm | median mm | p95 mm | set back | dropped | left in hand | commit | command |",
+        "|---|---|---|---|---|---|---|---|---|",
+        *picks,
+    ]
+    if clears:
+        out += [
+            "",
+            "| clearing | scenes | cleared | grasps | left in hand after a release | commit |",
+            "|---|---|---|---|---|---|",
+            *clears,
+        ]
+    return "\n".join(out)
 
 
 if __name__ == "__main__":
