@@ -218,6 +218,12 @@ def _dev_meshes(out: Path, rng: np.random.Generator) -> list[tuple[Path, str]]:
     neck.apply_translation([0, 0, 0.09])
     bottle = cast("trimesh.Trimesh", trimesh.util.concatenate([body, neck]))
     bottle.apply_translation([0, 0, -bottle.center_mass[2]])
+    tall = trimesh.creation.cylinder(radius=0.026, height=0.15, sections=48)
+    tall_neck = trimesh.creation.cylinder(radius=0.01, height=0.03, sections=32)
+    tall_neck.apply_translation([0, 0, 0.09])
+    tall_bottle = cast("trimesh.Trimesh", trimesh.util.concatenate([tall, tall_neck]))
+    tall_bottle.apply_translation([0, 0, -tall_bottle.center_mass[2]])
+    carton = trimesh.creation.box(extents=[0.042, 0.042, 0.17])
     loaf = trimesh.creation.box(extents=[0.075, 0.055, 0.045])
     loaf = loaf.subdivide().subdivide()
     meshes: tuple[tuple[str, trimesh.Trimesh, float, tuple[float, ...]], ...] = (
@@ -226,6 +232,8 @@ def _dev_meshes(out: Path, rng: np.random.Generator) -> list[tuple[Path, str]]:
         ("dev_loaf", loaf, 80.0, (0.7, 0.5, 0.3, 1.0)),
         ("dev_fruit_light", fruit, 40.0, (0.9, 0.8, 0.2, 1.0)),  # a few grams, as MJCF densities give
         ("dev_loaf_light", loaf, 30.0, (0.8, 0.6, 0.4, 1.0)),
+        ("dev_tall_bottle", tall_bottle, 40.0, (0.3, 0.6, 0.9, 1.0)),  # standing, 18 cm, about 13 g
+        ("dev_carton", carton, 90.0, (0.95, 0.95, 0.93, 1.0)),  # standing, 17 cm, near-white
     )
     for name, mesh, density, rgba in meshes:
         target = out / name
