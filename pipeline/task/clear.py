@@ -54,7 +54,7 @@ from .cell import open_cell
 from .clear_result import MAX_ATTEMPTS, TOO_MANY_FAILURES, VIEW_CLEAR, ClearResult, Pick
 from .clutter import split_objects, touching_split
 from .cycle_plan import CyclePlan, place_tcp_target, plan_cycle
-from .in_hand import HandChecks
+from .in_hand import BUMPED, HandChecks
 from .pick_candidates import NO_GRASP, Candidate, paper_candidates, pick_order, seam_candidates
 from .sensing import capture_frames
 from .timing import add_timings, timed
@@ -116,7 +116,8 @@ def run_clear(
                 result.cleared.append(str(pick.target))
                 in_a_row = 0
             else:
-                in_a_row += 1
+                # A descent that stopped on the fingers moved nothing: the next look grasps elsewhere.
+                in_a_row += 0 if (pick.failure_reason or "").startswith(BUMPED) else 1
                 if pick.grasp_xy_m is not None:
                     failed_xy.append(pick.grasp_xy_m)
                 if in_a_row >= c.max_consecutive_failures:
@@ -284,11 +285,20 @@ def pick_candidate(
     ok = the_bin.contains(world, target, settings.task.rest_speed_m_s)
     release = HandChecks.of(None, None, plan.release).release
     stuck = release is not None and release["held_after_release"] and not release["freed"]
-    reason = None if ok else "object still in the hand after the release" if stuck else "object not in the bin"
+    reason = None if ok else _why_not_in_the_bin(plan, stuck)
     if ok:  # the bin is emptied: a cleared object leaves the simulation (no pile of awake pieces in it)
         world.remove_body(target)
         del bodies[target]
     return Pick(index, name, ok, reason, n_seen, box_xy, picture, t, release)
+
+
+def _why_not_in_the_bin(plan: CyclePlan, stuck: bool) -> str:
+    """Why a pick's object is not in the bin, from the cycle's checks (:mod:`.in_hand`)."""
+    if plan.descent is not None and plan.descent.bumped:
+        return f"{BUMPED}: up, to look again"
+    if plan.carry is not None and plan.carry.dropped:
+        return "dropped on the way to the bin"
+    return "object still in the hand after the release" if stuck else "object not in the bin"
 
 
 def _planned(

@@ -35,16 +35,12 @@ from .clutter import object_footprint
 from .cycle_plan import place_tcp_target, plan_cycle
 from .cycle_result import NOTHING_IN_VIEW, Attempt, CycleResult
 from .detection import chosen_box_xy
-from .in_hand import HandChecks
+from .in_hand import BUMPED, HandChecks
 from .paper_grasp import paper_grasp
 from .scoring import placed_pose, score_cycle
 from .seam_pick import seam_detect, seam_pick
 from .sensing import capture_frames
 from .timing import add_timings, timed
-
-BUMPED = "the open fingers came down on the object"
-"""The start of a failure reason after a descent that stopped on the fingers being pushed open: the
-cycle looks again and grasps elsewhere (away from this grasp, as after a failed grasp)."""
 
 
 def run_cycle(

@@ -177,10 +177,11 @@ def plan_cycle(
         hold_s = max(m.hold_s - grip[-1].duration_s, m.turn_settle_s)
     grip.append(dataclasses.replace(planning.hold("hold", grip[-1].q[-1], hold_s, mv.dt, None), weighs=True))
     to_carry = _carry(mv, grip[-1].q[-1], T_preplace, q_preplace, steady_yaw)
+    to_carry[-1] = dataclasses.replace(to_carry[-1], sense_load=True)  # the carry check weighs at its end
     to_place = mv.guarded_down("place", T_preplace, T_touch, to_carry[-1].q[-1])
     descent = DescentCheck()
     release = ReleaseCheck(m.release_load_fraction, m.release_load_min_n, m.release_retries)
-    carry = CarryCheck(m.drop_gap_m, m.empty_gap_m)
+    carry = CarryCheck(m.drop_gap_m, m.empty_gap_m, m.release_load_fraction, m.release_load_min_n)
     checks = (descent, turn, carry, release)
     to_grip = grip if turn is not None else grip + to_carry
     tails = Tails(mv, T_grasp, place_turn_rad, to_grip, to_carry, to_place, checks, (T_pre, open_m))

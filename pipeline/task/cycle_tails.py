@@ -163,7 +163,8 @@ class Tails:
 
     def judge_carry(self, stop: StopState) -> Continuation:
         """After the transport: on to the place, or (dropped on the way) home."""
-        if self.carry.judge(stop.opening_change_m("transport", self.to_carry[-1].name), stop.opening_m):
+        gap_change = stop.opening_change_m("transport", self.to_carry[-1].name)
+        if self.carry.judge(gap_change, stop.opening_m, stop.load_n, stop.held_load_n):
             return Continuation([self.mover.joint("home", stop.q, self.home, self.wide)])
         return Continuation(self.to_place, self.release)
 

@@ -14,7 +14,8 @@ not know the object's pose. Both checks read only those, never the simulator's t
   turn, the pads slide round it. Over ``motion.turn_slip_gap_m`` the object is set back down where
   it was lifted, to be seen again and placed without the turn.
 * :class:`CarryCheck`, after the transport: pads that closed by more than ``motion.drop_gap_m``
-  lost the object on the way (its swing pulled it out of the grip), and pads nearer than
+  and no longer carry its weight (the load rule of the release check) lost the object on the way
+  (its swing pulled it out of the grip), and pads nearer than
   ``motion.empty_gap_m`` hold nothing between their faces (a sliver pinched at their edges falls on
   the way); the arm goes home and the cycle looks and grasps again, as after a failed grasp.
 * :class:`ReleaseCheck`, after the release. The retreat's first ``motion.release_check_m`` ends with
@@ -32,6 +33,10 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+
+BUMPED = "the open fingers came down on the object"
+"""The start of a failure reason after a descent that stopped on the fingers being pushed open: the
+cycle looks again and grasps elsewhere (away from this grasp, as after a failed grasp)."""
 
 
 @dataclass
@@ -100,20 +105,30 @@ class CarryCheck:
 
     drop_gap_m: float
     empty_gap_m: float
+    load_fraction: float = 0.3
+    load_min_n: float = 0.2
     gap_change_m: float | None = None
     gap_m: float | None = None
+    load_n: float | None = None
     dropped: bool = False
 
-    def judge(self, gap_change_m: float | None, gap_m: float) -> bool:
-        """Record the gap change over the transport and the gap at its end; whether the object was lost."""
-        self.gap_change_m, self.gap_m = gap_change_m, gap_m
-        self.dropped = gap_m < self.empty_gap_m or (gap_change_m is not None and gap_change_m < -self.drop_gap_m)
+    def judge(self, gap_change_m: float | None, gap_m: float, load_n: float | None, held_n: float | None) -> bool:
+        """Record the gap change over the transport, the gap and the fingers' load at its end;
+        whether the object was lost: the pads met, or they closed and no longer carry its weight
+        (at most ``load_fraction`` of the weight held, or ``load_min_n``: an object that turned in
+        the pads on the way closes them too, and is still there)."""
+        self.gap_change_m, self.gap_m, self.load_n = gap_change_m, gap_m, load_n
+        share = self.load_fraction * held_n if held_n is not None and held_n > 0.0 else 0.0
+        carrying = load_n is None or load_n > max(share, self.load_min_n)
+        closed = gap_change_m is not None and gap_change_m < -self.drop_gap_m
+        self.dropped = gap_m < self.empty_gap_m or (closed and not carrying)
         return self.dropped
 
     def to_json(self) -> dict:
         return {
             "gap_change_mm": None if self.gap_change_m is None else self.gap_change_m * 1000,
             "gap_mm": None if self.gap_m is None else self.gap_m * 1000,
+            "load_n": self.load_n,
             "dropped": self.dropped,
         }
 
