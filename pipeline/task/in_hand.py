@@ -1,7 +1,7 @@
-"""What the fingers sense of the held object, and the cycle's two checks on it.
+"""What the fingers sense of the held object, and the cycle's four checks on it.
 
 A real cell knows its finger encoders (the pad gap) and the load its finger joints carry; it does
-not know the object's pose. Both checks read only those, never the simulator's truth:
+not know the object's pose. The checks read only those, never the simulator's truth:
 
 * :class:`DescentCheck`, on the way down: open fingers pushed off their opening by more than
   ``motion.bump_gap_m`` came down on the object (a part the image showed beside the jaws, or under
@@ -15,18 +15,17 @@ not know the object's pose. Both checks read only those, never the simulator's t
   it was lifted, to be seen again and placed without the turn.
 * :class:`CarryCheck`, after the transport: pads that closed by more than ``motion.drop_gap_m``
   and no longer carry its weight (the load rule of the release check) lost the object on the way
-  (its swing pulled it out of the grip), and pads nearer than
-  ``motion.empty_gap_m`` hold nothing between their faces (a sliver pinched at their edges falls on
-  the way); the arm goes home and the cycle looks and grasps again, as after a failed grasp.
+  (its swing pulled it out of the grip), and pads nearer than ``motion.empty_gap_m`` hold nothing
+  between their faces (a sliver pinched at their edges falls on the way); the arm goes home and the cycle looks and grasps again, as after a failed grasp.
 * :class:`ReleaseCheck`, after the release. The retreat's first ``motion.release_check_m`` ends with
   the fingers' vertical load read: still above ``motion.release_load_fraction`` of the weight they
-  held, the object has not left them (pinched or wedged). The hand goes back down, opens to its full
+  held, or ``motion.release_load_min_n``, the object has not left them (pinched or wedged). The hand goes back down, opens to its full
   width, turns ``motion.release_shake_deg`` each way and checks again, up to
   ``motion.release_retries`` times; an object that never leaves is reported, not carried off unseen.
 
-Both are filled in by the plan's tails as the executor reaches them
-(:func:`pipeline.task.cycle_plan.plan_cycle`) and reported in the score (``place_turn``,
-``release``). Gaps in metres, loads in newtons, angles in radians inside, degrees in ``to_json``.
+They are filled in by the plan's tails as the executor reaches them
+(:mod:`pipeline.task.cycle_tails`) and reported in the score (``place_turn``, ``carry``,
+``release``; :class:`HandChecks`). Gaps in metres, loads in newtons, angles in radians inside, degrees in ``to_json``.
 """
 
 from __future__ import annotations
@@ -52,6 +51,7 @@ class DescentCheck:
     bumped: bool = False
 
     def judge(self, gap_change_m: float | None, bumped: bool) -> bool:
+        """Record the gap change over the descent and whether it stopped on a bump; that verdict."""
         self.gap_change_m, self.bumped = gap_change_m, bumped
         return bumped
 
@@ -98,6 +98,8 @@ class CarryCheck:
     Attributes:
         drop_gap_m: pads that closed by more than this over the transport dropped it (``motion.drop_gap_m``).
         empty_gap_m: pads nearer than this at its end hold nothing (``motion.empty_gap_m``).
+        load_fraction, load_min_n: the fingers still carry it above this share of the weight held
+            or this many newtons (``motion.release_load_fraction``, ``release_load_min_n``).
         gap_change_m: the change measured (None until the transport has run).
         gap_m: the gap at its end.
         dropped: whether it was lost.
@@ -105,8 +107,8 @@ class CarryCheck:
 
     drop_gap_m: float
     empty_gap_m: float
-    load_fraction: float = 0.3
-    load_min_n: float = 0.2
+    load_fraction: float
+    load_min_n: float
     gap_change_m: float | None = None
     gap_m: float | None = None
     load_n: float | None = None

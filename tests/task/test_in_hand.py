@@ -20,10 +20,12 @@ def test_the_turn_check_says_slipped_only_past_its_gap():
 
 
 def test_the_carry_check_says_dropped_when_the_pads_close_on_no_weight_or_meet():
-    assert not CarryCheck(0.003, 0.001).judge(-0.002, 0.030, 0.0, 1.0)
-    assert CarryCheck(0.003, 0.001).judge(-0.004, 0.026, 0.01, 1.0)  # closed 4 mm, no weight: pulled out
-    assert not CarryCheck(0.003, 0.001).judge(-0.004, 0.026, 0.9, 1.0)  # closed, still carried: turned in the pads
-    assert CarryCheck(0.003, 0.001).judge(0.0, 0.0005, 0.9, 1.0)  # met: nothing between the faces
+    assert not CarryCheck(0.003, 0.001, 0.3, 0.2).judge(-0.002, 0.030, 0.0, 1.0)
+    assert CarryCheck(0.003, 0.001, 0.3, 0.2).judge(-0.004, 0.026, 0.01, 1.0)  # closed 4 mm, no weight: pulled out
+    assert not CarryCheck(0.003, 0.001, 0.3, 0.2).judge(
+        -0.004, 0.026, 0.9, 1.0
+    )  # closed, still carried: turned in the pads
+    assert CarryCheck(0.003, 0.001, 0.3, 0.2).judge(0.0, 0.0005, 0.9, 1.0)  # met: nothing between the faces
 
 
 def test_the_release_check_compares_the_load_with_the_weight_held():
