@@ -6,7 +6,7 @@ VENV   ?= .venv
 BIN     = $(VENV)/bin
 STAMP   = $(VENV)/.installed-stamp
 
-.PHONY: demo test lint chromium bench bench-cycle bench-detector bench-perception bench-scaling bench-start install clean
+.PHONY: demo test lint chromium bench bench-cycle bench-detector bench-perception bench-scaling bench-start bench-heldout install clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -52,6 +52,11 @@ bench: $(STAMP)
 # What a command costs around its work: --help, a run's and a one-trial bench's fixed cost; COMPARE=<commit> side by side.
 bench-start: $(STAMP)
 	$(BIN)/python -m tools.start_bench $(if $(COMPARE),--compare $(COMPARE))
+
+# Issue 31's held-out objects (tools/heldout.py): picks, table-coloured boxes, plain round URDFs, clearing; then the table.
+bench-heldout: $(STAMP)
+	bash tools/heldout_acceptance.sh logs/acceptance
+	$(BIN)/python -m tools.heldout table --bench-out logs/acceptance
 
 bench-scaling: $(STAMP)
 	$(BIN)/python -m tools.scaling --objects paper --trials 16 --first-seed 4000
