@@ -38,6 +38,14 @@ BUMPED = "the open fingers came down on the object"
 cycle looks again and grasps elsewhere (away from this grasp, as after a failed grasp)."""
 
 
+def carries(load_n: float, held_n: float | None, fraction: float, min_n: float) -> bool:
+    """Whether fingers that read ``load_n`` (their vertical load less their own weight, N) still carry
+    the object that weighed ``held_n`` at the hold: above ``fraction`` of it, or ``min_n``, whatever
+    it weighed (a weight read as none, an object hanging off a pad, still has the least load)."""
+    share = fraction * held_n if held_n is not None and held_n > 0.0 else 0.0
+    return load_n > max(share, min_n)
+
+
 @dataclass
 class DescentCheck:
     """Whether the open fingers came down on the object, from the pad gap on the way down.
@@ -120,8 +128,7 @@ class CarryCheck:
         (at most ``load_fraction`` of the weight held, or ``load_min_n``: an object that turned in
         the pads on the way closes them too, and is still there)."""
         self.gap_change_m, self.gap_m, self.load_n = gap_change_m, gap_m, load_n
-        share = self.load_fraction * held_n if held_n is not None and held_n > 0.0 else 0.0
-        carrying = load_n is None or load_n > max(share, self.load_min_n)
+        carrying = load_n is None or carries(load_n, held_n, self.load_fraction, self.load_min_n)
         closed = gap_change_m is not None and gap_change_m < -self.drop_gap_m
         self.dropped = gap_m < self.empty_gap_m or (closed and not carrying)
         return self.dropped
@@ -164,8 +171,7 @@ class ReleaseCheck:
             return False
         self.loads_n.append(load_n)
         self.held_n = held_n
-        share = self.load_fraction * held_n if held_n is not None and held_n > 0.0 else 0.0
-        self.verdicts.append(load_n > max(share, self.load_min_n))
+        self.verdicts.append(carries(load_n, held_n, self.load_fraction, self.load_min_n))
         return self.verdicts[-1]
 
     @property
