@@ -49,8 +49,9 @@ class StopState:
         openings_m: (name, pad gap at its first step, at its last step) of each segment run so
             far, m: what the finger encoders saw (an object turning in the pads pushes them apart
             or lets them close).
-        held_load_n: the weight the fingers carried at the end of the last segment that weighs it
-            (:attr:`Segment.weighs`, the hold after the lift) (their vertical load less their own weight), N; None if nothing was held.
+        held_load_n: the weight the fingers carried (their vertical load less their own weight) at
+            the end of the last segment that weighs it (:attr:`Segment.weighs`: the hold after the
+            lift), N; None if nothing was held.
         load_n: their vertical load less their own weight at the end of the last segment that
             read it (:attr:`Segment.sense_load`), N; None if none has.
     """
@@ -111,7 +112,7 @@ class Executor:
         self.contact_load_fraction = motion.contact_load_fraction
         self.bump_gap_m = motion.bump_gap_m
         self._tare_n = robot.finger_weight_n  # the empty fingers' vertical load
-        self._support_n: float | None = None  # the fingers' load at the end of the last hold while gripping
+        self._support_n: float | None = None  # the fingers' load at the end of the last segment that weighs
         self._mode: str | None = None  # the solver mode last set (None: not yet)
         light = world.dynamics_info(object_body).mass_kg < world.scene.light_object_mass_kg
         self._substeps = world.scene.light_object_substeps if light else 1

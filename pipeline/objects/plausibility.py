@@ -126,11 +126,20 @@ def _float(element: ET.Element | None, attr: str = "value") -> float | None:
     return value if math.isfinite(value) else None
 
 
-def _origin(element: ET.Element) -> np.ndarray:
+def _vec3(element: ET.Element, attr: str) -> np.ndarray:
+    """(3,) the ``<origin>`` child's ``attr`` (``xyz`` or ``rpy``) of ``element``: zeros when absent,
+    as URDF reads it, or when not three finite numbers (the file's loading reports that)."""
     origin = element.find("origin")
-    xyz = [0.0, 0.0, 0.0] if origin is None else [float(v) for v in origin.get("xyz", "0 0 0").split()]
-    rpy = [0.0, 0.0, 0.0] if origin is None else [float(v) for v in origin.get("rpy", "0 0 0").split()]
-    return make_T(rpy_matrix(np.array(rpy)), xyz)
+    try:
+        v = np.array([float(x) for x in (origin.get(attr) or "").split()] if origin is not None else [])
+    except ValueError:
+        return np.zeros(3)
+    return v if v.shape == (3,) and np.isfinite(v).all() else np.zeros(3)
+
+
+def _origin(element: ET.Element) -> np.ndarray:
+    """(4, 4) the pose of ``element``'s ``<origin>`` in the link frame."""
+    return make_T(rpy_matrix(_vec3(element, "rpy")), _vec3(element, "xyz"))
 
 
 def _shape(geometry: ET.Element, folder: Path) -> trimesh.Trimesh | None:
@@ -209,11 +218,6 @@ def read_physics(path: Path) -> list[LinkPhysics]:
         scaling = get("inertia_scaling")
         inertia = inertia * (scaling if scaling is not None and scaling > 0 else 1.0)
         solid = solid_of(link, path.parent)
-        origin = inertial.find("origin") if inertial is not None else None
-        try:
-            com = [float(v) for v in (origin.get("xyz") or "0 0 0").split()] if origin is not None else [0.0] * 3
-        except ValueError:
-            com = [0.0] * 3
         out.append(
             LinkPhysics(
                 link=link.get("name", "?"),
@@ -225,7 +229,7 @@ def read_physics(path: Path) -> list[LinkPhysics]:
                 volume_m3=None if solid is None else float(solid.volume),
                 solid_com_m=None if solid is None else np.asarray(solid.center_mass, dtype=float),
                 solid_inertia_unit=None if solid is None else np.asarray(solid.moment_inertia, dtype=float),
-                com_m=np.array(com[:3] + [0.0] * (3 - len(com[:3])), dtype=float),
+                com_m=_vec3(inertial, "xyz") if inertial is not None else np.zeros(3),
                 solid_bounds_m=None if solid is None else np.asarray(solid.bounds, dtype=float),
             )
         )
@@ -337,9 +341,7 @@ def with_mesh_inertia(path: Path, build_root: Path) -> Path:
         # in the link's own axes, the tensor's diagonal: PyBullet's getAABB inflates a body whose
         # inertial frame is turned against its link frame (a 9 cm blob's box came out 22 cm tall),
         # and the diagonal of an inertia tensor is itself a physical one (I_xx + I_yy >= I_zz).
-        origin = inertial.find("origin")
-        xyz = origin.get("xyz") if origin is not None else None
-        com = np.array([float(v) for v in xyz.split()]) if xyz else np.asarray(solid.center_mass)
+        com = _vec3(inertial, "xyz")
         d = com - np.asarray(solid.center_mass)
         I = np.asarray(solid.moment_inertia) * (mass / solid.volume) + mass * (d @ d * np.eye(3) - np.outer(d, d))
         moments = np.diag(I)

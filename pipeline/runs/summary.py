@@ -7,6 +7,7 @@ from collections import Counter
 from collections.abc import Sequence
 from typing import Any
 
+from ..task.in_hand import DROPPED, EMPTY, TURNED
 from .clear_bench import format_clear, summarise_clear
 from .medians import median_or_none
 from .trial_report import PickTrialReport, TrialReport
@@ -48,8 +49,8 @@ def summarise(reports: Sequence[TrialReport]) -> dict[str, Any]:
             "median_slip_mm": median_or_none(
                 [float(v) for r in rs if isinstance(v := (r["score"] or {}).get("slip_mm"), int | float)]
             ),
-            "set_backs": sum(_attempt_reasons(r, "turned in the pads") for r in rs),
-            "drops": sum(_attempt_reasons(r, "dropped in the transport", "nothing between the pads") for r in rs),
+            "set_backs": sum(_attempt_reasons(r, TURNED) for r in rs),
+            "drops": sum(_attempt_reasons(r, DROPPED, EMPTY) for r in rs),
             "left_in_hand_after_release": sum(
                 bool(((r["score"] or {}).get("release") or {}).get("held_after_release")) for r in rs
             ),

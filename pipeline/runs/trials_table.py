@@ -21,6 +21,7 @@ from pathlib import Path
 from typing import Any
 
 from .. import atomic
+from ..task.in_hand import DROPPED, EMPTY, TURNED
 from .trial_report import ClearTrialReport, PickTrialReport, TrialReport
 
 STAGE_ORDER = ("setup", "capture", "perceive", "detect", "locate", "plan", "execute", "score", "total_wall")
@@ -131,10 +132,8 @@ def _pick_row(key: str, r: PickTrialReport) -> dict[str, Any]:
         "slip_mm": score.get("slip_mm"),
         "place_turn_deg": turn.get("turn_deg"),
         "turn_gap_change_mm": turn.get("gap_change_mm"),
-        "set_back": any(reason.startswith("turned in the pads") for reason in reasons),
-        "dropped": any(
-            reason.startswith(("dropped in the transport", "nothing between the pads")) for reason in reasons
-        ),
+        "set_back": any(reason.startswith(TURNED) for reason in reasons),
+        "dropped": any(reason.startswith((DROPPED, EMPTY)) for reason in reasons),
         "held_after_release": release.get("held_after_release"),
         "release_shakes": release.get("shakes"),
         "physics_flags": LIST_SEPARATOR.join(sorted({f.split(" ", 1)[0] for f in physics.get("flags") or []})),

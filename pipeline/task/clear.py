@@ -54,7 +54,7 @@ from .cell import open_cell
 from .clear_result import MAX_ATTEMPTS, TOO_MANY_FAILURES, VIEW_CLEAR, ClearResult, Pick
 from .clutter import split_objects, touching_split
 from .cycle_plan import CyclePlan, place_tcp_target, plan_cycle
-from .in_hand import BUMPED, HandChecks
+from .in_hand import BUMPED, HandChecks, check_failure
 from .pick_candidates import NO_GRASP, Candidate, paper_candidates, pick_order, seam_candidates
 from .sensing import capture_frames
 from .timing import add_timings, timed
@@ -294,10 +294,9 @@ def pick_candidate(
 
 def _why_not_in_the_bin(plan: CyclePlan, stuck: bool) -> str:
     """Why a pick's object is not in the bin, from the cycle's checks (:mod:`.in_hand`)."""
-    if plan.descent is not None and plan.descent.bumped:
-        return f"{BUMPED}: up, to look again"
-    if plan.carry is not None and plan.carry.dropped:
-        return "dropped on the way to the bin"
+    checked = check_failure(plan.descent, plan.turn, plan.carry)
+    if checked is not None:
+        return checked
     return "object still in the hand after the release" if stuck else "object not in the bin"
 
 

@@ -35,7 +35,7 @@ from .clutter import object_footprint
 from .cycle_plan import place_tcp_target, plan_cycle
 from .cycle_result import NOTHING_IN_VIEW, Attempt, CycleResult
 from .detection import chosen_box_xy
-from .in_hand import BUMPED, HandChecks
+from .in_hand import BUMPED, DROPPED, EMPTY, TURNED, HandChecks, check_failure
 from .paper_grasp import paper_grasp
 from .scoring import placed_pose, score_cycle
 from .seam_pick import seam_detect, seam_pick
@@ -69,11 +69,12 @@ def run_cycle(
             avoid = np.array(failed_xy).reshape(-1, 2)
             attempt = _attempt(k, pick, avoid, on_step, seam)
             result.attempts.append(attempt)
-            score = attempt.score
-            if score is not None and ((score.place_turn or {}).get("slipped") or (score.carry or {}).get("dropped")):
+            score, reason = attempt.score, attempt.failure_reason or ""
+            if reason.startswith((TURNED, DROPPED, EMPTY)):
                 continue  # set back down after turning in the pads, or dropped on the way: look and grasp again
-            bumped = (attempt.failure_reason or "").startswith(BUMPED)
-            if not bumped and (attempt.success or score is None or score.grasp_success or attempt.grasp is None):
+            if not reason.startswith(BUMPED) and (
+                attempt.success or score is None or score.grasp_success or attempt.grasp is None
+            ):
                 break  # done, or a failure a retry does not mend (no grip zone, unreachable, misplaced)
             if attempt.grasp_px is not None:
                 failed_xy.append(chosen_box_xy(attempt.grasp_px, camera, world.table_top_z))
@@ -250,24 +251,11 @@ def execute_grasp(
             return nudged
         result.segments = list(result.log.segments)
         speed = settle(world, obj.body_id, settings.task.rest_speed_m_s, settings.task.rest_wait_s)
-    if plan.descent is not None and plan.descent.bumped:
-        pushed = 1000 * abs(plan.descent.gap_change_m or 0.0)
-        result.failure_reason = f"{BUMPED} (pushed {pushed:.0f} mm off their opening): up, to look again"
+    reason = check_failure(plan.descent, plan.turn, plan.carry)
+    if plan.descent is not None and plan.descent.bumped:  # nothing was grasped: nothing to score
+        result.failure_reason = reason
         return nudged
-    reason = None
-    if plan.carry is not None and plan.carry.dropped:
-        closed, gap = -1000 * (plan.carry.gap_change_m or 0.0), 1000 * (plan.carry.gap_m or 0.0)
-        reason = (
-            f"dropped in the transport (the pads closed {closed:.0f} mm)"
-            if closed > 1000 * plan.carry.drop_gap_m
-            else f"nothing between the pads after the transport (gap {gap:.1f} mm)"
-        )
-    if plan.turn is not None and plan.turn.slipped:
-        pick.turn_refused = True
-        reason = (
-            f"turned in the pads at the lift (gap {1000 * (plan.turn.gap_change_m or 0.0):+.1f} mm): "
-            "set back down, to be grasped again and placed without the turn"
-        )
+    pick.turn_refused = pick.turn_refused or (plan.turn is not None and plan.turn.slipped)
     with timed(t, "score"):
         result.score = score_cycle(
             result.log,

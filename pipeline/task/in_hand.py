@@ -34,8 +34,12 @@ import math
 from dataclasses import dataclass, field
 
 BUMPED = "the open fingers came down on the object"
-"""The start of a failure reason after a descent that stopped on the fingers being pushed open: the
-cycle looks again and grasps elsewhere (away from this grasp, as after a failed grasp)."""
+TURNED = "turned in the pads at the lift"
+DROPPED = "dropped in the transport"
+EMPTY = "nothing between the pads after the transport"
+"""How the failure reason of an attempt a check stopped starts (:func:`check_failure`): after each
+the cycle looks again; after ``BUMPED`` it grasps elsewhere (away from that grasp, as after a failed
+grasp). The bench's table and summary count set-backs (``TURNED``) and drops by them."""
 
 
 def carries(load_n: float, held_n: float | None, fraction: float, min_n: float) -> bool:
@@ -192,6 +196,23 @@ class ReleaseCheck:
             "loads_n": list(self.loads_n),
             "held_n": self.held_n,
         }
+
+
+def check_failure(descent: DescentCheck | None, turn: TurnCheck | None, carry: CarryCheck | None) -> str | None:
+    """The failure reason of an attempt that one of the checks stopped (None: none did)."""
+    if descent is not None and descent.bumped:
+        return (
+            f"{BUMPED} (pushed {1000 * abs(descent.gap_change_m or 0.0):.0f} mm off their opening): up, to look again"
+        )
+    if turn is not None and turn.slipped:
+        gap = 1000 * (turn.gap_change_m or 0.0)
+        return f"{TURNED} (gap {gap:+.1f} mm): set back down, to be grasped again and placed without the turn"
+    if carry is not None and carry.dropped:
+        closed = -(carry.gap_change_m or 0.0)
+        if closed > carry.drop_gap_m:
+            return f"{DROPPED} (the pads closed {1000 * closed:.0f} mm)"
+        return f"{EMPTY} (gap {1000 * (carry.gap_m or 0.0):.1f} mm)"
+    return None
 
 
 @dataclass(frozen=True)
