@@ -104,6 +104,8 @@ motion:
   turn_at_lift: true
   turn_check_min_deg: 1.0      # a smaller place turn is made in the transport, unchecked
   turn_settle_s: 0.25          # the hold after the turn lasts what is left of hold_s, at least this
+  contact_refresh_steps: 12    # while held, every this many steps (0: never) ...
+  contact_refresh_deg: 15.0    # ... the pads' contacts are found afresh if two of them push along lines this far apart: Bullet keeps their normals in the world frame, stale once the hand turns with the object
   bump_gap_m: 0.003            # open fingers pushed this far off their opening on the way down came down on the object: up, home, look again
   drop_gap_m: 0.003            # pads that closed more than this over the transport lost the object: home, look and grasp again ...
   empty_gap_m: 0.001           # ... as do pads nearer than this at its end: nothing between their faces

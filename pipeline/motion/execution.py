@@ -111,6 +111,9 @@ class Executor:
         self.open_tolerance_m = motion.open_tolerance_m
         self.contact_load_fraction = motion.contact_load_fraction
         self.bump_gap_m = motion.bump_gap_m
+        self.refresh_steps = motion.contact_refresh_steps
+        self.refresh_deg = motion.contact_refresh_deg
+        self._held = False  # between a grip and the next opening: the pads' contacts are looked at
         self._tare_n = robot.finger_weight_n  # the empty fingers' vertical load
         self._support_n: float | None = None  # the fingers' load at the end of the last segment that weighs
         self._mode: str | None = None  # the solver mode last set (None: not yet)
@@ -130,6 +133,17 @@ class Executor:
         than its lowest point), else its box's bottom (farther than :data:`LOWEST_POINT_RANGE_M`)."""
         gaps = self.world.closest_distances(self.object_body, self.table_body, LOWEST_POINT_RANGE_M)
         return self._table_z + float(gaps.min()) if gaps.size else float(self.world.aabb(self.object_body)[0][2])
+
+    def _refresh_contacts(self) -> None:
+        """Find the pads' contacts with the held object afresh when two of them push along lines
+        more than ``motion.contact_refresh_deg`` apart (:meth:`World.forget_contacts`). Two pads
+        facing each other push along one line; Bullet keeps a cached contact's normal in the world
+        frame, and once the hand has turned with the object the old points push it sideways. Only
+        then: a contact found afresh loses the points the grip gathered while closing (a thin plate
+        held on its edge would pivot)."""
+        w = self.world
+        if w.contact_spread_deg(self.object_body, self.robot.body, self.pads) > self.refresh_deg:
+            w.forget_contacts(self.object_body, self.robot.body, self.pads)
 
     def _gripper(self, seg: Segment) -> None:
         if seg.gripper_opening_m is None:
@@ -293,6 +307,8 @@ class Executor:
             # of the transport may lean on a bin's wall).
             sense_from = 0 if seg.until == "contact" else m - 1 if carries or seg.sense_load else m
             for k in range(m):
+                if self._held and self.refresh_steps and k % self.refresh_steps == 0:
+                    self._refresh_contacts()
                 robot.hold_arm(seg.q[k], seg.qd[k])
                 robot.set_load_sensing(k >= sense_from)
                 self._solver(self._mode_for(seg, touching))
@@ -332,8 +348,10 @@ class Executor:
             robot.set_load_sensing(False)
             if seg.until == "gripped":
                 robot.set_coupled(True)  # held: the pair moves as one (no slide under side loads)
+                self._held = True
             if seg.until == "opened":
                 robot.set_coupled(False)  # let go: the retreat and the way home need no coupling
+                self._held = False
             executed.append(seg if i - start == m else _cut(seg, i - start))
             phases.append(Phase(seg.name, seg.kind, start, i))
             T_tcp = robot.tcp_pose()

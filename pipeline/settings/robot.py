@@ -137,6 +137,12 @@ class MotionSettings(Section):
         ..., ge=0.0, le=90.0, description="a smaller place turn goes in the transport, deg"
     )
     turn_settle_s: float = Field(..., ge=0.0, le=10.0, description="shortest hold after the turn, s")
+    contact_refresh_steps: int = Field(
+        ..., ge=0, le=10000, description="steps between looks at the held object's contacts (0: never)"
+    )
+    contact_refresh_deg: float = Field(
+        ..., ge=0.0, le=180.0, description="hand turn after which the pads' contacts are found afresh, deg"
+    )
     bump_gap_m: float = Field(
         ...,
         gt=0.0,

@@ -24,7 +24,7 @@ from __future__ import annotations
 
 import math
 import tempfile
-from collections.abc import Iterator
+from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
@@ -387,6 +387,31 @@ class World:
         b = self.bullet
         for link in range(-1, b.getNumJoints(int(body_id))):
             b.changeDynamics(int(body_id), link, rollingFriction=float(rolling_m), spinningFriction=float(spinning_m))
+
+    def contact_spread_deg(self, body_a: int, body_b: int, links_b: Sequence[int]) -> float:
+        """Largest angle (deg, 0..90) between the lines of the normals of two cached contact points
+        that push between ``body_a`` and ``links_b`` of ``body_b``: 0 for one point, or for points on
+        parallel faces (two pads facing each other); 0 when none."""
+        b, a, o = self.bullet, int(body_a), int(body_b)
+        normals = [
+            c[7] for link in links_b for c in b.getContactPoints(bodyA=a, bodyB=o, linkIndexB=int(link)) if c[9] > 0.0
+        ]
+        if len(normals) < 2:
+            return 0.0
+        n = np.array(normals, dtype=float)
+        cos = np.abs(n @ n.T).min()
+        return math.degrees(math.acos(float(np.clip(cos, 0.0, 1.0))))
+
+    def forget_contacts(self, body_a: int, body_b: int, links_b: Sequence[int]) -> None:
+        """Drop Bullet's cached contact points between every link of ``body_a`` and ``links_b`` of
+        ``body_b``; the next step finds them afresh. Bullet keeps a contact's normal in the world
+        frame: when two bodies turn together (an object held in a turning hand) the cached points
+        neither drift nor get replaced, and their stale normals push the object sideways."""
+        b, a, o = self.bullet, int(body_a), int(body_b)
+        for link_a in range(-1, b.getNumJoints(a)):
+            for link_b in links_b:
+                b.setCollisionFilterPair(a, o, link_a, int(link_b), 0)
+                b.setCollisionFilterPair(a, o, link_a, int(link_b), 1)
 
     def closest_distances(self, body_a: int, body_b: int, max_distance_m: float) -> np.ndarray:
         """Signed distances (metres, < 0 in penetration) of the closest point pairs of two bodies that

@@ -188,3 +188,19 @@ def test_a_rigid_body_and_a_multibody_report_the_same_link_frame(settings, tmp_p
     assert np.allclose(frames[False], frames[True], atol=1e-9)
     assert np.allclose(frames[True][:3, 3], [0.01, -0.004, 0.002], atol=1e-9)
     assert abs(frames[True][0, 1]) > 0.1  # rotated to the principal axes
+
+
+def test_cached_contacts_are_forgotten_and_found_again(settings, cube_urdf):
+    # A cube at rest on the table: its contacts push along one line (the table's normal); forgotten,
+    # the cache is empty until the next step finds them afresh, and the cube stays where it was.
+    with World(settings.scene, np.random.default_rng(0)) as world:
+        body = world.load_urdf(cube_urdf, make_T(t=[0.5, 0.0, 0.10]))
+        world.step(world.steps_for(1.0))
+        assert len(world.contact_points(body, world.table_id)) >= 3
+        assert world.contact_spread_deg(body, world.table_id, [-1]) == pytest.approx(0.0, abs=0.5)
+        before = world.body_pose(body)
+        world.forget_contacts(body, world.table_id, [-1])
+        assert world.contact_points(body, world.table_id) == []
+        world.step()
+        assert len(world.contact_points(body, world.table_id)) >= 1
+        assert np.allclose(world.body_pose(body)[:3, 3], before[:3, 3], atol=1e-4)

@@ -15,6 +15,7 @@ from pipeline.sim.world import World
 from pipeline.task import faults
 from pipeline.task.cycle import run_cycle
 from pipeline.task.detection import chosen_box_xy
+from pipeline.task.in_hand import DROPPED, EMPTY
 
 
 @pytest.fixture(scope="module")
@@ -139,22 +140,25 @@ def test_unknown_fault_in_a_preset_is_a_config_error():
 
 @pytest.mark.slow
 def test_a_failed_grasp_is_retried_away_from_where_it_failed(settings):
-    # A 1 N grip cannot hold the pliers: every attempt fails its grasp (not lifted, or lifted
-    # hanging off a finger), each at a new place.
+    # A 1 N grip cannot hold the pliers: every attempt fails its grasp (not lifted, lifted hanging
+    # off a finger, or lost on the way: the pads found empty after the transport), and the next one
+    # grasps away from each place where the grasp itself failed (a drop moved the object).
     weak = load_settings(overrides=["faults.grip_force_scale=0.05"])
     r = run_cycle(weak, "pliers", seed=1)
     assert not r.success and not r.first_attempt_success
     assert [a.index for a in r.attempts] == [1, 2, 3]
     grasp_failures = {"object not lifted", "object not held between the pads"}
-    assert all(a.failure_reason in grasp_failures for a in r.attempts)
+    assert all(a.failure_reason in grasp_failures or a.failure_reason.startswith((DROPPED, EMPTY)) for a in r.attempts)
+    assert any(a.failure_reason in grasp_failures for a in r.attempts)
     cam = r.attempts[0].frame.camera
     places = [chosen_box_xy(a.grasp_px, cam, weak.scene.table_height_m) for a in r.attempts]
     for i in range(3):
         for j in range(i):
-            assert np.linalg.norm(places[i] - places[j]) >= weak.task.retry_exclusion_m
+            if r.attempts[j].failure_reason in grasp_failures:
+                assert np.linalg.norm(places[i] - places[j]) >= weak.task.retry_exclusion_m
     # One attempt allowed: no retry.
     once = run_cycle(weak.model_copy(update={"task": weak.task.model_copy(update={"max_attempts": 1})}), "pliers", 1)
-    assert len(once.attempts) == 1 and once.failure_reason == "object not lifted"
+    assert len(once.attempts) == 1 and once.failure_reason == r.attempts[0].failure_reason
     # The same seed without the fault succeeds at the first attempt, in one attempt.
     ok = run_cycle(settings, "pliers", seed=1)
     assert ok.success and ok.first_attempt_success and len(ok.attempts) == 1

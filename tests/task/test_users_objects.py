@@ -60,3 +60,26 @@ def test_a_lying_cylinder_from_a_plain_urdf_is_placed_and_comes_to_rest(tmp_path
     r = run_cycle(settings, plain_cylinder(tmp_path, name, radius, length, density), seed=25011)
     assert r.success, r.failure_reason
     assert r.score.at_rest and r.score.place_error_mm < 10.0
+
+
+def standing_can(folder, radius=0.026, height=0.18, mass=0.015):
+    ia, it = mass * radius**2 / 2, mass * (3 * radius**2 + height**2) / 12
+    path = folder / "tall_can.urdf"
+    path.write_text(f"""<robot name="tall_can"><link name="c">
+  <contact><lateral_friction value="0.8"/></contact>
+  <inertial><mass value="{mass}"/><inertia ixx="{it}" ixy="0" ixz="0" iyy="{it}" iyz="0" izz="{ia}"/></inertial>
+  <visual><geometry><cylinder radius="{radius}" length="{height}"/></geometry>
+    <material name="m"><color rgba="0.3 0.6 0.9 1"/></material></visual>
+  <collision><geometry><cylinder radius="{radius}" length="{height}"/></geometry></collision>
+</link></robot>""")
+    return str(path)
+
+
+@pytest.mark.parametrize("seed", [25012, 25013])
+def test_a_tall_light_can_turned_in_the_hand_does_not_swing_out_of_line(tmp_path, seed):
+    # Held by its top 2 cm, 15 g, 18 cm tall: once the hand has turned it to the place yaw, Bullet's
+    # cached pad contacts keep their old normals and would tilt it 10 degrees in the transport (16-18
+    # mm off at the place). The executor finds them afresh (motion.contact_refresh_deg).
+    r = run_cycle(load_settings(), standing_can(tmp_path), seed=seed)
+    assert r.success, r.failure_reason
+    assert r.score.slip_mm < 3.0 and r.score.place_error_mm < 5.0
