@@ -16,7 +16,8 @@ The layout, close to the Jacquard dataset's::
 
 In ``_grasps.txt`` theta is the jaws' closing direction (Jacquard's rectangle orientation: its
 opening runs along it), degrees counter-clockwise from image +u as displayed; ``_labels.csv`` also
-gives the project's ``angle_deg`` (the section's direction, theta - 90). Every file is written
+gives the project's ``angle_deg`` (the section's direction, theta - 90). Text cells of the CSV
+files that a spreadsheet would run as a formula start with a single quote (:mod:`pipeline.csv_cells`). Every file is written
 atomically; ``--resume`` labels only the scenes without their ``<key>.json``.
 """
 
@@ -33,6 +34,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from .. import atomic
+from ..csv_cells import safe_dict_row, safe_row
 from ..errors import InputError, OutputError, disk_of
 from ..runs.clock import RunClock
 from ..runs.trial import Trial
@@ -99,7 +101,7 @@ def write_scene(out: Path, report: dict[str, Any]) -> dict[str, Any]:
     table = io.StringIO()
     writer = csv.DictWriter(table, LABEL_COLUMNS, extrasaction="ignore", lineterminator="\n")
     writer.writeheader()
-    writer.writerows(grasps)
+    writer.writerows(safe_dict_row(g) for g in grasps)
     atomic.write_text(folder / f"{key}_labels.csv", table.getvalue())
     atomic.write_json(folder / f"{key}.json", report)
     return report
@@ -197,15 +199,17 @@ def _write_index(out: Path, reports: list[dict[str, Any]]) -> None:
     for r in reports:
         g = r.get("grasps", [])
         w.writerow(
-            [
-                r["key"],
-                r["object"],
-                r["seed"],
-                len(g),
-                sum(bool(x["grasp_success"]) for x in g),
-                sum(bool(x["success"]) for x in g),
-                r.get("error") or "",
-            ]
+            safe_row(
+                [
+                    r["key"],
+                    r["object"],
+                    r["seed"],
+                    len(g),
+                    sum(bool(x["grasp_success"]) for x in g),
+                    sum(bool(x["success"]) for x in g),
+                    r.get("error") or "",
+                ]
+            )
         )
     atomic.write_text(out / "index.csv", table.getvalue())
 
@@ -217,7 +221,7 @@ def _execute(data: dict, todo: list[Trial], workers: int, backend: str, clock: R
     if backend == "ray":
         from ..runs.ray_backend import execute
 
-        yield from execute(data, todo, workers, label_scene_safely, dead, clock, ray_options)
+        yield from execute(data, todo, todo, workers, label_scene_safely, dead, clock, ray_options)
         return
     from ..runs.workers import run_in_workers
     from ..task import cycle  # noqa: F401  (imported once here, shared by the forked workers)

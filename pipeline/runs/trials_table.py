@@ -9,6 +9,8 @@ that gave no result (it raised, its worker died) fills what it has; the rest sta
 
 ``trials.csv`` is written with the csv module (comma-separated, one header line, booleans as
 ``True``/``False``, empty cells for missing values), so ``pandas.read_csv`` loads it as it is.
+Text cells a spreadsheet would run as a formula (an object named ``=1+1``) start with a single quote
+(:mod:`pipeline.csv_cells`).
 """
 
 from __future__ import annotations
@@ -21,6 +23,7 @@ from pathlib import Path
 from typing import Any
 
 from .. import atomic
+from ..csv_cells import safe_cell
 from ..task.in_hand import DROPPED, EMPTY, TURNED
 from .trial_report import ClearTrialReport, PickTrialReport, TrialReport
 
@@ -188,12 +191,13 @@ def trial_rows(trials: Sequence[tuple[str, TrialReport]]) -> tuple[list[str], li
 
 
 def csv_text(columns: Sequence[str], rows: Iterable[dict[str, Any]]) -> str:
-    """The rows as CSV text (header line first; None as an empty cell)."""
+    """The rows as CSV text (header line first; None as an empty cell; text that a spreadsheet
+    would run escaped, :func:`~pipeline.csv_cells.safe_cell`)."""
     buf = io.StringIO()
     writer = csv.DictWriter(buf, fieldnames=list(columns), extrasaction="ignore", lineterminator="\n")
     writer.writeheader()
     for row in rows:
-        writer.writerow({k: "" if row.get(k) is None else row[k] for k in columns})
+        writer.writerow({k: "" if row.get(k) is None else safe_cell(row[k]) for k in columns})
     return buf.getvalue()
 
 
