@@ -8,17 +8,115 @@ worker died, has the same fields (:func:`pipeline.runs.trial.failure_report`) an
 ``traceback``. Seconds and millimetres as the names say; JSON types only, so a report read back
 is the report written.
 
-This module holds types only (no pipeline imports): workers, backends, the summary and the pages
-all name them without loading anything.
+The nested parts the summary, ``trials.csv`` and the pages read (the score, the limits, the grasp,
+the attempts, a clearing scene's picks, ...) are typed as far as those readers rely on a type; the
+rest stays ``Any``. :func:`trial_report_problem` and :func:`run_report_problem` check a report read
+back from disk against these types (pydantic, strict: no value is converted), so a hand-edited file
+with ``robot: "x"`` or ``timings_s.setup: "x"`` is one line, not a traceback further on.
+
+This module holds types only (no pipeline imports; pydantic is imported when a check runs):
+workers, backends, the summary and the pages all name them without loading anything.
 """
 
 from __future__ import annotations
 
-from typing import Any, Literal, TypedDict
+import functools
+from typing import TYPE_CHECKING, Any, Literal, get_type_hints
+
+from typing_extensions import TypedDict  # (pydantic validates typing_extensions' TypedDict on Python < 3.12)
+
+if TYPE_CHECKING:
+    from pydantic import TypeAdapter
 
 TrialKind = Literal["pick", "clear"]
 """What a trial runs: ``pick``, one object picked and placed (:func:`~pipeline.task.cycle.run_cycle`);
 ``clear``, a scene of several objects cleared into the bin (:func:`~pipeline.task.clear.run_clear`)."""
+
+
+class RobotReport(TypedDict, total=False):
+    """The robot a report was run with (:func:`pipeline.runs.report.robot_json`)."""
+
+    name: str
+    spec: str
+    gripper: str
+    arm_joints: list[str]
+
+
+class GraspReport(TypedDict, total=False):
+    """The grasp in camera pixels (the detector's fields) and in the world frame (metres, degrees)."""
+
+    pixel: dict[str, Any] | None
+    world: WorldGrasp | None
+
+
+class WorldGrasp(TypedDict, total=False):
+    """The located grasp: TCP position (m), yaw (deg), the jaws' opening (m)."""
+
+    x_m: float
+    y_m: float
+    z_m: float
+    yaw_deg: float
+    opening_m: float
+
+
+class AttemptReport(TypedDict, total=False):
+    """One attempt of a pick cycle."""
+
+    index: int
+    success: bool
+    grasp_success: bool
+    failure_reason: str | None
+    pixel: dict[str, Any] | None
+    world: dict[str, Any] | None
+    timings_s: dict[str, float]
+
+
+class ReleaseReport(TypedDict, total=False):
+    """The release check: did the object leave the fingers, after how many shakes."""
+
+    held_after_release: bool
+    freed: bool
+    shakes: int
+
+
+class ScoreReport(TypedDict, total=False):
+    """The score of a cycle (:class:`~pipeline.task.scoring.Score`), millimetres and degrees."""
+
+    place_error_mm: float | None
+    yaw_error_deg: float | None
+    slip_mm: float | None
+    lift_height_mm: float | None
+    grasp_offset_true_mm: float | None
+    unwanted_contacts: list[Any]
+    place_turn: dict[str, Any] | None
+    release: ReleaseReport | None
+
+
+class LimitsReport(TypedDict, total=False):
+    """The joint limits reached against those allowed: ratios of peak to bound, and the verdict."""
+
+    respected: bool
+    velocity_max_ratio: float
+    acceleration_max_ratio: float
+    jerk_max_ratio: float
+
+
+class ObjectPhysicsReport(TypedDict, total=False):
+    """How the object's inertia was taken and its implausible properties."""
+
+    inertia: str
+    flags: list[str]
+
+
+class PickEntry(TypedDict, total=False):
+    """One pick of a clearing scene."""
+
+    index: int
+    object: str | None
+    success: bool
+    reason: str | None
+    n_objects_seen: int | None
+    timings_s: dict[str, float]
 
 
 class RequiredFields(TypedDict):
@@ -33,8 +131,8 @@ class RequiredFields(TypedDict):
     seed: int
     condition: str
     timings_s: dict[str, float]
-    limits: dict[str, Any] | None
-    score: dict[str, Any] | None
+    limits: LimitsReport | None
+    score: ScoreReport | None
 
 
 class _Common(RequiredFields, total=False):
@@ -42,7 +140,7 @@ class _Common(RequiredFields, total=False):
 
     log_dir: str | None
     lost: bool  # its worker (or node) died under it: --resume runs it again
-    robot: dict[str, Any]
+    robot: RobotReport
     traceback: str
     worker: dict[str, Any]
     _overlay_png_base64: str  # the worker's picture on its way to the driver (pages.thumbnails.OVERLAY_KEY)
@@ -60,10 +158,10 @@ class PickTrialReport(_Pick, _Common, total=False):
     """A pick trial: one object, its attempts, the grasp and the place (``pickdemo run``'s report)."""
 
     first_attempt_success: bool
-    attempts: list[dict[str, Any]]
-    object_physics: dict[str, Any] | None
+    attempts: list[AttemptReport]
+    object_physics: ObjectPhysicsReport | None
     faults: list[str]
-    grasp: dict[str, Any] | None
+    grasp: GraspReport | None
     perception: dict[str, Any] | None
     place_target_xy_m: list[float]
     place_target_yaw_deg: float
@@ -91,11 +189,81 @@ class ClearTrialReport(_Clear, _Common, total=False):
     out_of_view: list[str]
     left_in_view: list[str]
     median_pick_wall_s: float | None
-    picks: list[dict[str, Any]]
+    picks: list[PickEntry]
 
 
 TrialReport = PickTrialReport | ClearTrialReport
 """A trial file's report, either kind."""
 
 
-__all__ = ["ClearTrialReport", "PickTrialReport", "RequiredFields", "TrialKind", "TrialReport"]
+@functools.cache
+def _adapter(kind: TrialKind, whole: bool) -> TypeAdapter[Any]:
+    """A strict pydantic adapter of a report of ``kind``: the TypedDict itself (``whole``), or the
+    same fields with none required (a run's report.json, which has no trial fields)."""
+    from pydantic import TypeAdapter
+
+    typed: Any = ClearTrialReport if kind == "clear" else PickTrialReport
+    if not whole:
+        typed = TypedDict(f"{typed.__name__}Fields", get_type_hints(typed), total=False)  # type: ignore[operator]
+    return TypeAdapter(typed)
+
+
+def _problem(data: Any, kind: TrialKind, whole: bool) -> str | None:
+    """The first way ``data`` does not fit a report of ``kind``, in one line, or None."""
+    from pydantic import ValidationError
+
+    if not isinstance(data, dict):
+        return f"not a JSON object (a {type(data).__name__})"
+    try:
+        _adapter(kind, whole).validate_python(data, strict=True)
+    except ValidationError as exc:
+        errors = exc.errors(include_url=False)
+        first = errors[0]
+        where = ".".join(str(p) for p in first["loc"]) or "(the report)"
+        value = "" if first["type"] == "missing" else f", got {_short(first.get('input'))}"
+        more = f" (and {len(errors) - 1} more)" if len(errors) > 1 else ""
+        return f"{where}: {first['msg'].lower()}{value}{more}"
+    return None
+
+
+def _short(value: Any, n: int = 40) -> str:
+    text = repr(value)
+    return text if len(text) <= n else text[: n - 3] + "..."
+
+
+def trial_report_problem(data: Any) -> str | None:
+    """What keeps ``data`` (a trial file read back) from being a :data:`TrialReport` of its
+    ``kind`` (``pick`` when it names none), in one line (``timings_s.setup: input should be a valid
+    number, got 'x'``), or None when it is one."""
+    kind = data.get("kind", "pick") if isinstance(data, dict) else "pick"
+    if kind not in ("pick", "clear"):
+        return f"kind: not a trial kind, got {_short(kind)}"
+    return _problem(data, kind, whole=True)
+
+
+def run_report_problem(data: Any) -> str | None:
+    """What keeps ``data`` (a run folder's report.json: ``pickdemo run`` or, with ``task:
+    clear``, ``pickdemo clear``) from having the types of a report of its kind, in one line, or
+    None. No field is required: a page shows what there is."""
+    kind: TrialKind = "clear" if isinstance(data, dict) and data.get("task") == "clear" else "pick"
+    return _problem(data, kind, whole=False)
+
+
+__all__ = [
+    "AttemptReport",
+    "ClearTrialReport",
+    "GraspReport",
+    "LimitsReport",
+    "ObjectPhysicsReport",
+    "PickEntry",
+    "PickTrialReport",
+    "ReleaseReport",
+    "RequiredFields",
+    "RobotReport",
+    "ScoreReport",
+    "TrialKind",
+    "TrialReport",
+    "WorldGrasp",
+    "run_report_problem",
+    "trial_report_problem",
+]

@@ -36,9 +36,14 @@ class VideoSettings(Section):
 
 
 class ReportSettings(Section):
-    """``report.html`` of benches and runs (:mod:`pipeline.runs.pages.bench_page`): picture and gallery sizes."""
+    """``report.html`` of benches and runs (:mod:`pipeline.runs.pages.bench_page`): picture and gallery sizes,
+    and the largest files read back from a folder (:mod:`pipeline.input_files`)."""
 
     thumbnail_px: int = Field(..., ge=32, le=660, description="side of a bench trial's grasp overlay, px")
     gallery_failures_max: int = Field(..., ge=0, le=10000, description="failures shown in the gallery at most")
     gallery_successes_max: int = Field(..., ge=0, le=10000, description="successes sampled into the gallery at most")
     video_embed_max_mb: float = Field(..., gt=0.0, le=512.0, description="largest video embedded in the page, MB")
+    picture_embed_max_mb: float = Field(..., gt=0.0, le=512.0, description="largest picture embedded in the page, MB")
+    max_json_mb: float = Field(
+        ..., gt=0.0, le=4096.0, description="largest JSON file read back (report, summary, config, trial files), MB"
+    )
