@@ -134,8 +134,6 @@ motion:
 task:
   detector: paper              # the grasp detector: paper (the paper's, the cell's own path), pca, antipodal, module:callable or path/to/file.py:callable (docs/detectors.md)
   detector_timeout_s: 10.0     # a seam detector taking longer fails that attempt ("detector: took more than 10 s")
-  detector_max_grasps: 1000    # a seam detector's grasps past this many (best score first) are dropped before any is located
-  trial_timeout_s: 600.0       # a bench trial still running after this is stopped from outside its worker (a detector looping in C, a signal ignored) and failed
   place_pose: {x_m: 0.45, y_m: -0.33, yaw_deg: 0.0}   # the object's footprint centroid goes to x, y (a marked spot), its grasped section along yaw_deg (null: as grasped)
   place_marker_size_m: 0.06    # side of the marked square on the table
   place_marker_rgba: [0.2, 0.6, 1.0, 1.0]   # its colour (visual only, it does not collide)
@@ -237,11 +235,6 @@ robot:
   ik_max_step: 0.3              # largest task-space correction per IK step (norm of the 6-vector, m and rad)
   ik_damping_min: 1.0e-3        # damping lambda^2 = ik_damping_min^2 + ik_damping_gain * |error|^2 ...
   ik_damping_gain: 1.0          # ... keeps singular poses finite and large steps short
-  ik_branch_starts: 32          # an endpoint whose IK solution (or the joint move to it) runs an arm link into the table
-                                # or the camera: this many further starts, the clear solution nearest the seed wins
-  ik_move_samples: 8            # ... the joint move from the seed checked at this many points, its end included
-  ik_table_clearance_m: 0.0     # ... arm links (not the gripper, not what is fixed to the base) not below the table top
-  ik_camera_clearance_m: 0.05   # ... and no link within 5 cm of the camera's optical centre
   settle_steps: 480             # position-controlled moves (calibrate's touch test): at most this many steps ...
   settle_tolerance_rad: 1.0e-4  # ... until every joint is this close to its target ...
   settle_rest_speed_per_s: 10.0 # ... and slower than this many tolerances per second ...
