@@ -32,9 +32,11 @@ from pathlib import Path
 
 import numpy as np
 
+from ..camera import rig_camera
 from ..frames import T_from_pose
-from ..settings import RobotSettings
+from ..settings import RobotSettings, SceneSettings
 from ..sim.world import World
+from .clearance import Keepout
 from .description import Description
 from .gripper import GripperGeometry, gripper_geometry
 from .kinematics import Kinematics
@@ -45,6 +47,16 @@ FINGER_GEAR_MAX_FORCE_N = 1000.0
 FINGER_GEAR_ERP = 1.0
 """Share of the fingers' position mismatch the coupling corrects each step: all of it (with none,
 the solver's early stop let a grip drift 2-5 mm apart; 0.2 still 1-2 mm)."""
+
+
+def keepout(scene: SceneSettings, settings: RobotSettings) -> Keepout:
+    """What the links of a robot in the cell of ``scene`` keep clear of (``robot.ik_*_clearance_m``)."""
+    return Keepout(
+        table_z_m=scene.table_height_m,
+        camera_position_m=tuple(float(v) for v in rig_camera(scene.camera).position_m),  # type: ignore[arg-type]
+        table_clearance_m=settings.ik_table_clearance_m,
+        camera_clearance_m=settings.ik_camera_clearance_m,
+    )
 
 
 @dataclass(frozen=True)
@@ -257,8 +269,12 @@ class Robot:
 
     @functools.cached_property
     def kinematics(self) -> Kinematics:
-        """The arm's FK, Jacobian and IK (Pinocchio, from the same URDF; built on first use, once)."""
-        return Kinematics(self.description, self.settings)
+        """The arm's FK, Jacobian and IK (Pinocchio, from the same URDF; built on first use, once),
+        its isolated IK targets kept clear of this world's table and camera
+        (:meth:`Kinematics.keep_clear`)."""
+        kinematics = Kinematics(self.description, self.settings)
+        kinematics.keep_clear(keepout(self.world.scene, self.settings))
+        return kinematics
 
     # --- state ------------------------------------------------------------------------------------
 

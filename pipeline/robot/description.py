@@ -18,6 +18,7 @@ from __future__ import annotations
 import functools
 import importlib.metadata
 import io
+import math
 from collections.abc import Mapping
 from dataclasses import asdict, dataclass
 from pathlib import Path
@@ -27,6 +28,7 @@ from ..errors import ConfigError
 from ..resources import locate
 from . import description_cache, jaw_gripper, parallel_gripper
 from .gripper import GripperGeometry, measure
+from .link_shapes import LinkShapes, measure_shapes
 from .spec import JawGripperSpec, ParallelGripperSpec, RobotSpec, load_spec
 from .urdf_elements import frame_inertial
 
@@ -34,6 +36,8 @@ if TYPE_CHECKING:
     import yourdfpy
 
 PACKAGE_PREFIX = "package://"
+CONTINUOUS_LIMIT_RAD = math.pi
+"""Limits a ``continuous`` joint gets (+-, rad): one full turn (:func:`continuous_as_revolute`)."""
 WRIST_JOINTS = 2
 """Moving joints above the flange whose links a generated gripper is never checked against."""
 
@@ -101,6 +105,7 @@ class Description:
         root: the folder ``package://`` resolved to.
         joints: every joint of the URDF by name.
         gripper: the gripper's geometry, measured from the URDF's collision geometry.
+        shapes: every link's collision hull points (:mod:`pipeline.robot.link_shapes`).
     """
 
     spec: RobotSpec
@@ -108,6 +113,7 @@ class Description:
     root: Path
     joints: Mapping[str, JointInfo]
     gripper: GripperGeometry
+    shapes: LinkShapes
 
     def disabled_collision_pairs(self) -> list[tuple[str, str]]:
         """Link pairs never checked for self-collision: the SRDF's (adjacent or never in contact) and,
@@ -158,6 +164,7 @@ class Description:
             "urdf_xml": self.urdf_xml,
             "joints": [asdict(j) for j in self.joints.values()],
             "gripper": self.gripper.to_json(),
+            "shapes": self.shapes.to_json(),
         }
 
     @classmethod
@@ -168,7 +175,12 @@ class Description:
             mimic = j.get("mimic")
             joints[j["name"]] = JointInfo(**{**j, "mimic": None if mimic is None else (mimic[0], float(mimic[1]))})
         return cls(
-            spec=spec, urdf_xml=d["urdf_xml"], root=root, joints=joints, gripper=GripperGeometry.from_json(d["gripper"])
+            spec=spec,
+            urdf_xml=d["urdf_xml"],
+            root=root,
+            joints=joints,
+            gripper=GripperGeometry.from_json(d["gripper"]),
+            shapes=LinkShapes.from_json(d["shapes"]),
         )
 
 
@@ -235,7 +247,25 @@ def _measured(spec: RobotSpec, root: Path, path: Path) -> Description:
     _check_names(spec, urdf)
     gripper = measure(spec, urdf)
     joints = {j.name: _joint_info(j) for j in urdf.robot.joints}
-    return Description(spec=spec, urdf_xml=_xml_text(urdf), root=root, joints=joints, gripper=gripper)
+    try:
+        shapes = measure_shapes(spec, urdf, gripper_links(spec, joints))
+    except ConfigError as exc:
+        raise ConfigError(f"robot {spec.name}: {exc}") from None
+    return Description(spec=spec, urdf_xml=_xml_text(urdf), root=root, joints=joints, gripper=gripper, shapes=shapes)
+
+
+def gripper_links(spec: RobotSpec, joints: Mapping[str, JointInfo]) -> set[str]:
+    """The gripper's links: its hand link and every link below it."""
+    children: dict[str, list[str]] = {}
+    for j in joints.values():
+        children.setdefault(j.parent, []).append(j.child)
+    out, todo = set(), [spec.hand_link]
+    while todo:
+        link = todo.pop()
+        if link not in out:
+            out.add(link)
+            todo.extend(children.get(link, []))
+    return out
 
 
 def _joint_info(j: Any) -> JointInfo:
@@ -262,6 +292,7 @@ def _composed_xml(spec: RobotSpec, path: Path) -> bytes:
     except (etree.XMLSyntaxError, OSError) as exc:
         raise ConfigError(f"robot {spec.name}: cannot parse {path.name}: {exc}") from None
     robot = tree.getroot()
+    continuous_as_revolute(robot)
     for link in robot.findall("link"):
         if link.find("inertial") is None:  # PyBullet would make it 1 kg (a frame: tool0, link_eef)
             link.extend(frame_inertial())
@@ -281,6 +312,32 @@ def _composed_xml(spec: RobotSpec, path: Path) -> bytes:
         for element in parallel_gripper.gripper_links(gripper, flange, spec.mount.xyz_m, rpy):
             robot.append(element)
     return etree.tostring(robot, xml_declaration=True, encoding="utf-8")
+
+
+def continuous_as_revolute(robot: Any) -> list[str]:
+    """Make every ``continuous`` joint of the URDF tree ``robot`` (lxml) a ``revolute`` one limited to
+    +-pi rad (:data:`CONTINUOUS_LIMIT_RAD`), in place; returns their names.
+
+    Pinocchio gives a continuous joint two coordinates (cos, sin: nq = 2, nv = 1), PyBullet one
+    angle: as a revolute joint of one full turn both read it as one angle, and IK, the planner's
+    limits and the home check treat it like any other joint. Its effort and velocity limits are kept."""
+    from lxml import etree
+
+    names = []
+    for joint in robot.findall("joint"):
+        if joint.get("type") != "continuous":
+            continue
+        joint.set("type", "revolute")
+        limit = joint.find("limit")
+        if limit is None:
+            limit = etree.SubElement(joint, "limit")
+        limit.set("lower", f"{-CONTINUOUS_LIMIT_RAD:.17g}")
+        limit.set("upper", f"{CONTINUOUS_LIMIT_RAD:.17g}")
+        for key in ("effort", "velocity"):  # URDF requires both for a revolute joint
+            if limit.get(key) is None:
+                limit.set(key, "0")
+        names.append(str(joint.get("name")))
+    return names
 
 
 def _mesh_geometries(urdf: yourdfpy.URDF):

@@ -37,6 +37,7 @@ SOURCES = (
     "description_cache.py",
     "gripper.py",
     "jaw_gripper.py",
+    "link_shapes.py",
     "parallel_gripper.py",
     "spec.py",
     "urdf_elements.py",

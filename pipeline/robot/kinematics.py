@@ -21,6 +21,7 @@ import pinocchio as pin
 
 from ..errors import ConfigError
 from ..settings import RobotSettings
+from .clearance import Clearance, Keepout
 from .description import Description
 
 HALTON_BASES = (2, 3, 5, 7, 11, 13, 17, 19, 23)
@@ -48,7 +49,13 @@ def _reduced_model(description: Description) -> pin.Model:
         q_ref[full.joints[j].idx_q : full.joints[j].idx_q + full.joints[j].nq] = 0.0
     model = pin.buildReducedModel(full, locked, q_ref)
     names = tuple(model.names[j] for j in range(1, model.njoints))
-    if names != tuple(spec.arm_joints) or model.nq != len(spec.arm_joints):
+    if names == tuple(spec.arm_joints) and model.nq != len(spec.arm_joints):
+        several = [model.names[j] for j in range(1, model.njoints) if model.joints[j].nq != 1]
+        raise ConfigError(
+            f"robot {spec.name}: joints {several} take {model.nq - len(names) + len(several)} coordinates in "
+            f"Pinocchio, not one each (a planar, spherical or free joint is no arm joint)"
+        )
+    if names != tuple(spec.arm_joints):
         raise ConfigError(f"robot {spec.name}: Pinocchio joints {names} are not the arm joints {spec.arm_joints}")
     return model
 
@@ -89,6 +96,18 @@ class Kinematics:
         self.upper = np.array(self.model.upperPositionLimit, dtype=float)
         self.home = np.clip(spec.home_rad, self.lower, self.upper)
         self.n = self.model.nq
+        self.shapes = description.shapes
+        self.revolute = np.array(
+            [not self.model.joints[j].shortname().startswith("JointModelP") for j in range(1, self.model.njoints)]
+        )
+        self.clearance: Clearance | None = None
+        self.refusal: str | None = None
+        """Why the last :meth:`reach` found no clear solution (None: it found one, or none reached)."""
+
+    def keep_clear(self, keepout: Keepout | None) -> None:
+        """From now on :meth:`reach` accepts only solutions whose arm links keep clear of the table
+        and the camera (:class:`~pipeline.robot.clearance.Clearance`); None: any solution."""
+        self.clearance = None if keepout is None else Clearance(self.model, self.shapes, keepout)
 
     # --- forward kinematics -------------------------------------------------------------------------
 
@@ -212,7 +231,47 @@ class Kinematics:
         q, dp, dr = self.ik(
             T_target, q_seed, settings.ik_tolerance_m, tol_rad, settings.ik_max_iterations, settings.ik_restarts
         )
-        return q if dp <= settings.ik_tolerance_m and dr <= tol_rad else None
+        self.refusal = None
+        if dp > settings.ik_tolerance_m or dr > tol_rad:
+            return None
+        if self.clearance is None:
+            return q
+        why = self.clearance.move_problem(q_seed, q, settings.ik_move_samples)
+        if why is None:
+            return q  # the first solution keeps clear: as without the check, to the last bit
+        return self._clear_branch(T_target, q_seed, settings, why)
+
+    def _clear_branch(
+        self, T_target: np.ndarray, q_seed: np.ndarray, settings: RobotSettings, why: str
+    ) -> np.ndarray | None:
+        """The solution nearest ``q_seed`` (joint distance, rad) among ``robot.ik_branch_starts``
+        further starts whose move from the seed keeps clear; None (and :attr:`refusal`) if none does."""
+        assert self.clearance is not None
+        tol_m, tol_rad = settings.ik_tolerance_m, math.radians(settings.ik_tolerance_deg)
+        seed = np.asarray(q_seed, dtype=float)
+        best, best_d = None, math.inf
+        for q0 in self.starts(seed, settings.ik_branch_starts):
+            q, dp, dr = self._descend(T_target, q0, tol_m, tol_rad, settings.ik_max_iterations)
+            if dp > tol_m or dr > tol_rad:
+                continue
+            q = self.nearest_turn(q, seed)
+            d = float(np.linalg.norm(q - seed))
+            if d >= best_d:
+                continue
+            refused = self.clearance.move_problem(seed, q, settings.ik_move_samples)
+            if refused is None:
+                best, best_d = q, d
+        if best is None:
+            self.refusal = why
+        return best
+
+    def nearest_turn(self, q: np.ndarray, ref: np.ndarray) -> np.ndarray:
+        """``q`` with each revolute joint turned by whole turns (2 pi) to lie nearest ``ref``, within
+        the limits: the same pose, the shortest move (a joint of +-360 deg has two angles for one pose)."""
+        turns = np.round((np.asarray(ref, dtype=float) - q) / (2.0 * math.pi))
+        moved = q + 2.0 * math.pi * turns
+        ok = self.revolute & (moved >= self.lower) & (moved <= self.upper)
+        return np.where(ok, moved, q)
 
 
 __all__ = ["Kinematics"]

@@ -35,6 +35,18 @@ class RobotSettings(Section):
     ik_damping_gain: float = Field(
         ..., ge=0.0, le=100.0, description="lambda^2 = ik_damping_min^2 + ik_damping_gain * |error|^2 (m, rad)"
     )
+    ik_branch_starts: int = Field(
+        ..., ge=1, le=256, description="an endpoint whose solution runs an arm link into the table: further starts"
+    )
+    ik_move_samples: int = Field(
+        ..., ge=1, le=100, description="... the joint move to it checked at this many points, the end included"
+    )
+    ik_table_clearance_m: float = Field(
+        ..., ge=-0.05, le=0.1, description="... arm links (not the gripper) at least this far above the table top, m"
+    )
+    ik_camera_clearance_m: float = Field(
+        ..., ge=0.0, le=1.0, description="... and every link at least this far from the camera's optical centre, m"
+    )
     settle_steps: int = Field(..., ge=1, description="max physics steps for a position-controlled move")
     settle_tolerance_rad: float = Field(
         ..., gt=0.0, le=0.1, description="a position-controlled move ends with every joint this close, rad"
