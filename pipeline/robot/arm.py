@@ -32,11 +32,10 @@ from pathlib import Path
 
 import numpy as np
 
-from ..camera import rig_camera
 from ..frames import T_from_pose
-from ..settings import RobotSettings, SceneSettings
+from ..settings import RobotSettings
 from ..sim.world import World
-from .clearance import Keepout
+from .clearance import keepout
 from .description import Description
 from .gripper import GripperGeometry, gripper_geometry
 from .kinematics import Kinematics
@@ -47,16 +46,6 @@ FINGER_GEAR_MAX_FORCE_N = 1000.0
 FINGER_GEAR_ERP = 1.0
 """Share of the fingers' position mismatch the coupling corrects each step: all of it (with none,
 the solver's early stop let a grip drift 2-5 mm apart; 0.2 still 1-2 mm)."""
-
-
-def keepout(scene: SceneSettings, settings: RobotSettings) -> Keepout:
-    """What the links of a robot in the cell of ``scene`` keep clear of (``robot.ik_*_clearance_m``)."""
-    return Keepout(
-        table_z_m=scene.table_height_m,
-        camera_position_m=tuple(float(v) for v in rig_camera(scene.camera).position_m),  # type: ignore[arg-type]
-        table_clearance_m=settings.ik_table_clearance_m,
-        camera_clearance_m=settings.ik_camera_clearance_m,
-    )
 
 
 @dataclass(frozen=True)

@@ -24,7 +24,8 @@ import numpy as np
 import pinocchio as pin
 from shapely.geometry import MultiPoint, box
 
-from ..camera import PinholeCamera
+from ..camera import PinholeCamera, rig_camera
+from ..settings import RobotSettings, SceneSettings
 from .link_shapes import ROOT, LinkShapes
 
 NEAR_PLANE_M = 1e-3
@@ -39,6 +40,17 @@ class Keepout:
     camera_position_m: tuple[float, float, float] | None
     table_clearance_m: float
     camera_clearance_m: float
+
+
+def keepout(scene: SceneSettings, settings: RobotSettings) -> Keepout:
+    """What the links of a robot in the cell of ``scene`` keep clear of (``robot.ik_*_clearance_m``)."""
+    x, y, z = (float(v) for v in rig_camera(scene.camera).position_m)
+    return Keepout(
+        table_z_m=scene.table_height_m,
+        camera_position_m=(x, y, z),
+        table_clearance_m=settings.ik_table_clearance_m,
+        camera_clearance_m=settings.ik_camera_clearance_m,
+    )
 
 
 class Clearance:
@@ -157,4 +169,4 @@ def _clipped(p_cam: np.ndarray) -> np.ndarray:
     return np.vstack([front, cut.reshape(-1, 3)])
 
 
-__all__ = ["Clearance", "Keepout", "links_in_view"]
+__all__ = ["Clearance", "Keepout", "keepout", "links_in_view"]

@@ -10,8 +10,7 @@ import pytest
 from pipeline.camera import rig_camera
 from pipeline.frames import make_T
 from pipeline.perception.locate import R_WORLD_TCP_DOWN
-from pipeline.robot.arm import keepout
-from pipeline.robot.clearance import Keepout, links_in_view
+from pipeline.robot.clearance import Keepout, keepout, links_in_view
 from pipeline.robot.description import load_robot_description
 from pipeline.robot.kinematics import Kinematics
 from pipeline.settings import load_settings
