@@ -39,7 +39,8 @@ from .. import atomic
 from ..errors import InputError
 from ..frames import make_T, rpy_matrix
 from ..settings import ObjectsSettings
-from .urdf import validate_urdf
+from .mesh_file import READABLE_SUFFIXES, mesh_scale, read_mesh
+from .urdf import shipped_limits, validate_urdf
 
 if TYPE_CHECKING:
     import trimesh
@@ -55,9 +56,6 @@ PYBULLET_DEFAULT_FRICTION = 0.5
 
 INERTIA_BUILDER_VERSION = 3
 """Part of the cache key of the copies :func:`with_mesh_inertia` writes: bump when they change."""
-
-MAX_MESH_BYTES = 64_000_000
-"""A collision mesh larger than this is not read for the checks (a 2-million-triangle STL is 100 MB)."""
 
 
 @dataclass(frozen=True)
@@ -142,7 +140,7 @@ def _origin(element: ET.Element) -> np.ndarray:
     return make_T(rpy_matrix(_vec3(element, "rpy")), _vec3(element, "xyz"))
 
 
-def _shape(geometry: ET.Element, folder: Path) -> trimesh.Trimesh | None:
+def _shape(geometry: ET.Element, folder: Path, settings: ObjectsSettings) -> trimesh.Trimesh | None:
     """The first child of a ``<geometry>`` as a closed trimesh in the geometry frame (None: unreadable)."""
     import trimesh
 
@@ -161,30 +159,24 @@ def _shape(geometry: ET.Element, folder: Path) -> trimesh.Trimesh | None:
                 return None
             path = Path(name.removeprefix("file://"))
             path = path if path.is_absolute() else folder / path
-            if not path.is_file() or path.stat().st_size > MAX_MESH_BYTES:
+            if path.suffix.lower() not in READABLE_SUFFIXES:
                 return None
-            try:
-                mesh = cast("trimesh.Trimesh", trimesh.load(path, force="mesh"))
-            except Exception:  # trimesh raises many types for unreadable files
-                return None
-            if not isinstance(mesh, trimesh.Trimesh) or len(mesh.faces) == 0:
-                return None
-            scale = [float(v) for v in g.get("scale", "1 1 1").split()]
-            mesh.apply_scale(scale if len(scale) == 3 else scale[0])
-            finite = np.isfinite(mesh.vertices).all()
-            return (mesh if mesh.is_watertight else mesh.convex_hull) if finite else None
+            mesh = read_mesh(path, mesh_scale(g), settings, "collision mesh")
+            return mesh if mesh.is_watertight else mesh.convex_hull
     return None
 
 
-def solid_of(link: ET.Element, folder: Path) -> trimesh.Trimesh | None:
-    """The link's collision geometry as one body in the link frame (None when nothing is readable)."""
+def solid_of(link: ET.Element, folder: Path, settings: ObjectsSettings) -> trimesh.Trimesh | None:
+    """The link's collision geometry as one body in the link frame (None when nothing is readable).
+
+    A mesh is read through :func:`~.mesh_file.read_mesh` (``InputError`` for a bad file or vertex)."""
     import trimesh
 
     parts = []
     for collision in link.findall("collision"):
         geometry = collision.find("geometry")
         try:
-            shape = None if geometry is None else _shape(geometry, folder)
+            shape = None if geometry is None else _shape(geometry, folder, settings)
         except (ValueError, TypeError):
             shape = None
         if shape is not None and shape.volume > 0:
@@ -195,9 +187,11 @@ def solid_of(link: ET.Element, folder: Path) -> trimesh.Trimesh | None:
     return cast("trimesh.Trimesh", trimesh.util.concatenate(parts))
 
 
-def read_physics(path: Path) -> list[LinkPhysics]:
-    """Each link with an ``<inertial>`` of the URDF at ``path`` (checked by :func:`validate_urdf`)."""
-    root = validate_urdf(path)
+def read_physics(path: Path, settings: ObjectsSettings | None = None) -> list[LinkPhysics]:
+    """Each link with an ``<inertial>`` of the URDF at ``path`` (checked by :func:`validate_urdf`
+    within ``settings``' file limits; default: the shipped ones)."""
+    settings = settings if settings is not None else shipped_limits()
+    root = validate_urdf(path, settings)
     out = []
     for link in root.findall("link"):
         inertial = link.find("inertial")
@@ -217,7 +211,7 @@ def read_physics(path: Path) -> list[LinkPhysics]:
 
         scaling = get("inertia_scaling")
         inertia = inertia * (scaling if scaling is not None and scaling > 0 else 1.0)
-        solid = solid_of(link, path.parent)
+        solid = solid_of(link, path.parent, settings)
         out.append(
             LinkPhysics(
                 link=link.get("name", "?"),
@@ -310,15 +304,17 @@ def link_flags(p: LinkPhysics, limits: ObjectsSettings) -> list[Flag]:
 
 def urdf_flags(path: Path, limits: ObjectsSettings) -> list[Flag]:
     """Every implausible property of the URDF at ``path``, link by link."""
-    return [f for p in read_physics(path) for f in link_flags(p, limits)]
+    return [f for p in read_physics(path, limits) for f in link_flags(p, limits)]
 
 
-def with_mesh_inertia(path: Path, build_root: Path) -> Path:
+def with_mesh_inertia(path: Path, build_root: Path, settings: ObjectsSettings | None = None) -> Path:
     """A copy of the URDF at ``path`` whose every link with collision geometry has the inertial of
     its uniform solid at the file's mass, about the file's centre of mass in the link's axes, under
     ``build_root/<stem>-<hash>/`` (keyed by the file's bytes and its meshes' sizes); mesh paths made
-    absolute, ``<inertia_scaling>`` dropped. The user's file is left as it is."""
-    root = validate_urdf(path)
+    absolute, ``<inertia_scaling>`` dropped. The user's file is left as it is. ``settings``: the
+    file limits (default: the shipped ones)."""
+    settings = settings if settings is not None else shipped_limits()
+    root = validate_urdf(path, settings)
     folder = path.parent.resolve()
     key = hashlib.sha256(path.read_bytes() + f"v{INERTIA_BUILDER_VERSION}".encode())
     for element in [*root.iter("mesh"), *root.iter("texture")]:
@@ -334,7 +330,7 @@ def with_mesh_inertia(path: Path, build_root: Path) -> Path:
     for link in root.findall("link"):
         inertial = link.find("inertial")
         mass = _float(inertial.find("mass")) if inertial is not None else None
-        solid = solid_of(link, folder)
+        solid = solid_of(link, folder, settings)
         if inertial is None or mass is None or mass <= 0 or solid is None or solid.volume <= 0:
             continue
         # About the file's centre of mass (a user's may be off-centre on purpose: a hammer's head),

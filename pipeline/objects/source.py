@@ -19,15 +19,17 @@ import numpy as np
 
 from .. import atomic
 from ..errors import InputError
+from ..input_files import read_bytes
 from ..resources import user_or_shipped
 from ..settings import ObjectsSettings
 from . import catalog, primitives
 from .asset import ObjectAsset
 from .cache import COLLISION_FILE, HASH_CHARS, META_FILE, VISUAL_FILE, build, install_build
 from .mesh import mass_properties, obj_text
+from .mesh_file import check_mesh_files, read_mesh
 from .plausibility import urdf_flags, with_mesh_inertia
 from .spec import BUILDER_VERSION, DEFAULT_RESTITUTION, DEFAULT_ROLLING_FRICTION, DEFAULT_SPINNING_FRICTION, load_spec
-from .urdf import Contact, urdf_text, validate_urdf
+from .urdf import Contact, shipped_limits, urdf_text, validate_urdf
 
 if TYPE_CHECKING:
     import trimesh
@@ -37,6 +39,9 @@ MESH_SUFFIXES = (".obj", ".stl")
 SPEC_SUFFIXES = (".yaml", ".yml")
 USER_BUILD_DIR = "user"
 INERTIA_BUILD_DIR = "inertia"
+MESH_CHECKS_VERSION = 1
+"""Part of a user mesh's cache key: bump when :mod:`.mesh_file` refuses more, so that no build made
+before a check was there is reused."""
 
 
 def resolve(
@@ -87,7 +92,8 @@ def looks_like_path(ref: str) -> bool:
 
 
 def user_urdf(path: Path, settings: ObjectsSettings | None = None, build_root: Path | None = None) -> ObjectAsset:
-    """A user's URDF, checked (readable XML, a link, mesh files present) and judged for plausible
+    """A user's URDF, checked (:func:`~.urdf.validate_urdf`: one tree, sane numbers, mesh files
+    present, regular and within size; :func:`~.mesh_file.check_mesh_files`: their vertices) and judged for plausible
     physics (:mod:`.plausibility`; the flags are in :attr:`ObjectAsset.physics_flags`). With
     ``objects.inertia: from_mesh`` the asset loads a copy with its collision shape's inertia at the
     file's mass (under ``<build_root>/user/inertia/``); otherwise, and without ``settings``, the file
@@ -96,13 +102,16 @@ def user_urdf(path: Path, settings: ObjectsSettings | None = None, build_root: P
     Its base link frame need not be at the centre of mass; PyBullet's base pose is the inertial
     frame, see :func:`pipeline.objects.spawn.centroid_pose`.
     """
-    validate_urdf(path)
+    root = validate_urdf(path, settings)
+    check_mesh_files(root, path, settings if settings is not None else shipped_limits())
     if settings is None:
         return ObjectAsset(name=path.stem, source="urdf", urdf_path=path.resolve())
     flags = tuple(f.line() for f in urdf_flags(path, settings))
     load = path.resolve()
     if settings.inertia == "from_mesh":
-        load = with_mesh_inertia(path, (build_root or catalog.build_dir()) / USER_BUILD_DIR / INERTIA_BUILD_DIR)
+        load = with_mesh_inertia(
+            path, (build_root or catalog.build_dir()) / USER_BUILD_DIR / INERTIA_BUILD_DIR, settings
+        )
     return ObjectAsset(
         name=path.stem,
         source="urdf",
@@ -112,18 +121,12 @@ def user_urdf(path: Path, settings: ObjectsSettings | None = None, build_root: P
     )
 
 
-def _load_mesh(path: Path, scale: float) -> trimesh.Trimesh:
-    import trimesh
-
-    try:
-        mesh = trimesh.load(path, force="mesh", process=True)
-    except Exception as exc:  # trimesh raises many types for unreadable files
-        raise InputError(f"cannot read mesh {path}: {type(exc).__name__}") from None
-    if not isinstance(mesh, trimesh.Trimesh) or len(mesh.faces) == 0:
-        raise InputError(f"mesh {path} has no triangles")
-    mesh.apply_scale(scale)
-    if not np.isfinite(mesh.vertices).all() or mesh.extents.min() <= 0:
-        raise InputError(f"mesh {path} is flat or has non-finite vertices")
+def _load_mesh(path: Path, data: bytes, settings: ObjectsSettings) -> trimesh.Trimesh:
+    """The user's mesh (``data``: its file's bytes), checked (:func:`~.mesh_file.read_mesh`) and
+    scaled by ``objects.mesh_scale``."""
+    mesh = read_mesh(path, settings.mesh_scale, settings, data=data)
+    if mesh.extents.min() <= 0:
+        raise InputError(f"mesh {path} is flat")
     return mesh
 
 
@@ -135,12 +138,10 @@ def user_mesh(path: Path, settings: ObjectsSettings, build_root: Path | None = N
     """
     import trimesh
 
-    try:
-        data = path.read_bytes()
-    except OSError as exc:
-        raise InputError(f"cannot read mesh {path}: {exc.strerror}") from None
+    data = read_bytes(path, settings.max_mesh_mb, "mesh")
     params = {
         "builder": BUILDER_VERSION,
+        "checks": MESH_CHECKS_VERSION,
         "scale": settings.mesh_scale,
         "density": settings.mesh_density_kg_m3,
         "friction": settings.mesh_lateral_friction,
@@ -156,7 +157,7 @@ def user_mesh(path: Path, settings: ObjectsSettings, build_root: Path | None = N
             return ObjectAsset.read_meta(target / META_FILE)
         except (OSError, ValueError, KeyError):
             pass
-    mesh = _load_mesh(path, settings.mesh_scale)
+    mesh = _load_mesh(path, data, settings)
     solid = mesh if mesh.is_watertight else mesh.convex_hull
     props = mass_properties(solid, settings.mesh_density_kg_m3)
     mesh.apply_translation(-props.com_m)

@@ -1,4 +1,4 @@
-"""Write a one-link URDF for a rigid object, and sanity-check a user's URDF before loading it.
+"""Write a one-link URDF for a rigid object, and check a user's URDF before loading it.
 
 The link (named :data:`LINK_NAME`) has its frame at the centre of mass (the inertial origin is the
 identity), so PyBullet's base pose of the loaded body *is* the object's centroid pose.
@@ -8,11 +8,14 @@ from __future__ import annotations
 
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass
+from functools import lru_cache
 from pathlib import Path
 
 import numpy as np
 
 from ..errors import InputError
+from ..settings import ObjectsSettings
+from ..urdf_check import UrdfLimits, check_urdf, regular_file
 
 LINK_NAME = "object"
 
@@ -121,31 +124,38 @@ def urdf_text(
     )
 
 
-def validate_urdf(path: Path) -> ET.Element:
-    """Check that ``path`` is a readable URDF whose links and mesh files exist.
+def urdf_limits(settings: ObjectsSettings) -> UrdfLimits:
+    """What an object's URDF may hold (``objects.max_urdf_mb``, ``max_length_m``, ``max_value``)."""
+    return UrdfLimits(settings.max_urdf_mb, settings.max_length_m, settings.max_value)
+
+
+@lru_cache(maxsize=1)
+def shipped_limits() -> ObjectsSettings:
+    """The shipped defaults' ``objects`` section: the limits of a caller that gives none."""
+    from ..settings import load_settings
+
+    return load_settings().objects
+
+
+def validate_urdf(path: Path, settings: ObjectsSettings | None = None) -> ET.Element:
+    """Check that ``path`` is a URDF the cell can load: a regular file within ``objects.max_urdf_mb``,
+    one tree of links with sane numbers (:func:`pipeline.urdf_check.check_urdf`), and local mesh and
+    texture files that are regular files within ``objects.max_mesh_mb`` (their contents:
+    :func:`~.mesh_file.check_mesh_files`). ``settings`` defaults to the shipped ones.
 
     Returns the parsed root. Raises ``InputError`` with one line naming the problem. ``package://``
     mesh paths are accepted as they are (PyBullet resolves them from its search path).
     """
-    if not path.is_file():
-        raise InputError(f"URDF not found: {path}")
-    try:
-        root = ET.parse(path).getroot()
-    except ET.ParseError as exc:
-        raise InputError(f"URDF {path} is not valid XML ({exc})") from None
-    except OSError as exc:
-        raise InputError(f"cannot read URDF {path}: {exc.strerror}") from None
-    if root.tag != "robot":
-        raise InputError(f"URDF {path}: root element is <{root.tag}>, expected <robot>")
-    links = root.findall("link")
-    if not links:
-        raise InputError(f"URDF {path}: no <link>")
+    limits = settings if settings is not None else shipped_limits()
+    root = check_urdf(path, urdf_limits(limits))
     for mesh in root.iter("mesh"):
         if not mesh.get("filename"):
             raise InputError(f"URDF {path}: a <mesh> has no filename")
     for element, target in local_files(root, path):
-        if element.tag == "mesh" and not target.is_file():
+        if element.tag == "mesh" and not target.exists():
             raise InputError(f"URDF {path}: mesh file not found: {element.get('filename')}")
+        if target.exists():  # a missing texture is PyBullet's to skip
+            regular_file(target, f"URDF {path}: {element.tag} file", limits.max_mesh_mb)
     return root
 
 
@@ -179,5 +189,10 @@ def rolls_freely(path: Path) -> bool:
     round_shape = any(
         g.tag in ROUND_GEOMETRIES for c in root.iter("collision") for geo in c.iter("geometry") for g in geo
     )
-    rolling = [float(e.get("value", "0") or 0) for e in root.iter("rolling_friction")]
+    rolling = []
+    for e in root.iter("rolling_friction"):
+        try:
+            rolling.append(float(e.get("value", "0") or 0))
+        except ValueError:  # not a number: refused where the file is checked (validate_urdf)
+            continue
     return round_shape and not any(v > 0 for v in rolling)

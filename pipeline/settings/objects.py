@@ -44,6 +44,21 @@ class ObjectsSettings(Section):
         ..., ge=1, le=1024, description="V-HACD: most convex hulls of a non-convex user mesh"
     )
     mesh_vhacd_resolution: int = Field(..., ge=10000, le=64000000, description="V-HACD voxel resolution")
+    max_urdf_mb: float = Field(
+        ..., gt=0.0, le=1000.0, description="a user's URDF larger than this is refused before it is read, MB"
+    )
+    max_mesh_mb: float = Field(
+        ..., gt=0.0, le=10000.0, description="a mesh (OBJ/STL, or named by a URDF) larger than this is refused, MB"
+    )
+    max_length_m: float = Field(
+        ..., gt=0.0, le=1.0e6, description="largest length in a user's URDF or mesh (after its scale), m"
+    )
+    max_value: float = Field(
+        ...,
+        gt=0.0,
+        le=1.0e12,
+        description="largest magnitude of any other number in a user's URDF (mass, inertia, ...)",
+    )
     pose: ObjectPose | None = Field(..., description="fixed pose; null: random inside view and reach")
     reach_min_m: float = Field(..., ge=0.0, description="nearest object centre to the robot base, horizontal, m")
     reach_max_m: float = Field(..., gt=0.0, description="farthest object centre from the robot base, horizontal, m")
@@ -55,7 +70,7 @@ class ObjectsSettings(Section):
         gt=0.0,
         description="generated primitives taller than this (after primitive_scale) scaled down to it; null: no cap",
     )
-    view_margin_m: float = Field(..., ge=0.0, description="gap kept between the object and the image border, m")
+    view_margin_m: float = Field(..., ge=0.0, le=1.0, description="gap kept between the object and the image border, m")
     placement_tries: int = Field(..., ge=1, description="rejection-sampling attempts before giving up")
     spawn_gap_m: float = Field(..., ge=0.0, le=0.05, description="gap left under an object put on the table, m")
     check_iou_min: float = Field(..., gt=0.0, le=1.0, description="rendered mask vs profile, intersection over union")
