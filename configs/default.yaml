@@ -50,6 +50,12 @@ objects:
   mesh_rgba: [0.3, 0.3, 0.35, 1.0]   # colour of a user mesh, each in [0, 1]
   mesh_vhacd_max_hulls: 32     # a non-convex user mesh is split by V-HACD into at most this many convex hulls ...
   mesh_vhacd_resolution: 100000   # ... at this voxel resolution
+  # A user's files are checked before PyBullet, trimesh or shapely read them (docs/objects.md,
+  # "Files the cell refuses"): regular files only, each within a size, every number finite.
+  max_urdf_mb: 10              # a URDF larger than this is refused unread (the Panda's is 0.03 MB)
+  max_mesh_mb: 256             # ... and a mesh (OBJ/STL, or one a URDF names): 2 million triangles are 100 MB
+  max_length_m: 1000           # largest length in a URDF (origins, sizes) or mesh vertex after its scale, m
+  max_value: 1.0e6             # largest magnitude of any other URDF number: mass, inertia, friction, limits
   pose: null                   # fixed centroid pose, e.g. {x_m: 0.5, y_m: 0.0, yaw_deg: 30}; null: random (seeded)
   reach_min_m: 0.30            # object centre at least this far from the robot base (horizontal)
   reach_max_m: 0.75            # ... and at most this far
