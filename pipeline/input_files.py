@@ -140,27 +140,46 @@ class FolderFiles:
     max_mb: float | None = None
     skipped: list[str] = field(default_factory=list)
 
-    def path(self, name: str) -> Path | None:
-        """The real path of ``folder/name`` (``name`` relative, may hold ``/``) when it is a regular
-        file inside the folder, else None: absent (nothing noted), or refused (noted)."""
+    def _check(self, name: str) -> tuple[Path | None, str | None]:
+        """(the real path of ``folder/name``, None) when it is a regular file inside the folder, else
+        (None, why): ``not found``, ``a link out of the folder``, ``a FIFO``, ..."""
         candidate = Path(self.folder) / name
         try:
             os.lstat(candidate)
         except OSError:
-            return None  # absent: a run that wrote no such picture
+            return None, "not found"
         try:
             real = candidate.resolve(strict=True)
             root = Path(self.folder).resolve(strict=True)
         except (OSError, RuntimeError):  # a broken link, a loop of links
-            return self._refuse(name, "a broken link")
+            return None, "a broken link"
         if not real.is_relative_to(root):
-            return self._refuse(name, "a link out of the folder")
+            return None, "a link out of the folder"
         try:
             st = os.stat(real)
         except OSError as exc:
-            return self._refuse(name, f"unreadable: {exc.strerror or exc}")
+            return None, f"unreadable: {exc.strerror or exc}"
         if not stat.S_ISREG(st.st_mode):
-            return self._refuse(name, file_kind(st.st_mode))
+            return None, file_kind(st.st_mode)
+        return real, None
+
+    def path(self, name: str) -> Path | None:
+        """The real path of ``folder/name`` (``name`` relative, may hold ``/``) when it is a regular
+        file inside the folder, else None: absent (nothing noted), or refused (noted)."""
+        real, why = self._check(name)
+        if why is not None and why != "not found":
+            self.refuse(name, why)
+        return real
+
+    def require(self, name: str, what: str) -> Path:
+        """The real path of ``folder/name``, which must be a regular file inside the folder.
+
+        Raises:
+            InputError: it is not (``<what> <folder/name>: a link out of the folder``), or absent.
+        """
+        real, why = self._check(name)
+        if real is None:
+            raise InputError(f"{what} {Path(self.folder) / name}: {why}")
         return real
 
     def size_mb(self, name: str) -> float | None:
@@ -177,13 +196,14 @@ class FolderFiles:
         try:
             return read_bytes(real, self.max_mb if limit_mb is None else limit_mb, "file")
         except InputError as exc:
-            return self._refuse(name, str(exc).rpartition(": ")[2])
+            self.refuse(name, str(exc).rpartition(": ")[2])
+            return None
 
-    def _refuse(self, name: str, why: str) -> None:
+    def refuse(self, name: str, why: str) -> None:
+        """Note ``name`` as left out for ``why`` (once)."""
         entry = f"{name} ({why})"
         if entry not in self.skipped:
             self.skipped.append(entry)
-        return None
 
     def notice(self, shown: int = 5) -> str | None:
         """One line naming the files left out (the first ``shown`` of them), or None."""

@@ -5,13 +5,18 @@ from __future__ import annotations
 
 from collections import Counter
 from collections.abc import Sequence
-from typing import Any
+from typing import Any, cast
+
+from typing_extensions import TypedDict
 
 from ..task.in_hand import DROPPED, EMPTY, TURNED
 from .clear_bench import format_clear, summarise_clear
 from .medians import median_or_none
-from .trial_report import PickTrialReport, TrialReport
+from .trial_report import PickTrialReport, TrialReport, typed_problem
 from .trials_table import reason_kind as _reason_kind
+
+SUMMARY_NAME = "summary.json"
+"""The summary's file in a bench folder."""
 
 
 def summarise(reports: Sequence[TrialReport]) -> dict[str, Any]:
@@ -69,7 +74,7 @@ def _score(report: PickTrialReport) -> dict[str, Any]:
     score = report["score"]
     if score is None:
         raise KeyError("score")
-    return score
+    return cast(dict[str, Any], score)  # its figures read as the summary takes them (a wrong type: refused)
 
 
 def _attempt_reasons(report: PickTrialReport, *starts: str) -> int:
@@ -137,6 +142,33 @@ def throughput(trials_run: int, wall_s: float, workers: int) -> dict[str, Any]:
     }
 
 
+class Throughput(TypedDict):
+    """A bench invocation's pace (:func:`throughput`)."""
+
+    trials_run: int
+    wall_s: float
+    workers: int
+    per_minute: float | None
+
+
+class CarriedOver(TypedDict, total=False):
+    """What a rebuilt page takes from an earlier ``summary.json`` (the rest it computes again)."""
+
+    trials_planned: int
+    interrupted: bool
+    throughput: Throughput
+    conditions: dict[str, Any]
+
+
+def carried_over(data: Any) -> tuple[dict[str, Any], str | None]:
+    """The :class:`CarriedOver` fields of ``data`` (an earlier ``summary.json`` read back) and None,
+    or nothing and what is wrong with their types (one line)."""
+    problem = typed_problem(data, CarriedOver)
+    if problem is not None:
+        return {}, problem
+    return {k: data[k] for k in CarriedOver.__annotations__ if k in data}, None
+
+
 def format_throughput(t: dict[str, Any], unit: str = "cycles") -> str:
     """``throughput: 52.3 cycles per minute (100 in 114.7 s, 2 workers)``."""
     if not t.get("per_minute"):
@@ -144,4 +176,14 @@ def format_throughput(t: dict[str, Any], unit: str = "cycles") -> str:
     return f"throughput: {t['per_minute']:.1f} {unit} per minute ({t['trials_run']} in {t['wall_s']:.1f} s, {t['workers']} workers)"
 
 
-__all__ = ["format_conditions", "format_summary", "format_throughput", "summarise", "throughput"]
+__all__ = [
+    "SUMMARY_NAME",
+    "CarriedOver",
+    "Throughput",
+    "carried_over",
+    "format_conditions",
+    "format_summary",
+    "format_throughput",
+    "summarise",
+    "throughput",
+]

@@ -197,25 +197,29 @@ TrialReport = PickTrialReport | ClearTrialReport
 
 
 @functools.cache
-def _adapter(kind: TrialKind, whole: bool) -> TypeAdapter[Any]:
-    """A strict pydantic adapter of a report of ``kind``: the TypedDict itself (``whole``), or the
-    same fields with none required (a run's report.json, which has no trial fields)."""
+def _adapter(typed: Any) -> TypeAdapter[Any]:
+    """A pydantic adapter of the TypedDict (or any type) ``typed``."""
     from pydantic import TypeAdapter
 
-    typed: Any = ClearTrialReport if kind == "clear" else PickTrialReport
-    if not whole:
-        typed = TypedDict(f"{typed.__name__}Fields", get_type_hints(typed), total=False)  # type: ignore[operator]
     return TypeAdapter(typed)
 
 
-def _problem(data: Any, kind: TrialKind, whole: bool) -> str | None:
-    """The first way ``data`` does not fit a report of ``kind``, in one line, or None."""
+@functools.cache
+def _none_required(typed: Any) -> Any:
+    """The TypedDict ``typed`` with the same fields and none of them required."""
+    return TypedDict(f"{typed.__name__}Fields", get_type_hints(typed), total=False)  # type: ignore[operator]
+
+
+def typed_problem(data: Any, typed: Any) -> str | None:
+    """The first way ``data`` (JSON read back) does not have the types of ``typed`` (a TypedDict
+    of this module or another), strictly (no value converted), in one line
+    (``robot: input should be a valid dictionary, got 'x'``), or None when it has them."""
     from pydantic import ValidationError
 
     if not isinstance(data, dict):
         return f"not a JSON object (a {type(data).__name__})"
     try:
-        _adapter(kind, whole).validate_python(data, strict=True)
+        _adapter(typed).validate_python(data, strict=True)
     except ValidationError as exc:
         errors = exc.errors(include_url=False)
         first = errors[0]
@@ -231,22 +235,26 @@ def _short(value: Any, n: int = 40) -> str:
     return text if len(text) <= n else text[: n - 3] + "..."
 
 
-def trial_report_problem(data: Any) -> str | None:
-    """What keeps ``data`` (a trial file read back) from being a :data:`TrialReport` of its
-    ``kind`` (``pick`` when it names none), in one line (``timings_s.setup: input should be a valid
-    number, got 'x'``), or None when it is one."""
-    kind = data.get("kind", "pick") if isinstance(data, dict) else "pick"
+def trial_report_problem(data: Any, kind: TrialKind | None = None) -> str | None:
+    """What keeps ``data`` (a trial file read back) from being a :data:`TrialReport` of ``kind``
+    (by default the one it names), in one line (``timings_s.setup: input should be a valid
+    number, got 'x'``), or None when it is one. A file written before reports carried ``kind`` and
+    ``condition`` is read as having ``kind`` and no condition."""
+    if not isinstance(data, dict):
+        return f"not a JSON object (a {type(data).__name__})"
+    kind = kind or data.get("kind")
     if kind not in ("pick", "clear"):
         return f"kind: not a trial kind, got {_short(kind)}"
-    return _problem(data, kind, whole=True)
+    typed = ClearTrialReport if kind == "clear" else PickTrialReport
+    return typed_problem({"condition": ""} | data | {"kind": kind}, typed)
 
 
 def run_report_problem(data: Any) -> str | None:
     """What keeps ``data`` (a run folder's report.json: ``pickdemo run`` or, with ``task:
     clear``, ``pickdemo clear``) from having the types of a report of its kind, in one line, or
     None. No field is required: a page shows what there is."""
-    kind: TrialKind = "clear" if isinstance(data, dict) and data.get("task") == "clear" else "pick"
-    return _problem(data, kind, whole=False)
+    clear = isinstance(data, dict) and data.get("task") == "clear"
+    return typed_problem(data, _none_required(ClearTrialReport if clear else PickTrialReport))
 
 
 __all__ = [
@@ -266,4 +274,5 @@ __all__ = [
     "WorldGrasp",
     "run_report_problem",
     "trial_report_problem",
+    "typed_problem",
 ]

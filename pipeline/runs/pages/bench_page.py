@@ -17,6 +17,10 @@ DIR``. The page (:func:`bench_page`), self-contained (:mod:`pipeline.runs.pages.
   ``report.video_embed_max_mb``, else linked beside the page;
 * every trial in one table (:mod:`pipeline.runs.trials_table`), failures marked.
 
+Only the folder's own files are embedded (:class:`~pipeline.input_files.FolderFiles`): a picture or a
+video that is a link out of the folder, a FIFO, a device or too large is left out, and the caller
+hears of it from ``files.skipped``.
+
 A clearing bench (``--task clear``) gets the same page over scenes: scenes cleared, objects cleared
 and pick success per layout, end reasons, per-pick stage times, the scenes' pick pictures.
 """
@@ -29,8 +33,10 @@ from pathlib import Path
 from typing import Any
 
 from ... import atomic
+from ...errors import InputError
+from ...input_files import FolderFiles, read_json_object
 from ...settings import ReportSettings
-from ..bench_videos import BenchVideo, load_videos
+from ..bench_videos import BenchVideo
 from ..trials_table import stage_columns, trial_rows, write_csv
 from . import html as h
 from . import plots as report_plots
@@ -182,32 +188,68 @@ def _clear_sections(items: Sequence[ClearItem]) -> list[str]:
 
 
 def bench_page(
-    items: Sequence[Item], summary: dict[str, Any], out: Path, s: ReportSettings, videos: Sequence[BenchVideo]
+    items: Sequence[Item],
+    summary: dict[str, Any],
+    out: Path,
+    s: ReportSettings,
+    videos: Sequence[BenchVideo],
+    files: FolderFiles | None = None,
 ) -> str:
-    """The bench's report.html (module notes); ``items`` in bench order, pictures in ``out/trials``."""
+    """The bench's report.html (module notes); ``items`` in bench order, pictures in ``out/trials``,
+    read through ``files`` (by default a :class:`~pipeline.input_files.FolderFiles` of ``out``
+    capped at ``report.picture_embed_max_mb``: the files it leaves out are in its ``skipped``)."""
+    files = files or FolderFiles(out, s.picture_embed_max_mb)
     clears = clear_items(items)
     clear = bool(items) and len(clears) == len(items)
     what = "scenes" if clear else "trials"
     body = [_header(items, summary, out, what)]
     if items:
         body += _clear_sections(clears) if clear else _pick_sections(pick_items(items))
-        body.append(gallery_section(items, out / "trials", s, what))
-        body.append(videos_section(videos, out, s.video_embed_max_mb))
+        body.append(gallery_section(items, files, s, what))
+        body.append(videos_section(videos, files, s.video_embed_max_mb))
         body.append(trials_section(items, clear))
     else:
         body.append(h.note("No trial has finished yet."))
     return h.document(f"pickdemo bench: {out.name}", "\n".join(p for p in body if p))
 
 
+def folder_videos(files: FolderFiles, video_dir: str, max_json_mb: float) -> list[BenchVideo]:
+    """The re-run videos of the folder (``<video_dir>/<key>.mp4``, sorted by key), each with what its
+    ``<key>.json`` record says when that is a regular file of the folder, a JSON object of at most
+    ``max_json_mb`` MB (as :func:`~pipeline.runs.bench_videos.load_videos`, through ``files``)."""
+    folder = Path(files.folder) / video_dir
+    out = []
+    for mp4 in sorted(folder.glob("*.mp4")) if folder.is_dir() else []:
+        if mp4.name.startswith("."):
+            continue
+        record = files.path(f"{video_dir}/{mp4.stem}.json")
+        try:
+            meta = {} if record is None else read_json_object(record, max_json_mb, "video record")
+        except InputError as exc:
+            files.refuse(f"{video_dir}/{mp4.stem}.json", str(exc).rpartition(": ")[2])
+            meta = {}
+        out.append(
+            BenchVideo(mp4.stem, mp4, meta.get("success"), meta.get("recorded_success"), meta.get("failure_reason"))
+        )
+    return out
+
+
 def write_bench_report(
-    out: Path, items: Sequence[Item], summary: dict[str, Any], s: ReportSettings, video_dir: str
+    out: Path,
+    items: Sequence[Item],
+    summary: dict[str, Any],
+    s: ReportSettings,
+    video_dir: str,
+    files: FolderFiles | None = None,
 ) -> tuple[Path, Path]:
-    """Write ``trials.csv`` and ``report.html`` into ``out`` (atomically); returns their paths."""
+    """Write ``trials.csv`` and ``report.html`` into ``out`` (atomically); returns their paths.
+    ``files``: as :func:`bench_page`."""
     out = Path(out)
     columns, rows = trial_rows(items)
     csv_path = write_csv(out / CSV_NAME, columns, rows)
-    page = bench_page(items, summary, out, s, load_videos(out / video_dir))
+    files = files or FolderFiles(out, s.picture_embed_max_mb)
+    page = bench_page(items, summary, out, s, folder_videos(files, video_dir, s.max_json_mb), files)
     return atomic.write_text(out / HTML_NAME, page), csv_path
 
 
-__all__ = ["bench_page", "write_bench_report"]
+__all__ = ["bench_page", "folder_videos", "write_bench_report"]

@@ -11,8 +11,9 @@ from __future__ import annotations
 import re
 import statistics
 from collections.abc import Callable, Sequence
-from pathlib import Path
+from pathlib import PurePosixPath
 
+from ...input_files import FolderFiles
 from ...settings import ReportSettings
 from ..bench_videos import BenchVideo
 from ..medians import median_or_none
@@ -22,6 +23,8 @@ from . import plots as report_plots
 from .items import I, Item, PickItem, final_rate, first_rate, group
 from .rates import Rate
 
+PICTURES_DIR = "trials"
+"""Sub-folder of a bench's trial pictures (``<key>.png`` beside ``<key>.json``)."""
 TABLE_STAGES = ("capture", "perceive", "detect", "plan", "execute", "total_wall")
 """Stage times shown in the page's trial table (``trials.csv`` has every stage)."""
 
@@ -213,17 +216,16 @@ def gallery_selection(items: Sequence[Item], failures_max: int, successes_max: i
     return failed[:failures_max] + sample, len(failed), len(ok)
 
 
-def gallery_section(items: Sequence[Item], pictures: Path, s: ReportSettings, what: str) -> str:
+def gallery_section(items: Sequence[Item], files: FolderFiles, s: ReportSettings, what: str) -> str:
+    """The trials' grasp overlays (``trials/<key>.png`` of the bench folder ``files`` reads)."""
     chosen, n_failed, n_ok = gallery_selection(items, s.gallery_failures_max, s.gallery_successes_max)
     if not chosen:
         return ""
     shown_failed = sum(not r.get("success") for _, r in chosen)
     tiles = []
     for key, r in chosen:
-        try:
-            pic = h.image((pictures / f"{key}.png").read_bytes(), f"grasp overlay of {key}")
-        except OSError:
-            pic = '<div class="note">no picture</div>'
+        png = files.read(f"{PICTURES_DIR}/{key}.png")
+        pic = '<div class="note">no picture</div>' if png is None else h.image(png, f"grasp overlay of {key}")
         outcome = "success" if r.get("success") else f"FAILED: {r.get('failure_reason')}"
         cls = "tile" if r.get("success") else "tile fail"
         tiles.append(
@@ -247,21 +249,27 @@ def _breakable(key: str) -> str:
     return h.esc(key).replace("_", "_<wbr>")
 
 
-def poster(video: Path) -> bytes | None:
-    """A video's poster (its middle frame, written beside it by the recorder), if there is one."""
-    still = video.with_name(f"{video.stem}_poster.png")
-    return still.read_bytes() if still.is_file() else None
+def poster(files: FolderFiles, video_name: str) -> bytes | None:
+    """The poster of the folder's video ``video_name`` (its middle frame, ``<stem>_poster.png``
+    written beside it by the recorder), if there is one."""
+    video = PurePosixPath(video_name)
+    return files.read(str(video.with_name(f"{video.stem}_poster.png")))
 
 
-def videos_section(videos: Sequence[BenchVideo], out: Path, max_mb: float) -> str:
+def videos_section(videos: Sequence[BenchVideo], files: FolderFiles, max_mb: float) -> str:
+    """The re-run videos (``videos/<key>.mp4`` of the bench folder ``files`` reads)."""
     if not videos:
         return ""
     parts = []
     for v in videos:
         try:
-            src, size_mb = h.video_source(v.path, max_mb, v.path.relative_to(out).as_posix())
-        except OSError:
+            name = v.path.relative_to(files.folder).as_posix()
+        except ValueError:
             continue
+        shown = h.video_source(files, name, max_mb)
+        if shown is None:
+            continue
+        src, size_mb = shown
         again = ""
         if v.success is not None:
             same = v.recorded_success is None or v.success == v.recorded_success
@@ -269,7 +277,7 @@ def videos_section(videos: Sequence[BenchVideo], out: Path, max_mb: float) -> st
             again = f"re-run: {again}" + ("" if same else " (the bench's run differed)")
         where = "embedded" if isinstance(src, bytes) else f"file {src}"
         parts.append(
-            f"<figure>{h.video(src, v.key, poster(v.path))}<figcaption>{trial_link(v.key)}: {h.esc(again)} "
+            f"<figure>{h.video(src, v.key, poster(files, name))}<figcaption>{trial_link(v.key)}: {h.esc(again)} "
             f"({size_mb:.1f} MB, {h.esc(where)})</figcaption></figure>"
         )
     return h.section(

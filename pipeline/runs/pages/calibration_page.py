@@ -6,11 +6,29 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
+from typing_extensions import TypedDict
+
 from ... import atomic
+from ...input_files import FolderFiles
 from . import html as h
 
 PAGE_NAME = "report.html"
 PICTURE = "calibration.png"
+
+
+class CalibrationFigures(TypedDict, total=False):
+    """What the page reads of a ``pickdemo calibrate`` report beside the figures themselves."""
+
+    passed: bool
+    failures: list[Any]
+    limits: dict[str, float]
+
+
+def calibration_problem(report: Any) -> str | None:
+    """What is wrong with the types of a calibrate report read back (one line), or None."""
+    from ..trial_report import typed_problem
+
+    return typed_problem(report, CalibrationFigures)
 
 
 def is_calibration(report: dict[str, Any]) -> bool:
@@ -18,7 +36,10 @@ def is_calibration(report: dict[str, Any]) -> bool:
     return "passed" in report and isinstance(report.get("limits"), dict) and "touch_max_mm" in report
 
 
-def calibration_page(folder: Path, report: dict[str, Any]) -> str:
+def calibration_page(folder: Path, report: dict[str, Any], files: FolderFiles | None = None) -> str:
+    """The calibrate folder's page; ``calibration.png`` read through ``files`` (by default a
+    :class:`~pipeline.input_files.FolderFiles` of ``folder``, no size cap)."""
+    files = files or FolderFiles(Path(folder))
     ok = bool(report.get("passed"))
     failures = report.get("failures") or []
     outcome = "PASSED" if ok else "FAILED: " + ", ".join(str(f) for f in failures)
@@ -44,21 +65,20 @@ def calibration_page(folder: Path, report: dict[str, Any]) -> str:
             anchor="figures",
         ),
     ]
-    picture = Path(folder) / PICTURE
-    if picture.is_file():
+    if (picture := files.read(PICTURE)) is not None:
         body.append(
             h.section(
                 "Picture",
-                f"<figure>{h.image(picture.read_bytes(), PICTURE)}<figcaption>{PICTURE}: the markers' deprojection and touch errors</figcaption></figure>",
+                f"<figure>{h.image(picture, PICTURE)}<figcaption>{PICTURE}: the markers' deprojection and touch errors</figcaption></figure>",
                 anchor="pictures",
             )
         )
     return h.document(f"pickdemo calibrate: {Path(folder).name}", "\n".join(body))
 
 
-def write_calibration_page(folder: Path, report: dict[str, Any]) -> Path:
+def write_calibration_page(folder: Path, report: dict[str, Any], files: FolderFiles | None = None) -> Path:
     """Atomically write the calibrate folder's ``report.html``; returns its path."""
-    return atomic.write_text(Path(folder) / PAGE_NAME, calibration_page(folder, report))
+    return atomic.write_text(Path(folder) / PAGE_NAME, calibration_page(folder, report, files))
 
 
-__all__ = ["calibration_page", "is_calibration", "write_calibration_page"]
+__all__ = ["CalibrationFigures", "calibration_page", "calibration_problem", "is_calibration", "write_calibration_page"]

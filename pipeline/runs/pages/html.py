@@ -2,7 +2,8 @@
 
 Pictures and videos are data URIs (``data:image/png;base64,...``), plots SVG data URIs, the style
 sheet is inline, and there is no script, no external font and no link out of the page. Every text
-that comes from data goes through :func:`esc` (``html.escape``).
+that comes from data goes through :func:`esc` (``html.escape``). The files embedded come from
+:class:`~pipeline.input_files.FolderFiles`: regular files inside the folder only.
 """
 
 from __future__ import annotations
@@ -10,7 +11,10 @@ from __future__ import annotations
 import base64
 import html
 from collections.abc import Iterable, Sequence
-from pathlib import Path
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from ...input_files import FolderFiles
 
 STYLE = """
 body { font-family: system-ui, -apple-system, "Segoe UI", Roboto, sans-serif; margin: 1.5em auto; max-width: 1200px;
@@ -54,15 +58,15 @@ def image(png: bytes, alt: str, mime: str = "image/png", title: str | None = Non
     return f'<img src="{data_uri(mime, png)}" alt="{esc(alt)}"{extra}>'
 
 
-MB = 1024 * 1024
-"""Bytes in a megabyte (``report.video_embed_max_mb``)."""
-
-
-def video_source(path: Path, max_mb: float, link: str) -> tuple[bytes | str, float]:
-    """What :func:`video` shows of the file at ``path``: its bytes, when at most ``max_mb`` MB, else
-    ``link`` (a path relative to the page); and its size in MB."""
-    size = path.stat().st_size
-    return (path.read_bytes() if size <= max_mb * MB else link), size / MB
+def video_source(files: FolderFiles, name: str, max_mb: float) -> tuple[bytes | str, float] | None:
+    """What :func:`video` shows of the folder's video ``name`` (a path relative to the page): its
+    bytes, when at most ``max_mb`` MB, else ``name`` itself (a link); and its size in MB. None when
+    ``files`` does not take it (absent, or not a regular file of the folder: noted there)."""
+    size_mb = files.size_mb(name)
+    if size_mb is None:
+        return None
+    data = files.read(name, limit_mb=max_mb) if size_mb <= max_mb else None
+    return (name if data is None else data), size_mb
 
 
 def video(src: bytes | str, label: str, poster: bytes | None = None) -> str:

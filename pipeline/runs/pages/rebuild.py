@@ -9,88 +9,145 @@ interrupted and its throughput. Trials are ordered as a bench runs them: by seed
 ``pickdemo run`` or ``clear``) gets its page again (:mod:`pipeline.runs.pages.run_page`), and a
 **calibrate folder** its own (:mod:`pipeline.runs.pages.calibration_page`). Nothing else in the
 folder is touched.
+
+Only the folder's own files are read (:mod:`pipeline.input_files`): regular files inside it, a JSON
+file of at most ``report.max_json_mb``, a picture of at most ``report.picture_embed_max_mb``. A
+run folder's ``report.json`` that is not one (a FIFO, a link out of the folder, too large, not JSON,
+a field of the wrong type: ``robot: "x"``) is an :class:`~pipeline.errors.InputError` naming the
+file and the problem (exit 2). In a bench folder a trial file like that is left out, and so is a
+picture or video that is not the folder's own; ``notify`` hears of each kind in one line.
 """
 
 from __future__ import annotations
 
-import json
+import os
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
 from ...errors import InputError
+from ...input_files import FolderFiles, read_json_file
 from ...settings import ReportSettings
-from ..trial_report import TrialReport
+from ..summary import SUMMARY_NAME, carried_over
+from ..trial_report import TrialReport, run_report_problem, trial_report_problem
+
+PAGE_FACTS = ("trials_planned", "interrupted", "throughput")
+"""What the page shows of an earlier ``summary.json`` (its ``conditions`` give the order only)."""
+TRIALS_DIR = "trials"
+"""The bench folder's sub-folder of trial files (``<key>.json``) and pictures (``<key>.png``)."""
 
 
-def _json(path: Path) -> Any:
+def _trial_files(out: Path, s: ReportSettings) -> tuple[list[tuple[Any, TrialReport]], list[str]]:
+    """The complete trial reports of ``out/trials`` (as :func:`~pipeline.runs.trial.load_trial`
+    takes them, after the file and type checks of this module), and ``name (why)`` of each file
+    left out."""
+    from ..trial import Trial, load_trial, trial_of
+
+    files = FolderFiles(out)
+    found: list[tuple[Trial, TrialReport]] = []
+    skipped: list[str] = []
+    for path in sorted((out / TRIALS_DIR).glob("*.json")):
+        if path.name.startswith("."):
+            continue
+        name = f"{TRIALS_DIR}/{path.name}"
+        try:
+            data = read_json_file(files.require(name, "trial file"), s.max_json_mb, "trial file")
+        except InputError as exc:
+            skipped.append(f"{path.name} ({str(exc).rpartition(': ')[2]})")
+            continue
+        trial = trial_of(data)
+        problem = None if trial is None else trial_report_problem(data, trial.kind)
+        ok = trial is not None and problem is None and trial.key == path.stem
+        report = load_trial(path, trial) if ok and trial is not None else None
+        if trial is None or report is None:
+            skipped.append(f"{path.name} ({problem or 'incomplete, or not the trial its name says'})")
+        else:
+            found.append((trial, report))
+    return found, skipped
+
+
+def _previous_summary(out: Path, files: FolderFiles, s: ReportSettings) -> tuple[dict[str, Any], str | None]:
+    """What the bench's earlier ``summary.json`` hands the page (:func:`~pipeline.runs.summary.carried_over`;
+    nothing when there is none) and what is wrong with it, in one line."""
+    if not os.path.lexists(out / SUMMARY_NAME):
+        return {}, None
     try:
-        return json.loads(path.read_text(encoding="utf-8"))
-    except (OSError, ValueError):
-        return None
+        data = read_json_file(files.require(SUMMARY_NAME, "summary"), s.max_json_mb, "summary")
+    except InputError as exc:
+        return {}, str(exc)
+    previous, problem = carried_over(data)
+    return previous, None if problem is None else f"summary {out / SUMMARY_NAME}: {problem}"
 
 
 def rebuild_bench(out: Path, s: ReportSettings, notify: Callable[[str], None] | None = None) -> dict[str, Any]:
     """Write ``out/report.html`` and ``out/trials.csv`` from ``out/trials/*.json``; returns what was
-    written (paths, trials, files skipped)."""
+    written (paths, trials, the trial files left out by name)."""
     from ..bench import VIDEO_DIR
     from ..summary import summarise
-    from ..trial import Trial, load_trial, trial_of
     from .bench_page import write_bench_report
 
-    previous = _json(out / "summary.json")
-    previous = previous if isinstance(previous, dict) else {}
+    files = FolderFiles(out, s.picture_embed_max_mb)
+    previous, problem = _previous_summary(out, files, s)
+    if problem and notify:
+        notify(f"{problem}; the page is built without it")
     order = {c: i for i, c in enumerate(previous.get("conditions") or {})}
-    found: list[tuple[Trial, TrialReport]] = []
-    skipped: list[str] = []
-    for path in sorted((out / "trials").glob("*.json")):
-        if path.name.startswith("."):
-            continue
-        data = _json(path)
-        trial = trial_of(data)
-        report = load_trial(path, trial) if trial is not None and trial.key == path.stem else None
-        if trial is None or report is None:
-            skipped.append(path.name)
-        else:
-            found.append((trial, report))
+    found, skipped = _trial_files(out, s)
     found.sort(key=lambda tr: (tr[0].seed, order.get(tr[0].condition, len(order)), tr[0].condition, tr[0].object_ref))
     if skipped and notify:
-        notify(f"left out {len(skipped)} unreadable or incomplete trial file(s): {', '.join(skipped[:5])}")
+        more = f", and {len(skipped) - 5} more" if len(skipped) > 5 else ""
+        notify(f"left out {len(skipped)} unreadable or incomplete trial file(s): {', '.join(skipped[:5])}{more}")
     items = [(t.key, r) for t, r in found]
-    summary = summarise([r for _, r in items]) | {
-        k: previous[k] for k in ("trials_planned", "interrupted", "throughput") if k in previous
+    summary = summarise([r for _, r in items]) | {k: previous[k] for k in PAGE_FACTS if k in previous}
+    html, csv = write_bench_report(out, items, summary, s, VIDEO_DIR, files)
+    if (notice := files.notice()) and notify:
+        notify(notice)
+    return {
+        "report_html": str(html),
+        "trials_csv": str(csv),
+        "trials": len(items),
+        "skipped": [entry.partition(" (")[0] for entry in skipped],
+        "files_left_out": list(files.skipped),
     }
-    html, csv = write_bench_report(out, items, summary, s, VIDEO_DIR)
-    return {"report_html": str(html), "trials_csv": str(csv), "trials": len(items), "skipped": skipped}
 
 
-def rebuild_run(folder: Path, s: ReportSettings) -> dict[str, Any]:
+def rebuild_run(folder: Path, s: ReportSettings, notify: Callable[[str], None] | None = None) -> dict[str, Any]:
     """Write ``folder/report.html`` from its ``report.json`` and pictures.
 
     Raises:
-        InputError: ``report.json`` is not a JSON object.
+        InputError: ``report.json`` is not the folder's own regular file, is too large, is not a
+            JSON object, or has a field of the wrong type (one line naming the file and the field).
     """
-    from .calibration_page import is_calibration, write_calibration_page
+    from .calibration_page import calibration_problem, is_calibration, write_calibration_page
     from .run_page import write_run_page
 
-    report = _json(folder / "report.json")
+    files = FolderFiles(folder, s.picture_embed_max_mb)
+    path = Path(folder) / "report.json"
+    report = read_json_file(files.require("report.json", "run report"), s.max_json_mb, "run report")
     if not isinstance(report, dict):
-        raise InputError(f"{folder / 'report.json'}: not a run report (unreadable or not a JSON object)")
-    if is_calibration(report):
-        return {"report_html": str(write_calibration_page(folder, report)), "kind": "calibrate"}
-    return {"report_html": str(write_run_page(folder, report, s.video_embed_max_mb))}
+        raise InputError(f"run report {path}: not a JSON object (a {type(report).__name__})")
+    calibration = is_calibration(report)
+    problem = calibration_problem(report) if calibration else run_report_problem(report)
+    if problem:
+        raise InputError(f"run report {path}: {problem}")
+    if calibration:
+        done = {"report_html": str(write_calibration_page(folder, report, files)), "kind": "calibrate"}
+    else:
+        done = {"report_html": str(write_run_page(folder, report, s.video_embed_max_mb, files))}
+    if (notice := files.notice()) and notify:
+        notify(notice)
+    return done | {"files_left_out": list(files.skipped)}
 
 
 def rebuild(folder: Path, s: ReportSettings, notify: Callable[[str], None] | None = None) -> dict[str, Any]:
     """:func:`rebuild_bench` for a bench folder, :func:`rebuild_run` for a run folder.
 
     Raises:
-        InputError: ``folder`` is neither.
+        InputError: ``folder`` is neither, or its report.json is unusable (:func:`rebuild_run`).
     """
-    if (folder / "trials").is_dir():
+    if (folder / TRIALS_DIR).is_dir():
         return rebuild_bench(folder, s, notify) | {"kind": "bench"}
-    if (folder / "report.json").is_file():
-        return {"kind": "run"} | rebuild_run(folder, s)
+    if os.path.lexists(folder / "report.json"):
+        return {"kind": "run"} | rebuild_run(folder, s, notify)
     raise InputError(f"{folder}: neither a bench folder (no trials/) nor a run folder (no report.json)")
 
 

@@ -6,6 +6,8 @@ world, the score, the limits, the wall time per stage; for a clearing run the ob
 every pick), each attempt of a retried cycle, the pictures (``camera.png``, ``binary.png``,
 ``grasp.png``, ``attempt_<k>.png``, ``trajectory.svg``; ``picks.png`` of a clearing run) and
 ``video.mp4`` when ``--video`` was given (embedded up to ``report.video_embed_max_mb``, else linked).
+Only the folder's own regular files are embedded (:class:`~pipeline.input_files.FolderFiles`): a
+picture that is a link out of the folder, a FIFO or a device is left out and noted.
 Self-contained like the bench's page (:mod:`pipeline.runs.pages.html`).
 """
 
@@ -16,6 +18,7 @@ from pathlib import Path
 from typing import Any
 
 from ... import atomic
+from ...input_files import FolderFiles
 from . import html as h
 from .bench_sections import poster
 
@@ -180,18 +183,22 @@ def _mime(name: str) -> str:
 
 
 def _picture_names(folder: Path) -> list[tuple[str, str]]:
+    """The names of the pictures the folder may hold, in page order, with their captions."""
     numbered = {int(m.group(1)): p.name for p in folder.glob("attempt_*.png") if (m := ATTEMPT.fullmatch(p.name))}
     out = []
     for name, caption in PICTURES:
         out.append((name, caption))
         if name == "grasp.png":
             out += [(numbered[k], f"attempt {k}'s detection") for k in sorted(numbered)]
-    return [(n, c) for n, c in out if (folder / n).is_file()]
+    return out
 
 
-def run_page(folder: Path, report: dict[str, Any], video_embed_max_mb: float) -> str:
-    """The run folder's page (module notes)."""
+def run_page(folder: Path, report: dict[str, Any], video_embed_max_mb: float, files: FolderFiles | None = None) -> str:
+    """The run folder's page (module notes); its pictures and video read through ``files`` (by
+    default a :class:`~pipeline.input_files.FolderFiles` of ``folder``, no size cap: the files it
+    leaves out are in its ``skipped``)."""
     folder = Path(folder)
+    files = files or FolderFiles(folder)
     clear = report.get("task") == "clear"
     ok = bool(report.get("success"))
     outcome = "SUCCESS" if ok else f"FAILED: {report.get('failure_reason')}"
@@ -203,18 +210,18 @@ def run_page(folder: Path, report: dict[str, Any], video_embed_max_mb: float) ->
     body.append(h.section("Wall time per stage", _timings(report), anchor="timings"))
     pictures = []
     for name, caption in _picture_names(folder):
-        pictures.append(
-            f"<figure>{h.image((folder / name).read_bytes(), caption, _mime(name))}<figcaption>{h.esc(name)}: {h.esc(caption)}</figcaption></figure>"
-        )
+        if (data := files.read(name)) is not None:
+            pictures.append(
+                f"<figure>{h.image(data, caption, _mime(name))}<figcaption>{h.esc(name)}: {h.esc(caption)}</figcaption></figure>"
+            )
     if pictures:
         body.append(h.section("Pictures", f'<div class="pictures">{"".join(pictures)}</div>', anchor="pictures"))
-    video = folder / VIDEO_NAME
-    if video.is_file():
-        src, size_mb = h.video_source(video, video_embed_max_mb, VIDEO_NAME)
+    if (shown := h.video_source(files, VIDEO_NAME, video_embed_max_mb)) is not None:
+        src, size_mb = shown
         body.append(
             h.section(
                 "Video",
-                f"<figure>{h.video(src, VIDEO_NAME, poster(video))}<figcaption>{VIDEO_NAME}: the side camera ({size_mb:.1f} MB)</figcaption></figure>",
+                f"<figure>{h.video(src, VIDEO_NAME, poster(files, VIDEO_NAME))}<figcaption>{VIDEO_NAME}: the side camera ({size_mb:.1f} MB)</figcaption></figure>",
                 anchor="video",
             )
         )
@@ -222,9 +229,11 @@ def run_page(folder: Path, report: dict[str, Any], video_embed_max_mb: float) ->
     return h.document(title, "\n".join(b for b in body if b))
 
 
-def write_run_page(folder: Path, report: dict[str, Any], video_embed_max_mb: float) -> Path:
-    """Atomically write the run folder's ``report.html``; returns its path."""
-    return atomic.write_text(Path(folder) / PAGE_NAME, run_page(folder, report, video_embed_max_mb))
+def write_run_page(
+    folder: Path, report: dict[str, Any], video_embed_max_mb: float, files: FolderFiles | None = None
+) -> Path:
+    """Atomically write the run folder's ``report.html``; returns its path. ``files``: as :func:`run_page`."""
+    return atomic.write_text(Path(folder) / PAGE_NAME, run_page(folder, report, video_embed_max_mb, files))
 
 
 __all__ = ["run_page", "write_run_page"]
