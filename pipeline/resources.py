@@ -15,10 +15,13 @@ This module uses the standard library only: ``setup.py`` loads it by file path a
 
 from __future__ import annotations
 
+import functools
+import importlib.metadata
 import os
+import re
 import shutil
 from importlib import resources
-from pathlib import Path
+from pathlib import Path, PurePosixPath
 
 PACKAGE = "pipeline"
 DATA_SUBDIR = "_data"
@@ -144,6 +147,108 @@ def robot_cache_root() -> Path:
 def _user_cache() -> Path:
     base = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
     return Path(base) / "pickdemo"
+
+
+# --- files inside installed distributions (robot descriptions and their meshes) -----------------------
+
+PACKAGE_URI = "package://"
+"""A ROS package URI, ``package://<package>/<path>``."""
+_DIST_REF = re.compile(r"^([A-Za-z0-9][A-Za-z0-9._-]*[A-Za-z0-9]):(?!//)(.+)$")
+"""``<distribution>:<path>``: a file inside an installed pip distribution (two characters at least
+before the colon, so a Windows drive letter is no distribution)."""
+SHARE_PREFIXES = (("cmeel.prefix", "share"), ("share",), ())
+"""Where a distribution keeps a package's folder ``<name>/``, tried in turn: a cmeel prefix's
+``share/`` (example-robot-data, Pinocchio), a data-files ``share/``, or its top level."""
+
+
+def split_installed(ref: str) -> tuple[str, str] | None:
+    """``package://<pkg>/<path>`` or ``<distribution>:<path>`` -> (name, path); None for a plain path."""
+    if ref.startswith(PACKAGE_URI):
+        name, _, rest = ref[len(PACKAGE_URI) :].partition("/")
+        return (name, rest) if name and rest else None
+    m = _DIST_REF.match(ref)
+    return (m.group(1), m.group(2)) if m else None
+
+
+def _inside(folder: Path, rest: str) -> Path | None:
+    """``folder/rest`` if it exists and does not leave ``folder`` (no ``..`` or link out of it)."""
+    if not rest or PurePosixPath(rest).is_absolute():
+        return None
+    target = folder / rest
+    try:
+        if not target.exists() or not target.resolve().is_relative_to(folder.resolve()):
+            return None
+    except (OSError, ValueError):
+        return None
+    return target
+
+
+def package_folders(name: str) -> tuple[Path, ...]:
+    """Folders of the installed distributions that a package ``name`` may map to, best first:
+
+    1. the distribution ``name`` itself: its ``cmeel.prefix/share/<name>``, ``share/<name>``,
+       ``<name>/`` (:data:`SHARE_PREFIXES`), or its importable package (``-`` read as ``_``);
+    2. a folder ``<name>/`` inside any installed distribution, those under a ``share/`` first (a
+       ROS package such as ``ur_description`` kept in another distribution's tree).
+
+    Only the environment's own metadata is read (no network); empty when nothing matches."""
+    own = _own_folders(name)
+    return own + tuple(p for p in _scanned_folders(name) if p not in own)
+
+
+@functools.lru_cache(maxsize=64)
+def _own_folders(name: str) -> tuple[Path, ...]:
+    found: list[Path] = []
+    try:
+        dist = importlib.metadata.distribution(name)
+    except (importlib.metadata.PackageNotFoundError, ValueError):
+        dist = None
+    if dist is not None:
+        found += [Path(str(dist.locate_file(PurePosixPath(*prefix, name)))) for prefix in SHARE_PREFIXES]
+    module = name.replace("-", "_")
+    if module.isidentifier():
+        try:
+            found.append(Path(str(resources.files(module))))
+        except (ModuleNotFoundError, TypeError, ValueError):
+            pass
+    return tuple(dict.fromkeys(p for p in found if p.is_dir()))
+
+
+@functools.lru_cache(maxsize=64)
+def _scanned_folders(name: str) -> tuple[Path, ...]:
+    shared: list[Path] = []
+    other: list[Path] = []
+    for dist in importlib.metadata.distributions():
+        for f in dist.files or ():
+            parts = PurePosixPath(str(f)).parts
+            if name in parts[:-1]:
+                k = parts.index(name)
+                (shared if "share" in parts[:k] else other).append(
+                    Path(str(dist.locate_file(PurePosixPath(*parts[: k + 1]))))
+                )
+    return tuple(p for p in dict.fromkeys(shared + other) if p.is_dir())
+
+
+def installed_file(ref: str) -> Path | None:
+    """The file a ``package://<pkg>/<path>`` or ``<distribution>:<path>`` reference names inside an
+    installed distribution (:func:`package_folders`), absolute; None when none holds it (or for a
+    plain path). A ``<distribution>:<path>`` is also tried from the distribution's install root."""
+    split = split_installed(ref)
+    if split is None:
+        return None
+    name, rest = split
+    for folders in (_own_folders, _scanned_folders):  # the distribution's own first: no scan when it holds the file
+        for folder in folders(name):
+            hit = _inside(folder, rest)
+            if hit is not None:
+                return hit
+    if not ref.startswith(PACKAGE_URI):
+        try:
+            root = Path(str(importlib.metadata.distribution(name).locate_file("")))
+        except (importlib.metadata.PackageNotFoundError, ValueError):
+            return None
+        return _inside(root, rest)
+    return None
 
 
 def shipped_files(source_root: Path) -> list[Path]:

@@ -41,6 +41,7 @@ SOURCES = (
     "parallel_gripper.py",
     "spec.py",
     "urdf_elements.py",
+    "../resources.py",
 )
 """The modules (of this package) whose code shapes an entry."""
 

@@ -30,7 +30,7 @@ import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
 from ..errors import ConfigError
-from ..resources import ROBOTS_DIR, locate, shipped_robots
+from ..resources import ROBOTS_DIR, locate, shipped_robots, split_installed
 from ..settings import parse_yaml, read_text_file, yaml_problem
 from . import parallel_gripper
 
@@ -47,8 +47,13 @@ class ArmSpec(_Spec):
     distribution: str | None = Field(
         None, description="pip distribution holding the URDF and meshes (absent: urdf is a file path)"
     )
-    share_dir: str | None = Field(None, description="folder inside the distribution that package://<name>/ maps to")
-    urdf: str = Field(description="URDF path: relative to share_dir, or (no distribution) to the spec's folder")
+    share_dir: str | None = Field(
+        None, description="folder inside the distribution that package://<name>/ maps to (absent: found)"
+    )
+    urdf: str = Field(
+        description="URDF: relative to share_dir; or (no distribution) package://<pkg>/<path>, "
+        "<distribution>:<path>, or a file relative to the spec's folder"
+    )
     package_dir: str | None = Field(
         None, description="a file URDF: the folder package://<name>/ maps to (default: the URDF's folder's parent)"
     )
@@ -71,8 +76,8 @@ class ArmSpec(_Spec):
         for key in ("max_velocity_rad_s", "max_acceleration_rad_s2", "max_jerk_rad_s3"):
             if min(getattr(self, key)) <= 0.0:
                 raise ValueError(f"{key}: every limit must be positive")
-        if (self.distribution is None) != (self.share_dir is None):
-            raise ValueError("distribution and share_dir: give both (a pip distribution) or neither (a file)")
+        if self.share_dir is not None and self.distribution is None:
+            raise ValueError("share_dir: only with distribution (the pip distribution it is a folder of)")
         return self
 
 
@@ -295,7 +300,8 @@ def load_spec(path: str | Path) -> RobotSpec:
     arm = raw.get("arm")
     if isinstance(arm, dict) and arm.get("distribution") is None:
         for key in ("urdf", "srdf", "package_dir"):
-            if isinstance(arm.get(key), str) and not Path(arm[key]).expanduser().is_absolute():
+            value = arm.get(key)
+            if isinstance(value, str) and not Path(value).expanduser().is_absolute() and split_installed(value) is None:
                 arm[key] = str(path.parent / Path(arm[key]).expanduser())
     try:
         return RobotSpec.model_validate(raw)
