@@ -14,6 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 import shapely
 from shapely import affinity
+from shapely.errors import GEOSException
 from shapely.geometry import Point, Polygon
 from shapely.ops import polylabel
 from shapely.validation import explain_validity
@@ -124,6 +125,11 @@ def part_geometry(part) -> Polygon:
     raise TypeError(f"unknown part {type(part).__name__}")  # pragma: no cover - the spec union is closed
 
 
+def _geos_reason(exc: Exception) -> str:
+    """One line of a shapely/GEOS error ("IllegalArgumentException: ..." -> its message)."""
+    return str(exc).partition(": ")[2].strip() or str(exc) if isinstance(exc, GEOSException) else str(exc)
+
+
 def _explain(geom) -> str:
     """shapely's reason, e.g. "Self-intersection[0.025 0.025]" -> "self-intersection at (0.025, 0.025)"."""
     reason = explain_validity(geom)
@@ -179,15 +185,20 @@ def build_profile(spec: ObjectSpec) -> Profile:
     for i, part in enumerate(spec.parts):
         try:
             geom = part_geometry(part)
-        except ValueError as exc:
-            raise InputError(f"object {spec.name}: part {i + 1} ({part.kind}): {exc}") from None
+        except (ValueError, GEOSException) as exc:
+            raise InputError(f"object {spec.name}: part {i + 1} ({part.kind}): {_geos_reason(exc)}") from None
+        if not geom.is_valid:  # e.g. an arc band crossing itself
+            raise InputError(f"object {spec.name}: part {i + 1} ({part.kind}): invalid shape: {_explain(geom)}")
         (cuts if part.op == "cut" else adds).append(geom)
     if not adds:
         raise InputError(f"object {spec.name}: profile has no 'add' part")
-    shape = shapely.union_all(adds)
-    if cuts:
-        shape = shape.difference(shapely.union_all(cuts))
-    shape = shapely.set_precision(shape, PRECISION_M)
+    try:
+        shape = shapely.union_all(adds)
+        if cuts:
+            shape = shape.difference(shapely.union_all(cuts))
+        shape = shapely.set_precision(shape, PRECISION_M)
+    except GEOSException as exc:
+        raise InputError(f"object {spec.name}: its parts cannot be combined: {_geos_reason(exc)}") from None
     if shape.is_empty or shape.area < MIN_AREA_M2:
         raise InputError(f"object {spec.name}: profile is empty (area below {MIN_AREA_M2 * 1e6:g} mm^2)")
     if shape.geom_type != "Polygon":

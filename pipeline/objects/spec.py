@@ -32,12 +32,27 @@ from pathlib import Path
 from typing import Annotated, Literal
 
 import yaml
-from pydantic import AfterValidator, BaseModel, ConfigDict, Field, ValidationError, field_validator
+from pydantic import AfterValidator, BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
 from ..errors import InputError
 from ..settings import parse_yaml, read_text_file, yaml_problem
 
-Vec2 = tuple[float, float]
+MAX_EXTENT_M = 1.0
+"""Every coordinate, radius and width of a spec within this many metres of the spec's origin: a
+hand-held object; far larger numbers only overflow the geometry (a 1e308 centre)."""
+
+MAX_ARC_SPAN_DEG = 360.0
+"""An arc turns at most once round its centre (its samples grow with the span)."""
+
+
+def _within_extent(v: float) -> float:
+    if abs(v) > MAX_EXTENT_M:
+        raise ValueError(f"must be within {MAX_EXTENT_M:g} m of the spec's origin")
+    return v
+
+
+Length = Annotated[float, AfterValidator(_within_extent)]
+Vec2 = tuple[Length, Length]
 
 
 def _positive_radii(v: Vec2) -> Vec2:
@@ -69,7 +84,9 @@ MAX_DENSITY_KG_M3 = 25000.0
 
 
 class _Model(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True)
+    """Frozen, unknown keys refused, every number finite (NaN and infinity refused)."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
 
 
 class _Part(_Model):
@@ -79,14 +96,14 @@ class _Part(_Model):
 class Disc(_Part):
     kind: Literal["disc"]
     center_m: Vec2
-    radius_m: float = Field(gt=0)
+    radius_m: Length = Field(gt=0)
 
 
 class Ring(_Part):
     kind: Literal["ring"]
     center_m: Vec2
     radii_m: Radii
-    wall_m: float = Field(gt=0)
+    wall_m: Length = Field(gt=0)
     angle_deg: float = 0.0
 
 
@@ -101,19 +118,25 @@ class Taper(_Part):
     kind: Literal["taper"]
     start_m: Vec2
     end_m: Vec2
-    start_width_m: float = Field(ge=0)
-    end_width_m: float = Field(ge=0)
+    start_width_m: Length = Field(ge=0)
+    end_width_m: Length = Field(ge=0)
     round_ends: bool = False
 
 
 class Arc(_Part):
     kind: Literal["arc"]
     center_m: Vec2
-    radius_m: float = Field(gt=0)
+    radius_m: Length = Field(gt=0)
     start_deg: float
     end_deg: float
-    start_width_m: float = Field(ge=0)
-    end_width_m: float = Field(ge=0)
+    start_width_m: Length = Field(ge=0)
+    end_width_m: Length = Field(ge=0)
+
+    @model_validator(mode="after")
+    def _span(self) -> Arc:
+        if abs(self.end_deg - self.start_deg) > MAX_ARC_SPAN_DEG:
+            raise ValueError(f"end_deg - start_deg: an arc spans at most {MAX_ARC_SPAN_DEG:g} deg")
+        return self
 
 
 class PolygonPart(_Part):
