@@ -22,6 +22,10 @@ detector:
   wh_pct: 98          # Eq. 8: noise factor (Table 1: wh)
   top_k_area: 10      # step 15: the 10 largest cuts compete on |inc|
   inclination: ellipse   # step 10 as the paper: the equal-moment ellipse; "edges": the section's two edges
+  # An image file given to detect is checked before OpenCV decodes it: a regular file within a size,
+  # its header's width x height within a pixel count (a 1.6 MB PNG can declare 40,000 x 40,000 px).
+  image_max_pixels: 50000000   # 50 Mpx (a 48 Mpx phone photo passes); decoded as float gray: 200 MB
+  image_max_mb: 100            # the file itself, MB
 
 objects:
   # What is picked, where it lies, and the thresholds of `pickdemo objects check`.

@@ -38,7 +38,7 @@ def run(args: argparse.Namespace) -> int:
 
     if str(args.image).strip():  # an empty path stays empty: its reader names the problem
         args.image = str(user_or_shipped(args.image))  # a shipped example image from anywhere
-    image = load_image(args.image)
+    image = load_image(args.image, p.image_max_pixels, p.image_max_mb)
     runs = [detect(image, p, args.impl) for _ in range(args.repeat)]
     grasp = runs[-1]
     time_s = statistics.median(r.time_s for r in runs)

@@ -39,6 +39,7 @@ import numpy as np
 
 from ..errors import ImageError
 from ..frames import WorkFrame
+from .image_file import check_image_size, read_image_bytes
 
 if TYPE_CHECKING:
     from ..settings import DetectorSettings
@@ -151,26 +152,28 @@ class Binarized:
         return 1 - self.im_hb
 
 
-def load_image(path: str | Path) -> np.ndarray:
+def load_image(path: str | Path, max_pixels: int | None = None, max_mb: float | None = None) -> np.ndarray:
     """Read an image file as gray float32 in [0, 1], shape (H, W).
 
     Colour images are converted with the ITU-R 601 luma weights (OpenCV's BGR2GRAY); an alpha
-    channel is composited over white. Raises :class:`ImageError` for a missing file, a file that
-    is not an image, or an image without pixels.
+    channel is composited over white. The file is checked before OpenCV decodes it
+    (:mod:`.image_file`): a regular file of at most ``max_mb`` MB whose header declares at most
+    ``max_pixels`` pixels (``detector.image_max_mb``, ``image_max_pixels``; None: no cap). Raises
+    :class:`ImageError` for a missing file, a file that is not an image, an image without pixels
+    or over a cap.
     """
     if not str(path).strip():
         raise ImageError("empty image path")
     p = Path(path)
-    if p.is_dir():
-        raise ImageError(f"image {p} is a folder, not a file")
-    if not p.is_file():
-        raise ImageError(f"image not found: {p}")
-    if p.stat().st_size == 0:
-        raise ImageError(f"image file is empty: {p}")
-    data = cv2.imread(str(p), cv2.IMREAD_UNCHANGED)
-    if data is None:
+    data = read_image_bytes(p, max_mb)
+    check_image_size(data, str(p), max_pixels)
+    try:
+        decoded = cv2.imdecode(np.frombuffer(data, dtype=np.uint8), cv2.IMREAD_UNCHANGED)
+    except cv2.error:
+        decoded = None
+    if decoded is None:
         raise ImageError(f"not a readable image: {p}")
-    return to_gray(data, name=str(p))
+    return to_gray(decoded, name=str(p))
 
 
 def to_gray(image: np.ndarray, name: str = "image") -> np.ndarray:

@@ -118,6 +118,12 @@ class DetectorSettings(Section):
     pg_pct: float = Field(..., gt=0.0, lt=50.0, validation_alias=AliasChoices("pg_pct", "pg"))
     wh_pct: float = Field(..., ge=0.0, le=100.0, validation_alias=AliasChoices("wh_pct", "wh"))
     top_k_area: int = Field(..., ge=1, description="step 15: how many largest-S2 cuts compete on |inc|")
+    image_max_pixels: int = Field(
+        ..., ge=1, le=2**31 - 1, description="an input image declaring more pixels is refused before decoding"
+    )
+    image_max_mb: float = Field(
+        ..., gt=0.0, le=10000.0, description="an input image file larger than this is refused, MB"
+    )
     inclination: Inclination = Field(
         ...,
         description="step 10: the paper's equal-moment ellipse, or the section's two edges",
