@@ -20,6 +20,7 @@ import cv2
 import numpy as np
 
 from .. import atomic
+from ..input_files import FolderFiles
 from ..task.clear_result import ClearResult
 from . import runlog
 from .pages.run_page import write_run_page
@@ -108,7 +109,8 @@ def write_clear(r: ClearResult, folder: Path, wall_s: float) -> dict[str, Any]:
         atomic.write_image(folder / "picks.png", sheet)
     report = build_clear_report(r, folder, wall_s)
     runlog.write_report(folder, report)
-    write_run_page(folder, report, r.settings.report.video_embed_max_mb)
+    pages = r.settings.report
+    write_run_page(folder, report, pages.video_embed_max_mb, FolderFiles(folder, pages.picture_embed_max_mb))
     return report
 
 

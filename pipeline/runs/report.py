@@ -19,6 +19,7 @@ from typing import Any
 import numpy as np
 
 from .. import atomic
+from ..input_files import FolderFiles
 from ..settings import Settings
 from ..task.cycle import Attempt, CycleResult
 from . import runlog
@@ -232,7 +233,8 @@ def write_run(r: CycleResult, folder: Path, wall_s: float) -> dict[str, Any]:
         atomic.write_text(folder / "trajectory.svg", svg)
     report = build_report(r, folder, wall_s)
     runlog.write_report(folder, report)
-    write_run_page(folder, report, r.settings.report.video_embed_max_mb)
+    pages = r.settings.report
+    write_run_page(folder, report, pages.video_embed_max_mb, FolderFiles(folder, pages.picture_embed_max_mb))
     return report
 
 
