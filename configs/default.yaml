@@ -202,6 +202,10 @@ scene:
   light_diffuse: 0.4
   light_specular: 0.0
   shadows: false                # shadows put dark pixels on the white table
+  # Every render is checked before PyBullet makes it: width x height x supersample^2 pixels (the
+  # calibration's supersample too; PyBullet segfaults at 32768 x 32768), and about 64 bytes each.
+  render_max_pixels: 16777216   # 4096 x 4096 (480 x 480 x 8^2 is 14.7 Mpx)
+  render_max_mb: 2048           # memory one render may take, MB
   camera:                       # the camera as mounted: the simulator's ground truth
     width: 480                  # image size, px: 2.2 camera px per work px (detector.work_size 220)
     height: 480

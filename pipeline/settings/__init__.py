@@ -46,6 +46,7 @@ from .sensing import (
     TableTexture,
     camera_sees_table,
     optical_axis,
+    render_problem,
 )
 from .task import (
     ASSET_SOURCES,
@@ -127,6 +128,7 @@ __all__ = [
     "default_config",
     "load_settings",
     "optical_axis",
+    "render_problem",
     "parse_yaml",
     "read_text_file",
     "shown",

@@ -12,6 +12,23 @@ from pydantic import ConfigDict, Field, model_validator
 from ..devices import COLOUR_STREAMS
 from .base import Section, Vec3
 
+RENDER_BYTES_PER_PIXEL = 64
+"""Memory one rendered pixel holds while PyBullet renders it and the frame is built, bytes: measured
+41-52 B at 1-4 Mpx (PyBullet's colour, depth and segmentation buffers and their numpy copies), plus
+the float64 colour a supersampled pixel is averaged in."""
+
+
+def render_problem(width: int, height: int, max_pixels: int, max_mb: float) -> str | None:
+    """Why a ``width`` x ``height`` px render is refused (``scene.render_max_pixels``,
+    ``render_max_mb``; PyBullet segfaults on 32768 x 32768), or None when it is not."""
+    pixels = int(width) * int(height)
+    if pixels > max_pixels:
+        return f"{width} x {height} px is {pixels:.3g} pixels to render, more than scene.render_max_pixels = {max_pixels:.3g}"
+    mb = pixels * RENDER_BYTES_PER_PIXEL / 2**20
+    if mb > max_mb:
+        return f"{width} x {height} px needs about {mb:.0f} MB to render, more than scene.render_max_mb = {max_mb:g}"
+    return None
+
 
 def optical_axis(rpy_deg: tuple[float, float, float]) -> tuple[float, float, float]:
     """The camera's z axis (OpenCV: forward) in the world for roll, pitch, yaw about fixed x, y, z
@@ -145,6 +162,10 @@ class SceneSettings(Section):
     light_diffuse: float = Field(..., ge=0.0, le=1.0, description="TinyRenderer diffuse coefficient")
     light_specular: float = Field(..., ge=0.0, le=1.0, description="TinyRenderer specular coefficient")
     shadows: bool = Field(..., description="render shadows (dark pixels on the table)")
+    render_max_pixels: int = Field(
+        ..., ge=256, le=2**28, description="a render of more pixels (width x height x supersample^2) is refused"
+    )
+    render_max_mb: float = Field(..., gt=0.0, le=65536.0, description="... and one needing more memory than this, MB")
     camera: CameraRigSettings = Field(..., description="the camera as mounted")
 
     @model_validator(mode="after")
@@ -156,7 +177,24 @@ class SceneSettings(Section):
         if math.hypot(*self.light_direction) < 1e-9:
             raise ValueError(f"light_direction = {list(self.light_direction)}: must not be the zero vector")
         self._check_camera_sees_table()
+        problem = self.render_problem(self.camera.supersample)
+        if problem is not None:
+            raise ValueError(f"camera (width x height x supersample^2): {problem}")
         return self
+
+    def rendered_size(self, supersample: int) -> tuple[int, int]:
+        """(width, height) in pixels PyBullet renders for the mounted camera at ``supersample``
+        samples per pixel side (under a device preset: its colour stream's region)."""
+        cam = self.camera
+        stream = COLOUR_STREAMS.get(cam.sensor)
+        width, height = (
+            (cam.width, cam.height) if stream is None else stream.region_px(cam.fov_deg, cam.width / cam.height)
+        )
+        return width * supersample, height * supersample
+
+    def render_problem(self, supersample: int) -> str | None:
+        """Why rendering the mounted camera at ``supersample`` is refused (:func:`render_problem`)."""
+        return render_problem(*self.rendered_size(supersample), self.render_max_pixels, self.render_max_mb)
 
     def _check_camera_sees_table(self) -> None:
         cam = self.camera

@@ -41,7 +41,7 @@ with silenced_fds():  # PyBullet prints a build banner on import
 from ..camera import PinholeCamera, RGBDFrame, rig_camera
 from ..errors import InputError
 from ..frames import T_from_pose, invert_T, make_T, pose_from_T
-from ..settings import SceneSettings
+from ..settings import SceneSettings, render_problem
 from .stereo import StereoModel, sensor_model, stereo_frame
 from .table import NONE as NO_TEXTURE
 from .table import table_mesh, texture_image
@@ -445,6 +445,13 @@ class World:
 
     # --- rendering --------------------------------------------------------------------------------
 
+    def _check_render_size(self, width: int, height: int) -> None:
+        """``InputError`` for a render PyBullet must not be asked for (``scene.render_max_pixels``,
+        ``render_max_mb``: 32768 x 32768 segfaults it), before it is asked."""
+        problem = render_problem(width, height, self.scene.render_max_pixels, self.scene.render_max_mb)
+        if problem is not None:
+            raise InputError(f"render refused: {problem}")
+
     def render(self, camera: PinholeCamera | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Render through ``camera`` (default: the mounted camera) with TinyRenderer, shadows off.
 
@@ -458,6 +465,7 @@ class World:
         cam = self.camera if camera is None else camera
         k = self.scene.camera.supersample
         fine = cam.supersampled(k) if k > 1 else cam
+        self._check_render_size(fine.width, fine.height)
         s = self.scene
         b = self.bullet
         _, _, rgba, buf, seg = b.getCameraImage(
@@ -488,6 +496,7 @@ class World:
         """(height, width, 3) uint8 RGB through OpenGL matrices (16 floats column-major each, e.g.
         :meth:`PinholeCamera.view_matrix_gl`), TinyRenderer, PyBullet's default light, no shadows,
         no supersampling: a quick picture (a video frame), not a sensor image (:meth:`render`)."""
+        self._check_render_size(width, height)
         b = self.bullet
         _, _, rgba, _, _ = b.getCameraImage(
             int(width),
