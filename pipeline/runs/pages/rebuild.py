@@ -124,11 +124,11 @@ def rebuild_run(folder: Path, s: ReportSettings, notify: Callable[[str], None] |
     path = Path(folder) / "report.json"
     report = read_json_file(files.require("report.json", "run report"), s.max_json_mb, "run report")
     if not isinstance(report, dict):
-        raise InputError(f"run report {path}: not a JSON object (a {type(report).__name__})")
+        raise InputError(f"{path}: not a run report (a JSON {type(report).__name__}, not an object)")
     calibration = is_calibration(report)
     problem = calibration_problem(report) if calibration else run_report_problem(report)
     if problem:
-        raise InputError(f"run report {path}: {problem}")
+        raise InputError(f"{path}: not a run report ({problem})")
     if calibration:
         done = {"report_html": str(write_calibration_page(folder, report, files)), "kind": "calibrate"}
     else:
