@@ -3,7 +3,8 @@
 A cell whose text starts with ``=``, ``+``, ``-``, ``@``, a tab or a carriage return is a formula
 to Excel, LibreOffice and Google Sheets (``=cmd|' /C calc'!A0`` in an object's name, say). Such a
 string gets a single quote in front (``'=cmd|...``), the OWASP recommendation for CSV injection,
-which a spreadsheet shows as text and a reader can take off again (:func:`unescape_cell`). Only
+which a spreadsheet shows as text and a reader takes off again (:func:`unescape_cell`); a string
+that already starts with a quote gets one more, so reading back gives every string exactly. Only
 strings are touched: numbers, booleans and None stay what they are, and a string that is a plain
 decimal number (``-1.5``, ``+3e-4``) is left alone too, so pandas still reads a number.
 """
@@ -23,9 +24,11 @@ _PLAIN_NUMBER = re.compile(r"[+-]?(\d+(\.\d*)?|\.\d+)([eE][+-]?\d+)?")
 
 def safe_cell(value: Any) -> Any:
     """``value`` as a CSV cell a spreadsheet shows and never runs: a string starting with one of
-    :data:`FORMULA_STARTS` (and not a plain number) gets :data:`ESCAPE` in front; anything else
-    is returned as it is."""
-    if isinstance(value, str) and value.startswith(FORMULA_STARTS) and not _PLAIN_NUMBER.fullmatch(value):
+    :data:`FORMULA_STARTS` (and not a plain number), or with :data:`ESCAPE` itself, gets
+    :data:`ESCAPE` in front; anything else is returned as it is."""
+    if not isinstance(value, str):
+        return value
+    if value.startswith(ESCAPE) or (value.startswith(FORMULA_STARTS) and not _PLAIN_NUMBER.fullmatch(value)):
         return ESCAPE + value
     return value
 
@@ -41,10 +44,8 @@ def safe_dict_row(row: Mapping[str, Any]) -> dict[str, Any]:
 
 
 def unescape_cell(text: str) -> str:
-    """A cell read back from a CSV this project wrote, as it was before :func:`safe_cell`."""
-    if text.startswith(ESCAPE) and text[1:2] and safe_cell(text[1:]) == text:
-        return text[1:]
-    return text
+    """A text cell read back from a CSV this project wrote, as it was before :func:`safe_cell`."""
+    return text.removeprefix(ESCAPE)
 
 
 __all__ = ["ESCAPE", "FORMULA_STARTS", "safe_cell", "safe_dict_row", "safe_row", "unescape_cell"]

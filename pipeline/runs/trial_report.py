@@ -231,7 +231,11 @@ def typed_problem(data: Any, typed: Any) -> str | None:
 
 
 def _short(value: Any, n: int = 40) -> str:
-    text = repr(value)
+    """``repr(value)``, cut to ``n`` characters."""
+    try:
+        text = repr(value)
+    except ValueError:  # an integer of more digits than Python prints
+        text = f"<a {type(value).__name__}>"
     return text if len(text) <= n else text[: n - 3] + "..."
 
 

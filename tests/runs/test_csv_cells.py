@@ -47,8 +47,9 @@ def test_safe_cell(value, cell):
         assert unescape_cell(cell) == value
 
 
-def test_unescape_leaves_a_quote_that_is_no_escape():
-    assert unescape_cell("'quoted") == "'quoted" and unescape_cell("'") == "'"
+def test_a_leading_quote_is_doubled_so_every_string_reads_back_exactly():
+    assert safe_cell("'quoted") == "''quoted" and unescape_cell("''quoted") == "'quoted"
+    assert safe_cell("'=1") == "''=1" and unescape_cell(safe_cell("'=1")) == "'=1"
     assert safe_row(["=1", 2, "-2"]) == ["'=1", 2, "-2"]
 
 
