@@ -327,3 +327,16 @@ def test_a_video_record_that_is_a_fifo_does_not_hang_and_the_video_stays(tmp_pat
     assert done.returncode == 0, done.stderr
     assert '<source src="data:video/mp4;base64,' in (out / "report.html").read_text()
     assert f"videos/{keys[0]}.json (a FIFO)" in done.stderr and f"videos/{keys[0]}_poster.png (a FIFO)" in done.stderr
+
+
+def test_a_copy_of_a_trial_file_counts_once_and_an_older_name_is_kept(tmp_path, capsys):
+    out, keys = _bench_folder(tmp_path, n=2)
+    (out / "trials" / "copy_of_first.json").write_text((out / "trials" / f"{keys[0]}.json").read_text())
+    older = out / "trials" / "pliers.urdf_1.json"  # a name from before the trial keys changed
+    (out / "trials" / f"{keys[1]}.json").rename(older)
+    (out / "trials" / f"{keys[1]}.png").rename(older.with_suffix(".png"))
+    assert main(["report", str(out), "--json"]) == 0
+    done = json.loads(capsys.readouterr().out)
+    assert done["trials"] == 2 and done["skipped"] == ["copy_of_first.json"]
+    page = (out / "report.html").read_text()
+    assert 'id="t-pliers.urdf_1"' in page and page.count('<img src="data:image/png') == 2

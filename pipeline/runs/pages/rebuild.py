@@ -37,33 +37,38 @@ TRIALS_DIR = "trials"
 """The bench folder's sub-folder of trial files (``<key>.json``) and pictures (``<key>.png``)."""
 
 
-def _trial_files(out: Path, s: ReportSettings) -> tuple[list[tuple[Any, TrialReport]], list[str]]:
-    """The complete trial reports of ``out/trials`` (as :func:`~pipeline.runs.trial.load_trial`
-    takes them, after the file and type checks of this module), and ``name (why)`` of each file
-    left out."""
-    from ..trial import Trial, load_trial, trial_of
+def _trial_files(out: Path, s: ReportSettings) -> tuple[list[tuple[str, Any, TrialReport]], list[str]]:
+    """The complete trial reports of ``out/trials`` as (file stem, trial, report): each file that
+    :func:`~pipeline.runs.trial.load_trial` takes as a report of the trial it names, after the file
+    and type checks of this module, one per trial (the file named by the trial's key first: a folder
+    written before trial keys changed keeps its files' names); and ``name (why)`` of each left out."""
+    from ..trial import load_trial, trial_of
 
     files = FolderFiles(out)
-    found: list[tuple[Trial, TrialReport]] = []
+    chosen: dict[str, tuple[str, Any, TrialReport]] = {}
     skipped: list[str] = []
-    for path in sorted((out / TRIALS_DIR).glob("*.json")):
+    for path in sorted((out / TRIALS_DIR).glob("*.json"), key=lambda p: p.name):
         if path.name.startswith("."):
             continue
-        name = f"{TRIALS_DIR}/{path.name}"
         try:
-            data = read_json_file(files.require(name, "trial file"), s.max_json_mb, "trial file")
+            data = read_json_file(files.require(f"{TRIALS_DIR}/{path.name}", "trial file"), s.max_json_mb, "trial file")
         except InputError as exc:
             skipped.append(f"{path.name} ({str(exc).rpartition(': ')[2]})")
             continue
         trial = trial_of(data)
-        problem = None if trial is None else trial_report_problem(data, trial.kind)
-        ok = trial is not None and problem is None and trial.key == path.stem
-        report = load_trial(path, trial) if ok and trial is not None else None
+        problem = "not a trial report" if trial is None else trial_report_problem(data, trial.kind)
+        report = load_trial(path, trial) if trial is not None and problem is None else None
         if trial is None or report is None:
-            skipped.append(f"{path.name} ({problem or 'incomplete, or not the trial its name says'})")
-        else:
-            found.append((trial, report))
-    return found, skipped
+            skipped.append(f"{path.name} ({problem or 'incomplete'})")
+            continue
+        held = chosen.get(trial.key)
+        if held is not None and (held[0] == trial.key or path.stem != trial.key):
+            skipped.append(f"{path.name} (the same trial as {held[0]}.json)")
+            continue
+        if held is not None:
+            skipped.append(f"{held[0]}.json (the same trial as {path.name})")
+        chosen[trial.key] = (path.stem, trial, report)
+    return list(chosen.values()), skipped
 
 
 def _previous_summary(out: Path, files: FolderFiles, s: ReportSettings) -> tuple[dict[str, Any], str | None]:
@@ -92,11 +97,11 @@ def rebuild_bench(out: Path, s: ReportSettings, notify: Callable[[str], None] | 
         notify(f"{problem}; the page is built without it")
     order = {c: i for i, c in enumerate(previous.get("conditions") or {})}
     found, skipped = _trial_files(out, s)
-    found.sort(key=lambda tr: (tr[0].seed, order.get(tr[0].condition, len(order)), tr[0].condition, tr[0].object_ref))
+    found.sort(key=lambda f: (f[1].seed, order.get(f[1].condition, len(order)), f[1].condition, f[1].object_ref))
     if skipped and notify:
         more = f", and {len(skipped) - 5} more" if len(skipped) > 5 else ""
         notify(f"left out {len(skipped)} unreadable or incomplete trial file(s): {', '.join(skipped[:5])}{more}")
-    items = [(t.key, r) for t, r in found]
+    items = [(stem, r) for stem, _, r in found]
     summary = summarise([r for _, r in items]) | {k: previous[k] for k in PAGE_FACTS if k in previous}
     html, csv = write_bench_report(out, items, summary, s, VIDEO_DIR, files)
     if (notice := files.notice()) and notify:
