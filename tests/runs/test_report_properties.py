@@ -34,7 +34,7 @@ json_values = st.recursive(
     | st.booleans()
     | st.integers(min_value=-(10**30), max_value=10**30)
     | st.sampled_from([10**400, -(10**400), 2**63, 2**1024])
-    | st.floats(allow_nan=False)
+    | st.floats()
     | st.text(max_size=12),
     lambda inner: st.lists(inner, max_size=4) | st.dictionaries(st.text(max_size=8), inner, max_size=4),
     max_leaves=12,
@@ -111,3 +111,23 @@ def test_any_value_in_a_trial_file_is_taken_or_left_out(tmp_path, capsys, field,
     out, err = capsys.readouterr()
     assert "Traceback" not in err
     assert json.loads(out)["trials"] in (1, 2)
+
+
+@settings(
+    max_examples=EXAMPLES // 2,
+    deadline=None,
+    suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow],
+    derandomize=True,
+)
+@given(field=st.sampled_from(CLEAR_FIELDS + ["n_objects", "layout", "end_reason"]), value=json_values)
+def test_any_value_in_a_clearing_trial_file_is_taken_or_left_out(tmp_path, capsys, field, value):
+    trials = tmp_path / "trials"
+    trials.mkdir(exist_ok=True)
+    for old in trials.iterdir():
+        old.unlink()
+    good, edited = clear(1), clear(2) | {field: value}
+    for report in (good, edited):
+        (trials / f"{trial_of(clear(report['seed'])).key}.json").write_text(json.dumps(report))
+    assert main(["report", str(tmp_path), "--json"]) == 0
+    out, err = capsys.readouterr()
+    assert "Traceback" not in err and json.loads(out)["trials"] in (1, 2)
