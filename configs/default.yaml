@@ -144,6 +144,8 @@ motion:
 task:
   detector: paper              # the grasp detector: paper (the paper's, the cell's own path), pca, antipodal, module:callable or path/to/file.py:callable (docs/detectors.md)
   detector_timeout_s: 10.0     # a seam detector taking longer fails that attempt ("detector: took more than 10 s")
+  detector_max_grasps: 1000    # a seam detector's grasps past this many (best score first) are dropped before any is located
+  trial_timeout_s: 600.0       # a bench trial still running after this is stopped from outside its worker (a detector looping in C, a signal ignored) and failed
   place_pose: {x_m: 0.45, y_m: -0.33, yaw_deg: 0.0}   # the object's footprint centroid goes to x, y (a marked spot), its grasped section along yaw_deg (null: as grasped)
   place_marker_size_m: 0.06    # side of the marked square on the table
   place_marker_rgba: [0.2, 0.6, 1.0, 1.0]   # its colour (visual only, it does not collide)

@@ -43,7 +43,8 @@ from typing import Any
 from pipeline.runs import runlog
 from pipeline.runs.bench import run_bench
 from pipeline.runs.ray_backend import RayOptions
-from pipeline.runs.trial import Trial, trials_for
+from pipeline.runs.trial import Trial
+from pipeline.runs.trial_plan import trials_for
 from pipeline.settings import load_settings
 
 LOOPBACK_ENV = "RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER"

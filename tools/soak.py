@@ -21,7 +21,7 @@ from pathlib import Path
 from pipeline.commands.common import expand_objects
 from pipeline.runs import runlog
 from pipeline.runs.bench import run_bench
-from pipeline.runs.trial import trials_for
+from pipeline.runs.trial_plan import trials_for
 from pipeline.settings import load_settings
 
 CHECKPOINTS = (100, 1000)

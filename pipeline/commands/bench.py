@@ -130,7 +130,7 @@ def run(args: argparse.Namespace) -> int:
     from ..runs.clear_bench import scene_ref
     from ..runs.conditions import parse_conditions, parse_grid
     from ..runs.summary import format_summary
-    from ..runs.trial import trials_for
+    from ..runs.trial_plan import trials_for
 
     if not 0.0 <= args.min_success <= 1.0:
         raise InputError(f"--min-success {args.min_success}: must be between 0 and 1")

@@ -49,7 +49,7 @@ def run(args: argparse.Namespace) -> int:
     from .. import atomic
     from ..runs.checkouts import PACKAGE_ROOT, Worker, worktree
     from ..runs.cycle_bench import format_table, summarise
-    from ..runs.trial import trials_for
+    from ..runs.trial_plan import trials_for
     from .common import cycle_set_from, settings_from
 
     if args.out is not None:

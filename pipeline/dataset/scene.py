@@ -44,7 +44,9 @@ RANDOM_SEED_SALT = 0x5EED
 """Mixed into a scene's seed for its random candidates (not the scene's own draws)."""
 
 
-def candidates(pick: PickCell, k: int, rng: np.random.Generator, timeout_s: float) -> list[tuple[str, Grasp]]:
+def candidates(
+    pick: PickCell, k: int, rng: np.random.Generator, timeout_s: float, max_grasps: int
+) -> list[tuple[str, Grasp]]:
     """Up to ``k`` candidate grasps of ``pick``'s capture, each with its source (module notes)."""
     result = pick.result
     assert result.frame is not None and result.scene is not None
@@ -54,7 +56,7 @@ def candidates(pick: PickCell, k: int, rng: np.random.Generator, timeout_s: floa
         out.append(("paper", paper))
     view = detector_view(result.frame, result.scene, pick.robot.gripper)
     for name, fn, taken in (("pca", baselines.pca, 1), ("antipodal", baselines.antipodal, ANTIPODAL_TAKEN)):
-        grasps, _ = run_detector(fn, view, timeout_s)
+        grasps, _ = run_detector(fn, view, timeout_s, max_grasps)
         out += [(name, g) for g in grasps[:taken]]
     out = out[:k]
     v, u = np.nonzero(view.mask)
@@ -108,7 +110,8 @@ def label_scene(data: dict, trial: Trial) -> dict[str, Any]:
         result = pick.result
         assert result.frame is not None and result.scene is not None
         files = encoded(pick)
-        found = candidates(pick, k, rng, settings.task.detector_timeout_s) if in_view else []
+        task = settings.task
+        found = candidates(pick, k, rng, task.detector_timeout_s, task.detector_max_grasps) if in_view else []
         labels = []
         fx = float(result.frame.camera.K[0, 0])
         for index, (source, g) in enumerate(found):

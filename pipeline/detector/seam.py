@@ -190,17 +190,20 @@ def detector_file(spec: str) -> Path | None:
     return Path(where).expanduser() if sep and where.endswith(".py") else None
 
 
-def checked(returned: Any, shape: tuple[int, int], max_opening_m: float) -> list[Grasp]:
-    """``returned`` as grasps, best score first (openings clipped to ``max_opening_m``).
+def checked(returned: Any, shape: tuple[int, int], max_opening_m: float, max_grasps: int) -> list[Grasp]:
+    """``returned`` as grasps, best score first (openings clipped to ``max_opening_m``), at most
+    ``max_grasps`` of them (the best; the rest are dropped before any is checked further).
 
     Raises:
-        DetectorFailure: not a sequence of 5-number rows, a value not finite, a centre outside the
-            ``shape`` (H, W) image, an opening not above 0.
+        DetectorFailure: not a sequence of 5-number rows, a value not finite (or too large for a
+            float), a centre outside the ``shape`` (H, W) image, an opening not above 0.
     """
     if returned is None:
         raise DetectorFailure("returned None (an empty list means no grasp)")
     try:
         rows = np.asarray(returned, dtype=float)
+    except OverflowError:
+        raise DetectorFailure("returned a number too large for a float") from None
     except (TypeError, ValueError) as exc:
         raise DetectorFailure(
             f"returned {type(returned).__name__}, not rows of {', '.join(ROW_FIELDS)}: {exc}"
@@ -211,6 +214,9 @@ def checked(returned: Any, shape: tuple[int, int], max_opening_m: float) -> list
         rows = rows[None, :]
     if rows.ndim != 2 or rows.shape[1] != len(ROW_FIELDS):
         raise DetectorFailure(f"returned an array of shape {rows.shape}, not rows of {', '.join(ROW_FIELDS)}")
+    if len(rows) > max_grasps:  # the best by score (a NaN score sorts last, and fails below if kept)
+        scores = np.nan_to_num(rows[:, -1], nan=-np.inf)
+        rows = rows[np.argsort(-scores, kind="stable")[:max_grasps]]
     h, w = shape
     grasps = []
     for k, (u, v, angle, opening, score) in enumerate(rows):
@@ -269,12 +275,14 @@ def _call_with_deadline(fn: Detect, args: Sequence[Any], timeout_s: float) -> An
     return box.get("value")
 
 
-def run_detector(fn: Detect, view: DetectorView, timeout_s: float) -> tuple[list[Grasp], float]:
+def run_detector(fn: Detect, view: DetectorView, timeout_s: float, max_grasps: int) -> tuple[list[Grasp], float]:
     """Call ``fn`` on ``view`` (its plain arguments unless :func:`takes_view` marked it), within
-    ``timeout_s``; returns its grasps, best first, and its wall time, seconds.
+    ``timeout_s``; returns its grasps, best first (at most ``max_grasps``), and its wall time, seconds.
 
     Raises:
-        DetectorFailure: it raised (the message names the exception), overran or returned garbage.
+        DetectorFailure: it raised (the message names the exception; ``SystemExit`` and
+            ``KeyboardInterrupt`` too: a detector's own exit ends its attempt, not the program),
+            overran or returned garbage.
     """
     args = (view,) if getattr(fn, VIEW_ATTR, False) else (view.rgb.copy(), view.depth_m.copy(), view.mask.copy())
     t0 = time.perf_counter()
@@ -282,10 +290,24 @@ def run_detector(fn: Detect, view: DetectorView, timeout_s: float) -> tuple[list
         returned = _call_with_deadline(fn, args, timeout_s)
     except DetectorFailure:
         raise
-    except Exception as exc:  # a user's detector: whatever it raises is its trial's failure
-        raise DetectorFailure(f"raised {type(exc).__name__}: {exc}") from None
+    except (Exception, SystemExit, KeyboardInterrupt) as exc:  # a user's detector: whatever it raises fails its attempt
+        raise DetectorFailure(f"raised {type(exc).__name__}: {_said(exc)}") from None
     elapsed = time.perf_counter() - t0
-    return checked(returned, view.mask.shape, view.max_opening_m), elapsed
+    return checked(returned, view.mask.shape, view.max_opening_m, max_grasps), elapsed
+
+
+def _said(exc: BaseException) -> str:
+    """An exception's message, at most :data:`MESSAGE_MAX_CHARS` long (``str()`` of an exception
+    that cannot say itself is its type's name)."""
+    try:
+        text = str(exc)
+    except Exception:
+        text = type(exc).__name__
+    return text if len(text) <= MESSAGE_MAX_CHARS else text[: MESSAGE_MAX_CHARS - 3] + "..."
+
+
+MESSAGE_MAX_CHARS = 300
+"""Longest message of a detector's exception that a failure reason repeats (a trial's reason is one line)."""
 
 
 __all__ = [

@@ -20,7 +20,7 @@ from __future__ import annotations
 
 import contextlib
 import json
-from collections.abc import Callable
+from collections.abc import Callable, Iterable, Iterator
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -30,7 +30,8 @@ from ..settings import Settings
 from . import runlog
 from .clock import RunClock
 from .summary import summarise, throughput
-from .trial import Results, Trial, failure_report, load_trial, run_trial_safely, write_trial
+from .trial import Results, Trial, failure_report, load_trial, run_trial_safely, trial_of, write_trial
+from .trial_plan import Plan, as_plan
 from .trial_report import TrialReport
 from .workers import run_in_workers, sigint_ignored
 
@@ -40,7 +41,7 @@ if TYPE_CHECKING:
 
 def run_bench(
     settings: Settings,
-    trials: list[Trial],
+    trials: Plan | list[Trial],
     out: Path,
     workers: int,
     backend: str = "local",
@@ -54,7 +55,8 @@ def run_bench(
     """Run (or finish, with ``resume``) ``trials``; returns the summary (also in ``out/summary.json``),
     then writes ``report.html`` and ``trials.csv`` (:mod:`pipeline.runs.pages.bench_page`), interrupted or not.
 
-    ``workers`` is capped at the number of trials still to run. With ``resume``, the folder's
+    Trials are taken from the plan as workers free up (a resume reads a trial's file when its turn
+    comes), so a bench of millions starts at once. With ``resume``, the folder's
     ``config.json`` must hold the same configuration (the validated settings) unless ``force``;
     trial files that are unreadable or not a report of their trial are run again. ``notify`` gets
     one-line messages (differences accepted with ``force``, trial files run again). ``videos``: after
@@ -68,6 +70,7 @@ def run_bench(
             for the finished trials (``"interrupted": true``).
     """
     out = Path(out)
+    trials = as_plan(trials)
     trial_dir = out / "trials"
     if out.exists() and any(trial_dir.glob("*.json")) and not resume:
         raise InputError(f"{out} already holds bench results: use --resume to continue it, or another --out")
@@ -82,38 +85,43 @@ def run_bench(
     except OSError as exc:
         raise InputError(f"cannot create folder {trial_dir}: {exc.strerror}") from None
     _remove_temp_files(out)
-    todo, finished = _to_run(trials, trial_dir, notify)
-    workers = max(1, min(workers, len(todo)))
+    scan = _ToRun(trials, trial_dir)
+    workers = max(1, min(workers, len(trials)))
     atomic.write_json(out / "config.json", record)
     interrupted = False
     disk_error: OSError | None = None
     ran, clock = 0, RunClock(workers)
-    try:
+
+    def tell() -> None:
         if progress:
-            progress(finished, len(trials))
-        with contextlib.closing(_execute(data, todo, workers, backend, clock, ray_options)) as results:
+            progress(scan.finished + ran, len(trials))
+
+    scan.on_skip = tell
+    try:
+        tell()
+        with contextlib.closing(_execute(data, scan, trials, workers, backend, clock, ray_options)) as results:
             for trial, report in results:
                 try:
                     write_trial(trial_dir, trial, report)
                 except OSError as exc:  # the disk filled (or went away): stop, keep what is written
                     disk_error = exc
                     break
-                finished += 1
                 ran += 1
-                if progress:
-                    progress(finished, len(trials))
+                tell()
         wall_s = clock.elapsed()
+        clock.workers = max(1, min(clock.workers, ran))  # a worker starts only for a trial to run
+        scan.tell(notify)
         if videos > 0:
             from .bench_videos import record_videos
 
-            done = {t.key: r for t in trials if (r := load_trial(trial_dir / f"{t.key}.json", t)) is not None}
-            record_videos(data, trials, done, out / VIDEO_DIR, videos, notify)
+            found = finished_trials(trials, trial_dir)
+            record_videos(data, [t for t, _ in found], {t.key: r for t, r in found}, out / VIDEO_DIR, videos, notify)
     except KeyboardInterrupt:
         interrupted = True
         wall_s = clock.elapsed()
     with sigint_ignored():  # a second Ctrl-C must not lose the summary
         atomic.remove_temporaries(trial_dir)  # a write cut off mid-way (its process killed)
-        loaded = [(t.key, r) for t in trials if (r := load_trial(trial_dir / f"{t.key}.json", t)) is not None]
+        loaded = [(t.key, r) for t, r in finished_trials(trials, trial_dir)]
         summary = summarise([r for _, r in loaded]) | {
             "out": str(out),
             "workers": clock.workers,
@@ -236,52 +244,101 @@ def _flatten(d: dict, prefix: str = "") -> dict[str, Any]:
 
 
 def _execute(
-    data: dict, todo: list[Trial], workers: int, backend: str, clock: RunClock, ray_options: RayOptions | None
+    data: dict,
+    todo: Iterable[Trial],
+    plan: Plan,
+    workers: int,
+    backend: str,
+    clock: RunClock,
+    ray_options: RayOptions | None,
 ) -> Results:
-    if not todo:
-        return
     from .pages import plots as report_plots  # the page's charts: loaded while the first trials run
 
     if backend == "ray":
         from .ray_backend import execute
 
         report_plots.load()
-        yield from execute(data, todo, workers, run_trial_safely, _dead, clock, ray_options)
+        yield from execute(data, todo, plan, workers, run_trial_safely, _dead, clock, ray_options, _timed_out)
         return
     yield from _execute_local(data, todo, workers, report_plots.load)
 
 
-def _execute_local(data: dict, todo: list[Trial], workers: int, while_waiting: Callable[[], None]) -> Results:
+def _execute_local(data: dict, todo: Iterable[Trial], workers: int, while_waiting: Callable[[], None]) -> Results:
     """``todo`` in ``workers`` forked processes (:func:`pipeline.runs.workers.run_in_workers`);
     ``while_waiting`` runs here once the first trials are out."""
     from ..task import cycle  # noqa: F401  (imported once here, shared by the forked workers)
 
-    yield from run_in_workers(data, todo, workers, run_trial_safely, _dead, while_waiting)
+    timeout_s = float(data["task"]["trial_timeout_s"])
+    yield from run_in_workers(data, todo, workers, run_trial_safely, _dead, while_waiting, timeout_s, _timed_out)
 
 
-def _to_run(trials: list[Trial], trial_dir: Path, notify: Callable[[str], None] | None) -> tuple[list[Trial], int]:
-    """The trials still to run (no complete report, or one lost with its worker) and how many are
-    done; ``notify`` hears of the files run again."""
-    finished = 0
-    todo: list[Trial] = []
-    rerun: list[str] = []
-    lost: list[str] = []
-    for t in trials:
-        path = trial_dir / f"{t.key}.json"
-        done = load_trial(path, t)
-        if done is not None and not done.get("lost"):
-            finished += 1
+class _ToRun:
+    """The trials of a plan still to run, found as they are taken: a trial with a complete report
+    in ``trial_dir`` is skipped (``finished`` counts them, ``on_skip`` hears of each); one lost with
+    its worker, or whose file is unreadable or of another trial, runs again (:meth:`tell` says so)."""
+
+    def __init__(self, plan: Plan, trial_dir: Path) -> None:
+        self.plan, self.trial_dir = plan, trial_dir
+        self.finished = 0
+        self.on_skip: Callable[[], None] | None = None
+        self.rerun: list[str] = []
+        self.lost: list[str] = []
+
+    def __iter__(self) -> Iterator[Trial]:
+        for t in self.plan:
+            path = self.trial_dir / f"{t.key}.json"
+            if not path.exists():
+                yield t
+                continue
+            done = load_trial(path, t)
+            if done is not None and not done.get("lost"):
+                self.finished += 1
+                if self.on_skip is not None:
+                    self.on_skip()
+                continue
+            (self.lost if done is not None else self.rerun).append(path.name)
+            yield t
+
+    def tell(self, notify: Callable[[str], None] | None) -> None:
+        """Say which trial files were run again (unreadable, of another trial, lost)."""
+        if self.rerun and notify:
+            notify(f"ran {len(self.rerun)} unreadable or mismatched trial file(s) again: {_shortlist(self.rerun)}")
+        if self.lost and notify:
+            notify(f"ran {len(self.lost)} trial(s) lost with their worker or node again: {_shortlist(self.lost)}")
+
+
+def finished_trials(plan: Plan, trial_dir: Path) -> list[tuple[Trial, TrialReport]]:
+    """The plan's trials that have a complete report in ``trial_dir``, in the plan's order, with
+    their reports: read from the files there (not from every trial the plan could make), each
+    checked to be of its trial (:func:`~pipeline.runs.trial.load_trial`)."""
+    found: list[tuple[int, Trial, TrialReport]] = []
+    for path in trial_dir.glob("*.json"):
+        if path.name.startswith("."):
             continue
-        todo.append(t)
-        if done is not None:
-            lost.append(path.name)
-        elif path.exists():
-            rerun.append(path.name)
-    if rerun and notify:
-        notify(f"running {len(rerun)} unreadable or mismatched trial file(s) again: {_shortlist(rerun)}")
-    if lost and notify:
-        notify(f"running {len(lost)} trial(s) lost with their worker or node again: {_shortlist(lost)}")
-    return todo, finished
+        claimed = _claimed_trial(path)
+        trial = plan.find(claimed) if claimed is not None else None
+        if trial is None or trial.key != path.stem:
+            continue
+        report = load_trial(path, trial)
+        index = plan.index_of(trial)
+        if report is not None and index is not None:
+            found.append((index, trial, report))
+    found.sort(key=lambda f: f[0])
+    return [(t, r) for _, t, r in found]
+
+
+def _claimed_trial(path: Path) -> Trial | None:
+    """The trial a trial file says it is of (its object, seed, condition, kind), or None."""
+    try:
+        return trial_of(json.loads(path.read_text(encoding="utf-8")))
+    except (OSError, ValueError):
+        return None
+
+
+def _timed_out(trial: Trial, reason: str) -> TrialReport:
+    """The report of a trial stopped from outside at ``task.trial_timeout_s``: a failure with its
+    verdict (a resume does not run it again)."""
+    return failure_report(trial, reason, 0.0)
 
 
 def _dead(trial: Trial, reason: str) -> TrialReport:

@@ -37,8 +37,8 @@ import logging
 import os
 import socket
 import tempfile
-from collections import deque
-from collections.abc import Callable, Generator, Sequence
+import time
+from collections.abc import Callable, Generator, Iterable, Sequence
 from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, TypeVar, cast
@@ -151,33 +151,50 @@ def check_reachable(address: str, source: str = "--address") -> str:
 
 
 def stream(
-    todo: Sequence[Trial],
+    todo: Iterable[Trial],
     in_flight: int,
     submit: Callable[[Trial], Any],
     wait: Callable[[list[Any]], list[Any]],
     collect: Callable[[Trial, Any], R],
     cancel: Callable[[list[Any]], None],
+    timeout_s: float | None = None,
+    timed_out: Callable[[Trial, str], R] | None = None,
+    clock: Callable[[], float] = time.monotonic,
 ) -> _Results[R]:
-    """Yield ``(trial, report)`` for every trial of ``todo`` as its task finishes, with at most
-    ``in_flight`` tasks out: ``submit(trial)`` gives a handle, ``wait(handles)`` some finished
-    ones (possibly none), ``collect(trial, handle)`` its report. Replacements are submitted before
-    results are yielded; whatever is still out when the loop ends early (Ctrl-C, the caller
-    stopping) is passed to ``cancel``."""
-    queue = deque(todo)
-    out: dict[Any, Trial] = {}
+    """Yield ``(trial, report)`` for every trial of ``todo`` (taken as room frees up) as its task
+    finishes, with at most ``in_flight`` tasks out: ``submit(trial)`` gives a handle,
+    ``wait(handles)`` some finished ones (possibly none), ``collect(trial, handle)`` its report.
+    A task out for ``timeout_s`` (by ``clock``) is cancelled and gets ``timed_out(trial, reason)``.
+    Replacements are submitted before results are yielded; whatever is still out when the loop
+    ends early (Ctrl-C, the caller stopping) is passed to ``cancel``."""
+    pending = iter(todo)
+    out: dict[Any, tuple[Trial, float]] = {}
 
     def fill() -> None:
-        while queue and len(out) < in_flight:
-            trial = queue.popleft()
-            out[submit(trial)] = trial
+        while len(out) < in_flight and (trial := next(pending, None)) is not None:
+            out[submit(trial)] = (trial, clock())
 
     try:
         fill()
         while out:
-            done = [(out.pop(h), h) for h in wait(list(out))]
+            done = [(out.pop(h)[0], h) for h in wait(list(out))]
+            late: list[tuple[Trial, Any]] = []
+            if timeout_s is not None and timed_out is not None:
+                now = clock()
+                late = [(t, h) for h, (t, sent) in out.items() if now - sent >= timeout_s]
+                for _, h in late:
+                    del out[h]
+                if late:
+                    cancel([h for _, h in late])
             fill()
             for trial, handle in done:
                 yield trial, collect(trial, handle)
+            for trial, _ in late:
+                assert timed_out is not None
+                yield (
+                    trial,
+                    timed_out(trial, f"timed out: still running after {timeout_s:g} s (its task was cancelled)"),
+                )
     finally:
         if out:
             cancel(list(out))
@@ -255,14 +272,17 @@ def warm() -> str:
 
 def execute(
     data: dict,
-    todo: list[Trial],
+    todo: Iterable[Trial],
+    plan: Sequence[Trial],
     workers: int,
     runner: Callable[[dict, Trial], R],
     dead: Callable[[Trial, str], R],
     clock: RunClock,
     options: RayOptions | None = None,
+    timed_out: Callable[[Trial, str], R] | None = None,
 ) -> _Results[R]:
-    """Run ``todo`` as Ray tasks and yield ``(trial, report)`` as each finishes.
+    """Run ``todo`` (trials of ``plan``) as Ray tasks and yield ``(trial, report)`` as each
+    finishes; one still out after ``task.trial_timeout_s`` is cancelled and gets ``timed_out``.
 
     ``workers``: the CPUs of a local Ray this starts; ``runner(data, trial)`` runs a trial on the
     worker (it must be importable there from the shipped package, or picklable by value);
@@ -276,7 +296,7 @@ def execute(
 
     options = options or RayOptions()
     with tempfile.TemporaryDirectory(prefix="pickdemo-ray-") as tmp:
-        env, shipped = runtime_env(todo, Path(tmp), data)
+        env, shipped = runtime_env(_one_seed(plan), Path(tmp), data)
         started = _connect(ray, options.address, workers, env)
         if not started:  # a Ray the caller connected: its job's runtime_env is what the workers have
             shipped = {}
@@ -287,7 +307,7 @@ def execute(
             in_flight = options.in_flight or IN_FLIGHT_PER_CPU * cpus
             task: Any = ray.remote(num_cpus=1, max_retries=MAX_RETRIES)(run_shipped)
             data_ref, shipped_ref = ray.put(data), ray.put(shipped)  # sent once, not with every task
-            warm_workers(ray, min(cpus, in_flight, len(todo)))
+            warm_workers(ray, min(cpus, in_flight, len(plan)))
             clock.restart(min(cpus, in_flight))
 
             def collect(trial: Trial, ref: Any) -> R:
@@ -306,10 +326,19 @@ def execute(
                 lambda refs: ray.wait(refs, num_returns=1, timeout=WAIT_POLL_S)[0],
                 collect,
                 lambda refs: _cancel(ray, refs),
+                float(data["task"]["trial_timeout_s"]),
+                timed_out,
             )
         finally:
             if started:
                 ray.shutdown()
+
+
+def _one_seed(plan: Sequence[Trial]) -> list[Trial]:
+    """The trials of ``plan``'s first seed: every object and condition it holds (a
+    :class:`~pipeline.runs.trial_plan.TrialPlan` interleaves them; another sequence: all of it)."""
+    per_seed = getattr(plan, "per_seed", None)
+    return list(plan[:per_seed]) if isinstance(per_seed, int) else list(plan)
 
 
 def runtime_env(todo: Sequence[Trial], dest: Path, data: dict | None = None) -> tuple[dict[str, Any], dict[str, str]]:

@@ -8,11 +8,13 @@ summary (:mod:`pipeline.runs.summary`) and the pages read the reports.
 
 from __future__ import annotations
 
+import hashlib
 import json
+import os
 import statistics
 import time
 import traceback
-from collections.abc import Generator, Iterable, Mapping, Sequence
+from collections.abc import Generator, Mapping
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, cast, get_args
@@ -20,7 +22,7 @@ from typing import Any, cast, get_args
 from .. import atomic
 from ..settings import validate_settings
 from .clear_bench import parse_scene_ref, run_clear_trial
-from .conditions import Condition, with_values
+from .conditions import with_values
 from .pages import thumbnails
 from .trial_report import ClearTrialReport, PickTrialReport, RequiredFields, TrialKind, TrialReport
 
@@ -49,28 +51,18 @@ class Trial:
 
     @property
     def key(self) -> str:
-        """``[<condition>__]<object>_<seed>``: the name of the trial's result file (the object's file
-        name for a path)."""
-        base = f"{atomic.safe_name(Path(self.object_ref).name, 'object')}_{self.seed}"
+        """``[<condition>__]<object>_<seed>``: the name of the trial's result file. ``<object>`` is a
+        registered name as it is, a path's file name and a hash of the path (two files of one name
+        in two folders are two objects)."""
+        name = atomic.safe_name(Path(self.object_ref).name, "object")
+        if Path(self.object_ref).name != self.object_ref:
+            digest = hashlib.sha1(os.path.normpath(self.object_ref).encode("utf-8", "surrogatepass")).hexdigest()
+            name = f"{name}-{digest[:8]}"
+        base = f"{name}_{self.seed}"
         return f"{atomic.safe_name(self.condition, 'condition')}__{base}" if self.condition else base
 
 
 Results = Generator[tuple[Trial, TrialReport], None, None]
-
-
-def trials_for(
-    objects: Iterable[str],
-    n: int,
-    first_seed: int = 0,
-    conditions: Sequence[Condition] = (),
-    kind: TrialKind = "pick",
-) -> list[Trial]:
-    """``n`` seeds per object (per condition, if any), interleaved so partial results cover every
-    object and condition; ``objects`` are scene references for ``kind="clear"``."""
-    objects = list(objects)
-    if not conditions:
-        return [Trial(o, first_seed + k, kind=kind) for k in range(n) for o in objects]
-    return [Trial(o, first_seed + k, c.name, c.overrides, kind) for k in range(n) for c in conditions for o in objects]
 
 
 def report_kind(report: Mapping[str, Any]) -> TrialKind:
@@ -248,7 +240,6 @@ __all__ = [
     "run_trial",
     "run_trial_safely",
     "trial_of",
-    "trials_for",
     "with_overrides",
     "write_trial",
 ]

@@ -6,13 +6,16 @@ once more. Used by :mod:`pipeline.runs.bench` (which owns what a trial is and wh
 from __future__ import annotations
 
 import contextlib
+import ctypes
 import multiprocessing as mp
 import os
 import pickle
 import signal
+import sys
+import threading
 import time
 from collections import Counter, deque
-from collections.abc import Callable, Generator
+from collections.abc import Callable, Generator, Iterable
 from multiprocessing import connection as mp_connection
 from typing import TYPE_CHECKING, Any, Generic, TypeVar, cast
 
@@ -41,59 +44,84 @@ def sigint_ignored():
 
 def run_in_workers(
     data: dict,
-    todo: list[Trial],
+    todo: Iterable[Trial],
     workers: int,
     runner: Callable[[dict, Trial], R],
     dead: Callable[[Trial, str], R],
     while_waiting: Callable[[], None] | None = None,
+    timeout_s: float | None = None,
+    timed_out: Callable[[Trial, str], R] | None = None,
 ) -> Generator[tuple[Trial, R], None, None]:
-    """Run ``todo`` in ``workers`` forked processes, each holding one trial at a time:
-    ``runner(data, trial)`` in the worker gives the trial's report, ``dead(trial, reason)`` the
-    report of a trial without one (its worker died twice, or its report could not be sent).
-    ``while_waiting()`` runs once in this process as soon as the first trials are out: work that
-    the caller needs later overlaps them (in this thread: a fork never meets a half-done import).
+    """Run ``todo`` (taken one at a time, as workers free up) in ``workers`` forked processes, each
+    holding one trial at a time: ``runner(data, trial)`` in the worker gives the trial's report,
+    ``dead(trial, reason)`` the report of a trial without one (its worker died twice, or its report
+    could not be sent). ``while_waiting()`` runs once in this process as soon as the first trials
+    are out: work that the caller needs later overlaps them (in this thread: a fork never meets a
+    half-done import).
 
     A worker that dies (SIGKILL, the OOM killer, a crash in C) is replaced and its trial runs once
-    more; a trial that kills its worker twice gets a failed report. On Ctrl-C or when the caller
-    stops iterating, the workers are terminated (SIGTERM, then SIGKILL after a second).
+    more; a trial that kills its worker twice gets a failed report. A trial still running
+    ``timeout_s`` after it was sent is stopped from here (its worker killed, whatever it is doing:
+    a loop in C, a signal ignored) and gets ``timed_out(trial, reason)``. On Ctrl-C or when the
+    caller stops iterating, the workers are terminated (SIGTERM, then SIGKILL after a second); a
+    worker whose parent dies, by any signal, dies with it (:func:`_die_with_parent`).
     """
     ctx = mp.get_context("fork")
-    queue = deque(todo)
+    pending = iter(todo)
+    again: deque[Trial] = deque()  # trials whose worker died once: they run before new ones
     deaths: Counter[str] = Counter()
     idle: list[_Worker[R]] = []
-    busy: dict[_Worker[R], Trial] = {}
+    busy: dict[_Worker[R], tuple[Trial, float]] = {}
+    parent = os.getpid()
+
+    def next_trial() -> Trial | None:
+        return again.popleft() if again else next(pending, None)
+
     try:
-        while queue or busy:
-            while queue and len(busy) < workers:
-                trial = queue.popleft()
-                worker = idle.pop() if idle else _Worker(ctx, data, runner, dead)
+        while True:
+            while len(busy) < workers and (trial := next_trial()) is not None:
+                worker = idle.pop() if idle else _Worker(ctx, data, runner, dead, parent)
                 try:
                     worker.conn.send(trial)
                 except OSError:  # it died while idle: a new one takes the trial
                     worker.stop()
-                    worker = _Worker(ctx, data, runner, dead)
+                    worker = _Worker(ctx, data, runner, dead, parent)
                     worker.conn.send(trial)
-                busy[worker] = trial
+                busy[worker] = (trial, time.monotonic())
+            if not busy:
+                return
             if while_waiting is not None:
                 while_waiting()
                 while_waiting = None
-            ready = set(mp_connection.wait([w.conn for w in busy] + [w.process.sentinel for w in busy]))
-            for worker in [w for w in busy if w.conn in ready or w.process.sentinel in ready]:
-                trial = busy.pop(worker)
-                report = worker.receive()
-                if report is not None:
-                    idle.append(worker)
-                    yield trial, report
-                    continue
-                cause = worker.stop()
-                deaths[trial.key] += 1
-                if deaths[trial.key] >= 2:
-                    yield trial, dead(trial, f"worker died twice: {cause}")
-                else:
-                    queue.appendleft(trial)
+            wait_s = None
+            if timeout_s is not None:
+                first = min(sent for _, sent in busy.values())
+                wait_s = max(0.0, first + timeout_s - time.monotonic())
+            ready = set(mp_connection.wait([w.conn for w in busy] + [w.process.sentinel for w in busy], wait_s))
+            now = time.monotonic()
+            for worker in list(busy):
+                trial, sent = busy[worker]
+                if worker.conn in ready or worker.process.sentinel in ready:
+                    del busy[worker]
+                    report = worker.receive()
+                    if report is not None:
+                        idle.append(worker)
+                        yield trial, report
+                        continue
+                    cause = worker.stop()
+                    deaths[trial.key] += 1
+                    if deaths[trial.key] >= 2:
+                        yield trial, dead(trial, f"worker died twice: {cause}")
+                    else:
+                        again.append(trial)
+                elif timeout_s is not None and now - sent >= timeout_s:
+                    del busy[worker]
+                    worker.stop()
+                    reason = f"timed out: still running after {timeout_s:g} s (its worker was stopped)"
+                    yield trial, (timed_out or dead)(trial, reason)
     finally:
         with sigint_ignored():
-            _stop_all(list(busy), idle)
+            _stop_all([w for w in busy], idle)
 
 
 def _stop_all(busy: list[_Worker[Any]], idle: list[_Worker[Any]]) -> None:
@@ -112,9 +140,11 @@ def _stop_all(busy: list[_Worker[Any]], idle: list[_Worker[Any]]) -> None:
 class _Worker(Generic[R]):
     """A forked process that runs the trials it is sent, one at a time, and sends back their reports."""
 
-    def __init__(self, ctx: Any, data: dict, runner: Callable, dead: Callable) -> None:
+    def __init__(self, ctx: Any, data: dict, runner: Callable, dead: Callable, parent: int) -> None:
         self.conn, child = ctx.Pipe()
-        self.process = ctx.Process(target=_worker_main, args=(child, data, runner, dead), daemon=True)
+        self.process = ctx.Process(
+            target=_worker_main, args=(child, self.conn, data, runner, dead, parent), daemon=True
+        )
         try:
             with ctrl_c_deferred():  # a Ctrl-C inside the fork's at-fork hooks would be lost
                 self.process.start()
@@ -151,7 +181,9 @@ class _Worker(Generic[R]):
         return "ended without a report" if code is None else f"exit code {code}"
 
 
-def _worker_main(conn: Any, data: dict, runner: Callable, dead: Callable) -> None:
+def _worker_main(conn: Any, parent_end: Any, data: dict, runner: Callable, dead: Callable, parent: int) -> None:
+    _die_with_parent(parent)
+    parent_end.close()  # the parent's end of this pipe: a parent gone then reads as EOF here
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is the main process's business
     signal.signal(signal.SIGTERM, _exit_on_sigterm)  # unwind, so temporary files are removed
     while True:
@@ -168,6 +200,33 @@ def _worker_main(conn: Any, data: dict, runner: Callable, dead: Callable) -> Non
             return
         except Exception as exc:  # an unpicklable report
             conn.send(dead(trial, f"error: the report could not be sent: {type(exc).__name__}: {exc}"))
+
+
+PR_SET_PDEATHSIG = 1
+"""Linux prctl(2) option: the signal this process gets when the thread that forked it ends."""
+
+
+def _die_with_parent(parent: int) -> None:
+    """Have the kernel send this worker SIGKILL when its parent ends (Linux ``PR_SET_PDEATHSIG``),
+    however it ends (SIGKILL included, where no handler of the parent runs); elsewhere, a thread
+    that looks each second. A parent gone before this call: exit now."""
+    armed = False
+    if sys.platform.startswith("linux"):
+        try:
+            libc = ctypes.CDLL(None, use_errno=True)
+            armed = libc.prctl(PR_SET_PDEATHSIG, signal.SIGKILL, 0, 0, 0) == 0
+        except (OSError, AttributeError):
+            armed = False
+    if not armed:
+        threading.Thread(target=_watch_parent, args=(parent,), daemon=True, name="pickdemo-parent").start()
+    if os.getppid() != parent:
+        os._exit(1)
+
+
+def _watch_parent(parent: int) -> None:
+    while os.getppid() == parent:
+        time.sleep(1.0)
+    os._exit(1)
 
 
 def _exit_on_sigterm(signum: int, frame: Any) -> None:

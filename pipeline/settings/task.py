@@ -34,6 +34,12 @@ class TaskSettings(Section):
     detector_timeout_s: float = Field(
         ..., gt=0.0, le=600.0, description="a seam detector taking longer than this fails its attempt, s"
     )
+    detector_max_grasps: int = Field(
+        ..., ge=1, le=100000, description="a seam detector's grasps kept (best score first) before locating"
+    )
+    trial_timeout_s: float = Field(
+        ..., gt=0.0, le=86400.0, description="a bench trial running longer is stopped from outside and failed, s"
+    )
     place_marker_size_m: float = Field(..., gt=0.0, le=0.5, description="side of the marked spot drawn on the table")
     place_marker_rgba: Rgba = Field(..., description="colour of the marked spot, each 0-1")
     place_marker_thickness_m: float = Field(..., gt=0.0, le=0.01, description="thickness of the marked spot, m")

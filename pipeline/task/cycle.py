@@ -155,6 +155,7 @@ def _attempt(
                     result.scene,
                     robot.gripper,
                     settings.task.detector_timeout_s,
+                    settings.task.detector_max_grasps,
                 )
             with timed(t, "locate"):
                 picked = seam_pick(

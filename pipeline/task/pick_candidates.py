@@ -122,7 +122,13 @@ def seam_candidates(
     the failure as its error (a failed pick)."""
     with timed(t, "detect"):
         detection = seam_detect(
-            seam, settings.task.detector, frame, scene, robot.gripper, settings.task.detector_timeout_s
+            seam,
+            settings.task.detector,
+            frame,
+            scene,
+            robot.gripper,
+            settings.task.detector_timeout_s,
+            settings.task.detector_max_grasps,
         )
     px_per_m = 1.0 / frame.camera.metres_per_pixel(float(frame.camera.T_world_cam[2, 3]) - scene.table_z)
 

@@ -104,14 +104,20 @@ def detector_view(frame: RGBDFrame, scene: SceneMask, gripper: GripperGeometry) 
 
 
 def seam_detect(
-    fn: Detect, name: str, frame: RGBDFrame, scene: SceneMask, gripper: GripperGeometry, timeout_s: float
+    fn: Detect,
+    name: str,
+    frame: RGBDFrame,
+    scene: SceneMask,
+    gripper: GripperGeometry,
+    timeout_s: float,
+    max_grasps: int,
 ) -> SeamDetection:
-    """Run the seam detector ``fn`` (spec ``name``) on a capture: its grasps best first, or why it
-    gave none (its ``failure``)."""
+    """Run the seam detector ``fn`` (spec ``name``) on a capture: its grasps best first (at most
+    ``max_grasps``, ``task.detector_max_grasps``), or why it gave none (its ``failure``)."""
     view = detector_view(frame, scene, gripper)
     pads: dict[str, Any] = {"pad_width_m": view.finger_width_m, "pad_thickness_m": view.finger_thickness_m}
     try:
-        grasps, elapsed = run_detector(fn, view, timeout_s)
+        grasps, elapsed = run_detector(fn, view, timeout_s, max_grasps)
     except DetectorFailure as exc:
         return SeamDetection(name, failure=str(exc), **pads)
     return SeamDetection(name, tuple(grasps), None, elapsed, None if grasps else NO_GRASP, **pads)

@@ -182,5 +182,5 @@ def test_a_small_second_component_is_ignored():
 def test_outputs_pass_the_seam(detect, mask):
     rows = detect(make_view(mask))
     assert all(isinstance(x, float) for row in rows for x in row)
-    grasps = checked(rows, (SIZE, SIZE), MAX_OPENING)
+    grasps = checked(rows, (SIZE, SIZE), MAX_OPENING, 1000)
     assert len(grasps) == len(rows)

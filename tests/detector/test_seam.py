@@ -108,15 +108,15 @@ def test_a_name_that_is_not_callable_is_refused(user_file: Path) -> None:
 
 def test_the_user_callable_gets_plain_arrays_and_its_grasps_come_back_best_first(user_file: Path) -> None:
     view = _view()
-    grasps, elapsed = run_detector(load_detector(f"{user_file}:centroid"), view, 5.0)
+    grasps, elapsed = run_detector(load_detector(f"{user_file}:centroid"), view, 5.0, 1000)
     assert grasps == [Grasp(29.5, 24.5, 30.0, 0.05, 1.0)] and elapsed >= 0.0
     rows = [(1, 1, 190.0, 0.2, 0.1), (2, 2, -10.0, 0.03, 0.9)]
-    got = checked(rows, (60, 80), 0.08)
+    got = checked(rows, (60, 80), 0.08, 1000)
     assert [g.score for g in got] == [0.9, 0.1]
     assert got[0].angle_deg == pytest.approx(170.0) and got[1].angle_deg == pytest.approx(10.0)  # modulo 180
     assert got[1].opening_m == 0.08  # more than the gripper opens: clipped
-    assert checked([], (60, 80), 0.08) == [] and checked(np.zeros((0, 5)), (60, 80), 0.08) == []
-    assert checked((3, 4, 0, 0.05, 1), (60, 80), 0.08)[0].u == 3.0  # one row alone
+    assert checked([], (60, 80), 0.08, 1000) == [] and checked(np.zeros((0, 5)), (60, 80), 0.08, 1000) == []
+    assert checked((3, 4, 0, 0.05, 1), (60, 80), 0.08, 1000)[0].u == 3.0  # one row alone
 
 
 @pytest.mark.parametrize(
@@ -132,23 +132,23 @@ def test_the_user_callable_gets_plain_arrays_and_its_grasps_come_back_best_first
 )
 def test_garbage_is_a_failure_with_its_reason(returned, reason: str) -> None:
     with pytest.raises(DetectorFailure, match=reason.replace("(", r"\(").replace(")", r"\)")):
-        checked(returned, (60, 80), 0.08)
+        checked(returned, (60, 80), 0.08, 1000)
 
 
 def test_a_raising_detector_is_a_failure_naming_the_exception(user_file: Path) -> None:
     with pytest.raises(DetectorFailure, match="raised RuntimeError: model weights missing"):
-        run_detector(load_detector(f"{user_file}:boom"), _view(), 5.0)
+        run_detector(load_detector(f"{user_file}:boom"), _view(), 5.0, 1000)
 
 
 def test_a_detector_returning_nan_is_a_failure(user_file: Path) -> None:
     with pytest.raises(DetectorFailure, match="grasp 0: u not finite"):
-        run_detector(load_detector(f"{user_file}:nan"), _view(), 5.0)
+        run_detector(load_detector(f"{user_file}:nan"), _view(), 5.0, 1000)
 
 
 def test_a_slow_detector_is_stopped_at_its_deadline_in_the_main_thread(user_file: Path) -> None:
     t0 = time.perf_counter()
     with pytest.raises(DetectorFailure, match=r"took more than 0.3 s"):
-        run_detector(load_detector(f"{user_file}:slow"), _view(), 0.3)
+        run_detector(load_detector(f"{user_file}:slow"), _view(), 0.3, 1000)
     assert time.perf_counter() - t0 < 2.0
     # The alarm is off again: a later long computation is not interrupted.
     time.sleep(0.4)
@@ -163,7 +163,7 @@ def test_a_slow_detector_off_the_main_thread_is_left_behind_at_its_deadline() ->
 
     def worker() -> None:
         try:
-            run_detector(sleepy, _view(), 0.2)
+            run_detector(sleepy, _view(), 0.2, 1000)
         except DetectorFailure as exc:
             out["reason"] = str(exc)
 
@@ -181,7 +181,7 @@ def test_a_callers_own_alarm_survives_the_detectors_deadline(user_file: Path) ->
     previous = signal.signal(signal.SIGALRM, lambda signum, frame: fired.append(signum))
     try:
         signal.setitimer(signal.ITIMER_REAL, 0.6)
-        run_detector(load_detector(f"{user_file}:centroid"), _view(), 5.0)
+        run_detector(load_detector(f"{user_file}:centroid"), _view(), 5.0, 1000)
         assert signal.getitimer(signal.ITIMER_REAL)[0] > 0  # still armed
         time.sleep(0.8)
         assert fired == [signal.SIGALRM]

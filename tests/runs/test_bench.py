@@ -8,7 +8,8 @@ import json
 import pytest
 
 from pipeline.runs.summary import _reason_kind, format_summary, summarise
-from pipeline.runs.trial import Trial, trials_for
+from pipeline.runs.trial import Trial
+from pipeline.runs.trial_plan import trials_for
 
 from .conftest import fake_report
 
@@ -21,8 +22,14 @@ BENCH_FOLDER = ["config.json", "report.html", "summary.json", "trials", "trials.
 
 def test_trials_interleave_objects():
     t = trials_for(["a", "b"], 2, first_seed=5)
-    assert t == [Trial("a", 5), Trial("b", 5), Trial("a", 6), Trial("b", 6)]
-    assert Trial("/x/y/part.urdf", 3).key == "part.urdf_3"
+    assert list(t) == [Trial("a", 5), Trial("b", 5), Trial("a", 6), Trial("b", 6)]
+    assert len(t) == 4 and t[3] == Trial("b", 6) and t[-4] == Trial("a", 5) and t[1:3] == list(t)[1:3]
+    assert t.index_of(Trial("b", 6)) == 3 and t.index_of(Trial("c", 6)) is None and t.index_of(Trial("a", 7)) is None
+    # A path's file name and a hash of the path: two files of one name in two folders are two objects.
+    one, two = Trial("/x/y/part.urdf", 3).key, Trial("/x/z/part.urdf", 3).key
+    assert one.startswith("part.urdf-") and one.endswith("_3") and one != two
+    assert Trial("/x/y/../y/part.urdf", 3).key == one  # the same path, spelt otherwise
+    assert Trial("part.urdf", 3).key == "part.urdf_3" and Trial("pliers", 3).key == "pliers_3"
 
 
 def test_failure_reasons_group_by_kind():
@@ -147,7 +154,7 @@ def test_run_bench_writes_one_file_per_trial_and_the_summary(settings, tmp_path,
     out = tmp_path / "bench"
     seen = []
     summary = run_bench(settings, trials, out, workers=1, progress=lambda done, total: seen.append((done, total)))
-    assert runner.calls == trials
+    assert runner.calls == list(trials)
     assert trial_files(out) == ["a_0.json", "a_1.json", "b_0.json", "b_1.json"]
     assert json.loads((out / "trials" / "a_1.json").read_text())["failure_reason"] == "object not lifted"
     assert seen == [(0, 4), (1, 4), (2, 4), (3, 4), (4, 4)]
@@ -172,7 +179,7 @@ def test_resume_runs_only_the_missing_trials(settings, tmp_path, fake_runner):
     seen = []
     summary = run_bench(settings, trials, out, workers=1, resume=True, progress=lambda d, t: seen.append((d, t)))
     assert runner.calls == [Trial("b", 1), Trial("a", 2)]  # in trial order, nothing else
-    assert seen[0] == (4, 6) and seen[-1] == (6, 6)
+    assert seen[-1] == (6, 6) and seen == sorted(seen)  # the finished ones counted as they are passed
     assert summary["overall"]["trials"] == 6
     runner.clear()
     assert run_bench(settings, trials, out, workers=1, resume=True)["overall"]["trials"] == 6

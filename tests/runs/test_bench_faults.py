@@ -17,7 +17,8 @@ from pathlib import Path
 import pytest
 
 from pipeline.runs.bench import run_bench
-from pipeline.runs.trial import Trial, trials_for
+from pipeline.runs.trial import Trial
+from pipeline.runs.trial_plan import trials_for
 
 
 def trial_files(out):
@@ -74,7 +75,7 @@ def test_an_object_too_large_for_the_scene_is_a_failed_trial_not_a_fatal_error(s
     )
     out = tmp_path / "bench"
     summary = run_bench(settings, [Trial(str(urdf), 0)], out, workers=1)
-    report = json.loads((out / "trials" / "slab.urdf_0.json").read_text())
+    report = json.loads((out / "trials" / f"{Trial(str(urdf), 0).key}.json").read_text())
     assert report["success"] is False and report["failure_reason"].startswith("error: InputError: ")
     assert summary["overall"]["trials"] == 1 and summary["overall"]["success"] == 0
 

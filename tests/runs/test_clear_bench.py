@@ -29,7 +29,8 @@ def test_scene_refs_round_trip_and_pick_refs_are_not_scenes():
 
 
 def test_a_trial_kind_matches_its_reference_and_reports_carry_it(tmp_path):
-    from pipeline.runs.trial import Trial, failure_report, load_trial, report_kind, trial_of, trials_for
+    from pipeline.runs.trial import Trial, failure_report, load_trial, report_kind, trial_of
+    from pipeline.runs.trial_plan import trials_for
 
     ref = scene_ref("packed", "primitives", 4)
     with pytest.raises(ValueError, match="a pick trial names an object"):

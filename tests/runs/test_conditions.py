@@ -7,7 +7,7 @@ import json
 import pytest
 
 from pipeline.errors import InputError
-from pipeline.runs import bench, trial
+from pipeline.runs import bench, trial, trial_plan
 from pipeline.runs import summary as summary_module
 from pipeline.runs.conditions import CLEAN, parse_conditions, parse_grid
 from pipeline.settings import load_settings
@@ -72,7 +72,7 @@ def test_a_bench_under_two_conditions_sets_each_trials_faults(tmp_path, monkeypa
     monkeypatch.setattr(trial, "run_trial", fake)
     settings = load_settings()
     conditions = parse_conditions("none,nudge", settings.faults)
-    trials = trial.trials_for(["a", "b"], 2, first_seed=0, conditions=conditions)
+    trials = trial_plan.trials_for(["a", "b"], 2, first_seed=0, conditions=conditions)
     assert len(trials) == 8 and {t.key for t in trials} >= {"none__a_0", "nudge__b_1"}
     summary = bench.run_bench(settings, trials, tmp_path / "out", workers=1)
     clean, nudged = summary["conditions"]["none"], summary["conditions"]["nudge"]
@@ -114,7 +114,7 @@ def test_a_grid_trial_runs_with_its_value(tmp_path, monkeypatch):
 
     monkeypatch.setattr(trial, "run_trial", fake)
     settings = load_settings()
-    trials = trial.trials_for(["a"], 1, conditions=parse_grid("detector.grade_deg=2,10", settings))
+    trials = trial_plan.trials_for(["a"], 1, conditions=parse_grid("detector.grade_deg=2,10", settings))
     report = trial.run_trial_safely(settings.model_dump(mode="json"), trials[1])
     assert seen == [("detector.grade_deg=10", 10.0)] and report["success"] is False
     assert settings.detector.grade_deg == 5  # the settings themselves untouched

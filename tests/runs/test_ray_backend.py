@@ -29,7 +29,8 @@ from pipeline.runs import ray_backend
 from pipeline.runs.bench import BenchInterrupted, run_bench
 from pipeline.runs.ray_backend import RayOptions, check_reachable, stream
 from pipeline.runs.shipping import PACKAGE, stage_user_files
-from pipeline.runs.trial import Trial, trials_for
+from pipeline.runs.trial import Trial
+from pipeline.runs.trial_plan import trials_for
 from tools.scaling import comparable, loopback_cluster
 
 REPO = Path(__file__).resolve().parents[2]
@@ -290,7 +291,7 @@ def test_a_users_urdf_and_meshes_are_shipped_and_the_code_too(cluster, tmp_path,
     assert staged and not user.exists()
     _same_trials(tmp_path / "local", tmp_path / "ray")
     reports = _reports(tmp_path / "ray")
-    tool = reports["tool.urdf_7.json"]
+    tool = reports[f"{Trial(str(user / 'tool.urdf'), 7).key}.json"]
     assert tool["success"] is True and tool["object"] == "tool" and tool["object_ref"] == str(user / "tool.urdf")
     missing = reports["no_such_object_1.json"]
     assert missing["success"] is False and missing["failure_reason"].startswith("error: InputError")

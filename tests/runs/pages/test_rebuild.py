@@ -7,7 +7,7 @@ import json
 
 from pipeline.cli import main
 from pipeline.runs.bench import run_bench
-from pipeline.runs.trial import trials_for
+from pipeline.runs.trial_plan import trials_for
 
 
 def test_report_rebuilds_a_bench_folder(settings, tmp_path, fake_runner, capsys):
