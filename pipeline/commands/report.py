@@ -1,4 +1,10 @@
-"""``pickdemo report DIR``: build report.html (and a bench's trials.csv) again from a folder on disk."""
+"""``pickdemo report DIR``: build report.html (and a bench's trials.csv) again from a folder on disk.
+
+Only the folder's own regular files are read (:mod:`pipeline.runs.pages.rebuild`): what is left out
+(a link out of the folder, a FIFO, a device, a file over ``report.max_json_mb`` or
+``report.picture_embed_max_mb``, a trial file of the wrong types) is said on stderr, one line per
+kind. A run folder's report.json that cannot be read or has a field of the wrong type is exit 2.
+"""
 
 from __future__ import annotations
 
@@ -13,7 +19,11 @@ NAME = "report"
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument("folder", metavar="DIR", help="a bench's --out folder, or a run folder of pickdemo run / clear")
+    p.add_argument(
+        "folder",
+        metavar="DIR",
+        help="a bench's --out folder, or a run folder of pickdemo run / clear (only its own regular files are read)",
+    )
     add_config_arguments(p)
     p.add_argument("--json", action="store_true", help="print what was written as one JSON object on stdout")
 
