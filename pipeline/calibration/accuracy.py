@@ -149,7 +149,15 @@ def board_poses(
     poses = [make_T(t=[centre[0], centre[1], table_z + board.thickness_m])]
     margin = 2.0 * (c.corner_window_px + 1)
     if not _in_view(cam, transform_points(poses[0], board.outline_board()), margin):
-        raise ConfigError("calibration board does not fit the camera's view; use fewer or smaller squares")
+        size = 2.0 * board.half_extents_m[:2]
+        w, h = cam.width, cam.height
+        view = cam.pixel_to_plane(np.array([[-0.5, -0.5], [w - 0.5, h - 0.5]]), table_z)
+        vx, vy = np.abs(view[1, :2] - view[0, :2])
+        raise ConfigError(
+            f"calibration board ({size[0]:.3f} x {size[1]:.3f} m) does not fit the camera's view "
+            f"({vx:.3f} x {vy:.3f} m of table, {margin:g} px margins); use fewer or smaller squares "
+            f"(calibration.board_squares, calibration.board_square_m)"
+        )
     radius = float(np.linalg.norm(board.half_extents_m[:2]))
     n_tilted = c.n_poses - 1
     for k in range(n_tilted):
@@ -299,6 +307,11 @@ def run_check(settings: Settings, gui: bool = False) -> CalibrationReport:
                 rms, K_est, T_est = math.inf, np.full((3, 3), np.nan), np.full((4, 4), np.nan)
         m_per_work_px = work_pixel_size_m(model, settings.detector.work_size, table_z)
         report = _judge(c, rms, K_est, T_est, model, truth, board, views, markers, m_per_work_px, frame.gray)
+        if report.failures:  # say why, where the set-up explains it (pipeline/calibration/fit.py)
+            from .fit import calibration_findings
+
+            findings = calibration_findings(settings, robot.kinematics, truth, robot.gripper.pad_below_tcp_m)
+            report = dataclasses.replace(report, failures=report.failures + [f.line() for f in findings if not f.ok])
     return dataclasses.replace(report, timings_s=t)
 
 

@@ -44,5 +44,9 @@ COMMANDS: dict[str, tuple[str, str]] = {
         "report",
         "(re)build report.html and trials.csv of a bench folder, or report.html of a run folder",
     ),
+    "robots": (
+        "robots",
+        "check a robot spec against every pose the cell asks of it, or init a spec from a URDF",
+    ),
 }
 """Command name -> (module in this package, one-line help)."""

@@ -16,99 +16,26 @@ reads it back and never imports yourdfpy or trimesh (0.9 s of a 0.5 s pick cycle
 from __future__ import annotations
 
 import functools
-import importlib.metadata
 import io
-import math
 from collections.abc import Mapping
 from dataclasses import asdict, dataclass
-from pathlib import Path, PurePosixPath
+from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from .. import resources
 from ..errors import ConfigError
 from ..resources import locate
 from . import description_cache, jaw_gripper, parallel_gripper
 from .gripper import GripperGeometry, measure
 from .link_shapes import LinkShapes, measure_shapes
 from .spec import JawGripperSpec, ParallelGripperSpec, RobotSpec, load_spec
-from .urdf_elements import frame_inertial
+from .urdf_elements import continuous_as_revolute, frame_inertial
+from .urdf_files import arm_file, resolve_package_uri, share_root
 
 if TYPE_CHECKING:
     import yourdfpy
 
-PACKAGE_PREFIX = "package://"
-CONTINUOUS_LIMIT_RAD = math.pi
-"""Limits a ``continuous`` joint gets (+-, rad): one full turn (:func:`continuous_as_revolute`)."""
 WRIST_JOINTS = 2
 """Moving joints above the flange whose links a generated gripper is never checked against."""
-
-
-def share_root(spec: RobotSpec) -> Path:
-    """The folder ``package://`` URIs resolve into first (module notes; a URI it does not hold is
-    looked up in the installed distributions, :func:`pipeline.resources.installed_file`):
-
-    - ``arm.distribution``: its ``share_dir``, or without one the distribution's own package folder
-      (``cmeel.prefix/share/<name>`` for example-robot-data);
-    - an ``arm.urdf`` of the form ``package://<pkg>/<path>`` or ``<distribution>:<path>``: that
-      package's folder holding the file;
-    - a file URDF: ``arm.package_dir`` (default: the URDF's folder's parent)."""
-    arm = spec.arm
-    if arm.distribution is not None:
-        if arm.share_dir is None:
-            folders = resources.package_folders(arm.distribution)
-            if not folders:
-                raise ConfigError(f"robot {spec.name}: pip distribution {arm.distribution!r} is not installed")
-            return folders[0]
-        try:
-            dist = importlib.metadata.distribution(arm.distribution)
-        except importlib.metadata.PackageNotFoundError:
-            raise ConfigError(f"robot {spec.name}: pip distribution {arm.distribution!r} is not installed") from None
-        root = Path(str(dist.locate_file(arm.share_dir)))
-        if not root.is_dir():
-            raise ConfigError(f"robot {spec.name}: {arm.share_dir} not found in {arm.distribution}")
-        return root
-    split = resources.split_installed(arm.urdf)
-    if split is not None:
-        path = _installed(spec, arm.urdf)
-        rest = PurePosixPath(split[1])
-        return path.parents[len(rest.parts) - 1] if arm.package_dir is None else Path(arm.package_dir)
-    root = Path(arm.package_dir) if arm.package_dir else Path(arm.urdf).parent.parent
-    if not root.is_dir():
-        raise ConfigError(f"robot {spec.name}: package folder not found: {root}")
-    return root
-
-
-def _installed(spec: RobotSpec, ref: str) -> Path:
-    path = resources.installed_file(ref)
-    if path is None:
-        name = (resources.split_installed(ref) or ("?", ""))[0]
-        where = "is not installed" if not resources.package_folders(name) else "does not hold it"
-        raise ConfigError(f"robot {spec.name}: {ref} not found: package {name!r} {where}")
-    return path
-
-
-def arm_file(spec: RobotSpec, root: Path, relative: str) -> Path:
-    """A file the arm names (``urdf``, ``srdf``): inside ``root`` for a distribution, in an installed
-    distribution for ``package://`` or ``<distribution>:`` references, else as given."""
-    if spec.arm.distribution is not None:
-        return root / relative
-    if resources.split_installed(relative) is not None:
-        return _installed(spec, relative)
-    return Path(relative)
-
-
-def resolve_package_uri(uri: str, root: Path) -> str:
-    """``package://<pkg>/a/b`` -> ``<root>/a/b`` (absolute) when that file exists, else the file in
-    the installed distributions (:func:`pipeline.resources.installed_file`), else ``<root>/a/b``
-    (reported missing by the caller); other paths are returned unchanged."""
-    if not uri.startswith(PACKAGE_PREFIX):
-        return uri
-    _, _, rest = uri[len(PACKAGE_PREFIX) :].partition("/")
-    local = root / rest
-    if local.exists():
-        return str(local)
-    found = resources.installed_file(uri)
-    return str(local if found is None else found)
 
 
 @dataclass(frozen=True)
@@ -119,6 +46,7 @@ class JointInfo:
         name, kind (``revolute``, ``prismatic``, ``fixed``, ...), parent and child link names.
         lower, upper: position limits, rad or m (0 for a joint without limits).
         velocity: the URDF's velocity limit, rad/s or m/s; None when it gives none.
+        effort: the URDF's effort limit (PyBullet's motor force), N m or N; None when it gives none.
         mimic: (leader joint, multiplier) of a ``<mimic>`` joint, else None.
     """
 
@@ -130,6 +58,7 @@ class JointInfo:
     upper: float = 0.0
     velocity: float | None = None
     mimic: tuple[str, float] | None = None
+    effort: float | None = None
 
 
 @dataclass(frozen=True)
@@ -315,6 +244,7 @@ def _joint_info(j: Any) -> JointInfo:
         lower=0.0 if lim is None or lim.lower is None else float(lim.lower),
         upper=0.0 if lim is None or lim.upper is None else float(lim.upper),
         velocity=None if lim is None or lim.velocity is None else float(lim.velocity),
+        effort=None if lim is None or lim.effort is None else float(lim.effort),
         mimic=None if mimic is None else (mimic.joint, float(mimic.multiplier or 1.0)),
     )
 
@@ -349,32 +279,6 @@ def _composed_xml(spec: RobotSpec, path: Path) -> bytes:
         for element in parallel_gripper.gripper_links(gripper, flange, spec.mount.xyz_m, rpy):
             robot.append(element)
     return etree.tostring(robot, xml_declaration=True, encoding="utf-8")
-
-
-def continuous_as_revolute(robot: Any) -> list[str]:
-    """Make every ``continuous`` joint of the URDF tree ``robot`` (lxml) a ``revolute`` one limited to
-    +-pi rad (:data:`CONTINUOUS_LIMIT_RAD`), in place; returns their names.
-
-    Pinocchio gives a continuous joint two coordinates (cos, sin: nq = 2, nv = 1), PyBullet one
-    angle: as a revolute joint of one full turn both read it as one angle, and IK, the planner's
-    limits and the home check treat it like any other joint. Its effort and velocity limits are kept."""
-    from lxml import etree
-
-    names = []
-    for joint in robot.findall("joint"):
-        if joint.get("type") != "continuous":
-            continue
-        joint.set("type", "revolute")
-        limit = joint.find("limit")
-        if limit is None:
-            limit = etree.SubElement(joint, "limit")
-        limit.set("lower", f"{-CONTINUOUS_LIMIT_RAD:.17g}")
-        limit.set("upper", f"{CONTINUOUS_LIMIT_RAD:.17g}")
-        for key in ("effort", "velocity"):  # URDF requires both for a revolute joint
-            if limit.get(key) is None:
-                limit.set(key, "0")
-        names.append(str(joint.get("name")))
-    return names
 
 
 def _mesh_geometries(urdf: yourdfpy.URDF):

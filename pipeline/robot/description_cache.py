@@ -35,6 +35,7 @@ FORMAT = 1
 SOURCES = (
     "description.py",
     "description_cache.py",
+    "urdf_files.py",
     "gripper.py",
     "jaw_gripper.py",
     "link_shapes.py",

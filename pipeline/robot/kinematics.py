@@ -103,6 +103,8 @@ class Kinematics:
         self.clearance: Clearance | None = None
         self.refusal: str | None = None
         """Why the last :meth:`reach` found no clear solution (None: it found one, or none reached)."""
+        self.branch_switches = 0
+        """How often :meth:`reach` refused its first solution and found a clear one on another branch."""
 
     def keep_clear(self, keepout: Keepout | None) -> None:
         """From now on :meth:`reach` accepts only solutions whose arm links keep clear of the table
@@ -263,6 +265,8 @@ class Kinematics:
                 best, best_d = q, d
         if best is None:
             self.refusal = why
+        else:
+            self.branch_switches += 1
         return best
 
     def nearest_turn(self, q: np.ndarray, ref: np.ndarray) -> np.ndarray:

@@ -1,14 +1,20 @@
 """URDF elements the project writes into a robot's URDF: origins, boxes, inertials (lxml).
 
 Used by the generated grippers (:mod:`pipeline.robot.parallel_gripper`,
-:mod:`pipeline.robot.jaw_gripper`) and by :mod:`pipeline.robot.description` for frame links.
+:mod:`pipeline.robot.jaw_gripper`) and by :mod:`pipeline.robot.description` for frame links and
+continuous joints.
 Units: metres, kilograms, radians.
 """
 
 from __future__ import annotations
 
+import math
+from typing import Any
+
 from lxml import etree
 
+CONTINUOUS_LIMIT_RAD = math.pi
+"""Limits a ``continuous`` joint gets (+-, rad): one full turn (:func:`continuous_as_revolute`)."""
 FRAME_MASS_KG = 1e-4
 """Mass of a link that is only a frame (PyBullet gives a link without ``<inertial>`` 1 kg), kg."""
 FRAME_BOX_M = (0.01, 0.01, 0.01)
@@ -58,4 +64,38 @@ def frame_inertial() -> list[etree._Element]:
     return list(holder)
 
 
-__all__ = ["FRAME_BOX_M", "FRAME_MASS_KG", "box", "frame_inertial", "inertial", "num", "origin"]
+def continuous_as_revolute(robot: Any) -> list[str]:
+    """Make every ``continuous`` joint of the URDF tree ``robot`` (lxml) a ``revolute`` one limited to
+    +-pi rad (:data:`CONTINUOUS_LIMIT_RAD`), in place; returns their names.
+
+    Pinocchio gives a continuous joint two coordinates (cos, sin: nq = 2, nv = 1), PyBullet one
+    angle: as a revolute joint of one full turn both read it as one angle, and IK, the planner's
+    limits and the home check treat it like any other joint. Its effort and velocity limits are kept."""
+    names = []
+    for joint in robot.findall("joint"):
+        if joint.get("type") != "continuous":
+            continue
+        joint.set("type", "revolute")
+        limit = joint.find("limit")
+        if limit is None:
+            limit = etree.SubElement(joint, "limit")
+        limit.set("lower", f"{-CONTINUOUS_LIMIT_RAD:.17g}")
+        limit.set("upper", f"{CONTINUOUS_LIMIT_RAD:.17g}")
+        for key in ("effort", "velocity"):  # URDF requires both for a revolute joint
+            if limit.get(key) is None:
+                limit.set(key, "0")
+        names.append(str(joint.get("name")))
+    return names
+
+
+__all__ = [
+    "CONTINUOUS_LIMIT_RAD",
+    "continuous_as_revolute",
+    "FRAME_BOX_M",
+    "FRAME_MASS_KG",
+    "box",
+    "frame_inertial",
+    "inertial",
+    "num",
+    "origin",
+]

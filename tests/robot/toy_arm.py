@@ -39,7 +39,7 @@ def _link(name: str, size, z: float, mass: float = 1.0) -> str:
     )
 
 
-def urdf_text(kind: str = "revolute", limit_rad: float = 3.14159, continuous: tuple[str, ...] = ()) -> str:
+def urdf_text(kind: str = "revolute", limit_rad: float = 3.3, continuous: tuple[str, ...] = ()) -> str:
     """The arm's URDF: every joint ``kind`` with limits +-``limit_rad``, those in ``continuous`` continuous."""
     parts = ['<?xml version="1.0"?>', '<robot name="toy_arm">', _link("base_link", (0.16, 0.16, 0.1), 0.05, 5.0)]
     for i, (z, axis, size, centre) in enumerate(_CHAIN):
