@@ -3,13 +3,16 @@
 Each subcommand lives in its own module under :mod:`pipeline.commands` and exposes ``NAME``,
 ``HELP``, ``add_arguments(parser)`` and ``run(args) -> int``. This module only wires them up and
 maps errors to exit codes (README, "Commands"): 0 done, 1 the task did not succeed, 2 bad input —
-with a one-line message on stderr and never a traceback.
+with a one-line message on stderr and never a traceback. SIGTERM is taken as Ctrl-C: a bench
+stopped by it writes its summary and says what is kept (exit 130).
 """
 
 from __future__ import annotations
 
 import argparse
+import contextlib
 import importlib
+import signal
 import sys
 from collections.abc import Sequence
 from types import ModuleType
@@ -92,15 +95,40 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"pickdemo: error: a command is required ({', '.join(COMMANDS)}; see pickdemo --help)", file=sys.stderr)
         return EXIT_BAD_INPUT
     try:
-        if getattr(args, "json", False):
-            return _run_json(modules[args.command], args)
-        return int(modules[args.command].run(args))
+        with _sigterm_as_ctrl_c():
+            if getattr(args, "json", False):
+                return _run_json(modules[args.command], args)
+            return int(modules[args.command].run(args))
     except PipelineError as exc:
         print(f"pickdemo {args.command}: error: {exc}", file=sys.stderr)
         return exc.exit_code
-    except KeyboardInterrupt:
-        print(f"pickdemo {args.command}: interrupted", file=sys.stderr)
+    except KeyboardInterrupt as exc:
+        how = "terminated (SIGTERM)" if isinstance(exc, Terminated) else "interrupted"
+        print(f"pickdemo {args.command}: {how}", file=sys.stderr)
         return 130
+
+
+class Terminated(KeyboardInterrupt):
+    """SIGTERM, raised where Ctrl-C would be: the command stops the same way (workers stopped,
+    what is finished kept and summarised)."""
+
+
+def _raise_terminated(signum: int, frame: object) -> None:  # noqa: ARG001 - a signal handler's signature
+    raise Terminated(f"signal {signum}")
+
+
+@contextlib.contextmanager
+def _sigterm_as_ctrl_c():
+    """SIGTERM raises :class:`Terminated` inside the block (main thread only; elsewhere a no-op)."""
+    try:
+        previous = signal.signal(signal.SIGTERM, _raise_terminated)
+    except ValueError:  # not the main thread (an embedding program's worker thread)
+        yield
+        return
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, previous)
 
 
 def _run_json(module: ModuleType, args: argparse.Namespace) -> int:

@@ -15,6 +15,7 @@ own ``faults`` section; a condition's name is the preset's or ``KEY=V``.
 from __future__ import annotations
 
 import copy
+import json
 from collections.abc import Iterable
 from dataclasses import dataclass
 from typing import Any
@@ -68,9 +69,9 @@ def parse_grid(spec: str, settings: Settings) -> list[Condition]:
             from ..detector.seam import load_detector
 
             load_detector(value)  # a detector that cannot be loaded: exit 2 before any trial
-        name = f"{key}={text}"
+        name = f"{key}={_shown(value)}"  # the value as parsed: 5 and +5 are one value
         if any(c.name == name for c in out):
-            raise InputError(f"--grid: {name} given twice")
+            raise InputError(f"--grid {key}: {text!r} is a value given before ({name}): each value once")
         out.append(Condition(name, ((key, value),)))
     return out
 
@@ -113,6 +114,19 @@ def with_values(data: dict, pairs: Iterable[tuple[str, Any]]) -> dict:
             raise KeyError(f"no setting {key!r}")
         node[last] = value
     return out
+
+
+def _shown(value: Any) -> str:
+    """A setting's value as a condition names it: a number as ``%g`` would print it unless that
+    loses digits (``5.0`` is ``5``, ``0.1`` is ``0.1``), a string as it is, else compact JSON."""
+    if isinstance(value, bool) or value is None:
+        return json.dumps(value)
+    if isinstance(value, (int, float)):
+        short = f"{value:g}"
+        return short if float(short) == value else repr(value)
+    if isinstance(value, str):
+        return value
+    return json.dumps(value, separators=(",", ":"), sort_keys=True)
 
 
 def _get(data: dict, key: str) -> Any:

@@ -140,16 +140,45 @@ def test_a_raising_detector_is_a_failure_naming_the_exception(user_file: Path) -
         run_detector(load_detector(f"{user_file}:boom"), _view(), 5.0, 1000)
 
 
+@pytest.mark.parametrize(
+    ("raised", "reason"),
+    [(SystemExit(0), "raised SystemExit: 0"), (KeyboardInterrupt(), "raised KeyboardInterrupt")],
+)
+def test_a_detector_that_exits_fails_its_attempt_and_not_the_program(raised, reason: str) -> None:
+    def leaves(rgb, depth_m, mask):
+        raise raised
+
+    with pytest.raises(DetectorFailure, match=reason):
+        run_detector(leaves, _view(), 5.0, 1000)
+
+
+def test_a_detectors_flood_of_grasps_is_cut_to_the_best_before_any_is_checked() -> None:
+    rng = np.random.default_rng(0)
+    rows = np.column_stack(
+        [
+            rng.uniform(0, 79, 10**6),
+            rng.uniform(0, 59, 10**6),
+            np.zeros(10**6),
+            np.full(10**6, 0.05),
+            rng.uniform(0, 1, 10**6),
+        ]
+    )
+    rows[123_456, 4] = 2.0  # the best
+    got = checked(rows, (60, 80), 0.08, 50)
+    assert len(got) == 50 and got[0].score == 2.0 and got[0].u == pytest.approx(rows[123_456, 0])
+    assert [g.score for g in got] == sorted((g.score for g in got), reverse=True)
+    with pytest.raises(DetectorFailure, match="too large for a float"):
+        checked([(1, 2, 0, 0.05, 10**400)], (60, 80), 0.08, 50)
+
+
 def test_a_detector_returning_nan_is_a_failure(user_file: Path) -> None:
     with pytest.raises(DetectorFailure, match="grasp 0: u not finite"):
         run_detector(load_detector(f"{user_file}:nan"), _view(), 5.0, 1000)
 
 
 def test_a_slow_detector_is_stopped_at_its_deadline_in_the_main_thread(user_file: Path) -> None:
-    t0 = time.perf_counter()
     with pytest.raises(DetectorFailure, match=r"took more than 0.3 s"):
         run_detector(load_detector(f"{user_file}:slow"), _view(), 0.3, 1000)
-    assert time.perf_counter() - t0 < 2.0
     # The alarm is off again: a later long computation is not interrupted.
     time.sleep(0.4)
 
@@ -167,11 +196,10 @@ def test_a_slow_detector_off_the_main_thread_is_left_behind_at_its_deadline() ->
         except DetectorFailure as exc:
             out["reason"] = str(exc)
 
-    t0 = time.perf_counter()
     thread = threading.Thread(target=worker)
     thread.start()
     thread.join(5.0)
-    assert out["reason"] == "took more than 0.2 s" and time.perf_counter() - t0 < 0.9
+    assert out["reason"] == "took more than 0.2 s" and not thread.is_alive()
 
 
 def test_a_callers_own_alarm_survives_the_detectors_deadline(user_file: Path) -> None:

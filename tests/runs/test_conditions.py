@@ -92,6 +92,10 @@ def test_a_grid_over_any_setting_is_validated_value_by_value():
     cs = parse_grid("detector.grade_deg=1,2,5", settings)
     assert [c.name for c in cs] == ["detector.grade_deg=1", "detector.grade_deg=2", "detector.grade_deg=5"]
     assert cs[2].overrides == (("detector.grade_deg", 5.0),)
+    assert [c.name for c in parse_grid("detector.grade_deg=+2.50,1e1", settings)] == [
+        "detector.grade_deg=2.5",
+        "detector.grade_deg=10",
+    ]
     assert parse_grid("perception.table_plane=known", settings)[0].overrides == (("perception.table_plane", "known"),)
     for spec, fragment in [
         ("detector.grade_deg", "KEY=V1,V2"),
@@ -99,7 +103,9 @@ def test_a_grid_over_any_setting_is_validated_value_by_value():
         ("detector.grade_deg=1,,2", "empty value"),
         ("detector.grade_deg=0.01", "grade_deg"),
         ("detector.no_such_key=1", "no setting"),
-        ("detector.grade_deg=1,1", "given twice"),
+        ("detector.grade_deg=1,1", "given before"),
+        ("detector.grade_deg=5,+5", "given before"),  # one value as parsed: one trial file
+        ("detector.grade_deg=5,5.0", "given before"),
     ]:
         with pytest.raises(InputError, match=fragment):
             parse_grid(spec, settings)
