@@ -11,7 +11,7 @@ from contextlib import contextmanager
 from typing import Any
 
 from ..atomic import json_default
-from ..errors import InputError
+from ..errors import EXIT_TASK_FAILED, InputError
 from ..resources import shipped_robots
 from ..settings import BINARIZATIONS, Settings, load_settings
 
@@ -177,3 +177,25 @@ def print_json(obj: Any) -> None:
 def info(msg: str) -> None:
     """Progress and human-readable logs go to stderr, so stdout stays clean for --json."""
     print(msg, file=sys.stderr, flush=True)
+
+
+@contextmanager
+def deadline(seconds: float, what: str, setting: str) -> Iterator[None]:
+    """Within the block, a watch from another thread: still inside after ``seconds``, the process
+    says so in one line on stderr and exits with code 1 (the task did not succeed). Whatever holds
+    the main thread (a user's detector looping in C code, an alarm ignored) cannot outwait it;
+    what was written before stays, nothing after the block is written."""
+    import threading
+
+    def give_up() -> None:
+        line = f"pickdemo: error: {what} took more than {seconds:g} s ({setting}); stopped\n"
+        os.write(2, line.encode("utf-8", "replace"))
+        os._exit(EXIT_TASK_FAILED)
+
+    timer = threading.Timer(seconds, give_up)
+    timer.daemon = True
+    timer.start()
+    try:
+        yield
+    finally:
+        timer.cancel()

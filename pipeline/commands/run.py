@@ -11,6 +11,7 @@ from .common import (
     add_config_arguments,
     add_detector_argument,
     add_robot_argument,
+    deadline,
     info,
     print_json,
     require_display,
@@ -57,7 +58,11 @@ def run(args: argparse.Namespace) -> int:
     if args.gui:
         on_step = _paced(on_step, 1.0 / settings.scene.physics_hz)
     t0 = time.perf_counter()
-    result = run_cycle(settings, args.object, args.seed, gui=args.gui, on_step=on_step)
+    if args.gui:  # a person watches: no deadline
+        result = run_cycle(settings, args.object, args.seed, gui=True, on_step=on_step)
+    else:
+        with deadline(settings.task.trial_timeout_s, "the cycle", "task.trial_timeout_s"):
+            result = run_cycle(settings, args.object, args.seed, on_step=on_step)
     wall = time.perf_counter() - t0
     if result.object_flags:
         names = sorted({line.split(" ", 1)[0] for line in result.object_flags})

@@ -1,4 +1,4 @@
-"""A bench that no trial can outwait or outlive: deadlines kept from the parent, workers that die
+"""A bench (and a run) that no trial can outwait or outlive: deadlines kept from outside, workers that die
 with it, SIGTERM taken as Ctrl-C, a plan of millions that starts at once (real processes)."""
 
 from __future__ import annotations
@@ -154,3 +154,36 @@ def test_one_file_name_for_two_trials_is_refused_at_the_start(tmp_path):
         trials_for(["pliers", "pliers"], 1)
     with pytest.raises(InputError, match="same file"):
         trials_for([one, str(tmp_path / "a" / ".." / "a" / "part.urdf")], 1)
+
+
+def test_a_single_run_is_not_outwaited_either_and_a_detectors_exit_is_its_failure(tmp_path):
+    hang, leave = tmp_path / "hang.py", tmp_path / "leave.py"
+    hang.write_text(HANGS_IN_C)
+    leave.write_text("def detect(rgb, depth_m, mask):\n    raise SystemExit(0)\n")
+    base = [sys.executable, "-m", "pipeline", "run", "--seed", "29001", "--set", "task.detector_timeout_s=0.5"]
+    stuck = subprocess.run(
+        [
+            *base,
+            "--set",
+            f"task.detector={hang}:detect",
+            "--set",
+            "task.trial_timeout_s=5",
+            "--out",
+            str(tmp_path / "a"),
+        ],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert stuck.returncode == 1 and "took more than 5 s (task.trial_timeout_s)" in stuck.stderr
+    assert "Traceback" not in stuck.stderr
+    left = subprocess.run(
+        [*base, "--set", f"task.detector={leave}:detect", "--json", "--out", str(tmp_path / "b")],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert left.returncode == 1, left.stderr  # a failed cycle, reported: not exit 0 with nothing
+    report = json.loads(left.stdout)
+    assert report["failure_reason"].startswith("detector: raised SystemExit")
+    assert (tmp_path / "b").is_dir()
