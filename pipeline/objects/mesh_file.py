@@ -71,6 +71,21 @@ def read_mesh(
     return mesh
 
 
+def solid(mesh: trimesh.Trimesh, what: str) -> trimesh.Trimesh:
+    """The closed body a mesh stands for: itself when watertight, else its convex hull; refused
+    (``InputError`` naming ``what``) when that has no volume (vertices on a line or a plane, which
+    qhull cannot hull)."""
+    from scipy.spatial import QhullError
+
+    try:
+        body = mesh if mesh.is_watertight else mesh.convex_hull
+    except (QhullError, ValueError, IndexError):
+        body = None
+    if body is None or not np.isfinite(body.volume) or body.volume <= 0:
+        raise InputError(f"{what} has no volume (its vertices lie on a plane or a line)")
+    return body
+
+
 def mesh_scale(element: ET.Element) -> np.ndarray:
     """(3,) the ``scale`` of a URDF ``<mesh>`` element (ones when absent; checked by
     :func:`pipeline.urdf_check.check_numbers`)."""

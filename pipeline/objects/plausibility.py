@@ -40,6 +40,7 @@ from ..errors import InputError
 from ..frames import make_T, rpy_matrix
 from ..settings import ObjectsSettings
 from .mesh_file import READABLE_SUFFIXES, mesh_scale, read_mesh
+from .mesh_file import solid as solid_of_mesh
 from .urdf import shipped_limits, validate_urdf
 
 if TYPE_CHECKING:
@@ -161,8 +162,11 @@ def _shape(geometry: ET.Element, folder: Path, settings: ObjectsSettings) -> tri
             path = path if path.is_absolute() else folder / path
             if path.suffix.lower() not in READABLE_SUFFIXES:
                 return None
-            mesh = read_mesh(path, mesh_scale(g), settings, "collision mesh")
-            return mesh if mesh.is_watertight else mesh.convex_hull
+            mesh = read_mesh(path, mesh_scale(g), settings, "collision mesh")  # a bad vertex: refused
+            try:
+                return solid_of_mesh(mesh, f"collision mesh {path}")
+            except InputError:  # flat (a plane): no volume to judge the inertia by
+                return None
     return None
 
 

@@ -27,6 +27,7 @@ from .asset import ObjectAsset
 from .cache import COLLISION_FILE, HASH_CHARS, META_FILE, VISUAL_FILE, build, install_build
 from .mesh import mass_properties, obj_text
 from .mesh_file import check_mesh_files, read_mesh
+from .mesh_file import solid as solid_of_mesh
 from .plausibility import urdf_flags, with_mesh_inertia
 from .spec import BUILDER_VERSION, DEFAULT_RESTITUTION, DEFAULT_ROLLING_FRICTION, DEFAULT_SPINNING_FRICTION, load_spec
 from .urdf import Contact, shipped_limits, urdf_text, validate_urdf
@@ -158,10 +159,9 @@ def user_mesh(path: Path, settings: ObjectsSettings, build_root: Path | None = N
         except (OSError, ValueError, KeyError):
             pass
     mesh = _load_mesh(path, data, settings)
-    solid = mesh if mesh.is_watertight else mesh.convex_hull
-    props = mass_properties(solid, settings.mesh_density_kg_m3)
+    props = mass_properties(solid_of_mesh(mesh, f"mesh {path}"), settings.mesh_density_kg_m3)
     mesh.apply_translation(-props.com_m)
-    solid = mesh if mesh.is_watertight else mesh.convex_hull
+    solid = solid_of_mesh(mesh, f"mesh {path}")
     pieces: tuple[trimesh.Trimesh, ...]
     if solid.is_convex:
         pieces = (solid,)

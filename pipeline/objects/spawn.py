@@ -25,7 +25,7 @@ from ..settings import ObjectsSettings
 from ..sim.world import World
 from .asset import ObjectAsset
 from .placement import Placer, TablePose
-from .urdf import rolls_freely
+from .urdf import one_link, rolls_freely
 
 #: Height above the table where an object of unknown size is parked to be measured, metres.
 PARK_HEIGHT_M = 1.0
@@ -151,15 +151,17 @@ def load_parked(
     footprint in the object frame, resting centroid height above the table, vertical extent,
     footprint centroid in the object frame).
 
-    A user's URDF that would roll for ever in Bullet (:func:`~.urdf.rolls_freely`) rolls and spins
+    A user's URDF with joints is loaded in PyBullet's reduced coordinates whatever
+    ``scene.object_maximal_coordinates`` says (:func:`~.urdf.one_link`). A user's URDF that would roll for ever in Bullet (:func:`~.urdf.rolls_freely`) rolls and spins
     against ``objects.round_rolling_friction`` / ``round_spinning_friction`` (the file is left as
     it is). The body hangs in the air: place it (:func:`lay_on_table`) before the world is stepped.
     """
     cx, cy = world.scene.table_center_xy_m
     park = TablePose(cx, cy, 0.0).T_world_obj(world.table_top_z + PARK_HEIGHT_M)
-    body = world.load_urdf(
-        asset.urdf_path, park, inertia_from_file=True, maximal=world.scene.object_maximal_coordinates
-    )
+    # Maximal coordinates for one-link bodies only: PyBullet's maximal-coordinate multibodies with
+    # joints corrupt its memory (a user's two-link URDF, loaded and removed, crashed the disconnect).
+    maximal = world.scene.object_maximal_coordinates and (asset.source != "urdf" or one_link(asset.urdf_path))
+    body = world.load_urdf(asset.urdf_path, park, inertia_from_file=True, maximal=maximal)
     set_centroid_pose(world, body, park)
     if asset.source == "urdf" and rolls_freely(asset.urdf_path):
         world.set_rolling_resistance(body, settings.round_rolling_friction, settings.round_spinning_friction)

@@ -178,6 +178,15 @@ ROUND_GEOMETRIES = ("cylinder", "sphere", "capsule", "mesh")
 convex hulls, and the hull of a fruit or a bottle rolls like the thing itself)."""
 
 
+def one_link(path: Path) -> bool:
+    """Whether the URDF at ``path`` (checked by :func:`validate_urdf`) has no joints: one link,
+    which PyBullet may load as a plain rigid body (maximal coordinates). False if unreadable."""
+    try:
+        return ET.parse(path).getroot().find("joint") is None
+    except (ET.ParseError, OSError):
+        return False
+
+
 def rolls_freely(path: Path) -> bool:
     """Whether a URDF has round collision shapes (:data:`ROUND_GEOMETRIES`) and gives no rolling
     friction of its own (PyBullet's ``<contact><rolling_friction>``): a body that, in Bullet, never
