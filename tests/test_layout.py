@@ -19,7 +19,8 @@ import pipeline
 
 ROOT = Path(pipeline.__file__).resolve().parent
 BASE = {"settings", "frames", "errors", "resources"}  # resources: where the shipped data lives
-SHARED = BASE | {"atomic"}  # top-level utilities any subpackage may use (atomic: atomic file writes)
+SHARED = BASE | {"atomic", "input_files", "csv_cells", "urdf_check"}  # top-level utilities any subpackage may use (atomic
+# file writes; files read back within limits; CSV cells a spreadsheet will not run; a URDF tree checked)
 STAGES = ("sim", "perception", "detector", "robot", "motion", "task", "calibration", "runs")
 
 # Edges out of ``objects/`` that point up the flow would close a cycle (task/cycle.py needs objects:

@@ -24,6 +24,8 @@ from pathlib import Path
 import cv2
 import numpy as np
 
+from ..csv_cells import unescape_cell
+
 SCENES_DIR = "scenes"
 
 
@@ -90,7 +92,7 @@ def read_scene(folder: str | Path) -> DatasetScene:
 def _grasp(row: dict[str, str]) -> LabelledGrasp:
     return LabelledGrasp(
         index=int(row["index"]),
-        source=row["source"],
+        source=unescape_cell(row["source"]),
         u=float(row["u"]),
         v=float(row["v"]),
         angle_deg=float(row["angle_deg"]),
@@ -101,7 +103,7 @@ def _grasp(row: dict[str, str]) -> LabelledGrasp:
         score=float(row["score"]),
         grasp_success=row["grasp_success"] == "True",
         success=row["success"] == "True",
-        failure_reason=row["failure_reason"] or None,
+        failure_reason=unescape_cell(row["failure_reason"]) or None,
     )
 
 

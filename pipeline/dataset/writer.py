@@ -27,7 +27,6 @@ import base64
 import contextlib
 import csv
 import io
-import json
 from collections import Counter
 from collections.abc import Callable
 from pathlib import Path
@@ -36,6 +35,7 @@ from typing import TYPE_CHECKING, Any
 from .. import atomic
 from ..csv_cells import safe_dict_row, safe_row
 from ..errors import InputError, OutputError, disk_of
+from ..input_files import read_json_object
 from ..runs.clock import RunClock
 from ..runs.trial import Trial
 from ..runs.trials_table import reason_kind
@@ -68,14 +68,18 @@ def scene_dir(out: Path, key: str) -> Path:
     return out / SCENES_DIR / key
 
 
+SCENE_RECORD_MAX_MB = 16.0
+"""Largest scene record read back on a resume (the tool writes a few kilobytes; its pictures are files of their own)."""
+
+
 def load_scene(out: Path, trial: Trial) -> dict[str, Any] | None:
     """The finished scene of ``trial`` in ``out`` (its report), or None (not done, unreadable)."""
     path = scene_dir(out, trial.key) / f"{trial.key}.json"
     try:
-        report = json.loads(path.read_text(encoding="utf-8"))
-    except (OSError, ValueError):
+        report = read_json_object(path, SCENE_RECORD_MAX_MB, "scene record")
+    except InputError:
         return None
-    return report if isinstance(report, dict) and report.get("key") == trial.key else None
+    return report if report.get("key") == trial.key else None
 
 
 def write_scene(out: Path, report: dict[str, Any]) -> dict[str, Any]:

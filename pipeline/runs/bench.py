@@ -20,12 +20,14 @@ from __future__ import annotations
 
 import contextlib
 import json
+import os
 from collections.abc import Callable, Iterable, Iterator
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from .. import atomic
 from ..errors import InputError, OutputError, disk_of
+from ..input_files import read_json_object
 from ..settings import Settings
 from . import runlog
 from .clock import RunClock
@@ -85,7 +87,8 @@ def run_bench(
     except OSError as exc:
         raise InputError(f"cannot create folder {trial_dir}: {exc.strerror}") from None
     _remove_temp_files(out)
-    scan = _ToRun(trials, trial_dir)
+    cap_mb = settings.report.max_json_mb
+    scan = _ToRun(trials, trial_dir, cap_mb)
     workers = max(1, min(workers, len(trials)))
     atomic.write_json(out / "config.json", record)
     interrupted = False
@@ -114,14 +117,14 @@ def run_bench(
         if videos > 0:
             from .bench_videos import record_videos
 
-            found = finished_trials(trials, trial_dir)
+            found = finished_trials(trials, trial_dir, cap_mb)
             record_videos(data, [t for t, _ in found], {t.key: r for t, r in found}, out / VIDEO_DIR, videos, notify)
     except KeyboardInterrupt:
         interrupted = True
         wall_s = clock.elapsed()
     with sigint_ignored():  # a second Ctrl-C must not lose the summary
         atomic.remove_temporaries(trial_dir)  # a write cut off mid-way (its process killed)
-        loaded = [(t.key, r) for t, r in finished_trials(trials, trial_dir)]
+        loaded = [(t.key, r) for t, r in finished_trials(trials, trial_dir, cap_mb)]
         summary = summarise([r for _, r in loaded]) | {
             "out": str(out),
             "workers": clock.workers,
@@ -194,17 +197,20 @@ def _check_config(out: Path, data: dict, force: bool, notify: Callable[[str], No
     """
     path = out / "config.json"
     recorded: dict | None = None
-    try:
-        loaded = json.loads(path.read_text(encoding="utf-8"))
-        if not isinstance(loaded, dict) or not isinstance(loaded.get("config"), dict):
-            raise ValueError
-        recorded = loaded["config"]
-    except FileNotFoundError:
+    if not os.path.lexists(path):
         if not any((out / "trials").glob("*.json")):
             return None
         problem = f"--resume: {out} has trial results but no config.json"
-    except (OSError, ValueError):
-        problem = f"--resume: {path} is unreadable"
+    else:
+        try:
+            loaded = read_json_object(path, data["report"]["max_json_mb"], "config.json")
+        except InputError as exc:
+            problem = f"--resume: {exc}"
+        else:
+            if isinstance(loaded.get("config"), dict):
+                recorded = loaded["config"]
+            else:
+                problem = f'--resume: {path} holds no "config" object'
     if recorded is not None:
         changes = [c for c in config_changes(recorded, data) if not c.startswith(PRESENTATION_KEYS)]
         if not changes:
@@ -277,8 +283,8 @@ class _ToRun:
     in ``trial_dir`` is skipped (``finished`` counts them, ``on_skip`` hears of each); one lost with
     its worker, or whose file is unreadable or of another trial, runs again (:meth:`tell` says so)."""
 
-    def __init__(self, plan: Plan, trial_dir: Path) -> None:
-        self.plan, self.trial_dir = plan, trial_dir
+    def __init__(self, plan: Plan, trial_dir: Path, max_json_mb: float) -> None:
+        self.plan, self.trial_dir, self.max_json_mb = plan, trial_dir, max_json_mb
         self.finished = 0
         self.on_skip: Callable[[], None] | None = None
         self.rerun: list[str] = []
@@ -287,10 +293,10 @@ class _ToRun:
     def __iter__(self) -> Iterator[Trial]:
         for t in self.plan:
             path = self.trial_dir / f"{t.key}.json"
-            if not path.exists():
+            if not os.path.lexists(path):
                 yield t
                 continue
-            done = load_trial(path, t)
+            done = load_trial(path, t, self.max_json_mb)
             if done is not None and not done.get("lost"):
                 self.finished += 1
                 if self.on_skip is not None:
@@ -307,19 +313,20 @@ class _ToRun:
             notify(f"ran {len(self.lost)} trial(s) lost with their worker or node again: {_shortlist(self.lost)}")
 
 
-def finished_trials(plan: Plan, trial_dir: Path) -> list[tuple[Trial, TrialReport]]:
+def finished_trials(plan: Plan, trial_dir: Path, max_json_mb: float) -> list[tuple[Trial, TrialReport]]:
     """The plan's trials that have a complete report in ``trial_dir``, in the plan's order, with
     their reports: read from the files there (not from every trial the plan could make), each
-    checked to be of its trial (:func:`~pipeline.runs.trial.load_trial`)."""
+    checked to be of its trial (:func:`~pipeline.runs.trial.load_trial`; regular files of at most
+    ``max_json_mb``)."""
     found: list[tuple[int, Trial, TrialReport]] = []
     for path in trial_dir.glob("*.json"):
         if path.name.startswith("."):
             continue
-        claimed = _claimed_trial(path)
+        claimed = _claimed_trial(path, max_json_mb)
         trial = plan.find(claimed) if claimed is not None else None
         if trial is None or trial.key != path.stem:
             continue
-        report = load_trial(path, trial)
+        report = load_trial(path, trial, max_json_mb)
         index = plan.index_of(trial)
         if report is not None and index is not None:
             found.append((index, trial, report))
@@ -327,11 +334,11 @@ def finished_trials(plan: Plan, trial_dir: Path) -> list[tuple[Trial, TrialRepor
     return [(t, r) for _, t, r in found]
 
 
-def _claimed_trial(path: Path) -> Trial | None:
+def _claimed_trial(path: Path, max_json_mb: float) -> Trial | None:
     """The trial a trial file says it is of (its object, seed, condition, kind), or None."""
     try:
-        return trial_of(json.loads(path.read_text(encoding="utf-8")))
-    except (OSError, ValueError):
+        return trial_of(read_json_object(path, max_json_mb, "trial file"))
+    except InputError:
         return None
 
 

@@ -12,13 +12,14 @@ records only the missing ones).
 
 from __future__ import annotations
 
-import json
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from .. import atomic
+from ..errors import InputError
+from ..input_files import read_json_object
 
 if TYPE_CHECKING:
     from .trial import Trial
@@ -39,6 +40,10 @@ class BenchVideo:
     failure_reason: str | None
 
 
+VIDEO_RECORD_MAX_MB = 1.0
+"""Largest video record (``<key>.json`` beside its video; the tool writes a few hundred bytes) read back."""
+
+
 def load_videos(folder: Path) -> list[BenchVideo]:
     """The videos in ``folder`` (``<key>.mp4``, each with its ``<key>.json`` record if there is one),
     sorted by key."""
@@ -47,9 +52,8 @@ def load_videos(folder: Path) -> list[BenchVideo]:
         if mp4.name.startswith("."):
             continue
         try:
-            meta = json.loads(mp4.with_suffix(".json").read_text(encoding="utf-8"))
-            meta = meta if isinstance(meta, dict) else {}
-        except (OSError, ValueError):
+            meta = read_json_object(mp4.with_suffix(".json"), VIDEO_RECORD_MAX_MB, "video record")
+        except InputError:
             meta = {}
         out.append(
             BenchVideo(mp4.stem, mp4, meta.get("success"), meta.get("recorded_success"), meta.get("failure_reason"))

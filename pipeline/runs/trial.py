@@ -9,7 +9,6 @@ summary (:mod:`pipeline.runs.summary`) and the pages read the reports.
 from __future__ import annotations
 
 import hashlib
-import json
 import os
 import statistics
 import time
@@ -20,11 +19,20 @@ from pathlib import Path
 from typing import Any, cast, get_args
 
 from .. import atomic
+from ..errors import InputError
+from ..input_files import read_json_object
 from ..settings import validate_settings
 from .clear_bench import parse_scene_ref, run_clear_trial
 from .conditions import with_values
 from .pages import thumbnails
-from .trial_report import ClearTrialReport, PickTrialReport, RequiredFields, TrialKind, TrialReport
+from .trial_report import (
+    ClearTrialReport,
+    PickTrialReport,
+    RequiredFields,
+    TrialKind,
+    TrialReport,
+    trial_report_problem,
+)
 
 TRIAL_KINDS: tuple[TrialKind, ...] = get_args(TrialKind)
 
@@ -199,14 +207,15 @@ checks them, and reads a file without ``condition``, or ``kind``, as an older on
 kind its reference names)."""
 
 
-def load_trial(path: Path, trial: Trial) -> TrialReport | None:
+def load_trial(path: Path, trial: Trial, max_json_mb: float | None = None) -> TrialReport | None:
     """The report in ``path`` if it is a complete report of ``trial`` (its object reference and
-    seed, with every field :func:`summarise` reads), else None (missing, not JSON, truncated, ...)."""
+    seed, with every field :func:`summarise` reads, each of its type), else None (missing, not a
+    regular file, over ``max_json_mb``, not JSON, truncated, a field of the wrong type, ...)."""
     try:
-        report = json.loads(path.read_text(encoding="utf-8"))
-    except (OSError, ValueError):
+        report = read_json_object(path, max_json_mb, "trial file")
+    except InputError:
         return None
-    if not isinstance(report, dict) or not REPORT_KEYS <= report.keys():
+    if trial_report_problem(report, trial.kind) is not None or not REPORT_KEYS <= report.keys():
         return None
     seed = report["seed"]
     if report["object_ref"] != trial.object_ref or isinstance(seed, bool) or seed != trial.seed:

@@ -130,7 +130,7 @@ def test_a_plan_of_ten_million_trials_is_made_as_it_is_run(settings, tmp_path, f
     assert len(plan) == 10_000_000 and plan[9_999_999] == Trial("b", 5_000_002)
     looked: list[str] = []
     real = bench.load_trial
-    monkeypatch.setattr(bench, "load_trial", lambda path, t: looked.append(path.name) or real(path, t))
+    monkeypatch.setattr(bench, "load_trial", lambda path, t, cap: looked.append(path.name) or real(path, t, cap))
 
     def stop_after_two(done: int, total: int) -> None:
         if done >= 2:

@@ -181,7 +181,7 @@ def test_resume_without_a_readable_config_record_is_refused(settings, tmp_path, 
     out = tmp_path / "bench"
     run_bench(settings, trials_for(["a"], 1), out, workers=1)
     (out / "config.json").write_text("{")
-    with pytest.raises(InputError, match="unreadable"):
+    with pytest.raises(InputError, match=r"config.json: not valid JSON"):
         run_bench(settings, trials_for(["a"], 2), out, workers=1, resume=True)
     assert run_bench(settings, trials_for(["a"], 2), out, workers=1, resume=True, force=True)["overall"]["trials"] == 2
 
