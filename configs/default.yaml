@@ -345,6 +345,33 @@ calibration:
   max_extrinsic_rotation_deg: 0.2   # ... and 0.2 deg ...
   max_deprojection_mean_px: 0.5     # ... deprojected markers within half a work pixel on average ...
   max_touch_mm: 2.0                 # ... and touched within 2 mm
+  # pickdemo calibrate handeye (pipeline/calibration/handeye_cell.py): eye-to-hand, the camera fixed
+  # and a ChArUco board on the flange, facing out along the tool axis; the arm turns it to the camera.
+  handeye_board_squares: [6, 5]     # ChArUco squares (columns, rows)
+  handeye_square_m: 0.024           # side of one square ...
+  handeye_marker_m: 0.018           # ... and of the ArUco marker inside a white one
+  handeye_dictionary: DICT_5X5_100  # OpenCV predefined dictionary
+  handeye_board_thickness_m: 0.004  # a thin textured plate
+  handeye_texture_px_per_square: 96 # texture resolution of the print
+  handeye_mount_standoff_m: 0.02    # the board's face this far beyond the TCP along the tool axis
+  handeye_poses: 15                 # board poses captured
+  handeye_height_m: [0.25, 0.42]    # board centre above the table (low, high) ...
+  handeye_max_offset_m: 0.06        # ... at most this far off the camera's axis ...
+  handeye_tilt_deg: [15.0, 35.0]    # ... tilted from facing the camera by this (least, most) ...
+  handeye_max_roll_deg: 40.0        # ... and turned about its normal by up to this
+  handeye_pose_attempts: 400        # draws per pose (in view, reached by IK) before giving up
+  handeye_view_margin_px: 12        # every board corner this far inside the image
+  handeye_min_corners: 12           # a view with fewer ChArUco corners found is dropped
+  handeye_joint_noise_deg: 0.01     # joint encoder noise (sigma) on the readings the solver gets
+  handeye_mount_error_mm: 2.0       # the board's true mount off the nominal one by this ...
+  handeye_mount_error_deg: 1.0      # ... and turned by this (the solver must find the true one)
+  handeye_method: shah              # OpenCV calibrateRobotWorldHandEye method: shah | li
+  handeye_refine_intrinsics: true   # re-estimate fx, fy, cx, cy from the board views (calibrateCamera)
+  handeye_depth_scale: 0.001        # calibration.yaml's depth_scale: metres per depth unit (RealSense: 1 mm)
+  max_handeye_translation_mm: 2.0   # pass limits: T_base_cam within 2 mm of the truth ...
+  max_handeye_rotation_deg: 0.1     # ... and 0.1 deg ...
+  max_handeye_mount_mm: 2.0         # ... the board's mount within 2 mm ...
+  max_handeye_reprojection_px: 0.5  # ... and the corners reprojected through the solution within 0.5 px RMS
 
 video:
   # pickdemo run --video: a side camera, rendered headless with TinyRenderer

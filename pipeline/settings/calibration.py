@@ -4,11 +4,13 @@ from __future__ import annotations
 
 from pydantic import Field
 
-from .base import BoardCount, GridCount, Section
+from .base import BoardCount, GridCount
+from .handeye import HandEyeFields
 
 
-class CalibrationSettings(Section):
-    """``pickdemo calibrate``: the target, the markers, and the pass thresholds."""
+class CalibrationSettings(HandEyeFields):
+    """``pickdemo calibrate``: the target, the markers, and the pass thresholds (and, inherited, the
+    hand-eye calibration's ``handeye_*`` keys: :mod:`.handeye`)."""
 
     supersample: int = Field(
         ..., ge=1, le=8, description="samples per pixel side while calibrating (sub-pixel corners)"
