@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import json
+
 import pytest
 
 from tools import detector_benchmark, env_agreement, step10_study
@@ -60,3 +62,14 @@ def test_the_start_benchmark_prints_every_figure(capsys):
     rows = {line[:20].strip(): line[20:].split() for line in out[2:]}
     assert list(rows) == list(FIGURES)
     assert all(len(v) == 1 and 0.0 < float(v[0]) < 60.0 for v in rows.values())  # one side: no ratio
+
+
+def test_the_hostile_inputs_tool_runs_its_cases_and_stamps_them(tmp_path):
+    from tools import hostile
+
+    assert len(hostile.CASES) >= 20
+    code = hostile.main(["--out", str(tmp_path), "--only", "grid 5,+5,two root links"])
+    record = json.loads((tmp_path / "hostile.json").read_text())
+    assert record["total"] == 2 and code == (0 if record["held"] == 2 else 1)
+    assert {"commit", "date", "cores", "command"} <= record.keys()
+    assert all(c["exit_code"] == 2 and not c["traceback"] for c in record["cases"])
