@@ -102,3 +102,14 @@ def test_the_shipped_examples_resolve_from_an_empty_directory(installed, tmp_pat
     assert spec.returncode in (0, 1) and "not found" not in spec.stderr, spec.stderr
     config = _run([pickdemo, "detect", "objects/images/pliers.png", "--config", "configs/default.yaml"], cwd, env)
     assert config.returncode == 0, config.stderr
+
+
+def test_every_shipped_robot_finds_its_meshes_in_the_installed_packages(installed, tmp_path):
+    """Each shipped spec (its URDF and meshes inside example-robot-data or the wheel) passes every
+    check of the cell, from an empty folder: no spec needs an absolute path."""
+    _, bin_dir, env = installed
+    cwd = tmp_path / "empty3"
+    cwd.mkdir()
+    for name in resources.shipped_robots():
+        check = _run([str(bin_dir / "pickdemo"), "robots", "check", name], cwd, env)
+        assert check.returncode == 0 and "all checks passed" in check.stdout, (name, check.stdout, check.stderr)
