@@ -14,8 +14,9 @@ the cell loads, an object's or a robot's, goes through :func:`check_urdf` first:
 * the numbers (:func:`check_numbers`): every numeric attribute the URDF format and PyBullet's
   extensions define has the right count of finite numbers, lengths (origins, box sizes, radii,
   cylinder and capsule lengths) at most ``max_length_m`` in magnitude, mesh scales non-zero, the
-  others (mass, inertia, friction, joint limits, colours, ...) at most ``max_value``; masses,
-  sizes, radii and friction are not negative.
+  others (mass, inertia, friction, rpy, colours, ...) at most ``max_value`` but joint limits and
+  controller gains (only finite); masses, sizes, radii, friction, effort and velocity limits are
+  not negative.
 
 Every problem is one :class:`~pipeline.errors.InputError` line naming the file, the element and the
 problem. Lengths are metres, angles radians, as the URDF format has them.
@@ -34,8 +35,8 @@ from pathlib import Path
 from .errors import InputError
 from .input_files import MB, file_kind, read_bytes
 
-JOINT_TYPES = ("revolute", "continuous", "prismatic", "fixed", "floating", "planar")
-"""The joint types of the URDF format."""
+JOINT_TYPES = ("revolute", "continuous", "prismatic", "fixed", "floating", "planar", "spherical")
+"""The joint types of the URDF format, and PyBullet's ``spherical``."""
 
 NAMES_SHOWN = 3
 """Names listed in a message about several links (the rest counted)."""
@@ -52,7 +53,7 @@ class UrdfLimits:
         max_mb: the URDF file's size, MB (:data:`pipeline.input_files.MB`).
         max_length_m: the magnitude of any length (origin xyz, box size, radius, length), metres.
         max_value: the magnitude of any other number (mass kg, inertia kg m^2, friction, rpy rad,
-            joint limits, mesh scale, colour).
+            mesh scale, colour) but joint limits and controller gains, which need only be finite.
     """
 
     max_mb: float
@@ -61,7 +62,9 @@ class UrdfLimits:
 
 
 # (tag, attribute) -> (how many numbers, kind): "length" is bounded by max_length_m, "nonneg" and
-# "value" by max_value ("nonneg" also >= 0), "scale" is a non-zero factor bounded by max_value.
+# "value" by max_value ("nonneg" also >= 0), "scale" is a non-zero factor bounded by max_value;
+# "finite" only finite: joint limits and controller gains, which no geometry is computed from
+# (robot URDFs write -1e16 for "no limit" and 2e6 for a gain).
 _ATTRIBUTES: dict[tuple[str, str], tuple[tuple[int, ...], str]] = {
     ("origin", "xyz"): ((3,), "length"),
     ("origin", "rpy"): ((3,), "value"),
@@ -75,20 +78,20 @@ _ATTRIBUTES: dict[tuple[str, str], tuple[tuple[int, ...], str]] = {
     ("sphere", "radius"): ((1,), "length_nonneg"),
     ("mesh", "scale"): ((1, 3), "scale"),
     ("axis", "xyz"): ((3,), "value"),
-    ("limit", "lower"): ((1,), "value"),
-    ("limit", "upper"): ((1,), "value"),
-    ("limit", "effort"): ((1,), "nonneg"),
-    ("limit", "velocity"): ((1,), "nonneg"),
-    ("dynamics", "damping"): ((1,), "nonneg"),
-    ("dynamics", "friction"): ((1,), "nonneg"),
-    ("mimic", "multiplier"): ((1,), "value"),
-    ("mimic", "offset"): ((1,), "value"),
-    ("safety_controller", "soft_lower_limit"): ((1,), "value"),
-    ("safety_controller", "soft_upper_limit"): ((1,), "value"),
-    ("safety_controller", "k_position"): ((1,), "value"),
-    ("safety_controller", "k_velocity"): ((1,), "value"),
-    ("calibration", "rising"): ((1,), "value"),
-    ("calibration", "falling"): ((1,), "value"),
+    ("limit", "lower"): ((1,), "finite"),
+    ("limit", "upper"): ((1,), "finite"),
+    ("limit", "effort"): ((1,), "finite_nonneg"),
+    ("limit", "velocity"): ((1,), "finite_nonneg"),
+    ("dynamics", "damping"): ((1,), "finite_nonneg"),
+    ("dynamics", "friction"): ((1,), "finite_nonneg"),
+    ("mimic", "multiplier"): ((1,), "finite"),
+    ("mimic", "offset"): ((1,), "finite"),
+    ("safety_controller", "soft_lower_limit"): ((1,), "finite"),
+    ("safety_controller", "soft_upper_limit"): ((1,), "finite"),
+    ("safety_controller", "k_position"): ((1,), "finite"),
+    ("safety_controller", "k_velocity"): ((1,), "finite"),
+    ("calibration", "rising"): ((1,), "finite"),
+    ("calibration", "falling"): ((1,), "finite"),
     ("color", "rgba"): ((4,), "value"),
 }
 
@@ -219,6 +222,8 @@ def _numbers(raw: str, counts: tuple[int, ...]) -> list[float] | None:
 
 
 def _problem(values: list[float], kind: str, limits: UrdfLimits) -> str | None:
+    if kind.startswith("finite"):
+        return "negative" if kind == "finite_nonneg" and any(v < 0 for v in values) else None
     length = kind.startswith("length")
     cap = limits.max_length_m if length else limits.max_value
     if any(abs(v) > cap for v in values):

@@ -183,7 +183,7 @@ def _load_urdf(doc: tuple[str, str], objects_settings, world, tmp_path_factory) 
 @st.composite
 def obj_meshes(draw) -> tuple[str, bool]:
     """OBJ text with 4-10 random vertices (within 5 cm) and 1-16 random faces, perhaps one vertex
-    coordinate made NaN, infinite or huge; and whether every vertex is finite and within 1 km."""
+    coordinate made NaN, infinite or huge; and whether every vertex a face uses is finite and within 1 km."""
     n = draw(st.integers(4, 10))
     coordinate = st.floats(min_value=-0.05, max_value=0.05)
     vertices = [list(v) for v in draw(st.lists(st.tuples(coordinate, coordinate, coordinate), min_size=n, max_size=n))]
@@ -191,7 +191,8 @@ def obj_meshes(draw) -> tuple[str, bool]:
         vertices[draw(st.integers(0, n - 1))][draw(st.integers(0, 2))] = draw(BAD_FLOAT)
     faces = draw(st.lists(st.tuples(*[st.integers(1, n)] * 3), min_size=1, max_size=16))
     text = "".join(f"v {x!r} {y!r} {z!r}\n" for x, y, z in vertices) + "".join(f"f {a} {b} {c}\n" for a, b, c in faces)
-    sane = all(math.isfinite(c) and abs(c) <= 1000 for v in vertices for c in v)
+    used = {i - 1 for face in faces for i in face}  # a vertex no face names is not read
+    sane = all(math.isfinite(c) and abs(c) <= 1000 for i in used for c in vertices[i])
     return text, sane
 
 

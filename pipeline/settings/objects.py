@@ -71,7 +71,9 @@ class ObjectsSettings(Section):
         description="generated primitives taller than this (after primitive_scale) scaled down to it; null: no cap",
     )
     view_margin_m: float = Field(..., ge=0.0, le=1.0, description="gap kept between the object and the image border, m")
-    placement_tries: int = Field(..., ge=1, description="rejection-sampling attempts before giving up")
+    placement_tries: int = Field(
+        ..., ge=1, le=100000, description="rejection-sampling attempts before giving up (bounded: no endless search)"
+    )
     spawn_gap_m: float = Field(..., ge=0.0, le=0.05, description="gap left under an object put on the table, m")
     check_iou_min: float = Field(..., gt=0.0, le=1.0, description="rendered mask vs profile, intersection over union")
     check_collision_iou_min: float = Field(
