@@ -366,7 +366,11 @@ calibration:
   handeye_mount_error_mm: 2.0       # the board's true mount off the nominal one by this ...
   handeye_mount_error_deg: 1.0      # ... and turned by this (the solver must find the true one)
   handeye_method: shah              # OpenCV calibrateRobotWorldHandEye method: shah | li
-  handeye_refine_intrinsics: true   # re-estimate fx, fy, cx, cy from the board views (calibrateCamera)
+  # K of the chain: factory (the trusted camera model's, as a RealSense reports it) | focal (fx = fy
+  # re-estimated from the views, calibrateCamera) | full (fx, fy, cx, cy). Through the 30 deg view a
+  # small board pins the focal length to only 0.2-0.6 %, which moves the camera 1-3 mm along its axis.
+  handeye_intrinsics: factory
+  handeye_supersample: 2            # samples per pixel side of the board renders (calibration.supersample is the check's)
   handeye_depth_scale: 0.001        # calibration.yaml's depth_scale: metres per depth unit (RealSense: 1 mm)
   max_handeye_translation_mm: 2.0   # pass limits: T_base_cam within 2 mm of the truth ...
   max_handeye_rotation_deg: 0.1     # ... and 0.1 deg ...

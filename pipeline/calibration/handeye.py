@@ -134,12 +134,13 @@ def solve_robot_world(
 
 
 def refine_intrinsics(
-    detections: Sequence[BoardDetection], size: tuple[int, int], K0: np.ndarray, refine: bool
+    detections: Sequence[BoardDetection], size: tuple[int, int], K0: np.ndarray, refine: str
 ) -> tuple[np.ndarray, np.ndarray, float, list[np.ndarray]]:
     """(K (3, 3), dist (5,), RMS px, T_cam_board per view) by ``cv2.calibrateCamera`` from ``K0``.
 
-    ``refine`` False keeps ``K0`` (CALIB_FIX_INTRINSIC's effect: fx, fy, cx, cy fixed) and only
-    solves the board poses. Distortion is held at zero either way (module notes).
+    ``refine``: ``factory`` keeps ``K0`` and only solves the board poses; ``focal`` frees one focal
+    length (fx = fy at K0's aspect, the principal point kept); ``full`` frees fx, fy, cx, cy.
+    Distortion is held at zero always (module notes).
     """
     obj = [d.corners_board.astype(np.float32).reshape(-1, 1, 3) for d in detections]
     img = [d.corners_px.astype(np.float32).reshape(-1, 1, 2) for d in detections]
@@ -150,8 +151,12 @@ def refine_intrinsics(
         | cv2.CALIB_FIX_K2
         | cv2.CALIB_FIX_K3
     )
-    if not refine:
+    if refine == "factory":
         flags |= cv2.CALIB_FIX_FOCAL_LENGTH | cv2.CALIB_FIX_PRINCIPAL_POINT
+    elif refine == "focal":
+        flags |= cv2.CALIB_FIX_ASPECT_RATIO | cv2.CALIB_FIX_PRINCIPAL_POINT
+    elif refine != "full":
+        raise InputError(f"hand-eye: intrinsics {refine!r}: factory, focal or full")
     rms, K, dist, rvecs, tvecs = cv2.calibrateCamera(
         obj, img, size, np.asarray(K0, dtype=float).copy(), np.zeros(5), flags=flags, criteria=INTRINSICS_CRITERIA
     )
@@ -173,7 +178,7 @@ def calibrate_eye_to_hand(
     detections: Sequence[BoardDetection],
     size: tuple[int, int],
     K0: np.ndarray,
-    refine: bool = True,
+    refine: str = "focal",
     method: str = "shah",
 ) -> HandEyeResult:
     """The whole calibration from N flange poses and the board found in each view (module notes).
@@ -183,7 +188,7 @@ def calibrate_eye_to_hand(
         detections: the board's corners in the N images, same order.
         size: (width, height) of the images, px.
         K0: (3, 3) the factory intrinsics (the start of the refinement).
-        refine: re-estimate fx, fy, cx, cy (``calibration.handeye_refine_intrinsics``).
+        refine: what to re-estimate of K, ``factory`` | ``focal`` | ``full`` (``calibration.handeye_intrinsics``).
         method: ``shah`` | ``li``.
     """
     if len(detections) != len(T_base_flange):

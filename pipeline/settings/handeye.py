@@ -16,6 +16,9 @@ from .base import BoardCount, Section
 ARUCO_DICTIONARIES = ("DICT_4X4_50", "DICT_4X4_100", "DICT_5X5_50", "DICT_5X5_100", "DICT_6X6_50", "DICT_6X6_250")
 """The OpenCV predefined ArUco dictionaries a board may use (``cv2.aruco.<name>``)."""
 ArucoDictionary = Literal["DICT_4X4_50", "DICT_4X4_100", "DICT_5X5_50", "DICT_5X5_100", "DICT_6X6_50", "DICT_6X6_250"]
+HandEyeIntrinsics = Literal["factory", "focal", "full"]
+"""What the views re-estimate: nothing (the trusted model's K), one focal length (fx = fy, the
+principal point kept), or fx, fy, cx, cy."""
 HandEyeMethod = Literal["shah", "li"]
 """OpenCV's robot-world/hand-eye methods (``CALIB_ROBOT_WORLD_HAND_EYE_SHAH``, ``..._LI``)."""
 
@@ -48,7 +51,8 @@ class HandEyeFields(Section):
     handeye_mount_error_mm: float = Field(..., ge=0.0, le=100.0, description="true mount off the nominal, mm")
     handeye_mount_error_deg: float = Field(..., ge=0.0, le=45.0, description="... and turned, deg")
     handeye_method: HandEyeMethod = Field(..., description="OpenCV robot-world/hand-eye method")
-    handeye_refine_intrinsics: bool = Field(..., description="re-estimate fx, fy, cx, cy from the views")
+    handeye_intrinsics: HandEyeIntrinsics = Field(..., description="what the views re-estimate of K")
+    handeye_supersample: int = Field(..., ge=1, le=8, description="samples per pixel side of the board renders")
     handeye_depth_scale: float = Field(..., gt=0.0, le=1.0, description="metres per depth unit (calibration.yaml)")
     max_handeye_translation_mm: float = Field(..., gt=0.0, description="T_base_cam translation error limit")
     max_handeye_rotation_deg: float = Field(..., gt=0.0, description="T_base_cam rotation error limit")
@@ -68,4 +72,4 @@ class HandEyeFields(Section):
         return self
 
 
-__all__ = ["ARUCO_DICTIONARIES", "ArucoDictionary", "HandEyeFields", "HandEyeMethod"]
+__all__ = ["ARUCO_DICTIONARIES", "ArucoDictionary", "HandEyeFields", "HandEyeIntrinsics", "HandEyeMethod"]

@@ -66,7 +66,7 @@ def test_the_whole_calibration_on_projected_corners():
     K0 = K.copy()
     K0[0, 0] *= 1.01
     K0[1, 1] *= 0.99
-    result = calibrate_eye_to_hand(flanges, detections, (499, 499), K0, refine=True)
+    result = calibrate_eye_to_hand(flanges, detections, (499, 499), K0, refine="full")
     assert np.allclose(result.K, K, atol=1e-5)
     dt, dr = pose_error(result.T_base_cam, T_base_cam)
     assert dt < 1e-6 and dr < 1e-6
