@@ -135,15 +135,12 @@ class Executor:
         return self._table_z + float(gaps.min()) if gaps.size else float(self.world.aabb(self.object_body)[0][2])
 
     def _refresh_contacts(self) -> None:
-        """Find the pads' contacts with the held object afresh when two of them push along lines
-        more than ``motion.contact_refresh_deg`` apart (:meth:`World.forget_contacts`). Two pads
-        facing each other push along one line; Bullet keeps a cached contact's normal in the world
-        frame, and once the hand has turned with the object the old points push it sideways. Only
-        then: a contact found afresh loses the points the grip gathered while closing (a thin plate
-        held on its edge would pivot)."""
-        w = self.world
-        if w.contact_spread_deg(self.object_body, self.robot.body, self.pads) > self.refresh_deg:
-            w.forget_contacts(self.object_body, self.robot.body, self.pads)
+        """The pads' contacts with the held object found afresh when two push along lines more than
+        ``motion.contact_refresh_deg`` apart (:meth:`World.forget_contacts`: cached normals go stale
+        once the hand turns with the object). Only then: fresh contacts lose those the grip gathered."""
+        w, args = self.world, (self.object_body, self.robot.body, self.pads)
+        if w.contact_spread_deg(*args) > self.refresh_deg:
+            w.forget_contacts(*args)
 
     def _gripper(self, seg: Segment) -> None:
         if seg.gripper_opening_m is None:

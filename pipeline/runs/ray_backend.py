@@ -162,11 +162,10 @@ def stream(
     clock: Callable[[], float] = time.monotonic,
 ) -> _Results[R]:
     """Yield ``(trial, report)`` for every trial of ``todo`` (taken as room frees up) as its task
-    finishes, with at most ``in_flight`` tasks out: ``submit(trial)`` gives a handle,
-    ``wait(handles)`` some finished ones (possibly none), ``collect(trial, handle)`` its report.
-    A task out for ``timeout_s`` (by ``clock``) is cancelled and gets ``timed_out(trial, reason)``.
-    Replacements are submitted before results are yielded; whatever is still out when the loop
-    ends early (Ctrl-C, the caller stopping) is passed to ``cancel``."""
+    finishes, at most ``in_flight`` out: ``submit(trial)`` gives a handle, ``wait(handles)`` some
+    finished ones (maybe none), ``collect(trial, handle)`` its report; one out for ``timeout_s``
+    (``clock``) is cancelled and gets ``timed_out(trial, reason)``. Replacements go out before
+    results are yielded; what is out when the loop ends early (Ctrl-C) goes to ``cancel``."""
     pending = iter(todo)
     out: dict[Any, tuple[Trial, float]] = {}
 
@@ -190,7 +189,7 @@ def stream(
             for trial, handle in done:
                 yield trial, collect(trial, handle)
             for trial, _ in late:
-                assert timed_out is not None
+                assert timed_out is not None  # (late is empty without it)
                 yield (
                     trial,
                     timed_out(trial, f"timed out: still running after {timeout_s:g} s (its task was cancelled)"),
@@ -335,8 +334,7 @@ def execute(
 
 
 def _one_seed(plan: Sequence[Trial]) -> list[Trial]:
-    """The trials of ``plan``'s first seed: every object and condition it holds (a
-    :class:`~pipeline.runs.trial_plan.TrialPlan` interleaves them; another sequence: all of it)."""
+    """The trials of ``plan``'s first seed (every object and condition of a TrialPlan), else all."""
     per_seed = getattr(plan, "per_seed", None)
     return list(plan[:per_seed]) if isinstance(per_seed, int) else list(plan)
 

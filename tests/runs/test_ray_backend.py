@@ -105,6 +105,31 @@ def test_stream_waits_again_when_nothing_finished_and_cancels_what_is_out_when_s
     assert fake.cancelled == [t.key for t in todo[1:5]]
 
 
+def test_a_task_out_past_the_trial_deadline_is_cancelled_and_failed():
+    # "b" never finishes; the clock moves 4 s per wait: at 10 s it is cancelled and failed.
+    todo = trials_for(["a", "b"], 2)
+    fake = FakeTasks()
+    now = [0.0]
+
+    def wait(handles):
+        now[0] += 4.0
+        done = [h for h in handles if not h.startswith("b")][:1]
+        fake.out = [h for h in fake.out if h not in done]
+        return done
+
+    def cancel(handles):
+        fake.cancelled.extend(handles)
+        fake.out = [h for h in fake.out if h not in handles]
+
+    failed = lambda trial, why: {"key": trial.key, "why": why}  # noqa: E731
+    got = list(stream(todo, 2, fake.submit, wait, fake.collect, cancel, 10.0, failed, lambda: now[0]))
+    by_key = {t.key: r for t, r in got}
+    assert sorted(by_key) == sorted(t.key for t in todo)
+    assert by_key["b_0"]["why"].startswith("timed out: still running after 10 s")
+    assert by_key["b_1"]["why"].startswith("timed out") and "why" not in by_key["a_1"]
+    assert sorted(fake.cancelled) == ["b_0", "b_1"]
+
+
 # --- staging the user's files ---------------------------------------------------------------------
 
 
@@ -113,11 +138,11 @@ def test_a_urdf_is_shipped_with_its_meshes_materials_and_textures(tmp_path):
     (user / "meshes").mkdir(parents=True)
     elsewhere = tmp_path / "elsewhere"
     elsewhere.mkdir()
-    (user / "meshes" / "visual.obj").write_text("mtllib visual.mtl\nv 0 0 0\n")
+    (user / "meshes" / "visual.obj").write_text("mtllib visual.mtl\nv 0 0 0\nv 0.01 0 0\nv 0 0.01 0\nf 1 2 3\n")
     (user / "meshes" / "visual.mtl").write_text("newmtl m\nmap_Kd tex/wood.png\n")
     (user / "meshes" / "tex").mkdir()
     (user / "meshes" / "tex" / "wood.png").write_bytes(b"png")
-    (elsewhere / "collision.obj").write_text("v 0 0 0\n")
+    (elsewhere / "collision.obj").write_text("v 0 0 0\nv 0.01 0 0\nv 0 0.01 0\nf 1 2 3\n")
     (user / "tool.urdf").write_text(
         '<robot name="tool"><link name="base">'
         '<visual><geometry><mesh filename="meshes/visual.obj"/></geometry></visual>'
