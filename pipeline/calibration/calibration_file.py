@@ -115,7 +115,7 @@ class Intrinsics(_Strict):
             ppx=float(K[0, 2]),
             ppy=float(K[1, 2]),
             model="brown_conrady" if any(coeffs) else "none",
-            coeffs=coeffs,  # type: ignore[arg-type]
+            coeffs=coeffs,
         )
 
 
@@ -199,7 +199,7 @@ def build(
 ) -> CalibrationFile:
     """The file's content from a :class:`~pipeline.calibration.handeye.HandEyeResult` and its
     :class:`~pipeline.calibration.charuco.CharucoSpec` (validated as it would be read)."""
-    when = (date or datetime.datetime.now(datetime.UTC)).strftime("%Y-%m-%dT%H:%M:%SZ")
+    when = (date or datetime.datetime.now(datetime.timezone.utc)).strftime("%Y-%m-%dT%H:%M:%SZ")
     return CalibrationFile.model_validate(
         {
             "format": FORMAT,

@@ -62,13 +62,19 @@ class CharucoSpec:
         return cls((int(nx), int(ny)), c.handeye_square_m, c.handeye_marker_m, c.handeye_dictionary)
 
     def cv_board(self) -> cv2.aruco.CharucoBoard:
-        """OpenCV's board (raises InputError for a board the dictionary cannot fill)."""
+        """OpenCV's board (InputError: an unknown dictionary, or one with fewer markers than the board needs)."""
         nx, ny = self.squares
         try:
             dictionary = cv2.aruco.getPredefinedDictionary(getattr(cv2.aruco, self.dictionary))
-            return cv2.aruco.CharucoBoard((nx, ny), self.square_m, self.marker_m, dictionary)
-        except (AttributeError, cv2.error) as exc:
-            raise InputError(f"ChArUco board {nx} x {ny} with {self.dictionary}: {str(exc).splitlines()[-1]}") from None
+        except (AttributeError, cv2.error):
+            raise InputError(f"ChArUco dictionary {self.dictionary!r}: not one of OpenCV's") from None
+        markers, available = (nx * ny) // 2, len(dictionary.bytesList)
+        if markers > available:
+            raise InputError(
+                f"ChArUco board {nx} x {ny} needs {markers} markers, {self.dictionary} has {available}: "
+                "use fewer squares or a larger dictionary (calibration.handeye_board_squares, handeye_dictionary)"
+            )
+        return cv2.aruco.CharucoBoard((nx, ny), self.square_m, self.marker_m, dictionary)
 
     @property
     def size_m(self) -> tuple[float, float]:
@@ -181,11 +187,11 @@ def detect_board(image: np.ndarray, spec: CharucoSpec, min_corners: int) -> Boar
     corners, ids, _, _ = detector.detectBoard(_gray8(image))
     if ids is None or len(ids) < max(4, min_corners):
         return None
-    ids = ids.reshape(-1).astype(int)
+    found: np.ndarray = np.asarray(ids, dtype=np.int64).reshape(-1)
     return BoardDetection(
-        ids=ids,
+        ids=found,
         corners_px=np.asarray(corners, dtype=float).reshape(-1, 2),
-        corners_board=spec.corners_board()[ids],
+        corners_board=spec.corners_board()[found],
     )
 
 

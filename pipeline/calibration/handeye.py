@@ -164,9 +164,7 @@ def refine_intrinsics(
     return np.asarray(K, dtype=float), np.asarray(dist, dtype=float).reshape(-1)[:5], float(rms), poses
 
 
-def _reprojection(
-    detection: BoardDetection, T_cam_board: np.ndarray, K: np.ndarray, dist: np.ndarray
-) -> np.ndarray:
+def _reprojection(detection: BoardDetection, T_cam_board: np.ndarray, K: np.ndarray, dist: np.ndarray) -> np.ndarray:
     """(N,) pixel distances of the found corners from their projection through ``T_cam_board``."""
     rvec = cv2.Rodrigues(T_cam_board[:3, :3])[0]
     proj, _ = cv2.projectPoints(detection.corners_board, rvec, T_cam_board[:3, 3], K, dist)

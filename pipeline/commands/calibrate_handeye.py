@@ -41,7 +41,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--poses", type=int, metavar="N", help="board poses (default calibration.handeye_poses)")
     p.add_argument("--seed", type=int, metavar="S", help="seed of the poses and the noise (default calibration.seed)")
     p.add_argument(
-        "--out", metavar="DIR", help="folder for calibration.yaml and report.json (default logs/calibrate_handeye_<UTC>/)"
+        "--out",
+        metavar="DIR",
+        help="folder for calibration.yaml and report.json (default logs/calibrate_handeye_<UTC>/)",
     )
     p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
 
