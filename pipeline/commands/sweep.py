@@ -55,7 +55,7 @@ def run(args: argparse.Namespace) -> int:
 
     if str(args.image).strip():  # an empty path stays empty: its reader names the problem
         args.image = str(user_or_shipped(args.image))  # a shipped example image from anywhere
-    image = load_image(args.image)
+    image = load_image(args.image, p.image_max_pixels, p.image_max_mb)
     with tqdm(total=len(grades), desc="sweep", unit="grade", disable=None, leave=False) as bar:
         rows = sweep(image, p, grades, args.impl, args.repeat, progress=lambda i: bar.update())
     if args.plot is not None:
