@@ -48,5 +48,9 @@ COMMANDS: dict[str, tuple[str, str]] = {
         "robots",
         "check a robot spec against every pose the cell asks of it, or init a spec from a URDF",
     ),
+    "grasp": (
+        "grasp",
+        "one grasp from a real RGB-D capture (colour, depth, intrinsics); with --calibration, in the base frame",
+    ),
 }
 """Command name -> (module in this package, one-line help)."""
