@@ -10,7 +10,8 @@ centred on the axis. To show it to the fixed top-down camera the arm turns the t
    random heading and turned about its normal by up to ``handeye_max_roll_deg``; kept when the
    whole print lies ``handeye_view_margin_px`` inside the image (the trusted camera model) and the
    cell's IK (:meth:`~pipeline.robot.kinematics.Kinematics.reach`, from home, clear of the table and
-   the camera) reaches the flange pose the *nominal* mount asks for.
+   the camera) reaches the flange pose the *nominal* mount asks for, with joints the arm's motors
+   hold (:func:`holds`).
 2. **Capture.** The arm is put at the solution and held there by its motors (physics steps until
    it settles: a static pose, no motion blur); the board is put where the *true* mount puts it on
    the flange at the arm's actual joints; the camera renders through its sensor model
@@ -96,6 +97,14 @@ def _in_view(cam: PinholeCamera, p_world: np.ndarray, margin_px: float) -> bool:
     return bool(np.all(uv >= margin_px) and np.all(uv <= [cam.width - 1 - margin_px, cam.height - 1 - margin_px]))
 
 
+def holds(robot: Robot, q: np.ndarray) -> bool:
+    """Put the arm at ``q`` (rad) and let its motors hold it (:meth:`Robot.move_to`): whether it
+    settles there. Some IK branches the arm cannot hold (the UR5 with its wrist over, reaching up:
+    it sagged 0.05-0.5 rad and swung the board out of view)."""
+    robot.reset(q)
+    return robot.move_to(q) < robot.settings.settle_steps
+
+
 @dataclass(frozen=True)
 class PlannedPose:
     """One board pose: the arm joints (rad) and the board where the nominal mount puts it (world)."""
@@ -135,7 +144,7 @@ def plan_poses(
                 continue
             T_world_tcp = T_world_board @ invert_T(T_flange_board) @ T_flange_tcp
             q = kin.reach(T_world_tcp, robot.spec.home_rad, robot.settings)
-            if q is not None:
+            if q is not None and holds(robot, q):
                 poses.append(PlannedPose(q=q, T_world_board_nominal=T_world_board))
                 break
         else:
@@ -207,8 +216,7 @@ def run_handeye(settings: Settings, seed: int, keep_images: bool = False) -> Han
         sigma = math.radians(c.handeye_joint_noise_deg)
         for pose in poses:
             with timed(t, "move"):
-                robot.reset(pose.q)
-                robot.move_to(pose.q)
+                holds(robot, pose.q)
                 q_true = robot.q()
                 place_board(world, board, flange_pose(robot, q_true) @ T_fb_true)
             with timed(t, "capture"):
@@ -277,4 +285,4 @@ def _figures(
     return figures, limits
 
 
-__all__ = ["HandEyeCellReport", "flange_pose", "nominal_mount", "plan_poses", "run_handeye"]
+__all__ = ["HandEyeCellReport", "flange_pose", "holds", "nominal_mount", "plan_poses", "run_handeye"]
