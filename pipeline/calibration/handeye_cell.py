@@ -47,6 +47,7 @@ from ..camera import PinholeCamera, model_camera
 from ..errors import ConfigError
 from ..frames import invert_T, make_T, pose_error, rot_z, transform_points
 from ..robot.arm import Robot
+from ..robot.kinematics import Kinematics
 from ..settings import Settings
 from ..task.cell import open_cell
 from ..task.timing import Timings, timed
@@ -60,14 +61,17 @@ def flange_link(robot: Robot) -> str:
     return robot.spec.arm.flange_link or robot.spec.tcp_link
 
 
-def flange_pose(robot: Robot, q: np.ndarray) -> np.ndarray:
-    """(4, 4) ``T_base_flange`` at arm joints ``q`` (rad): Pinocchio FK of the URDF PyBullet loaded."""
-    kin = robot.kinematics
-    link = flange_link(robot)
+def link_pose(kin: Kinematics, link: str, q: np.ndarray) -> np.ndarray:
+    """(4, 4) ``T_base_link`` at arm joints ``q`` (rad): Pinocchio forward kinematics."""
     if not kin.model.existFrame(link, pin.BODY):
-        raise ConfigError(f"robot {robot.spec.name}: flange link {link!r} not in the kinematic model")
+        raise ConfigError(f"link {link!r} not in the kinematic model")
     pin.framesForwardKinematics(kin.model, kin.data, np.asarray(q, dtype=float))
     return kin.data.oMf[kin.model.getFrameId(link, pin.BODY)].homogeneous.copy()
+
+
+def flange_pose(robot: Robot, q: np.ndarray) -> np.ndarray:
+    """(4, 4) ``T_base_flange`` at arm joints ``q`` (rad): FK of the URDF PyBullet loaded."""
+    return link_pose(robot.kinematics, flange_link(robot), q)
 
 
 def nominal_mount(robot: Robot, spec: CharucoSpec, standoff_m: float) -> np.ndarray:
@@ -181,6 +185,11 @@ class HandEyeCellReport:
     views_found: int
     seed: int
     images: list[np.ndarray] = field(repr=False, default_factory=list)
+    """(H, W, 3) BGR of every view, in order (with ``keep_images``)."""
+    q_readings: list[np.ndarray] = field(repr=False, default_factory=list)
+    """(n,) the joint readings (noisy, rad) of every view, in order."""
+    T_base_flange_readings: list[np.ndarray] = field(repr=False, default_factory=list)
+    """(4, 4) the flange pose at each reading, every view, in order."""
     timings_s: dict[str, float] = field(default_factory=dict)
 
     @property
@@ -213,6 +222,8 @@ def run_handeye(settings: Settings, seed: int, keep_images: bool = False) -> Han
         flanges: list[np.ndarray] = []
         detections: list[BoardDetection] = []
         images: list[np.ndarray] = []
+        readings: list[np.ndarray] = []
+        read_flanges: list[np.ndarray] = []
         sigma = math.radians(c.handeye_joint_noise_deg)
         for pose in poses:
             with timed(t, "move"):
@@ -222,12 +233,14 @@ def run_handeye(settings: Settings, seed: int, keep_images: bool = False) -> Han
             with timed(t, "capture"):
                 frame = world.capture(model_camera(settings))
             q_read = q_true + rng.normal(0.0, sigma, q_true.shape)
+            readings.append(q_read)
+            read_flanges.append(flange_pose(robot, q_read))
             with timed(t, "detect"):
                 found = detect_board(frame.rgb, spec, c.handeye_min_corners)
             if keep_images:
                 images.append(frame.bgr)
             if found is not None:
-                flanges.append(flange_pose(robot, q_read))
+                flanges.append(read_flanges[-1])
                 detections.append(found)
         truth = world.camera
         model = model_camera(settings)
@@ -255,6 +268,8 @@ def run_handeye(settings: Settings, seed: int, keep_images: bool = False) -> Han
         views_found=len(detections),
         seed=seed,
         images=images,
+        q_readings=readings,
+        T_base_flange_readings=read_flanges,
         timings_s=t,
     )
 
@@ -285,4 +300,4 @@ def _figures(
     return figures, limits
 
 
-__all__ = ["HandEyeCellReport", "flange_pose", "holds", "nominal_mount", "plan_poses", "run_handeye"]
+__all__ = ["HandEyeCellReport", "flange_pose", "holds", "link_pose", "nominal_mount", "plan_poses", "run_handeye"]

@@ -38,7 +38,18 @@ PERCENT_KEYS = {"intrinsics_max_rel_error"}
 def add_arguments(p: argparse.ArgumentParser) -> None:
     add_config_arguments(p)
     add_robot_argument(p)
-    p.add_argument("--poses", type=int, metavar="N", help="board poses (default calibration.handeye_poses)")
+    p.add_argument(
+        "--poses",
+        metavar="N|CSV",
+        help="board poses in the cell (default calibration.handeye_poses); with --images, the poses CSV",
+    )
+    p.add_argument("--images", metavar="DIR", help="solve from a folder of board images (the captures layout)")
+    p.add_argument(
+        "--intrinsics", metavar="FILE", help="with --images: the factory intrinsics (default DIR/../intrinsics.json)"
+    )
+    p.add_argument(
+        "--save-captures", metavar="DIR", help="in the cell: also write the images, poses.csv and intrinsics.json"
+    )
     p.add_argument("--seed", type=int, metavar="S", help="seed of the poses and the noise (default calibration.seed)")
     p.add_argument(
         "--out",
@@ -96,8 +107,14 @@ def run(args: argparse.Namespace) -> int:
     from ..calibration.charuco import CharucoSpec
     from ..calibration.handeye_cell import run_handeye
 
+    if args.images is not None:
+        return _from_files(args)
     if args.poses is not None:
-        args.overrides = [*args.overrides, f"calibration.handeye_poses={args.poses}"]
+        try:
+            n = int(args.poses)
+        except ValueError:
+            raise InputError(f"--poses {args.poses!r}: a number of poses (a CSV only with --images)") from None
+        args.overrides = [*args.overrides, f"calibration.handeye_poses={n}"]
     settings = settings_from(args)
     seed = settings.calibration.seed if args.seed is None else args.seed
     if seed < 0:
@@ -111,7 +128,17 @@ def run(args: argparse.Namespace) -> int:
     sensor = settings.scene.camera.sensor
     c = settings.calibration
     info(f"calibrate handeye: {robot}, {c.handeye_poses} board poses, {sensor} sensor, seed {seed} ...")
-    rep = run_handeye(settings, seed)
+    rep = run_handeye(settings, seed, keep_images=args.save_captures is not None)
+    if args.save_captures is not None:
+        from ..calibration.calibration_file import Intrinsics
+        from ..calibration.captures import write_captures
+        from ..camera import model_camera
+
+        folder = atomic.check_output_dir(args.save_captures, "--save-captures")
+        m = model_camera(settings)
+        factory = Intrinsics.from_K(m.K, m.width, m.height)
+        write_captures(folder, rep.images, rep.q_readings, rep.T_base_flange_readings, factory)
+        info(f"captures written to {folder} (images/, poses.csv, intrinsics.json)")
     calibration = build(rep.result, robot, c.handeye_depth_scale, CharucoSpec.from_settings(c))
     path = write_calibration(out_dir / "calibration.yaml", calibration)
     result = _json(rep, path, out_dir, robot, sensor)
@@ -122,3 +149,55 @@ def run(args: argparse.Namespace) -> int:
         print(format_table(result), flush=True)
         info(f"calibration.yaml and report.json written to {out_dir}")
     return EXIT_OK if rep.passed else EXIT_TASK_FAILED
+
+
+def _from_files(args: argparse.Namespace) -> int:
+    """``--images DIR --poses CSV``: the calibration from files; no truth, so only the reprojection
+    RMS is judged (``calibration.max_handeye_reprojection_px``)."""
+    from ..calibration.calibration_file import build, write_calibration
+    from ..calibration.captures import solve_from_files
+    from ..calibration.charuco import CharucoSpec
+
+    if args.poses is None:
+        raise InputError("--images needs --poses CSV (the flange pose or joint readings of each image)")
+    settings = settings_from(args)
+    c = settings.calibration
+    out_dir = (
+        atomic.check_output_dir(args.out, "--out")
+        if args.out is not None
+        else runlog.logs_dir() / f"calibrate_handeye_{runlog.utc_stamp()}"
+    )
+    intrinsics = Path(args.intrinsics) if args.intrinsics else None
+    result, n_images = solve_from_files(
+        settings, Path(args.images), Path(args.poses), intrinsics, joints=args.robot is not None
+    )
+    robot = Path(settings.robot.description).stem if args.robot is not None else "unknown"
+    path = write_calibration(
+        out_dir / "calibration.yaml", build(result, robot, c.handeye_depth_scale, CharucoSpec.from_settings(c))
+    )
+    passed = result.reprojection_rms_px <= c.max_handeye_reprojection_px
+    out = {
+        "passed": passed,
+        "failures": [] if passed else ["reprojection_rms_px"],
+        "figures": {"reprojection_rms_px": result.reprojection_rms_px, "intrinsics_rms_px": result.intrinsics_rms_px},
+        "limits": {"reprojection_rms_px": c.max_handeye_reprojection_px},
+        "views": n_images,
+        "views_found": result.n_poses,
+        "T_base_cam_estimated": result.T_base_cam,
+        "T_flange_board_estimated": result.T_flange_board,
+        "K_estimated": result.K,
+        "residuals": [x.to_json() for x in result.residuals],
+        "calibration": str(path),
+        "log_dir": str(out_dir),
+    }
+    atomic.write_json(out_dir / "report.json", out)
+    if args.json:
+        print_json(out)
+    else:
+        print(
+            f"{result.n_poses} of {n_images} boards found; reprojection RMS {result.reprojection_rms_px:.3f} px "
+            f"(limit {c.max_handeye_reprojection_px:g}): {'PASSED' if passed else 'FAILED'}",
+            flush=True,
+        )
+        info(f"calibration.yaml and report.json written to {out_dir}")
+    return EXIT_OK if passed else EXIT_TASK_FAILED
