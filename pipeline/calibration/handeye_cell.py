@@ -11,7 +11,7 @@ centred on the axis. To show it to the fixed top-down camera the arm turns the t
    whole print lies ``handeye_view_margin_px`` inside the image (the trusted camera model) and the
    cell's IK (:meth:`~pipeline.robot.kinematics.Kinematics.reach`, from home, clear of the table and
    the camera) reaches the flange pose the *nominal* mount asks for, with joints the arm's motors
-   hold (:func:`holds`).
+   hold (:func:`holds`) and no part of the arm between the camera and the board (:func:`in_sight`).
 2. **Capture.** The arm is put at the solution and held there by its motors (physics steps until
    it settles: a static pose, no motion blur); the board is put where the *true* mount puts it on
    the flange at the arm's actual joints; the camera renders through its sensor model
@@ -54,6 +54,10 @@ from ..task.timing import Timings, timed
 from .accuracy import intrinsics_rel_error
 from .charuco import BoardDetection, CharucoSpec, add_charuco_board, detect_board, place_board
 from .handeye import HandEyeResult, calibrate_eye_to_hand
+
+SIGHT_SHORT_M = 0.002
+"""A sight ray stops this short of the board point it looks at (the board's own mount is not in the
+way; a geometric margin, not a tuning)."""
 
 
 def flange_link(robot: Robot) -> str:
@@ -109,6 +113,17 @@ def holds(robot: Robot, q: np.ndarray) -> bool:
     return robot.move_to(q) < robot.settings.settle_steps
 
 
+def in_sight(robot: Robot, cam: PinholeCamera, T_world_board: np.ndarray, spec: CharucoSpec) -> bool:
+    """Whether the camera sees every board corner and the print's outline past the arm as it stands:
+    a ray from the optical centre to each (stopping :data:`SIGHT_SHORT_M` short) hits no part of
+    the robot (the Panda's elbow rose between the camera and the board in some poses)."""
+    points = transform_points(T_world_board, np.vstack([spec.corners_board(), spec.outline_board()]))
+    origin = cam.position_m
+    direction = points - origin
+    ends = points - SIGHT_SHORT_M * direction / np.linalg.norm(direction, axis=1, keepdims=True)
+    return robot.body not in robot.world.ray_hits(np.repeat(origin[None], len(points), axis=0), ends)
+
+
 @dataclass(frozen=True)
 class PlannedPose:
     """One board pose: the arm joints (rad) and the board where the nominal mount puts it (world)."""
@@ -148,7 +163,7 @@ def plan_poses(
                 continue
             T_world_tcp = T_world_board @ invert_T(T_flange_board) @ T_flange_tcp
             q = kin.reach(T_world_tcp, robot.spec.home_rad, robot.settings)
-            if q is not None and holds(robot, q):
+            if q is not None and holds(robot, q) and in_sight(robot, cam, T_world_board, spec):
                 poses.append(PlannedPose(q=q, T_world_board_nominal=T_world_board))
                 break
         else:
@@ -300,4 +315,13 @@ def _figures(
     return figures, limits
 
 
-__all__ = ["HandEyeCellReport", "flange_pose", "holds", "link_pose", "nominal_mount", "plan_poses", "run_handeye"]
+__all__ = [
+    "HandEyeCellReport",
+    "flange_pose",
+    "holds",
+    "in_sight",
+    "link_pose",
+    "nominal_mount",
+    "plan_poses",
+    "run_handeye",
+]
