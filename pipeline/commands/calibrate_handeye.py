@@ -6,7 +6,12 @@ flange (:mod:`pipeline.calibration.handeye_cell`). Writes ``calibration.yaml``
 (:mod:`pipeline.calibration.calibration_file`) and ``report.json`` into ``--out`` (default
 ``logs/calibrate_handeye_<UTC time>/``), prints the errors (or, with ``--json``, one object), and
 exits 0 when every figure is within its ``calibration.max_handeye_*`` limit, 1 when not, 2 on bad
-input.
+input. ``--save-captures DIR`` also writes what the cell captured in the layout of
+:mod:`pipeline.calibration.captures` (images, ``poses.csv``, ``intrinsics.json``).
+
+From files (a real cell): ``--images DIR --poses CSV [--intrinsics FILE] [--robot R]`` solves the
+same problem from that layout (the flange poses, or with ``--robot`` joint readings); there is no
+truth, so only the chain's reprojection RMS is judged.
 """
 
 from __future__ import annotations
