@@ -240,6 +240,8 @@ camera:
   fov_deg: null
   position_m: null
   rpy_deg: null
+  intrinsics: null             # a calibration's {width, height, fx, fy, ppx, ppy} (RealSense names, px): --calibration FILE sets it
+  T_base_cam: null             # a calibration's 4x4 camera pose in the robot base frame (= the world: the arm stands at the origin)
 
 robot:
   description: robots/panda.yaml   # the robot: links, joints, home, limits, fingers

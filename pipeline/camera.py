@@ -209,12 +209,22 @@ def rig_camera(rig: CameraRigSettings) -> PinholeCamera:
 
 
 def model_camera(settings: Settings) -> PinholeCamera:
-    """The camera model the pipeline trusts: ``scene.camera`` with the ``camera`` section's overrides."""
+    """The camera model the pipeline trusts: ``scene.camera`` with the ``camera`` section's overrides
+    (a calibration's ``intrinsics`` and ``T_base_cam``, the base frame being the world's)."""
     rig, c = settings.scene.camera, settings.camera
     overrides = {
         k: v for k, v in (("fov_deg", c.fov_deg), ("position_m", c.position_m), ("rpy_deg", c.rpy_deg)) if v is not None
     }
-    return rig_camera(rig.model_copy(update=overrides))
+    model = rig_camera(rig.model_copy(update=overrides))
+    if c.intrinsics is None and c.T_base_cam is None:
+        return model
+    K, T = model.K, model.T_world_cam
+    if c.intrinsics is not None:
+        i = c.intrinsics
+        K = np.array([[i.fx, 0.0, i.ppx], [0.0, i.fy, i.ppy], [0.0, 0.0, 1.0]])
+    if c.T_base_cam is not None:
+        T = np.array(c.T_base_cam, dtype=float)
+    return PinholeCamera(model.width, model.height, K, T, model.near_m, model.far_m)
 
 
 @dataclass(frozen=True)

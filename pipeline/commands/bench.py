@@ -11,6 +11,7 @@ from ..atomic import check_output_dir
 from ..errors import EXIT_OK, EXIT_TASK_FAILED, InputError
 from ..settings import ASSET_SOURCES, LAYOUTS, check_scene_count
 from .common import (
+    add_calibration_argument,
     add_config_arguments,
     add_cycle_set_arguments,
     add_detector_argument,
@@ -32,6 +33,7 @@ DEFAULT_SCENES = 50  # --task clear without --scenes: 50 scenes, a figure with a
 def add_arguments(p: argparse.ArgumentParser) -> None:
     add_config_arguments(p)
     add_robot_argument(p)
+    add_calibration_argument(p)
     add_detector_argument(p)
     add_cycle_set_arguments(p)
     p.add_argument(

@@ -11,6 +11,7 @@ from ..errors import EXIT_OK, EXIT_TASK_FAILED, InputError
 from ..settings import ASSET_SOURCES as SOURCES
 from ..settings import LAYOUTS, check_scene_count
 from .common import (
+    add_calibration_argument,
     add_config_arguments,
     add_detector_argument,
     add_robot_argument,
@@ -26,6 +27,7 @@ NAME = "clear"
 def add_arguments(p: argparse.ArgumentParser) -> None:
     add_config_arguments(p)
     add_robot_argument(p)
+    add_calibration_argument(p)
     add_detector_argument(p)
     p.add_argument("--objects", metavar="A,B,...", help="the objects: names, paths or groups (2-10 objects)")
     p.add_argument("--count", type=int, metavar="N", help="or N objects drawn from --from (default clear.count)")

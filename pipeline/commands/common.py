@@ -125,9 +125,33 @@ def add_binarize_argument(p: argparse.ArgumentParser) -> None:
     )
 
 
+def add_calibration_argument(p: argparse.ArgumentParser) -> None:
+    p.add_argument(
+        "--calibration",
+        metavar="FILE",
+        help="calibration.yaml (pickdemo calibrate handeye): the camera model the pipeline trusts, in place of "
+        "the configured one; the simulator keeps its true camera (docs/calibration.md)",
+    )
+
+
+def calibration_overrides(path: str) -> list[str]:
+    """The ``--set`` overrides of a calibration file: its intrinsics and ``T_base_cam`` as the
+    trusted camera model (``camera.intrinsics``, ``camera.T_base_cam``). InputError on a bad file."""
+    from ..calibration.calibration_file import read_calibration
+
+    cal = read_calibration(path)
+    c = cal.camera
+    intrinsics = {"width": c.width, "height": c.height, "fx": c.fx, "fy": c.fy, "ppx": c.ppx, "ppy": c.ppy}
+    T = [[float(x) for x in row] for row in cal.T_base_cam]
+    return [f"camera.intrinsics={json.dumps(intrinsics)}", f"camera.T_base_cam={json.dumps(T)}"]
+
+
 def settings_from(args: argparse.Namespace) -> Settings:
-    """Settings from ``--config``, ``--set`` and ``--binarize`` where given (ConfigError on bad input)."""
+    """Settings from ``--config``, ``--set``, ``--binarize`` and ``--calibration`` where given
+    (ConfigError on bad input; a calibration's model comes after ``--set``)."""
     overrides = list(args.overrides)
+    if getattr(args, "calibration", None) is not None:
+        overrides += calibration_overrides(args.calibration)
     if getattr(args, "robot", None) is not None:
         from ..robot.spec import robot_path
 

@@ -8,6 +8,7 @@ import time
 from .. import atomic
 from ..errors import EXIT_OK, EXIT_TASK_FAILED, InputError
 from .common import (
+    add_calibration_argument,
     add_config_arguments,
     add_detector_argument,
     add_robot_argument,
@@ -24,6 +25,7 @@ NAME = "run"
 def add_arguments(p: argparse.ArgumentParser) -> None:
     add_config_arguments(p)
     add_robot_argument(p)
+    add_calibration_argument(p)
     add_detector_argument(p)
     p.add_argument(
         "--object", metavar="NAME|PATH", help="registered object, or a .urdf/.obj/.stl (default objects.name)"

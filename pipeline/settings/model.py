@@ -46,6 +46,13 @@ class Settings(Section):
                 camera_sees_table(self.scene, "camera", position, rpy, rig.near_m, rig.far_m)
             except ValueError as exc:
                 raise ValueError(f"(the trusted model) {exc}") from None
+        if c.intrinsics is not None:
+            size = self.scene.rendered_size(1)
+            if (c.intrinsics.width, c.intrinsics.height) != size:
+                raise ValueError(
+                    f"camera.intrinsics are for a {c.intrinsics.width} x {c.intrinsics.height} image; the camera "
+                    f"(scene.camera) gives {size[0]} x {size[1]}: calibrate this camera, or set its size"
+                )
         if self.clear.hand_clearance_m >= self.locate.hand_clearance_m:
             raise ValueError(
                 f"clear.hand_clearance_m = {self.clear.hand_clearance_m:g} must be below locate.hand_clearance_m "

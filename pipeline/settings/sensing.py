@@ -234,13 +234,72 @@ def camera_sees_table(
         )
 
 
+class TrustedIntrinsics(Section):
+    """A calibration's intrinsics (RealSense names; pixels, (0, 0) the centre of the top-left pixel)."""
+
+    width: int = Field(..., ge=1, le=65536)
+    height: int = Field(..., ge=1, le=65536)
+    fx: float = Field(..., gt=0.0, le=1.0e6, allow_inf_nan=False)
+    fy: float = Field(..., gt=0.0, le=1.0e6, allow_inf_nan=False)
+    ppx: float = Field(..., ge=-1.0e6, le=1.0e6, allow_inf_nan=False)
+    ppy: float = Field(..., ge=-1.0e6, le=1.0e6, allow_inf_nan=False)
+
+
+Vec4 = tuple[float, float, float, float]
+Matrix4 = tuple[Vec4, Vec4, Vec4, Vec4]
+"""A 4x4 homogeneous transform, row by row."""
+
+
 class CameraSettings(Section):
     """The camera model the pipeline trusts (its ``K`` and ``T_world_cam``).
 
     Each key left null is taken from ``scene.camera`` (a perfectly calibrated camera); set one to
-    rehearse a wrong calibration, which ``pickdemo calibrate`` must catch.
+    rehearse a wrong calibration, which ``pickdemo calibrate`` must catch. ``intrinsics`` and
+    ``T_base_cam`` are what ``--calibration FILE`` sets from a hand-eye calibration (the robot's
+    base frame is the cell's world frame: the arm stands at the origin).
     """
 
     fov_deg: float | None = Field(..., gt=1.0, lt=170.0, description="vertical field of view, deg; null: as mounted")
     position_m: Vec3 | None = Field(..., description="optical centre, world frame, m; null: as mounted")
     rpy_deg: Vec3 | None = Field(..., description="camera frame orientation, deg; null: as mounted")
+    intrinsics: TrustedIntrinsics | None = Field(..., description="a calibration's K; null: from fov_deg or the mount")
+    T_base_cam: Matrix4 | None = Field(
+        ..., description="a calibration's camera pose in the base frame; null: as mounted"
+    )
+
+    @model_validator(mode="after")
+    def _one_source_each(self) -> CameraSettings:
+        if self.intrinsics is not None and self.fov_deg is not None:
+            raise ValueError("give camera.intrinsics or camera.fov_deg, not both")
+        if self.T_base_cam is not None and (self.position_m is not None or self.rpy_deg is not None):
+            raise ValueError("give camera.T_base_cam or camera.position_m / rpy_deg, not both")
+        if self.T_base_cam is not None:
+            problem = rigid_problem(self.T_base_cam)
+            if problem is not None:
+                raise ValueError(f"camera.T_base_cam: {problem}")
+        return self
+
+
+RIGID_TOLERANCE = 1e-6
+"""How far a transform's rotation may be from orthonormal (and its last row from 0 0 0 1)."""
+
+
+def rigid_problem(T: Matrix4) -> str | None:
+    """Why ``T`` is not a rigid transform (finite, a proper rotation, last row 0 0 0 1), or None."""
+    values = [x for row in T for x in row]
+    if not all(math.isfinite(x) and abs(x) <= 1.0e3 for x in values):
+        return "every entry must be a finite number within 1000"
+    if any(abs(a - b) > RIGID_TOLERANCE for a, b in zip(T[3], (0.0, 0.0, 0.0, 1.0), strict=True)):
+        return "the last row must be 0 0 0 1"
+    R = [row[:3] for row in T[:3]]
+    for i in range(3):
+        for j in range(3):
+            dot = sum(R[k][i] * R[k][j] for k in range(3))
+            if abs(dot - (1.0 if i == j else 0.0)) > RIGID_TOLERANCE:
+                return "its rotation is not orthonormal"
+    det = (
+        R[0][0] * (R[1][1] * R[2][2] - R[1][2] * R[2][1])
+        - R[0][1] * (R[1][0] * R[2][2] - R[1][2] * R[2][0])
+        + R[0][2] * (R[1][0] * R[2][1] - R[1][1] * R[2][0])
+    )
+    return None if det > 0 else "its rotation is a reflection (determinant below 0)"
