@@ -48,7 +48,13 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--rgb", required=True, metavar="PNG", help="colour image, 8-bit, aligned with the depth")
     p.add_argument("--depth", required=True, metavar="PNG|TIFF", help="16-bit PNG (depth units) or float32 TIFF (m)")
     p.add_argument("--intrinsics", required=True, metavar="FILE", help="RealSense-named JSON or calibration.yaml")
-    p.add_argument("--calibration", metavar="FILE", help="calibration.yaml (T_base_cam): the grasp in the base frame")
+    # dest not "calibration": settings_from would make the file the *simulated* cell's trusted model
+    p.add_argument(
+        "--calibration",
+        dest="calibration_file",
+        metavar="FILE",
+        help="calibration.yaml (T_base_cam): the grasp in the base frame",
+    )
     p.add_argument("--depth-scale", type=float, metavar="M", help="metres per 16-bit depth unit (default 0.001)")
     p.add_argument("--overlay", metavar="PNG", help="where to write the overlay (default grasp.png beside --rgb)")
     add_config_arguments(p)
@@ -147,7 +153,7 @@ def run(args: argparse.Namespace) -> int:
     rgb_path = Path(args.rgb)
     overlay = atomic.check_output_file(args.overlay or rgb_path.with_name("grasp.png"), "--overlay", (".png",))
     intr = read_intrinsics(Path(args.intrinsics))
-    calibration = read_calibration(Path(args.calibration)) if args.calibration else None
+    calibration = read_calibration(Path(args.calibration_file)) if args.calibration_file else None
     scale = args.depth_scale or (calibration.depth_scale if calibration else DEFAULT_DEPTH_SCALE)
     rgb = read_rgb(rgb_path)
     depth = read_depth(Path(args.depth), scale)
@@ -160,7 +166,7 @@ def run(args: argparse.Namespace) -> int:
         raise InputError(f"intrinsics {args.intrinsics}: for {intr.width} x {intr.height}, the images are {w} x {h}")
     if calibration is not None and (calibration.camera.width, calibration.camera.height) != (w, h):
         raise InputError(
-            f"calibration {args.calibration}: its camera is {calibration.camera.width} x "
+            f"calibration {args.calibration_file}: its camera is {calibration.camera.width} x "
             f"{calibration.camera.height}, the images are {w} x {h}"
         )
     near, far = settings.scene.camera.near_m, settings.scene.camera.far_m
@@ -177,7 +183,11 @@ def run(args: argparse.Namespace) -> int:
     out, image = _detect(frame, scene, gripper, settings)
     if calibration is None:
         out.pop("base", None)
-    out |= {"calibration": args.calibration, "table_z_m": table_z if calibration else None, "overlay": str(overlay)}
+    out |= {
+        "calibration": args.calibration_file,
+        "table_z_m": table_z if calibration else None,
+        "overlay": str(overlay),
+    }
     atomic.write_image(overlay, image)
     print_json(out)
     info(f"overlay written to {overlay}")

@@ -22,9 +22,10 @@ BOX_HALF = np.array([0.03, 0.015])  # half sides along world x, y
 BOX_HEIGHT = 0.04
 
 
-def _capture():
-    """(rgb, depth_m, camera): the ideal cell camera over a white table (z = 0) with a grey box."""
-    cam = rig_camera(load_settings(None, []).scene.camera)
+def _capture(size: tuple[int, int] = (480, 480)):
+    """(rgb, depth_m, camera): the ideal cell camera (``size`` px) over a white table (z = 0) with a grey box."""
+    w, h = size
+    cam = rig_camera(load_settings(None, [f"scene.camera.width={w}", f"scene.camera.height={h}"]).scene.camera)
     h, w = cam.height, cam.width
     u, v = np.meshgrid(np.arange(w, dtype=float), np.arange(h, dtype=float))
     uv = np.stack([u.ravel(), v.ravel()], axis=1)
@@ -38,8 +39,8 @@ def _capture():
     return rgb, depth, cam
 
 
-def _files(tmp_path, depth_png: bool = True):
-    rgb, depth, cam = _capture()
+def _files(tmp_path, depth_png: bool = True, size: tuple[int, int] = (480, 480)):
+    rgb, depth, cam = _capture(size)
     cv2.imwrite(str(tmp_path / "color.png"), cv2.cvtColor(rgb, cv2.COLOR_RGB2BGR))
     if depth_png:
         cv2.imwrite(str(tmp_path / "depth.png"), np.round(depth * 1000).astype(np.uint16))
@@ -92,6 +93,15 @@ def test_the_box_is_grasped_in_the_base_frame(tmp_path, capsys, depth_png):
     assert abs(out["table_z_m"]) < 0.002  # the fitted table is the base frame's z = 0
     assert 0.0 < out["base"]["opening_m"] <= 0.08
     assert (folder / "grasp.png").is_file()
+
+
+def test_a_real_cameras_size_is_not_the_simulated_cells(tmp_path, capsys):
+    """A 640 x 480 capture and calibration: nothing of the simulated camera's 480 x 480 is asked for."""
+    folder = _files(tmp_path, size=(640, 480))
+    assert grasp.run(_args(folder, "--calibration", str(folder / "calibration.yaml"))) == 0
+    out = json.loads(capsys.readouterr().out)
+    x, y, _ = out["base"]["position_m"]
+    assert np.hypot(x - BOX_CENTRE[0], y - BOX_CENTRE[1]) < 0.006
 
 
 def test_without_a_calibration_only_pixels(tmp_path, capsys):
