@@ -26,8 +26,9 @@ from __future__ import annotations
 
 import argparse
 import math
+from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, cast
 
 import cv2
 import numpy as np
@@ -235,33 +236,31 @@ def _detect(frame: Any, scene: Any, gripper: Any, settings: Any) -> tuple[dict, 
     return out, image
 
 
-def _paper(frame: Any, scene: Any, gripper: Any, settings: Any) -> tuple[dict, np.ndarray]:
-    from ..detector.overlay import draw_detection
-    from ..perception.locate import locate
-    from ..task.detection import detect_grasp
+@dataclass(frozen=True)
+class _Hand:
+    """What the cell's grasp choice reads of the robot: its gripper (no simulator here)."""
 
-    grasp_px, p, opening = detect_grasp(scene.gray, gripper, frame.camera, settings)
-    out: dict[str, Any] = {"found": False, "detector": "paper", "reason": grasp_px.reason}
+    gripper: Any
+
+
+def _paper(frame: Any, scene: Any, gripper: Any, settings: Any) -> tuple[dict, np.ndarray]:
+    """The paper's detector as the cell runs it (:func:`~pipeline.task.paper_grasp.paper_grasp`:
+    the cell's candidate choice, the next candidate when the hand would not clear the object)."""
+    from ..detector.overlay import draw_detection
+    from ..task.cycle_result import CycleResult
+    from ..task.paper_grasp import paper_grasp
+
+    result = CycleResult(object_name="capture", seed=0, settings=settings, frame=frame, scene=scene)
+    hand = cast(Any, _Hand(gripper))
+    paper_grasp(result, hand, settings, np.zeros((0, 2)), settings.locate, True, {})
+    grasp_px, pose = result.grasp_px, result.grasp
+    assert grasp_px is not None
+    out: dict[str, Any] = {"found": pose is not None, "detector": "paper", "reason": result.failure_reason}
     lines: tuple[str, ...] = ()
-    if grasp_px.found:
-        try:
-            pose = locate(
-                grasp_px,
-                frame,
-                scene,
-                gripper=gripper,
-                p=settings.locate,
-                work_size=p.work_size,
-                opening_m=opening,
-                flattened=True,
-            )
-        except InputError as exc:
-            out["reason"] = f"locate: {exc}"
-        else:
-            assert grasp_px.angle_deg is not None
-            out |= {"found": True, "reason": None, "criterion": grasp_px.criterion}
-            out |= _pixel_json(pose.uv[0], pose.uv[1], grasp_px.angle_deg, pose.opening_m, None)
-            out["base"] = _base_json(pose, None)
-            x, y, z = pose.position_m
-            lines = (f"x={x:.3f} y={y:.3f} z={z:.3f} m  yaw={math.degrees(pose.yaw_rad):.1f} deg",)
+    if pose is not None and grasp_px.angle_deg is not None:
+        out |= {"criterion": grasp_px.criterion}
+        out |= _pixel_json(pose.uv[0], pose.uv[1], grasp_px.angle_deg, pose.opening_m, None)
+        out["base"] = _base_json(pose, None)
+        x, y, z = pose.position_m
+        lines = (f"x={x:.3f} y={y:.3f} z={z:.3f} m  yaw={math.degrees(pose.yaw_rad):.1f} deg",)
     return out, draw_detection(grasp_px, lines)
