@@ -20,6 +20,7 @@ from ..calibration.accuracy import CalibrationReport, run_check
 from ..errors import EXIT_OK, EXIT_TASK_FAILED
 from ..frames import transform_points
 from ..runs import runlog
+from . import calibrate_handeye
 from .common import add_config_arguments, add_robot_argument, info, print_json, require_display, settings_from
 
 NAME = "calibrate"
@@ -53,6 +54,14 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     )
     p.add_argument("--gui", action="store_true", help="show PyBullet's GUI while checking")
     p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
+    modes = p.add_subparsers(dest="mode", metavar="[handeye]", parser_class=type(p))
+    handeye = modes.add_parser(
+        "handeye",
+        help="hand-eye calibration (eye-to-hand, a ChArUco board on the flange): in the cell, or from files",
+        description="hand-eye calibration (eye-to-hand, a ChArUco board on the flange): in the cell against the "
+        "simulator's truth, or from a folder of board images and the robot's flange poses (docs/calibration.md)",
+    )
+    calibrate_handeye.add_arguments(handeye)
 
 
 def format_table(report: CalibrationReport) -> str:
@@ -136,6 +145,8 @@ def default_out_dir() -> Path:
 
 
 def run(args: argparse.Namespace) -> int:
+    if getattr(args, "mode", None) == "handeye":
+        return calibrate_handeye.run(args)
     if args.gui:
         require_display()
     out_dir = atomic.check_output_dir(args.out, "--out") if args.out is not None else default_out_dir()
