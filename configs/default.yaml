@@ -253,8 +253,8 @@ robot:
   ik_max_step: 0.3              # largest task-space correction per IK step (norm of the 6-vector, m and rad)
   ik_damping_min: 1.0e-3        # damping lambda^2 = ik_damping_min^2 + ik_damping_gain * |error|^2 ...
   ik_damping_gain: 1.0          # ... keeps singular poses finite and large steps short
-  ik_branch_starts: 32          # an endpoint whose IK solution (or the joint move to it) runs an arm link into the table
-                                # or the camera: this many further starts, the clear solution nearest the seed wins
+  ik_branch_starts: 32          # an endpoint no start reached, or whose IK solution (or the joint move to it) runs an arm
+                                # link into the table or the camera: this many further starts, the clear solution nearest the seed wins
   ik_move_samples: 8            # ... the joint move from the seed checked at this many points, its end included
   ik_table_clearance_m: 0.0     # ... arm links (not the gripper, not what is fixed to the base) not below the table top
   ik_camera_clearance_m: 0.05   # ... and no link within 5 cm of the camera's optical centre

@@ -135,7 +135,7 @@ def check_spec(path: str | Path, config: str | None, overrides: list[str]) -> li
 
 def _init(args: argparse.Namespace) -> int:
     from .. import atomic
-    from ..robot.spec_init import init_spec
+    from .robots_init import init_spec
 
     if not args.out:
         raise InputError("robots init: --out SPEC.yaml is required")

@@ -226,33 +226,47 @@ class Kinematics:
             dq = J.T @ np.linalg.solve(A, e)
         return dq
 
-    def reach(self, T_target: np.ndarray, q_seed: np.ndarray, settings: RobotSettings) -> np.ndarray | None:
+    def reach(
+        self, T_target: np.ndarray, q_seed: np.ndarray, settings: RobotSettings, from_seed: bool = True
+    ) -> np.ndarray | None:
         """(7,) joints reaching ``T_target`` within ``robot.ik_tolerance_m`` / ``ik_tolerance_deg``
-        (with ``robot.ik_restarts`` cold restarts), or None when no start gets there."""
+        (with ``robot.ik_restarts`` cold restarts), or None when no start gets there.
+
+        Kept clear (:meth:`keep_clear`): a solution whose joint move from ``q_seed`` (``from_seed``;
+        else the solution alone) runs an arm link into the table or near the camera is refused,
+        and ``robot.ik_branch_starts`` further starts give the clear solution nearest the seed
+        (None and :attr:`refusal` when there is none). A clear first solution is returned as it is."""
         tol_rad = math.radians(settings.ik_tolerance_deg)
         q, dp, dr = self.ik(
             T_target, q_seed, settings.ik_tolerance_m, tol_rad, settings.ik_max_iterations, settings.ik_restarts
         )
         self.refusal = None
-        if dp > settings.ik_tolerance_m or dr > tol_rad:
-            return None
         if self.clearance is None:
-            return q
-        why = self.clearance.move_problem(q_seed, q, settings.ik_move_samples)
+            return q if dp <= settings.ik_tolerance_m and dr <= tol_rad else None
+        if dp > settings.ik_tolerance_m or dr > tol_rad:  # no start converged: the further starts too
+            return self._clear_branch(T_target, q_seed, settings, None, from_seed)
+        samples = settings.ik_move_samples if from_seed else 0
+        why = self.clearance.move_problem(q_seed, q, samples) if from_seed else self.clearance.problem(q)
         if why is None:
             return q  # the first solution keeps clear: as without the check, to the last bit
-        return self._clear_branch(T_target, q_seed, settings, why)
+        return self._clear_branch(T_target, q_seed, settings, why, from_seed)
 
     def _clear_branch(
-        self, T_target: np.ndarray, q_seed: np.ndarray, settings: RobotSettings, why: str
+        self,
+        T_target: np.ndarray,
+        q_seed: np.ndarray,
+        settings: RobotSettings,
+        why: str | None,
+        from_seed: bool = True,
     ) -> np.ndarray | None:
         """The solution nearest ``q_seed`` (joint distance, rad) among ``robot.ik_branch_starts``
-        further starts whose move from the seed keeps clear; None (and :attr:`refusal`) if none does."""
+        further starts (past the ``robot.ik_restarts`` already tried) whose move from the seed keeps
+        clear; None (and :attr:`refusal`: ``why`` the first was refused) if none does."""
         assert self.clearance is not None
         tol_m, tol_rad = settings.ik_tolerance_m, math.radians(settings.ik_tolerance_deg)
         seed = np.asarray(q_seed, dtype=float)
         best, best_d = None, math.inf
-        for q0 in self.starts(seed, settings.ik_branch_starts):
+        for q0 in self.starts(seed, settings.ik_restarts + settings.ik_branch_starts)[settings.ik_restarts + 1 :]:
             q, dp, dr = self._descend(T_target, q0, tol_m, tol_rad, settings.ik_max_iterations)
             if dp > tol_m or dr > tol_rad:
                 continue
@@ -260,7 +274,10 @@ class Kinematics:
             d = float(np.linalg.norm(q - seed))
             if d >= best_d:
                 continue
-            refused = self.clearance.move_problem(seed, q, settings.ik_move_samples)
+            if from_seed:
+                refused = self.clearance.move_problem(seed, q, settings.ik_move_samples)
+            else:
+                refused = self.clearance.problem(q)
             if refused is None:
                 best, best_d = q, d
         if best is None:

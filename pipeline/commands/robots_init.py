@@ -1,0 +1,415 @@
+"""``pickdemo robots init``'s search: the mount, the gripper's size, the cell and the home of a new arm.
+
+:mod:`pipeline.robot.spec_init` reads the URDF's chain, flange and limits. Here, with the arm
+loaded as the cell would load it (a provisional spec in a temporary folder):
+
+1. **the mount** (:func:`~pipeline.robot.spec_init.mount_of`);
+2. **the reach**: the band of distances from the base, along +x, where the TCP reaches top-down at
+   every yaw at the grasp, pre-grasp and lift heights (the cell's IK, off the table). An arm that
+   reaches less than :data:`SMALL_REACH_M` gets the small gripper (:data:`SMALL_GRIPPER`) and the
+   low heights (:data:`LOW_HEIGHTS`, the SO-101's);
+3. **the cell**: the default one when every check passes in it; else the camera over the band's
+   middle, as high as the band is wide (within :data:`MIN_CAMERA_HEIGHT_M`), the object area the
+   band, the place spot and the bin beside the view, the board and markers scaled to it;
+4. **the home**: top-down TCP poses near the base, beside the view, at a few heights, each solved
+   by IK; the first whose links keep clear of the table and the camera, stand out of a view
+   :data:`VIEW_MARGIN` wider than the camera's, and from which every check passes;
+5. **the marker grid**: the widest of :data:`MARKER_FRACTIONS` that calibrate's touch test reaches.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import tempfile
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import yaml
+
+from ..camera import PinholeCamera, rig_camera
+from ..errors import ConfigError, InputError
+from ..frames import make_T, rot_z
+from ..perception.locate import R_WORLD_TCP_DOWN
+
+SMALL_REACH_M = 0.45
+"""An arm reaching top-down no farther than this gets the small gripper and the low heights, m."""
+SMALL_GRIPPER = {
+    "kind": "parallel",
+    "stroke_m": 0.04,
+    "finger_length_m": 0.035,
+    "finger_width_m": 0.012,
+    "finger_thickness_m": 0.005,
+    "pad_length_m": 0.015,
+    "body_size_m": [0.03, 0.06, 0.04],
+    "body_mass_kg": 0.15,
+    "finger_mass_kg": 0.01,
+    "force_n": 10.0,
+}
+"""A 40 mm two-finger gripper for a small arm (the SO-101's jaw opens 37 mm)."""
+LOW_HEIGHTS = {"motion.pregrasp_height_m": 0.04, "motion.lift_height_m": 0.05, "task.lift_min_m": 0.03}
+"""The cycle's heights for a small arm (the SO-101's cell)."""
+MIN_CAMERA_HEIGHT_M = 0.4
+"""Lowest camera written, above the table, m."""
+BAND_MARGIN_M = 0.01
+"""The object area kept this far inside the reach band at each end, m."""
+VIEW_MARGIN = 1.15
+"""Home stays out of a view this much wider (focal length divided by it) than the camera's."""
+LIMIT_MARGIN_RAD = math.radians(5.0)
+"""Home stays this far inside every joint's limits."""
+NEAR_BASE_GAP_M = 0.03
+"""The object area starts this far beyond the base's collision hulls and the gripper's half size, m."""
+MARKER_FRACTIONS = (0.8, 0.6, 0.5, 0.4, 0.3)
+"""calibration.marker_fov_fraction values tried, widest first."""
+HOME_TRIES_PER_POSE = 3
+"""Home search: the IK solutions of one TCP pose tried as home, the least turned first."""
+SHRINKS = (1.0, 0.8, 0.6)
+"""Camera heights tried for a cell sized to the reach, as shares of the height that spans the band."""
+
+
+@dataclass
+class InitResult:
+    name: str
+    yaml_text: str
+    notes: list[str] = field(default_factory=list)
+
+
+def _cell_args(cell: dict[str, Any]) -> list[str]:
+    return [f"{k}={json.dumps(v)}" for k, v in cell.items()]
+
+
+class Probe:
+    """The arm loaded from a provisional spec (absolute URDF path) in a temporary folder."""
+
+    def __init__(self, arm, name: str, folder: Path, config: str | None, overrides: list[str]):
+        self.arm, self.name, self.folder, self.config, self.overrides = arm, name, folder, config, overrides
+        self.count = 0
+
+    def load(self, home_deg, mount, gripper: dict, cell: dict):
+        """(description, settings, kinematics kept clear of the cell) of one provisional spec."""
+        from ..robot.clearance import keepout
+        from ..robot.description import load_robot_description
+        from ..robot.kinematics import Kinematics
+        from ..robot.spec_init import spec_data
+        from ..settings import load_settings
+
+        data = spec_data(self.arm, self.name, list(home_deg), mount, gripper, cell)
+        data["arm"]["urdf"] = str(self.arm.urdf_path)
+        self.count += 1
+        path = self.folder / f"probe_{self.count}.yaml"
+        path.write_text(yaml.safe_dump(data))
+        settings = load_settings(self.config, [f"robot.description={path}", *self.overrides])
+        try:
+            desc = load_robot_description(path)
+        except ConfigError as exc:
+            raise InputError(f"robots init: the arm as found does not load: {exc}") from None
+        kin = Kinematics(desc, settings.robot)
+        kin.keep_clear(keepout(settings.scene, settings.robot))
+        return desc, settings, kin
+
+
+def _reaches(kin, settings, r: float, heights: list[float]) -> bool:
+    from ..robot.fit import VIEW_YAWS_DEG
+
+    for z in heights:
+        for yaw in VIEW_YAWS_DEG:
+            if not any(
+                kin.reach(
+                    make_T(rot_z(math.radians(yaw) + t) @ R_WORLD_TCP_DOWN, [r, 0.0, z]),
+                    kin.home,
+                    settings.robot,
+                    from_seed=False,
+                )
+                is not None
+                for t in (0.0, math.pi)
+            ):
+                return False
+    return True
+
+
+def reach_band(kin, settings, heights: list[float], longest_m: float, nearest_m: float) -> tuple[float, float] | None:
+    """(nearest, farthest) distance from the base along +x, at least ``nearest_m``, where every
+    height and yaw is reached by a configuration clear of the table and the camera, m."""
+    step = max(0.02, longest_m / 40.0)
+    radii = np.arange(nearest_m, longest_m + step, step)
+    ok = [r for r in radii if _reaches(kin, settings, float(r), heights)]
+    if not ok:
+        return None
+    lo, hi = float(min(ok)), float(max(ok))
+    for _ in range(3):  # each end to a few millimetres
+        step /= 2.0
+        lo = lo - step if lo - step >= nearest_m and _reaches(kin, settings, lo - step, heights) else lo
+        hi = hi + step if _reaches(kin, settings, hi + step, heights) else hi
+    return lo, hi
+
+
+def _base_radius(desc) -> float:
+    """Farthest horizontal distance of the links fixed to the base from its axis, m."""
+    from ..robot.link_shapes import ROOT
+
+    shapes = desc.shapes
+    pts = [p for c, p in zip(shapes.carriers, shapes.points, strict=True) if c == ROOT and len(p)]
+    return float(max(np.hypot(p[:, 0], p[:, 1]).max() for p in pts)) if pts else 0.0
+
+
+def _view(camera: PinholeCamera, z: float) -> np.ndarray:
+    w, h = camera.width, camera.height
+    return camera.pixel_to_plane(np.array([[-0.5, -0.5], [w - 0.5, -0.5], [w - 0.5, h - 0.5], [-0.5, h - 0.5]]), z)
+
+
+def custom_cell(settings, band: tuple[float, float], low: bool, small: bool, shrink: float = 1.0) -> dict[str, Any]:
+    """The cell sized to the reach band (module notes), as dotted config keys; ``shrink`` < 1 lowers
+    the camera (a smaller view) further."""
+    from shapely.geometry import Polygon, box
+
+    r_lo, r_hi = band
+    table_z = settings.scene.table_height_m
+    cam0 = rig_camera(settings.scene.camera)
+    h0 = float(cam0.position_m[2]) - table_z
+    v0 = _view(cam0, table_z)
+    ex0 = float(np.ptp(v0[:, 0]))
+    k = max(shrink * min(1.0, 1.1 * (r_hi - r_lo) / ex0), MIN_CAMERA_HEIGHT_M / h0)
+    x_c = (r_lo + r_hi) / 2.0
+    cell: dict[str, Any] = {"scene.camera.position_m": [round(x_c, 3), 0.0, round(table_z + k * h0, 3)]}
+    cell["objects.reach_min_m"] = round(r_lo + BAND_MARGIN_M, 3)
+    cell["objects.reach_max_m"] = round(r_hi - BAND_MARGIN_M, 3)
+    if low:
+        cell.update(LOW_HEIGHTS)
+    if small:
+        cell["robot.grasp_openings_m"] = [0.035]
+        cell["objects.primitive_scale"] = 0.5
+        cell["objects.primitive_height_max_m"] = 0.05
+    camera = rig_camera(settings.scene.camera.model_copy(update={"position_m": tuple(cell["scene.camera.position_m"])}))
+    view = Polygon(_view(camera, table_z)[:, :2]).buffer(0.02)
+    cx, cy = settings.scene.table_center_xy_m
+    table = box(
+        cx - settings.scene.table_size_m[0] / 2,
+        cy - settings.scene.table_size_m[1] / 2,
+        cx + settings.scene.table_size_m[0] / 2,
+        cy + settings.scene.table_size_m[1] / 2,
+    )
+    side = settings.task.place_marker_size_m
+    for deg in range(10, 125, 5):  # the place spot beside the view, on the band's middle
+        a = math.radians(deg)
+        p = (x_c * math.cos(a), -x_c * math.sin(a))
+        spot = box(p[0] - side, p[1] - side, p[0] + side, p[1] + side)
+        if not spot.intersects(view) and table.contains(spot):
+            cell["task.place_pose"] = {"x_m": round(p[0], 3), "y_m": round(p[1], 3), "yaw_deg": None}
+            break
+    scale = min(1.0, (r_hi - r_lo) / 0.45)
+    sx, sy = max(0.08, round(0.30 * scale, 3)), max(0.06, round(0.16 * scale, 3))
+    for deg in range(10, 125, 5):  # the bin on the other side
+        a = math.radians(deg)
+        c = (x_c * math.cos(a), x_c * math.sin(a))
+        outline = box(c[0] - sx / 2 - 0.01, c[1] - sy / 2 - 0.01, c[0] + sx / 2 + 0.01, c[1] + sy / 2 + 0.01)
+        if not outline.intersects(view) and table.contains(outline):
+            cell["clear.bin_centre_xy_m"] = [round(c[0], 3), round(c[1], 3)]
+            cell["clear.bin_inner_size_m"] = [sx, sy]
+            cell["clear.bin_reach_max_m"] = round(max(r_hi, math.hypot(abs(c[0]) + sx / 2, abs(c[1]) + sy / 2)), 3)
+            break
+    cell["calibration.board_square_m"] = max(0.008, round(0.03 * k, 3))
+    cell["calibration.max_offset_m"] = round(0.06 * k, 3)
+    if low:
+        cell["calibration.touch_hover_m"] = 0.03
+    return cell
+
+
+def home_candidates(kin, settings, camera: PinholeCamera, band: tuple[float, float], limit: int = 2):
+    """Home joint configurations (rad) out of a widened view, clear of the table and the camera,
+    and from which the cell's IK reaches the object area's corners and centre (module notes)."""
+    from ..robot.fit import view_points
+    from ..robot.view import seen_links
+
+    wide = PinholeCamera(
+        camera.width,
+        camera.height,
+        camera.K * np.array([[1 / VIEW_MARGIN], [1 / VIEW_MARGIN], [1.0]]),
+        camera.T_world_cam,
+        camera.near_m,
+        camera.far_m,
+    )
+    table_z = settings.scene.table_height_m
+    view = _view(camera, table_z)
+    x_near = max(band[0], float(view[:, 0].min()) - 0.08)
+    height = float(camera.position_m[2]) - table_z
+    r, mid = settings.robot, np.clip(np.zeros(kin.n), kin.lower, kin.upper)
+    tol_rad = math.radians(r.ik_tolerance_deg)
+    probes = [
+        make_T(rot_z(math.radians(yaw)) @ R_WORLD_TCP_DOWN, [x, y, table_z + 0.02])
+        for x, y in view_points(camera, settings)
+        for yaw in (-80.0, 0.0, 80.0)
+    ]
+
+    def reached(q: np.ndarray) -> int:
+        """How many of the probes the cell's IK reaches with ``q`` as home (it stops at the first miss)."""
+        home, kin.home = kin.home, q  # the restarts spread about home, as in the cell
+        try:
+            for n, T in enumerate(probes):
+                if kin.reach(T, q, r) is None:
+                    return n
+            return len(probes)
+        finally:
+            kin.home = home
+
+    found = 0
+    poses = [
+        (deg, rho, frac, turn)
+        for deg in (0, -30, 30, -60, 60, -90, 90)
+        for rho in (x_near, band[0])
+        for frac in (0.2, 0.4, 0.55)
+        for turn in (180, 0)
+    ]
+    for deg, rho, frac, turn in poses:
+        a = math.radians(deg)
+        R = rot_z(a + math.radians(turn)) @ R_WORLD_TCP_DOWN
+        T = make_T(R, [rho * math.cos(a), rho * math.sin(a), table_z + frac * height])
+        valid: list[np.ndarray] = []
+        for q0 in kin.starts(mid, 12):
+            q, dp, dr = kin._descend(T, q0, r.ik_tolerance_m, tol_rad, r.ik_max_iterations)
+            if dp > r.ik_tolerance_m or dr > tol_rad:
+                continue
+            q = kin.nearest_turn(q, mid)
+            if (q - kin.lower < LIMIT_MARGIN_RAD).any() or (kin.upper - q < LIMIT_MARGIN_RAD).any():
+                continue
+            if kin.clearance.problem(q) is not None or seen_links(kin, q, wide):
+                continue
+            if not any(np.allclose(q, v, atol=1e-3) for v in valid):
+                valid.append(q)
+        for q in sorted(valid, key=lambda v: float(np.linalg.norm(v - mid)))[:HOME_TRIES_PER_POSE]:
+            if reached(q) == len(probes):  # the least turned first
+                yield q, (deg, rho, table_z + frac * height)
+                found += 1
+                if found >= limit:
+                    return
+                break
+
+
+def _failed(desc, settings, kin, calibrate: bool = True) -> list[Any]:
+    """The failing required findings of the checks that depend on the home and the cell."""
+    from ..calibration.fit import calibration_findings
+    from ..robot.fit import cycle_poses, home_findings, reach_finding
+
+    camera = rig_camera(settings.scene.camera)
+    out = [f for f in home_findings(kin, camera, desc.spec.name) if not f.ok]
+    for check, poses in cycle_poses(camera, settings).items():
+        if check != "reach: bin":
+            f = reach_finding(kin, check, poses, settings)
+            if not f.ok:
+                return out + [f]
+    if calibrate and not out:
+        out += [f for f in calibration_findings(settings, kin, camera, desc.gripper.pad_below_tcp_m) if not f.ok]
+    return out
+
+
+def _search_home(probe, arm, home0, mount, gripper, cell, band, notes):
+    """(home rad, settings, failures) of the first home candidate every check passes from, else the best."""
+    desc, settings, kin = probe.load(home0, mount, gripper, cell)
+    camera = rig_camera(settings.scene.camera)
+    best = None
+    for q, (deg, rho, z) in home_candidates(kin, settings, camera, band):
+        kin.home = q
+        failures = _failed(desc, settings, kin, calibrate=False)
+        if best is None or len(failures) < len(best[2]):
+            best = (q, (deg, rho, z), failures)
+        if not failures:
+            break
+    if best is None:
+        return None
+    q, (deg, rho, z), failures = best
+    notes.append(
+        f"home: the TCP top-down at {rho:.2f} m, {deg:+d} deg round the base, {z:.2f} m up: out of a view "
+        f"{(VIEW_MARGIN - 1) * 100:.0f} % wider than the camera's, clear of the table and the camera"
+    )
+    return q, settings, failures
+
+
+def init_spec(
+    target: str, out: Path, gripper: str = "parallel", name: str | None = None, config: str | None = None, overrides=()
+) -> InitResult:
+    """A spec for the URDF ``target`` (module notes), with the notes of what was chosen and why."""
+    from ..robot.description import urdf_model
+    from ..robot.link_shapes import link_points
+    from ..robot.spec_init import find_arm, mount_of, spec_data, yaml_text
+
+    if gripper == "own":
+        raise InputError("robots init: --gripper own is not supported yet; use --gripper parallel (the default)")
+    arm = find_arm(target, out, gripper)
+    name = name or arm.robot_name
+    notes = list(arm.notes)
+    home0 = [
+        math.degrees(min(max(0.0, lo + LIMIT_MARGIN_RAD), hi - LIMIT_MARGIN_RAD))
+        for lo, hi in zip(arm.lower, arm.upper, strict=True)
+    ]
+    grip: dict[str, Any] = {"kind": "parallel"}
+    identity = ([0.0, 0.0, 0.0], [0.0, 0.0, 0.0])
+    with tempfile.TemporaryDirectory(prefix="pickdemo_robots_init_") as tmp:
+        probe = Probe(arm, name, Path(tmp), config, list(overrides))
+        desc, settings, kin = probe.load(home0, identity, grip, {})
+        urdf = urdf_model(desc)
+        points = {link: link_points(urdf, link) for link in urdf.link_map}
+        xyz, rpy, why = mount_of(urdf, points, arm)
+        mount = (xyz, rpy)
+        notes.append(f"mount: xyz {xyz} m, rpy {rpy} deg: {why}")
+        desc, settings, kin = probe.load(home0, mount, grip, {})
+        longest = 2.0 * float(np.linalg.norm(kin.fk(np.zeros(kin.n))[:3, 3])) + 0.2
+        nearest = _base_radius(desc) + max(desc.gripper.hand_half_size_m) + NEAR_BASE_GAP_M
+        m, z0 = settings.motion, settings.scene.table_height_m + 0.02
+        band = reach_band(kin, settings, [z0, z0 + m.pregrasp_height_m, z0 + m.lift_height_m], longest, nearest)
+        small = band is None or band[1] < SMALL_REACH_M
+        low = False
+        if small:
+            grip = dict(SMALL_GRIPPER)
+            desc, settings, kin = probe.load(home0, mount, grip, {})
+            low = True
+            heights = [z0, z0 + LOW_HEIGHTS["motion.pregrasp_height_m"], z0 + LOW_HEIGHTS["motion.lift_height_m"]]
+            band = reach_band(kin, settings, heights, longest, nearest)
+        if band is None or band[1] - band[0] < 2 * BAND_MARGIN_M + 0.04:
+            raise InputError(
+                f"robots init: {arm.urdf_path.name}: the arm reaches top-down over too short a band ({band})"
+            )
+        notes.append(
+            f"reach: top-down at every yaw from {band[0]:.2f} to {band[1]:.2f} m out"
+            + (
+                f" (low heights {LOW_HEIGHTS}); the small gripper: {SMALL_GRIPPER['stroke_m']} m stroke"
+                if small
+                else ""
+            )
+        )
+        result = None
+        cells = [custom_cell(settings, band, low, small, shrink) for shrink in SHRINKS]
+        tries: list[dict[str, Any]] = ([{}] if not small else []) + [
+            c for k, c in enumerate(cells) if c not in cells[:k]
+        ]
+        for cell in tries:
+            found = _search_home(probe, arm, home0, mount, grip, cell, band, notes)
+            if found is None:
+                notes.append(f"cell {'default' if not cell else 'sized to the reach'}: no home out of the view found")
+                continue
+            q, cell_settings, failures = found
+            if failures:
+                notes.append(f"cell {'default' if not cell else 'sized to the reach'}: {failures[0].line()}")
+                if result is None:
+                    result = (q, cell)
+                continue
+            result = (q, cell)
+            notes.append("cell: the default one fits" if not cell else f"cell: sized to the reach: {json.dumps(cell)}")
+            break
+        if result is None:
+            raise InputError(f"robots init: {arm.urdf_path.name}: no home pose out of the camera's view found")
+        q, cell = result
+        home_deg = [round(math.degrees(float(v)), 2) for v in q]
+        for fraction in MARKER_FRACTIONS:  # the widest marker grid calibrate's touch test reaches
+            trial = {**cell, "calibration.marker_fov_fraction": fraction} if fraction != 0.8 else dict(cell)
+            desc, settings, kin = probe.load(home_deg, mount, grip, trial)
+            if not _failed(desc, settings, kin):
+                cell = trial
+                if fraction != 0.8:
+                    notes.append(f"calibrate: the marker grid spans {fraction:g} of the view (wider is out of reach)")
+                break
+        data = spec_data(arm, name, home_deg, mount, grip, cell)
+    return InitResult(name=name, yaml_text=yaml_text(data, notes), notes=notes)
+
+
+__all__ = ["InitResult", "custom_cell", "home_candidates", "init_spec", "reach_band"]
