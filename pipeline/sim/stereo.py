@@ -58,6 +58,9 @@ scene with the projector on (white paper "Tuning depth cameras for best performa
 D400_SUBPIXEL_STEP_PX = 1.0 / 32.0
 """Disparity resolution, native pixels: the D4 vision processor reports disparity in 1/32 pixel
 steps (Intel white paper "Subpixel linearity improvement for D400 series")."""
+D400_DEPTH_UNIT_M = 0.001
+"""The unit of a D400's z16 depth stream, metres: librealsense's default DEPTH_UNITS (a 16-bit PNG in
+millimetres holds such a frame exactly)."""
 
 D400_MAX_RANGE_M = 10.0
 """Largest depth, metres: the datasheet's "about 10 m" (varies with calibration, scene and light)."""
@@ -90,6 +93,8 @@ class StereoModel:
         max_range_m: largest valid depth, metres.
         rgb_noise_sigma: colour sensor noise, gray levels on the 0-255 scale, per channel per pixel.
         occlusion: whether pixels the second imager cannot see are invalid.
+        depth_unit_m: the unit the device reports depth in, metres (a D400's z16 stream: 1 mm by
+            default, librealsense's DEPTH_UNITS); 0: depth as computed.
     """
 
     baseline_m: float
@@ -100,6 +105,7 @@ class StereoModel:
     max_range_m: float
     rgb_noise_sigma: float
     occlusion: bool = True
+    depth_unit_m: float = 0.0
 
     def __post_init__(self) -> None:
         if not self.baseline_m > 0.0:
@@ -114,6 +120,8 @@ class StereoModel:
             raise ValueError(f"need 0 <= min_range_m < max_range_m, got {self.min_range_m}, {self.max_range_m}")
         if not self.rgb_noise_sigma >= 0.0:
             raise ValueError(f"rgb_noise_sigma must be >= 0, got {self.rgb_noise_sigma}")
+        if not self.depth_unit_m >= 0.0:
+            raise ValueError(f"depth_unit_m must be >= 0, got {self.depth_unit_m}")
 
     @property
     def focal_baseline_px_m(self) -> float:
@@ -147,6 +155,7 @@ PRESETS: dict[str, StereoModel] = {
         min_range_m=0.45,
         max_range_m=D400_MAX_RANGE_M,
         rgb_noise_sigma=RGB_NOISE_SIGMA,
+        depth_unit_m=D400_DEPTH_UNIT_M,
     ),
     # D435 (same datasheet): baseline 50 mm; depth FOV 87 x 58 deg at up to 1280 x 720, so
     # focal_px = 640 / tan(43.5 deg) = 674.5; minimum depth at the maximum resolution about 0.28 m;
@@ -159,6 +168,7 @@ PRESETS: dict[str, StereoModel] = {
         min_range_m=0.28,
         max_range_m=D400_MAX_RANGE_M,
         rgb_noise_sigma=RGB_NOISE_SIGMA,
+        depth_unit_m=D400_DEPTH_UNIT_M,
     ),
 }
 """Stereo models of the Intel RealSense D415 and D435 at their native 1280 x 720 depth resolution."""
@@ -253,6 +263,8 @@ def stereo_frame(
         disparity = np.round(disparity / model.subpixel_step_px) * model.subpixel_step_px
     positive = disparity > 0.0
     z = np.where(positive, fb / np.where(positive, disparity, 1.0), np.nan)
+    if model.depth_unit_m > 0.0:  # what the device reports: whole depth units (a z16 stream)
+        z = np.round(z / model.depth_unit_m) * model.depth_unit_m
 
     invalid = ~good_in | ~positive
     invalid |= ~((z >= model.min_range_m) & (z <= model.max_range_m))

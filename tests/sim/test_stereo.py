@@ -48,7 +48,21 @@ def box_scene() -> np.ndarray:
 
 
 def d435(**changes) -> StereoModel:
-    return dataclasses.replace(PRESETS["d435"], **changes)
+    """The D435 preset; the disparity model alone unless ``depth_unit_m`` is given (the whole-unit
+    rounding of its z16 stream is tested on its own below)."""
+    return dataclasses.replace(PRESETS["d435"], **{"depth_unit_m": 0.0, **changes})
+
+
+def test_a_d400_reports_depth_in_whole_millimetres_as_its_z16_stream_does() -> None:
+    model = PRESETS["d435"]
+    assert model.depth_unit_m == 0.001 and PRESETS["d415"].depth_unit_m == 0.001
+    depth = np.tile(np.linspace(0.4, 2.0, W), (H, 1))
+    result = stereo_frame(gray(), depth, K, model, np.random.default_rng(6))
+    mm = result.depth_m[~result.invalid] * 1000.0
+    assert mm.size > 0 and np.allclose(mm, np.round(mm), atol=1e-9)
+    # A 16-bit PNG in millimetres holds the frame exactly.
+    png = np.where(result.invalid, 0, np.round(result.depth_m * 1000.0)).astype(np.uint16)
+    assert np.array_equal(np.where(png > 0, png * 0.001, np.nan), result.depth_m, equal_nan=True)
 
 
 def exact(**changes) -> StereoModel:
