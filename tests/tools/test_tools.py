@@ -73,3 +73,13 @@ def test_the_hostile_inputs_tool_runs_its_cases_and_stamps_them(tmp_path):
     assert record["total"] == 2 and code == (0 if record["held"] == 2 else 1)
     assert {"commit", "date", "cores", "command"} <= record.keys()
     assert all(c["exit_code"] == 2 and not c["traceback"] for c in record["cases"])
+
+
+def test_the_grasp_parity_tool_compares_two_scenes_and_stamps_them(tmp_path):
+    from tools import grasp_parity
+
+    code = grasp_parity.main(["--out", str(tmp_path), "--scenes", "2", "--first-seed", "26000"])
+    record = json.loads((tmp_path / "grasp_parity.json").read_text())
+    assert record["scenes"] == 2 and code == (0 if record["agree"] == 2 else 1)
+    assert {"commit", "date", "cores", "command"} <= record.keys()
+    assert all("position_mm" in r for r in record["rows"])
