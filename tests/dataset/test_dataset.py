@@ -55,8 +55,8 @@ def test_random_candidates_lie_on_the_object_and_come_from_the_scenes_seed():
     settings = load_settings()
     with open_pick(settings, "scissors_open", 15005) as pick:
         perceive(pick, {})
-        a = candidates(pick, 8, np.random.default_rng([15005, 1]), 5.0)
-        b = candidates(pick, 8, np.random.default_rng([15005, 1]), 5.0)
+        a = candidates(pick, 8, np.random.default_rng([15005, 1]), 5.0, 1000)
+        b = candidates(pick, 8, np.random.default_rng([15005, 1]), 5.0, 1000)
         mask = pick.result.scene.seen
     assert a == b and len(a) == 8
     for source, g in a:
