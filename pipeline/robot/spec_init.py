@@ -80,7 +80,7 @@ def urdf_reference(target: str, out: Path) -> tuple[str, Path]:
         name = dist.metadata["Name"] if dist.metadata else None
         if not name:
             continue
-        for folder in resources.package_folders(name)[:1]:
+        for folder in resources._own_folders(name)[:1]:  # the distribution's own folder (no scan)
             if resolved.is_relative_to(folder.resolve()):
                 return f"{name}:{resolved.relative_to(folder.resolve()).as_posix()}", resolved
     return os.path.relpath(resolved, out.resolve().parent), resolved
@@ -254,7 +254,7 @@ def spec_data(
             "flange_link": arm.flange,
             "joints": list(arm.joints),
             "home_deg": [round(float(h), 2) for h in home_deg],
-            "max_velocity_rad_s": [round(v, 4) for v in arm.velocity],
+            "max_velocity_rad_s": [math.floor(v * 1e4) / 1e4 for v in arm.velocity],  # never above the URDF's
             "max_acceleration_rad_s2": acc,
             "max_jerk_rad_s3": jerk,
         },

@@ -1,0 +1,66 @@
+"""``pickdemo robots init``: the chain, flange, limits and mount read from a URDF; an existing --out
+and a URDF with two roots refused with one line. (The whole search takes minutes: tools/arms.py.)"""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+
+from pipeline.cli import main
+from pipeline.errors import InputError
+from pipeline.robot.description import load_robot_description, urdf_model
+from pipeline.robot.link_shapes import link_points
+from pipeline.robot.spec_init import find_arm, limits_of, mount_of
+
+from .toy_arm import JOINTS, urdf_text, write_arm
+
+UR5 = "example-robot-data:robots/ur_description/urdf/ur5_robot.urdf"
+
+
+def test_the_chain_flange_and_limits_of_a_urdf(tmp_path):
+    (tmp_path / "arm.urdf").write_text(urdf_text(continuous=("pan",)))
+    arm = find_arm(str(tmp_path / "arm.urdf"), tmp_path / "arm.yaml", "parallel")
+    assert arm.joints == list(JOINTS) and arm.flange == "tool0" and arm.base_link == "base_link"
+    assert arm.urdf_ref == "arm.urdf"  # relative to the spec's folder
+    assert arm.lower[0] == -math.pi and arm.upper[0] == math.pi  # the continuous pan
+    assert all(v == pytest.approx(3.14) for v in arm.velocity)  # the URDF's 3.2 capped at 180 deg/s
+    assert limits_of(6) == ([8.0, 8.0, 10.0, 15.0, 15.0, 15.0], [4000.0, 4000.0, 5000.0, 7500.0, 7500.0, 7500.0])
+
+
+def test_an_installed_arm_is_named_by_its_distribution_and_its_own_fingers_left_out(tmp_path):
+    arm = find_arm(UR5, tmp_path / "ur5.yaml", "parallel")
+    assert arm.urdf_ref == UR5 and arm.flange == "tool0" and len(arm.joints) == 6
+    z1 = find_arm("example-robot-data:robots/z1_description/urdf/z1.urdf", tmp_path / "z1.yaml", "parallel")
+    assert "jointGripper" not in z1.joints and z1.own_fingers == ["jointGripper"] and len(z1.joints) == 6
+
+
+def test_the_mount_points_the_gripper_along_the_wrist_beyond_the_flange(tmp_path):
+    spec = write_arm(tmp_path)
+    desc = load_robot_description(spec)
+    urdf = urdf_model(desc)
+    arm = find_arm(str(tmp_path / "toy_arm.urdf"), spec, "parallel")
+    xyz, rpy, why = mount_of(urdf, {link: link_points(urdf, link) for link in urdf.link_map}, arm)
+    assert rpy == [0.0, 0.0, 0.0] and "+z" in why  # tool0's z continues the forearm
+    # Past the flange box's far face (tool0 sits on it) by the 2 mm gap: nothing of the arm beyond.
+    assert xyz[:2] == [0.0, 0.0] and 0.0 < xyz[2] < 0.1
+
+
+def test_two_roots_and_a_short_chain_are_one_line(tmp_path):
+    two = urdf_text().replace("</robot>", '<link name="stray"/></robot>')
+    (tmp_path / "two.urdf").write_text(two)
+    with pytest.raises(InputError, match="2 root links"):
+        find_arm(str(tmp_path / "two.urdf"), tmp_path / "x.yaml", "parallel")
+    (tmp_path / "short.urdf").write_text('<robot name="r"><link name="a"/></robot>')
+    with pytest.raises(InputError, match="needs 5 or more"):
+        find_arm(str(tmp_path / "short.urdf"), tmp_path / "x.yaml", "parallel")
+
+
+def test_an_existing_out_is_never_overwritten(tmp_path, capsys):
+    out = tmp_path / "mine.yaml"
+    out.write_text("keep: me\n")
+    assert main(["robots", "init", UR5, "--out", str(out)]) == 2
+    assert out.read_text() == "keep: me\n"
+    err = capsys.readouterr().err
+    assert "never overwritten" in err and "Traceback" not in err
+    assert main(["robots", "init", "no-such-dist-xyz:a.urdf", "--out", str(tmp_path / "n.yaml")]) == 2
