@@ -32,6 +32,7 @@ import numpy as np
 
 from .. import resources
 from ..errors import InputError
+from . import parallel_gripper
 
 GRIPPER_WORDS = re.compile(r"finger|gripper|jaw|hand|claw", re.IGNORECASE)
 """Names of the trailing joints that belong to a URDF's own gripper, not to the arm."""
@@ -201,7 +202,8 @@ def mount_of(urdf: Any, shapes_points: dict[str, np.ndarray], arm: ArmFound) -> 
     R_fw = T_flange[:3, :3].T
     d = R_fw @ (T_flange[:3, 3] - T_last[:3, 3])
     # The flange link, the last arm link and everything fixed below them: where the tool must clear.
-    links = {last_child, arm.flange, *_fixed_below(last_child, _children(urdf))}
+    generated = {parallel_gripper.BASE_LINK, parallel_gripper.TCP_LINK, *parallel_gripper.FINGER_LINKS}
+    links = {last_child, arm.flange, *_fixed_below(last_child, _children(urdf))} - generated
     pts = [
         (
             R_fw

@@ -43,7 +43,7 @@ def test_the_mount_points_the_gripper_along_the_wrist_beyond_the_flange(tmp_path
     xyz, rpy, why = mount_of(urdf, {link: link_points(urdf, link) for link in urdf.link_map}, arm)
     assert rpy == [0.0, 0.0, 0.0] and "+z" in why  # tool0's z continues the forearm
     # Past the flange box's far face (tool0 sits on it) by the 2 mm gap: nothing of the arm beyond.
-    assert xyz[:2] == [0.0, 0.0] and 0.0 < xyz[2] < 0.1
+    assert xyz == [0.0, 0.0, 0.002]  # tool0 on the flange box's far face: only the 2 mm gap (no gripper counted)
 
 
 def test_two_roots_and_a_short_chain_are_one_line(tmp_path):
