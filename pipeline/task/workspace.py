@@ -31,8 +31,6 @@ import json
 import math
 from pathlib import Path
 
-from shapely.geometry import box
-
 from .. import atomic
 from ..camera import rig_camera
 from ..errors import ConfigError, OutputError
@@ -42,6 +40,7 @@ from ..perception.locate import R_WORLD_TCP_DOWN
 from ..resources import robot_cache_root
 from ..robot import description_cache
 from ..robot.arm import Robot
+from ..robot.view import home_view_problem
 from ..settings import Settings
 
 VIEW_INSET = 0.1
@@ -56,7 +55,7 @@ PLACE_HEIGHT_M = 0.05
 FORMAT = 1
 """Layout of a pass on disk, part of its key."""
 SOURCES: tuple[str, ...] = ("task/workspace.py", "robot/kinematics.py", "robot/arm.py", "camera.py", "frames.py")
-SOURCES += ("objects/placement.py", "perception/locate.py")
+SOURCES += ("objects/placement.py", "perception/locate.py", "robot/view.py", "robot/clearance.py", "robot/link_shapes.py")
 """The modules (under ``pipeline/``) whose code decides the checks: a pass on disk holds for this code only."""
 
 _passed: set[tuple[int, str]] = set()
@@ -92,7 +91,9 @@ def check_workspace(robot: Robot, settings: Settings) -> None:
     name = robot.spec.name
     camera = rig_camera(settings.scene.camera)
     table_z = settings.scene.table_height_m
-    _check_home_out_of_view(robot, camera, table_z, name)
+    problem = home_view_problem(robot.kinematics, camera, name)  # the links' collision hulls, not their boxes
+    if problem is not None:
+        raise ConfigError(problem)
     kin = robot.kinematics
     home = robot.spec.home_rad
     view = view_polygon(camera, table_z)
@@ -151,18 +152,6 @@ def _read_record(path: Path) -> str | None:
         return path.read_text(encoding="utf-8")
     except (OSError, UnicodeDecodeError):
         return None
-
-
-def _check_home_out_of_view(robot: Robot, camera, table_z: float, name: str) -> None:
-    for link, (lo, hi) in robot.link_aabbs().items():
-        if hi[2] <= table_z:
-            continue
-        footprint = box(lo[0], lo[1], hi[0], hi[1])
-        if footprint.intersects(view_polygon(camera, max(lo[2], table_z))):
-            raise ConfigError(
-                f"robot {name}: at home (arm.home_deg) its link {link!r} stands in the camera's view; "
-                f"choose a home pose that keeps the arm clear of it"
-            )
 
 
 def reset_checks() -> None:
