@@ -29,14 +29,14 @@ ARMS: dict[str, tuple[str, tuple[str, ...]]] = {
     "ur5": ("package://ur_description/urdf/ur5_robot.urdf", ()),
     "ur10": ("package://ur_description/urdf/ur10_robot.urdf", ()),
     "xarm7": ("package://xarm_description/urdf/xarm7.urdf", ()),
-    "so100": ("package://so_arm_description/urdf/so100.urdf", ("--gripper", "own")),
-    "so101": ("package://so_arm_description/urdf/so101.urdf", ("--gripper", "own")),
+    "so100": ("package://so_arm_description/urdf/so100.urdf", ()),
+    "so101": ("package://so_arm_description/urdf/so101.urdf", ()),
     "kinova": ("package://kinova_description/robots/kinova.urdf", ()),
     "z1": ("package://z1_description/urdf/z1.urdf", ()),
-    "panda": ("package://panda_description/urdf/panda.urdf", ("--gripper", "own")),
+    "panda": ("package://panda_description/urdf/panda.urdf", ()),
 }
 """name -> (the URDF as ``package://`` names it inside example-robot-data, extra ``robots init``
-arguments). ``--gripper own`` where the URDF carries its own two-finger hand."""
+arguments; none: the generated two-finger gripper on the flange)."""
 
 LIMIT_S = 1800.0
 
