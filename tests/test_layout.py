@@ -19,8 +19,9 @@ import pipeline
 
 ROOT = Path(pipeline.__file__).resolve().parent
 BASE = {"settings", "frames", "errors", "resources"}  # resources: where the shipped data lives
-SHARED = BASE | {"atomic", "input_files", "csv_cells", "urdf_check"}  # top-level utilities any subpackage may use (atomic
-# file writes; files read back within limits; CSV cells a spreadsheet will not run; a URDF tree checked)
+# Top-level utilities any subpackage may use: atomic file writes, files read back within limits,
+# CSV cells a spreadsheet will not run, a URDF checked before any reader.
+SHARED = BASE | {"atomic", "input_files", "csv_cells", "urdf_check"}
 STAGES = ("sim", "perception", "detector", "robot", "motion", "task", "calibration", "runs")
 
 # Edges out of ``objects/`` that point up the flow would close a cycle (task/cycle.py needs objects:

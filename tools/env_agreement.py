@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import argparse
 import sys
+from typing import cast
 
 from pipeline.commands.common import expand_objects
 from pipeline.envs.top_down import TopDownGraspEnv
@@ -39,7 +40,7 @@ def agreement(objects: list[str], trials: int, first_seed: int, overrides: list[
                         "bench_reason": bench["failure_reason"],
                         "env": bool(reward),
                         "env_reason": info["failure_reason"],
-                        "place_error_diff_mm": _diff(bench.get("score"), info.get("score")),
+                        "place_error_diff_mm": _diff(cast(dict | None, bench.get("score")), info.get("score")),
                     }
                 )
                 print(_row(rows[-1]), flush=True)

@@ -238,8 +238,8 @@ def _exit0(d: Path):
     o = pickdemo(
         "run", "--seed", "29003", "--out", "R", "--json", "--set", f"task.detector={d / 'leave.py'}:detect", cwd=d
     )
-    reason = json.loads(o.stdout)["failure_reason"] if o.code == 1 else None
-    return o, o.clean and o.code == 1 and bool(reason) and "SystemExit" in reason, str(reason)
+    reason = str(json.loads(o.stdout)["failure_reason"]) if o.code == 1 else ""
+    return o, o.clean and o.code == 1 and "SystemExit" in reason, reason
 
 
 @case("a detector returning 10**400")
@@ -455,7 +455,8 @@ def main(argv: list[str] | None = None) -> int:
         )
         print(f"{'ok  ' if held else 'FAIL'} {name:48s} exit {outcome.code!s:>4}  {detail[:110]}", flush=True)
     args.out.mkdir(parents=True, exist_ok=True)
-    record = _stamp(argv) | {"cases": rows, "held": sum(r["held"] for r in rows), "total": len(rows)}
+    n_held = sum(bool(r["held"]) for r in rows)
+    record = _stamp(argv) | {"cases": rows, "held": n_held, "total": len(rows)}
     tmp_path = args.out / ".hostile.json.tmp"
     tmp_path.write_text(json.dumps(record, indent=1))
     tmp_path.replace(args.out / "hostile.json")

@@ -55,7 +55,13 @@ PLACE_HEIGHT_M = 0.05
 FORMAT = 1
 """Layout of a pass on disk, part of its key."""
 SOURCES: tuple[str, ...] = ("task/workspace.py", "robot/kinematics.py", "robot/arm.py", "camera.py", "frames.py")
-SOURCES += ("objects/placement.py", "perception/locate.py", "robot/view.py", "robot/clearance.py", "robot/link_shapes.py")
+SOURCES += (
+    "objects/placement.py",
+    "perception/locate.py",
+    "robot/view.py",
+    "robot/clearance.py",
+    "robot/link_shapes.py",
+)
 """The modules (under ``pipeline/``) whose code decides the checks: a pass on disk holds for this code only."""
 
 _passed: set[tuple[int, str]] = set()
