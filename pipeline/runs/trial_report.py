@@ -164,7 +164,7 @@ class PickTrialReport(_Pick, _Common, total=False):
     grasp: GraspReport | None
     perception: dict[str, Any] | None
     place_target_xy_m: list[float]
-    place_target_yaw_deg: float
+    place_target_yaw_deg: float | None  # null: placed as grasped (task.place_pose.yaw_deg)
     place_error_mm: float | None
     yaw_error_deg: float | None
     place_tcp_xy_m: list[float] | None

@@ -263,3 +263,18 @@ def test_a_full_disk_stops_the_bench_with_one_line_and_a_resume_finishes_it(
     fake_runner.clear()
     summary = bench.run_bench(settings, trials, out, workers=1, resume=True)
     assert len(fake_runner.calls) == 4 and summary["overall"]["trials"] == 6
+
+
+@pytest.mark.slow
+def test_a_report_the_cell_writes_is_read_back_whatever_its_settings(tmp_path):
+    # A place yaw of null ("as grasped", as robots init writes for some cells) gives a report whose
+    # place_target_yaw_deg is null: still a trial report (read back, not run again on a resume).
+    from pipeline.runs.trial import load_trial, run_trial_safely, write_trial
+    from pipeline.settings import load_settings
+
+    settings = load_settings(overrides=["task.place_pose={x_m: 0.45, y_m: -0.33, yaw_deg: null}"])
+    trial = Trial("pliers", 29000)
+    report = run_trial_safely(settings.model_dump(mode="json"), trial)
+    assert report["place_target_yaw_deg"] is None and "traceback" not in report
+    write_trial(tmp_path, trial, report)
+    assert load_trial(tmp_path / f"{trial.key}.json", trial) is not None
