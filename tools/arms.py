@@ -13,13 +13,14 @@ least ``--min-success`` (default 0.9), 1 otherwise.
 from __future__ import annotations
 
 import argparse
-import datetime
 import json
 import os
 import subprocess
 import sys
 import time
 from pathlib import Path
+
+from tools.stamp import stamp
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -105,21 +106,6 @@ def arm_row(name: str, out: Path, trials: int, first_seed: int, workers: int) ->
     return row
 
 
-def _stamp(argv: list[str]) -> dict:
-    commit = subprocess.run(
-        ["git", "rev-parse", "--short", "HEAD"], cwd=REPO, capture_output=True, text=True, check=False
-    )
-    dirty = subprocess.run(
-        ["git", "status", "--porcelain", "pipeline", "configs", "robots"], cwd=REPO, capture_output=True, text=True
-    )
-    return {
-        "commit": commit.stdout.strip() + ("+changes" if dirty.stdout.strip() else ""),
-        "date": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds"),
-        "cores": os.cpu_count(),
-        "command": " ".join(["python -m tools.arms", *argv]),
-    }
-
-
 def table(record: dict) -> str:
     lines = ["| arm | init | check | calibrate | paper x N | median mm |", "|---|---|---|---|---|---|"]
     for r in record["arms"]:
@@ -161,7 +147,7 @@ def main(argv: list[str] | None = None) -> int:
         row = arm_row(name, args.out, args.trials, args.first_seed, args.workers)
         rows.append(row)
         print(json.dumps(row), flush=True)
-    record = _stamp(argv) | {"arms": rows}
+    record = stamp("arms", argv) | {"arms": rows}
     tmp = args.out / ".arms.json.tmp"
     tmp.write_text(json.dumps(record, indent=1))
     tmp.replace(args.out / "arms.json")

@@ -13,17 +13,16 @@ from __future__ import annotations
 
 import argparse
 import contextlib
-import datetime
 import io
 import json
 import math
-import os
-import subprocess
 import sys
 from pathlib import Path
 
 import cv2
 import numpy as np
+
+from tools.stamp import stamp
 
 REPO = Path(__file__).resolve().parents[1]
 TOLERANCE_MM, TOLERANCE_DEG = 1.0, 1.0
@@ -32,7 +31,7 @@ TOLERANCE_MM, TOLERANCE_DEG = 1.0, 1.0
 def write_capture(folder: Path, frame, camera) -> None:
     """The capture as a RealSense user has it: colour PNG, z16 depth PNG (mm, 0 = invalid),
     intrinsics JSON and a calibration.yaml holding the model the cell trusts."""
-    from pipeline.calibration.calibration_file import FORMAT, CalibrationFile, write_calibration
+    from pipeline.calibration.calibration_file import stating, write_calibration
 
     folder.mkdir(parents=True, exist_ok=True)
     cv2.imwrite(str(folder / "color.png"), frame.bgr)
@@ -50,25 +49,7 @@ def write_capture(folder: Path, frame, camera) -> None:
         "coeffs": [0.0] * 5,
     }
     (folder / "intrinsics.json").write_text(json.dumps(intrinsics))
-    calibration = CalibrationFile.model_validate(
-        {
-            "format": FORMAT,
-            "date": "2026-12-25T00:00:00Z",
-            "tool": "tools.grasp_parity",
-            "robot": "panda",
-            "camera": intrinsics,
-            "depth_scale": 0.001,
-            "T_base_cam": camera.T_world_cam.tolist(),
-            "board": {
-                "squares": [6, 5],
-                "square_m": 0.024,
-                "marker_m": 0.018,
-                "dictionary": "DICT_5X5_100",
-                "T_flange_board": np.eye(4).tolist(),
-            },
-            "residuals": {"reprojection_rms_px": 0.0, "intrinsics_rms_px": 0.0, "poses": []},
-        }
-    )
+    calibration = stating(camera, "panda", "tools.grasp_parity")
     write_calibration(folder / "calibration.yaml", calibration)
 
 
@@ -111,19 +92,6 @@ def _agrees(row: dict) -> bool:
     return row.get("position_mm", math.inf) <= TOLERANCE_MM and row.get("yaw_deg", math.inf) <= TOLERANCE_DEG
 
 
-def _stamp(argv: list[str]) -> dict:
-    commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=REPO, capture_output=True, text=True)
-    dirty = subprocess.run(
-        ["git", "status", "--porcelain", "pipeline", "configs"], cwd=REPO, capture_output=True, text=True
-    )
-    return {
-        "commit": commit.stdout.strip() + ("+changes" if dirty.stdout.strip() else ""),
-        "date": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds"),
-        "cores": os.cpu_count(),
-        "command": " ".join(["python -m tools.grasp_parity", *argv]),
-    }
-
-
 def main(argv: list[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     ap = argparse.ArgumentParser(prog="python -m tools.grasp_parity", description=__doc__.split("\n\n")[0])
@@ -138,7 +106,12 @@ def main(argv: list[str] | None = None) -> int:
         rows.append(row)
         print(json.dumps(row), flush=True)
     agree = sum(_agrees(r) for r in rows)
-    record = _stamp(argv) | {"scenes": len(rows), "agree": agree, "tolerance_mm": TOLERANCE_MM, "rows": rows}
+    record = stamp("grasp_parity", argv) | {
+        "scenes": len(rows),
+        "agree": agree,
+        "tolerance_mm": TOLERANCE_MM,
+        "rows": rows,
+    }
     args.out.mkdir(parents=True, exist_ok=True)
     tmp = args.out / ".grasp_parity.json.tmp"
     tmp.write_text(json.dumps(record, indent=1))

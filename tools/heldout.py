@@ -38,6 +38,8 @@ from typing import cast
 
 import numpy as np
 
+from tools.stamp import stamp
+
 SET_SEEDS = {"heldout": 31031, "dev": 4242}
 """The seed that draws each set's blobs and test sizes."""
 
@@ -283,21 +285,8 @@ def _pickdemo() -> str:
 
 def _stamp(folder: Path, argv: list[str]) -> None:
     """``folder/stamp.json``: the commit, date, cores and command a bench's figures come from."""
-    import datetime
-    import os
-
-    commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True, check=False)
-    dirty = subprocess.run(
-        ["git", "status", "--porcelain", "pipeline", "configs"], capture_output=True, text=True, check=False
-    )
     folder.mkdir(parents=True, exist_ok=True)
-    stamp = {
-        "commit": commit.stdout.strip() + ("+changes" if dirty.stdout.strip() else ""),
-        "date": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds"),
-        "cores": os.cpu_count(),
-        "command": " ".join(["python -m tools.heldout", *argv]),
-    }
-    (folder / "stamp.json").write_text(json.dumps(stamp, indent=1))
+    (folder / "stamp.json").write_text(json.dumps(stamp("heldout", argv), indent=1))
 
 
 def pick(args: argparse.Namespace) -> int:

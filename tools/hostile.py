@@ -16,7 +16,6 @@ holds, 1 otherwise.
 from __future__ import annotations
 
 import argparse
-import datetime
 import json
 import os
 import signal
@@ -29,6 +28,8 @@ import zlib
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
+
+from tools.stamp import stamp
 
 REPO = Path(__file__).resolve().parents[1]
 LIMIT_S = 240.0
@@ -415,21 +416,6 @@ def _render(d: Path):
 # --- the driver ---------------------------------------------------------------------------------
 
 
-def _stamp(argv: list[str]) -> dict:
-    commit = subprocess.run(
-        ["git", "rev-parse", "--short", "HEAD"], cwd=REPO, capture_output=True, text=True, check=False
-    )
-    dirty = subprocess.run(
-        ["git", "status", "--porcelain", "pipeline", "configs"], cwd=REPO, capture_output=True, text=True, check=False
-    )
-    return {
-        "commit": commit.stdout.strip() + ("+changes" if dirty.stdout.strip() else ""),
-        "date": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds"),
-        "cores": os.cpu_count(),
-        "command": " ".join(["python -m tools.hostile", *argv]),
-    }
-
-
 def main(argv: list[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     ap = argparse.ArgumentParser(prog="python -m tools.hostile", description=__doc__.split("\n\n")[0])
@@ -456,7 +442,7 @@ def main(argv: list[str] | None = None) -> int:
         print(f"{'ok  ' if held else 'FAIL'} {name:48s} exit {outcome.code!s:>4}  {detail[:110]}", flush=True)
     args.out.mkdir(parents=True, exist_ok=True)
     n_held = sum(bool(r["held"]) for r in rows)
-    record = _stamp(argv) | {"cases": rows, "held": n_held, "total": len(rows)}
+    record = stamp("hostile", argv) | {"cases": rows, "held": n_held, "total": len(rows)}
     tmp_path = args.out / ".hostile.json.tmp"
     tmp_path.write_text(json.dumps(record, indent=1))
     tmp_path.replace(args.out / "hostile.json")

@@ -51,7 +51,7 @@ from .. import __version__, atomic
 from ..camera import PinholeCamera
 from ..errors import InputError
 from ..input_files import read_bytes
-from ..settings import parse_yaml, yaml_problem
+from ..settings import Matrix4, parse_yaml, rigid_problem, yaml_problem
 from ..settings.handeye import ArucoDictionary
 
 FORMAT = "pickdemo-calibration/1"
@@ -63,8 +63,6 @@ MAX_FILE_MB = 1.0
 MAX_IMAGE_SIDE_PX = 16384
 """Largest width or height accepted (the largest RealSense stream is 1920 px: a sanity bound)."""
 
-RIGID_TOLERANCE = 1e-6
-"""How far a transform's rotation may be from orthonormal (R^T R - I, det - 1): the file's rounding."""
 
 DistortionModel = Literal[
     "none", "brown_conrady", "modified_brown_conrady", "inverse_brown_conrady", "ftheta", "kannala_brandt4"
@@ -119,21 +117,10 @@ class Intrinsics(_Strict):
         )
 
 
-Matrix4 = tuple[
-    tuple[float, float, float, float],
-    tuple[float, float, float, float],
-    tuple[float, float, float, float],
-    tuple[float, float, float, float],
-]
-
-
 def _rigid(T: Matrix4, name: str) -> Matrix4:
-    M = np.asarray(T, dtype=float)
-    R = M[:3, :3]
-    if not np.allclose(M[3], [0.0, 0.0, 0.0, 1.0], atol=RIGID_TOLERANCE):
-        raise ValueError(f"{name}: the last row must be [0, 0, 0, 1]")
-    if np.abs(R.T @ R - np.eye(3)).max() > RIGID_TOLERANCE or abs(np.linalg.det(R) - 1.0) > RIGID_TOLERANCE:
-        raise ValueError(f"{name}: not a rigid transform (its rotation is not orthonormal with det 1)")
+    problem = rigid_problem(T)
+    if problem is not None:
+        raise ValueError(f"{name}: {problem}")
     return T
 
 
@@ -221,6 +208,31 @@ def build(
                 "intrinsics_rms_px": result.intrinsics_rms_px,
                 "poses": [r.to_json() for r in result.residuals],
             },
+        }
+    )
+
+
+def stating(camera: PinholeCamera, robot: str, tool: str, depth_scale: float = 0.001) -> CalibrationFile:
+    """A calibration file that states ``camera`` (its K and pose, the base frame being the world's)
+    as solved exactly: no distortion, the board on the flange's origin, zero residuals. For a
+    capture written from the cell, and for tests that need a known calibration."""
+    return CalibrationFile.model_validate(
+        {
+            "format": FORMAT,
+            "date": "2026-12-25T00:00:00Z",
+            "tool": tool,
+            "robot": robot,
+            "camera": Intrinsics.from_K(camera.K, camera.width, camera.height).model_dump(),
+            "depth_scale": depth_scale,
+            "T_base_cam": _rows(camera.T_world_cam),
+            "board": {
+                "squares": [6, 5],
+                "square_m": 0.024,
+                "marker_m": 0.018,
+                "dictionary": "DICT_5X5_100",
+                "T_flange_board": _rows(np.eye(4)),
+            },
+            "residuals": {"reprojection_rms_px": 0.0, "intrinsics_rms_px": 0.0, "poses": []},
         }
     )
 

@@ -29,11 +29,11 @@ from typing import Any
 import numpy as np
 import yaml
 
-from ..camera import PinholeCamera, rig_camera
+from ..camera import rig_camera
 from ..errors import ConfigError, InputError
 from ..frames import make_T, rot_z
 from ..perception.locate import R_WORLD_TCP_DOWN
-from ..robot.home_search import LIMIT_MARGIN_RAD, VIEW_MARGIN, home_candidates
+from ..robot.home_search import LIMIT_MARGIN_RAD, VIEW_MARGIN, home_candidates, view_corners
 
 SMALL_REACH_M = 0.45
 """An arm reaching top-down no farther than this gets the small gripper and the low heights, m."""
@@ -149,11 +149,6 @@ def _base_radius(desc) -> float:
     return float(max(np.hypot(p[:, 0], p[:, 1]).max() for p in pts)) if pts else 0.0
 
 
-def _view(camera: PinholeCamera, z: float) -> np.ndarray:
-    w, h = camera.width, camera.height
-    return camera.pixel_to_plane(np.array([[-0.5, -0.5], [w - 0.5, -0.5], [w - 0.5, h - 0.5], [-0.5, h - 0.5]]), z)
-
-
 def custom_cell(settings, band: tuple[float, float], low: bool, small: bool, shrink: float = 1.0) -> dict[str, Any]:
     """The cell sized to the reach band (module notes), as dotted config keys; ``shrink`` < 1 lowers
     the camera (a smaller view) further."""
@@ -163,7 +158,7 @@ def custom_cell(settings, band: tuple[float, float], low: bool, small: bool, shr
     table_z = settings.scene.table_height_m
     cam0 = rig_camera(settings.scene.camera)
     h0 = float(cam0.position_m[2]) - table_z
-    v0 = _view(cam0, table_z)
+    v0 = view_corners(cam0, table_z)
     ex0 = float(np.ptp(v0[:, 0]))
     k = max(shrink * min(1.0, 1.1 * (r_hi - r_lo) / ex0), MIN_CAMERA_HEIGHT_M / h0)
     x_c = (r_lo + r_hi) / 2.0
@@ -177,7 +172,7 @@ def custom_cell(settings, band: tuple[float, float], low: bool, small: bool, shr
         cell["objects.primitive_scale"] = 0.5
         cell["objects.primitive_height_max_m"] = 0.05
     camera = rig_camera(settings.scene.camera.model_copy(update={"position_m": tuple(cell["scene.camera.position_m"])}))
-    view = Polygon(_view(camera, table_z)[:, :2]).buffer(0.02)
+    view = Polygon(view_corners(camera, table_z)[:, :2]).buffer(0.02)
     cx, cy = settings.scene.table_center_xy_m
     table = box(
         cx - settings.scene.table_size_m[0] / 2,

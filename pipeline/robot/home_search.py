@@ -25,7 +25,7 @@ HOME_TRIES_PER_POSE = 3
 """Home search: the IK solutions of one TCP pose tried as home, the least turned first."""
 
 
-def _view(camera: PinholeCamera, z: float) -> np.ndarray:
+def view_corners(camera: PinholeCamera, z: float) -> np.ndarray:
     """(4, 3) the image corners on the plane at height ``z``, world metres."""
     w, h = camera.width, camera.height
     return camera.pixel_to_plane(np.array([[-0.5, -0.5], [w - 0.5, -0.5], [w - 0.5, h - 0.5], [-0.5, h - 0.5]]), z)
@@ -43,7 +43,7 @@ def home_candidates(kin, settings, camera: PinholeCamera, band: tuple[float, flo
         camera.far_m,
     )
     table_z = settings.scene.table_height_m
-    view = _view(camera, table_z)
+    view = view_corners(camera, table_z)
     x_near = max(band[0], float(view[:, 0].min()) - 0.08)
     height = float(camera.position_m[2]) - table_z
     r, mid = settings.robot, np.clip(np.zeros(kin.n), kin.lower, kin.upper)
@@ -98,4 +98,4 @@ def home_candidates(kin, settings, camera: PinholeCamera, band: tuple[float, flo
                 break
 
 
-__all__ = ["HOME_TRIES_PER_POSE", "LIMIT_MARGIN_RAD", "VIEW_MARGIN", "home_candidates"]
+__all__ = ["HOME_TRIES_PER_POSE", "LIMIT_MARGIN_RAD", "VIEW_MARGIN", "home_candidates", "view_corners"]

@@ -40,6 +40,7 @@ from .sensing import (
     TABLE_TEXTURES,
     CameraRigSettings,
     CameraSettings,
+    Matrix4,
     SceneSettings,
     Sensor,
     StereoSettings,
@@ -47,6 +48,7 @@ from .sensing import (
     camera_sees_table,
     optical_axis,
     render_problem,
+    rigid_problem,
 )
 from .task import (
     ASSET_SOURCES,
@@ -73,6 +75,8 @@ from .yaml_io import (
 )
 
 __all__ = [
+    "Matrix4",
+    "rigid_problem",
     "ASSET_SOURCES",
     "BINARIZATIONS",
     "DEFAULT_CONFIG_PARTS",

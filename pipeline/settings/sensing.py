@@ -281,7 +281,8 @@ class CameraSettings(Section):
 
 
 RIGID_TOLERANCE = 1e-6
-"""How far a transform's rotation may be from orthonormal (and its last row from 0 0 0 1)."""
+"""How far a transform's rotation may be from orthonormal (R^T R - I, det - 1) and its last row from
+0 0 0 1: a written file's rounding (calibration.yaml holds 17 significant digits)."""
 
 
 def rigid_problem(T: Matrix4) -> str | None:
@@ -290,16 +291,18 @@ def rigid_problem(T: Matrix4) -> str | None:
     if not all(math.isfinite(x) and abs(x) <= 1.0e3 for x in values):
         return "every entry must be a finite number within 1000"
     if any(abs(a - b) > RIGID_TOLERANCE for a, b in zip(T[3], (0.0, 0.0, 0.0, 1.0), strict=True)):
-        return "the last row must be 0 0 0 1"
+        return "the last row must be [0, 0, 0, 1]"
     R = [row[:3] for row in T[:3]]
-    for i in range(3):
-        for j in range(3):
-            dot = sum(R[k][i] * R[k][j] for k in range(3))
-            if abs(dot - (1.0 if i == j else 0.0)) > RIGID_TOLERANCE:
-                return "its rotation is not orthonormal"
+    orthonormal = all(
+        abs(sum(R[k][i] * R[k][j] for k in range(3)) - (1.0 if i == j else 0.0)) <= RIGID_TOLERANCE
+        for i in range(3)
+        for j in range(3)
+    )
     det = (
         R[0][0] * (R[1][1] * R[2][2] - R[1][2] * R[2][1])
         - R[0][1] * (R[1][0] * R[2][2] - R[1][2] * R[2][0])
         + R[0][2] * (R[1][0] * R[2][1] - R[1][1] * R[2][0])
     )
-    return None if det > 0 else "its rotation is a reflection (determinant below 0)"
+    if not orthonormal or abs(det - 1.0) > RIGID_TOLERANCE:
+        return "not a rigid transform (its rotation is not orthonormal with det 1)"
+    return None

@@ -10,7 +10,7 @@ import cv2
 import numpy as np
 import pytest
 
-from pipeline.calibration.calibration_file import FORMAT, CalibrationFile, write_calibration
+from pipeline.calibration.calibration_file import stating, write_calibration
 from pipeline.camera import rig_camera
 from pipeline.commands import grasp
 from pipeline.errors import InputError
@@ -49,25 +49,7 @@ def _files(tmp_path, depth_png: bool = True, size: tuple[int, int] = (480, 480))
     K = cam.K
     intr = {"width": cam.width, "height": cam.height, "fx": K[0, 0], "fy": K[1, 1], "ppx": K[0, 2], "ppy": K[1, 2]}
     (tmp_path / "intrinsics.json").write_text(json.dumps(intr))
-    calibration = CalibrationFile.model_validate(
-        {
-            "format": FORMAT,
-            "date": "2026-12-25T00:00:00Z",
-            "tool": "pickdemo test",
-            "robot": "panda",
-            "camera": intr | {"model": "none", "coeffs": [0, 0, 0, 0, 0]},
-            "depth_scale": 0.001,
-            "T_base_cam": cam.T_world_cam.tolist(),
-            "board": {
-                "squares": [6, 5],
-                "square_m": 0.024,
-                "marker_m": 0.018,
-                "dictionary": "DICT_5X5_100",
-                "T_flange_board": np.eye(4).tolist(),
-            },
-            "residuals": {"reprojection_rms_px": 0.0, "intrinsics_rms_px": 0.0, "poses": []},
-        }
-    )
+    calibration = stating(cam, "panda", "pickdemo test")
     write_calibration(tmp_path / "calibration.yaml", calibration)
     return tmp_path
 

@@ -7,9 +7,9 @@ import json
 
 import numpy as np
 import pytest
-import yaml
 
-from pipeline.camera import model_camera, rig_camera
+from pipeline.calibration.calibration_file import stating, write_calibration
+from pipeline.camera import PinholeCamera, model_camera, rig_camera
 from pipeline.cli import main
 from pipeline.commands.common import calibration_overrides
 from pipeline.errors import ConfigError
@@ -18,33 +18,8 @@ from pipeline.settings import load_settings
 
 
 def calibration_yaml(path, K, T_base_cam, width, height) -> str:
-    data = {
-        "format": "pickdemo-calibration/1",
-        "date": "2026-12-25T10:00:00Z",
-        "tool": "pickdemo test",
-        "robot": "panda",
-        "camera": {
-            "width": width,
-            "height": height,
-            "fx": float(K[0, 0]),
-            "fy": float(K[1, 1]),
-            "ppx": float(K[0, 2]),
-            "ppy": float(K[1, 2]),
-            "model": "none",
-            "coeffs": [0.0] * 5,
-        },
-        "depth_scale": 0.001,
-        "T_base_cam": [[float(x) for x in row] for row in T_base_cam],
-        "board": {
-            "squares": [6, 5],
-            "square_m": 0.024,
-            "marker_m": 0.018,
-            "dictionary": "DICT_5X5_100",
-            "T_flange_board": np.eye(4).tolist(),
-        },
-        "residuals": {"reprojection_rms_px": 0.3, "intrinsics_rms_px": 0.1, "poses": []},
-    }
-    path.write_text(yaml.safe_dump(data))
+    camera = PinholeCamera(width, height, np.asarray(K, dtype=float), np.asarray(T_base_cam, dtype=float), 0.01, 10.0)
+    write_calibration(path, stating(camera, "panda", "pickdemo test"))
     return str(path)
 
 
