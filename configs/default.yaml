@@ -365,6 +365,7 @@ calibration:
   handeye_view_margin_px: 12        # every board corner this far inside the image
   handeye_min_corners: 12           # a view with fewer ChArUco corners found is dropped
   handeye_joint_noise_deg: 0.01     # joint encoder noise (sigma) on the readings the solver gets
+  handeye_image_noise_sigma: 0.0    # Gaussian noise on each board image (gray levels, 0-255) over the sensor's own
   handeye_mount_error_mm: 2.0       # the board's true mount off the nominal one by this ...
   handeye_mount_error_deg: 1.0      # ... and turned by this (the solver must find the true one)
   handeye_method: shah              # OpenCV calibrateRobotWorldHandEye method: shah | li

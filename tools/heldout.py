@@ -208,7 +208,7 @@ def _made_for_test(out: Path, rng: np.random.Generator) -> list[tuple[Path, str]
 
 def _dev_meshes(out: Path, rng: np.random.Generator) -> list[tuple[Path, str]]:
     """Kinds the held-out set has from robosuite, made here to debug on (other sizes and masses): a
-    rounded fruit, a tall light standing bottle and a loaf, as plain mesh URDFs with no rolling
+    rounded fruit, a tall light standing bottle, a carton with a thin fin on top and a loaf, as plain mesh URDFs with no rolling
     friction."""
     import trimesh
 
@@ -226,6 +226,11 @@ def _dev_meshes(out: Path, rng: np.random.Generator) -> list[tuple[Path, str]]:
     tall_bottle = cast("trimesh.Trimesh", trimesh.util.concatenate([tall, tall_neck]))
     tall_bottle.apply_translation([0, 0, -tall_bottle.center_mass[2]])
     carton = trimesh.creation.box(extents=[0.042, 0.042, 0.17])
+    gable = trimesh.creation.box(extents=[0.048, 0.048, 0.13])  # a carton with its sealed fin on top
+    fin = trimesh.creation.box(extents=[0.0016, 0.046, 0.012])
+    fin.apply_translation([0, 0, 0.071])
+    gable = cast("trimesh.Trimesh", trimesh.util.concatenate([gable, fin]))
+    gable.apply_translation([0, 0, -gable.center_mass[2]])
     loaf = trimesh.creation.box(extents=[0.075, 0.055, 0.045])
     loaf = loaf.subdivide().subdivide()
     meshes: tuple[tuple[str, trimesh.Trimesh, float, tuple[float, ...]], ...] = (
@@ -236,6 +241,7 @@ def _dev_meshes(out: Path, rng: np.random.Generator) -> list[tuple[Path, str]]:
         ("dev_loaf_light", loaf, 30.0, (0.8, 0.6, 0.4, 1.0)),
         ("dev_tall_bottle", tall_bottle, 40.0, (0.3, 0.6, 0.9, 1.0)),  # standing, 18 cm, about 13 g
         ("dev_carton", carton, 90.0, (0.95, 0.95, 0.93, 1.0)),  # standing, 17 cm, near-white
+        ("dev_gable", gable, 60.0, (0.85, 0.3, 0.3, 1.0)),  # standing, 14 cm, a 1.6 mm fin on top
     )
     for name, mesh, density, rgba in meshes:
         target = out / name

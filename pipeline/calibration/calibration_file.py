@@ -237,6 +237,16 @@ def stating(camera: PinholeCamera, robot: str, tool: str, depth_scale: float = 0
     )
 
 
+def trusted_camera(calibration: CalibrationFile) -> list[tuple[str, Any]]:
+    """The settings that make ``calibration`` the camera model the pipeline trusts: (dotted key,
+    value) pairs of ``camera.intrinsics`` (pinhole: width, height, fx, fy, ppx, ppy) and
+    ``camera.T_base_cam`` ((4, 4) rows, the base frame being the world's)."""
+    c = calibration.camera
+    intrinsics = {"width": c.width, "height": c.height, "fx": c.fx, "fy": c.fy, "ppx": c.ppx, "ppy": c.ppy}
+    T = [[float(x) for x in row] for row in calibration.T_base_cam]
+    return [("camera.intrinsics", intrinsics), ("camera.T_base_cam", T)]
+
+
 def write_calibration(path: str | Path, calibration: CalibrationFile) -> Path:
     """Write ``calibration`` atomically as YAML (17 significant digits: it reads back to the bit)."""
     data = calibration.model_dump(mode="json")
@@ -328,5 +338,6 @@ __all__ = [
     "max_abs_difference",
     "read_calibration",
     "read_intrinsics",
+    "trusted_camera",
     "write_calibration",
 ]

@@ -21,7 +21,9 @@ centred on the axis. To show it to the fixed top-down camera the arm turns the t
 3. **Noise where a real cell has it.** The true mount is the nominal one moved by
    ``handeye_mount_error_mm`` in a random direction and turned ``handeye_mount_error_deg`` about a
    random axis; the joint readings the solver gets are the actual joints plus Gaussian encoder
-   noise of ``handeye_joint_noise_deg``; the image noise is the sensor's.
+   noise of ``handeye_joint_noise_deg``; the image noise is the sensor's, plus Gaussian noise of
+   ``handeye_image_noise_sigma`` gray levels on each image when that is above 0 (drawn after the
+   joint readings of the view, so the poses and readings do not depend on it).
 4. **Solve** (:func:`~pipeline.calibration.handeye.calibrate_eye_to_hand`) from the flange poses at
    the readings (Pinocchio forward kinematics of the flange link) and the boards found, starting
    from the trusted camera model's K.
@@ -34,6 +36,7 @@ World frame = robot base (:mod:`pipeline.frames`); metres and radians inside, mm
 from __future__ import annotations
 
 import contextlib
+import dataclasses
 import math
 import tempfile
 from dataclasses import dataclass, field
@@ -211,6 +214,33 @@ class HandEyeCellReport:
     def passed(self) -> bool:
         return not self.failures
 
+    def to_json(self, calibration_path: Path, out_dir: Path, robot: str, sensor: str) -> dict:
+        """The report as ``report.json`` holds it (``pickdemo calibrate handeye``, a calibrated bench)."""
+        r = self.result
+        return {
+            "passed": self.passed,
+            "failures": self.failures,
+            "figures": self.figures,
+            "limits": self.limits,
+            "robot": robot,
+            "sensor": sensor,
+            "seed": self.seed,
+            "method": r.method,
+            "views": self.views,
+            "views_found": self.views_found,
+            "T_base_cam_estimated": r.T_base_cam,
+            "T_base_cam_true": self.T_base_cam_true,
+            "T_flange_board_estimated": r.T_flange_board,
+            "T_flange_board_true": self.T_flange_board_true,
+            "T_flange_board_nominal": self.T_flange_board_nominal,
+            "K_estimated": r.K,
+            "K_true": self.K_true,
+            "residuals": [x.to_json() for x in r.residuals],
+            "timings_s": self.timings_s,
+            "calibration": str(calibration_path),
+            "log_dir": str(out_dir),
+        }
+
 
 def run_handeye(settings: Settings, seed: int, keep_images: bool = False) -> HandEyeCellReport:
     """The whole rehearsal (module notes) in a fresh cell; every draw from ``default_rng(seed)``."""
@@ -250,6 +280,9 @@ def run_handeye(settings: Settings, seed: int, keep_images: bool = False) -> Han
             q_read = q_true + rng.normal(0.0, sigma, q_true.shape)
             readings.append(q_read)
             read_flanges.append(flange_pose(robot, q_read))
+            if c.handeye_image_noise_sigma > 0.0:
+                noisy = frame.rgb + rng.normal(0.0, c.handeye_image_noise_sigma, frame.rgb.shape)
+                frame = dataclasses.replace(frame, rgb=np.clip(np.rint(noisy), 0, 255).astype(np.uint8))
             with timed(t, "detect"):
                 found = detect_board(frame.rgb, spec, c.handeye_min_corners)
             if keep_images:

@@ -24,7 +24,9 @@ from .common import (
 
 NAME = "bench"
 if TYPE_CHECKING:
+    from ..runs.conditions import Condition
     from ..runs.ray_backend import RayOptions
+    from ..settings import Settings
 
 EXIT_INTERRUPTED = 130  # Ctrl-C, as cli.main returns it
 DEFAULT_SCENES = 50  # --task clear without --scenes: 50 scenes, a figure with a +-14 % interval at worst
@@ -89,6 +91,14 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
         "(the paper's Grade trade-off as pick success); not with --faults",
     )
     p.add_argument(
+        "--calibrate",
+        choices=("handeye",),
+        help="calibrate the camera before the trials, once per condition (each --grid/--faults value), with "
+        "pickdemo calibrate handeye's rehearsal seeded by --first-seed, and let the trials trust that "
+        "calibration; calibrations/ and calibrations.json beside the results give each one's error "
+        "(docs/calibration.md); not with --calibration",
+    )
+    p.add_argument(
         "--task",
         choices=("pick", "clear"),
         default="pick",
@@ -130,7 +140,6 @@ def run(args: argparse.Namespace) -> int:
     from ..runs import runlog
     from ..runs.bench import BenchInterrupted, run_bench
     from ..runs.clear_bench import scene_ref
-    from ..runs.conditions import parse_conditions, parse_grid
     from ..runs.summary import format_summary
     from ..runs.trial_plan import trials_for
 
@@ -151,11 +160,7 @@ def run(args: argparse.Namespace) -> int:
     settings = settings_from(args)
     objects = cycle_set_from(args, settings)
     out = Path(args.out) if args.out else runlog.logs_dir() / f"bench_{runlog.utc_stamp()}"
-    if args.faults is not None and args.grid is not None:
-        raise InputError("--faults and --grid: give one of them")
-    conditions = parse_conditions(args.faults, settings.faults) if args.faults is not None else []
-    if args.grid is not None:
-        conditions = parse_grid(args.grid, settings)
+    conditions = _conditions(args, settings, out)
     if args.task == "clear":
         scenes = DEFAULT_SCENES if args.scenes is None else args.scenes
         count = settings.clear.count if args.count is None else args.count
@@ -208,6 +213,24 @@ def run(args: argparse.Namespace) -> int:
         info(f"results: {out} (open {out / 'report.html'} in a browser; one row per trial in {out / 'trials.csv'})")
     rate = summary["overall"]["success_rate"] or 0.0
     return EXIT_OK if rate >= args.min_success else EXIT_TASK_FAILED
+
+
+def _conditions(args: argparse.Namespace, settings: Settings, out: Path) -> list[Condition]:
+    """The bench's conditions from ``--faults`` or ``--grid``, each calibrated first with ``--calibrate``."""
+    from ..runs.conditions import parse_conditions, parse_grid
+
+    if args.faults is not None and args.grid is not None:
+        raise InputError("--faults and --grid: give one of them")
+    conditions = parse_conditions(args.faults, settings.faults) if args.faults is not None else []
+    if args.grid is not None:
+        conditions = parse_grid(args.grid, settings)
+    if args.calibrate is None:
+        return conditions
+    from ..runs.calibrated import calibrate_conditions
+
+    if args.calibration is not None:
+        raise InputError("--calibrate and --calibration: give one of them (a bench calibrates, or trusts a file)")
+    return calibrate_conditions(settings, conditions, out, args.first_seed, args.resume, info)
 
 
 def _ray_options(args: argparse.Namespace) -> RayOptions | None:

@@ -80,33 +80,6 @@ def format_table(report: dict) -> str:
     return "\n".join(lines)
 
 
-def _json(rep, calibration_path: Path, out_dir: Path, robot: str, sensor: str) -> dict:
-    r = rep.result
-    return {
-        "passed": rep.passed,
-        "failures": rep.failures,
-        "figures": rep.figures,
-        "limits": rep.limits,
-        "robot": robot,
-        "sensor": sensor,
-        "seed": rep.seed,
-        "method": r.method,
-        "views": rep.views,
-        "views_found": rep.views_found,
-        "T_base_cam_estimated": r.T_base_cam,
-        "T_base_cam_true": rep.T_base_cam_true,
-        "T_flange_board_estimated": r.T_flange_board,
-        "T_flange_board_true": rep.T_flange_board_true,
-        "T_flange_board_nominal": rep.T_flange_board_nominal,
-        "K_estimated": r.K,
-        "K_true": rep.K_true,
-        "residuals": [x.to_json() for x in r.residuals],
-        "timings_s": rep.timings_s,
-        "calibration": str(calibration_path),
-        "log_dir": str(out_dir),
-    }
-
-
 def run(args: argparse.Namespace) -> int:
     from ..calibration.calibration_file import build, write_calibration
     from ..calibration.charuco import CharucoSpec
@@ -146,7 +119,7 @@ def run(args: argparse.Namespace) -> int:
         info(f"captures written to {folder} (images/, poses.csv, intrinsics.json)")
     calibration = build(rep.result, robot, c.handeye_depth_scale, CharucoSpec.from_settings(c))
     path = write_calibration(out_dir / "calibration.yaml", calibration)
-    result = _json(rep, path, out_dir, robot, sensor)
+    result = rep.to_json(path, out_dir, robot, sensor)
     atomic.write_json(out_dir / "report.json", result)
     if args.json:
         print_json(result)

@@ -137,13 +137,9 @@ def add_calibration_argument(p: argparse.ArgumentParser) -> None:
 def calibration_overrides(path: str) -> list[str]:
     """The ``--set`` overrides of a calibration file: its intrinsics and ``T_base_cam`` as the
     trusted camera model (``camera.intrinsics``, ``camera.T_base_cam``). InputError on a bad file."""
-    from ..calibration.calibration_file import read_calibration
+    from ..calibration.calibration_file import read_calibration, trusted_camera
 
-    cal = read_calibration(path)
-    c = cal.camera
-    intrinsics = {"width": c.width, "height": c.height, "fx": c.fx, "fy": c.fy, "ppx": c.ppx, "ppy": c.ppy}
-    T = [[float(x) for x in row] for row in cal.T_base_cam]
-    return [f"camera.intrinsics={json.dumps(intrinsics)}", f"camera.T_base_cam={json.dumps(T)}"]
+    return [f"{key}={json.dumps(value)}" for key, value in trusted_camera(read_calibration(path))]
 
 
 def settings_from(args: argparse.Namespace) -> Settings:

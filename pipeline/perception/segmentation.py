@@ -13,7 +13,10 @@ plane, then projected back into the same camera: the mask is the object's vertic
 drawn in the camera's own pixel frame at the table plane. So ``camera.pixel_to_plane(uv,
 table_z)`` maps a mask pixel to the world point of the footprint exactly, at every height, and
 one scale (the table's) holds for the whole mask. ``height_m`` keeps, for each mask pixel, the
-highest object point above it (metres above the table): the grasp height comes from there.
+highest object point above it (metres above the table): the grasp height comes from there. Where
+the depth is exact before the median (its table noise times ``noise_k`` within ``min_height_m``)
+that is the unfiltered height, so a part thinner than the median's window (a carton's sealed fin on
+top, 1.5 mm thick and 10 mm tall) still raises the hand over it; a noisy depth gives the filtered one.
 
 **A noisy sensor.** The height threshold is ``perception.min_height_m`` or ``noise_k`` times the
 table's height noise measured after the median (:func:`table_noise_m`), whichever is more: an exact
@@ -148,10 +151,17 @@ def denoised(height: np.ndarray, median_px: int) -> np.ndarray:
 
 
 def _flatten(
-    frame: RGBDFrame, points: np.ndarray, plane: TablePlane, height: np.ndarray, obj: np.ndarray, close_px: int
+    frame: RGBDFrame,
+    points: np.ndarray,
+    plane: TablePlane,
+    height: np.ndarray,
+    obj: np.ndarray,
+    close_px: int,
+    top: np.ndarray | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Drop the object pixels' points onto the table plane (along its normal) and draw them in
-    camera pixels; (H, W, 3) ``points`` in the camera frame, ``height`` above ``plane``."""
+    camera pixels; (H, W, 3) ``points`` in the camera frame, ``height`` above ``plane`` (what the
+    drop uses); ``top`` (default ``height``): the height each pixel gives the height map."""
     shape = obj.shape
     mask: np.ndarray = np.zeros(shape, dtype=np.uint8)
     height_map = np.zeros(shape, dtype=np.float32)
@@ -161,6 +171,8 @@ def _flatten(
     hgt = np.nan_to_num(height[v, u], nan=0.0)
     P = np.where(np.isfinite(points[v, u]), points[v, u], 0.0).astype(np.float64)
     foot = P + hgt[:, None].astype(np.float64) * plane.n[None, :]
+    if top is not None:
+        hgt = np.nan_to_num(top[v, u], nan=0.0)
     proj = foot @ frame.camera.K.T
     with np.errstate(divide="ignore", invalid="ignore"):
         uv = np.rint(proj[:, :2] / proj[:, 2:3])
@@ -315,13 +327,18 @@ def segment(frame: RGBDFrame, table_z: float, p: PerceptionSettings) -> SceneMas
     obj = _hysteresis(height, threshold, max(p.min_height_m, p.noise_k_low * noise))
     if threshold > p.min_height_m:  # a noisy depth (an exact one keeps its edges)
         obj = sharpened(obj, raw, height, p.edge_passes)
+    top = height
+    if p.noise_k * table_noise_m(raw, p.fit_stride_px) <= p.min_height_m:
+        # An exact depth (before the median too): the heights keep parts the median erased.
+        top = np.where(np.isfinite(raw), np.maximum(raw, height), height)
     table = finite & ~obj & ~unknown
     colour, table_rgb, spread = _colour_pixels(frame.rgb, table, p, unknown & ~obj)
     if colour.any():  # a flat part lies on the table: its points are already at the table plane
         height = np.where(colour, np.float32(0.0), height)
+        top = np.where(colour, np.float32(0.0), top)
     if (colour & unknown).any():  # no depth there: the colour pixel is seen where its ray meets the table
         points = _on_plane_where(points, colour & unknown, frame.camera.K, plane)
-    mask, height_map = _flatten(frame, points, plane, height, obj | colour, p.close_px)
+    mask, height_map = _flatten(frame, points, plane, height, obj | colour, p.close_px, top)
     mask = without_specks(mask, p.min_blob_px)
     height_map = np.where(mask > 0, height_map, np.float32(0.0))
     return SceneMask(

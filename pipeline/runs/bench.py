@@ -30,6 +30,7 @@ from ..errors import InputError, OutputError, disk_of
 from ..input_files import read_json_object
 from ..settings import Settings
 from . import runlog
+from .calibrated import read_index
 from .clock import RunClock
 from .summary import summarise, throughput
 from .trial import Results, Trial, failure_report, load_trial, run_trial_safely, trial_of, write_trial
@@ -133,6 +134,9 @@ def run_bench(
             "interrupted": interrupted,
         }
         summary["throughput"] = throughput(ran, wall_s, clock.workers)
+        calibrations = read_index(out)
+        if calibrations is not None:
+            summary["calibrations"] = calibrations
         try:
             atomic.write_json(out / "summary.json", summary)
             from .pages.bench_page import write_bench_report

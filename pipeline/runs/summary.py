@@ -108,6 +108,10 @@ def format_summary(summary: dict[str, Any]) -> str:
         )
     if summary.get("conditions"):
         lines += ["", format_conditions(summary["conditions"])]
+    if summary.get("calibrations"):
+        from .calibrated import format_calibrations
+
+        lines += ["", format_calibrations(summary["calibrations"], summary.get("conditions"))]
     if "throughput" in summary:
         lines.append(format_throughput(summary["throughput"]))
     return "\n".join(lines)

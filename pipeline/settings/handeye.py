@@ -48,6 +48,9 @@ class HandEyeFields(Section):
     handeye_view_margin_px: float = Field(..., ge=0.0, le=100.0, description="board corners this far inside, px")
     handeye_min_corners: int = Field(..., ge=6, le=10000, description="a view with fewer ChArUco corners is dropped")
     handeye_joint_noise_deg: float = Field(..., ge=0.0, le=5.0, description="joint encoder noise (sigma), deg")
+    handeye_image_noise_sigma: float = Field(
+        ..., ge=0.0, le=64.0, description="Gaussian noise on each board image, gray levels (0-255), over the sensor's"
+    )
     handeye_mount_error_mm: float = Field(..., ge=0.0, le=100.0, description="true mount off the nominal, mm")
     handeye_mount_error_deg: float = Field(..., ge=0.0, le=45.0, description="... and turned, deg")
     handeye_method: HandEyeMethod = Field(..., description="OpenCV robot-world/hand-eye method")

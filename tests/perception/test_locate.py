@@ -193,3 +193,23 @@ def test_flying_pixels_do_not_raise_the_grasp_height(cell):
     # 5 x 5 median drop them.
     estimate, truth = _grasp_height_under_noise(cell, 0.002, spikes=200, seed=7)
     assert estimate <= truth + 0.002
+
+
+def test_a_fin_thinner_than_the_median_still_raises_the_grasp_height(cell):
+    # A carton's sealed fin on top, 1.5 mm thick and 10 mm tall: the 5 x 5 median erases it from
+    # the mask's heights, the exact depth does not, and the hand must pass over it.
+    from pipeline.perception.locate import height_between_jaws
+
+    settings, world, _ = cell
+    body, fin, centre = 0.03, 0.01, np.array([0.5, 0.0])
+    T = make_T(rot_z(0.3), [*centre, body / 2])
+    a = world.add_box((0.02, 0.02, body / 2), T, rgba=(0.7, 0.3, 0.3, 1))
+    b = world.add_box((0.00075, 0.018, fin / 2), make_T(rot_z(0.3), [*centre, body + fin / 2]), rgba=(0.7, 0.3, 0.3, 1))
+    try:
+        frame = world.capture()
+    finally:
+        world.remove_body(a)
+        world.remove_body(b)
+    scene = segment(frame, world.table_top_z, settings.perception)
+    estimate = height_between_jaws(scene, world.camera, centre, 0.3, 0.06, 0.02, settings.locate.height_sample_m)
+    assert body + fin - 0.001 <= estimate <= body + fin + 0.0005

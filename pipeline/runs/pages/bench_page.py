@@ -53,6 +53,7 @@ from .bench_sections import (
     trials_section,
     videos_section,
 )
+from .calibration_axis import calibration_section
 from .items import ClearItem, Item, PickItem, clear_items, final_rate, first_rate, group, pick_items
 from .rates import Rate, rate
 
@@ -205,6 +206,7 @@ def bench_page(
     body = [_header(items, summary, out, what)]
     if items:
         body += _clear_sections(clears) if clear else _pick_sections(pick_items(items))
+        body.append(calibration_section(items, summary.get("calibrations") or []))
         body.append(gallery_section(items, files, s, what))
         body.append(videos_section(videos, files, s.video_embed_max_mb))
         body.append(trials_section(items, clear))

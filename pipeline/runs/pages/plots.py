@@ -197,4 +197,32 @@ def sweep_chart(key: str, values: Sequence[float], curves: Mapping[str, Sequence
     return _svg(fig)
 
 
-__all__ = ["grade_chart", "rate_chart", "stage_chart", "sweep_chart"]
+def calibration_error_chart(
+    translation_mm: Sequence[float], success: Sequence[Rate], place_mm: Sequence[float | None]
+) -> bytes:
+    """Success (left, with Wilson intervals) and the median place error of the successes (right)
+    against the estimated calibration's T_base_cam translation error, one point per calibration,
+    sorted by that error."""
+    fig = _figure(figsize=(FIGURE_WIDTH_IN, 3.2))
+    left, right = fig.subplots(1, 2)
+    order = sorted(range(len(translation_mm)), key=lambda i: translation_mm[i])
+    x = [translation_mm[i] for i in order]
+    v, err = _errors([success[i] for i in order])
+    left.errorbar(x, v, yerr=err, fmt="o-", capsize=3, color=FINAL_COLOR)
+    left.set_ylim(-2, 102)
+    left.set_ylabel("picked and placed, %")
+    placed = [(x[k], place_mm[i]) for k, i in enumerate(order) if place_mm[i] is not None]
+    if placed:
+        right.plot([a for a, _ in placed], [b for _, b in placed], "s-", color=FIRST_COLOR)
+    right.set_ylim(bottom=0)
+    right.set_ylabel("median place error, mm")
+    for ax in (left, right):
+        ax.set_xlabel("T_base_cam translation error, mm")
+        ax.grid(color="0.9")
+    fig.suptitle("Picks against the calibration's error", fontsize=10, x=0.01, ha="left")
+    fig.subplots_adjust(wspace=GRADE_PANEL_GAP)
+    _margins(fig, 0.6, top_in=0.45)
+    return _svg(fig)
+
+
+__all__ = ["calibration_error_chart", "grade_chart", "rate_chart", "stage_chart", "sweep_chart"]
