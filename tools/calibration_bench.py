@@ -100,8 +100,9 @@ def run(out: Path, parts: list[str]) -> None:
     out.mkdir(parents=True, exist_ok=True)
     for part in parts:
         print(f"{part} ...", file=sys.stderr)
+        stamped = stamp("calibration_bench", ["run", "--only", part, "--out", str(out)])  # the code as it starts
         figures = _handeye(out) if part == "handeye" else _bench(part, out)
-        record = {"stamp": stamp("calibration_bench", ["run", "--only", part, "--out", str(out)]), **figures}
+        record = {"stamp": stamped, **figures}
         (out / f"{part}.json").write_text(json.dumps(record, indent=1) + "\n")
 
 

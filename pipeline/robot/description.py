@@ -22,7 +22,7 @@ from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from ..errors import ConfigError
+from ..errors import ConfigError, InputError
 from ..resources import locate
 from . import description_cache, jaw_gripper, parallel_gripper
 from .gripper import GripperGeometry, measure
@@ -184,9 +184,18 @@ def load_description(spec: RobotSpec) -> Description:
 
 
 def _measured(spec: RobotSpec, root: Path, path: Path) -> Description:
-    """Compose, load and validate the URDF with yourdfpy, and measure the gripper."""
+    """Check the URDF's file, tree and numbers (:func:`pipeline.urdf_check.check_urdf`: two root
+    links would crash PyBullet), then compose, load and validate it with yourdfpy, and measure the
+    gripper."""
     import yourdfpy
 
+    from ..objects.urdf import shipped_limits, urdf_limits
+    from ..urdf_check import check_urdf
+
+    try:
+        check_urdf(path, urdf_limits(shipped_limits()))
+    except InputError as exc:
+        raise ConfigError(f"robot {spec.name}: {exc}") from None
     xml = _composed_xml(spec, path)
 
     def resolve(fname: str) -> str:

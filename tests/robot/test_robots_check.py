@@ -106,3 +106,16 @@ def test_bad_input_exits_2(tmp_path, capsys):
     assert main(["robots", "check", str(tmp_path / "bad.yaml")]) == 2
     err = capsys.readouterr().err
     assert "Traceback" not in err and len(err.strip().splitlines()) == 2
+
+
+def test_a_robot_urdf_that_would_crash_pybullet_is_one_line(tmp_path, toy, capsys):
+    # Two root links segfault PyBullet: the robot's URDF is checked before any reader sees it.
+    two_roots = urdf_text().replace("</robot>", '<link name="stray"/></robot>')
+    (tmp_path / "two_roots.urdf").write_text(two_roots)
+    spec = _spec_with(tmp_path, toy, urdf=str(tmp_path / "two_roots.urdf"))
+    with pytest.raises(Exception, match="root links") as caught:
+        load_robot_description(spec)
+    assert type(caught.value).__name__ == "ConfigError"
+    assert main(["run", "--robot", str(spec), "--out", str(tmp_path / "runs")]) == 2
+    err = capsys.readouterr().err
+    assert "Traceback" not in err and "root link" in err and len(err.strip().splitlines()) == 1
