@@ -52,6 +52,9 @@ SMALL_GRIPPER = {
 """A 40 mm two-finger gripper for a small arm (the SO-101's jaw opens 37 mm)."""
 LOW_HEIGHTS = {"motion.pregrasp_height_m": 0.04, "motion.lift_height_m": 0.05, "task.lift_min_m": 0.03}
 """The cycle's heights for a small arm (the SO-101's cell)."""
+FEW_JOINTS_IK = {"robot.ik_max_iterations": 300, "robot.ik_tolerance_deg": 0.001}
+"""The IK of an arm of fewer than six joints (the SO-101's): a top-down pose leaves it no spare
+joint, and the damped steps converge more slowly than the default 100 iterations allow."""
 MIN_CAMERA_HEIGHT_M = 0.4
 """Lowest camera written, above the table, m."""
 BAND_MARGIN_M = 0.01
@@ -264,15 +267,18 @@ def init_spec(
     ]
     grip: dict[str, Any] = {"kind": "parallel"}
     identity = ([0.0, 0.0, 0.0], [0.0, 0.0, 0.0])
+    base: dict[str, Any] = dict(FEW_JOINTS_IK) if len(home0) < 6 else {}
+    if base:
+        notes.append(f"IK: {len(home0)} joints, no spare one top-down: {json.dumps(base)}")
     with tempfile.TemporaryDirectory(prefix="pickdemo_robots_init_") as tmp:
         probe = Probe(arm, name, Path(tmp), config, list(overrides))
-        desc, settings, kin = probe.load(home0, identity, grip, {})
+        desc, settings, kin = probe.load(home0, identity, grip, base)
         urdf = urdf_model(desc)
         points = {link: link_points(urdf, link) for link in urdf.link_map}
         xyz, rpy, why = mount_of(urdf, points, arm)
         mount = (xyz, rpy)
         notes.append(f"mount: xyz {xyz} m, rpy {rpy} deg: {why}")
-        desc, settings, kin = probe.load(home0, mount, grip, {})
+        desc, settings, kin = probe.load(home0, mount, grip, base)
         longest = 2.0 * float(np.linalg.norm(kin.fk(np.zeros(kin.n))[:3, 3])) + 0.2
         nearest = _base_radius(desc) + max(desc.gripper.hand_half_size_m) + NEAR_BASE_GAP_M
         m, z0 = settings.motion, settings.scene.table_height_m + 0.02
@@ -281,7 +287,7 @@ def init_spec(
         low = False
         if small:
             grip = dict(SMALL_GRIPPER)
-            desc, settings, kin = probe.load(home0, mount, grip, {})
+            desc, settings, kin = probe.load(home0, mount, grip, base)
             low = True
             heights = [z0, z0 + LOW_HEIGHTS["motion.pregrasp_height_m"], z0 + LOW_HEIGHTS["motion.lift_height_m"]]
             band = reach_band(kin, settings, heights, longest, nearest)
@@ -298,23 +304,26 @@ def init_spec(
             )
         )
         result = None
-        cells = [custom_cell(settings, band, low, small, shrink) for shrink in SHRINKS]
-        tries: list[dict[str, Any]] = ([{}] if not small else []) + [
+        cells = [base | custom_cell(settings, band, low, small, shrink) for shrink in SHRINKS]
+        tries: list[dict[str, Any]] = ([dict(base)] if not small else []) + [
             c for k, c in enumerate(cells) if c not in cells[:k]
         ]
         for cell in tries:
+            which = "default" if cell == base else "sized to the reach"
             found = _search_home(probe, arm, home0, mount, grip, cell, band, notes)
             if found is None:
-                notes.append(f"cell {'default' if not cell else 'sized to the reach'}: no home out of the view found")
+                notes.append(f"cell {which}: no home out of the view found")
                 continue
             q, cell_settings, failures = found
             if failures:
-                notes.append(f"cell {'default' if not cell else 'sized to the reach'}: {failures[0].line()}")
+                notes.append(f"cell {which}: {failures[0].line()}")
                 if result is None:
                     result = (q, cell)
                 continue
             result = (q, cell)
-            notes.append("cell: the default one fits" if not cell else f"cell: sized to the reach: {json.dumps(cell)}")
+            notes.append(
+                "cell: the default one fits" if cell == base else f"cell: sized to the reach: {json.dumps(cell)}"
+            )
             break
         if result is None:
             raise InputError(f"robots init: {arm.urdf_path.name}: no home pose out of the camera's view found")
