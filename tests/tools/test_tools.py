@@ -83,3 +83,41 @@ def test_the_grasp_parity_tool_compares_two_scenes_and_stamps_them(tmp_path):
     assert record["scenes"] == 2 and code == (0 if record["agree"] == 2 else 1)
     assert {"commit", "date", "cores", "command"} <= record.keys()
     assert all("position_mm" in r for r in record["rows"])
+
+
+def test_the_calibration_bench_tables_what_its_parts_wrote(tmp_path, capsys):
+    from tools import calibration_bench
+
+    stamp = {"commit": "abc1234", "date": "2026-12-25", "cores": 2, "command": "x"}
+    (tmp_path / "handeye.json").write_text(
+        json.dumps(
+            {
+                "stamp": stamp,
+                "command": "pickdemo calibrate handeye ...",
+                "robots": {
+                    "panda": {
+                        "seeds": 10,
+                        "passed": 10,
+                        "translation_median_mm": 0.24,
+                        "translation_p95_mm": 0.44,
+                        "translation_max_mm": 0.5,
+                        "rotation_max_deg": 0.053,
+                    }
+                },
+            }
+        )
+    )
+    rows = [
+        {"condition": "a=1", "trials": 20, "success": 19, "success_rate": 0.95, "median_place_error_mm": 2.5}
+        | {"cam_translation_mm": 1.5, "cam_rotation_deg": 0.1},
+        {"condition": "b", "trials": 20, "success": 0, "success_rate": 0.0, "median_place_error_mm": None}
+        | {"cam_translation_mm": None, "cam_rotation_deg": None},
+    ]
+    (tmp_path / "poses.json").write_text(json.dumps({"stamp": stamp, "command": "pickdemo bench ...", "rows": rows}))
+    assert calibration_bench.main(["table", "--out", str(tmp_path)]) == 0
+    text = capsys.readouterr().out
+    assert "| panda | 10/10 | 0.24 | 0.44 | 0.50 | 0.053 |" in text
+    assert "| a=1 | 1.50 | 0.100 | 19/20 (95 %) | 2.50 |" in text and "| b | - | - | 0/20 (0 %) | - |" in text
+    assert text.count("abc1234") == 2
+    with pytest.raises(SystemExit):
+        calibration_bench.main(["run", "--only", "nothing", "--out", str(tmp_path)])
