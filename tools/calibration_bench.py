@@ -3,8 +3,8 @@ the calibration's error, each from the commands a user would run, stamped with t
 
 ``python -m tools.calibration_bench run [--out DIR] [--only PART,...]`` runs the parts below into
 ``DIR`` (default ``logs/calibration_bench``), each writing ``DIR/<part>.json`` (its figures and its
-stamp); ``python -m tools.calibration_bench table [--out DIR]`` prints them as the markdown tables
-of docs/calibration.md. Seeds from 26000; the D435 sensor model throughout.
+stamp); ``python -m tools.calibration_bench table [--out DIR] [--figures docs]`` prints them as the markdown
+tables of docs/calibration.md (and writes its plots, ``calibration_<part>.svg``). Seeds from 26000; the D435 sensor model throughout.
 
 * ``handeye``: ``pickdemo calibrate handeye`` for the Panda and the UR5, 15 poses, joint noise
   0.01 deg, seeds 26000-26009: T_base_cam translation (median, p95, max) and rotation (max);
@@ -145,11 +145,39 @@ def table(out: Path) -> str:
     return "\n".join(lines)
 
 
+def figures(out: Path, folder: Path) -> list[Path]:
+    """The plots of the bench parts found in ``out`` as SVG files in ``folder``: success and place
+    error against the trusted camera's error (``degradation``: the fault's exact error; the
+    calibrated grids: each calibration's estimated error). Each plot's caption in docs names the
+    stamped JSON it is drawn from."""
+    from pipeline.runs.pages.plots import calibration_error_chart
+    from pipeline.runs.pages.rates import rate
+
+    written = []
+    for part in ("degradation", "joint_noise", "poses"):
+        path = out / f"{part}.json"
+        if not path.is_file():
+            continue
+        rows = json.loads(path.read_text())["rows"]
+        if part == "degradation":
+            xs = [float(r["condition"].partition("=")[2]) for r in rows]
+        else:
+            xs = [float(r["cam_translation_mm"]) for r in rows]
+        svg = calibration_error_chart(
+            xs, [rate(r["success"], r["trials"]) for r in rows], [r["median_place_error_mm"] for r in rows]
+        )
+        target = folder / f"calibration_{part}.svg"
+        target.write_bytes(svg)
+        written.append(target)
+    return written
+
+
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(prog="python -m tools.calibration_bench", description=__doc__.splitlines()[0])
     p.add_argument("what", choices=("run", "table"))
     p.add_argument("--out", type=Path, default=Path("logs/calibration_bench"))
     p.add_argument("--only", help=f"comma-separated parts ({', '.join(PARTS)}; default all)")
+    p.add_argument("--figures", type=Path, metavar="DIR", help="table: also write the plots as SVG into DIR")
     a = p.parse_args(argv)
     parts = [s.strip() for s in a.only.split(",")] if a.only else list(PARTS)
     if unknown := [s for s in parts if s not in PARTS]:
@@ -158,6 +186,8 @@ def main(argv: list[str] | None = None) -> int:
         run(a.out, parts)
     else:
         print(table(a.out))
+        for path in figures(a.out, a.figures) if a.figures else []:
+            print(f"wrote {path}", file=sys.stderr)
     return 0
 
 
