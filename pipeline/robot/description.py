@@ -189,11 +189,12 @@ def _measured(spec: RobotSpec, root: Path, path: Path) -> Description:
     gripper."""
     import yourdfpy
 
-    from ..objects.urdf import shipped_limits, urdf_limits
-    from ..urdf_check import check_urdf
+    from ..settings import load_settings
+    from ..urdf_check import UrdfLimits, check_urdf
 
+    o = load_settings().objects  # the limits an object's URDF gets (the shipped defaults)
     try:
-        check_urdf(path, urdf_limits(shipped_limits()))
+        check_urdf(path, UrdfLimits(o.max_urdf_mb, o.max_length_m, o.max_value))
     except InputError as exc:
         raise ConfigError(f"robot {spec.name}: {exc}") from None
     xml = _composed_xml(spec, path)
