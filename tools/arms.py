@@ -35,6 +35,7 @@ ARMS: dict[str, tuple[str, tuple[str, ...]]] = {
     "kinova": ("package://kinova_description/robots/kinova.urdf", ()),
     "z1": ("package://z1_description/urdf/z1.urdf", ()),
     "panda": ("package://panda_description/urdf/panda.urdf", ()),
+    "panda_own": ("package://panda_description/urdf/panda.urdf", ("--gripper", "own")),
 }
 """name -> (the URDF as ``package://`` names it inside example-robot-data, extra ``robots init``
 arguments; none: the generated two-finger gripper on the flange)."""

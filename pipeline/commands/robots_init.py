@@ -95,6 +95,8 @@ class Probe:
 
         data = spec_data(self.arm, self.name, list(home_deg), mount, gripper, cell)
         data["arm"]["urdf"] = str(self.arm.urdf_path)
+        if self.arm.srdf_path is not None:
+            data["arm"]["srdf"] = str(self.arm.srdf_path)
         self.count += 1
         path = self.folder / f"probe_{self.count}.yaml"
         path.write_text(yaml.safe_dump(data))
@@ -256,8 +258,6 @@ def init_spec(
     from ..robot.link_shapes import link_points
     from ..robot.spec_init import find_arm, mount_of, spec_data, yaml_text
 
-    if gripper == "own":
-        raise InputError("robots init: --gripper own is not supported yet; use --gripper parallel (the default)")
     arm = find_arm(target, out, gripper)
     name = name or arm.robot_name
     notes = list(arm.notes)
@@ -265,7 +265,7 @@ def init_spec(
         math.degrees(min(max(0.0, lo + LIMIT_MARGIN_RAD), hi - LIMIT_MARGIN_RAD))
         for lo, hi in zip(arm.lower, arm.upper, strict=True)
     ]
-    grip: dict[str, Any] = {"kind": "parallel"}
+    grip: dict[str, Any] = dict(arm.own_gripper) if arm.own_gripper else {"kind": "parallel"}
     identity = ([0.0, 0.0, 0.0], [0.0, 0.0, 0.0])
     base: dict[str, Any] = dict(FEW_JOINTS_IK) if len(home0) < 6 else {}
     if base:
@@ -275,17 +275,23 @@ def init_spec(
         desc, settings, kin = probe.load(home0, identity, grip, base)
         urdf = urdf_model(desc)
         points = {link: link_points(urdf, link) for link in urdf.link_map}
-        xyz, rpy, why = mount_of(urdf, points, arm)
-        mount = (xyz, rpy)
-        notes.append(f"mount: xyz {xyz} m, rpy {rpy} deg: {why}")
-        desc, settings, kin = probe.load(home0, mount, grip, base)
+        mount = identity
+        if arm.own_gripper is None:  # the generated gripper: mounted along the wrist
+            xyz, rpy, why = mount_of(urdf, points, arm)
+            mount = (xyz, rpy)
+            notes.append(f"mount: xyz {xyz} m, rpy {rpy} deg: {why}")
+            desc, settings, kin = probe.load(home0, mount, grip, base)
         longest = 2.0 * float(np.linalg.norm(kin.fk(np.zeros(kin.n))[:3, 3])) + 0.2
         nearest = _base_radius(desc) + max(desc.gripper.hand_half_size_m) + NEAR_BASE_GAP_M
         m, z0 = settings.motion, settings.scene.table_height_m + 0.02
         band = reach_band(kin, settings, [z0, z0 + m.pregrasp_height_m, z0 + m.lift_height_m], longest, nearest)
         small = band is None or band[1] < SMALL_REACH_M
         low = False
-        if small:
+        if small and arm.own_gripper is not None:  # its own gripper stays; the cycle's low heights
+            low = True
+            heights = [z0, z0 + LOW_HEIGHTS["motion.pregrasp_height_m"], z0 + LOW_HEIGHTS["motion.lift_height_m"]]
+            band = reach_band(kin, settings, heights, longest, nearest)
+        elif small:
             grip = dict(SMALL_GRIPPER)
             desc, settings, kin = probe.load(home0, mount, grip, base)
             low = True
@@ -298,7 +304,8 @@ def init_spec(
         notes.append(
             f"reach: top-down at every yaw from {band[0]:.2f} to {band[1]:.2f} m out"
             + (
-                f" (low heights {LOW_HEIGHTS}); the small gripper: {SMALL_GRIPPER['stroke_m']} m stroke"
+                f" (low heights {LOW_HEIGHTS})"
+                + ("" if arm.own_gripper else f"; the small gripper: {SMALL_GRIPPER['stroke_m']} m stroke")
                 if small
                 else ""
             )

@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import math
 import os
+import posixpath
 import re
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -61,6 +62,64 @@ class ArmFound:
     upper: list[float]
     notes: list[str] = field(default_factory=list)
     own_fingers: list[str] = field(default_factory=list)
+    own_gripper: dict | None = None
+    """``--gripper own``: the spec's ``gripper`` section of the URDF's own fingers (:func:`own_gripper`)."""
+    srdf_ref: str | None = None
+    """The SRDF beside the URDF (:func:`srdf_beside`) as the spec names it, and its file."""
+    srdf_path: Path | None = None
+
+
+def srdf_beside(urdf: Path) -> Path | None:
+    """The SRDF a description package ships for ``urdf``: ``<stem>.srdf`` beside it or in the
+    package's ``srdf/`` folder, else the one named by the stem's first word (``ur5_robot.urdf``:
+    ``ur5.srdf``). Its ``disable_collisions`` pairs are the links that touch by design (a hand and
+    its fingers): without them the self-collision check pushes a URDF's own fingers apart."""
+    stems = [urdf.stem] + ([urdf.stem.split("_")[0]] if "_" in urdf.stem else [])
+    for stem in stems:
+        for folder in (urdf.parent, urdf.parent.parent / "srdf"):
+            candidate = folder / f"{stem}.srdf"
+            if candidate.is_file():
+                return candidate
+    return None
+
+
+def _sibling_ref(ref: str, urdf: Path, other: Path, out: Path) -> str:
+    """``other`` named as ``ref`` names ``urdf`` (``package://``, ``<distribution>:`` or a path
+    relative to ``out``'s folder)."""
+    rel = os.path.relpath(other, urdf.parent).replace(os.sep, "/")
+    for sep in ("://", ":"):
+        head, found, rest = ref.partition(sep)
+        if found and (sep == "://" or "/" not in head):
+            return head + sep + posixpath.normpath(posixpath.join(posixpath.dirname(rest), rel))
+    return os.path.relpath(other.resolve(), out.resolve().parent)
+
+
+TCP_NAMES = re.compile(r"tcp|tool_?cent(er|re)|grasp_?(frame|point|link)", re.IGNORECASE)
+"""Names of a frame between a URDF's own finger pads (the Panda's ``panda_hand_tcp``)."""
+
+
+def own_gripper(children: dict[str, list[Any]], joints: dict[str, Any], own: list[str], path: Path) -> dict:
+    """The ``gripper: kind: urdf`` section of the URDF's own two prismatic fingers: the hand is the
+    parent of the first joint left out of the arm, its fingers the two prismatic joints below it
+    (a ``<mimic>`` one included: PyBullet ignores mimics, the cell commands both), its TCP a frame
+    fixed below it named like :data:`TCP_NAMES`. InputError when the URDF has no such gripper.
+    ``joints``: the URDF's joints by name; ``children``: a link's child joints."""
+    if not own:
+        raise InputError(f"robots init --gripper own: {path.name}: no joint of its own gripper was found")
+    hand = joints[own[0]].parent
+    fingers = [j.name for j in children.get(hand, []) if j.type == "prismatic"]
+    if len(fingers) != 2:
+        raise InputError(
+            f"robots init --gripper own: {path.name}: {hand} carries {len(fingers)} prismatic joints, not two "
+            "parallel fingers (a jaw on a revolute joint is not supported yet: use --gripper parallel)"
+        )
+    tcp = next((link for link in _fixed_below(hand, children) if TCP_NAMES.search(link)), None)
+    if tcp is None:
+        raise InputError(
+            f"robots init --gripper own: {path.name}: no frame between the pads fixed below {hand} "
+            "(a link named like tcp); add one to the URDF, or use --gripper parallel"
+        )
+    return {"kind": "urdf", "hand_link": hand, "tcp_link": tcp, "finger_joints": fingers}
 
 
 def urdf_reference(target: str, out: Path) -> tuple[str, Path]:
@@ -140,23 +199,41 @@ def find_arm(target: str, out: Path, gripper: str) -> ArmFound:
             flange = hit
             break
     notes.append(f"flange: {flange} ({'a frame fixed below ' + last if flange != last else 'the last arm link'})")
-    velocity = []
-    for j in best:
+    velocity, lower, upper = _limits(best, path, notes)
+    name = re.sub(r"[^A-Za-z0-9_.-]+", "_", urdf.robot.name or path.stem).strip("_.-") or "arm"
+    grip = None
+    if gripper == "own":
+        grip = own_gripper(children, {j.name: j for j in urdf.robot.joints}, own, path)
+        notes.append(
+            f"gripper: the URDF's own: hand {grip['hand_link']}, fingers {', '.join(grip['finger_joints'])}, "
+            f"TCP {grip['tcp_link']}"
+        )
+    srdf = srdf_beside(path)
+    srdf_ref = None if srdf is None else _sibling_ref(ref, path, srdf, out)
+    if srdf_ref is not None:
+        notes.append(f"srdf: {srdf_ref} (the link pairs it disables are not checked for self-collision)")
+    found = [j.name for j in best]
+    return ArmFound(ref, path, name, roots[0], found, flange, velocity, lower, upper, notes, own, grip, srdf_ref, srdf)
+
+
+def _limits(chain: list[Any], path: Path, notes: list[str]) -> tuple[list[float], list[float], list[float]]:
+    """(velocity rad/s, lower rad, upper rad) of the chain's joints: continuous ones as one turn
+    (noted in ``notes``), velocities capped at :data:`MAX_VELOCITY_RAD_S`; InputError for a joint
+    that cannot move."""
+    velocity, lower, upper = [], [], []
+    for j in chain:
         v = j.limit.velocity if j.limit is not None else None
         if v is not None and not v > 0.0:
             raise InputError(f"robots init: {path.name}: joint {j.name} has velocity limit {v}: it cannot move")
         velocity.append(min(MAX_VELOCITY_RAD_S, v) if v is not None else MAX_VELOCITY_RAD_S)
-    lower, upper = [], []
-    for j in best:
         lim = j.limit
         cont = j.type == "continuous" or lim is None or lim.lower is None or lim.upper is None
         lower.append(-math.pi if cont else float(lim.lower))
         upper.append(math.pi if cont else float(lim.upper))
-    continuous = [j.name for j in best if j.type == "continuous"]
+    continuous = [j.name for j in chain if j.type == "continuous"]
     if continuous:
         notes.append(f"limits: continuous joints {', '.join(continuous)} taken as one turn, -180 to 180 deg")
-    name = re.sub(r"[^A-Za-z0-9_.-]+", "_", urdf.robot.name or path.stem).strip("_.-") or "arm"
-    return ArmFound(ref, path, name, roots[0], [j.name for j in best], flange, velocity, lower, upper, notes, own)
+    return velocity, lower, upper
 
 
 def _fixed_below(link: str, children: dict[str, list[Any]]) -> list[str]:
@@ -252,6 +329,7 @@ def spec_data(
         "name": name,
         "arm": {
             "urdf": arm.urdf_ref,
+            **({"srdf": arm.srdf_ref} if arm.srdf_ref else {}),
             "base_link": arm.base_link,
             "flange_link": arm.flange,
             "joints": list(arm.joints),
@@ -261,7 +339,7 @@ def spec_data(
             "max_jerk_rad_s3": jerk,
         },
         "gripper": gripper,
-        "mount": {"xyz_m": mount[0], "rpy_deg": mount[1]},
+        **({"mount": {"xyz_m": mount[0], "rpy_deg": mount[1]}} if gripper.get("kind") == "parallel" else {}),
         "cell": cell,
     }
 

@@ -64,3 +64,34 @@ def test_an_existing_out_is_never_overwritten(tmp_path, capsys):
     err = capsys.readouterr().err
     assert "never overwritten" in err and "Traceback" not in err
     assert main(["robots", "init", "no-such-dist-xyz:a.urdf", "--out", str(tmp_path / "n.yaml")]) == 2
+
+
+PANDA = "package://panda_description/urdf/panda.urdf"
+
+
+def test_the_srdf_a_description_package_ships_is_found_and_named_like_the_urdf(tmp_path):
+    # Without the Panda's SRDF its own fingers collide with its hand: 20 of 50 paper picks, 50 with it.
+    panda = find_arm(PANDA, tmp_path / "panda.yaml", "parallel")
+    assert panda.srdf_ref == "package://panda_description/srdf/panda.srdf" and panda.srdf_path.is_file()
+    ur5 = find_arm(UR5, tmp_path / "ur5.yaml", "parallel")  # ur5_robot.urdf: ur5.srdf, by the stem's first word
+    assert ur5.srdf_ref == "example-robot-data:robots/ur_description/srdf/ur5.srdf"
+    (tmp_path / "arm.urdf").write_text(urdf_text())
+    assert find_arm(str(tmp_path / "arm.urdf"), tmp_path / "arm.yaml", "parallel").srdf_ref is None
+    (tmp_path / "arm.srdf").write_text("<robot name='toy_arm'/>")
+    assert find_arm(str(tmp_path / "arm.urdf"), tmp_path / "out" / "arm.yaml", "parallel").srdf_ref == "../arm.srdf"
+
+
+def test_own_gripper_finds_the_hand_its_two_fingers_and_its_tcp(tmp_path):
+    panda = find_arm(PANDA, tmp_path / "panda.yaml", "own")
+    assert panda.own_gripper == {
+        "kind": "urdf",
+        "hand_link": "panda_hand",
+        "tcp_link": "panda_hand_tcp",
+        "finger_joints": ["panda_finger_joint1", "panda_finger_joint2"],
+    }
+    assert find_arm(PANDA, tmp_path / "panda.yaml", "parallel").own_gripper is None
+    with pytest.raises(InputError, match="no joint of its own gripper"):
+        (tmp_path / "arm.urdf").write_text(urdf_text())
+        find_arm(str(tmp_path / "arm.urdf"), tmp_path / "arm.yaml", "own")
+    with pytest.raises(InputError, match="not two parallel fingers"):  # the Z1's one revolute jaw
+        find_arm("example-robot-data:robots/z1_description/urdf/z1.urdf", tmp_path / "z1.yaml", "own")
