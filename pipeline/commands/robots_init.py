@@ -10,7 +10,9 @@ loaded as the cell would load it (a provisional spec in a temporary folder):
    low heights (:data:`LOW_HEIGHTS`, the SO-101's);
 3. **the cell**: the default one when every check passes in it; else the camera over the band's
    middle, as high as the band is wide (within :data:`MIN_CAMERA_HEIGHT_M`), the object area the
-   band, the place spot and the bin beside the view, the board and markers scaled to it;
+   band, the place spot and the bin beside the view, the board and markers scaled to it (and, the
+   board k times smaller, 1/k^2 times the board poses: calibrate's focal length, and with it the
+   camera's distance, is pinned by the corners' spread);
 4. **the home**: top-down TCP poses near the base, beside the view, at a few heights, each solved
    by IK; the first whose links keep clear of the table and the camera, stand out of a view
    :data:`VIEW_MARGIN` wider than the camera's, and from which every check passes;
@@ -206,6 +208,8 @@ def custom_cell(settings, band: tuple[float, float], low: bool, small: bool, shr
             break
     cell["calibration.board_square_m"] = max(0.008, round(0.03 * k, 3))
     cell["calibration.max_offset_m"] = round(0.06 * k, 3)
+    if k < 1.0:  # a board k times smaller pins the focal length less: more views, as many corners per area
+        cell["calibration.n_poses"] = math.ceil(settings.calibration.n_poses / k**2)
     if low:
         cell["calibration.touch_hover_m"] = 0.03
     return cell
