@@ -301,8 +301,19 @@ def mount_of(urdf: Any, shapes_points: dict[str, np.ndarray], arm: ArmFound) -> 
         joint = next(j for j in urdf.robot.joints if j.name == arm.joints[-1])
         a = R_fw @ T_last[:3, :3] @ np.asarray(joint.axis if joint.axis is not None else (1.0, 0.0, 0.0), dtype=float)
         axis = int(np.argmax(np.abs(a)))
-        sign = 1 if hull[:, axis].max() >= -hull[:, axis].min() else -1
-        why = f"the last joint's axis, the flange's {'+' if sign > 0 else '-'}{'xyz'[axis]} (towards its longer side)"
+        prev_child = next(j.child for j in urdf.robot.joints if j.name == arm.joints[-2])
+        e = R_fw @ (T_flange[:3, 3] - np.asarray(urdf.get_transform(prev_child, arm.base_link))[:3, 3])
+        if abs(e[axis]) > 0.005:  # the wrist goes on the way it came from the joint before
+            sign = 1 if e[axis] > 0 else -1
+            why = (
+                f"the last joint's axis, the flange's {'+' if sign > 0 else '-'}{'xyz'[axis]} (away from the joint "
+                f"before it, {abs(e[axis]) * 1000:.0f} mm back)"
+            )
+        else:
+            sign = 1 if hull[:, axis].max() >= -hull[:, axis].min() else -1
+            why = (
+                f"the last joint's axis, the flange's {'+' if sign > 0 else '-'}{'xyz'[axis]} (towards its longer side)"
+            )
     reach = max(0.0, float((sign * hull[:, axis]).max())) + MOUNT_GAP_M
     xyz = [0.0, 0.0, 0.0]
     xyz[axis] = round(sign * reach, 4)

@@ -95,3 +95,27 @@ def test_own_gripper_finds_the_hand_its_two_fingers_and_its_tcp(tmp_path):
         find_arm(str(tmp_path / "arm.urdf"), tmp_path / "arm.yaml", "own")
     with pytest.raises(InputError, match="not two parallel fingers"):  # the Z1's one revolute jaw
         find_arm("example-robot-data:robots/z1_description/urdf/z1.urdf", tmp_path / "z1.yaml", "own")
+
+
+@pytest.mark.parametrize(
+    ("ref", "rpy", "why"),
+    [
+        # The xArm7's flange sits on its last joint and its link7 mesh reaches back into the wrist:
+        # the tool goes on away from joint 6 (+z; "towards the longer side" pointed it back, -z).
+        ("package://xarm_description/urdf/xarm7.urdf", [0.0, 0.0, 0.0], "away from the joint before it"),
+        # The Panda's last two joints are side by side: the longer side decides (+z).
+        ("package://panda_description/urdf/panda.urdf", [0.0, 0.0, 0.0], "towards its longer side"),
+    ],
+)
+def test_a_flange_on_its_last_joint_points_the_tool_away_from_the_joint_before(tmp_path, ref, rpy, why):
+    import math as _math
+
+    from pipeline.commands.robots_init import Probe
+
+    arm = find_arm(ref, tmp_path / "arm.yaml", "parallel")
+    home = [_math.degrees(min(max(0.0, lo + 0.05), hi - 0.05)) for lo, hi in zip(arm.lower, arm.upper, strict=True)]
+    probe = Probe(arm, "arm", tmp_path, None, [])
+    desc, _, _ = probe.load(home, ([0.0] * 3, [0.0] * 3), {"kind": "parallel"}, {})
+    urdf = urdf_model(desc)
+    _, got_rpy, got_why = mount_of(urdf, {link: link_points(urdf, link) for link in urdf.link_map}, arm)
+    assert got_rpy == rpy and why in got_why
