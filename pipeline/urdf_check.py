@@ -31,9 +31,13 @@ import xml.etree.ElementTree as ET
 from collections.abc import Iterable
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from .errors import InputError
 from .input_files import MB, file_kind, read_bytes
+
+if TYPE_CHECKING:
+    from .settings import ObjectsSettings
 
 JOINT_TYPES = ("revolute", "continuous", "prismatic", "fixed", "floating", "planar", "spherical")
 """The joint types of the URDF format, and PyBullet's ``spherical``."""
@@ -59,6 +63,12 @@ class UrdfLimits:
     max_mb: float
     max_length_m: float
     max_value: float
+
+    @classmethod
+    def of(cls, objects: ObjectsSettings) -> UrdfLimits:
+        """The limits of the ``objects`` settings (``objects.max_urdf_mb``, ``max_length_m``,
+        ``max_value``): an object's URDF and a robot's both get them."""
+        return cls(objects.max_urdf_mb, objects.max_length_m, objects.max_value)
 
 
 # (tag, attribute) -> (how many numbers, kind): "length" is bounded by max_length_m, "nonneg" and

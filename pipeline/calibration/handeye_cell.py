@@ -37,6 +37,7 @@ from __future__ import annotations
 
 import contextlib
 import dataclasses
+import json
 import math
 import tempfile
 from dataclasses import dataclass, field
@@ -46,8 +47,9 @@ import cv2
 import numpy as np
 import pinocchio as pin
 
+from .. import atomic
 from ..camera import PinholeCamera, model_camera
-from ..errors import ConfigError
+from ..errors import ConfigError, InputError
 from ..frames import invert_T, make_T, pose_error, rot_z, transform_points
 from ..robot.arm import Robot
 from ..robot.kinematics import Kinematics
@@ -240,6 +242,25 @@ class HandEyeCellReport:
             "calibration": str(calibration_path),
             "log_dir": str(out_dir),
         }
+
+    def write(self, folder: Path, settings: Settings) -> dict:
+        """Write ``calibration.yaml`` (:mod:`.calibration_file`) and ``report.json`` (:meth:`to_json`)
+        into ``folder`` (created); the report as written, in JSON types. ``settings``: the run's
+        (the robot's name, the sensor, the board, the depth scale)."""
+        from .calibration_file import build, write_calibration
+
+        c = settings.calibration
+        robot = Path(settings.robot.description).stem
+        try:
+            folder.mkdir(parents=True, exist_ok=True)
+        except OSError as exc:
+            raise InputError(f"cannot create folder {folder}: {exc.strerror}") from None
+        calibration = build(self.result, robot, c.handeye_depth_scale, CharucoSpec.from_settings(c))
+        path = write_calibration(folder / "calibration.yaml", calibration)
+        report = self.to_json(path, folder, robot, settings.scene.camera.sensor)
+        report = json.loads(json.dumps(report, default=atomic.json_default))
+        atomic.write_json(folder / "report.json", report)
+        return report
 
 
 def run_handeye(settings: Settings, seed: int, keep_images: bool = False) -> HandEyeCellReport:

@@ -81,8 +81,6 @@ def format_table(report: dict) -> str:
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..calibration.calibration_file import build, write_calibration
-    from ..calibration.charuco import CharucoSpec
     from ..calibration.handeye_cell import run_handeye
 
     if args.images is not None:
@@ -117,10 +115,7 @@ def run(args: argparse.Namespace) -> int:
         factory = Intrinsics.from_K(m.K, m.width, m.height)
         write_captures(folder, rep.images, rep.q_readings, rep.T_base_flange_readings, factory)
         info(f"captures written to {folder} (images/, poses.csv, intrinsics.json)")
-    calibration = build(rep.result, robot, c.handeye_depth_scale, CharucoSpec.from_settings(c))
-    path = write_calibration(out_dir / "calibration.yaml", calibration)
-    result = rep.to_json(path, out_dir, robot, sensor)
-    atomic.write_json(out_dir / "report.json", result)
+    result = rep.write(out_dir, settings)
     if args.json:
         print_json(result)
     else:

@@ -124,11 +124,6 @@ def urdf_text(
     )
 
 
-def urdf_limits(settings: ObjectsSettings) -> UrdfLimits:
-    """What an object's URDF may hold (``objects.max_urdf_mb``, ``max_length_m``, ``max_value``)."""
-    return UrdfLimits(settings.max_urdf_mb, settings.max_length_m, settings.max_value)
-
-
 @lru_cache(maxsize=1)
 def shipped_limits() -> ObjectsSettings:
     """The shipped defaults' ``objects`` section: the limits of a caller that gives none."""
@@ -147,7 +142,7 @@ def validate_urdf(path: Path, settings: ObjectsSettings | None = None) -> ET.Ele
     mesh paths are accepted as they are (PyBullet resolves them from its search path).
     """
     limits = settings if settings is not None else shipped_limits()
-    root = check_urdf(path, urdf_limits(limits))
+    root = check_urdf(path, UrdfLimits.of(limits))
     for mesh in root.iter("mesh"):
         if not mesh.get("filename"):
             raise InputError(f"URDF {path}: a <mesh> has no filename")

@@ -328,7 +328,7 @@ def segment(frame: RGBDFrame, table_z: float, p: PerceptionSettings) -> SceneMas
     if threshold > p.min_height_m:  # a noisy depth (an exact one keeps its edges)
         obj = sharpened(obj, raw, height, p.edge_passes)
     top = height
-    if p.noise_k * table_noise_m(raw, p.fit_stride_px) <= p.min_height_m:
+    if threshold <= p.min_height_m and p.noise_k * table_noise_m(raw, p.fit_stride_px) <= p.min_height_m:
         # An exact depth (before the median too): the heights keep parts the median erased.
         top = np.where(np.isfinite(raw), np.maximum(raw, height), height)
     table = finite & ~obj & ~unknown

@@ -192,9 +192,8 @@ def _measured(spec: RobotSpec, root: Path, path: Path) -> Description:
     from ..settings import load_settings
     from ..urdf_check import UrdfLimits, check_urdf
 
-    o = load_settings().objects  # the limits an object's URDF gets (the shipped defaults)
     try:
-        check_urdf(path, UrdfLimits(o.max_urdf_mb, o.max_length_m, o.max_value))
+        check_urdf(path, UrdfLimits.of(load_settings().objects))  # an object's limits, as shipped
     except InputError as exc:
         raise ConfigError(f"robot {spec.name}: {exc}") from None
     xml = _composed_xml(spec, path)

@@ -23,7 +23,6 @@ they ran with. A folder calibrated with another seed is refused (nothing is over
 
 from __future__ import annotations
 
-import json
 from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
@@ -104,26 +103,10 @@ def calibrate_conditions(
 
 
 def _calibrate(settings: Settings, seed: int, folder: Path) -> dict[str, Any]:
-    """One in-cell calibration into ``folder``; its report (as report.json holds it)."""
-    from ..calibration.calibration_file import build, write_calibration
-    from ..calibration.charuco import CharucoSpec
+    """One in-cell calibration written into ``folder``; its report (as report.json holds it)."""
     from ..calibration.handeye_cell import run_handeye
 
-    c = settings.calibration
-    rep = run_handeye(settings, seed)
-    robot = Path(settings.robot.description).stem
-    try:
-        folder.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise InputError(f"cannot create folder {folder}: {exc.strerror}") from None
-    path = write_calibration(
-        folder / "calibration.yaml", build(rep.result, robot, c.handeye_depth_scale, CharucoSpec.from_settings(c))
-    )
-    report = json.loads(
-        json.dumps(rep.to_json(path, folder, robot, settings.scene.camera.sensor), default=atomic.json_default)
-    )
-    atomic.write_json(folder / "report.json", report)
-    return report
+    return run_handeye(settings, seed).write(folder, settings)
 
 
 def _index_row(name: str, report: dict[str, Any], file: Path) -> dict[str, Any]:
