@@ -15,8 +15,10 @@ table_z)`` maps a mask pixel to the world point of the footprint exactly, at eve
 one scale (the table's) holds for the whole mask. ``height_m`` keeps, for each mask pixel, the
 highest object point above it (metres above the table): the grasp height comes from there. Where
 the depth is exact before the median (its table noise times ``noise_k`` within ``min_height_m``)
-that is the unfiltered height, so a part thinner than the median's window (a carton's sealed fin on
-top, 1.5 mm thick and 10 mm tall) still raises the hand over it; a noisy depth gives the filtered one.
+the unfiltered height decides both what is object and the height map, so a part thinner than the
+median's window is kept: a flake standing on its 1.5 mm edge (one or two pixels from above) is
+object, and a carton's sealed fin on top (1.5 mm thick, 10 mm tall) still raises the hand over it.
+A noisy depth gives the filtered heights.
 
 **A noisy sensor.** The height threshold is ``perception.min_height_m`` or ``noise_k`` times the
 table's height noise measured after the median (:func:`table_noise_m`), whichever is more: an exact
@@ -324,13 +326,13 @@ def segment(frame: RGBDFrame, table_z: float, p: PerceptionSettings) -> SceneMas
     noise = table_noise_m(height, p.fit_stride_px)
     threshold = max(p.min_height_m, p.noise_k * noise)
     finite = np.isfinite(height)
-    obj = _hysteresis(height, threshold, max(p.min_height_m, p.noise_k_low * noise))
-    if threshold > p.min_height_m:  # a noisy depth (an exact one keeps its edges)
+    exact = threshold <= p.min_height_m and p.noise_k * table_noise_m(raw, p.fit_stride_px) <= p.min_height_m
+    # An exact depth (before the median too) keeps the parts the median erased (a flake on its
+    # edge, a fin): its unfiltered heights say object and give the height map.
+    top = np.where(np.isfinite(raw), np.maximum(raw, height), height) if exact else height
+    obj = _hysteresis(top, threshold, max(p.min_height_m, p.noise_k_low * noise))
+    if not exact and threshold > p.min_height_m:  # a noisy depth (an exact one keeps its edges)
         obj = sharpened(obj, raw, height, p.edge_passes)
-    top = height
-    if threshold <= p.min_height_m and p.noise_k * table_noise_m(raw, p.fit_stride_px) <= p.min_height_m:
-        # An exact depth (before the median too): the heights keep parts the median erased.
-        top = np.where(np.isfinite(raw), np.maximum(raw, height), height)
     table = finite & ~obj & ~unknown
     colour, table_rgb, spread = _colour_pixels(frame.rgb, table, p, unknown & ~obj)
     if colour.any():  # a flat part lies on the table: its points are already at the table plane

@@ -96,6 +96,24 @@ def test_a_tall_box_off_the_axis_is_flattened_to_its_footprint():
         world.close()
 
 
+def test_a_flake_standing_on_its_edge_is_object_under_an_exact_depth():
+    # 1.5 mm thick, 15 mm long and tall, the colour of the table: one or two pixels wide from
+    # above. The 5 x 5 median erases it and colour cannot see it; the exact depth keeps it.
+    world, settings = _world()
+    try:
+        yaw = 0.4
+        flake = world.add_box([0.00075, 0.0075, 0.0075], make_T(rot_z(yaw), [0.5, 0.02, 0.0075]), rgba=(1, 1, 1, 1))
+        frame = world.capture()
+        world.remove_body(flake)
+    finally:
+        world.close()
+    scene = segment(frame, world.table_top_z, settings.perception)
+    truth = _footprint_px(world, (0.5, 0.02), (0.0015, 0.0075), yaw)
+    assert scene.mask.sum() >= settings.perception.min_blob_px
+    assert (scene.mask.astype(bool) & truth).sum() >= 0.5 * scene.mask.sum()
+    assert scene.height_m.max() == pytest.approx(0.015, abs=0.0015)
+
+
 def test_a_flat_printed_part_is_found_by_colour_and_a_shadow_is_not():
     world, settings = _world("scene.shadows=true", "scene.light_direction=[1.0, 0.6, 1.0]")
     try:
