@@ -306,6 +306,8 @@ perception:
   fit_inlier_min_m: 0.001       # ... or 1 mm of it
   depth_median_px: 5            # median window over the height map (camera px; 0: none, 3 or 5): depth noise and holes
   min_blob_px: 20               # mask blobs smaller than this (camera px, about 20 mm^2) are noise, not object
+  min_solid_blob_px: 6          # ... but under an exact depth, blobs it sees stand up are noise only below this: a renderer's
+                                # edge pixels (1-3 px, depth between top and table); a flake on its 1.5 mm edge covers 10-20 px
   close_px: 1                   # closing radius of the flattened mask (camera px)
   colour: true                  # flat parts: colour far from the table's colour model, shadows excluded
   colour_min_distance: 0.15     # least RGB distance (0-1 units, summed over channels) from the table colour ...

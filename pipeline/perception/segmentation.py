@@ -17,8 +17,9 @@ highest object point above it (metres above the table): the grasp height comes f
 the depth is exact before the median (its table noise times ``noise_k`` within ``min_height_m``)
 the unfiltered height decides both what is object and the height map, so a part thinner than the
 median's window is kept: a flake standing on its 1.5 mm edge (one or two pixels from above) is
-object, and a carton's sealed fin on top (1.5 mm thick, 10 mm tall) still raises the hand over it.
-A noisy depth gives the filtered heights.
+object (the speck filter spares what an exact depth sees stand up down to ``min_solid_blob_px``,
+not ``min_blob_px``: only a renderer's edge pixels, one to three at a time, are noise there), and a carton's sealed fin on top (1.5 mm thick, 10 mm tall) still raises the hand over
+it. A noisy depth gives the filtered heights.
 
 **A noisy sensor.** The height threshold is ``perception.min_height_m`` or ``noise_k`` times the
 table's height noise measured after the median (:func:`table_noise_m`), whichever is more: an exact
@@ -242,13 +243,19 @@ def _on_plane_where(points: np.ndarray, where: np.ndarray, K: np.ndarray, plane:
     return out
 
 
-def without_specks(mask: np.ndarray, min_px: int) -> np.ndarray:
+def without_specks(mask: np.ndarray, min_px: int, keep: np.ndarray | None = None, keep_min_px: int = 0) -> np.ndarray:
     """``mask`` (H, W) uint8 without its 8-connected blobs of fewer than ``min_px`` pixels (sensor
-    noise that passed the height or colour test; an object is far larger)."""
+    noise that passed the height or colour test; an object is far larger), except blobs of at least
+    ``keep_min_px`` that touch ``keep`` ((H, W) bool: what an exact depth saw stand above the table;
+    only a renderer's edge pixels, a few at a time, are noise there)."""
     if min_px <= 1 or not mask.any():
         return mask
     n, labels, stats, _ = cv2.connectedComponentsWithStats(mask, connectivity=8)
     small = np.nonzero(stats[1:, cv2.CC_STAT_AREA] < min_px)[0] + 1
+    if keep is not None and small.size:
+        solid = np.unique(labels[keep & (mask > 0)])
+        spare = solid[stats[solid, cv2.CC_STAT_AREA] >= keep_min_px]
+        small = np.setdiff1d(small, spare)
     if small.size == 0:
         return mask
     out = mask.copy()
@@ -341,7 +348,9 @@ def segment(frame: RGBDFrame, table_z: float, p: PerceptionSettings) -> SceneMas
     if (colour & unknown).any():  # no depth there: the colour pixel is seen where its ray meets the table
         points = _on_plane_where(points, colour & unknown, frame.camera.K, plane)
     mask, height_map = _flatten(frame, points, plane, height, obj | colour, p.close_px, top)
-    mask = without_specks(mask, p.min_blob_px)
+    # Under an exact depth a thin part standing up is no speck, however few pixels it covers.
+    solid = _flatten(frame, points, plane, height, obj, 0)[0] > 0 if exact and obj.any() else None
+    mask = without_specks(mask, p.min_blob_px, solid, p.min_solid_blob_px)
     height_map = np.where(mask > 0, height_map, np.float32(0.0))
     return SceneMask(
         mask=mask,
@@ -355,7 +364,8 @@ def segment(frame: RGBDFrame, table_z: float, p: PerceptionSettings) -> SceneMas
         table_noise_m=noise,
         height_threshold_m=threshold,
         invalid_px=int(unknown.sum()),
-        seen=without_specks((obj | colour).astype(np.uint8), p.min_blob_px) > 0,
+        seen=without_specks((obj | colour).astype(np.uint8), p.min_blob_px, obj if exact else None, p.min_solid_blob_px)
+        > 0,
     )
 
 

@@ -43,6 +43,9 @@ class PerceptionSettings(Section):
     fit_inlier_k: float = Field(..., gt=0.0, le=100.0, description="plane fit: inliers within k robust spreads ...")
     fit_inlier_min_m: float = Field(..., gt=0.0, le=0.05, description="... or within this, m")
     min_blob_px: int = Field(..., ge=0, le=100000, description="mask blobs smaller than this are noise, camera px")
+    min_solid_blob_px: int = Field(
+        ..., ge=0, le=100000, description="under an exact depth, blobs it sees stand up are noise below this, camera px"
+    )
     depth_median_px: int = Field(
         ...,
         ge=0,
