@@ -294,6 +294,7 @@ perception:
   min_height_m: 0.0015          # a surface this far above the table is object (thinnest object part 2.5 mm) ...
   noise_k: 4.0                  # ... or 4 x the table's height noise measured after the median (a noisy sensor), if more
   noise_k_low: 2.0              # ... and pixels above 2 x that noise that touch the object join it (thin blades in the noise)
+  exact_depth_noise_m: 0.0001   # a depth whose table noise before the median is below this is exact (a render: 0; a D435's 5 fused frames: 0.37 mm)
   edge_passes: 2                # noisy depth: an edge pixel whose own height is nearer the table than the object's leaves it, 2 rings deep
   # The scene is still before a pick: fuse several frames (per-pixel median of the valid depths,
   # mean colour). null: 1 frame with an exact depth (ideal sensor, no depth fault), else noisy_frames.

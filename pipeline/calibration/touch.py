@@ -36,10 +36,12 @@ def touch(robot: Robot, target_world: np.ndarray, clearance_m: float, hover_m: f
     T_touch = make_T(R_WORLD_TCP_DOWN, np.asarray(target_world) + offset)
     T_hover = make_T(R_WORLD_TCP_DOWN, np.asarray(target_world) + offset + [0.0, 0.0, hover_m])
     kin, s = robot.kinematics, robot.settings
-    # Every hover pose is solved from home: neighbouring markers then get neighbouring joint
-    # positions (solved from the last one, a redundant arm drifts along its null space, and the
-    # settle between two far-apart solutions swept a hand through the table).
-    hover = kin.reach(T_hover, robot.spec.home_rad, s)
+    # Every hover pose is solved from home, on the branch nearest home: neighbouring markers then
+    # get neighbouring joint positions (solved from the last one, a redundant arm drifts along its
+    # null space, and the settle between two far-apart solutions swept a hand through the table;
+    # the first branch found, a UR10's wrist turned half round for its far markers, folded the
+    # wrist into the forearm on the way).
+    hover = kin.reach_nearest(T_hover, robot.spec.home_rad, s)
     if hover is None:
         return None
     if np.abs(hover - robot.q()).max() > TOUCH_MAX_JOINT_TURN_RAD:

@@ -14,7 +14,7 @@ drawn in the camera's own pixel frame at the table plane. So ``camera.pixel_to_p
 table_z)`` maps a mask pixel to the world point of the footprint exactly, at every height, and
 one scale (the table's) holds for the whole mask. ``height_m`` keeps, for each mask pixel, the
 highest object point above it (metres above the table): the grasp height comes from there. Where
-the depth is exact before the median (its table noise times ``noise_k`` within ``min_height_m``)
+the depth is exact (its table noise before the median within ``exact_depth_noise_m``: a render)
 the unfiltered height decides both what is object and the height map, so a part thinner than the
 median's window is kept: a flake standing on its 1.5 mm edge (one or two pixels from above) is
 object (the speck filter spares what an exact depth sees stand up down to ``min_solid_blob_px``,
@@ -333,7 +333,7 @@ def segment(frame: RGBDFrame, table_z: float, p: PerceptionSettings) -> SceneMas
     noise = table_noise_m(height, p.fit_stride_px)
     threshold = max(p.min_height_m, p.noise_k * noise)
     finite = np.isfinite(height)
-    exact = threshold <= p.min_height_m and p.noise_k * table_noise_m(raw, p.fit_stride_px) <= p.min_height_m
+    exact = table_noise_m(raw, p.fit_stride_px) <= p.exact_depth_noise_m  # a render's depth, no sensor's
     # An exact depth (before the median too) keeps the parts the median erased (a flake on its
     # edge, a fin): its unfiltered heights say object and give the height map.
     top = np.where(np.isfinite(raw), np.maximum(raw, height), height) if exact else height

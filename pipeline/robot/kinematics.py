@@ -286,6 +286,32 @@ class Kinematics:
             self.branch_switches += 1
         return best
 
+    def reach_nearest(self, T_target: np.ndarray, q_ref: np.ndarray, settings: RobotSettings) -> np.ndarray | None:
+        """Like :meth:`reach` from ``q_ref``, but the solution nearest ``q_ref`` (joint distance, rad)
+        among the first and ``robot.ik_branch_starts`` further starts, each kept clear as there.
+
+        A six-joint arm has up to eight branches for one pose; the first start's may turn the wrist
+        half round from ``q_ref`` (the UR10's far calibration markers: the straight move there folds
+        the wrist into the forearm), where a neighbouring branch needs a few degrees."""
+        first = self.reach(T_target, q_ref, settings)
+        if first is None:
+            return None
+        ref = np.asarray(q_ref, dtype=float)
+        first = self.nearest_turn(first, ref)
+        tol_m, tol_rad = settings.ik_tolerance_m, math.radians(settings.ik_tolerance_deg)
+        best, best_d = first, float(np.linalg.norm(first - ref))
+        for q0 in self.starts(ref, settings.ik_restarts + settings.ik_branch_starts)[settings.ik_restarts + 1 :]:
+            q, dp, dr = self._descend(T_target, q0, tol_m, tol_rad, settings.ik_max_iterations)
+            if dp > tol_m or dr > tol_rad:
+                continue
+            q = self.nearest_turn(q, ref)
+            d = float(np.linalg.norm(q - ref))
+            if d >= best_d:
+                continue
+            if self.clearance is None or self.clearance.move_problem(ref, q, settings.ik_move_samples) is None:
+                best, best_d = q, d
+        return best
+
     def nearest_turn(self, q: np.ndarray, ref: np.ndarray) -> np.ndarray:
         """``q`` with each revolute joint turned by whole turns (2 pi) to lie nearest ``ref``, within
         the limits: the same pose, the shortest move (a joint of +-360 deg has two angles for one pose)."""

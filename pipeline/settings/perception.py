@@ -27,6 +27,9 @@ class PerceptionSettings(Section):
     noise_k: float = Field(
         ..., ge=0.0, le=100.0, description="... or this many times the table's measured height noise, if more"
     )
+    exact_depth_noise_m: float = Field(
+        ..., ge=0.0, le=0.01, description="table noise before the median below which a depth is exact, m"
+    )
     noise_k_low: float = Field(
         ..., ge=0.0, le=100.0, description="pixels above this many noise sigmas that touch the object join it"
     )

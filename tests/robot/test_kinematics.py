@@ -195,3 +195,27 @@ def test_the_so101_ik_round_trips_and_reaches_its_view_top_down():
                 xyz = [r * math.cos(azimuth), r * math.sin(azimuth), 0.02]
                 turns = [make_T(rot_z(yaw + turn) @ R_WORLD_TCP_DOWN, xyz) for turn in (0.0, math.pi)]
                 assert any(kin.reach(T, desc.spec.home_rad, robot) is not None for T in turns), (r, azimuth, yaw)
+
+
+def test_reach_nearest_takes_the_branch_nearest_the_reference(arm):
+    # For every top-down pose over the view: the same pose as reach's, and a branch no farther from
+    # home; and where some start finds a branch within a quarter turn of home on every joint, one
+    # within a quarter turn (the UR10's far markers: reach's first branch turned its wrist half round).
+    from pipeline.frames import make_T
+    from pipeline.perception.locate import R_WORLD_TCP_DOWN
+
+    desc, kin = arm
+    home = desc.spec.home_rad
+    for x in (0.32, 0.5, 0.68):
+        for y in (-0.18, 0.18):
+            T = make_T(R_WORLD_TCP_DOWN, [x, y, 0.1])
+            first = kin.reach(T, home, ROBOT)
+            near = kin.reach_nearest(T, home, ROBOT)
+            assert first is not None and near is not None
+            dp, dr = pose_error(kin.fk(near), T)
+            assert dp <= TOL_M and dr <= TOL_RAD
+            assert np.linalg.norm(near - home) <= np.linalg.norm(kin.nearest_turn(first, home) - home) + 1e-9
+            starts = kin.starts(home, ROBOT.ik_restarts + ROBOT.ik_branch_starts)
+            found = [kin.ik(T, q0, TOL_M, TOL_RAD, ITERS)[0] for q0 in starts[ROBOT.ik_restarts + 1 :]]
+            if any(np.abs(kin.nearest_turn(q, home) - home).max() < math.pi / 2 for q in found):
+                assert np.abs(near - home).max() < math.pi / 2
