@@ -208,7 +208,7 @@ def _made_for_test(out: Path, rng: np.random.Generator) -> list[tuple[Path, str]
 
 def _dev_meshes(out: Path, rng: np.random.Generator) -> list[tuple[Path, str]]:
     """Kinds the held-out set has from robosuite, made here to debug on (other sizes and masses): a
-    rounded fruit, a tall light standing bottle, a carton with a thin fin on top, a flake on its edge, a flask with a conical shoulder and a loaf, as plain mesh URDFs with no rolling
+    rounded fruit, a tall light standing bottle, a carton with a thin fin on top, two flakes on their edges, a flask with a conical shoulder and a loaf, as plain mesh URDFs with no rolling
     friction."""
     import trimesh
 
@@ -234,6 +234,7 @@ def _dev_meshes(out: Path, rng: np.random.Generator) -> list[tuple[Path, str]]:
     loaf = trimesh.creation.box(extents=[0.075, 0.055, 0.045])
     loaf = loaf.subdivide().subdivide()
     flake = trimesh.creation.box(extents=[0.002, 0.019, 0.017])  # a thin flake standing on its edge
+    chip = trimesh.creation.box(extents=[0.0012, 0.012, 0.012])  # a smaller one: 1.2 mm, 12 mm square
     # A flask: its body, a conical shoulder and a neck, turned from its profile (radius, height).
     profile = [(0.0, 0.0), (0.032, 0.0), (0.032, 0.11), (0.012, 0.14), (0.012, 0.165), (0.0, 0.165)]
     flask = trimesh.creation.revolve(np.array(profile), sections=48)
@@ -248,6 +249,7 @@ def _dev_meshes(out: Path, rng: np.random.Generator) -> list[tuple[Path, str]]:
         ("dev_carton", carton, 90.0, (0.95, 0.95, 0.93, 1.0)),  # standing, 17 cm, near-white
         ("dev_gable", gable, 60.0, (0.85, 0.3, 0.3, 1.0)),  # standing, 14 cm, a 1.6 mm fin on top
         ("dev_flake", flake, 800.0, (0.3, 0.5, 0.8, 1.0)),  # standing on a 2 mm edge, 17 mm tall
+        ("dev_chip", chip, 7800.0, (0.5, 0.5, 0.55, 1.0)),  # standing on a 1.2 mm edge, 12 mm tall, steel grey
         ("dev_flask", flask, 40.0, (0.6, 0.8, 0.7, 1.0)),  # standing, 16.5 cm, a conical shoulder, about 17 g
     )
     for name, mesh, density, rgba in meshes:
