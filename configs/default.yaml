@@ -394,6 +394,18 @@ video:
   eye_m: [1.2, -1.2, 1.0]       # camera position, world frame
   target_m: [0.4, -0.1, 0.25]   # the point it looks at
 
+record:
+  # pickdemo record: LeRobot v3.0 episodes of the expert cycle (docs/episodes.md)
+  fps: 30                       # frames per simulated second (every round(physics_hz / fps) steps)
+  image_size_px: 256            # each camera's frames, square (top: the cell's camera, its view cropped to a square)
+  wrist_offset_m: [-0.1, 0.0, -0.05]   # the wrist camera in the TCP frame (z along the fingers, to the object): beside the hand
+  wrist_pitch_deg: 35           # tilted about TCP y towards the fingers' tips
+  wrist_fov_deg: 70
+  near_m: 0.01
+  video_crf: 18                 # H.264 quality (libx264, yuv420p; 18: visually lossless)
+  video_gop: 2                  # a key frame every 2 frames, as LeRobot's encoder (a reader seeks to any frame quickly)
+  max_frames_per_video: 100000  # one camera's frames per mp4 before file-001 (about 1 GB at 256 px)
+
 faults:
   # Faults injected into a cycle (pipeline/task/faults.py), all off here. `pickdemo bench --faults`
   # runs named conditions (presets, below) or KEY=LEVEL grids; `--set faults.KEY=V` works anywhere.

@@ -113,3 +113,23 @@ def test_every_shipped_robot_finds_its_meshes_in_the_installed_packages(installe
     for name in resources.shipped_robots():
         check = _run([str(bin_dir / "pickdemo"), "robots", "check", name], cwd, env)
         assert check.returncode == 0 and "all checks passed" in check.stdout, (name, check.stdout, check.stderr)
+
+
+@pytest.mark.parametrize(
+    "urdf",
+    ["package://ur_description/urdf/ur3_robot.urdf", "package://kinova_description/robots/kinova.urdf"],
+)
+def test_a_generated_spec_finds_its_meshes_in_the_installed_packages(installed, tmp_path, urdf):
+    """``robots init`` from a package path, in the wheel's venv and an empty folder: the spec it
+    writes names no absolute path, and every check passes from another empty folder."""
+    _, bin_dir, env = installed
+    cwd, other = tmp_path / "empty4", tmp_path / "empty5"
+    cwd.mkdir()
+    other.mkdir()
+    init = _run([str(bin_dir / "pickdemo"), "robots", "init", urdf, "--out", "arm.yaml"], cwd, env)
+    assert init.returncode == 0, init.stderr
+    text = (cwd / "arm.yaml").read_text()
+    assert str(tmp_path) not in text and "site-packages" not in text, text
+    (other / "arm.yaml").write_text(text)
+    check = _run([str(bin_dir / "pickdemo"), "robots", "check", "arm.yaml"], other, env)
+    assert check.returncode == 0 and "PASS meshes" in check.stdout, (check.stdout, check.stderr)

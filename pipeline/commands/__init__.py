@@ -40,6 +40,10 @@ COMMANDS: dict[str, tuple[str, str]] = {
         "dataset",
         "a labelled grasp dataset: scenes, candidate grasps each executed from the scene's start state, a Jacquard-like layout",
     ),
+    "record": (
+        "record",
+        "expert pick-and-place episodes (camera frames, joint states, actions) as a LeRobot v3.0 dataset",
+    ),
     "report": (
         "report",
         "(re)build report.html and trials.csv of a bench folder, or report.html of a run folder",

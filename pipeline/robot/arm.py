@@ -109,6 +109,10 @@ class Robot:
             self.spec.max_arm_force_scale * self.world.bullet.getJointInfo(self.body, j)[10] for j in self.arm
         ]
         self.grip_force_n = self.spec.grip_force_n  # what :meth:`grip` pushes with (a fault may scale it)
+        # The last commands the controllers took (what a recorded episode's action is): arm joint
+        # targets, rad, and the pad gap asked for, m (0: a grip, closing on whatever is there).
+        self.commanded_q: np.ndarray = np.zeros(len(self.spec.arm_joints))
+        self.commanded_opening_m = 0.0
         self._apply_contact_settings()
         self._mimic_joints = self._mimic()
         self._coupled, self._sensing, self._gear = False, False, None
@@ -396,6 +400,7 @@ class Robot:
 
     def hold_arm(self, q_arm: np.ndarray, qd_arm: np.ndarray | None = None) -> None:
         """Position-control targets (and optional velocity targets) for the arm joints."""
+        self.commanded_q = q_arm
         q = np.asarray(q_arm, dtype=float).tolist()
         qd = [0.0] * self.n_arm if qd_arm is None else np.asarray(qd_arm, dtype=float).tolist()
         self._motor_control(
@@ -431,6 +436,7 @@ class Robot:
     def set_opening(self, opening_m: float, speed_m_s: float | None = None) -> None:
         """Position-control both fingers to a pad gap of ``opening_m`` (clipped to the travel),
         each at most ``speed_m_s`` fast (None: as fast as the motors go)."""
+        self.commanded_opening_m = float(opening_m)
         b = self.world.bullet
         targets = self.gripper.finger_positions(opening_m)
         forces = self._opening_forces(self.spec.grip_force_n)
@@ -454,6 +460,7 @@ class Robot:
         Read it back with :meth:`finger_forces_n` after a step.
         """
         b = self.world.bullet
+        self.commanded_opening_m = 0.0
         force = self.grip_force_n if force_n is None else float(force_n)
         self._leader_alone = False
         b.setJointMotorControlArray(

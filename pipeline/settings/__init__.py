@@ -18,6 +18,7 @@ from __future__ import annotations
 
 from .base import BoardCount, GridCount, Rgba, Section, Vec3
 from .calibration import CalibrationSettings
+from .episodes import RecordSettings
 from .loading import DEFAULT_CONFIG_PARTS, MAX_MESSAGE_CHARS, default_config, load_settings, shown, validate_settings
 from .model import Settings
 from .objects import ObjectPose, ObjectsSettings
@@ -126,6 +127,7 @@ __all__ = [
     "TaskSettings",
     "Vec3",
     "VideoSettings",
+    "RecordSettings",
     "YamlLimitError",
     "camera_sees_table",
     "check_scene_count",

@@ -6,6 +6,7 @@ from pydantic import model_validator
 
 from .base import Section
 from .calibration import CalibrationSettings
+from .episodes import RecordSettings
 from .objects import ObjectsSettings
 from .perception import DetectorSettings, GraspChoiceSettings, PerceptionSettings
 from .report import ReportSettings, VideoSettings
@@ -29,6 +30,7 @@ class Settings(Section):
     motion: MotionSettings
     task: TaskSettings
     video: VideoSettings
+    record: RecordSettings
     faults: FaultSettings
     clear: ClearSettings
     dataset: DatasetSettings

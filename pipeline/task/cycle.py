@@ -49,8 +49,14 @@ def run_cycle(
     seed: int = 0,
     gui: bool = False,
     on_step: Callable[[World, int], None] | None = None,
+    on_open: Callable[[PickCell], None] | None = None,
+    visuals: bool | None = None,
 ) -> CycleResult:
     """Run one cycle on ``object_ref`` (default ``objects.name``) with the generator seeded by ``seed``.
+    ``on_step(world, i)`` is called after every executed physics step (a video, an episode's
+    recorder), ``on_open(cell)`` once the cell is built (what such a hook reads the robot from).
+    ``visuals``: load the robot's visual meshes (default: when ``on_step`` is given; False renders
+    its collision hulls, about three times faster).
 
     A grasp that fails (the object not lifted, or not held between the pads) is retried up to
     ``task.max_attempts`` in all: the object is left to rest, captured and detected again, away
@@ -62,8 +68,11 @@ def run_cycle(
     a task that fails (no grip zone, out of reach, dropped object) is reported in the result.
     """
     seam = load_detector(settings.task.detector)  # None: the paper's
-    with open_pick(settings, object_ref, seed, gui=gui, visuals=on_step is not None) as pick:
+    visuals = on_step is not None if visuals is None else visuals
+    with open_pick(settings, object_ref, seed, gui=gui, visuals=visuals) as pick:
         result, camera, world = pick.result, pick.camera, pick.world
+        if on_open is not None:
+            on_open(pick)
         failed_xy: list[np.ndarray] = []
         for k in range(1, settings.task.max_attempts + 1):
             avoid = np.array(failed_xy).reshape(-1, 2)
