@@ -107,8 +107,8 @@ def record_episode(settings: Settings, object_ref: str, seed: int, cameras: tupl
     """Run the expert cycle on ``object_ref`` with ``seed`` and record it (module notes)."""
     every = max(1, round(settings.scene.physics_hz / settings.record.fps))
     hook = _Hook(settings, cameras, every)
-    # The robot drawn by its collision hulls: a third of the visual meshes' render time.
-    result = run_cycle(settings, object_ref, seed, on_step=hook, on_open=hook.open, visuals=False)
+    # The robot drawn by its collision shapes' convex hulls (pipeline/robot/render_hulls.py).
+    result = run_cycle(settings, object_ref, seed, on_step=hook, on_open=hook.open, visuals="hulls")
     size = settings.record.image_size_px
     n = len(hook.state)
     frames = {

@@ -75,8 +75,10 @@ class Robot:
         world: the world to load into (its client is used for every call).
         description: the validated description (see :func:`pipeline.robot.description.load_robot_description`).
         settings: IK and motion settings.
-        visuals: load the visual meshes (for the GUI and videos); without them the robot is invisible
-            to cameras, which is harmless where it is out of view anyway (the capture at home).
+        visuals: load the visual meshes (for the GUI and videos); without them cameras see the
+            collision shapes as they are (harmless where the robot is out of view: the capture at
+            home); ``"hulls"``: the collision shapes' convex hulls as visuals, quick to draw
+            (:mod:`pipeline.robot.render_hulls`; a recorded episode).
 
     Attributes:
         body: PyBullet body id.
@@ -86,7 +88,7 @@ class Robot:
         kinematics: FK, Jacobian and IK of the arm (:class:`~pipeline.robot.kinematics.Kinematics`).
     """
 
-    def __init__(self, world: World, description: Description, settings: RobotSettings, visuals: bool = True):
+    def __init__(self, world: World, description: Description, settings: RobotSettings, visuals: bool | str = True):
         self.world = world
         self.visuals = visuals
         self.description = description
@@ -132,7 +134,12 @@ class Robot:
         b = self.world.bullet
         with tempfile.TemporaryDirectory(prefix="pickdemo_urdf_") as tmp:
             path = Path(tmp) / f"{self.spec.name}.urdf"
-            path.write_text(self.description.urdf_xml)
+            xml = self.description.urdf_xml
+            if self.visuals == "hulls":  # drawn by the collision shapes' hulls (a recorded episode)
+                from .render_hulls import hull_visual_urdf
+
+                xml = hull_visual_urdf(xml)
+            path.write_text(xml)
             flags = b.URDF_USE_SELF_COLLISION | b.URDF_USE_SELF_COLLISION_EXCLUDE_PARENT
             if not self.visuals:  # loading the visual meshes is most of the load time
                 flags |= b.URDF_IGNORE_VISUAL_SHAPES

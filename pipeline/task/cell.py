@@ -66,7 +66,7 @@ def open_cell(
     settings: Settings,
     rng: np.random.Generator,
     gui: bool = False,
-    visuals: bool = False,
+    visuals: bool | str = False,
     scene: SceneSettings | None = None,
 ) -> Cell:
     """The cell of ``settings`` (module notes).

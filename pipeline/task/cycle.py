@@ -50,7 +50,7 @@ def run_cycle(
     gui: bool = False,
     on_step: Callable[[World, int], None] | None = None,
     on_open: Callable[[PickCell], None] | None = None,
-    visuals: bool | None = None,
+    visuals: bool | str | None = None,
 ) -> CycleResult:
     """Run one cycle on ``object_ref`` (default ``objects.name``) with the generator seeded by ``seed``.
     ``on_step(world, i)`` is called after every executed physics step (a video, an episode's
@@ -107,7 +107,7 @@ class PickCell:
 
 @contextmanager
 def open_pick(
-    settings: Settings, object_ref: str | None, seed: int, gui: bool = False, visuals: bool = False
+    settings: Settings, object_ref: str | None, seed: int, gui: bool = False, visuals: bool | str = False
 ) -> Iterator[PickCell]:
     """The cell of one pick cycle, as :func:`run_cycle` builds it (one generator seeded by ``seed``:
     the same scene for the same seed), closed on leaving. Also what the gymnasium environment
