@@ -195,8 +195,7 @@ class LeRobotWriter:
             }
             stats[key] = image_stats(frames)
         for key, values in cols.items():
-            if key != "next.done":
-                stats[key] = vector_stats(values)
+            stats[key] = vector_stats(np.asarray(values, dtype=np.float64))  # next.done as 0/1
         for feature, s in stats.items():
             for stat, value in s.items():
                 row[f"stats/{feature}/{stat}"] = np.asarray(value).tolist()
@@ -242,8 +241,7 @@ class LeRobotWriter:
         write_table(data_table(columns, self.features), self.tmp / DATA_PATH.format(chunk_index=0, file_index=0))
         write_table(episodes_table(self.rows), self.tmp / EPISODES_PATH.format(chunk_index=0, file_index=0))
         write_table(tasks_table(self.tasks), self.tmp / "meta" / "tasks.parquet")
-        keys = [k for k in self._stats[0] if k != "next.done"]
-        stats = {k: pooled([s[k] for s in self._stats]) for k in keys}
+        stats = {k: pooled([s[k] for s in self._stats]) for k in self._stats[0]}
         for k in ("observation.state", "action"):  # vectors: exact over every frame
             stats[k] = vector_stats(columns[k])
         (self.tmp / "meta" / "stats.json").write_text(json.dumps(to_json(stats), indent=1))

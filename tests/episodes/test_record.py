@@ -59,3 +59,25 @@ def test_an_existing_out_is_refused_before_any_episode(tmp_path, capsys):
     (tmp_path / "ds").mkdir()
     assert main(["record", "--out", str(tmp_path / "ds"), "--episodes", "1"]) == 2
     assert "already exists" in capsys.readouterr().err
+
+
+def test_an_independent_reader_passes_the_dataset(tmp_path):
+    # lerobot-doctor (its own reader of the published v3.0 format, pure Python): no check fails.
+    import shutil
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    doctor = shutil.which("lerobot-doctor") or str(Path(sys.executable).with_name("lerobot-doctor"))
+    out = tmp_path / "ds"
+    args = ["record", "--objects", "pliers,scalpel", "--episodes", "2", "--first-seed", "27000", "--out", str(out)]
+    assert main([*args, "--set", "record.image_size_px=64"]) == 0
+    done = subprocess.run(
+        [doctor, "check", str(out), "--json", "--fail-on", "fail"], capture_output=True, text=True, timeout=300
+    )
+    assert done.returncode == 0, done.stdout[-2000:] + done.stderr[-2000:]
+    report = json.loads(done.stdout[done.stdout.index("{") :])
+    assert report["codebase_version"] == "v3.0" and report["total_episodes"] == 2
+    assert report["overall_severity"] in ("PASS", "WARN")
+    failed = [c["name"] for c in report["checks"] if c["severity"] not in ("PASS", "WARN")]
+    assert not failed, failed

@@ -121,3 +121,16 @@ def test_the_calibration_bench_tables_what_its_parts_wrote(tmp_path, capsys):
     assert text.count("abc1234") == 2
     with pytest.raises(SystemExit):
         calibration_bench.main(["run", "--only", "nothing", "--out", str(tmp_path)])
+
+
+@pytest.mark.slow
+def test_the_episodes_bench_records_checks_and_stamps(tmp_path, capsys):
+    from tools import episodes_bench
+
+    argv = ["run", "--out", str(tmp_path), "--robots", "panda", "--episodes", "1", "--objects", "pliers"]
+    assert episodes_bench.main(argv) == 0
+    record = json.loads((tmp_path / "episodes_bench.json").read_text())
+    assert {"commit", "date", "cores", "command"} <= record.keys()
+    row = record["robots"]["panda"]
+    assert row["exit_code"] == 0 and row["successes"] == 1 and row["doctor"]["overall"] in ("PASS", "WARN")
+    assert "| panda | 1 | 1/1 (100.0 %)" in capsys.readouterr().out
