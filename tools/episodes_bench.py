@@ -45,7 +45,7 @@ def _doctor(dataset: Path) -> dict:
 def run(args: argparse.Namespace, argv: list[str]) -> int:
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    record = stamp("episodes_bench", argv) | {"robots": {}}
+    record: dict = stamp("episodes_bench", argv) | {"robots": {}}
     for robot in args.robots.split(","):
         dataset = out / robot
         cmd = [
