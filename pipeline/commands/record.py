@@ -3,9 +3,8 @@
 from __future__ import annotations
 
 import argparse
-import resource
+import os
 import sys
-import time
 from pathlib import Path
 
 from ..errors import EXIT_OK, InputError
@@ -26,6 +25,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--first-seed", type=int, default=0, help="the first episode's seed (default 0)")
     p.add_argument("--fps", type=float, default=None, help="frames per simulated second (default record.fps, 30)")
     p.add_argument("--cameras", default="top,wrist", help="cameras, of top, wrist, side (default top,wrist)")
+    p.add_argument("--workers", type=int, default=None, metavar="K", help="worker processes (default: CPU count)")
     p.add_argument("--keep-failures", action="store_true", help="also keep the episodes the cell scored as failed")
     p.add_argument("--out", metavar="DIR", help="the dataset folder, new (default logs/episodes_<UTC time>)")
     p.add_argument("--json", action="store_true", help="print the summary as one JSON object on stdout")
@@ -40,16 +40,19 @@ def run(args: argparse.Namespace) -> int:
     from tqdm import tqdm
 
     from ..episodes.cameras import CAMERAS
-    from ..episodes.lerobot_writer import LeRobotWriter
-    from ..episodes.recorder import record_episode
+    from ..episodes.session import record_dataset
     from ..objects.source import resolve
     from ..runs import runlog
+    from ..runs.trial import Trial
     from .common import expand_objects
 
     if args.episodes < 1:
         raise InputError(f"--episodes {args.episodes}: must be at least 1")
     if args.first_seed < 0:
         raise InputError(f"--first-seed {args.first_seed}: must be 0 or more")
+    workers = args.workers if args.workers is not None else (os.cpu_count() or 1)
+    if workers < 1:
+        raise InputError(f"--workers {workers}: must be at least 1")
     cameras = tuple(c.strip() for c in args.cameras.split(",") if c.strip())
     unknown = [c for c in cameras if c not in CAMERAS]
     if not cameras or unknown or len(set(cameras)) != len(cameras):
@@ -71,72 +74,34 @@ def run(args: argparse.Namespace) -> int:
         )
     robot = load_robot_name(settings)
     extra = {"command": ["pickdemo", *sys.argv[1:]], "robot": robot, "objects": objects, "first_seed": args.first_seed}
-    t_cpu, t_wall, t_children = time.process_time(), time.perf_counter(), _children_cpu_s()
-    kept = successes = frames = 0
-    render_s = 0.0
-    places: list[float] = []
-    writer = None
+    trials = [Trial(objects[i % len(objects)], args.first_seed + i) for i in range(args.episodes)]
     bar = tqdm(total=args.episodes, desc="record", unit="episode", disable=None)
+
+    def progress(done: int) -> None:
+        bar.n = done
+        bar.refresh()
+
     try:
-        for i in range(args.episodes):
-            ref, seed = objects[i % len(objects)], args.first_seed + i
-            ep = record_episode(settings, ref, seed, cameras)
-            render_s += ep.render_cpu_s
-            successes += ep.success
-            if ep.success and ep.place_error_mm is not None:
-                places.append(ep.place_error_mm)
-            if (ep.success or args.keep_failures) and ep.length > 0:
-                if writer is None:
-                    writer = LeRobotWriter(out, _robot_type(robot), ep.names, cameras, settings.record, extra)
-                writer.add(ep)
-                kept += 1
-                frames += ep.length
-            bar.update(1)
-        if writer is None:
-            raise InputError("no episode to write: every one failed (--keep-failures keeps them)")
-        writer.close()
-    except BaseException:
-        if writer is not None:
-            writer.abort()
-        raise
+        summary = record_dataset(
+            settings, trials, out, cameras, _robot_type(robot), workers, args.keep_failures, extra, progress
+        )
     finally:
         bar.close()
-    # The encoders' CPU too (ffmpeg runs as a child process, waited for by the writer's close).
-    cpu = time.process_time() - t_cpu + _children_cpu_s() - t_children
-    wall = time.perf_counter() - t_wall
-    size = sum(f.stat().st_size for f in out.rglob("*") if f.is_file())
-    summary = {
-        "dataset": str(out),
-        "episodes": args.episodes,
-        "kept": kept,
-        "successes": successes,
-        "success_rate": successes / args.episodes,
-        "frames": frames,
-        "frames_per_episode": frames / kept if kept else None,
-        "median_place_error_mm": sorted(places)[len(places) // 2] if places else None,
-        "size_mb": size / 2**20,
-        "episodes_per_core_minute": 60.0 * args.episodes / cpu if cpu > 0 else None,
-        "render_share": render_s / cpu if cpu > 0 else None,
-        "wall_s": wall,
-        "cpu_s": cpu,
-    }
     if args.json:
         print_json(summary)
     else:
         print(
-            f"{args.episodes} episodes, {successes} succeeded ({100 * summary['success_rate']:.1f} %), {kept} kept: "
-            f"{frames} frames ({summary['frames_per_episode']:.0f} per episode), {summary['size_mb']:.1f} MB; "
+            f"{args.episodes} episodes, {summary['successes']} succeeded ({100 * summary['success_rate']:.1f} %), "
+            f"{summary['kept']} kept: {summary['frames']} frames ({summary['frames_per_episode']:.0f} per episode), "
+            f"{summary['size_mb']:.1f} MB; "
             f"{summary['episodes_per_core_minute']:.1f} episodes per core-minute, "
-            f"{100 * summary['render_share']:.0f} % of it rendering",
+            f"{100 * summary['render_share']:.0f} % of it rendering ({workers} worker{'s' if workers != 1 else ''})",
             flush=True,
         )
+    for line in summary["errors"]:
+        info(f"record: no episode: {line}")
     info(f"dataset: {out} (LeRobot v3.0: meta/, data/, videos/)")
     return EXIT_OK
-
-
-def _children_cpu_s() -> float:
-    usage = resource.getrusage(resource.RUSAGE_CHILDREN)
-    return usage.ru_utime + usage.ru_stime
 
 
 def load_robot_name(settings) -> str:

@@ -81,3 +81,18 @@ def test_an_independent_reader_passes_the_dataset(tmp_path):
     assert report["overall_severity"] in ("PASS", "WARN")
     failed = [c["name"] for c in report["checks"] if c["severity"] not in ("PASS", "WARN")]
     assert not failed, failed
+
+
+def test_two_workers_record_what_one_does_in_seed_order(tmp_path):
+    import pyarrow.parquet as pq
+
+    tables = []
+    for workers in (1, 2):
+        out = tmp_path / f"w{workers}"
+        argv = ["record", "--objects", "pliers,scalpel", "--episodes", "2", "--first-seed", "27000"]
+        argv += ["--workers", str(workers), "--out", str(out), "--set", "record.image_size_px=32"]
+        assert main(argv) == 0
+        tables.append(pq.read_table(out / "data" / "chunk-000" / "file-000.parquet"))
+        seeds = pq.read_table(out / "meta" / "episodes" / "chunk-000" / "file-000.parquet").column("pickdemo/seed")
+        assert seeds.to_pylist() == [27000, 27001]
+    assert tables[0].equals(tables[1])
