@@ -64,7 +64,10 @@ def run(args: argparse.Namespace) -> int:
     if not objects:
         raise InputError("--objects: no object named")
     for ref in objects:
-        resolve(ref, settings.objects)
+        try:
+            resolve(ref, settings.objects)
+        except ValueError as exc:  # an object that cannot be built (InputError is one too)
+            raise InputError(f"--objects: {ref}: {exc}") from None
     out = Path(args.out) if args.out else runlog.logs_dir() / f"episodes_{runlog.utc_stamp()}"
     if out.exists():  # before any episode is recorded (the writer checks again)
         raise InputError(f"{out}: already exists (a dataset is never overwritten; give another --out)")

@@ -43,6 +43,7 @@ from .mesh import mass_properties, obj_text
 from .primitive_draws import (
     CHOICES,
     FRICTION_RANGE,
+    PLATE_THICKNESS_RANGE_M,
     Kind,
     Pose,
     colour_class,
@@ -178,7 +179,12 @@ def generate(seed: int, scale: float = 1.0) -> PrimitiveSpec:
         seed=seed,
         kind=kind,
         pose=pose,
-        dimensions_m=tuple((k, v * scale) for k, v in dims.items()),
+        # A plate keeps the drawn range's least thickness at any scale (3 mm: below 2 mm its
+        # collision core vanishes inside Bullet's 1 mm mesh margin on either face).
+        dimensions_m=tuple(
+            (k, max(v * scale, PLATE_THICKNESS_RANGE_M[0]) if k == "thickness_m" else v * scale)
+            for k, v in dims.items()
+        ),
         mass_kg=mass * scale**3,
         lateral_friction=friction,
         rgba=draw_colour(rng),

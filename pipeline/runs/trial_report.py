@@ -250,7 +250,12 @@ def trial_report_problem(data: Any, kind: TrialKind | None = None) -> str | None
     if kind not in ("pick", "clear"):
         return f"kind: not a trial kind, got {_short(kind)}"
     typed = ClearTrialReport if kind == "clear" else PickTrialReport
-    return typed_problem({"condition": ""} | data | {"kind": kind}, typed)
+    problem = typed_problem({"condition": ""} | data | {"kind": kind}, typed)
+    if problem is None and kind == "clear":  # counts that a rate is made of: k of n, 0 <= k <= n
+        n, k = data.get("n_objects"), data.get("n_cleared")
+        if isinstance(n, int) and isinstance(k, int) and not 0 <= k <= n:
+            return f"n_cleared: {k} of {n} objects (n_objects), not within 0..n_objects"
+    return problem
 
 
 def run_report_problem(data: Any) -> str | None:

@@ -308,3 +308,18 @@ def test_a_height_cap_scales_down_only_the_primitives_taller_than_it():
     assert s == pytest.approx(0.37) and heights[tall] * s <= cap + 1e-12  # the largest 0.01 step under it
     assert generate(tall, s).name == f"primitive_{tall}_x0.37"
     assert fitted_scale(tall, 0.5, 1e-4) == SCALE_MIN  # never below the scale's own floor
+
+
+def test_a_plate_keeps_a_collision_core_at_any_scale():
+    # At half scale (the SO-101's cell) a 3 mm plate would be 1.5 mm: no core inside Bullet's 1 mm
+    # margin on either face, and building it raised. Its thickness stays at the range's least.
+    from pipeline.objects.primitive_draws import PLATE_THICKNESS_RANGE_M
+    from pipeline.objects.primitives import SCALE_MIN, generate
+
+    plates = [s for s in range(300) if generate(s).kind in ("l_plate", "t_plate")][:20]
+    assert plates
+    for seed in plates:
+        for scale in (SCALE_MIN, 0.5, 1.0):
+            spec = generate(seed, scale)
+            assert spec.dim("thickness_m") >= PLATE_THICKNESS_RANGE_M[0]
+            assert spec.dim("arm1_width_m") == generate(seed).dim("arm1_width_m") * scale

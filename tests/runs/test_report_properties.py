@@ -131,3 +131,15 @@ def test_any_value_in_a_clearing_trial_file_is_taken_or_left_out(tmp_path, capsy
     assert main(["report", str(tmp_path), "--json"]) == 0
     out, err = capsys.readouterr()
     assert "Traceback" not in err and json.loads(out)["trials"] in (1, 2)
+
+
+def test_more_cleared_than_objects_leaves_the_file_out(tmp_path, capsys):
+    # Found by the property above (n_cleared 4 of 3 objects): the page's rate took 7 of 6 and raised.
+    trials = tmp_path / "trials"
+    trials.mkdir()
+    for report in (clear(1), clear(2) | {"n_cleared": 4}):
+        (trials / f"{trial_of(clear(report['seed'])).key}.json").write_text(json.dumps(report))
+    assert main(["report", str(tmp_path), "--json"]) == 0
+    out, err = capsys.readouterr()
+    assert "Traceback" not in err and json.loads(out)["trials"] == 1
+    assert "n_cleared" in err
