@@ -101,6 +101,8 @@ def run(args: argparse.Namespace) -> int:
             f"{100 * summary['render_share']:.0f} % of it rendering ({workers} worker{'s' if workers != 1 else ''})",
             flush=True,
         )
+    if summary["failure_reasons"] and not args.json:
+        info("record: failed: " + "; ".join(f"{n} x {why}" for why, n in summary["failure_reasons"].items()))
     for line in summary["errors"]:
         info(f"record: no episode: {line}")
     info(f"dataset: {out} (LeRobot v3.0: meta/, data/, videos/)")

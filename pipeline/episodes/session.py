@@ -11,12 +11,14 @@ from __future__ import annotations
 
 import resource
 import time
+from collections import Counter
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
 from ..errors import InputError
 from ..runs.trial import Trial
+from ..runs.trials_table import reason_kind
 from ..settings import Settings
 from .lerobot_writer import LeRobotWriter
 from .recorder import Episode, record_episode
@@ -47,7 +49,7 @@ def record_dataset(
     progress: Callable[[int], None] | None = None,
 ) -> dict[str, Any]:
     """Record ``trials`` into the new dataset ``out``; the session's summary (counts, frames, size,
-    episodes per core-minute and the share rendering took, errors)."""
+    episodes per core-minute and the share rendering took, the failures by reason, errors)."""
     from ..runs.workers import run_in_workers
     from ..task import cycle  # noqa: F401  (imported once here, shared by the forked workers)
 
@@ -57,6 +59,7 @@ def record_dataset(
     held: dict[int, dict[str, Any]] = {}
     writer: LeRobotWriter | None = None
     s: dict[str, Any] = {"successes": 0, "kept": 0, "frames": 0, "render_cpu_s": 0.0, "errors": [], "places": []}
+    failures: Counter[str] = Counter()
     written = 0
 
     def write(report: dict[str, Any]) -> None:
@@ -69,6 +72,8 @@ def record_dataset(
         s["successes"] += result.success
         if result.success and result.place_error_mm is not None:
             s["places"].append(result.place_error_mm)
+        if not result.success:
+            failures[reason_kind(result.failure_reason or "no reason")] += 1
         if (result.success or keep_failures) and result.length > 0:
             if writer is None:
                 writer = LeRobotWriter(out, robot_type, result.names, cameras, settings.record, extra)
@@ -112,6 +117,7 @@ def record_dataset(
         "workers": workers,
         "wall_s": time.perf_counter() - t_wall,
         "cpu_s": cpu,
+        "failure_reasons": dict(failures.most_common()),
         "errors": s["errors"],
     }
 

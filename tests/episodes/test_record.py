@@ -22,6 +22,7 @@ def test_one_episode_records_states_actions_and_both_cameras(tmp_path, capsys):
     assert code == 0
     summary = json.loads(capsys.readouterr().out)
     assert summary["successes"] == 1 and summary["kept"] == 1 and summary["frames"] > 60
+    assert summary["failure_reasons"] == {} and summary["errors"] == []
     info = read_info(out)
     assert info["robot_type"] == "panda" and info["fps"] == 30
     assert info["features"]["observation.state"]["names"][-1] == "gripper.pos"
@@ -96,3 +97,16 @@ def test_two_workers_record_what_one_does_in_seed_order(tmp_path):
         seeds = pq.read_table(out / "meta" / "episodes" / "chunk-000" / "file-000.parquet").column("pickdemo/seed")
         assert seeds.to_pylist() == [27000, 27001]
     assert tables[0].equals(tables[1])
+
+
+def test_a_failed_episode_is_kept_only_when_asked_and_its_reason_counted(tmp_path, capsys):
+    # A 0.1 mm tolerance: the place the cell scores fails, the episode is recorded all the same.
+    argv = ["record", "--objects", "pliers", "--episodes", "1", "--first-seed", "27000", "--json"]
+    argv += ["--set", "record.image_size_px=32", "--set", "task.place_tolerance_m=0.0001"]
+    assert main([*argv, "--out", str(tmp_path / "dropped")]) == 2
+    assert "no episode to write" in capsys.readouterr().err and not (tmp_path / "dropped").exists()
+    assert main([*argv, "--out", str(tmp_path / "kept"), "--keep-failures"]) == 0
+    summary = json.loads(capsys.readouterr().out)
+    assert summary["successes"] == 0 and summary["kept"] == 1
+    assert summary["failure_reasons"] == {"placed # mm from the target": 1}
+    assert read_episode(tmp_path / "kept", 0).row["pickdemo/success"] is False
