@@ -177,7 +177,7 @@ def format_throughput(t: dict[str, Any], unit: str = "cycles") -> str:
     """``throughput: 52.3 cycles per minute (100 in 114.7 s, 2 workers)``."""
     if not t.get("per_minute"):
         return f"throughput: no {unit} run"
-    return f"throughput: {t['per_minute']:.1f} {unit} per minute ({t['trials_run']} in {t['wall_s']:.1f} s, {t['workers']} workers)"
+    return f"throughput: {t['per_minute']:.1f} {unit} per minute ({t['trials_run']} in {t['wall_s']:.1f} s, {t['workers']} worker{'' if t['workers'] == 1 else 's'})"
 
 
 __all__ = [

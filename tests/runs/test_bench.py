@@ -278,3 +278,11 @@ def test_a_report_the_cell_writes_is_read_back_whatever_its_settings(tmp_path):
     assert report["place_target_yaw_deg"] is None and "traceback" not in report
     write_trial(tmp_path, trial, report)
     assert load_trial(tmp_path / f"{trial.key}.json", trial) is not None
+
+
+def test_the_throughput_line_counts_its_workers_in_words():
+    from pipeline.runs.summary import format_throughput
+
+    one = {"per_minute": 52.3, "trials_run": 100, "wall_s": 114.7, "workers": 1}
+    assert format_throughput(one).endswith("(100 in 114.7 s, 1 worker)")
+    assert format_throughput(one | {"workers": 2}).endswith("(100 in 114.7 s, 2 workers)")

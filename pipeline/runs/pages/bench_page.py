@@ -77,7 +77,7 @@ def _header(items: Sequence[Item], summary: dict[str, Any], out: Path, what: str
     if t.get("per_minute"):
         unit = "scenes" if what == "scenes" else "cycles"  # the words the command line prints
         facts.append(
-            f"{t['per_minute']:.1f} {unit} per minute ({t['trials_run']} run in {t['wall_s']:.1f} s, {t['workers']} workers)"
+            f"{t['per_minute']:.1f} {unit} per minute ({t['trials_run']} run in {t['wall_s']:.1f} s, {t['workers']} worker{'' if t['workers'] == 1 else 's'})"
         )
     stamp = _dt.datetime.now(_dt.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
     facts.append(f"folder {out}; page written {stamp}")
