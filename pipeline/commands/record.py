@@ -40,6 +40,7 @@ def run(args: argparse.Namespace) -> int:
     from tqdm import tqdm
 
     from ..episodes.cameras import CAMERAS
+    from ..episodes.lerobot_writer import check_new_dataset
     from ..episodes.session import record_dataset
     from ..objects.source import resolve
     from ..runs import runlog
@@ -66,15 +67,10 @@ def run(args: argparse.Namespace) -> int:
     for ref in objects:
         try:
             resolve(ref, settings.objects)
-        except ValueError as exc:  # an object that cannot be built (InputError is one too)
+        except ValueError as exc:  # an object that cannot be built (an InputError passes through as it is)
             raise InputError(f"--objects: {ref}: {exc}") from None
     out = Path(args.out) if args.out else runlog.logs_dir() / f"episodes_{runlog.utc_stamp()}"
-    if out.exists():  # before any episode is recorded (the writer checks again)
-        raise InputError(f"{out}: already exists (a dataset is never overwritten; give another --out)")
-    if abs(settings.record.fps - round(settings.record.fps)) > 1e-9:
-        raise InputError(
-            f"record.fps = {settings.record.fps:g}: a LeRobot dataset's rate is a whole number of frames a second"
-        )
+    check_new_dataset(out, settings.record)  # before any episode is recorded (the writer checks again)
     robot = load_robot_name(settings)
     extra = {"command": ["pickdemo", *sys.argv[1:]], "robot": robot, "objects": objects, "first_seed": args.first_seed}
     trials = [Trial(objects[i % len(objects)], args.first_seed + i) for i in range(args.episodes)]

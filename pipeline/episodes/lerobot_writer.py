@@ -37,6 +37,17 @@ def image_key(camera: str) -> str:
     return f"observation.images.{camera}"
 
 
+def check_new_dataset(out: Path, record: RecordSettings) -> int:
+    """The dataset's frame rate (whole frames a second, as LeRobot's ``fps``); InputError when
+    ``out`` exists (a dataset is never overwritten) or ``record.fps`` is not whole."""
+    if Path(out).exists():
+        raise InputError(f"{out}: already exists (a dataset is never overwritten; give another --out)")
+    fps = int(round(record.fps))
+    if abs(fps - record.fps) > 1e-9:
+        raise InputError(f"record.fps = {record.fps:g}: a LeRobot dataset's rate is a whole number of frames a second")
+    return fps
+
+
 class _Video:
     """One camera's mp4s: frames appended episode by episode, a new file past ``max_frames``."""
 
@@ -105,13 +116,7 @@ class LeRobotWriter:
         extra: dict | None = None,
     ):
         self.out = Path(out)
-        if self.out.exists():
-            raise InputError(f"{self.out}: already exists (a dataset is never overwritten; give another --out)")
-        self.fps = int(round(record.fps))
-        if abs(self.fps - record.fps) > 1e-9:
-            raise InputError(
-                f"record.fps = {record.fps:g}: a LeRobot dataset's rate is a whole number of frames a second"
-            )
+        self.fps = check_new_dataset(self.out, record)
         self.tmp = self.out.with_name(f".{self.out.name}.partial-{os.getpid()}")
         shutil.rmtree(self.tmp, ignore_errors=True)
         self.tmp.mkdir(parents=True)
@@ -266,4 +271,4 @@ class LeRobotWriter:
         return self.out
 
 
-__all__ = ["CODEBASE_VERSION", "LeRobotWriter", "image_key"]
+__all__ = ["CODEBASE_VERSION", "LeRobotWriter", "check_new_dataset", "image_key"]

@@ -50,6 +50,7 @@ Pixels: ``(u, v)`` = (column, row), integer coordinates at pixel centres, arrays
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import cv2
@@ -243,17 +244,23 @@ def _on_plane_where(points: np.ndarray, where: np.ndarray, K: np.ndarray, plane:
     return out
 
 
-def without_specks(mask: np.ndarray, min_px: int, keep: np.ndarray | None = None, keep_min_px: int = 0) -> np.ndarray:
+def without_specks(
+    mask: np.ndarray,
+    min_px: int,
+    keep: np.ndarray | Callable[[], np.ndarray] | None = None,
+    keep_min_px: int = 0,
+) -> np.ndarray:
     """``mask`` (H, W) uint8 without its 8-connected blobs of fewer than ``min_px`` pixels (sensor
     noise that passed the height or colour test; an object is far larger), except blobs of at least
     ``keep_min_px`` that touch ``keep`` ((H, W) bool: what an exact depth saw stand above the table;
-    only a renderer's edge pixels, a few at a time, are noise there)."""
+    only a renderer's edge pixels, a few at a time, are noise there; a callable giving it is called
+    only when some blob is that small)."""
     if min_px <= 1 or not mask.any():
         return mask
     n, labels, stats, _ = cv2.connectedComponentsWithStats(mask, connectivity=8)
     small = np.nonzero(stats[1:, cv2.CC_STAT_AREA] < min_px)[0] + 1
     if keep is not None and small.size:
-        solid = np.unique(labels[keep & (mask > 0)])
+        solid = np.unique(labels[(keep() if callable(keep) else keep) & (mask > 0)])
         spare = solid[stats[solid, cv2.CC_STAT_AREA] >= keep_min_px]
         small = np.setdiff1d(small, spare)
     if small.size == 0:
@@ -349,7 +356,7 @@ def segment(frame: RGBDFrame, table_z: float, p: PerceptionSettings) -> SceneMas
         points = _on_plane_where(points, colour & unknown, frame.camera.K, plane)
     mask, height_map = _flatten(frame, points, plane, height, obj | colour, p.close_px, top)
     # Under an exact depth a thin part standing up is no speck, however few pixels it covers.
-    solid = _flatten(frame, points, plane, height, obj, 0)[0] > 0 if exact and obj.any() else None
+    solid = (lambda: _flatten(frame, points, plane, height, obj, 0)[0] > 0) if exact and obj.any() else None
     mask = without_specks(mask, p.min_blob_px, solid, p.min_solid_blob_px)
     height_map = np.where(mask > 0, height_map, np.float32(0.0))
     return SceneMask(

@@ -262,28 +262,37 @@ class Kinematics:
         """The solution nearest ``q_seed`` (joint distance, rad) among ``robot.ik_branch_starts``
         further starts (past the ``robot.ik_restarts`` already tried) whose move from the seed keeps
         clear; None (and :attr:`refusal`: ``why`` the first was refused) if none does."""
-        assert self.clearance is not None
-        tol_m, tol_rad = settings.ik_tolerance_m, math.radians(settings.ik_tolerance_deg)
-        seed = np.asarray(q_seed, dtype=float)
-        best, best_d = None, math.inf
-        for q0 in self.starts(seed, settings.ik_restarts + settings.ik_branch_starts)[settings.ik_restarts + 1 :]:
-            q, dp, dr = self._descend(T_target, q0, tol_m, tol_rad, settings.ik_max_iterations)
-            if dp > tol_m or dr > tol_rad:
-                continue
-            q = self.nearest_turn(q, seed)
-            d = float(np.linalg.norm(q - seed))
-            if d >= best_d:
-                continue
-            if from_seed:
-                refused = self.clearance.move_problem(seed, q, settings.ik_move_samples)
-            else:
-                refused = self.clearance.problem(q)
-            if refused is None:
-                best, best_d = q, d
+        best = self._nearest_branch(T_target, np.asarray(q_seed, dtype=float), settings, from_seed, None)
         if best is None:
             self.refusal = why
         else:
             self.branch_switches += 1
+        return best
+
+    def _nearest_branch(
+        self, T_target: np.ndarray, ref: np.ndarray, settings: RobotSettings, from_ref: bool, best: np.ndarray | None
+    ) -> np.ndarray | None:
+        """Among ``robot.ik_branch_starts`` starts past the ``robot.ik_restarts`` (about ``ref``), the
+        solution nearest ``ref`` whose move from it (``from_ref``; else the solution alone) keeps clear
+        (any, without :meth:`keep_clear`), if nearer than ``best``; else ``best``."""
+        tol_m, tol_rad = settings.ik_tolerance_m, math.radians(settings.ik_tolerance_deg)
+        best_d = math.inf if best is None else float(np.linalg.norm(best - ref))
+        for q0 in self.starts(ref, settings.ik_restarts + settings.ik_branch_starts)[settings.ik_restarts + 1 :]:
+            q, dp, dr = self._descend(T_target, q0, tol_m, tol_rad, settings.ik_max_iterations)
+            if dp > tol_m or dr > tol_rad:
+                continue
+            q = self.nearest_turn(q, ref)
+            d = float(np.linalg.norm(q - ref))
+            if d >= best_d:
+                continue
+            if self.clearance is None:
+                refused = None
+            elif from_ref:
+                refused = self.clearance.move_problem(ref, q, settings.ik_move_samples)
+            else:
+                refused = self.clearance.problem(q)
+            if refused is None:
+                best, best_d = q, d
         return best
 
     def reach_nearest(self, T_target: np.ndarray, q_ref: np.ndarray, settings: RobotSettings) -> np.ndarray | None:
@@ -297,20 +306,7 @@ class Kinematics:
         if first is None:
             return None
         ref = np.asarray(q_ref, dtype=float)
-        first = self.nearest_turn(first, ref)
-        tol_m, tol_rad = settings.ik_tolerance_m, math.radians(settings.ik_tolerance_deg)
-        best, best_d = first, float(np.linalg.norm(first - ref))
-        for q0 in self.starts(ref, settings.ik_restarts + settings.ik_branch_starts)[settings.ik_restarts + 1 :]:
-            q, dp, dr = self._descend(T_target, q0, tol_m, tol_rad, settings.ik_max_iterations)
-            if dp > tol_m or dr > tol_rad:
-                continue
-            q = self.nearest_turn(q, ref)
-            d = float(np.linalg.norm(q - ref))
-            if d >= best_d:
-                continue
-            if self.clearance is None or self.clearance.move_problem(ref, q, settings.ik_move_samples) is None:
-                best, best_d = q, d
-        return best
+        return self._nearest_branch(T_target, ref, settings, True, self.nearest_turn(first, ref))
 
     def nearest_turn(self, q: np.ndarray, ref: np.ndarray) -> np.ndarray:
         """``q`` with each revolute joint turned by whole turns (2 pi) to lie nearest ``ref``, within
